@@ -1,0 +1,58 @@
+/*
+** fx.h -- fixed-point arithmetic, the number core of zbem (fx_* in fx.c).
+**
+** Formats (every integer that is not plain is one of these):
+**   fx     16.16  signed, range [-32768, 32768 - 2^-16], step 2^-16.
+**   fx30    2.30  signed, range [-2, 2), for unit-vector products.
+** Rules: fx_mul is exactly floor(a*b / 2^16) of the full 64-bit product
+** (what IMUL then SHRD 16 give on a 386); fx_div is trunc(a*2^16 / b)
+** (what IDIV gives).  Results that do not fit saturate to FX_MAX/FX_MIN
+** and increment the sticky counter fx_overflows, which only fx_clear
+** resets.  No signed overflow, no >> of negatives, no / or % of negatives
+** anywhere in fx.c: everything is computed on unsigned magnitudes.
+*/
+#ifndef FX_H
+#define FX_H
+
+#include "zb_conf.h"
+
+typedef zb_i32 fx;
+
+#define FX_SHIFT 16
+#define FX_ONE   ((fx)65536L)
+#define FX_HALF  ((fx)32768L)
+#define FX_MAX   ((fx)ZB_I32_MAX)
+#define FX_MIN   ((fx)ZB_I32_MIN)
+#define FX_INT(i) ((fx)(i) * FX_ONE)       /* |i| < 32768 */
+
+/* Sticky overflow counter: every saturation adds one.  The only mutable
+** global of the engine, by design, like errno for Allegro's fixmul. */
+extern unsigned long fx_overflows;
+void fx_clear(void);
+
+/* 64-bit signed product of two 32-bit integers as hi:lo (two's complement). */
+void fx_mul64(zb_i32 a, zb_i32 b, zb_u32 *hi, zb_u32 *lo);
+/* Unsigned <-> signed conversion without implementation-defined behaviour. */
+zb_i32 fx_s32(zb_u32 u);
+
+fx fx_mul(fx a, fx b);          /* floor(a*b/2^16), saturating           */
+fx fx_div(fx a, fx b);          /* trunc(a*2^16/b), saturating; b=0: by sign */
+fx fx_add(fx a, fx b);          /* saturating a+b                         */
+fx fx_sub(fx a, fx b);          /* saturating a-b                         */
+fx fx_sqrt(fx a);               /* floor(sqrt(a)) in 16.16; a<0: 0 + flag */
+fx fx_recip(fx a);              /* fx_div(FX_ONE, a)                       */
+zb_i32 fx_mulshift(zb_i32 a, zb_i32 b, int s); /* floor(a*b/2^s), 0<=s<=62, sat. */
+zb_i32 fx_muldiv(zb_i32 a, zb_i32 b, zb_i32 c); /* trunc(a*b/c), 64-bit middle, sat. */
+zb_i32 fx_floordiv(zb_i32 a, zb_i32 b); /* floor(a/b), b != 0 */
+zb_i32 fx_floor(fx a);          /* floor(a) as an integer                 */
+zb_i32 fx_round(fx a);          /* nearest integer, halves up             */
+zb_i32 fx_sar(zb_i32 a, int s); /* floor(a / 2^s), 0 <= s <= 31           */
+fx fx_abs(fx a);                /* |a|, FX_MIN saturates                  */
+
+/* Trigonometry on binary angles: a full turn is 65536 (so wrap is a mask). */
+fx fx_sin(zb_u32 ang);
+fx fx_cos(zb_u32 ang);
+zb_u32 fx_deg2ang(fx deg);      /* degrees (16.16) -> binary angle        */
+fx fx_tan(zb_u32 ang);          /* saturates near 90 degrees              */
+
+#endif

@@ -1,0 +1,48 @@
+/*
+** zb_conf.h -- settings of zbem: integer widths and compile-time knobs.
+** Every knob is guarded by #ifndef so that -DNAME=value overrides it.
+*/
+#ifndef ZB_CONF_H
+#define ZB_CONF_H
+
+#include <limits.h>
+
+/* zb_i32 / zb_u32: exactly 32-bit two's complement integers, chosen by
+** limits.h (C89 has no stdint.h). */
+#if INT_MAX == 2147483647 && UINT_MAX == 4294967295U
+typedef int zb_i32;
+typedef unsigned int zb_u32;
+#define ZB_I32_MAX INT_MAX
+#define ZB_I32_MIN INT_MIN
+#elif LONG_MAX == 2147483647L
+typedef long zb_i32;
+typedef unsigned long zb_u32;
+#define ZB_I32_MAX LONG_MAX
+#define ZB_I32_MIN LONG_MIN
+#else
+#error "zbem needs a 32-bit int or long"
+#endif
+
+/* Largest image side accepted (keeps screen coordinates in 28.4 range). */
+#ifndef ZB_MAX_RES
+#define ZB_MAX_RES 2048
+#endif
+
+/* Default quality knobs (the scene's 'quality' statement and -q override). */
+#ifndef ZB_DEF_SHADOW
+#define ZB_DEF_SHADOW 256    /* shadow-buffer face size, texels */
+#endif
+#ifndef ZB_DEF_ZEM
+#define ZB_DEF_ZEM 64        /* environment-map face size, texels */
+#endif
+#ifndef ZB_DEF_TESS
+#define ZB_DEF_TESS 16       /* segments around a curved primitive */
+#endif
+
+/* ZB_USE_ASM: 1 lets x86 GCC builds use IMUL/SHRD and IDIV for the fixed
+** point core (bit-identical to the C version, proved by test/test_fix). */
+#ifndef ZB_USE_ASM
+#define ZB_USE_ASM 0
+#endif
+
+#endif

@@ -1,0 +1,273 @@
+/*
+** fx.c -- fixed-point core (see fx.h for the formats and the contract).
+** Everything is computed on unsigned magnitudes so that no line depends on
+** signed overflow, on >> of a negative number or on / and % of negatives,
+** all of which C89 leaves undefined or implementation-defined.
+*/
+#include "fx.h"
+
+unsigned long fx_overflows = 0;
+
+#define U32_ALL ((zb_u32)0xFFFFFFFFUL)
+#define U32_TOP ((zb_u32)0x80000000UL)
+
+void fx_clear(void)
+{
+  fx_overflows = 0;
+}
+
+/* ** Two's complement reinterpretation of an unsigned 32-bit value. */
+zb_i32 fx_s32(zb_u32 u)
+{
+  u &= U32_ALL;
+  if (u <= (zb_u32)ZB_I32_MAX) return (zb_i32)u;
+  return -(zb_i32)(~u & U32_ALL) - 1;
+}
+
+static zb_u32 mag(zb_i32 a)
+{
+  return a < 0 ? (zb_u32)0 - (zb_u32)a : (zb_u32)a;
+}
+
+static zb_i32 sat(int neg)
+{
+  fx_overflows++;
+  return neg ? ZB_I32_MIN : ZB_I32_MAX;
+}
+
+/* ** Unsigned 32x32 -> 64 product from four 16x16 partial products. */
+static void umul64(zb_u32 a, zb_u32 b, zb_u32 *hi, zb_u32 *lo)
+{
+  zb_u32 a0 = a & 0xFFFFU, a1 = (a >> 16) & 0xFFFFU;
+  zb_u32 b0 = b & 0xFFFFU, b1 = (b >> 16) & 0xFFFFU;
+  zb_u32 p00 = a0 * b0, p01 = a0 * b1, p10 = a1 * b0, p11 = a1 * b1;
+  zb_u32 mid = (p01 + p10) & U32_ALL;
+  zb_u32 midc = mid < p01 ? 1 : 0;              /* carry out of mid */
+  zb_u32 l = (p00 + (mid << 16)) & U32_ALL;
+  zb_u32 c = l < p00 ? 1 : 0;
+  *lo = l;
+  *hi = (p11 + (mid >> 16) + (midc << 16) + c) & U32_ALL;
+}
+
+static void neg64(zb_u32 *hi, zb_u32 *lo)
+{
+  *lo = (~*lo + 1) & U32_ALL;
+  *hi = (~*hi + (*lo == 0 ? 1 : 0)) & U32_ALL;
+}
+
+void fx_mul64(zb_i32 a, zb_i32 b, zb_u32 *hi, zb_u32 *lo)
+{
+  umul64(mag(a), mag(b), hi, lo);
+  if ((a < 0) != (b < 0)) neg64(hi, lo);
+}
+
+/* ** floor(P / 2^s) of the signed 64-bit P = hi:lo, saturated to 32 bits. */
+static zb_i32 shr64(zb_u32 hi, zb_u32 lo, int s)
+{
+  int neg = (hi & U32_TOP) != 0;
+  zb_u32 fill = neg ? U32_ALL : 0;
+  zb_u32 rlo, rhi;
+  if (s == 0) {
+    rlo = lo; rhi = hi;
+  } else if (s < 32) {
+    rlo = ((lo >> s) | (hi << (32 - s))) & U32_ALL;
+    rhi = ((hi >> s) | (fill << (32 - s))) & U32_ALL;
+  } else {
+    rlo = s == 32 ? hi : ((hi >> (s - 32)) | (fill << (64 - s))) & U32_ALL;
+    rhi = fill;
+  }
+  if (rhi != ((rlo & U32_TOP) ? U32_ALL : 0)) return sat(neg);
+  return fx_s32(rlo);
+}
+
+fx fx_mul(fx a, fx b)
+{
+  zb_u32 hi, lo;
+  fx_mul64(a, b, &hi, &lo);
+  return shr64(hi, lo, FX_SHIFT);
+}
+
+zb_i32 fx_mulshift(zb_i32 a, zb_i32 b, int s)
+{
+  zb_u32 hi, lo;
+  fx_mul64(a, b, &hi, &lo);
+  return shr64(hi, lo, s);
+}
+
+/* ** Magnitude quotient of hi:lo by d (unsigned, d != 0); 0 when it does not
+** fit 32 bits (*ok cleared).  Shift-subtract over the low word; the
+** remainder stays below d <= 2^31 so r << 1 never wraps. */
+static zb_u32 udiv64(zb_u32 hi, zb_u32 lo, zb_u32 d, int *ok)
+{
+  zb_u32 r = hi, q = 0;
+  int i;
+  if (hi == 0) return lo / d;
+  if (hi >= d) { *ok = 0; return 0; }
+  for (i = 31; i >= 0; i--) {
+    r = ((r << 1) | ((lo >> i) & 1U)) & U32_ALL;
+    q = (q << 1) & U32_ALL;
+    if (r >= d) { r -= d; q |= 1U; }
+  }
+  return q;
+}
+
+static zb_i32 signq(zb_u32 q, int neg)
+{
+  if (neg) {
+    if (q > U32_TOP) return sat(1);
+    return fx_s32((zb_u32)0 - q);
+  }
+  if (q > (zb_u32)ZB_I32_MAX) return sat(0);
+  return (zb_i32)q;
+}
+
+fx fx_div(fx a, fx b)
+{
+  zb_u32 ua = mag(a), ub = mag(b), qi, r, q;
+  int neg = (a < 0) != (b < 0);
+  if (b == 0) {
+    if (a == 0) { fx_overflows++; return 0; }
+    return sat(a < 0);
+  }
+  qi = ua / ub;
+  r = ua % ub;
+  if (qi > 0x8000U) return sat(neg);
+  q = qi << 16;
+  if (ub <= 0xFFFFU) {
+    q |= (r << 16) / ub;                 /* r < ub <= 0xFFFF: no wrap */
+  } else {
+    int i;
+    for (i = 0; i < 16; i++) {           /* r < ub <= 2^31: 2r < 2^32 */
+      r <<= 1;
+      if (r >= ub) { r -= ub; q |= (zb_u32)1 << (15 - i); }
+    }
+  }
+  return signq(q, neg);
+}
+
+zb_i32 fx_muldiv(zb_i32 a, zb_i32 b, zb_i32 c)
+{
+  zb_u32 hi, lo, q;
+  int ok = 1, neg = ((a < 0) != (b < 0)) != (c < 0);
+  if (c == 0) return sat(neg);
+  umul64(mag(a), mag(b), &hi, &lo);
+  if (a == 0 || b == 0) return 0;
+  q = udiv64(hi, lo, mag(c), &ok);
+  if (!ok) return sat(neg);
+  return signq(q, neg);
+}
+
+fx fx_recip(fx a)
+{
+  return fx_div(FX_ONE, a);
+}
+
+fx fx_add(fx a, fx b)
+{
+  zb_u32 s = ((zb_u32)a + (zb_u32)b) & U32_ALL;
+  zb_i32 r = fx_s32(s);
+  if ((a < 0) == (b < 0) && (r < 0) != (a < 0)) return sat(a < 0);
+  return r;
+}
+
+fx fx_sub(fx a, fx b)
+{
+  zb_u32 s = ((zb_u32)a - (zb_u32)b) & U32_ALL;
+  zb_i32 r = fx_s32(s);
+  if ((a < 0) != (b < 0) && (r < 0) != (a < 0)) return sat(a < 0);
+  return r;
+}
+
+fx fx_abs(fx a)
+{
+  if (a == FX_MIN) return sat(0);
+  return a < 0 ? -a : a;
+}
+
+zb_i32 fx_sar(zb_i32 a, int s)
+{
+  if (a >= 0) return a >> s;
+  return -(zb_i32)(((zb_u32)(-(a + 1))) >> s) - 1;
+}
+
+zb_i32 fx_floordiv(zb_i32 a, zb_i32 b)
+{
+  zb_u32 ua = mag(a), ub = mag(b), q, r;
+  int neg = (a < 0) != (b < 0);
+  if (b == 0) return sat(a < 0);
+  q = ua / ub;
+  r = ua % ub;
+  if (neg && r != 0) q++;
+  return signq(q, neg);
+}
+
+zb_i32 fx_floor(fx a)
+{
+  return fx_sar(a, FX_SHIFT);
+}
+
+zb_i32 fx_round(fx a)
+{
+  if (a > FX_MAX - FX_HALF) return 32768L;
+  return fx_sar(a + FX_HALF, FX_SHIFT);
+}
+
+/* ** floor(sqrt(a * 2^16)): digit-by-digit root of the 48-bit value
+** a:0000, two bits a step; the remainder stays below 2^26. */
+fx fx_sqrt(fx a)
+{
+  zb_u32 hi, lo, res = 0, rem = 0, trial;
+  int k;
+  if (a <= 0) {
+    if (a < 0) fx_overflows++;
+    return 0;
+  }
+  hi = ((zb_u32)a >> 16) & 0xFFFFU;
+  lo = ((zb_u32)a << 16) & U32_ALL;
+  for (k = 23; k >= 0; k--) {
+    zb_u32 two = 2 * k >= 32 ? (hi >> (2 * k - 32)) & 3U : (lo >> (2 * k)) & 3U;
+    rem = (rem << 2) | two;
+    trial = (res << 2) | 1U;
+    res <<= 1;
+    if (rem >= trial) { rem -= trial; res |= 1U; }
+  }
+  return (fx)res;
+}
+
+#include "fx_sin.h"
+
+/* ** sin of a binary angle (65536 = full turn): quarter-wave table in 2.30,
+** linear interpolation over 64 steps, rounded to 16.16.  Error < 2^-16. */
+fx fx_sin(zb_u32 ang)
+{
+  zb_u32 a = ang & 0xFFFFU, q = a >> 14, i = a & 0x3FFFU;
+  zb_i32 v, t0, t1;
+  zb_u32 f;
+  if (q & 1U) i = 0x4000U - i;
+  f = i & 63U;
+  i >>= 6;
+  t0 = fx_sintab[i];
+  t1 = i < 256 ? fx_sintab[i + 1] : t0;
+  v = t0 + (zb_i32)(((zb_u32)(t1 - t0) * f) >> 6);   /* t1 >= t0: no sign */
+  v = (v + (1L << 13)) >> 14;
+  return q >= 2 ? -v : v;
+}
+
+fx fx_cos(zb_u32 ang)
+{
+  return fx_sin(ang + 0x4000U);
+}
+
+fx fx_tan(zb_u32 ang)
+{
+  return fx_div(fx_sin(ang), fx_cos(ang));
+}
+
+zb_u32 fx_deg2ang(fx deg)
+{
+  /* deg * 65536 / 360 in binary-angle units, rounded, wrapped to 16 bits */
+  zb_i32 a = fx_floordiv(deg, 360);
+  zb_i32 r = deg - a * 360;              /* 0 <= r < 360 */
+  if (r >= 180) a++;
+  return (zb_u32)a & 0xFFFFU;
+}
