@@ -1,0 +1,208 @@
+/*
+** vec.c -- 3-vectors of 16.16 fx (vec.h).  Checked: every result that does
+** not fit saturates and counts in fx_overflows.  Sums of products (dot,
+** cross, lerp) are formed exactly in a 66-bit accumulator from fx_mul64 and
+** rounded once (floor), so v3_dot(a, b) is floor(sum a_i*b_i / 2^16).
+*/
+#include "vec.h"
+
+#define U32_ALL ((zb_u32)0xFFFFFFFFUL)
+#define U32_TOP ((zb_u32)0x80000000UL)
+
+/* Exact sum of a few 64-bit products: value = top * 2^64 + hi * 2^32 + lo,
+** hi and lo unsigned.  Three products of magnitude <= 2^62 need 65 bits;
+** top (-3..3) holds the bits above 64. */
+typedef struct v3_acc {
+  int top;            /* bits 64 and up, signed */
+  zb_u32 hi, lo;      /* bits 32..63 and 0..31 */
+} v3_acc;
+
+/* ** acc += a*b (neg = 0) or acc -= a*b (neg != 0).  |a*b| <= 2^62, so the
+** negated product still fits 64-bit two's complement. */
+static void acc_mul(v3_acc *s, zb_i32 a, zb_i32 b, int neg)
+{
+  zb_u32 hi, lo, l;
+  fx_mul64(a, b, &hi, &lo);
+  if (neg) {
+    lo = (~lo + 1) & U32_ALL;
+    hi = (~hi + (lo == 0 ? 1 : 0)) & U32_ALL;
+  }
+  if (hi & U32_TOP) s->top--;                /* sign extension */
+  l = (s->lo + lo) & U32_ALL;
+  hi = (hi + (l < lo ? 1 : 0)) & U32_ALL;    /* carry into bit 32 */
+  if (hi == 0 && l < lo) {                   /* hi wrapped: 0xFFFFFFFF + 1 */
+    s->top++;
+  }
+  s->lo = l;
+  l = (s->hi + hi) & U32_ALL;
+  if (l < hi) s->top++;                      /* carry into bit 64 */
+  s->hi = l;
+}
+
+/* ** floor(acc / 2^16) saturated to 32 bits: fits iff the value is in
+** [-2^47, 2^47); the result is then bits 16..47, read as two's complement. */
+static fx acc_fx(const v3_acc *s)
+{
+  if (s->top == 0 ? s->hi >= 0x8000UL
+                  : s->top != -1 || s->hi < (zb_u32)0xFFFF8000UL) {
+    fx_overflows++;
+    return s->top < 0 ? FX_MIN : FX_MAX;
+  }
+  return fx_s32(((s->lo >> 16) | (s->hi << 16)) & U32_ALL);
+}
+
+static void acc_zero(v3_acc *s)
+{
+  s->top = 0;
+  s->hi = s->lo = 0;
+}
+
+v3 v3_make(fx x, fx y, fx z)
+{
+  v3 r;
+  r.x = x; r.y = y; r.z = z;
+  return r;
+}
+
+v3 v3_add(v3 a, v3 b)
+{
+  return v3_make(fx_add(a.x, b.x), fx_add(a.y, b.y), fx_add(a.z, b.z));
+}
+
+v3 v3_sub(v3 a, v3 b)
+{
+  return v3_make(fx_sub(a.x, b.x), fx_sub(a.y, b.y), fx_sub(a.z, b.z));
+}
+
+v3 v3_scale(v3 a, fx s)
+{
+  return v3_make(fx_mul(a.x, s), fx_mul(a.y, s), fx_mul(a.z, s));
+}
+
+v3 v3_neg(v3 a)
+{
+  return v3_make(fx_sub(0, a.x), fx_sub(0, a.y), fx_sub(0, a.z));
+}
+
+/* ** floor((ax*bx + ay*by + az*bz) / 2^16), the sum formed exactly. */
+fx v3_dot(v3 a, v3 b)
+{
+  v3_acc s;
+  acc_zero(&s);
+  acc_mul(&s, a.x, b.x, 0);
+  acc_mul(&s, a.y, b.y, 0);
+  acc_mul(&s, a.z, b.z, 0);
+  return acc_fx(&s);
+}
+
+/* ** One cross-product component: floor((p*q - r*t) / 2^16), exact. */
+static fx cross1(fx p, fx q, fx r, fx t)
+{
+  v3_acc s;
+  acc_zero(&s);
+  acc_mul(&s, p, q, 0);
+  acc_mul(&s, r, t, 1);
+  return acc_fx(&s);
+}
+
+v3 v3_cross(v3 a, v3 b)
+{
+  return v3_make(cross1(a.y, b.z, a.z, b.y),
+                 cross1(a.z, b.x, a.x, b.z),
+                 cross1(a.x, b.y, a.y, b.x));
+}
+
+/* ** a + (b - a) * t as floor((a*2^16 + b*t - a*t) / 2^16), exact: t = 0
+** gives a and t = FX_ONE gives b, bit for bit, with no intermediate
+** overflow even when b - a would not fit. */
+static fx lerp1(fx a, fx b, fx t)
+{
+  v3_acc s;
+  acc_zero(&s);
+  acc_mul(&s, a, FX_ONE, 0);
+  acc_mul(&s, b, t, 0);
+  acc_mul(&s, a, t, 1);
+  return acc_fx(&s);
+}
+
+v3 v3_lerp(v3 a, v3 b, fx t)
+{
+  return v3_make(lerp1(a.x, b.x, t), lerp1(a.y, b.y, t), lerp1(a.z, b.z, t));
+}
+
+static zb_u32 mag(fx a)
+{
+  return a < 0 ? ((zb_u32)0 - (zb_u32)a) & U32_ALL : (zb_u32)a;
+}
+
+/* ** Largest |component|; a component of FX_MIN saturates (and counts). */
+fx v3_maxabs(v3 a)
+{
+  zb_u32 m = mag(a.x);
+  if (mag(a.y) > m) m = mag(a.y);
+  if (mag(a.z) > m) m = mag(a.z);
+  if (m > (zb_u32)FX_MAX) {
+    fx_overflows++;
+    return FX_MAX;
+  }
+  return (fx)m;
+}
+
+/* ** Length from the exact 64-bit sum of squares S (raw units), so no square
+** can overflow: S is scaled down by the least power of four 4^k that brings
+** it below 2^31, then fx_sqrt(S / 4^k) = sqrt(S / 4^k * 2^16) and the
+** result is rescaled by 2^(k-8).  For k <= 8 (|a| < 256) this is
+** floor(sqrt(S)) within one unit; beyond, the relative error is < 2^-22.
+** |a| >= 32768 saturates. */
+static fx len_raw(v3 a)
+{
+  v3_acc s;
+  zb_u32 hi, lo, r;
+  int k = 0;
+  acc_zero(&s);
+  acc_mul(&s, a.x, a.x, 0);
+  acc_mul(&s, a.y, a.y, 0);
+  acc_mul(&s, a.z, a.z, 0);
+  hi = s.hi; lo = s.lo;                      /* top is 0: S < 3 * 2^62 */
+  if (hi >= 0x40000000UL) {                  /* S >= 2^62: |a| >= 32768 */
+    fx_overflows++;
+    return FX_MAX;
+  }
+  while (hi != 0 || lo >= U32_TOP) {         /* S / 4^k >= 2^31 */
+    lo = ((lo >> 2) | (hi << 30)) & U32_ALL;
+    hi >>= 2;
+    k++;
+  }
+  r = (zb_u32)fx_sqrt((fx)lo);
+  if (k <= 8) return (fx)(r >> (8 - k));
+  return (fx)((r << (k - 8)) & U32_ALL);     /* <= sqrt(S) < 2^31 */
+}
+
+fx v3_len(v3 a)
+{
+  return len_raw(a);
+}
+
+/* ** Unit vector: scale a by a power of two so its largest component lies
+** in [2^29, 2^30) (tiny vectors gain their bits back, huge ones cannot
+** overflow), then divide by the length.  Zero gives zero. */
+v3 v3_unit(v3 a)
+{
+  zb_u32 m = mag(a.x);
+  fx l;
+  if (mag(a.y) > m) m = mag(a.y);
+  if (mag(a.z) > m) m = mag(a.z);
+  if (m == 0) return a;
+  if (m >= 0x40000000UL) {
+    int s = m >= U32_TOP ? 2 : 1;
+    a = v3_make(fx_sar(a.x, s), fx_sar(a.y, s), fx_sar(a.z, s));
+  } else {
+    int s = 0;
+    while ((m << s) < 0x20000000UL) s++;
+    a = v3_make(fx_s32(((zb_u32)a.x << s) & U32_ALL),
+                fx_s32(((zb_u32)a.y << s) & U32_ALL),
+                fx_s32(((zb_u32)a.z << s) & U32_ALL));
+  }
+  l = len_raw(a);
+  return v3_make(fx_div(a.x, l), fx_div(a.y, l), fx_div(a.z, l));
+}
