@@ -1,0 +1,630 @@
+/*
+** plat_dos.c -- the DOS platform layer (plat.h) of ZBEM.COM: a tiny-model
+** .COM built by gcc -m16 (32-bit code in real mode, 386 or later, no FPU).
+**
+**   files    INT 21h handle calls.  DOS only sees 16-bit offsets in our
+**            segment, so every transfer goes through a buffer in the .COM
+**            segment (each open file has one; names use a shared one).
+**   memory   one XMS block (the largest free, allocated, locked, its
+**            linear address turned into a DS-relative 32-bit pointer:
+**            linear - DS*16), carved by a first-fit free list with 16-byte
+**            size headers.  Without XMS: conventional memory above the
+**            .COM's 64 KB.  Reached with 32-bit offsets, which needs
+**            unreal mode on real hardware (crt0.S: dos_unreal).
+**   clock    PIT channel 0 reprogrammed to mode 2 (rate unchanged, 18.2 Hz
+**            interrupts, monotonic count), latched and joined with the BIOS
+**            tick count at 0040:006C; restored to mode 3 on exit.
+**   console  INT 21h writes to handles 1 and 2, '\n' sent as CR LF.  When
+**            standard output is redirected to a file, error text goes there
+**            too (DOS shells cannot redirect handle 2).
+**   display  plat_show: VGA mode 13h, DAC and a centred blit.
+** plat_dos_start (called by crt0.S) parses the PSP command tail into
+** argc/argv, sets everything up, calls main and undoes it all.  The
+** file-scope variables are the platform's own books (one program, one
+** machine), not engine state.
+*/
+#include <stddef.h>
+#include "plat.h"
+
+/* ---- machine helpers (crt0.S) ---- */
+
+typedef struct dos_regs {
+  unsigned long eax, ebx, ecx, edx, esi, edi, es, flags;
+} dos_regs;
+
+void dos_int10(dos_regs *r);
+void dos_int16(dos_regs *r);
+void dos_int21(dos_regs *r);
+void dos_int2f(dos_regs *r);
+void dos_xms(dos_regs *r);
+int dos_unreal(void);
+void dos_iret(void);
+extern unsigned short dos_xms_entry[2];
+
+int main(int argc, char **argv);
+int plat_dos_start(void);
+int plat_show(const unsigned char *idx, int w, int h,
+              const unsigned char *dac);
+
+void *memset(void *d, int c, size_t n);
+void *memcpy(void *d, const void *s, size_t n);
+
+#define CARRY 1UL
+
+static unsigned long dos_ds(void)
+{
+  unsigned short s;
+  __asm__ __volatile__("movw %%ds, %0" : "=r"(s));
+  return s;
+}
+
+static void outb(unsigned port, unsigned v)
+{
+  __asm__ __volatile__("outb %b0, %w1" : : "a"(v), "Nd"(port));
+}
+
+static unsigned inb(unsigned port)
+{
+  unsigned char v;
+  __asm__ __volatile__("inb %w1, %b0" : "=a"(v) : "Nd"(port));
+  return v;
+}
+
+/* BIOS tick count (18.2 Hz) at linear 0x46C, through FS = 0. */
+static unsigned long bios_ticks(void)
+{
+  unsigned long t;
+  __asm__ __volatile__("movl %%fs:0x46c, %0" : "=r"(t));
+  return t;
+}
+
+/* ** A pointer to a fixed offset in our segment (PSP fields, video
+** memory), laundered through asm so that gcc does not treat the small
+** constant as a null-pointer offset. */
+static void *seg_ptr(unsigned long off)
+{
+  void *p;
+  __asm__("" : "=r"(p) : "0"(off));
+  return p;
+}
+
+static void regs_clear(dos_regs *r)
+{
+  memset(r, 0, sizeof *r);
+  r->es = dos_ds();
+}
+
+/* ** INT 21h; returns 0 when DOS sets the carry flag (error). */
+static int int21(dos_regs *r)
+{
+  dos_int21(r);
+  return (r->flags & CARRY) == 0;
+}
+
+/* ---- files ---- */
+
+#define PLAT_NFILES 4
+#define PLAT_FBUF 1024
+
+struct plat_file {
+  int used;                       /* slot taken                        */
+  int write;                      /* opened for writing                */
+  int failed;                     /* a write came back short           */
+  int eof;                        /* reads reached the end             */
+  unsigned handle;                /* DOS file handle                   */
+  unsigned pos, len;              /* read: next byte, bytes in buf;
+                                     write: bytes waiting in buf       */
+  unsigned char buf[PLAT_FBUF];   /* in our segment: DOS can reach it  */
+};
+
+static plat_file plat_files[PLAT_NFILES];
+static char plat_name[2][80];     /* file names for DOS (bounce)       */
+
+/* ** Copies a C string into a name bounce buffer; 0 if it is too long. */
+static int name_copy(int k, const char *s)
+{
+  int i;
+  for (i = 0; s[i] != '\0'; i++)
+    if (i >= (int)sizeof plat_name[k] - 1) return 0;
+  memcpy(plat_name[k], s, (size_t)i + 1);
+  return 1;
+}
+
+plat_file *plat_open(const char *name, int write)
+{
+  dos_regs r;
+  plat_file *f = NULL;
+  int i;
+  for (i = 0; i < PLAT_NFILES; i++)
+    if (!plat_files[i].used) { f = &plat_files[i]; break; }
+  if (f == NULL || !name_copy(0, name)) return NULL;
+  regs_clear(&r);
+  r.eax = write ? 0x3C00UL : 0x3D00UL;    /* create / open for reading */
+  r.edx = (unsigned long)plat_name[0];
+  if (!int21(&r)) return NULL;
+  f->used = 1;
+  f->write = write != 0;
+  f->failed = 0;
+  f->eof = 0;
+  f->handle = (unsigned)(r.eax & 0xFFFF);
+  f->pos = f->len = 0;
+  return f;
+}
+
+/* ** Sends the write buffer to DOS; marks the file failed when short. */
+static void file_flush(plat_file *f)
+{
+  dos_regs r;
+  if (f->len == 0) return;
+  regs_clear(&r);
+  r.eax = 0x4000;
+  r.ebx = f->handle;
+  r.ecx = f->len;
+  r.edx = (unsigned long)f->buf;
+  if (!int21(&r) || (r.eax & 0xFFFF) != f->len) f->failed = 1;
+  f->len = 0;
+}
+
+long plat_read(plat_file *f, void *buf, long n)
+{
+  unsigned char *d = (unsigned char *)buf;
+  long got = 0;
+  dos_regs r;
+  if (f == NULL || f->write || n < 0) return -1;
+  while (got < n) {
+    unsigned k;
+    if (f->pos == f->len) {
+      if (f->eof) break;
+      regs_clear(&r);
+      r.eax = 0x3F00;
+      r.ebx = f->handle;
+      r.ecx = PLAT_FBUF;
+      r.edx = (unsigned long)f->buf;
+      if (!int21(&r)) return got ? got : -1;
+      f->pos = 0;
+      f->len = (unsigned)(r.eax & 0xFFFF);
+      if (f->len == 0) { f->eof = 1; break; }
+    }
+    k = f->len - f->pos;
+    if ((long)k > n - got) k = (unsigned)(n - got);
+    memcpy(d + got, f->buf + f->pos, k);
+    f->pos += k;
+    got += k;
+  }
+  return got;
+}
+
+long plat_write(plat_file *f, const void *buf, long n)
+{
+  const unsigned char *s = (const unsigned char *)buf;
+  long put = 0;
+  if (f == NULL || !f->write || n < 0) return -1;
+  while (put < n) {
+    unsigned k = PLAT_FBUF - f->len;
+    if ((long)k > n - put) k = (unsigned)(n - put);
+    memcpy(f->buf + f->len, s + put, k);
+    f->len += k;
+    put += k;
+    if (f->len == PLAT_FBUF) file_flush(f);
+    if (f->failed) return put - (long)k;
+  }
+  return put;
+}
+
+int plat_close(plat_file *f)
+{
+  dos_regs r;
+  int ok;
+  if (f == NULL || !f->used) return 0;
+  if (f->write) file_flush(f);
+  ok = !f->failed;
+  regs_clear(&r);
+  r.eax = 0x3E00;
+  r.ebx = f->handle;
+  if (!int21(&r)) ok = 0;
+  f->used = 0;
+  return ok;
+}
+
+int plat_remove(const char *name)
+{
+  dos_regs r;
+  if (!name_copy(0, name)) return 0;
+  regs_clear(&r);
+  r.eax = 0x4100;
+  r.edx = (unsigned long)plat_name[0];
+  return int21(&r);
+}
+
+/* ** DOS rename (56h) refuses an existing target: remove it first. */
+int plat_rename(const char *from, const char *to)
+{
+  dos_regs r;
+  plat_remove(to);
+  if (!name_copy(0, from) || !name_copy(1, to)) return 0;
+  regs_clear(&r);
+  r.eax = 0x5600;
+  r.edx = (unsigned long)plat_name[0];
+  r.edi = (unsigned long)plat_name[1];
+  return int21(&r);
+}
+
+/* ---- memory ---- */
+
+/* Block header, 16 bytes so that every pointer handed out is 16-aligned.
+** size: whole block with header; req: bytes asked for (books, like
+** plat_std.c); next: free list link (address order); magic: in use. */
+typedef struct mem_blk {
+  unsigned long size, req;
+  struct mem_blk *next;
+  unsigned long magic;
+} mem_blk;
+
+#define MEM_HDR 16UL
+#define MEM_MAGIC 0x5A42454DUL
+#define MEM_FREE 0x46524545UL
+
+static mem_blk *mem_list = NULL;      /* free blocks, address order       */
+static unsigned long mem_total = 0;   /* bytes of the arena               */
+static unsigned long mem_n_inuse = 0, mem_n_peak = 0, mem_n_fail = 0;
+static unsigned mem_xms = 0;          /* XMS handle, 0: none              */
+
+/* ** First fit; splits the block when the rest can hold a header and 16
+** bytes.  The plat_fail_after countdown fails a chosen allocation. */
+void *plat_alloc(unsigned long n)
+{
+  mem_blk *b, **pb;
+  unsigned long need;
+  if (mem_n_fail != 0) {
+    mem_n_fail--;
+    if (mem_n_fail == 0) return NULL;
+  }
+  if (n > mem_total) return NULL;
+  need = MEM_HDR + ((n + 15UL) & ~15UL);
+  if (n == 0) need += 16;
+  for (pb = &mem_list; (b = *pb) != NULL; pb = &b->next) {
+    if (b->size < need) continue;
+    if (b->size - need >= 2 * MEM_HDR) {
+      mem_blk *t = (mem_blk *)(void *)((unsigned char *)b + need);
+      t->size = b->size - need;
+      t->next = b->next;
+      t->magic = MEM_FREE;
+      b->size = need;
+      *pb = t;
+    } else {
+      *pb = b->next;
+    }
+    b->req = n;
+    b->magic = MEM_MAGIC;
+    b->next = NULL;
+    mem_n_inuse += n;
+    if (mem_n_inuse > mem_n_peak) mem_n_peak = mem_n_inuse;
+    return (unsigned char *)b + MEM_HDR;
+  }
+  return NULL;
+}
+
+/* ** Returns the block to the address-ordered list and merges it with
+** free neighbours.  A pointer without the magic is ignored. */
+void plat_free(void *p)
+{
+  mem_blk *b, *prev = NULL, *cur;
+  if (p == NULL) return;
+  b = (mem_blk *)(void *)((unsigned char *)p - MEM_HDR);
+  if (b->magic != MEM_MAGIC) {
+    plat_err("plat_free: bad pointer\n");
+    return;
+  }
+  b->magic = MEM_FREE;
+  mem_n_inuse -= b->req;
+  for (cur = mem_list; cur != NULL && cur < b; cur = cur->next) prev = cur;
+  b->next = cur;
+  if (cur != NULL && (unsigned char *)b + b->size == (unsigned char *)cur) {
+    b->size += cur->size;
+    b->next = cur->next;
+  }
+  if (prev == NULL) {
+    mem_list = b;
+  } else if ((unsigned char *)prev + prev->size == (unsigned char *)b) {
+    prev->size += b->size;
+    prev->next = b->next;
+  } else {
+    prev->next = b;
+  }
+}
+
+unsigned long plat_peak(void) { return mem_n_peak; }
+unsigned long plat_inuse(void) { return mem_n_inuse; }
+void plat_fail_after(unsigned long n) { mem_n_fail = n; }
+
+/* ** The arena: the largest free XMS block (locked, A20 on), else the
+** conventional memory between our segment's end and the top of memory
+** (PSP word 2).  Returns bytes available, 0: none. */
+static unsigned long mem_init(void)
+{
+  dos_regs r;
+  unsigned long lin = 0, size = 0, ds16 = dos_ds() * 16UL;
+  regs_clear(&r);
+  r.eax = 0x4300;
+  dos_int2f(&r);
+  if ((r.eax & 0xFF) == 0x80) {
+    regs_clear(&r);
+    r.eax = 0x4310;
+    dos_int2f(&r);
+    dos_xms_entry[0] = (unsigned short)(r.ebx & 0xFFFF);
+    dos_xms_entry[1] = (unsigned short)(r.es & 0xFFFF);
+    regs_clear(&r);
+    r.eax = 0x0500;                         /* local enable A20 */
+    dos_xms(&r);
+    regs_clear(&r);
+    r.eax = 0x0800;                         /* largest free block, KB */
+    dos_xms(&r);
+    size = r.eax & 0xFFFF;
+    if (size > 0) {
+      unsigned long kb = size;
+      regs_clear(&r);
+      r.eax = 0x0900;
+      r.edx = kb;
+      dos_xms(&r);
+      if ((r.eax & 0xFFFF) == 1) {
+        mem_xms = (unsigned)(r.edx & 0xFFFF);
+        regs_clear(&r);
+        r.eax = 0x0C00;
+        r.edx = mem_xms;
+        dos_xms(&r);
+        if ((r.eax & 0xFFFF) == 1) {
+          lin = ((r.edx & 0xFFFF) << 16) | (r.ebx & 0xFFFF);
+          size = kb * 1024UL;
+        } else {
+          regs_clear(&r);
+          r.eax = 0x0A00;
+          r.edx = mem_xms;
+          dos_xms(&r);
+          mem_xms = 0;
+        }
+      }
+    }
+  }
+  if (mem_xms == 0) {                       /* conventional memory */
+    unsigned long top = *(const unsigned short *)seg_ptr(2) * 16UL;
+    lin = ds16 + 0x10000UL;
+    size = top > lin ? top - lin : 0;
+  }
+  if (size < 4 * MEM_HDR) return 0;
+  lin = (lin + 15UL) & ~15UL;
+  size = (size - 16UL) & ~15UL;
+  mem_list = (mem_blk *)(lin - ds16);
+  mem_list->size = size;
+  mem_list->next = NULL;
+  mem_list->magic = MEM_FREE;
+  mem_total = size;
+  return size;
+}
+
+static void mem_fini(void)
+{
+  dos_regs r;
+  if (mem_xms == 0) return;
+  regs_clear(&r);
+  r.eax = 0x0D00;
+  r.edx = mem_xms;
+  dos_xms(&r);
+  regs_clear(&r);
+  r.eax = 0x0A00;
+  r.edx = mem_xms;
+  dos_xms(&r);
+  regs_clear(&r);
+  r.eax = 0x0600;                           /* local disable A20 */
+  dos_xms(&r);
+  mem_xms = 0;
+}
+
+/* ---- clock ---- */
+
+static unsigned long clk_t0 = 0;      /* BIOS ticks at start              */
+static unsigned long clk_last = 0;    /* last value returned              */
+
+static void clk_init(void)
+{
+  __asm__ __volatile__("cli");
+  outb(0x43, 0x34);                   /* channel 0, lo/hi, mode 2, binary */
+  outb(0x40, 0);
+  outb(0x40, 0);                      /* 65536: the BIOS rate, 18.2 Hz    */
+  __asm__ __volatile__("sti");
+  clk_t0 = bios_ticks();
+}
+
+static void clk_fini(void)
+{
+  __asm__ __volatile__("cli");
+  outb(0x43, 0x36);                   /* back to mode 3, as the BIOS set it */
+  outb(0x40, 0);
+  outb(0x40, 0);
+  __asm__ __volatile__("sti");
+}
+
+/* ** Microseconds since start: ticks * 65536 + PIT counts elapsed, at
+** 1193182 Hz (54925.493 us per tick, 0.838096 us per count), computed in
+** 32 bits.  The tick count is read before and after the latch so that a
+** tick in between is not mixed in; non-decreasing by construction. */
+unsigned long plat_us(void)
+{
+  unsigned long t1, t2, dt, sub, us;
+  do {
+    t1 = bios_ticks();
+    outb(0x43, 0x00);
+    sub = inb(0x40);
+    sub |= (unsigned long)inb(0x40) << 8;
+    t2 = bios_ticks();
+  } while (t1 != t2);
+  sub = (65536UL - sub) & 0xFFFFUL;
+  dt = t1 - clk_t0;
+  us = dt * 54925UL + dt * 493UL / 1000UL + sub * 8381UL / 10000UL;
+  if (us < clk_last && clk_last - us < 100000UL) us = clk_last;
+  clk_last = us;
+  return us;
+}
+
+/* ---- console ---- */
+
+static int con_both = 0;              /* stdout is a file: errors there too */
+
+/* ** Device information word of a handle (IOCTL 4400h), -1 on error. */
+static long con_info(unsigned handle)
+{
+  dos_regs r;
+  regs_clear(&r);
+  r.eax = 0x4400;
+  r.ebx = handle;
+  if (!int21(&r)) return -1;
+  return (long)(r.edx & 0xFFFF);
+}
+
+/* ** Writes a string to a DOS handle through a bounce buffer, '\n' as
+** CR LF. */
+static void con_write(unsigned handle, const char *s)
+{
+  char buf[130];
+  dos_regs r;
+  while (*s != '\0') {
+    unsigned n = 0;
+    while (*s != '\0' && n < 128) {
+      if (*s == '\n') buf[n++] = '\r';
+      buf[n++] = *s++;
+    }
+    regs_clear(&r);
+    r.eax = 0x4000;
+    r.ebx = handle;
+    r.ecx = n;
+    r.edx = (unsigned long)buf;
+    int21(&r);
+  }
+}
+
+void plat_out(const char *s)
+{
+  con_write(1, s);
+}
+
+void plat_err(const char *s)
+{
+  con_write(2, s);
+  if (con_both) con_write(1, s);
+}
+
+int plat_err_tty(void)
+{
+  long i = con_info(2);
+  return i >= 0 && (i & 0x80) != 0 && (i & 0x03) != 0;
+}
+
+/* ---- display ---- */
+
+static int vga_on = 0;                /* mode 13h set by plat_show */
+
+static void vga_mode(unsigned m)
+{
+  dos_regs r;
+  regs_clear(&r);
+  r.eax = m;
+  dos_int10(&r);
+}
+
+/* ** Shows a w x h image of palette indices in VGA mode 13h (320x200,
+** centred, cropped when larger), with dac: 256 x (r, g, b), 6-bit.  The
+** first call sets the mode; idx == NULL returns to text mode. */
+int plat_show(const unsigned char *idx, int w, int h,
+              const unsigned char *dac)
+{
+  unsigned char *scr = (unsigned char *)seg_ptr(0xA0000UL - dos_ds() * 16UL);
+  int x0, y0, sx, sy, cw, ch, y, i;
+  if (idx == NULL) {
+    if (vga_on) vga_mode(0x0003);
+    vga_on = 0;
+    return 1;
+  }
+  if (w <= 0 || h <= 0 || dac == NULL) return 0;
+  if (!vga_on) { vga_mode(0x0013); vga_on = 1; }
+  outb(0x3C8, 0);
+  for (i = 0; i < 768; i++) outb(0x3C9, dac[i] & 63);
+  cw = w < 320 ? w : 320;
+  ch = h < 200 ? h : 200;
+  x0 = (320 - cw) / 2;
+  y0 = (200 - ch) / 2;
+  sx = (w - cw) / 2;
+  sy = (h - ch) / 2;
+  for (y = 0; y < ch; y++)
+    memcpy(scr + (unsigned long)(y0 + y) * 320UL + (unsigned long)x0,
+           idx + (unsigned long)(sy + y) * (unsigned long)w
+               + (unsigned long)sx, (size_t)cw);
+  return 1;
+}
+
+/* ---- start-up ---- */
+
+#define ARG_MAX 32
+
+/* ** Splits the PSP command tail (length at 80h, text from 81h, CR ends
+** it) into words; double quotes group a word with spaces. */
+static int args_parse(char *tail, char **argv)
+{
+  const unsigned char *psp = (const unsigned char *)seg_ptr(0x80);
+  unsigned len = psp[0], i;
+  int argc = 1;
+  char *p = tail;
+  if (len > 126) len = 126;
+  for (i = 0; i < len && psp[1 + i] != '\r'; i++) tail[i] = (char)psp[1 + i];
+  tail[i] = '\0';
+  argv[0] = (char *)"ZBEM";
+  while (argc < ARG_MAX - 1) {
+    char *o;
+    int q = 0;
+    while (*p == ' ' || *p == '\t') p++;
+    if (*p == '\0') break;
+    argv[argc++] = o = p;
+    while (*p != '\0' && (q || (*p != ' ' && *p != '\t'))) {
+      if (*p == '"') q = !q; else *o++ = *p;
+      p++;
+    }
+    if (*p != '\0') p++;
+    *o = '\0';
+  }
+  argv[argc] = NULL;
+  return argc;
+}
+
+/* ** Called by crt0.S: sets up unreal mode, memory, clock, Ctrl-C; runs
+** main; restores PIT, XMS, video.  Returns the exit code. */
+int plat_dos_start(void)
+{
+  static char tail[128];
+  static char *argv[ARG_MAX];
+  dos_regs r;
+  int argc, rc;
+  long info;
+  argc = args_parse(tail, argv);
+  info = con_info(1);
+  con_both = info >= 0 && (info & 0x80) == 0;
+  if (!dos_unreal()) {
+    plat_err("ZBEM: the CPU is in V86 mode (EMM386?): needs real mode\n");
+    return 3;
+  }
+  regs_clear(&r);
+  r.eax = 0x2523;                     /* Ctrl-C: ignored */
+  r.edx = (unsigned long)dos_iret;
+  int21(&r);
+  if (mem_init() == 0) {
+    plat_err("ZBEM: no memory beyond the 64 KB segment\n");
+    return 3;
+  }
+  clk_init();
+  rc = main(argc, argv);
+  clk_fini();
+  mem_fini();
+  if (vga_on) {
+    regs_clear(&r);                   /* wait for a key, then text mode */
+    dos_int16(&r);
+    plat_show(NULL, 0, 0, NULL);
+  }
+  return rc;
+}

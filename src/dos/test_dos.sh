@@ -1,0 +1,117 @@
+#!/bin/sh
+# test_dos.sh -- runs the DOS build headless in DOSBox (DOS.md): the
+# platform self-test DOSTEST.COM, then ZBEM.COM on each scene, and checks
+# that every PCX it writes is bit-identical to the hosted ./zbem's render of
+# the same scene with the same options.  One DOSBox session for everything
+# (start-up costs ~0.6 s).  Closes with "dos: N passed, N failed".
+# Environment (dos.mk sets them): DOS_B (build dir), DOS_TEST_SCENES,
+# DOS_TEST_OPTS (options for both programs), DOSBOX_CYCLES (fixed N).
+B=${DOS_B:-build/dos}
+N=${DOSBOX_CYCLES:-100000}
+SCENES=${DOS_TEST_SCENES-$(ls test/golden/*.nff scenes/*.nff 2>/dev/null)}
+OPTS=${DOS_TEST_OPTS-}
+P=0; F=0
+ok() { echo "$1... ok"; P=$((P + 1)); }
+bad() { echo "$1... FAILED: $2"; F=$((F + 1)); }
+finish() { echo "dos: $P passed, $F failed"; [ "$F" -eq 0 ]; exit $?; }
+
+if ! command -v dosbox >/dev/null 2>&1; then
+  bad "dosbox installed" "no dosbox on PATH"; finish
+fi
+if [ ! -f "$B/DOSTEST.COM" ]; then
+  bad "DOSTEST.COM built" "missing (make dostest)"; finish
+fi
+run=$B/run
+rm -rf "$run"; mkdir -p "$run/home"
+run=$(cd "$run" && pwd)
+cp "$B/DOSTEST.COM" "$run/"
+{
+  echo "mount c \"$run\""
+  echo "c:"
+  echo "DOSTEST.COM a \"b c\" d > DOSTEST.OUT"
+} > "$run/auto.txt"
+
+withzbem=0
+if [ -f src/main.c ] || [ -f ZBEM.COM ]; then
+  if [ ! -f ZBEM.COM ] || [ ! -x ./zbem ]; then
+    bad "ZBEM.COM and zbem built" "missing (make dos zbem)"
+  else
+    withzbem=1
+    cp ZBEM.COM "$run/"
+    i=0
+    for s in $SCENES; do
+      i=$((i + 1))
+      cp "$s" "$run/S$i.NFF"
+      echo "ZBEM.COM $OPTS -o S$i.PCX S$i.NFF > S$i.OUT" >> "$run/auto.txt"
+    done
+  fi
+fi
+echo "exit" >> "$run/auto.txt"
+
+cat > "$run/box.conf" <<EOC
+[sdl]
+fullscreen=false
+[dosbox]
+memsize=16
+[cpu]
+core=normal
+cputype=486_slow
+cycles=fixed $N
+[mixer]
+nosound=true
+[sblaster]
+sbtype=none
+[gus]
+gus=false
+[speaker]
+pcspeaker=false
+tandy=off
+disney=false
+[midi]
+mpu401=none
+[dos]
+xms=true
+ems=false
+umb=true
+[autoexec]
+$(cat "$run/auto.txt")
+EOC
+
+HOME=$run/home SDL_VIDEODRIVER=dummy SDL_AUDIODRIVER=dummy \
+  timeout 1800 dosbox -conf "$run/box.conf" > "$run/dosbox.log" 2>&1
+rc=$?
+[ $rc -eq 0 ] && ok "dosbox ran (cycles fixed $N)" || bad "dosbox ran" "exit $rc"
+
+# DOS may have written the names in any case.
+dosfile() { find "$run" -maxdepth 1 -iname "$1" | head -n 1; }
+
+out=$(dosfile DOSTEST.OUT)
+if [ -z "$out" ]; then
+  bad "DOSTEST.COM output" "no DOSTEST.OUT"
+else
+  tr -d '\r' < "$out" | sed 's/^/  /'
+  last=$(tr -d '\r' < "$out" | grep -E '^[0-9]+ passed, [0-9]+ failed' | tail -n 1)
+  case "$last" in
+    *" passed, 0 failed") ok "DOSTEST.COM ($last)" ;;
+    "") bad "DOSTEST.COM" "no closing line" ;;
+    *) bad "DOSTEST.COM" "$last" ;;
+  esac
+fi
+
+if [ $withzbem -eq 1 ]; then
+  i=0
+  for s in $SCENES; do
+    i=$((i + 1))
+    name="ZBEM.COM $(basename "$s") $OPTS"
+    o=$(dosfile "S$i.OUT"); [ -n "$o" ] && tr -d '\r' < "$o" | sed 's/^/  /'
+    d=$(dosfile "S$i.PCX")
+    ./zbem $OPTS -o "$run/h$i.pcx" "$s" > "$run/h$i.out" 2>&1
+    hr=$?
+    if [ $hr -ne 0 ]; then bad "$name" "hosted ./zbem failed ($hr)"
+    elif [ -z "$d" ]; then bad "$name" "no PCX written in DOSBox"
+    elif cmp -s "$d" "$run/h$i.pcx"; then ok "$name: PCX bit-identical to hosted"
+    else bad "$name" "PCX differs from hosted ($(cmp "$d" "$run/h$i.pcx" | head -n 1))"
+    fi
+  done
+fi
+finish
