@@ -23,9 +23,9 @@ typedef unsigned long zb_u32;
 #error "zbem needs a 32-bit int or long"
 #endif
 
-/* Largest image side accepted (keeps screen coordinates in 28.4 range). */
+/* Largest image side accepted (keeps 28.4 edge products below 2^31). */
 #ifndef ZB_MAX_RES
-#define ZB_MAX_RES 2048
+#define ZB_MAX_RES 1024
 #endif
 
 /* Default quality knobs (the scene's 'quality' statement and -q override). */

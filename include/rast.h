@@ -1,0 +1,76 @@
+/*
+** rast.h -- scan conversion (rast_*).
+**
+** Conventions (the same for the camera, the shadow-buffer faces and the
+** environment-map faces):
+**   camera space: x right, y down, z forward (right-handed), eye at 0;
+**   screen: pixel (i, j) covers [i, i+1) x [j, j+1), centre (i+.5, j+.5),
+**   (0, 0) top-left; x_s = cx + f x / z, y_s = cy + f y / z.
+**   Vertices are snapped to 28.4 subpixel units (1/16 pixel).
+**   Fill rule: top-left.  A pixel belongs to a triangle when its centre is
+**   strictly inside, or on a left edge, or on a horizontal top edge; so
+**   triangles sharing an edge never both cover a pixel and leave no gap.
+** Depth: q = near / z in 2.30 (1 at the near plane, smaller is farther).
+** For a plane n.p = dc (camera space), 1/z = (n . dir) / dc with
+** dir = ((x_s-cx)/f, (y_s-cy)/f, 1), linear in the screen: L(i,j) =
+** L00 + i*Lx + j*Ly exactly in 6.26 integers (rounded once per triangle),
+** and q = L * kdm / 2^ksh (one 32x32 multiply a pixel).
+*/
+#ifndef RAST_H
+#define RAST_H
+
+#include "vec.h"
+
+typedef struct rast_view {
+  v3 eye, right, down, fwd;   /* world; unit, right-handed                 */
+  fx f;                       /* focal length in pixels (16.16)            */
+  fx cx, cy;                  /* principal point in pixels (16.16)         */
+  int w, h;                   /* pixels                                    */
+  fx near;                    /* near plane distance (16.16, > 0)          */
+  fx ga[4];                   /* guard-band clip slopes: left right top bottom */
+  unsigned long ntris;        /* statistics: triangles given,               */
+  unsigned long nspans;       /*   spans emitted,                           */
+  unsigned long nedgeon;      /*   triangles skipped as edge-on to the eye  */
+} rast_view;
+
+typedef struct rast_poly {    /* what a span function gets per triangle    */
+  zb_i32 L00, Lx, Ly;         /* 6.26: n . dir at pixel centres            */
+  zb_i32 kdm;                 /* near / dc scaled by 2^kt                  */
+  int ksh;                    /* q30 = L * kdm >> ksh                      */
+  fx dc;                      /* plane offset in camera space (16.16)      */
+  int tri;                    /* the caller's triangle id                  */
+  void *ctx;                  /* the caller's state                        */
+} rast_poly;
+
+/* Called once per span: pixels x0 <= x < x1 of row y, x0 < x1. */
+typedef void (*rast_span_fn)(const rast_poly *p, int y, int x0, int x1);
+
+/* A view from eye along fwd with the given down vector hint; fov: full
+** vertical angle in degrees; 0 if the view cannot be set up. */
+int rast_setup(rast_view *v, v3 eye, v3 fwd, v3 up, fx fovdeg, int w, int h,
+               fx near);
+/* One of the 6 faces of a cube map at eye: face 0..5 = +x -x +y -y +z -z,
+** 90 degrees, n x n texels. */
+void rast_cube_face(rast_view *v, v3 eye, int face, int n, fx near);
+/* Cube face and face-camera coordinates of direction d (from the cube's
+** centre): returns the face; *cam = d in that face's camera space. */
+int rast_cube_dir(v3 d, v3 *cam);
+/* Camera-space coordinates of world point p. */
+v3 rast_to_cam(const rast_view *v, v3 p);
+/* Scan-converts the world triangle (a, b, c) with world plane n.p = d.
+** cull: skip it when the eye is on the back side of n.  Returns the number
+** of spans emitted (0 when culled or clipped away). */
+int rast_tri(rast_view *v, v3 a, v3 b, v3 c, v3 n, fx d, int cull,
+             rast_span_fn fn, int tri, void *ctx);
+/* The scan conversion itself: the screen triangle X, Y in 28.4 units
+** (any order), spans clipped to the view. */
+int rast_scan(rast_view *v, const rast_poly *p, const zb_i32 *X,
+              const zb_i32 *Y, rast_span_fn fn);
+/* q (2.30) of the triangle at pixel (x, y). */
+zb_i32 rast_q(const rast_poly *p, int x, int y);
+/* Camera z (16.16) of the triangle at pixel (x, y). */
+fx rast_z(const rast_poly *p, int x, int y);
+/* World direction (unnormalised, fwd component 1) through pixel centre. */
+v3 rast_dir(const rast_view *v, int x, int y);
+
+#endif

@@ -1,0 +1,53 @@
+/*
+** rnd.h -- the renderer: plan, passes and final image (rnd_*).
+**
+** Passes (DESIGN.md section 3): 0 plan, 1 environment maps, 2 per light
+** shadow buffer (+ light pass), 3 camera visibility and shading,
+** 4 display.  All state travels in one rnd_ctx.
+*/
+#ifndef RND_H
+#define RND_H
+
+#include "scn.h"
+#include "tess.h"
+#include "rast.h"
+
+enum { RND_P_TESS, RND_P_ZEM, RND_P_SHADOW, RND_P_LIGHT, RND_P_VIS,
+       RND_P_SHADE, RND_P_NUM };
+
+typedef struct rnd_opts {
+  int w, h;               /* image size                                  */
+  scn_quality q;          /* quality knobs in force                      */
+  int effects;            /* SCN_FX_* in force                           */
+  int progress;           /* 1: progress line on the console             */
+} rnd_opts;
+
+typedef struct rnd_stats {
+  unsigned long us[RND_P_NUM];   /* microseconds per pass                */
+  unsigned long tris, dropped, spans, edgeon;
+  unsigned long pixels;          /* pixels covered by a surface          */
+  unsigned long shadow_faces, shadow_faces_skipped, shadow_writes;
+  unsigned long shadow_tests;
+  int lights_used;
+  unsigned long overflows;       /* fx_overflows at the end              */
+} rnd_stats;
+
+typedef struct rnd_ctx {
+  const scn_scene *s;
+  rnd_opts o;
+  tess_mesh mesh;
+  rast_view cam;
+  zb_i32 *zq;             /* w*h camera depth q (2.30), 0: nothing     */
+  int *ztri;              /* w*h triangle seen, -1: background         */
+  fx *rgb;                /* w*h*3 linear radiance, internal units     */
+  short *mat;             /* w*h material, -1: background              */
+  rnd_stats st;
+} rnd_ctx;
+
+/* Renders s with options o into r (buffers allocated; rnd_free frees).
+** 0 on failure with a message in err. */
+int rnd_render(rnd_ctx *r, const scn_scene *s, const rnd_opts *o,
+               char *err, int n);
+void rnd_free(rnd_ctx *r);
+
+#endif

@@ -1,0 +1,61 @@
+/*
+** tess.h -- tessellation of the scene into triangles (tess_*).
+**
+** Every primitive becomes triangles whose vertices carry the analytic (or,
+** for pp meshes, given) unit normal and the shape operator of the surface
+** as a symmetric 3x3 world-space tensor K = sum k_i e_i e_i^T over the
+** principal directions e_i (DESIGN.md section 4): k > 0 where the surface
+** is concave on the side its normal points to.  Storing the tensor in
+** world space lets it be interpolated across a triangle without aligning
+** tangent frames; it is projected into the (t, s) frame per pixel.
+** Formats: positions and normals 16.16 (normals unit); K in 16.16 (1/R).
+*/
+#ifndef TESS_H
+#define TESS_H
+
+#include "scn.h"
+
+enum { TK_XX, TK_YY, TK_ZZ, TK_XY, TK_XZ, TK_YZ };
+
+typedef struct tess_vert {
+  v3 p;                /* canonical position                         */
+  v3 n;                /* unit normal, towards the visible/reflecting side */
+  fx k[6];             /* shape operator, TK_* order                  */
+} tess_vert;
+
+enum {                 /* tess_tri.flags */
+  TT_TWOSIDED = 1,     /* visible (and reflecting) from both sides    */
+  TT_SLIVER = 2,       /* too thin for barycentrics: flat attributes  */
+  TT_MIRROR = 4,       /* material has ks > 0                         */
+  TT_CULL = 8          /* the camera sees only the normal side        */
+};
+
+typedef struct tess_tri {
+  int v[3];            /* vertex indices                              */
+  int mat;             /* material index                              */
+  int prim;            /* primitive index in the scene                */
+  int refl;            /* reflector index, -1 if not a mirror         */
+  int flags;           /* TT_*                                        */
+  v3 n;                /* unit facet normal (same side as vertex normals) */
+  fx d;                /* plane: n . p = d                            */
+  v3 g1, g2;           /* barycentrics: b1 = (P-P0).g1, b2 = (P-P0).g2 */
+} tess_tri;
+
+typedef struct tess_mesh {
+  tess_vert *verts; int nverts;
+  tess_tri *tris;   int ntris;
+  int nrefl;           /* reflectors: primitives with ks > 0 that kept triangles */
+  int *refl_prim;      /* reflector -> primitive                      */
+  int ndropped;        /* degenerate triangles dropped                */
+} tess_mesh;
+
+/* Builds the mesh with n segments around curved primitives (>= 3).
+** 0 on out of memory. */
+int tess_build(const scn_scene *s, int n, tess_mesh *m);
+void tess_free(tess_mesh *m);
+/* Interpolated unit normal and shape operator at P on triangle t
+** (Phong).  curv 0: the triangle's mean tensor instead (per facet). */
+void tess_interp(const tess_mesh *m, const tess_tri *t, v3 P, int curv,
+                 v3 *n, fx k[6]);
+
+#endif

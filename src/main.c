@@ -1,0 +1,215 @@
+/*
+** main.c -- the zbem command line.  The only file that decides the exit
+** status: 0 done, 1 failed (I/O, memory), 2 bad input or usage.
+*/
+#include "rnd.h"
+#include "pal.h"
+#include "img.h"
+#include "plat.h"
+#include "fmt.h"
+
+static const char *const usage[] = {
+"usage: zbem [options] SCENE.nff\n",
+"  -o FILE         output image format by extension: .pcx .bmp .ppm\n",
+"                  (default: SCENE with .pcx, in the current folder)\n",
+"  -s WxH          image size (default: the scene's resolution)\n",
+"  -q KEY=VALUE    quality knob, repeatable: shadow=N zem=N tess=N\n",
+"                  curv=on|off palette=ramps|median dither=on|off filter=N\n",
+"  --effects LIST  comma-separated: shadows,caustics,reflections,highlights\n",
+"                  (or all, none) replaces the scene's 'effects'\n",
+"  --raw FILE.pfm  also write the linear radiance as PFM\n",
+"  --stats         per-pass times, counts, peak memory, overflows on stderr\n",
+"  --quiet         no warnings or progress\n",
+"  --help          this text\n",
+  0
+};
+
+static void print_usage(int to_err)
+{
+  int i;
+  for (i = 0; usage[i]; i++) (to_err ? plat_err : plat_out)(usage[i]);
+}
+
+typedef struct cli {
+  const char *scene, *out, *raw;
+  int w, h, stats, quiet, effects;
+  const char *qkv[32];
+  int nq;
+} cli;
+
+static int parse_size(const char *s, int *w, int *h)
+{
+  long a = 0, b = 0;
+  int i = 0;
+  if (s[i] < '0' || s[i] > '9') return 0;
+  while (s[i] >= '0' && s[i] <= '9' && a < 100000) a = a * 10 + (s[i++] - '0');
+  if (s[i] != 'x' && s[i] != 'X') return 0;
+  i++;
+  if (s[i] < '0' || s[i] > '9') return 0;
+  while (s[i] >= '0' && s[i] <= '9' && b < 100000) b = b * 10 + (s[i++] - '0');
+  if (s[i] || a < 1 || b < 1 || a > ZB_MAX_RES || b > ZB_MAX_RES) return 0;
+  *w = (int)a; *h = (int)b;
+  return 1;
+}
+
+static int streq(const char *a, const char *b)
+{
+  while (*a && *a == *b) { a++; b++; }
+  return *a == *b;
+}
+
+static int bad(const char *msg, const char *arg)
+{
+  fmt_err("zbem: %s '%s'\n", msg, arg);
+  print_usage(1);
+  return 2;
+}
+
+static int parse_args(cli *c, int argc, char **argv)
+{
+  int i;
+  c->scene = c->out = c->raw = 0;
+  c->w = c->h = 0; c->stats = c->quiet = 0; c->effects = -1; c->nq = 0;
+  for (i = 1; i < argc; i++) {
+    const char *a = argv[i];
+    int more = i + 1 < argc;
+    if (streq(a, "--help") || streq(a, "-h")) { print_usage(0); return 1; }
+    else if (streq(a, "-o") && more) c->out = argv[++i];
+    else if (streq(a, "--raw") && more) c->raw = argv[++i];
+    else if (streq(a, "-s") && more) {
+      if (!parse_size(argv[++i], &c->w, &c->h)) return bad("bad size", argv[i]);
+    } else if (streq(a, "-q") && more) {
+      if (c->nq >= 32) return bad("too many -q", argv[i + 1]);
+      c->qkv[c->nq++] = argv[++i];
+    } else if (streq(a, "--effects") && more) {
+      c->effects = scn_parse_effects(argv[++i]);
+      if (c->effects < 0) return bad("bad effects list", argv[i]);
+    } else if (streq(a, "--stats")) c->stats = 1;
+    else if (streq(a, "--quiet")) c->quiet = 1;
+    else if (a[0] == '-' && a[1]) return bad("unknown option or missing value", a);
+    else if (c->scene) return bad("more than one scene", a);
+    else c->scene = a;
+  }
+  if (!c->scene) { fmt_err("zbem: no scene given\n"); print_usage(1); return 2; }
+  return 0;
+}
+
+/* ** SCENE path -> basename with .pcx (into buf). */
+static const char *default_out(const char *scene, char *buf, int n)
+{
+  const char *b = scene, *p;
+  int k = 0, dot = -1;
+  for (p = scene; *p; p++) if (*p == '/' || *p == '\\' || *p == ':') b = p + 1;
+  for (p = b; *p && k < n - 5; p++, k++) { buf[k] = *p; if (*p == '.') dot = k; }
+  if (dot > 0) k = dot;
+  buf[k++] = '.'; buf[k++] = 'p'; buf[k++] = 'c'; buf[k++] = 'x'; buf[k] = 0;
+  return buf;
+}
+
+static void print_stats(const cli *c, const rnd_ctx *r, const pal_image *im,
+                        unsigned long us_pal, unsigned long us_write)
+{
+  static const char *names[RND_P_NUM] = {
+    "tessellate", "environment maps", "shadow buffers", "light pass",
+    "visibility", "shading" };
+  const rnd_stats *st = &r->st;
+  unsigned long tot = us_pal;
+  int i;
+  fmt_err("zbem: %s %dx%d: %lu triangles (%lu degenerate dropped), "
+          "%d lights, %d reflectors\n", c->scene, r->o.w, r->o.h, st->tris,
+          st->dropped, r->s->nlights, r->mesh.nrefl);
+  for (i = 0; i < RND_P_NUM; i++) {
+    fmt_err("  pass %-17s %8lu us\n", names[i], st->us[i]);
+    tot += st->us[i];
+  }
+  fmt_err("  pass %-17s %8lu us\n", "palette", us_pal);
+  fmt_err("  total (no file I/O)    %8lu us; writing %lu us\n", tot, us_write);
+  fmt_err("  camera: %lu spans, %lu edge-on skipped, %lu pixels covered\n",
+          st->spans, st->edgeon, st->pixels);
+  fmt_err("  shadows: %lu faces built, %lu skipped, %lu texel writes, "
+          "%lu tests\n", st->shadow_faces, st->shadow_faces_skipped,
+          st->shadow_writes, st->shadow_tests);
+  fmt_err("  palette: %d colours\n", im->ncolors);
+  fmt_err("  memory: peak %lu bytes\n", plat_peak());
+  fmt_err("  overflows: %lu\n", st->overflows);
+}
+
+int main(int argc, char **argv)
+{
+  cli c;
+  scn_scene s;
+  rnd_ctx r;
+  rnd_opts o;
+  pal_image im;
+  pal_input pin;
+  char err[512], outbuf[256];
+  int rc = parse_args(&c, argc, argv), i, kind;
+  unsigned long t0, us_pal, us_write;
+  fx (*matcol)[3] = 0;
+  if (rc) return rc == 1 ? 0 : rc;
+  if (!c.out) c.out = default_out(c.scene, outbuf, (int)sizeof outbuf);
+  kind = img_kind(c.out);
+  if (kind == IMG_UNKNOWN || kind == IMG_PFM)
+    return bad("output must end in .pcx, .bmp or .ppm:", c.out);
+  if (c.raw && img_kind(c.raw) != IMG_PFM)
+    return bad("--raw takes a .pfm file:", c.raw);
+  if (!scn_load(&s, c.scene, err, (int)sizeof err)) {
+    fmt_err("%s\n", err);
+    scn_free(&s);
+    return 2;
+  }
+  o.q = s.q;
+  for (i = 0; i < c.nq; i++)
+    if (!scn_set_quality(&o.q, c.qkv[i], err, (int)sizeof err)) {
+      fmt_err("zbem: -q %s: %s\n", c.qkv[i], err);
+      scn_free(&s);
+      return 2;
+    }
+  o.effects = c.effects >= 0 ? c.effects : s.effects;
+  o.w = c.w ? c.w : s.resx;
+  o.h = c.h ? c.h : s.resy;
+  o.progress = !c.quiet && plat_err_tty();
+  if (s.ntransparent && !c.quiet)
+    fmt_err("zbem: warning: %d surfaces with T > 0: transmission is not "
+            "simulated, treated as opaque\n", s.ntransparent);
+  fx_clear();
+  if (!rnd_render(&r, &s, &o, err, (int)sizeof err)) {
+    fmt_err("zbem: %s: %s\n", c.scene, err);
+    rnd_free(&r); scn_free(&s);
+    return 1;
+  }
+  t0 = plat_us();
+  matcol = (fx (*)[3])plat_alloc((unsigned long)(s.nmats + 1) * sizeof *matcol);
+  if (!matcol) { fmt_err("zbem: out of memory\n"); rnd_free(&r); scn_free(&s); return 1; }
+  for (i = 0; i < s.nmats; i++) {
+    int k, grey = s.mats[i].kd[0] == 0 && s.mats[i].kd[1] == 0 && s.mats[i].kd[2] == 0;
+    for (k = 0; k < 3; k++) matcol[i][k] = grey ? s.mats[i].ks : s.mats[i].kd[k];
+  }
+  pin.w = o.w; pin.h = o.h; pin.rgb = r.rgb; pin.mat = r.mat;
+  pin.matcol = (const fx (*)[3])matcol; pin.nmats = s.nmats;
+  for (i = 0; i < 3; i++) pin.bgcol[i] = s.bg[i];
+  pin.exposure = s.exposure; pin.rad_log2 = s.rad_log2;
+  if (!pal_make(&pin, o.q.palette, o.q.dither, &im)) {
+    fmt_err("zbem: out of memory\n");
+    plat_free(matcol); rnd_free(&r); scn_free(&s);
+    return 1;
+  }
+  us_pal = (plat_us() - t0) & 0xFFFFFFFFUL;
+  t0 = plat_us();
+  rc = 0;
+  if (!img_write_pal(c.out, kind, &im, err, (int)sizeof err)) {
+    fmt_err("zbem: %s\n", err);
+    rc = 1;
+  } else if (c.raw && !img_write_pfm(c.raw, o.w, o.h, r.rgb, s.rad_log2,
+                                     err, (int)sizeof err)) {
+    fmt_err("zbem: %s\n", err);
+    rc = 1;
+  }
+  us_write = (plat_us() - t0) & 0xFFFFFFFFUL;
+  if (c.stats) print_stats(&c, &r, &im, us_pal, us_write);
+  pal_free(&im);
+  plat_free(matcol);
+  rnd_free(&r);
+  scn_free(&s);
+  return rc;
+}

@@ -1,0 +1,247 @@
+/*
+** rast.c -- clipping, projection and top-left scan conversion (rast.h).
+*/
+#include "rast.h"
+
+#define SUB 16                         /* 28.4 subpixel units a pixel */
+#define MAXV 12                        /* clipped polygon vertices    */
+
+static void zero_counts(rast_view *v)
+{
+  v->ntris = v->nspans = v->nedgeon = 0;
+}
+
+/* ** Guard band: G pixels beyond each edge keep projected coordinates and
+** the 6.26 depth numerator bounded (|L| < 32 needs every slope < 16). */
+static int guard(rast_view *v)
+{
+  fx G = FX_INT(v->w / 8 + 2);
+  int i;
+  v->ga[0] = fx_div(v->cx + G, v->f);
+  v->ga[1] = fx_div(FX_INT(v->w) + G - v->cx, v->f);
+  v->ga[2] = fx_div(v->cy + G, v->f);
+  v->ga[3] = fx_div(FX_INT(v->h) + G - v->cy, v->f);
+  for (i = 0; i < 4; i++)
+    if (v->ga[i] <= 0 || v->ga[i] >= FX_INT(10)) return 0;
+  return 1;
+}
+
+int rast_setup(rast_view *v, v3 eye, v3 fwd, v3 up, fx fovdeg, int w, int h,
+               fx near)
+{
+  fx t;
+  if (w < 1 || h < 1 || w > ZB_MAX_RES || h > ZB_MAX_RES) return 0;
+  if (fovdeg <= 0 || fovdeg >= FX_INT(179) || near <= 0) return 0;
+  v->eye = eye;
+  v->fwd = v3_unit(fwd);
+  v->right = v3_unit(v3_cross(v->fwd, up));
+  if (v3_maxabs(v->fwd) == 0 || v3_maxabs(v->right) == 0) return 0;
+  v->down = v3_cross(v->fwd, v->right);
+  t = fx_tan(fx_deg2ang(fovdeg / 2));
+  if (t <= 0) return 0;
+  v->f = fx_div(FX_INT(h) / 2, t);
+  v->cx = FX_INT(w) / 2;
+  v->cy = FX_INT(h) / 2;
+  v->w = w; v->h = h;
+  v->near = near;
+  zero_counts(v);
+  return guard(v);
+}
+
+/* Face frames: fwd and right; down = fwd x right. */
+static const signed char face_fwd[6][3] = {
+  {1,0,0}, {-1,0,0}, {0,1,0}, {0,-1,0}, {0,0,1}, {0,0,-1} };
+static const signed char face_right[6][3] = {
+  {0,1,0}, {0,-1,0}, {0,0,1}, {0,0,-1}, {1,0,0}, {-1,0,0} };
+
+void rast_cube_face(rast_view *v, v3 eye, int face, int n, fx near)
+{
+  const signed char *f = face_fwd[face], *r = face_right[face];
+  v->eye = eye;
+  v->fwd = v3_make(FX_INT(f[0]), FX_INT(f[1]), FX_INT(f[2]));
+  v->right = v3_make(FX_INT(r[0]), FX_INT(r[1]), FX_INT(r[2]));
+  v->down = v3_cross(v->fwd, v->right);
+  v->f = FX_INT(n) / 2;
+  v->cx = v->cy = FX_INT(n) / 2;
+  v->w = v->h = n;
+  v->near = near;
+  zero_counts(v);
+  guard(v);
+}
+
+/* ** The face of the largest component (ties: x before y before z). */
+int rast_cube_dir(v3 d, v3 *cam)
+{
+  fx ax = fx_abs(d.x), ay = fx_abs(d.y), az = fx_abs(d.z);
+  int face;
+  if (ax >= ay && ax >= az) face = d.x >= 0 ? 0 : 1;
+  else if (ay >= az) face = d.y >= 0 ? 2 : 3;
+  else face = d.z >= 0 ? 4 : 5;
+  switch (face) {           /* (d.right, d.down, d.fwd), exact */
+  case 0: *cam = v3_make(d.y, d.z, d.x); break;
+  case 1: *cam = v3_make(-d.y, d.z, -d.x); break;
+  case 2: *cam = v3_make(d.z, d.x, d.y); break;
+  case 3: *cam = v3_make(-d.z, d.x, -d.y); break;
+  case 4: *cam = v3_make(d.x, d.y, d.z); break;
+  default: *cam = v3_make(-d.x, d.y, -d.z); break;
+  }
+  return face;
+}
+
+v3 rast_to_cam(const rast_view *v, v3 p)
+{
+  v3 d = v3_sub(p, v->eye);
+  return v3_make(v3_dot(d, v->right), v3_dot(d, v->down), v3_dot(d, v->fwd));
+}
+
+v3 rast_dir(const rast_view *v, int x, int y)
+{
+  fx sx = fx_div(FX_INT(x) + FX_HALF - v->cx, v->f);
+  fx sy = fx_div(FX_INT(y) + FX_HALF - v->cy, v->f);
+  return v3_add(v->fwd, v3_add(v3_scale(v->right, sx), v3_scale(v->down, sy)));
+}
+
+zb_i32 rast_q(const rast_poly *p, int x, int y)
+{
+  return fx_mulshift(p->L00 + x * p->Lx + y * p->Ly, p->kdm, p->ksh);
+}
+
+fx rast_z(const rast_poly *p, int x, int y)
+{
+  zb_i32 L = p->L00 + x * p->Lx + y * p->Ly;
+  if (L == 0) return FX_MAX;
+  return fx_muldiv(p->dc, (zb_i32)1 << 26, L);
+}
+
+static int bitlen(zb_u32 u)
+{
+  int b = 0;
+  while (u) { b++; u >>= 1; }
+  return b;
+}
+
+/* ** Signed distance of camera-space p to clip plane k (>= 0 inside). */
+static fx plane(const rast_view *v, int k, v3 p)
+{
+  switch (k) {
+  case 0: return p.z - v->near;
+  case 1: return p.x + fx_mul(v->ga[0], p.z);
+  case 2: return fx_mul(v->ga[1], p.z) - p.x;
+  case 3: return p.y + fx_mul(v->ga[2], p.z);
+  default: return fx_mul(v->ga[3], p.z) - p.y;
+  }
+}
+
+/* ** Sutherland-Hodgman against the near plane and the guard band. */
+static int clip(const rast_view *v, v3 *p, int n)
+{
+  v3 tmp[MAXV];
+  int k, i;
+  for (k = 0; k < 5 && n >= 3; k++) {
+    int m = 0;
+    for (i = 0; i < n; i++) {
+      v3 a = p[i], b = p[(i + 1) % n];
+      fx da = plane(v, k, a), db = plane(v, k, b);
+      if (da >= 0) tmp[m++] = a;
+      if ((da >= 0) != (db >= 0) && m < MAXV) {
+        /* from the inside end, so that the two triangles sharing this
+        ** edge compute the very same point (no cracks, no overlap) */
+        if (da >= 0) tmp[m++] = v3_add(a, v3_scale(v3_sub(b, a), fx_div(da, da - db)));
+        else tmp[m++] = v3_add(b, v3_scale(v3_sub(a, b), fx_div(db, db - da)));
+      }
+    }
+    for (i = 0; i < m; i++) p[i] = tmp[i];
+    n = m;
+  }
+  return n;
+}
+
+/* ** ceil(N / D) for D > 0, |N| < 2^30. */
+static int ceildiv(zb_i32 N, zb_i32 D)
+{
+  return (int)-fx_floordiv(-N, D);
+}
+
+/* ** First pixel column whose centre is at or right of edge A->B on row j
+** (rows run from A to B, YB > YA): ceil((x_edge - 8) / 16) exactly. */
+static int edge_x(zb_i32 XA, zb_i32 YA, zb_i32 XB, zb_i32 YB, int j)
+{
+  zb_i32 dy = YB - YA, yc = (zb_i32)j * SUB + SUB / 2;
+  return ceildiv((XA - SUB / 2) * dy + (yc - YA) * (XB - XA), SUB * dy);
+}
+
+int rast_scan(rast_view *v, const rast_poly *p, const zb_i32 *X,
+              const zb_i32 *Y, rast_span_fn fn)
+{
+  int i0 = 0, i1 = 1, i2 = 2, t, j, j0, j1, jm, spans = 0;
+  zb_i32 cr;
+  if (Y[i1] < Y[i0]) { t = i0; i0 = i1; i1 = t; }
+  if (Y[i2] < Y[i0]) { t = i0; i0 = i2; i2 = t; }
+  if (Y[i2] < Y[i1]) { t = i1; i1 = i2; i2 = t; }
+  cr = (X[i1] - X[i0]) * (Y[i2] - Y[i0]) - (Y[i1] - Y[i0]) * (X[i2] - X[i0]);
+  if (cr == 0) return 0;
+  j0 = ceildiv(Y[i0] - SUB / 2, SUB);
+  j1 = ceildiv(Y[i2] - SUB / 2, SUB);
+  jm = ceildiv(Y[i1] - SUB / 2, SUB);
+  if (j0 < 0) j0 = 0;
+  if (j1 > v->h) j1 = v->h;
+  for (j = j0; j < j1; j++) {
+    int xl = edge_x(X[i0], Y[i0], X[i2], Y[i2], j), xs, xr;
+    if (j < jm) xs = edge_x(X[i0], Y[i0], X[i1], Y[i1], j);
+    else xs = edge_x(X[i1], Y[i1], X[i2], Y[i2], j);
+    if (cr > 0) xr = xs;            /* middle vertex right: long edge left */
+    else { xr = xl; xl = xs; }
+    if (xl < 0) xl = 0;
+    if (xr > v->w) xr = v->w;
+    if (xl < xr) { fn(p, j, xl, xr); spans++; }
+  }
+  return spans;
+}
+
+int rast_tri(rast_view *v, v3 a, v3 b, v3 c, v3 n, fx d, int cull,
+             rast_span_fn fn, int tri, void *ctx)
+{
+  v3 p[MAXV], nc;
+  zb_i32 X[MAXV], Y[MAXV], tx[3], ty[3];
+  rast_poly poly;
+  fx dc = fx_sub(d, v3_dot(n, v->eye));
+  int m, i, bk, bd, kt, spans = 0;
+  v->ntris++;
+  if (cull && dc >= 0) return 0;
+  /* edge-on: near/|dc| >= 2^14 would lose the depth scale */
+  if (fx_abs(dc) == 0 || fx_abs(dc) < v->near / 16384 + 1) { v->nedgeon++; return 0; }
+  p[0] = rast_to_cam(v, a);
+  p[1] = rast_to_cam(v, b);
+  p[2] = rast_to_cam(v, c);
+  m = clip(v, p, 3);
+  if (m < 3) return 0;
+  nc = v3_make(v3_dot(n, v->right), v3_dot(n, v->down), v3_dot(n, v->fwd));
+  poly.Lx = fx_muldiv(nc.x, (zb_i32)1 << 26, v->f);
+  poly.Ly = fx_muldiv(nc.y, (zb_i32)1 << 26, v->f);
+  poly.L00 = nc.z * 1024 + fx_mulshift(poly.Lx, FX_HALF - v->cx, 16)
+                         + fx_mulshift(poly.Ly, FX_HALF - v->cy, 16);
+  bk = bitlen((zb_u32)v->near);
+  bd = bitlen((zb_u32)fx_abs(dc));
+  kt = 29 - bk + bd;
+  if (kt < 14) { v->nedgeon++; return 0; }
+  if (kt <= 30) poly.kdm = fx_muldiv(v->near, (zb_i32)1 << kt, dc);
+  else poly.kdm = fx_muldiv(v->near << (kt - 30), (zb_i32)1 << 30, dc);
+  poly.ksh = kt - 4;
+  poly.dc = dc;
+  poly.tri = tri;
+  poly.ctx = ctx;
+  for (i = 0; i < m; i++) {
+    fx sx = v->cx + fx_muldiv(v->f, p[i].x, p[i].z);
+    fx sy = v->cy + fx_muldiv(v->f, p[i].y, p[i].z);
+    X[i] = fx_sar(sx + (1L << 11), 12);     /* 16.16 -> 28.4, rounded */
+    Y[i] = fx_sar(sy + (1L << 11), 12);
+  }
+  for (i = 1; i + 1 < m; i++) {
+    tx[0] = X[0]; ty[0] = Y[0];
+    tx[1] = X[i]; ty[1] = Y[i];
+    tx[2] = X[i + 1]; ty[2] = Y[i + 1];
+    spans += rast_scan(v, &poly, tx, ty, fn);
+  }
+  v->nspans += spans;
+  return spans;
+}

@@ -1,0 +1,99 @@
+/*
+** shd.c -- cube shadow buffers (see shd.h).
+*/
+#include "shd.h"
+#include "plat.h"
+
+unsigned shd_encode(zb_i32 q)
+{
+  zb_u32 u;
+  int e = 0;
+  if (q <= 0) return 0;
+  u = (zb_u32)q;
+  while ((u >> e) > 1) e++;        /* e = bit length - 1 */
+  e++;
+  if (e <= 12) return (unsigned)u;
+  return (unsigned)(((zb_u32)(e - 11) << 11) | ((u >> (e - 12)) & 0x7FFU));
+}
+
+zb_i32 shd_decode(unsigned code)
+{
+  unsigned ex = code >> 11;
+  if (ex < 2) return (zb_i32)code;
+  return (zb_i32)(((zb_u32)0x800U | (code & 0x7FFU)) << (ex - 1));
+}
+
+typedef struct depth_ctx { unsigned short *buf; int n; unsigned long w; } depth_ctx;
+
+/* ** Depth span: q along the span from the exact plane numerator L (one
+** add a pixel), kept when nearer (larger code) than what is there. */
+static void depth_span(const rast_poly *p, int y, int x0, int x1)
+{
+  depth_ctx *c = (depth_ctx *)p->ctx;
+  unsigned short *row = c->buf + (long)y * c->n;
+  zb_i32 L = p->L00 + x0 * p->Lx + y * p->Ly;
+  int x;
+  for (x = x0; x < x1; x++, L += p->Lx) {
+    unsigned code = shd_encode(fx_mulshift(L, p->kdm, p->ksh));
+    if (code > row[x]) { row[x] = (unsigned short)code; c->w++; }
+  }
+}
+
+int shd_build(shd_cube *c, const tess_mesh *m, v3 pos, int n, fx near,
+              int facemask)
+{
+  int f, i;
+  c->pos = pos; c->n = n; c->near = near; c->written = 0;
+  for (f = 0; f < 6; f++) c->depth[f] = 0;
+  for (f = 0; f < 6; f++) {
+    depth_ctx dc;
+    long k;
+    rast_cube_face(&c->face[f], pos, f, n, near);
+    if (!(facemask & (1 << f))) continue;
+    c->depth[f] = (unsigned short *)plat_alloc((unsigned long)n * n * 2);
+    if (!c->depth[f]) return 0;
+    for (k = 0; k < (long)n * n; k++) c->depth[f][k] = 0;
+    dc.buf = c->depth[f]; dc.n = n; dc.w = 0;
+    for (i = 0; i < m->ntris; i++) {
+      const tess_tri *t = &m->tris[i];
+      rast_tri(&c->face[f], m->verts[t->v[0]].p, m->verts[t->v[1]].p,
+               m->verts[t->v[2]].p, t->n, t->d, 0, depth_span, i, &dc);
+    }
+    c->written += dc.w;
+  }
+  return 1;
+}
+
+void shd_free(shd_cube *c)
+{
+  int f;
+  for (f = 0; f < 6; f++) { plat_free(c->depth[f]); c->depth[f] = 0; }
+}
+
+int shd_lit(const shd_cube *c, v3 P, fx cosi)
+{
+  v3 cam;
+  int f = rast_cube_dir(v3_sub(P, c->pos), &cam), i, j;
+  const rast_view *v = &c->face[f];
+  zb_i32 qs;
+  fx tn, rel, lim;
+  if (!c->depth[f] || cam.z <= 0) return 1;
+  i = (int)fx_floor(v->cx + fx_muldiv(v->f, cam.x, cam.z));
+  j = (int)fx_floor(v->cy + fx_muldiv(v->f, cam.y, cam.z));
+  if (i < 0) i = 0;
+  if (i >= c->n) i = c->n - 1;
+  if (j < 0) j = 0;
+  if (j >= c->n) j = c->n - 1;
+  qs = shd_decode(c->depth[f][(long)j * c->n + i]);
+  if (qs == 0) return 1;
+  /* tan of the incidence angle, capped at 8 */
+  if (cosi <= FX_ONE / 8) tn = FX_INT(8);
+  else {
+    tn = fx_div(fx_sqrt(FX_ONE - fx_mul(cosi, cosi)), cosi);
+    if (tn > FX_INT(8)) tn = FX_INT(8);
+  }
+  rel = fx_muldiv(FX_ONE + tn, 3, 2 * c->n) + FX_ONE / 1024;
+  lim = c->near + fx_mul(c->near, rel);
+  /* stored nearer than P by more than the bias: q_s * z_P > near (1+rel) */
+  return fx_mulshift(qs, cam.z, 30) <= lim;
+}

@@ -1,0 +1,489 @@
+/*
+** tess.c -- tessellation (see tess.h).  Curved primitives get analytic
+** positions, normals and shape operators at each vertex; polygons are
+** triangulated by ear clipping (SPD gears have 144-vertex concave faces);
+** pp meshes get a shape operator estimated from their vertex normals.
+*/
+#include "tess.h"
+#include "plat.h"
+
+#define ANG_PI 32768UL               /* binary angle of half a turn */
+
+typedef struct tess_build_state {
+  tess_mesh *m;
+  int capv, capt;
+} tb;
+
+static int grow(void **p, int *cap, int need, unsigned long size)
+{
+  void *q;
+  int ncap;
+  unsigned long i;
+  if (need <= *cap) return 1;
+  ncap = *cap ? *cap : 64;
+  while (ncap < need) ncap *= 2;
+  q = plat_alloc((unsigned long)ncap * size);
+  if (!q) return 0;
+  for (i = 0; i < (unsigned long)*cap * size; i++)
+    ((unsigned char *)q)[i] = ((unsigned char *)*p)[i];
+  plat_free(*p);
+  *p = q;
+  *cap = ncap;
+  return 1;
+}
+
+static int add_vert(tb *b, v3 p, v3 n, const fx *k)
+{
+  tess_mesh *m = b->m;
+  tess_vert *v;
+  int i;
+  if (!grow((void **)&m->verts, &b->capv, m->nverts + 1, sizeof(tess_vert)))
+    return -1;
+  v = &m->verts[m->nverts];
+  v->p = p;
+  v->n = n;
+  for (i = 0; i < 6; i++) v->k[i] = k ? k[i] : 0;
+  return m->nverts++;
+}
+
+/* ** K = k1 e1 e1^T + k2 e2 e2^T in TK_* order. */
+static void tensor2(fx *k, fx k1, v3 e1, fx k2, v3 e2)
+{
+  k[TK_XX] = fx_mul(k1, fx_mul(e1.x, e1.x)) + fx_mul(k2, fx_mul(e2.x, e2.x));
+  k[TK_YY] = fx_mul(k1, fx_mul(e1.y, e1.y)) + fx_mul(k2, fx_mul(e2.y, e2.y));
+  k[TK_ZZ] = fx_mul(k1, fx_mul(e1.z, e1.z)) + fx_mul(k2, fx_mul(e2.z, e2.z));
+  k[TK_XY] = fx_mul(k1, fx_mul(e1.x, e1.y)) + fx_mul(k2, fx_mul(e2.x, e2.y));
+  k[TK_XZ] = fx_mul(k1, fx_mul(e1.x, e1.z)) + fx_mul(k2, fx_mul(e2.x, e2.z));
+  k[TK_YZ] = fx_mul(k1, fx_mul(e1.y, e1.z)) + fx_mul(k2, fx_mul(e2.y, e2.z));
+}
+
+/* ** Two unit vectors completing unit a to a right-handed frame. */
+static void frame(v3 a, v3 *e1, v3 *e2)
+{
+  v3 t = fx_abs(a.x) < FX_ONE / 2 ? v3_make(FX_ONE, 0, 0) : v3_make(0, FX_ONE, 0);
+  *e1 = v3_unit(v3_cross(t, a));
+  *e2 = v3_cross(a, *e1);
+}
+
+/* ** Triangle setup: facet normal on the side of the vertex normals, plane,
+** barycentric gradients.  Edges are scaled by a power of two into [4, 8)
+** first, so that small triangles keep their precision.  Returns 0 when
+** the triangle has no area (it is then dropped). */
+static int tri_setup(tess_mesh *m, tess_tri *t)
+{
+  v3 p0 = m->verts[t->v[0]].p, e1, e2, c, n, vn;
+  fx mx, a2, l1, l2, l3, emax;
+  int s = 0;
+  e1 = v3_sub(m->verts[t->v[1]].p, p0);
+  e2 = v3_sub(m->verts[t->v[2]].p, p0);
+  mx = v3_maxabs(e1);
+  if (v3_maxabs(e2) > mx) mx = v3_maxabs(e2);
+  if (mx == 0) return 0;
+  while (mx < FX_INT(4)) { mx <<= 1; s++; }
+  while (mx >= FX_INT(8)) { mx = fx_sar(mx, 1); s--; }
+  if (s > 0) {
+    e1 = v3_make(e1.x << s, e1.y << s, e1.z << s);    /* max < 8: no wrap */
+    e2 = v3_make(e2.x << s, e2.y << s, e2.z << s);
+  } else if (s < 0) {
+    e1 = v3_make(fx_sar(e1.x, -s), fx_sar(e1.y, -s), fx_sar(e1.z, -s));
+    e2 = v3_make(fx_sar(e2.x, -s), fx_sar(e2.y, -s), fx_sar(e2.z, -s));
+  }
+  c = v3_cross(e1, e2);
+  if (v3_maxabs(c) == 0) return 0;
+  n = v3_unit(c);
+  vn = v3_add(v3_add(m->verts[t->v[0]].n, m->verts[t->v[1]].n),
+              m->verts[t->v[2]].n);
+  if (v3_dot(n, vn) < 0) n = v3_neg(n);
+  a2 = v3_dot(c, n);                          /* twice the area, scaled */
+  l1 = v3_len(e1); l2 = v3_len(e2); l3 = v3_len(v3_sub(e2, e1));
+  emax = l1 > l2 ? l1 : l2;
+  if (l3 > emax) emax = l3;
+  t->n = n;
+  t->d = v3_dot(n, p0);
+  t->flags &= ~TT_SLIVER;
+  if (fx_abs(a2) < fx_mul(emax, emax) / 512 || a2 == 0) {
+    t->flags |= TT_SLIVER;                    /* smallest angle < ~0.1 deg */
+    t->g1 = t->g2 = v3_make(0, 0, 0);
+    return 1;
+  }
+  t->g1 = v3_scale(v3_cross(e2, n), fx_recip(a2));
+  t->g2 = v3_scale(v3_cross(n, e1), fx_recip(a2));
+  if (s > 0) {
+    t->g1 = v3_scale(t->g1, FX_INT(1) << s);
+    t->g2 = v3_scale(t->g2, FX_INT(1) << s);
+  } else if (s < 0) {
+    t->g1 = v3_make(fx_sar(t->g1.x, -s), fx_sar(t->g1.y, -s), fx_sar(t->g1.z, -s));
+    t->g2 = v3_make(fx_sar(t->g2.x, -s), fx_sar(t->g2.y, -s), fx_sar(t->g2.z, -s));
+  }
+  return 1;
+}
+
+static int add_tri(tb *b, int a, int c, int d, int mat, int prim, int flags)
+{
+  tess_mesh *m = b->m;
+  tess_tri *t;
+  if (a < 0 || c < 0 || d < 0) return 0;
+  if (!grow((void **)&m->tris, &b->capt, m->ntris + 1, sizeof(tess_tri)))
+    return 0;
+  t = &m->tris[m->ntris];
+  t->v[0] = a; t->v[1] = c; t->v[2] = d;
+  t->mat = mat;
+  t->prim = prim;
+  t->refl = -1;
+  t->flags = flags;
+  if (!tri_setup(m, t)) { m->ndropped++; return 1; }
+  m->ntris++;
+  return 1;
+}
+
+/* ** A grid of (rows+1) x cols vertices, wrapping around in the column
+** direction; quads split into two triangles.  Triangles with two
+** coincident vertices (poles, apexes) are skipped by tri_setup. */
+static int grid(tb *b, int base, int rows, int cols, int mat, int prim, int fl)
+{
+  int i, j;
+  for (j = 0; j < rows; j++)
+    for (i = 0; i < cols; i++) {
+      int i1 = (i + 1) % cols;
+      int a = base + j * cols + i, c = base + j * cols + i1;
+      int d = base + (j + 1) * cols + i, e = base + (j + 1) * cols + i1;
+      if (!add_tri(b, a, c, e, mat, prim, fl)) return 0;
+      if (!add_tri(b, a, e, d, mat, prim, fl)) return 0;
+    }
+  return 1;
+}
+
+static zb_u32 seg_ang(int i, int n)
+{
+  return (zb_u32)(((unsigned long)i * 65536UL) / (unsigned long)n);
+}
+
+/* ** Sphere: latitude rings x n longitudes.  Outside (r > 0): normal out,
+** convex, k = -1/r.  Inside (r < 0): normal in, concave, k = +1/|r|. */
+static int tess_sphere(tb *b, const scn_prim *p, int n, int prim)
+{
+  int rows = n / 2 < 2 ? 2 : n / 2, i, j, base = b->m->nverts;
+  fx r = fx_abs(p->ra), k;
+  int inside = p->ra < 0;
+  if (r == 0) return 1;
+  k = inside ? fx_recip(r) : -fx_recip(r);
+  for (j = 0; j <= rows; j++) {
+    zb_u32 th = (zb_u32)(((unsigned long)j * ANG_PI) / (unsigned long)rows);
+    fx st = fx_sin(th), ct = fx_cos(th);
+    for (i = 0; i < n; i++) {
+      zb_u32 ph = seg_ang(i, n);
+      v3 u = v3_make(fx_mul(st, fx_cos(ph)), fx_mul(st, fx_sin(ph)), ct);
+      v3 e1 = v3_make(-fx_sin(ph), fx_cos(ph), 0);
+      v3 e2 = v3_cross(u, e1), nn;
+      fx kk[6];
+      u = v3_unit(u);
+      nn = inside ? v3_neg(u) : u;
+      if (j == 0 || j == rows) { e1 = v3_make(FX_ONE, 0, 0); e2 = v3_make(0, FX_ONE, 0); }
+      tensor2(kk, k, e1, k, e2);
+      if (add_vert(b, v3_add(p->a, v3_scale(u, r)), nn, kk) < 0) return 0;
+    }
+  }
+  return grid(b, base, rows, n, p->mat, prim, inside ? TT_CULL : 0);
+}
+
+/* ** Cone or cylinder from base a (radius ra) to apex b (radius rb), one
+** band of quads (the surface is ruled).  Around the axis the normal
+** curvature is cos(slope)/rho (negative seen from outside), along the
+** generator 0.  Both radii negative: only the inside is visible. */
+static int tess_cone(tb *b, const scn_prim *p, int n, int prim)
+{
+  v3 ax = v3_sub(p->b, p->a), u, e1, e2;
+  fx len = v3_len(ax), r0 = fx_abs(p->ra), r1 = fx_abs(p->rb), dr, hyp, ca;
+  int inside = p->ra < 0 && p->rb < 0, i, j, base = b->m->nverts;
+  if (len == 0 || (r0 == 0 && r1 == 0)) return 1;
+  u = v3_unit(ax);
+  frame(u, &e1, &e2);
+  dr = r1 - r0;
+  hyp = v3_len(v3_make(len, dr, 0));
+  ca = fx_div(len, hyp);                       /* cos of the slope */
+  for (j = 0; j <= 1; j++) {
+    fx r = j ? r1 : r0, k;
+    v3 c = j ? p->b : p->a;
+    k = fx_div(ca, r < FX_ONE / 256 ? FX_ONE / 256 : r);
+    if (!inside) k = -k;
+    for (i = 0; i < n; i++) {
+      zb_u32 ph = seg_ang(i, n);
+      v3 radial = v3_add(v3_scale(e1, fx_cos(ph)), v3_scale(e2, fx_sin(ph)));
+      v3 around = v3_sub(v3_scale(e2, fx_cos(ph)), v3_scale(e1, fx_sin(ph)));
+      v3 nn = v3_unit(v3_sub(radial, v3_scale(u, fx_div(dr, len))));
+      fx kk[6];
+      if (inside) nn = v3_neg(nn);
+      tensor2(kk, k, around, 0, around);
+      if (add_vert(b, v3_add(c, v3_scale(radial, r)), nn, kk) < 0) return 0;
+    }
+  }
+  return grid(b, base, 1, n, p->mat, prim, inside ? TT_CULL : TT_TWOSIDED);
+}
+
+/* ** Paraboloid dish: z = rho^2/(4f) along the axis, normal into the bowl;
+** meridional curvature (1/2f)/(1+u^2)^(3/2), circumferential
+** (1/2f)/(1+u^2)^(1/2), u = rho/(2f) (DESIGN.md section 4). */
+static int tess_dish(tb *b, const scn_prim *p, int n, int prim)
+{
+  int rows = n / 2 < 2 ? 2 : n / 2, i, j, base = b->m->nverts;
+  fx f = p->ra, rim = p->rb, k0 = fx_div(FX_HALF, p->ra);
+  v3 e1, e2;
+  frame(p->b, &e1, &e2);
+  for (j = 0; j <= rows; j++) {
+    fx rho = fx_muldiv(rim, j, rows);
+    fx u = fx_div(rho, 2 * f), q = FX_ONE + fx_mul(u, u), sq = fx_sqrt(q);
+    fx km = fx_div(k0, fx_mul(q, sq)), kc = fx_div(k0, sq);
+    fx h = fx_div(fx_mul(rho, rho), 4 * f);
+    for (i = 0; i < n; i++) {
+      zb_u32 ph = seg_ang(i, n);
+      v3 radial = v3_add(v3_scale(e1, fx_cos(ph)), v3_scale(e2, fx_sin(ph)));
+      v3 around = v3_sub(v3_scale(e2, fx_cos(ph)), v3_scale(e1, fx_sin(ph)));
+      v3 nn = v3_unit(v3_sub(p->b, v3_scale(radial, u)));
+      v3 em = v3_unit(v3_add(radial, v3_scale(p->b, u)));
+      v3 pos = v3_add(p->a, v3_add(v3_scale(p->b, h), v3_scale(radial, rho)));
+      fx kk[6];
+      if (j == 0) { em = e1; around = e2; }
+      tensor2(kk, km, em, kc, around);
+      if (add_vert(b, pos, nn, kk) < 0) return 0;
+    }
+  }
+  return grid(b, base, rows, n, p->mat, prim, 0);
+}
+
+/* ** Spherical cap through vertex a, centre a + R*axis, rim radius rb.  The
+** face towards +axis reflects: concave (k = 1/|R|) for R > 0, convex
+** (k = -1/|R|) for R < 0. */
+static int tess_cap(tb *b, const scn_prim *p, int n, int prim)
+{
+  int rows = n / 2 < 2 ? 2 : n / 2, i, j, base = b->m->nverts;
+  fx R = fx_abs(p->ra), rim = p->rb, k;
+  int concave = p->ra > 0;
+  v3 e1, e2, c = v3_add(p->a, v3_scale(p->b, p->ra));
+  if (R == 0) return 1;
+  if (rim > R) rim = R;
+  k = concave ? fx_recip(R) : -fx_recip(R);
+  frame(p->b, &e1, &e2);
+  for (j = 0; j <= rows; j++) {
+    fx rho = fx_muldiv(rim, j, rows);
+    fx h = R - fx_sqrt(fx_mul(R, R) - fx_mul(rho, rho));
+    for (i = 0; i < n; i++) {
+      zb_u32 ph = seg_ang(i, n);
+      v3 radial = v3_add(v3_scale(e1, fx_cos(ph)), v3_scale(e2, fx_sin(ph)));
+      v3 pos = v3_add(p->a, v3_add(v3_scale(p->b, concave ? h : -h),
+                                   v3_scale(radial, rho)));
+      v3 nn = v3_unit(concave ? v3_sub(c, pos) : v3_sub(pos, c));
+      v3 t1, t2;
+      fx kk[6];
+      frame(nn, &t1, &t2);
+      tensor2(kk, k, t1, k, t2);
+      if (add_vert(b, pos, nn, kk) < 0) return 0;
+    }
+  }
+  return grid(b, base, rows, n, p->mat, prim, 0);
+}
+
+/* ** Newell normal of a polygon (unnormalised, scaled to stay in range). */
+static v3 newell(const scn_vert *v, int nv)
+{
+  v3 s = v3_make(0, 0, 0);
+  int i;
+  for (i = 0; i < nv; i++) {
+    v3 a = v[i].p, c = v[(i + 1) % nv].p;
+    s.x = fx_add(s.x, fx_mul(a.y - c.y, a.z + c.z) / 8);
+    s.y = fx_add(s.y, fx_mul(a.z - c.z, a.x + c.x) / 8);
+    s.z = fx_add(s.z, fx_mul(a.x - c.x, a.y + c.y) / 8);
+  }
+  return s;
+}
+
+/* ** Sign of the 2D cross (b-a) x (c-a), exact (64-bit products). */
+static int orient(fx ax, fx ay, fx bx, fx by, fx cx, fx cy)
+{
+  zb_u32 h1, l1, h2, l2;
+  fx_mul64(bx - ax, cy - ay, &h1, &l1);
+  fx_mul64(by - ay, cx - ax, &h2, &l2);
+  if (h1 == h2 && l1 == l2) return 0;
+  if (fx_s32(h1) != fx_s32(h2)) return fx_s32(h1) > fx_s32(h2) ? 1 : -1;
+  return l1 > l2 ? 1 : -1;
+}
+
+/* ** Ear clipping in the plane of the dominant axis of the normal.  Falls
+** back to a fan when no ear is left (self-intersecting input). */
+static int triangulate(tb *b, int base, int nv, v3 nrm, int mat, int prim, int fl)
+{
+  int *idx = (int *)plat_alloc((unsigned long)nv * sizeof(int));
+  int cnt = nv, i, guard = 0, ok = 1;
+  int ax = 0, sgn;
+  fx *X, *Y;
+  const tess_vert *V = 0;
+  if (!idx) return 0;
+  if (fx_abs(nrm.y) >= fx_abs(nrm.x) && fx_abs(nrm.y) >= fx_abs(nrm.z)) ax = 1;
+  if (fx_abs(nrm.z) >= fx_abs(nrm.x) && fx_abs(nrm.z) >= fx_abs(nrm.y)) ax = 2;
+  sgn = (ax == 0 ? nrm.x : ax == 1 ? nrm.y : nrm.z) >= 0 ? 1 : -1;
+  for (i = 0; i < nv; i++) idx[i] = base + i;
+  X = (fx *)plat_alloc((unsigned long)nv * 2 * sizeof(fx));
+  if (!X) { plat_free(idx); return 0; }
+  Y = X + nv;
+  V = b->m->verts;
+  for (i = 0; i < nv; i++) {
+    v3 p = V[base + i].p;
+    X[i] = ax == 0 ? p.y : ax == 1 ? p.z : p.x;
+    Y[i] = ax == 0 ? p.z : ax == 1 ? p.x : p.y;
+  }
+  while (cnt > 3 && ok) {
+    int found = 0;
+    for (i = 0; i < cnt && !found; i++) {
+      int ia = idx[(i + cnt - 1) % cnt] - base, ib = idx[i] - base;
+      int ic = idx[(i + 1) % cnt] - base, j, inside = 0;
+      if (orient(X[ia], Y[ia], X[ib], Y[ib], X[ic], Y[ic]) * sgn <= 0) continue;
+      for (j = 0; j < cnt && !inside; j++) {
+        int q = idx[j] - base;
+        if (q == ia || q == ib || q == ic) continue;
+        if (orient(X[ia], Y[ia], X[ib], Y[ib], X[q], Y[q]) * sgn >= 0 &&
+            orient(X[ib], Y[ib], X[ic], Y[ic], X[q], Y[q]) * sgn >= 0 &&
+            orient(X[ic], Y[ic], X[ia], Y[ia], X[q], Y[q]) * sgn >= 0)
+          inside = 1;
+      }
+      if (inside) continue;
+      ok = add_tri(b, ia + base, ib + base, ic + base, mat, prim, fl);
+      for (j = i; j < cnt - 1; j++) idx[j] = idx[j + 1];
+      cnt--;
+      found = 1;
+    }
+    if (!found) {                 /* no ear: fan the rest */
+      for (i = 1; i + 1 < cnt && ok; i++)
+        ok = add_tri(b, idx[0], idx[i], idx[i + 1], mat, prim, fl);
+      cnt = 0;
+    }
+    if (++guard > nv * 2) break;
+  }
+  if (cnt == 3 && ok) ok = add_tri(b, idx[0], idx[1], idx[2], mat, prim, fl);
+  plat_free(X);
+  plat_free(idx);
+  return ok;
+}
+
+/* ** Polygon or patch: copy the vertices (a polygon's normal is its Newell
+** normal: counter-clockwise is the front), triangulate. */
+static int tess_poly(tb *b, const scn_scene *s, const scn_prim *p, int prim)
+{
+  const scn_vert *sv = s->verts + p->v0;
+  v3 nrm = newell(sv, p->nv), un = v3_unit(nrm);
+  int base = b->m->nverts, i;
+  for (i = 0; i < p->nv; i++) {
+    v3 n = p->kind == SCN_PATCH && v3_maxabs(sv[i].n) ? sv[i].n : un;
+    if (add_vert(b, sv[i].p, n, 0) < 0) return 0;
+  }
+  if (v3_maxabs(un) == 0) un = v3_make(0, 0, FX_ONE);
+  return triangulate(b, base, p->nv, un, p->mat, prim, TT_TWOSIDED);
+}
+
+/* ** Shape operator of a pp mesh from its vertex normals: per triangle the
+** normal field n0 + b1 dn1 + b2 dn2 has gradient dn/dP = dn1 g1^T +
+** dn2 g2^T, and K = -sym(dn/dP); each vertex averages its triangles. */
+static int patch_curvature(tess_mesh *m, int t0, int t1)
+{
+  int i, j, nv0 = m->nverts;
+  int *cnt = (int *)plat_alloc((unsigned long)(nv0 + 1) * sizeof(int));
+  if (!cnt) return 0;
+  for (i = 0; i < nv0; i++) cnt[i] = 0;
+  for (i = t0; i < t1; i++) {
+    tess_tri *t = &m->tris[i];
+    v3 n0 = m->verts[t->v[0]].n;
+    v3 d1 = v3_sub(m->verts[t->v[1]].n, n0), d2 = v3_sub(m->verts[t->v[2]].n, n0);
+    v3 g1 = t->g1, g2 = t->g2;
+    fx k[6];
+    if (t->flags & TT_SLIVER) continue;
+    k[TK_XX] = -(fx_mul(d1.x, g1.x) + fx_mul(d2.x, g2.x));
+    k[TK_YY] = -(fx_mul(d1.y, g1.y) + fx_mul(d2.y, g2.y));
+    k[TK_ZZ] = -(fx_mul(d1.z, g1.z) + fx_mul(d2.z, g2.z));
+    k[TK_XY] = -(fx_mul(d1.x, g1.y) + fx_mul(d1.y, g1.x) + fx_mul(d2.x, g2.y) + fx_mul(d2.y, g2.x)) / 2;
+    k[TK_XZ] = -(fx_mul(d1.x, g1.z) + fx_mul(d1.z, g1.x) + fx_mul(d2.x, g2.z) + fx_mul(d2.z, g2.x)) / 2;
+    k[TK_YZ] = -(fx_mul(d1.y, g1.z) + fx_mul(d1.z, g1.y) + fx_mul(d2.y, g2.z) + fx_mul(d2.z, g2.y)) / 2;
+    for (j = 0; j < 3; j++) {
+      tess_vert *v = &m->verts[t->v[j]];
+      int c;
+      for (c = 0; c < 6; c++) v->k[c] = fx_add(v->k[c], k[c]);
+      cnt[t->v[j]]++;
+    }
+  }
+  for (i = 0; i < nv0; i++)
+    if (cnt[i] > 1) {
+      int c;
+      for (c = 0; c < 6; c++) m->verts[i].k[c] = fx_div(m->verts[i].k[c], FX_INT(cnt[i]));
+    }
+  plat_free(cnt);
+  return 1;
+}
+
+int tess_build(const scn_scene *s, int n, tess_mesh *m)
+{
+  tb b;
+  int i, ok = 1;
+  m->verts = 0; m->tris = 0; m->nverts = m->ntris = 0;
+  m->nrefl = 0; m->refl_prim = 0; m->ndropped = 0;
+  b.m = m; b.capv = b.capt = 0;
+  if (n < 3) n = 3;
+  if (n > 256) n = 256;
+  for (i = 0; i < s->nprims && ok; i++) {
+    const scn_prim *p = &s->prims[i];
+    int t0 = m->ntris;
+    switch (p->kind) {
+    case SCN_SPHERE: ok = tess_sphere(&b, p, n, i); break;
+    case SCN_CONE:   ok = tess_cone(&b, p, n, i); break;
+    case SCN_DISH:   ok = tess_dish(&b, p, n, i); break;
+    case SCN_CAP:    ok = tess_cap(&b, p, n, i); break;
+    default:
+      ok = tess_poly(&b, s, p, i);
+      if (ok && p->kind == SCN_PATCH) ok = patch_curvature(m, t0, m->ntris);
+      break;
+    }
+  }
+  if (!ok) return 0;
+  m->refl_prim = (int *)plat_alloc((unsigned long)(s->nprims + 1) * sizeof(int));
+  if (!m->refl_prim) return 0;
+  for (i = 0; i < m->ntris; i++) {
+    tess_tri *t = &m->tris[i];
+    if (s->mats[t->mat].ks <= 0) continue;
+    t->flags |= TT_MIRROR;
+    if (m->nrefl == 0 || m->refl_prim[m->nrefl - 1] != t->prim)
+      m->refl_prim[m->nrefl++] = t->prim;
+    t->refl = m->nrefl - 1;
+  }
+  return 1;
+}
+
+void tess_free(tess_mesh *m)
+{
+  plat_free(m->verts);
+  plat_free(m->tris);
+  plat_free(m->refl_prim);
+  m->verts = 0; m->tris = 0; m->refl_prim = 0;
+  m->nverts = m->ntris = m->nrefl = 0;
+}
+
+void tess_interp(const tess_mesh *m, const tess_tri *t, v3 P, int curv,
+                 v3 *n, fx k[6])
+{
+  const tess_vert *a = &m->verts[t->v[0]], *b = &m->verts[t->v[1]];
+  const tess_vert *c = &m->verts[t->v[2]];
+  fx b1, b2;
+  int i;
+  if (t->flags & TT_SLIVER) {
+    b1 = b2 = FX_ONE / 3;
+  } else {
+    v3 d = v3_sub(P, a->p);
+    b1 = v3_dot(d, t->g1);
+    b2 = v3_dot(d, t->g2);
+  }
+  *n = v3_unit(v3_add(a->n, v3_add(v3_scale(v3_sub(b->n, a->n), b1),
+                                   v3_scale(v3_sub(c->n, a->n), b2))));
+  if (v3_maxabs(*n) == 0) *n = t->n;
+  if (!k) return;
+  for (i = 0; i < 6; i++) {
+    if (curv)
+      k[i] = a->k[i] + fx_mul(b->k[i] - a->k[i], b1) + fx_mul(c->k[i] - a->k[i], b2);
+    else
+      k[i] = fx_div(a->k[i] + b->k[i] + c->k[i], FX_INT(3));
+  }
+}
