@@ -267,7 +267,8 @@ zb_u32 fx_deg2ang(fx deg)
 {
   /* deg * 65536 / 360 in binary-angle units, rounded, wrapped to 16 bits */
   zb_i32 a = fx_floordiv(deg, 360);
-  zb_i32 r = deg - a * 360;              /* 0 <= r < 360 */
+  /* 0 <= r < 360, formed modulo 2^32: a * 360 overflows near FX_MIN */
+  zb_u32 r = ((zb_u32)deg - (zb_u32)a * 360U) & U32_ALL;
   if (r >= 180) a++;
   return (zb_u32)a & 0xFFFFU;
 }

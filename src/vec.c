@@ -151,8 +151,9 @@ fx v3_maxabs(v3 a)
 /* ** Length from the exact 64-bit sum of squares S (raw units), so no square
 ** can overflow: S is scaled down by the least power of four 4^k that brings
 ** it below 2^31, then fx_sqrt(S / 4^k) = sqrt(S / 4^k * 2^16) and the
-** result is rescaled by 2^(k-8).  For k <= 8 (|a| < 256) this is
-** floor(sqrt(S)) within one unit; beyond, the relative error is < 2^-22.
+** result is rescaled by 2^(k-8).  For k <= 8 (S < 2^47, |a| < 181) this
+** is floor(sqrt(S)) or one unit below; beyond, the relative error is
+** < 2^-22.
 ** |a| >= 32768 saturates. */
 static fx len_raw(v3 a)
 {
