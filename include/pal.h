@@ -16,6 +16,14 @@
 
 enum { PAL_RAMPS = 0, PAL_MEDIAN = 1 };
 
+/* PAL_RAMPS: entry 0 is the background; ramps = min(materials used,
+** PAL_MAX_RAMPS), each of min(255 / ramps, PAL_RAMP_MAX) levels; ramp r
+** starts at entry 1 + r * levels and belongs to the r-th (in index order)
+** of the most used materials; other materials share the ramp of the
+** nearest base colour. */
+#define PAL_MAX_RAMPS 15
+#define PAL_RAMP_MAX  64
+
 typedef struct pal_image {
   int w, h;
   unsigned char *idx;             /* w*h palette indices, row 0 at top   */

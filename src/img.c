@@ -1,0 +1,343 @@
+/*
+** img.c -- image files (see img.h).  Every byte is put one at a time into
+** a small buffer (little-endian fields written low byte first), so the
+** files do not depend on the host's byte order or struct layout.
+**
+** Safe replacement: a file is written under a temporary name in the same
+** directory (the target's extension replaced by '~' and its first two
+** letters, e.g. paper.pcx -> paper.~pc: still an 8.3 name for DOS, and
+** distinct per format), then renamed over the target only after every
+** write and the close succeeded.  On any failure the temporary file is
+** removed and an existing target is left as it was.
+*/
+#include "img.h"
+#include "plat.h"
+#include "fmt.h"
+
+#define IMG_BUF 512
+
+typedef struct img_out {
+  plat_file *f;                 /* the temporary file                  */
+  int ok;                       /* 0 once any write failed             */
+  int n;                        /* bytes waiting in buf                */
+  unsigned char buf[IMG_BUF];
+} img_out;
+
+static void out_flush(img_out *o)
+{
+  if (o->n > 0 && o->ok && plat_write(o->f, o->buf, o->n) != o->n) o->ok = 0;
+  o->n = 0;
+}
+
+static void out_byte(img_out *o, unsigned v)
+{
+  if (o->n == IMG_BUF) out_flush(o);
+  o->buf[o->n++] = (unsigned char)(v & 0xFFU);
+}
+
+static void out_u16(img_out *o, unsigned long v)
+{
+  out_byte(o, (unsigned)(v & 0xFFU));
+  out_byte(o, (unsigned)((v >> 8) & 0xFFU));
+}
+
+static void out_u32(img_out *o, unsigned long v)
+{
+  out_u16(o, v & 0xFFFFUL);
+  out_u16(o, (v >> 16) & 0xFFFFUL);
+}
+
+static void out_str(img_out *o, const char *s)
+{
+  while (*s) out_byte(o, (unsigned char)*s++);
+}
+
+static void out_zeros(img_out *o, int n)
+{
+  while (n-- > 0) out_byte(o, 0);
+}
+
+/* ** 6-bit DAC value to 8 bits, the top bits repeated (63 -> 255). */
+static unsigned dac8(unsigned char d)
+{
+  unsigned v = d & 63U;
+  return (v << 2) | (v >> 4);
+}
+
+static void set_err(char *err, int n, const char *what, const char *path)
+{
+  if (err && n > 0) fmt_str(err, n, "%s: %s", path, what);
+}
+
+static int lower(int c)
+{
+  return c >= 'A' && c <= 'Z' ? c - 'A' + 'a' : c;
+}
+
+/* ** Start of the extension (after the last '.' of the last path
+** component), or NULL. */
+static const char *ext_of(const char *path)
+{
+  const char *p, *dot = 0;
+  for (p = path; *p; p++) {
+    if (*p == '/' || *p == '\\' || *p == ':') dot = 0;
+    else if (*p == '.') dot = p + 1;
+  }
+  return dot;
+}
+
+int img_kind(const char *path)
+{
+  static const char *const names[4] = { "pcx", "bmp", "ppm", "pfm" };
+  const char *e = path ? ext_of(path) : 0;
+  int k, i;
+  if (!e) return IMG_UNKNOWN;
+  for (k = 0; k < 4; k++) {
+    for (i = 0; i < 3 && lower((unsigned char)e[i]) == names[k][i]; i++) {}
+    if (i == 3 && e[3] == 0) return k;
+  }
+  return IMG_UNKNOWN;
+}
+
+/* ** Temporary name for path (plat_alloc'ed): the extension becomes '~'
+** plus its first two characters ("$$$" if that would be the target's own
+** name), a missing one becomes ".~". */
+static char *tmp_name(const char *path)
+{
+  const char *e = ext_of(path);
+  unsigned long len = 0, stem;
+  char *t;
+  int i;
+  while (path[len]) len++;
+  stem = e ? (unsigned long)(e - path) : len;
+  t = (char *)plat_alloc(stem + 5);
+  if (!t) return 0;
+  for (i = 0; (unsigned long)i < stem; i++) t[i] = path[i];
+  if (!e) t[stem++] = '.';
+  t[stem] = '~';
+  t[stem + 1] = t[stem + 2] = t[stem + 3] = 0;
+  if (e && e[0]) {
+    t[stem + 1] = e[0];
+    if (e[1]) t[stem + 2] = e[1];
+    if (e[0] == '~' && e[1] == '~' && e[2] == '~' && e[3] == 0)
+      t[stem] = t[stem + 1] = t[stem + 2] = '$';
+  }
+  return t;
+}
+
+/* ** Opens the temporary file of path; 0 with a message on failure. */
+static int out_begin(img_out *o, const char *path, char **tmp,
+                     char *err, int n)
+{
+  o->ok = 1;
+  o->n = 0;
+  o->f = 0;
+  *tmp = tmp_name(path);
+  if (!*tmp) { set_err(err, n, "out of memory", path); return 0; }
+  o->f = plat_open(*tmp, 1);
+  if (!o->f) {
+    set_err(err, n, "cannot create temporary file", path);
+    plat_free(*tmp);
+    *tmp = 0;
+    return 0;
+  }
+  return 1;
+}
+
+/* ** Flushes and closes; renames the temporary file over path only if all
+** went well, else removes it. */
+static int out_end(img_out *o, const char *path, char *tmp, char *err, int n)
+{
+  int ok;
+  out_flush(o);
+  ok = o->ok;
+  if (!plat_close(o->f)) ok = 0;
+  if (!ok) {
+    set_err(err, n, "write failed", path);
+  } else if (!plat_rename(tmp, path)) {
+    set_err(err, n, "cannot rename temporary file over it", path);
+    ok = 0;
+  }
+  if (!ok) plat_remove(tmp);
+  plat_free(tmp);
+  return ok;
+}
+
+/* ** PCX body: ZSoft version 5 header, RLE lines (runs of at most 63, never
+** across a line; bytes per line even, padded with 0), then 0x0C and the
+** 256-colour palette in 8-bit values. */
+static void pcx_body(img_out *o, const pal_image *im)
+{
+  unsigned long bpl = (unsigned long)im->w + ((unsigned long)im->w & 1UL);
+  unsigned long x, run;
+  const unsigned char *row;
+  int y, i;
+  unsigned v;
+  out_byte(o, 0x0A);                    /* ZSoft                 */
+  out_byte(o, 5);                       /* version 3.0+          */
+  out_byte(o, 1);                       /* RLE                   */
+  out_byte(o, 8);                       /* bits per pixel        */
+  out_u16(o, 0); out_u16(o, 0);         /* xmin, ymin            */
+  out_u16(o, (unsigned long)im->w - 1); out_u16(o, (unsigned long)im->h - 1);
+  out_u16(o, 72); out_u16(o, 72);       /* dpi                   */
+  out_zeros(o, 48);                     /* 16-colour palette     */
+  out_byte(o, 0);                       /* reserved              */
+  out_byte(o, 1);                       /* planes                */
+  out_u16(o, bpl);
+  out_u16(o, 1);                        /* colour palette        */
+  out_u16(o, 0); out_u16(o, 0);         /* screen size           */
+  out_zeros(o, 54);
+  for (y = 0; y < im->h; y++) {
+    row = im->idx + (unsigned long)y * (unsigned long)im->w;
+    for (x = 0; x < bpl; x += run) {
+      v = x < (unsigned long)im->w ? row[x] : 0;
+      for (run = 1; run < 63 && x + run < bpl &&
+           (x + run < (unsigned long)im->w ? row[x + run] : 0U) == v; run++) {}
+      if (run > 1 || v >= 0xC0) out_byte(o, 0xC0U | (unsigned)run);
+      out_byte(o, v);
+    }
+  }
+  out_byte(o, 0x0C);
+  for (i = 0; i < 256; i++) {
+    out_byte(o, dac8(im->dac[i][0]));
+    out_byte(o, dac8(im->dac[i][1]));
+    out_byte(o, dac8(im->dac[i][2]));
+  }
+}
+
+/* ** BMP body: BITMAPFILEHEADER + BITMAPINFOHEADER (8 bits, BI_RGB),
+** 256 BGRX entries, rows bottom-up padded to 4 bytes. */
+static void bmp_body(img_out *o, const pal_image *im)
+{
+  unsigned long row = ((unsigned long)im->w + 3UL) & ~3UL;
+  unsigned long data = row * (unsigned long)im->h, x;
+  const unsigned char *r;
+  int y, i;
+  out_byte(o, 'B'); out_byte(o, 'M');
+  out_u32(o, 14UL + 40UL + 1024UL + data);
+  out_u32(o, 0);                        /* reserved              */
+  out_u32(o, 14UL + 40UL + 1024UL);     /* offset of the pixels  */
+  out_u32(o, 40);
+  out_u32(o, (unsigned long)im->w);
+  out_u32(o, (unsigned long)im->h);     /* > 0: bottom-up        */
+  out_u16(o, 1);                        /* planes                */
+  out_u16(o, 8);                        /* bits per pixel        */
+  out_u32(o, 0);                        /* BI_RGB                */
+  out_u32(o, data);
+  out_u32(o, 2835); out_u32(o, 2835);   /* 72 dpi in pixels/m    */
+  out_u32(o, 256); out_u32(o, 0);       /* colours used, important */
+  for (i = 0; i < 256; i++) {
+    out_byte(o, dac8(im->dac[i][2]));
+    out_byte(o, dac8(im->dac[i][1]));
+    out_byte(o, dac8(im->dac[i][0]));
+    out_byte(o, 0);
+  }
+  for (y = im->h - 1; y >= 0; y--) {
+    r = im->idx + (unsigned long)y * (unsigned long)im->w;
+    for (x = 0; x < row; x++) out_byte(o, x < (unsigned long)im->w ? r[x] : 0U);
+  }
+}
+
+/* ** PPM body: binary P6, maxval 255, the palette colours of the pixels. */
+static void ppm_body(img_out *o, const pal_image *im)
+{
+  char hdr[40];
+  unsigned long i, np = (unsigned long)im->w * (unsigned long)im->h;
+  fmt_str(hdr, (int)sizeof hdr, "P6\n%d %d\n255\n", im->w, im->h);
+  out_str(o, hdr);
+  for (i = 0; i < np; i++) {
+    const unsigned char *d = im->dac[im->idx[i]];
+    out_byte(o, dac8(d[0]));
+    out_byte(o, dac8(d[1]));
+    out_byte(o, dac8(d[2]));
+  }
+}
+
+int img_write_pal(const char *path, int kind, const pal_image *im,
+                  char *err, int n)
+{
+  img_out o;
+  char *tmp;
+  if (!im || !im->idx || im->w <= 0 || im->h <= 0 || im->w > 32767 ||
+      im->h > 32767) {
+    set_err(err, n, "no image to write", path ? path : "?");
+    return 0;
+  }
+  if (!path || (kind != IMG_PCX && kind != IMG_BMP && kind != IMG_PPM)) {
+    set_err(err, n, "not a palettized image format", path ? path : "?");
+    return 0;
+  }
+  if (!out_begin(&o, path, &tmp, err, n)) return 0;
+  if (kind == IMG_PCX) pcx_body(&o, im);
+  else if (kind == IMG_BMP) bmp_body(&o, im);
+  else ppm_body(&o, im);
+  return out_end(&o, path, tmp, err, n);
+}
+
+/* ** IEEE 754 single of v * 2^e / 65536, round to nearest even, built from
+** integers: |v| is normalised to 24 significant bits; values past the
+** largest float give FLT_MAX (a PFM with infinities helps nobody), values
+** below the smallest normal are rounded at the fixed denormal step 2^-149
+** (possibly up to the smallest normal, or down to zero). */
+zb_u32 img_float_bits(zb_i32 v, int e)
+{
+  zb_u32 m, sign, r, half, rest;
+  int p, ex, k;
+  if (v == 0) return 0;
+  sign = v < 0 ? 0x80000000UL : 0;
+  m = v < 0 ? (zb_u32)0 - (zb_u32)v : (zb_u32)v;
+  m &= 0xFFFFFFFFUL;
+  if (e > 400) return sign | 0x7F7FFFFFUL;
+  if (e < -400) return sign;
+  for (p = 31; !((m >> p) & 1U); p--) {}    /* top bit: 2^p <= m */
+  ex = p + e - 16 + 127;                    /* biased exponent   */
+  if (ex >= 1) {
+    if (p > 23) {                           /* round off p-23 bits */
+      k = p - 23;
+      half = (zb_u32)1 << (k - 1);
+      rest = m & (((zb_u32)1 << k) - 1);
+      r = m >> k;
+      if (rest > half || (rest == half && (r & 1U))) r++;
+      if (r >> 24) { r >>= 1; ex++; }       /* carried to 2^24   */
+    } else {
+      r = m << (23 - p);
+    }
+    if (ex >= 255) return sign | 0x7F7FFFFFUL;
+    return sign | ((zb_u32)ex << 23) | (r & 0x7FFFFFUL);
+  }
+  /* Denormal: the result is round(m * 2^(e-16+149)) units of 2^-149. */
+  k = -(e + 133);                           /* right shift       */
+  if (k <= 0) return sign | (m << -k);      /* here m << -k < 2^23 */
+  if (k >= 32) return sign;     /* m <= 2^31: at most half a unit, tie to 0 */
+  half = (zb_u32)1 << (k - 1);
+  rest = m & (((zb_u32)1 << k) - 1);
+  r = m >> k;
+  if (rest > half || (rest == half && (r & 1U))) r++;
+  return sign | r;                          /* 2^23: smallest normal */
+}
+
+int img_write_pfm(const char *path, int w, int h, const fx *rgb,
+                  int rad_log2, char *err, int n)
+{
+  img_out o;
+  char *tmp, hdr[40];
+  unsigned long i, x;
+  zb_u32 b;
+  int y, c;
+  if (!rgb || w <= 0 || h <= 0 || w > 32767 || h > 32767 || !path) {
+    set_err(err, n, "no image to write", path ? path : "?");
+    return 0;
+  }
+  if (!out_begin(&o, path, &tmp, err, n)) return 0;
+  fmt_str(hdr, (int)sizeof hdr, "PF\n%d %d\n-1.0\n", w, h);
+  out_str(&o, hdr);
+  for (y = h - 1; y >= 0; y--)
+    for (x = 0; x < (unsigned long)w; x++) {
+      i = ((unsigned long)y * (unsigned long)w + x) * 3;
+      for (c = 0; c < 3; c++) {
+        b = img_float_bits(rgb[i + c], rad_log2);
+        out_u32(&o, b);
+      }
+    }
+  return out_end(&o, path, tmp, err, n);
+}
