@@ -6,15 +6,16 @@
 #                           libc or libgcc: float helpers like __mulsf3 or
 #                           __adddf3 and 64-bit ones like __udivdi3 would be
 #                           undefined), except those the linker script defines.
-#   check.sh image FILE.elf disassembles .text as 16-bit code and fails on any
-#                           string instruction with 16-bit SI/DI addressing
-#                           (corrupts data above 64 KB) and on x87/SSE/MMX
-#                           code; prints the segment use.
+#   check.sh tiny|pm32 FILE.elf   disassembles the compiled code (.text) as
+#                           16-bit (tiny) or 32-bit (pm32) code and fails on
+#                           any string instruction with 16-bit SI/DI
+#                           addressing (corrupts data above 64 KB) and on
+#                           x87/SSE/MMX code; prints the memory use.
 set -e
 mode=$1; f=$2
 case "$mode" in
 undef)
-  u=$(nm -u "$f" | awk '{print $NF}' | grep -v -x -E '__bss_start|__bss_end|_end|_edata|_etext' || true)
+  u=$(nm -u "$f" | awk '{print $NF}' | grep -v -x -E '__bss_start|__bss_end|_end|_edata|_etext|_text|_stack32_top|dos_heap0' || true)
   if [ -n "$u" ]; then
     echo "DOS build: undefined symbols in $f (no libc, no libgcc):" >&2
     for s in $u; do
@@ -27,8 +28,9 @@ undef)
     exit 1
   fi
   ;;
-image)
-  dis=$(objdump -d -j .text -M i8086 "$f")
+tiny|pm32)
+  [ "$mode" = tiny ] && m=i8086 || m=i386
+  dis=$(objdump -d -j .text -M $m "$f")
   bad=$(printf '%s\n' "$dis" | awk -F'\t' 'NF >= 3 { print $1 $3 }' |
         grep -E '(^|[ :])(rep[a-z]* )?(movs|stos|lods|cmps|scas|ins|outs)[bwl]? .*\(%(si|di)\)' || true)
   if [ -n "$bad" ]; then
@@ -50,10 +52,16 @@ image)
     echo $((0x$v))
   }
   etext=$(sym _etext); edata=$(sym _edata); end=$(sym _end); bss0=$(sym __bss_start)
-  code=$((etext - 256)); data=$((edata - etext)); bss=$((end - bss0))
-  stack=8192; free=$((65536 - end - stack))
-  echo "$(basename "$f" .elf): segment: code $code + data $data + bss $bss + stack $stack + PSP 256 = $((65536 - free)) bytes; $free free of 65536"
-  [ "$free" -ge 0 ] || { echo "DOS build: $f overflows its 64 KB segment" >&2; exit 1; }
+  if [ "$mode" = tiny ]; then
+    code=$((etext - 256)); data=$((edata - etext)); bss=$((end - bss0))
+    stack=8192; free=$((65536 - end - stack))
+    echo "$(basename "$f" .elf): segment: code $code + data $data + bss $bss + stack $stack + PSP 256 = $((65536 - free)) bytes; $free free of 65536"
+    [ "$free" -ge 0 ] || { echo "DOS build: $f overflows its 64 KB segment" >&2; exit 1; }
+  else
+    text=$(sym _text); stub=$(sym _stub_end)
+    code=$((etext - text)); data=$((edata - etext)); bss=$((end - bss0 - 65536))
+    echo "$(basename "$f" .elf): real-mode stub $stub + code $code + data $data + bss $bss + stack 65536 = $end bytes of conventional memory (limit 458752)"
+  fi
   ;;
 *) echo "usage: check.sh undef|image FILE" >&2; exit 2 ;;
 esac

@@ -28,6 +28,7 @@ SECTIONS
     __bss_end = .;
   }
   _end = .;
+  dos_heap0 = 0x10000;   /* arena fallback: conventional memory past the segment */
   /DISCARD/ : { *(.comment) *(.note .note.*) *(.eh_frame .eh_frame_hdr) }
 }
 

@@ -10,8 +10,9 @@
 **                 data, VGA), calls plat_dos_start (plat_dos.c), exits with
 **                 DOS function 4Ch and its return value.
 ** dos_int10/15/16/21/2f   INT n with all registers from a dos_regs block
-**                 (eax ebx ecx edx esi edi es flags, 32 bits each) and
+**                 (eax ebx ecx edx esi edi es flags ds, 32 bits each) and
 **                 back; DS and ES are reset to the program's segment after.
+** dos_exit        DOS function 4Ch with the code in %al.
 ** dos_xms         the same through the XMS driver's far entry point
 **                 (dos_xms_entry, offset:segment, filled by plat_dos.c).
 ** dos_unreal      enters unreal mode: a moment of protected mode to load
@@ -35,7 +36,14 @@ _start:
         addr32 rep stosb
         xorw    %ax, %ax
         movw    %ax, %fs
+        movw    %ds, %ax
+        movzwl  %ax, %eax
+        shll    $4, %eax
+        movl    %eax, dos_base
+        movl    %eax, dos_psp
         calll   plat_dos_start
+        .globl  dos_exit
+dos_exit:
         movb    $0x4C, %ah
         int     $0x21
         hlt
@@ -59,11 +67,13 @@ _start:
         movl    12(%ebp), %edx
         movl    16(%ebp), %esi
         movl    20(%ebp), %edi
+        movw    32(%ebp), %ds
         \insn
         pushfl
+        pushw   %ds
         pushw   %cs
         popw    %ds
-        movl    4(%esp), %ebp
+        movl    6(%esp), %ebp
         movl    %eax, 0(%ebp)
         movl    %ebx, 4(%ebp)
         movl    %ecx, 8(%ebp)
@@ -73,6 +83,8 @@ _start:
         xorl    %eax, %eax
         movw    %es, %ax
         movl    %eax, 24(%ebp)
+        popw    %ax
+        movl    %eax, 32(%ebp)
         popl    %eax
         movl    %eax, 28(%ebp)
         popl    %eax
@@ -152,6 +164,11 @@ dos_gdtr:
         .globl  dos_xms_entry
 dos_xms_entry:
         .word   0, 0
+        .balign 4
+        .globl  dos_base, dos_psp, dos_pm_ticks
+dos_base:       .long   0       /* linear address of offset 0 (DS*16)  */
+dos_psp:        .long   0       /* linear address of the PSP (= DS*16) */
+dos_pm_ticks:   .long   0       /* always 0: no protected mode here    */
 
         .text
 /* dos_iret: an interrupt handler that does nothing (Ctrl-C / Ctrl-Break

@@ -8,6 +8,14 @@
 */
 #include <stddef.h>
 
+/* 16-bit code (tiny model) needs the prefix; 32-bit code (pm32) must not
+** have it (it would select 16-bit SI/DI). */
+#ifdef ZB_DOS_PM32
+#define A32 ""
+#else
+#define A32 "addr32 "
+#endif
+
 void *memset(void *d, int c, size_t n);
 void *memcpy(void *d, const void *s, size_t n);
 void *memmove(void *d, const void *s, size_t n);
@@ -26,10 +34,10 @@ void *memset(void *d, int c, size_t n)
   size_t q = n >> 2;
   v |= v << 8;
   v |= v << 16;
-  __asm__ __volatile__("addr32 rep stosl"
+  __asm__ __volatile__(A32 "rep stosl"
                        : "+D"(d), "+c"(q) : "a"(v) : "memory");
   q = n & 3;
-  __asm__ __volatile__("addr32 rep stosb"
+  __asm__ __volatile__(A32 "rep stosb"
                        : "+D"(d), "+c"(q) : "a"(v) : "memory");
   return r;
 }
@@ -38,10 +46,10 @@ void *memcpy(void *d, const void *s, size_t n)
 {
   void *r = d;
   size_t q = n >> 2;
-  __asm__ __volatile__("addr32 rep movsl"
+  __asm__ __volatile__(A32 "rep movsl"
                        : "+D"(d), "+S"(s), "+c"(q) : : "memory");
   q = n & 3;
-  __asm__ __volatile__("addr32 rep movsb"
+  __asm__ __volatile__(A32 "rep movsb"
                        : "+D"(d), "+S"(s), "+c"(q) : : "memory");
   return r;
 }
@@ -54,7 +62,7 @@ void *memmove(void *d, const void *s, size_t n)
   if (dp <= sp || dp >= sp + n) return memcpy(d, s, n);
   dp += n - 1;
   sp += n - 1;
-  __asm__ __volatile__("std\n\taddr32 rep movsb\n\tcld"
+  __asm__ __volatile__("std\n\t" A32 "rep movsb\n\tcld"
                        : "+D"(dp), "+S"(sp), "+c"(n) : : "memory");
   return d;
 }

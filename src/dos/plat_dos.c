@@ -29,7 +29,7 @@
 /* ---- machine helpers (crt0.S) ---- */
 
 typedef struct dos_regs {
-  unsigned long eax, ebx, ecx, edx, esi, edi, es, flags;
+  unsigned long eax, ebx, ecx, edx, esi, edi, es, flags, ds;
 } dos_regs;
 
 void dos_int10(dos_regs *r);
@@ -39,10 +39,16 @@ void dos_int2f(dos_regs *r);
 void dos_xms(dos_regs *r);
 int dos_unreal(void);
 void dos_iret(void);
+void dos_exit(int rc);
 extern unsigned short dos_xms_entry[2];
+extern unsigned long dos_base;          /* linear address of pointer 0  */
+extern unsigned long dos_psp;           /* linear address of the PSP    */
+extern volatile unsigned long dos_pm_ticks; /* IRQ0s in protected mode */
+extern char dos_heap0[];                /* end of the program's memory  */
 
 int main(int argc, char **argv);
 int plat_dos_start(void);
+void plat_dos_fatal(int vec, unsigned long w1, unsigned long w2);
 int plat_show(const unsigned char *idx, int w, int h,
               const unsigned char *dac);
 
@@ -50,13 +56,6 @@ void *memset(void *d, int c, size_t n);
 void *memcpy(void *d, const void *s, size_t n);
 
 #define CARRY 1UL
-
-static unsigned long dos_ds(void)
-{
-  unsigned short s;
-  __asm__ __volatile__("movw %%ds, %0" : "=r"(s));
-  return s;
-}
 
 static void outb(unsigned port, unsigned v)
 {
@@ -78,20 +77,34 @@ static unsigned long bios_ticks(void)
   return t;
 }
 
-/* ** A pointer to a fixed offset in our segment (PSP fields, video
-** memory), laundered through asm so that gcc does not treat the small
-** constant as a null-pointer offset. */
-static void *seg_ptr(unsigned long off)
+/* ** The C pointer to a linear address (PSP fields, video memory, XMS):
+** linear - base, wrapping below the base; laundered through asm so that
+** gcc does not treat a small constant as a null-pointer offset. */
+static void *lin_ptr(unsigned long lin)
 {
   void *p;
+  unsigned long off = lin - dos_base;
   __asm__("" : "=r"(p) : "0"(off));
   return p;
+}
+
+static unsigned long ptr_lin(const void *p)
+{
+  return (unsigned long)p + dos_base;
 }
 
 static void regs_clear(dos_regs *r)
 {
   memset(r, 0, sizeof *r);
-  r->es = dos_ds();
+  r->es = r->ds = dos_base >> 4;
+}
+
+/* ** DS:DX for DOS: a buffer below 1 MB (statics and the stack are). */
+static void regs_buf(dos_regs *r, const void *p)
+{
+  unsigned long l = ptr_lin(p);
+  r->ds = l >> 4;
+  r->edx = l & 15;
 }
 
 /* ** INT 21h; returns 0 when DOS sets the carry flag (error). */
@@ -140,7 +153,7 @@ plat_file *plat_open(const char *name, int write)
   if (f == NULL || !name_copy(0, name)) return NULL;
   regs_clear(&r);
   r.eax = write ? 0x3C00UL : 0x3D00UL;    /* create / open for reading */
-  r.edx = (unsigned long)plat_name[0];
+  regs_buf(&r, plat_name[0]);
   if (!int21(&r)) return NULL;
   f->used = 1;
   f->write = write != 0;
@@ -160,7 +173,7 @@ static void file_flush(plat_file *f)
   r.eax = 0x4000;
   r.ebx = f->handle;
   r.ecx = f->len;
-  r.edx = (unsigned long)f->buf;
+  regs_buf(&r, f->buf);
   if (!int21(&r) || (r.eax & 0xFFFF) != f->len) f->failed = 1;
   f->len = 0;
 }
@@ -179,7 +192,7 @@ long plat_read(plat_file *f, void *buf, long n)
       r.eax = 0x3F00;
       r.ebx = f->handle;
       r.ecx = PLAT_FBUF;
-      r.edx = (unsigned long)f->buf;
+      regs_buf(&r, f->buf);
       if (!int21(&r)) return got ? got : -1;
       f->pos = 0;
       f->len = (unsigned)(r.eax & 0xFFFF);
@@ -232,7 +245,7 @@ int plat_remove(const char *name)
   if (!name_copy(0, name)) return 0;
   regs_clear(&r);
   r.eax = 0x4100;
-  r.edx = (unsigned long)plat_name[0];
+  regs_buf(&r, plat_name[0]);
   return int21(&r);
 }
 
@@ -244,8 +257,9 @@ int plat_rename(const char *from, const char *to)
   if (!name_copy(0, from) || !name_copy(1, to)) return 0;
   regs_clear(&r);
   r.eax = 0x5600;
-  r.edx = (unsigned long)plat_name[0];
-  r.edi = (unsigned long)plat_name[1];
+  regs_buf(&r, plat_name[0]);
+  r.es = ptr_lin(plat_name[1]) >> 4;
+  r.edi = ptr_lin(plat_name[1]) & 15;
   return int21(&r);
 }
 
@@ -343,7 +357,7 @@ void plat_fail_after(unsigned long n) { mem_n_fail = n; }
 static unsigned long mem_init(void)
 {
   dos_regs r;
-  unsigned long lin = 0, size = 0, ds16 = dos_ds() * 16UL;
+  unsigned long lin = 0, size = 0;
   regs_clear(&r);
   r.eax = 0x4300;
   dos_int2f(&r);
@@ -386,14 +400,14 @@ static unsigned long mem_init(void)
     }
   }
   if (mem_xms == 0) {                       /* conventional memory */
-    unsigned long top = *(const unsigned short *)seg_ptr(2) * 16UL;
-    lin = ds16 + 0x10000UL;
+    unsigned long top = *(const unsigned short *)lin_ptr(dos_psp + 2) * 16UL;
+    lin = ptr_lin(dos_heap0);
     size = top > lin ? top - lin : 0;
   }
   if (size < 4 * MEM_HDR) return 0;
   lin = (lin + 15UL) & ~15UL;
   size = (size - 16UL) & ~15UL;
-  mem_list = (mem_blk *)(lin - ds16);
+  mem_list = (mem_blk *)lin_ptr(lin);
   mem_list->size = size;
   mem_list->next = NULL;
   mem_list->magic = MEM_FREE;
@@ -424,6 +438,13 @@ static void mem_fini(void)
 static unsigned long clk_t0 = 0;      /* BIOS ticks at start              */
 static unsigned long clk_last = 0;    /* last value returned              */
 
+/* ** All timer ticks: the BIOS count (real mode) plus those taken in
+** protected mode (pm32 build; 0 in the tiny build). */
+static unsigned long clk_ticks(void)
+{
+  return bios_ticks() + dos_pm_ticks;
+}
+
 static void clk_init(void)
 {
   __asm__ __volatile__("cli");
@@ -431,12 +452,18 @@ static void clk_init(void)
   outb(0x40, 0);
   outb(0x40, 0);                      /* 65536: the BIOS rate, 18.2 Hz    */
   __asm__ __volatile__("sti");
-  clk_t0 = bios_ticks();
+  clk_t0 = clk_ticks();
 }
 
+/* ** PIT back to mode 3; the ticks counted in protected mode are given
+** to the BIOS count so that the DOS clock does not lose the run. */
 static void clk_fini(void)
 {
+  unsigned long t;
   __asm__ __volatile__("cli");
+  t = bios_ticks() + dos_pm_ticks;
+  __asm__ __volatile__("movl %0, %%fs:0x46c" : : "r"(t) : "memory");
+  dos_pm_ticks = 0;
   outb(0x43, 0x36);                   /* back to mode 3, as the BIOS set it */
   outb(0x40, 0);
   outb(0x40, 0);
@@ -451,11 +478,11 @@ unsigned long plat_us(void)
 {
   unsigned long t1, t2, dt, sub, us;
   do {
-    t1 = bios_ticks();
+    t1 = clk_ticks();
     outb(0x43, 0x00);
     sub = inb(0x40);
     sub |= (unsigned long)inb(0x40) << 8;
-    t2 = bios_ticks();
+    t2 = clk_ticks();
   } while (t1 != t2);
   sub = (65536UL - sub) & 0xFFFFUL;
   dt = t1 - clk_t0;
@@ -496,7 +523,7 @@ static void con_write(unsigned handle, const char *s)
     r.eax = 0x4000;
     r.ebx = handle;
     r.ecx = n;
-    r.edx = (unsigned long)buf;
+    regs_buf(&r, buf);
     int21(&r);
   }
 }
@@ -536,7 +563,7 @@ static void vga_mode(unsigned m)
 int plat_show(const unsigned char *idx, int w, int h,
               const unsigned char *dac)
 {
-  unsigned char *scr = (unsigned char *)seg_ptr(0xA0000UL - dos_ds() * 16UL);
+  unsigned char *scr = (unsigned char *)lin_ptr(0xA0000UL);
   int x0, y0, sx, sy, cw, ch, y, i;
   if (idx == NULL) {
     if (vga_on) vga_mode(0x0003);
@@ -568,7 +595,7 @@ int plat_show(const unsigned char *idx, int w, int h,
 ** it) into words; double quotes group a word with spaces. */
 static int args_parse(char *tail, char **argv)
 {
-  const unsigned char *psp = (const unsigned char *)seg_ptr(0x80);
+  const unsigned char *psp = (const unsigned char *)lin_ptr(dos_psp + 0x80);
   unsigned len = psp[0], i;
   int argc = 1;
   char *p = tail;
@@ -593,6 +620,29 @@ static int args_parse(char *tail, char **argv)
   return argc;
 }
 
+/* ** A CPU exception in protected mode (crt0_pm.S): says which, puts the
+** machine back (PIT, XMS, video) and leaves with exit code 255. */
+void plat_dos_fatal(int vec, unsigned long w1, unsigned long w2)
+{
+  static const char hex[] = "0123456789ABCDEF";
+  char m[64];
+  const char *h = "ZBEM: CPU exception ";
+  int i, n = 0, k;
+  unsigned long v[3];
+  v[0] = (unsigned long)vec; v[1] = w1; v[2] = w2;
+  while (*h != '\0') m[n++] = *h++;
+  for (k = 0; k < 3; k++) {
+    for (i = k == 0 ? 4 : 28; i >= 0; i -= 4) m[n++] = hex[(v[k] >> i) & 15];
+    m[n++] = k < 2 ? ' ' : '\n';
+  }
+  m[n] = '\0';
+  clk_fini();
+  plat_err(m);
+  mem_fini();
+  if (vga_on) plat_show(NULL, 0, 0, NULL);
+  dos_exit(255);
+}
+
 /* ** Called by crt0.S: sets up unreal mode, memory, clock, Ctrl-C; runs
 ** main; restores PIT, XMS, video.  Returns the exit code. */
 int plat_dos_start(void)
@@ -611,7 +661,7 @@ int plat_dos_start(void)
   }
   regs_clear(&r);
   r.eax = 0x2523;                     /* Ctrl-C: ignored */
-  r.edx = (unsigned long)dos_iret;
+  r.edx = (unsigned long)dos_iret;    /* a real-mode handler in CS */
   int21(&r);
   if (mem_init() == 0) {
     plat_err("ZBEM: no memory beyond the 64 KB segment\n");
