@@ -64,7 +64,7 @@ typedef struct scn_quality {
 
 typedef struct scn_scene {
   /* view */
-  v3 from, at, up;     /* canonical; up as given (not yet orthonormal)    */
+  v3 from, at, up;     /* canonical; up unit, not yet orthogonal to view  */
   fx angle;            /* full vertical field of view, degrees            */
   fx hither;           /* near plane, canonical                          */
   int resx, resy;      /* default image size                             */
@@ -94,7 +94,13 @@ int scn_parse(scn_scene *s, const char *name, const char *text, long len,
 void scn_free(scn_scene *s);
 /* Sets quality knob KEY=VALUE ("shadow=256"); 0 and a message if unknown. */
 int scn_set_quality(scn_quality *q, const char *kv, char *err, int n);
-/* Parses "shadows,caustics" into SCN_FX_* bits; -1 if a word is unknown. */
+/* Parses "shadows,caustics" into SCN_FX_* bits ("all", "none" too); -1 if
+** a word is unknown or the list is empty. */
 int scn_parse_effects(const char *list);
+/* Decimal number S (N characters: [+-]digits[.digits][e[+-]digits]) times
+** 2^K, rounded to the nearest integer, ties to even, into *OUT (K = 16
+** gives 16.16).  0 if S is not a number or the result is not within
+** +-(2^31 - 1).  No floating point: exact for any number of digits. */
+int scn_num(const char *s, long n, int k, fx *out);
 
 #endif
