@@ -1,0 +1,78 @@
+/*
+** zbem-cmp -- converts and compares zbem images (test harness; OpenEXR).
+**
+**   zbem-cmp convert IN OUT [-e K] [-pal6]
+**       IN: .pfm .exr (linear radiance) or zbem's .pcx .bmp (8-bit through
+**       the palette; radiance = srgb^-1(v/255) / K, K = exposure, default
+**       1; -pal6: palette bytes are 6-bit DAC values << 2), .ppm (P6).
+**       OUT: .exr .pfm or .ppm (sRGB preview at exposure K).
+**   zbem-cmp compare TEST REF [-m MASK [-mc CH]] [-e K] [-pal6]
+**                    [-d DIFF.exr|.pfm|.ppm] [-ds SCALE]
+**       REF is the reference.  Over all pixels, or the non-zero pixels of
+**       MASK (channel CH 0..2, or any channel), prints one line:
+**         rmse=R rel_l1=L max=M psnr=P n=N
+**       rmse and max of linear radiance (all channels), rel_l1 = sum|a-b| /
+**       sum|b|, psnr of the displayed sRGB(K * radiance) images clipped to
+**       [0,1] (peak 1; "inf" when they are equal), n = pixels compared.
+**       -d writes a false-colour difference image (hcmp.h).
+** Exit status 0, or 2 on a usage or file error.
+*/
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <math.h>
+#include "hcmp.h"
+#include "../ref/rimg.h"
+
+static int usage(void) {
+  fprintf(stderr, "usage: zbem-cmp convert IN OUT [-e K] [-pal6]\n"
+                  "       zbem-cmp compare TEST REF [-m MASK [-mc CH]] [-e K] [-pal6] [-d DIFF] [-ds SCALE]\n");
+  return 2;
+}
+
+int main(int argc, char **argv) {
+  const char *f1 = NULL, *f2 = NULL, *maskp = NULL, *diffp = NULL;
+  double ex = 1, ds = 0;
+  int pal6 = 0, ch = -1, i, w1, h1, w2, h2;
+  float *a, *b, *m = NULL;
+  char err[512];
+  if (argc < 4) return usage();
+  for (i = 2; i < argc; i++) {
+    if (!strcmp(argv[i], "-e") && i + 1 < argc) ex = atof(argv[++i]);
+    else if (!strcmp(argv[i], "-pal6")) pal6 = 1;
+    else if (!strcmp(argv[i], "-m") && i + 1 < argc) maskp = argv[++i];
+    else if (!strcmp(argv[i], "-mc") && i + 1 < argc) ch = atoi(argv[++i]);
+    else if (!strcmp(argv[i], "-d") && i + 1 < argc) diffp = argv[++i];
+    else if (!strcmp(argv[i], "-ds") && i + 1 < argc) ds = atof(argv[++i]);
+    else if (argv[i][0] == '-' && argv[i][1]) return usage();
+    else if (!f1) f1 = argv[i];
+    else if (!f2) f2 = argv[i];
+    else return usage();
+  }
+  if (!f1 || !f2 || !(ex > 0) || ch > 2) return usage();
+  if (!hcmp_read(f1, ex, pal6, &w1, &h1, &a, err, sizeof err)) { fprintf(stderr, "zbem-cmp: %s\n", err); return 2; }
+  if (!strcmp(argv[1], "convert")) {
+    if (!rimg_write(f2, w1, h1, a, ex, err, sizeof err)) { fprintf(stderr, "zbem-cmp: %s\n", err); return 2; }
+    return 0;
+  }
+  if (strcmp(argv[1], "compare")) return usage();
+  if (!hcmp_read(f2, ex, pal6, &w2, &h2, &b, err, sizeof err)) { fprintf(stderr, "zbem-cmp: %s\n", err); return 2; }
+  if (w1 != w2 || h1 != h2) { fprintf(stderr, "zbem-cmp: sizes differ: %dx%d and %dx%d\n", w1, h1, w2, h2); return 2; }
+  if (maskp) {
+    int wm, hm;
+    if (!hcmp_read(maskp, 1, 0, &wm, &hm, &m, err, sizeof err)) { fprintf(stderr, "zbem-cmp: %s\n", err); return 2; }
+    if (wm != w1 || hm != h1) { fprintf(stderr, "zbem-cmp: mask size %dx%d, images %dx%d\n", wm, hm, w1, h1); return 2; }
+  }
+  {
+    hcmp_stats st;
+    hcmp_compare(a, b, m, ch, w1, h1, ex, &st);
+    printf("rmse=%.9g rel_l1=%.9g max=%.9g psnr=%.6g n=%ld\n", st.rmse, st.rel_l1, st.max, st.psnr, st.n);
+  }
+  if (diffp) {
+    float *d = malloc((size_t)w1 * h1 * 3 * sizeof(float));
+    hcmp_diff(a, b, m, ch, w1, h1, ds, ex, d);
+    if (!rimg_write(diffp, w1, h1, d, 1, err, sizeof err)) { fprintf(stderr, "zbem-cmp: %s\n", err); return 2; }
+    free(d);
+  }
+  return 0;
+}
