@@ -4,8 +4,10 @@
 ** Checks: command-line words, file write / read back / rename / remove,
 ** 2 MB and many small XMS allocations (pattern checked across the 64 KB
 ** and 1 MB lines), the allocator's books and fail hook, copies above
-** 64 KB (the addr32 string instructions), a monotonic clock, and fx_mul /
-** fx_div / fx_sqrt against values computed here by other means.
+** 64 KB (the addr32 string instructions), a monotonic clock, fx_mul /
+** fx_div / fx_sqrt against values computed here by other means, the mode
+** 13h display.  "DOSTEST f" divides by zero: the pm32 build must report
+** the CPU exception and return to DOS.
 ** Prints "name... ok" lines and "N passed, N failed" (fmt.c formats).
 */
 #include "plat.h"
@@ -15,6 +17,9 @@
 #include <stddef.h>
 void *memset(void *d, int c, size_t n);
 void *memcpy(void *d, const void *s, size_t n);
+int plat_show(const unsigned char *idx, int w, int h,
+              const unsigned char *dac);
+extern unsigned long dos_base;
 
 typedef struct tally { int pass, fail; } tally;
 
@@ -153,12 +158,46 @@ static void test_clock(tally *t)
   fmt_out("clock: %lu reads in %lu us\n", n, t1 - t0);
 }
 
+/* ** Mode 13h: a 100x50 pattern shown centred must be in video memory at
+** (110, 75), the DAC must read back, and text mode must come back. */
+static void test_vga(tally *t)
+{
+  static unsigned char img[50][100], dac[768];
+  unsigned char *scr;
+  long bad = 0, i;
+  int x, y;
+  for (y = 0; y < 50; y++)
+    for (x = 0; x < 100; x++) img[y][x] = (unsigned char)(x * 3 + y * 7);
+  for (i = 0; i < 768; i++) dac[i] = (unsigned char)((i * 5) & 63);
+  check(t, "vga show", plat_show(&img[0][0], 100, 50, dac), 1, 0);
+  scr = (unsigned char *)(0xA0000UL - dos_base);
+  for (y = 0; y < 50; y++)
+    for (x = 0; x < 100; x++)
+      if (scr[(75 + y) * 320 + 110 + x] != img[y][x]) bad++;
+  if (scr[75 * 320 + 109] != 0 || scr[74 * 320 + 110] != 0) bad++;
+  check(t, "vga blit centred", bad == 0, 0, bad);
+  __asm__ __volatile__("outb %%al, %%dx" : : "a"(0), "d"(0x3C7));
+  for (bad = 0, i = 0; i < 768; i++) {
+    unsigned char v;
+    __asm__ __volatile__("inb %%dx, %%al" : "=a"(v) : "d"(0x3C9));
+    if (v != dac[i]) bad++;
+  }
+  check(t, "vga dac", bad == 0, 0, bad);
+  check(t, "vga back to text", plat_show(NULL, 0, 0, NULL), 1, 0);
+}
+
 int main(int argc, char **argv)
 {
   tally t;
   int i;
   unsigned long t0 = plat_us();
   t.pass = t.fail = 0;
+  if (argc == 2 && argv[1][0] == 'f') {     /* DOSTEST f: a CPU fault */
+    volatile int zero = 0;
+    fmt_out("dividing by zero\n");
+    fmt_out("%d\n", argc / zero);
+    return 0;
+  }
   for (i = 0; i < argc; i++) fmt_out("argv[%d] = '%s'\n", i, argv[i]);
   check(&t, "argc", argc == 4, 4, argc);
   if (argc == 4) {
@@ -169,6 +208,7 @@ int main(int argc, char **argv)
   test_memory(&t);
   test_fx(&t);
   test_clock(&t);
+  test_vga(&t);
   fmt_out("err tty: %d\n", plat_err_tty());
   fmt_out("total time %lu us\n", plat_us() - t0);
   fmt_out("%d passed, %d failed\n", t.pass, t.fail);

@@ -29,6 +29,7 @@ cp "$B/DOSTEST.COM" "$run/"
   echo "mount c \"$run\""
   echo "c:"
   echo "DOSTEST.COM a \"b c\" d > DOSTEST.OUT"
+  case "$B" in *16) ;; *) echo "DOSTEST.COM f > FAULT.OUT" ;; esac
 } > "$run/auto.txt"
 
 withzbem=0
@@ -97,6 +98,15 @@ else
     *) bad "DOSTEST.COM" "$last" ;;
   esac
 fi
+
+out=$(dosfile FAULT.OUT)
+case "$B" in *16) ;; *)
+  if [ -n "$out" ] && grep -q "CPU exception 00" "$out"; then
+    ok "divide fault reported, back to DOS"
+  else
+    bad "divide fault reported" "$(tr -d '\r' < "${out:-/dev/null}" | tail -n 1)"
+  fi ;;
+esac
 
 if [ $withzbem -eq 1 ]; then
   i=0
