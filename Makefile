@@ -11,9 +11,11 @@ OPT     ?= -O2
 CSTD     = -std=c89 -pedantic-errors
 WARN     = -Wall -Wextra -Wshadow -Wundef -Wwrite-strings -Wmissing-prototypes \
            -Wstrict-prototypes -Wold-style-definition -Wdeclaration-after-statement
+DEPFLAGS = -MMD -MP
 ifeq ($(CC),tcc)
 WARN     = -Wall
 CSTD     =
+DEPFLAGS =
 endif
 CFLAGS  ?=
 ALL_CFLAGS = $(CSTD) $(WARN) $(OPT) -Iinclude $(CFLAGS)
@@ -45,7 +47,7 @@ zbem: $(ENGINE_OBJ) $(HOSTED_OBJ) $(MAIN_OBJ)
 
 $(B)/%.o: src/%.c
 	@mkdir -p $(dir $@)
-	$(CC) $(ALL_CFLAGS) -c -o $@ $<
+	$(CC) $(ALL_CFLAGS) $(DEPFLAGS) -c -o $@ $<
 
 $(B)/libzbem.a: $(ENGINE_OBJ) $(HOSTED_OBJ)
 	rm -f $@; ar rcs $@ $^

@@ -37,6 +37,9 @@ typedef struct rast_poly {    /* what a span function gets per triangle    */
   zb_i32 L00, Lx, Ly;         /* 6.26: n . dir at pixel centres            */
   zb_i32 kdm;                 /* near / dc scaled by 2^kt                  */
   int ksh;                    /* q30 = L * kdm >> ksh                      */
+  zb_i32 dq;                  /* q step a pixel along x (rounded): spans
+                                 start exact and add dq, error <= 1 unit
+                                 of 2^-30 a pixel                          */
   fx dc;                      /* plane offset in camera space (16.16)      */
   int tri;                    /* the caller's triangle id                  */
   void *ctx;                  /* the caller's state                        */
@@ -55,6 +58,8 @@ void rast_cube_face(rast_view *v, v3 eye, int face, int n, fx near);
 /* Cube face and face-camera coordinates of direction d (from the cube's
 ** centre): returns the face; *cam = d in that face's camera space. */
 int rast_cube_dir(v3 d, v3 *cam);
+/* Direction d in the camera space of cube face 'face'. */
+v3 rast_face_vec(int face, v3 d);
 /* Camera-space coordinates of world point p. */
 v3 rast_to_cam(const rast_view *v, v3 p);
 /* Scan-converts the world triangle (a, b, c) with world plane n.p = d.

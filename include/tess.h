@@ -27,7 +27,9 @@ enum {                 /* tess_tri.flags */
   TT_TWOSIDED = 1,     /* visible (and reflecting) from both sides    */
   TT_SLIVER = 2,       /* too thin for barycentrics: flat attributes  */
   TT_MIRROR = 4,       /* material has ks > 0                         */
-  TT_CULL = 8          /* the camera sees only the normal side        */
+  TT_CULL = 8,         /* the camera sees only the normal side        */
+  TT_FLAT = 16         /* equal vertex normals and no curvature: the  */
+                       /* facet normal serves (no interpolation)      */
 };
 
 typedef struct tess_tri {

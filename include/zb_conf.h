@@ -39,10 +39,15 @@ typedef unsigned long zb_u32;
 #define ZB_DEF_TESS 16       /* segments around a curved primitive */
 #endif
 
-/* ZB_USE_ASM: 1 lets x86 GCC builds use IMUL/SHRD and IDIV for the fixed
-** point core (bit-identical to the C version, proved by test/test_fix). */
+/* ZB_USE_ASM: 1 lets x86 GCC/clang builds use MUL and DIV inside the fixed
+** point core (bit-identical to the portable C, proved by test/test_fix,
+** which runs against both builds).  Default: on where available. */
 #ifndef ZB_USE_ASM
+#if defined(__GNUC__) && (defined(__i386__) || defined(__x86_64__))
+#define ZB_USE_ASM 1
+#else
 #define ZB_USE_ASM 0
+#endif
 #endif
 
 #endif

@@ -35,9 +35,22 @@ static zb_i32 sat(int neg)
   return neg ? ZB_I32_MIN : ZB_I32_MAX;
 }
 
-/* ** Unsigned 32x32 -> 64 product from four 16x16 partial products. */
+#if ZB_USE_ASM && defined(__GNUC__) && (defined(__i386__) || defined(__x86_64__))
+#define FX_ASM 1
+#else
+#define FX_ASM 0
+#endif
+
+/* ** Unsigned 32x32 -> 64 product.  Portable: four 16x16 partial products;
+** with ZB_USE_ASM on x86 GCC: one MUL (bit-identical, test/test_fix). */
 static void umul64(zb_u32 a, zb_u32 b, zb_u32 *hi, zb_u32 *lo)
 {
+#if FX_ASM
+  zb_u32 h, l;
+  __asm__("mull %3" : "=a"(l), "=d"(h) : "a"(a), "rm"(b) : "cc");
+  *hi = h;
+  *lo = l;
+#else
   zb_u32 a0 = a & 0xFFFFU, a1 = (a >> 16) & 0xFFFFU;
   zb_u32 b0 = b & 0xFFFFU, b1 = (b >> 16) & 0xFFFFU;
   zb_u32 p00 = a0 * b0, p01 = a0 * b1, p10 = a1 * b0, p11 = a1 * b1;
@@ -47,6 +60,7 @@ static void umul64(zb_u32 a, zb_u32 b, zb_u32 *hi, zb_u32 *lo)
   zb_u32 c = l < p00 ? 1 : 0;
   *lo = l;
   *hi = (p11 + (mid >> 16) + (midc << 16) + c) & U32_ALL;
+#endif
 }
 
 static void neg64(zb_u32 *hi, zb_u32 *lo)
@@ -83,8 +97,15 @@ static zb_i32 shr64(zb_u32 hi, zb_u32 lo, int s)
 fx fx_mul(fx a, fx b)
 {
   zb_u32 hi, lo;
+#if FX_ASM
+  /* IMUL: floor(P / 2^16) fits iff the high word is in [-2^15, 2^15) */
+  __asm__("imull %3" : "=a"(lo), "=d"(hi) : "a"(a), "rm"(b) : "cc");
+  if (((hi + 0x8000U) & U32_ALL) > 0xFFFFU) return sat((hi & U32_TOP) != 0);
+  return fx_s32(((hi << 16) | (lo >> 16)) & U32_ALL);
+#else
   fx_mul64(a, b, &hi, &lo);
   return shr64(hi, lo, FX_SHIFT);
+#endif
 }
 
 zb_i32 fx_mulshift(zb_i32 a, zb_i32 b, int s)
@@ -103,11 +124,16 @@ static zb_u32 udiv64(zb_u32 hi, zb_u32 lo, zb_u32 d, int *ok)
   int i;
   if (hi == 0) return lo / d;
   if (hi >= d) { *ok = 0; return 0; }
+#if FX_ASM
+  (void)i;
+  __asm__("divl %4" : "=a"(q), "=d"(r) : "a"(lo), "d"(hi), "rm"(d) : "cc");
+#else
   for (i = 31; i >= 0; i--) {
     r = ((r << 1) | ((lo >> i) & 1U)) & U32_ALL;
     q = (q << 1) & U32_ALL;
     if (r >= d) { r -= d; q |= 1U; }
   }
+#endif
   return q;
 }
 
@@ -136,11 +162,16 @@ fx fx_div(fx a, fx b)
   if (ub <= 0xFFFFU) {
     q |= (r << 16) / ub;                 /* r < ub <= 0xFFFF: no wrap */
   } else {
+#if FX_ASM
+    int ok = 1;                          /* (r:0000) / ub, r < ub: fits */
+    q |= udiv64(r >> 16, (r << 16) & U32_ALL, ub, &ok);
+#else
     int i;
     for (i = 0; i < 16; i++) {           /* r < ub <= 2^31: 2r < 2^32 */
       r <<= 1;
       if (r >= ub) { r -= ub; q |= (zb_u32)1 << (15 - i); }
     }
+#endif
   }
   return signq(q, neg);
 }
@@ -155,6 +186,53 @@ zb_i32 fx_muldiv(zb_i32 a, zb_i32 b, zb_i32 c)
   q = udiv64(hi, lo, mag(c), &ok);
   if (!ok) return sat(neg);
   return signq(q, neg);
+}
+
+/* ** floor(sqrt(hi:lo)) for hi < 2^30: Newton from above (x0 = 2^31 >= the
+** root; x >= root keeps (hi:lo)/x below 2^32 when the root >= 2^28, and the
+** caller scales so it is; smaller values fall back to fx_sqrt's range). */
+zb_u32 fx_isqrt64(zb_u32 hi, zb_u32 lo)
+{
+  zb_u32 x = (zb_u32)1 << 31, y;
+  int ok = 1;
+  if (hi == 0) {
+    if (lo < ((zb_u32)1 << 31)) {            /* root < 2^15.5: exact below */
+      zb_u32 r = (zb_u32)fx_sqrt((fx)lo);    /* sqrt(lo * 2^16) */
+      return r >> 8;
+    }
+    x = (zb_u32)1 << 16;
+  }
+  for (;;) {
+    y = (x + udiv64(hi, lo, x, &ok)) >> 1;
+    if (!ok || y >= x) break;
+    x = y;
+  }
+  return x;
+}
+
+/* ** floor((a0 b0 + a1 b1 + a2 b2) / 2^16), exact (a 96-bit sum of the
+** three 64-bit products), saturated. */
+fx fx_dot3(fx a0, fx b0, fx a1, fx b1, fx a2, fx b2)
+{
+  zb_u32 H = 0, L = 0, h, l;
+  int top = 0, i;
+  zb_i32 A[3], B[3];
+  A[0] = a0; A[1] = a1; A[2] = a2; B[0] = b0; B[1] = b1; B[2] = b2;
+  for (i = 0; i < 3; i++) {
+    zb_u32 c, nh;
+    fx_mul64(A[i], B[i], &h, &l);
+    L = (L + l) & U32_ALL;
+    c = L < l ? 1U : 0U;
+    nh = (H + h) & U32_ALL;
+    top += (nh < h ? 1 : 0) - ((h & U32_TOP) ? 1 : 0);
+    H = (nh + c) & U32_ALL;
+    if (c && H == 0) top++;
+  }
+  /* value = top*2^64 + H*2^32 + L; floor / 2^16 fits iff top:H is the
+  ** sign extension of bit 47 */
+  if (top == 0 ? H >= 0x8000U : (top != -1 || H < (zb_u32)0xFFFF8000UL))
+    return sat(top < 0);
+  return fx_s32(((H << 16) | (L >> 16)) & U32_ALL);
 }
 
 fx fx_recip(fx a)
@@ -212,26 +290,49 @@ zb_i32 fx_round(fx a)
   return fx_sar(a + FX_HALF, FX_SHIFT);
 }
 
-/* ** floor(sqrt(a * 2^16)): digit-by-digit root of the 48-bit value
-** a:0000, two bits a step; the remainder stays below 2^26. */
+/* ** floor(sqrt(a * 2^16)) of the 48-bit value a:0000.  Portable: digit by
+** digit, two bits a step (the remainder stays below 2^26); with the x86
+** DIV: Newton from above.  Both give the exact floor. */
 fx fx_sqrt(fx a)
 {
-  zb_u32 hi, lo, res = 0, rem = 0, trial;
-  int k;
+  zb_u32 hi, lo;
   if (a <= 0) {
     if (a < 0) fx_overflows++;
     return 0;
   }
   hi = ((zb_u32)a >> 16) & 0xFFFFU;
   lo = ((zb_u32)a << 16) & U32_ALL;
-  for (k = 23; k >= 0; k--) {
-    zb_u32 two = 2 * k >= 32 ? (hi >> (2 * k - 32)) & 3U : (lo >> (2 * k)) & 3U;
-    rem = (rem << 2) | two;
-    trial = (res << 2) | 1U;
-    res <<= 1;
-    if (rem >= trial) { rem -= trial; res |= 1U; }
+#if FX_ASM
+  {
+    /* Newton from above: x0 = 2^ceil(bits/2) >= sqrt(N); the iterates
+    ** fall monotonically to floor(sqrt(N)).  N/x < 2^32 since x >= sqrt(N). */
+    zb_u32 x, y;
+    int b = 32, ok = 1;
+    zb_u32 t = hi;
+    if (t == 0) { t = lo; b = 0; }
+    while (t) { b++; t >>= 1; }
+    x = (zb_u32)1 << ((b + 1) / 2);
+    for (;;) {
+      y = (x + udiv64(hi, lo, x, &ok)) >> 1;
+      if (y >= x) break;
+      x = y;
+    }
+    return (fx)x;
   }
-  return (fx)res;
+#else
+  {
+    zb_u32 res = 0, rem = 0, trial;
+    int k;
+    for (k = 23; k >= 0; k--) {
+      zb_u32 two = 2 * k >= 32 ? (hi >> (2 * k - 32)) & 3U : (lo >> (2 * k)) & 3U;
+      rem = (rem << 2) | two;
+      trial = (res << 2) | 1U;
+      res <<= 1;
+      if (rem >= trial) { rem -= trial; res |= 1U; }
+    }
+    return (fx)res;
+  }
+#endif
 }
 
 #include "fx_sin.h"

@@ -69,6 +69,18 @@ void rast_cube_face(rast_view *v, v3 eye, int face, int n, fx near)
   guard(v);
 }
 
+v3 rast_face_vec(int face, v3 d)
+{
+  switch (face) {           /* (d.right, d.down, d.fwd), exact */
+  case 0: return v3_make(d.y, d.z, d.x);
+  case 1: return v3_make(-d.y, d.z, -d.x);
+  case 2: return v3_make(d.z, d.x, d.y);
+  case 3: return v3_make(-d.z, d.x, -d.y);
+  case 4: return v3_make(d.x, d.y, d.z);
+  default: return v3_make(-d.x, d.y, -d.z);
+  }
+}
+
 /* ** The face of the largest component (ties: x before y before z). */
 int rast_cube_dir(v3 d, v3 *cam)
 {
@@ -77,14 +89,7 @@ int rast_cube_dir(v3 d, v3 *cam)
   if (ax >= ay && ax >= az) face = d.x >= 0 ? 0 : 1;
   else if (ay >= az) face = d.y >= 0 ? 2 : 3;
   else face = d.z >= 0 ? 4 : 5;
-  switch (face) {           /* (d.right, d.down, d.fwd), exact */
-  case 0: *cam = v3_make(d.y, d.z, d.x); break;
-  case 1: *cam = v3_make(-d.y, d.z, -d.x); break;
-  case 2: *cam = v3_make(d.z, d.x, d.y); break;
-  case 3: *cam = v3_make(-d.z, d.x, -d.y); break;
-  case 4: *cam = v3_make(d.x, d.y, d.z); break;
-  default: *cam = v3_make(-d.x, d.y, -d.z); break;
-  }
+  *cam = rast_face_vec(face, d);
   return face;
 }
 
@@ -227,6 +232,7 @@ int rast_tri(rast_view *v, v3 a, v3 b, v3 c, v3 n, fx d, int cull,
   if (kt <= 30) poly.kdm = fx_muldiv(v->near, (zb_i32)1 << kt, dc);
   else poly.kdm = fx_muldiv(v->near << (kt - 30), (zb_i32)1 << 30, dc);
   poly.ksh = kt - 4;
+  poly.dq = fx_mulshift(poly.Lx, poly.kdm, poly.ksh);
   poly.dc = dc;
   poly.tri = tri;
   poly.ctx = ctx;

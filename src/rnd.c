@@ -13,17 +13,16 @@ static void *alloc_n(unsigned long n, unsigned long size)
   return plat_alloc(n * size);
 }
 
-/* ** Camera visibility span: nearest q wins, the triangle id is kept. */
+/* ** Camera visibility span: nearest q wins, the triangle id is kept;
+** q starts exact at the span and steps by dq. */
 static void vis_span(const rast_poly *p, int y, int x0, int x1)
 {
   rnd_ctx *r = (rnd_ctx *)p->ctx;
   long o = (long)y * r->o.w;
-  zb_i32 L = p->L00 + x0 * p->Lx + y * p->Ly;
+  zb_i32 q = rast_q(p, x0, y);
   int x;
-  for (x = x0; x < x1; x++, L += p->Lx) {
-    zb_i32 q = fx_mulshift(L, p->kdm, p->ksh);
+  for (x = x0; x < x1; x++, q += p->dq)
     if (q > r->zq[o + x]) { r->zq[o + x] = q; r->ztri[o + x] = p->tri; }
-  }
 }
 
 static int pass_vis(rnd_ctx *r)
@@ -52,7 +51,7 @@ typedef struct pix {
 } pix;
 
 static void pix_geom(const rnd_ctx *r, const fx *sx, const fx *sy, int x,
-                     int y, pix *g)
+                     int y, pix *g, int want_v)
 {
   long o = (long)y * r->o.w + x;
   const rast_view *c = &r->cam;
@@ -61,9 +60,9 @@ static void pix_geom(const rnd_ctx *r, const fx *sx, const fx *sy, int x,
   fx z = fx_muldiv(c->near, (zb_i32)1 << 30, r->zq[o]);
   g->t = &r->mesh.tris[r->ztri[o]];
   g->P = v3_add(c->eye, v3_scale(dir, z));
-  g->v = v3_unit(v3_neg(dir));
   tess_interp(&r->mesh, g->t, g->P, 1, &g->n, 0);
-  if (v3_dot(g->n, g->v) < 0) g->n = v3_neg(g->n);
+  if (v3_dot(g->n, dir) > 0) g->n = v3_neg(g->n);    /* face the eye */
+  if (want_v) g->v = v3_unit(v3_neg(dir));
 }
 
 /* ** c^e for c in [0,1] and an integer exponent, by squaring. */
@@ -95,14 +94,14 @@ static void light_pixels(rnd_ctx *r, const scn_light *L, const shd_cube *sc,
       const scn_mat *mt;
       int c;
       if (r->ztri[o] < 0) continue;
-      pix_geom(r, sx, sy, x, y, &g);
+      pix_geom(r, sx, sy, x, y, &g, hl);
       l = v3_sub(L->pos, g.P);
+      cosi = v3_dot(g.n, l);                 /* |l| cos, sign first */
+      if (cosi <= 0) continue;
       d2 = v3_dot(l, l);
       if (d2 <= 0) continue;
       d = fx_sqrt(d2);
-      l = v3_scale(l, fx_recip(d));
-      cosi = v3_dot(g.n, l);
-      if (cosi <= 0) continue;
+      cosi = fx_div(cosi, d);
       if (sc) {
         r->st.shadow_tests++;
         if (!shd_lit(sc, g.P, cosi)) continue;
@@ -113,7 +112,7 @@ static void light_pixels(rnd_ctx *r, const scn_light *L, const shd_cube *sc,
         r->rgb[o * 3 + c] = fx_add(r->rgb[o * 3 + c],
             fx_mul(fx_mul(mt->kd[c], INV_PI), fx_mul(L->I[c], e)));
       if (hl && mt->ks > 0 && mt->shine < FX_INT(10000)) {
-        v3 rr = v3_sub(v3_scale(g.n, 2 * cosi), l);
+        v3 rr = v3_sub(v3_scale(g.n, 2 * cosi), v3_scale(l, fx_recip(d)));
         fx cr = v3_dot(rr, g.v), sp;
         if (cr > 0) {
           sp = fx_mul(mt->ks, fx_powi(cr, fx_floor(mt->shine)));

@@ -10,7 +10,11 @@ unsigned shd_encode(zb_i32 q)
   int e = 0;
   if (q <= 0) return 0;
   u = (zb_u32)q;
-  while ((u >> e) > 1) e++;        /* e = bit length - 1 */
+  if (u >> 16) e = 16;             /* e = bit length, by halving */
+  if (u >> (e + 8)) e += 8;
+  if (u >> (e + 4)) e += 4;
+  if (u >> (e + 2)) e += 2;
+  if (u >> (e + 1)) e += 1;
   e++;
   if (e <= 12) return (unsigned)u;
   return (unsigned)(((zb_u32)(e - 11) << 11) | ((u >> (e - 12)) & 0x7FFU));
@@ -25,17 +29,19 @@ zb_i32 shd_decode(unsigned code)
 
 typedef struct depth_ctx { unsigned short *buf; int n; unsigned long w; } depth_ctx;
 
-/* ** Depth span: q along the span from the exact plane numerator L (one
-** add a pixel), kept when nearer (larger code) than what is there. */
+/* ** Depth span: q starts exact and steps by dq (one add a pixel); a
+** texel is coded only when q passes the lower bound of what is there. */
 static void depth_span(const rast_poly *p, int y, int x0, int x1)
 {
   depth_ctx *c = (depth_ctx *)p->ctx;
   unsigned short *row = c->buf + (long)y * c->n;
-  zb_i32 L = p->L00 + x0 * p->Lx + y * p->Ly;
+  zb_i32 q = rast_q(p, x0, y);
   int x;
-  for (x = x0; x < x1; x++, L += p->Lx) {
-    unsigned code = shd_encode(fx_mulshift(L, p->kdm, p->ksh));
-    if (code > row[x]) { row[x] = (unsigned short)code; c->w++; }
+  for (x = x0; x < x1; x++, q += p->dq) {
+    if (q > shd_decode(row[x])) {
+      unsigned code = shd_encode(q);
+      if (code > row[x]) { row[x] = (unsigned short)code; c->w++; }
+    }
   }
 }
 
@@ -86,12 +92,9 @@ int shd_lit(const shd_cube *c, v3 P, fx cosi)
   if (j >= c->n) j = c->n - 1;
   qs = shd_decode(c->depth[f][(long)j * c->n + i]);
   if (qs == 0) return 1;
-  /* tan of the incidence angle, capped at 8 */
-  if (cosi <= FX_ONE / 8) tn = FX_INT(8);
-  else {
-    tn = fx_div(fx_sqrt(FX_ONE - fx_mul(cosi, cosi)), cosi);
-    if (tn > FX_INT(8)) tn = FX_INT(8);
-  }
+  /* 1/cos >= tan of the incidence angle: the bias grows with the slant,
+  ** capped at 8 */
+  tn = cosi <= FX_ONE / 8 ? FX_INT(8) : fx_recip(cosi);
   rel = fx_muldiv(FX_ONE + tn, 3, 2 * c->n) + FX_ONE / 1024;
   lim = c->near + fx_mul(c->near, rel);
   /* stored nearer than P by more than the bias: q_s * z_P > near (1+rel) */

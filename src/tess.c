@@ -100,7 +100,16 @@ static int tri_setup(tess_mesh *m, tess_tri *t)
   if (l3 > emax) emax = l3;
   t->n = n;
   t->d = v3_dot(n, p0);
-  t->flags &= ~TT_SLIVER;
+  t->flags &= ~(TT_SLIVER | TT_FLAT);
+  {
+    const tess_vert *a = &m->verts[t->v[0]], *b = &m->verts[t->v[1]];
+    const tess_vert *c3 = &m->verts[t->v[2]];
+    int i, flat = a->n.x == b->n.x && a->n.y == b->n.y && a->n.z == b->n.z &&
+                  a->n.x == c3->n.x && a->n.y == c3->n.y && a->n.z == c3->n.z;
+    for (i = 0; i < 6 && flat; i++)
+      if (a->k[i] || b->k[i] || c3->k[i]) flat = 0;
+    if (flat) t->flags |= TT_FLAT;
+  }
   if (fx_abs(a2) < fx_mul(emax, emax) / 512 || a2 == 0) {
     t->flags |= TT_SLIVER;                    /* smallest angle < ~0.1 deg */
     t->g1 = t->g2 = v3_make(0, 0, 0);
@@ -469,6 +478,11 @@ void tess_interp(const tess_mesh *m, const tess_tri *t, v3 P, int curv,
   const tess_vert *c = &m->verts[t->v[2]];
   fx b1, b2;
   int i;
+  if (t->flags & TT_FLAT) {
+    *n = t->n;
+    if (k) for (i = 0; i < 6; i++) k[i] = 0;
+    return;
+  }
   if (t->flags & TT_SLIVER) {
     b1 = b2 = FX_ONE / 3;
   } else {

@@ -87,12 +87,7 @@ v3 v3_neg(v3 a)
 /* ** floor((ax*bx + ay*by + az*bz) / 2^16), the sum formed exactly. */
 fx v3_dot(v3 a, v3 b)
 {
-  v3_acc s;
-  acc_zero(&s);
-  acc_mul(&s, a.x, b.x, 0);
-  acc_mul(&s, a.y, b.y, 0);
-  acc_mul(&s, a.z, b.z, 0);
-  return acc_fx(&s);
+  return fx_dot3(a.x, b.x, a.y, b.y, a.z, b.z);
 }
 
 /* ** One cross-product component: floor((p*q - r*t) / 2^16), exact. */
@@ -185,25 +180,37 @@ fx v3_len(v3 a)
 }
 
 /* ** Unit vector: scale a by a power of two so its largest component lies
-** in [2^29, 2^30) (tiny vectors gain their bits back, huge ones cannot
-** overflow), then divide by the length.  Zero gives zero. */
+** in [2^28, 2^29) (tiny vectors gain their bits back, huge ones cannot
+** overflow), take the exact 64-bit root, divide.  Zero gives zero. */
 v3 v3_unit(v3 a)
 {
   zb_u32 m = mag(a.x);
-  fx l;
   if (mag(a.y) > m) m = mag(a.y);
   if (mag(a.z) > m) m = mag(a.z);
   if (m == 0) return a;
-  if (m >= 0x40000000UL) {
-    int s = m >= U32_TOP ? 2 : 1;
-    a = v3_make(fx_sar(a.x, s), fx_sar(a.y, s), fx_sar(a.z, s));
-  } else {
-    int s = 0;
-    while ((m << s) < 0x20000000UL) s++;
-    a = v3_make(fx_s32(((zb_u32)a.x << s) & U32_ALL),
-                fx_s32(((zb_u32)a.y << s) & U32_ALL),
-                fx_s32(((zb_u32)a.z << s) & U32_ALL));
+  {
+    /* scale the largest component into [2^28, 2^29): the exact sum of
+    ** squares S is below 2^60 and its root, the length in the scaled
+    ** units, lies in [2^28, 2^30), so each quotient is exact to a unit */
+    int sh = 0;
+    zb_u32 hi, lo, ph, pl, c, len;
+    v3 b;
+    while ((m << sh) < 0x10000000UL) sh++;
+    if (sh == 0)
+      while ((m >> -sh) >= 0x20000000UL) sh--;
+    if (sh >= 0)
+      b = v3_make(fx_s32(((zb_u32)a.x << sh) & U32_ALL), fx_s32(((zb_u32)a.y << sh) & U32_ALL),
+                  fx_s32(((zb_u32)a.z << sh) & U32_ALL));
+    else
+      b = v3_make(fx_sar(a.x, -sh), fx_sar(a.y, -sh), fx_sar(a.z, -sh));
+    fx_mul64(b.x, b.x, &hi, &lo);
+    fx_mul64(b.y, b.y, &ph, &pl);
+    lo = (lo + pl) & U32_ALL; c = lo < pl ? 1U : 0U; hi = (hi + ph + c) & U32_ALL;
+    fx_mul64(b.z, b.z, &ph, &pl);
+    lo = (lo + pl) & U32_ALL; c = lo < pl ? 1U : 0U; hi = (hi + ph + c) & U32_ALL;
+    len = fx_isqrt64(hi, lo);
+    return v3_make(fx_muldiv(b.x, FX_ONE, (zb_i32)len),
+                   fx_muldiv(b.y, FX_ONE, (zb_i32)len),
+                   fx_muldiv(b.z, FX_ONE, (zb_i32)len));
   }
-  l = len_raw(a);
-  return v3_make(fx_div(a.x, l), fx_div(a.y, l), fx_div(a.z, l));
 }

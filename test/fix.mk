@@ -7,11 +7,20 @@
 FIX_OBJ  = $(B)/fx.o $(B)/vec.o $(B)/fmt.o $(B)/plat_std.o
 FIX_HDR  = include/zb_conf.h include/fx.h include/vec.h include/fmt.h include/plat.h
 
-TEST_PROGS   += $(B)/test_fix $(B)/test_fmt
+TEST_PROGS   += $(B)/test_fix $(B)/test_fix_c $(B)/test_fmt
 TEST_SCRIPTS += test/ubsan.sh
 
 $(B)/test_fix: test/test_fix.c $(FIX_OBJ) $(FIX_HDR)
 	$(CC) $(TCFLAGS) -o $@ test/test_fix.c $(FIX_OBJ) -lm
+
+# The same tests against the portable C core (ZB_USE_ASM=0): both paths of
+# fx.c must give the same bits.
+$(B)/portable/fx.o: src/fx.c $(FIX_HDR)
+	@mkdir -p $(dir $@)
+	$(CC) $(ALL_CFLAGS) -DZB_USE_ASM=0 -c -o $@ $<
+
+$(B)/test_fix_c: test/test_fix.c $(B)/portable/fx.o $(B)/vec.o $(B)/fmt.o $(B)/plat_std.o $(FIX_HDR)
+	$(CC) $(TCFLAGS) -o $@ test/test_fix.c $(B)/portable/fx.o $(B)/vec.o $(B)/fmt.o $(B)/plat_std.o -lm
 
 $(B)/test_fmt: test/test_fmt.c $(FIX_OBJ) $(FIX_HDR)
 	$(CC) $(TCFLAGS) -o $@ test/test_fmt.c $(FIX_OBJ) -lm
@@ -19,7 +28,7 @@ $(B)/test_fmt: test/test_fmt.c $(FIX_OBJ) $(FIX_HDR)
 # UBSan build: engine files as C89, every undefined behaviour fatal.  tcc
 # has no sanitizer, so CC=tcc falls back to gcc here.
 UBSAN_CC    = $(if $(filter tcc,$(CC)),gcc,$(CC))
-UBSAN_FLAGS = -O1 -g -fsanitize=undefined -fno-sanitize-recover=all
+UBSAN_FLAGS = -O1 -g -fsanitize=undefined -fno-sanitize-recover=all -DZB_USE_ASM=0
 UBSAN_SRC   = src/fx.c src/vec.c src/fmt.c src/plat_std.c
 UBSAN_OBJ   = $(UBSAN_SRC:src/%.c=$(B)/ubsan/%.o)
 
