@@ -53,6 +53,17 @@ l1=$(field "$out" rel_l1)
 lt 0.2 "$l1" && ok "exposure is applied when reading 8-bit images (rel_l1 $l1 with the wrong one)" \
   || fail "exposure is applied when reading 8-bit images" "$out"
 
+# clipped pixels: a preview at exposure 8 saturates; -noclip leaves them out
+"$B/zref" -r 64x48 -e 8 -p "$T/ref8.ppm" -o "$T/ref8.pfm" "$S" 2>/dev/null
+a=$(field "$("$B/zbem-cmp" compare "$T/ref8.ppm" "$T/ref.pfm" -e 8)" rel_l1)
+b=$("$B/zbem-cmp" compare "$T/ref8.ppm" "$T/ref.pfm" -e 8 -noclip)
+bl=$(field "$b" rel_l1); bn=$(field "$b" n)
+if lt 0.05 "$a" && lt "$bl" 0.01 && [ "$bn" -gt 0 ] && [ "$bn" -lt 3072 ]; then
+  ok "-noclip drops saturated pixels (rel_l1 $a -> $bl over $bn pixels)"
+else
+  fail "-noclip drops saturated pixels" "rel_l1 $a -> $bl over $bn pixels"
+fi
+
 # the light tracer converges towards zref in the caustic region
 "$B/ltrace" -n 20000 -r 64x48 -o "$T/lt1.pfm" "$S" >/dev/null 2>&1
 "$B/ltrace" -n 800000 -r 64x48 -o "$T/lt2.pfm" -c "$T/lt2" "$S" >/dev/null 2>&1

@@ -6,7 +6,7 @@
 **       the palette; radiance = srgb^-1(v/255) / K, K = exposure, default
 **       1; -pal6: palette bytes are 6-bit DAC values << 2), .ppm (P6).
 **       OUT: .exr .pfm or .ppm (sRGB preview at exposure K).
-**   zbem-cmp compare TEST REF [-m MASK [-mc CH]] [-e K] [-pal6]
+**   zbem-cmp compare TEST REF [-m MASK [-mc CH]] [-e K] [-pal6] [-noclip]
 **                    [-d DIFF.exr|.pfm|.ppm] [-ds SCALE]
 **       REF is the reference.  Over all pixels, or the non-zero pixels of
 **       MASK (channel CH 0..2, or any channel), prints one line:
@@ -15,6 +15,9 @@
 **       sum|b|, psnr of the displayed sRGB(K * radiance) images clipped to
 **       [0,1] (peak 1; "inf" when they are equal), n = pixels compared.
 **       -d writes a false-colour difference image (hcmp.h).
+**       -noclip leaves out pixels whose reference displays at or above
+**       white (K * radiance >= 1 in a channel): an 8-bit image cannot
+**       tell their radiance.
 ** Exit status 0, or 2 on a usage or file error.
 */
 #include <stdio.h>
@@ -26,20 +29,21 @@
 
 static int usage(void) {
   fprintf(stderr, "usage: zbem-cmp convert IN OUT [-e K] [-pal6]\n"
-                  "       zbem-cmp compare TEST REF [-m MASK [-mc CH]] [-e K] [-pal6] [-d DIFF] [-ds SCALE]\n");
+                  "       zbem-cmp compare TEST REF [-m MASK [-mc CH]] [-e K] [-pal6] [-noclip] [-d DIFF] [-ds SCALE]\n");
   return 2;
 }
 
 int main(int argc, char **argv) {
   const char *f1 = NULL, *f2 = NULL, *maskp = NULL, *diffp = NULL;
   double ex = 1, ds = 0;
-  int pal6 = 0, ch = -1, i, w1, h1, w2, h2;
+  int pal6 = 0, ch = -1, i, w1, h1, w2, h2, noclip = 0;
   float *a, *b, *m = NULL;
   char err[512];
   if (argc < 4) return usage();
   for (i = 2; i < argc; i++) {
     if (!strcmp(argv[i], "-e") && i + 1 < argc) ex = atof(argv[++i]);
     else if (!strcmp(argv[i], "-pal6")) pal6 = 1;
+    else if (!strcmp(argv[i], "-noclip")) noclip = 1;
     else if (!strcmp(argv[i], "-m") && i + 1 < argc) maskp = argv[++i];
     else if (!strcmp(argv[i], "-mc") && i + 1 < argc) ch = atoi(argv[++i]);
     else if (!strcmp(argv[i], "-d") && i + 1 < argc) diffp = argv[++i];
@@ -62,6 +66,13 @@ int main(int argc, char **argv) {
     int wm, hm;
     if (!hcmp_read(maskp, 1, 0, &wm, &hm, &m, err, sizeof err)) { fprintf(stderr, "zbem-cmp: %s\n", err); return 2; }
     if (wm != w1 || hm != h1) { fprintf(stderr, "zbem-cmp: mask size %dx%d, images %dx%d\n", wm, hm, w1, h1); return 2; }
+  }
+  if (noclip) {                 /* fold "not clipped" into the mask */
+    size_t q, np = (size_t)w1 * h1;
+    if (!m) { m = malloc(np * 3 * sizeof(float)); for (q = 0; q < np * 3; q++) m[q] = 1; ch = -1; }
+    for (q = 0; q < np; q++)
+      if (ex * b[3 * q] >= 1 || ex * b[3 * q + 1] >= 1 || ex * b[3 * q + 2] >= 1)
+        m[3 * q] = m[3 * q + 1] = m[3 * q + 2] = 0;
   }
   {
     hcmp_stats st;

@@ -299,6 +299,25 @@ static int in_domain(const rprim *p, d3 w) {
   return 1;
 }
 
+/* 1 when w has wandered so far outside the mirror's domain that Newton is
+** not converging to a point of it (saves the iterations of seeds whose
+** root lies beyond the rim). */
+static int far_out(const rprim *p, d3 w) {
+  switch (p->kind) {
+  case R_CAP: {           /* angle from the vertex, seen from the centre */
+    double R = fabs(p->R), c = d3dot(d3sub(w, p->p), d3sub(p->c, p->p)) / (R * R);
+    return acos(fmax(-1, fmin(1, c))) > fmin(M_PI, 1.5 * asin(p->rim / R) + 0.1); }
+  case R_CONE: {
+    double h = d3dot(d3sub(w, p->c), p->a);
+    return h < -0.5 * p->len || h > 1.5 * p->len; }
+  case R_DISH: {
+    d3 q = d3sub(w, p->c);
+    double x = d3dot(q, p->e1), y = d3dot(q, p->e2);
+    return x * x + y * y > 2.25 * p->rim * p->rim; }
+  }
+  return 0;
+}
+
 /* Residual of the law of reflection at chart point (u,v) around b: the
 ** tangential part of unit(L-w)+unit(P-w), in the basis e1,e2 at b. */
 static void resid(const rprim *p, d3 b, double u, double v, d3 L, d3 P,
@@ -313,16 +332,17 @@ static void resid(const rprim *p, d3 b, double u, double v, d3 L, d3 P,
 static int newton(const rprim *p, d3 b, d3 L, d3 P, d3 *out) {
   double size = p->br, hstep = 1e-6 * p->br;
   int it;
-  for (it = 0; it < 60; it++) {
+  for (it = 0; it < 40; it++) {
     d3 n = mnormal(p, b), e1 = d3perp(n), e2 = d3cross(n, e1);
-    double F[2], Fu1[2], Fu0[2], Fv1[2], Fv0[2], J[2][2], det, du, dv, f0, st, lam;
+    double F[2], Fu1[2], Fv1[2], J[2][2], det, du, dv, f0, st, lam;
     resid(p, b, 0, 0, L, P, e1, e2, F);
     f0 = hypot(F[0], F[1]);
     if (f0 < 1e-13) { *out = b; return 1; }
-    resid(p, b, hstep, 0, L, P, e1, e2, Fu1); resid(p, b, -hstep, 0, L, P, e1, e2, Fu0);
-    resid(p, b, 0, hstep, L, P, e1, e2, Fv1); resid(p, b, 0, -hstep, L, P, e1, e2, Fv0);
-    J[0][0] = (Fu1[0] - Fu0[0]) / (2 * hstep); J[1][0] = (Fu1[1] - Fu0[1]) / (2 * hstep);
-    J[0][1] = (Fv1[0] - Fv0[0]) / (2 * hstep); J[1][1] = (Fv1[1] - Fv0[1]) / (2 * hstep);
+    /* forward differences: the Jacobian only steers, the residual is exact */
+    resid(p, b, hstep, 0, L, P, e1, e2, Fu1);
+    resid(p, b, 0, hstep, L, P, e1, e2, Fv1);
+    J[0][0] = (Fu1[0] - F[0]) / hstep; J[1][0] = (Fu1[1] - F[1]) / hstep;
+    J[0][1] = (Fv1[0] - F[0]) / hstep; J[1][1] = (Fv1[1] - F[1]) / hstep;
     det = J[0][0] * J[1][1] - J[0][1] * J[1][0];
     if (det == 0 || !isfinite(det)) return 0;
     du = -(J[1][1] * F[0] - J[0][1] * F[1]) / det;
@@ -339,6 +359,7 @@ static int newton(const rprim *p, d3 b, d3 L, d3 P, d3 *out) {
       if (hypot(G[0], G[1]) < f0 || lam * st < 1e-12 * size) { b = nb; break; }
     }
     if (lam <= 1e-3) return 0;
+    if (far_out(p, b)) return 0;
     if (lam * st < 1e-14 * size) {
       resid(p, b, 0, 0, L, P, e1, e2, F);
       if (hypot(F[0], F[1]) < 1e-9) { *out = b; return 1; }
@@ -370,15 +391,16 @@ static int seeds(const rprim *p, int ns, d3 *out, int max) {
         out[n++] = chart(p, p->c, x, y);
     }
     break;
-  case R_CONE:
-    for (i = 0; i < ns; i++) for (j = 0; j < 2 * ns; j++) {
-      double h = (i + 0.5) / ns * p->len, ph = (j + 0.5) / (2 * ns) * 2 * M_PI;
+  case R_CONE: {          /* ns/2 heights (a generator is straight) x 2 ns angles */
+    int nh = ns / 2 > 2 ? ns / 2 : 2;
+    for (i = 0; i < nh; i++) for (j = 0; j < 2 * ns; j++) {
+      double h = (i + 0.5) / nh * p->len, ph = (j + 0.5) / (2 * ns) * 2 * M_PI;
       double rho = p->r0 + (p->r1 - p->r0) / p->len * h;
       if (n >= max) continue;
       out[n++] = d3add(d3add(p->c, d3mul(p->a, h)),
                        d3mul(d3add(d3mul(p->e1, cos(ph)), d3mul(p->e2, sin(ph))), rho));
     }
-    break;
+    break; }
   }
   return n;
 }
