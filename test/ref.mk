@@ -35,8 +35,13 @@ $(B)/test_harness: test/harness/test_harness.c test/harness/hcmp.c $(REF_IMG) $(
 	@mkdir -p $(B)
 	$(CC) $(REF_CFLAGS) $(EXR_CFLAGS) -o $@ test/harness/test_harness.c test/harness/hcmp.c $(REF_IMG) $(EXR_LIBS) -lm
 
-.PHONY: ref
+.PHONY: ref accuracy
 ref: $(B)/zref $(B)/ltrace $(B)/zbem-cmp
+
+# The accuracy-time table of every scene in scenes/ (bench/results/); the
+# lead's 'make bench' can depend on this.  ACC_FLAGS: e.g. -Z zbem_i386.
+accuracy: zbem $(B)/zref $(B)/ltrace $(B)/zbem-cmp
+	sh test/harness/accuracy.sh -B $(B) -z ./zbem $(ACC_FLAGS) scenes/*.nff
 
 TEST_PROGS += $(B)/test_ref
 ifeq ($(HAVE_EXR),1)

@@ -426,7 +426,19 @@ int rref_specular(const rscene *s, const ropts *o, int k, d3 L, d3 P, int vis,
   }
   ns = o && o->nseed > 0 ? o->nseed : 8;
   if (ns > 22) ns = 22;
-  ns = seeds(p, ns, sd, 1024);
+  if ((p->kind == R_SPHERE && !p->inside) || (p->kind == R_CAP && p->R < 0)) {
+    /* convex: the specular point on the whole sphere is unique (from the
+       point of the sphere on the bisector of L and P seen from the centre
+       Newton converges); the cap keeps it only when it lies on the cap */
+    d3 C = p->kind == R_SPHERE ? p->c : p->p;
+    double R = p->kind == R_SPHERE ? p->r : -p->R;
+    d3 bis = d3add(d3unit(d3sub(L, C)), d3unit(d3sub(P, C)));
+    if (d3len(bis) > 1e-6) {
+      sd[0] = d3mad(C, d3unit(bis), R);
+      ns = 1;
+    } else ns = seeds(p, ns, sd, 1024);
+  } else
+    ns = seeds(p, ns, sd, 1024);
   for (i = 0; i < ns && cnt < max; i++) {
     d3 q, n;
     int dup = 0;
