@@ -109,3 +109,13 @@ dos-clean:
 	rm -rf $(B)/dos $(B)/dos16 ZBEM.COM
 
 -include $(wildcard $(DOS_B)/*.s.d $(DOS_B)/dos/*.s.d)
+
+# The 486DLC timing reproduction (bench/dlc486/run.sh): writes
+# bench/results/dlc486.txt.  DLC_SCENES / DLC_OPTS choose what is measured.
+DLC_SCENES ?= $(firstword $(wildcard scenes/paper.nff) $(wildcard scenes/*.nff))
+DLC_OPTS   ?= -s 200x200
+.PHONY: bench-dlc486
+bench-dlc486: ZBEM.COM
+	@mkdir -p bench/results
+	ENGINE_SRC="$(ENGINE_SRC)" MAIN_SRC="$(MAIN_SRC)" ZBOPTS="$(DLC_OPTS)" B="$(B)" \
+	  sh bench/dlc486/run.sh $(DLC_SCENES) | tee bench/results/dlc486.txt
