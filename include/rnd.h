@@ -11,6 +11,7 @@
 #include "scn.h"
 #include "tess.h"
 #include "rast.h"
+#include "zem.h"
 
 enum { RND_P_TESS, RND_P_ZEM, RND_P_SHADOW, RND_P_LIGHT, RND_P_VIS,
        RND_P_SHADE, RND_P_NUM };
@@ -29,8 +30,19 @@ typedef struct rnd_stats {
   unsigned long shadow_faces, shadow_faces_skipped, shadow_writes;
   unsigned long shadow_tests;
   int lights_used;
+  int maps_built;                /* environment maps built               */
+  unsigned long mirror_pixels, mirror_misses;
   unsigned long overflows;       /* fx_overflows at the end              */
 } rnd_stats;
+
+typedef struct rnd_mirror {  /* a camera pixel that shows a reflection      */
+  long o;                /* pixel index                                  */
+  v3 H;                  /* what the reflected eye ray hits              */
+  v3 nh;                 /* unit normal there, towards the mirror        */
+  int tri;               /* its triangle, -1: the ray left the scene     */
+  fx ks;                 /* the mirror's reflectance                     */
+  fx E[3];               /* irradiance gathered at H                     */
+} rnd_mirror;
 
 typedef struct rnd_ctx {
   const scn_scene *s;
@@ -41,6 +53,10 @@ typedef struct rnd_ctx {
   int *ztri;              /* w*h triangle seen, -1: background         */
   fx *rgb;                /* w*h*3 linear radiance, internal units     */
   short *mat;             /* w*h material, -1: background              */
+  zem_map *maps;          /* one per reflector (mesh.nrefl)            */
+  unsigned long *reflpix; /* camera pixels seeing each reflector       */
+  rnd_mirror *mir;        /* mirror pixels                             */
+  long nmir;
   rnd_stats st;
 } rnd_ctx;
 

@@ -3,6 +3,7 @@
 */
 #include "rnd.h"
 #include "shd.h"
+#include "lp.h"
 #include "plat.h"
 #include "fmt.h"
 
@@ -77,6 +78,29 @@ static fx fx_powi(fx c, long e)
   return r;
 }
 
+/* ** Irradiance I cos / d^2 of light L at P with unit normal n (towards
+** the side being lit), shadow-tested when sc is given; 0 when unlit.
+** *lp, *dp and *cp return l, d and cos for highlights. */
+static fx direct(rnd_ctx *r, const scn_light *L, const shd_cube *sc, v3 P,
+                 v3 n, v3 *lp, fx *dp, fx *cp)
+{
+  v3 l = v3_sub(L->pos, P);
+  fx cosi = v3_dot(n, l), d2, d;              /* |l| cos, sign first */
+  if (cosi <= 0) return 0;
+  d2 = v3_dot(l, l);
+  if (d2 <= 0) return 0;
+  d = fx_sqrt(d2);
+  cosi = fx_div(cosi, d);
+  if (sc) {
+    r->st.shadow_tests++;
+    if (!shd_lit(sc, P, cosi)) return 0;
+  }
+  if (lp) *lp = l;
+  if (dp) *dp = d;
+  if (cp) *cp = cosi;
+  return fx_div(cosi, d2);
+}
+
 /* ** Direct light of one light on every visible pixel: Lambert (albedo/pi
 ** times I cos / d^2, shadow-tested) and, when asked, a Phong highlight
 ** ks I/d^2 cos^shine(r, v) on mirror materials (not physical: not part
@@ -90,24 +114,14 @@ static void light_pixels(rnd_ctx *r, const scn_light *L, const shd_cube *sc,
       long o = (long)y * r->o.w + x;
       pix g;
       v3 l;
-      fx d2, d, cosi, e;
+      fx d = 0, e, cosi = 0;
       const scn_mat *mt;
       int c;
       if (r->ztri[o] < 0) continue;
       pix_geom(r, sx, sy, x, y, &g, hl);
-      l = v3_sub(L->pos, g.P);
-      cosi = v3_dot(g.n, l);                 /* |l| cos, sign first */
-      if (cosi <= 0) continue;
-      d2 = v3_dot(l, l);
-      if (d2 <= 0) continue;
-      d = fx_sqrt(d2);
-      cosi = fx_div(cosi, d);
-      if (sc) {
-        r->st.shadow_tests++;
-        if (!shd_lit(sc, g.P, cosi)) continue;
-      }
+      e = direct(r, L, sc, g.P, g.n, &l, &d, &cosi);
+      if (e == 0) continue;
       mt = &r->s->mats[g.t->mat];
-      e = fx_div(cosi, d2);
       for (c = 0; c < 3; c++)
         r->rgb[o * 3 + c] = fx_add(r->rgb[o * 3 + c],
             fx_mul(fx_mul(mt->kd[c], INV_PI), fx_mul(L->I[c], e)));
@@ -118,10 +132,119 @@ static void light_pixels(rnd_ctx *r, const scn_light *L, const shd_cube *sc,
           sp = fx_mul(mt->ks, fx_powi(cr, fx_floor(mt->shine)));
           for (c = 0; c < 3; c++)
             r->rgb[o * 3 + c] = fx_add(r->rgb[o * 3 + c],
-                fx_mul(sp, fx_div(L->I[c], d2)));
+                fx_mul(sp, fx_div(L->I[c], fx_mul(d, d))));
         }
       }
     }
+}
+
+/* ** Direct light on what the mirror pixels show. */
+static void light_mirrors(rnd_ctx *r, const scn_light *L, const shd_cube *sc)
+{
+  long k;
+  int c;
+  for (k = 0; k < r->nmir; k++) {
+    rnd_mirror *mp = &r->mir[k];
+    fx e;
+    if (mp->tri < 0) continue;
+    e = direct(r, L, sc, mp->H, mp->nh, 0, 0, 0);
+    if (e == 0) continue;
+    for (c = 0; c < 3; c++) mp->E[c] = fx_add(mp->E[c], fx_mul(L->I[c], e));
+  }
+}
+
+/* ** Builds reflector refl's environment map on first use. */
+static int ensure_map(void *ctx, int refl)
+{
+  rnd_ctx *r = (rnd_ctx *)ctx;
+  zem_map *z = &r->maps[refl];
+  if (z->facemask) return 1;
+  r->st.maps_built++;
+  return zem_build(z, &r->mesh, 63);
+}
+
+/* ** Mirror pixels: reflect the eye ray and find what it hits in the
+** mirror's own environment map. */
+static int trace_mirrors(rnd_ctx *r, const fx *sx, const fx *sy)
+{
+  long np = (long)r->o.w * r->o.h, k, n = 0;
+  int x, y;
+  for (k = 0; k < np; k++)
+    if (r->ztri[k] >= 0 && r->mesh.tris[r->ztri[k]].refl >= 0) n++;
+  if (!n) return 1;
+  r->mir = (rnd_mirror *)alloc_n((unsigned long)n, sizeof(rnd_mirror));
+  if (!r->mir) return 0;
+  for (y = 0; y < r->o.h; y++)
+    for (x = 0; x < r->o.w; x++) {
+      long o = (long)y * r->o.w + x;
+      const tess_tri *t;
+      rnd_mirror *mp;
+      pix g;
+      v3 rv;
+      fx th;
+      if (r->ztri[o] < 0 || r->mesh.tris[r->ztri[o]].refl < 0) continue;
+      t = &r->mesh.tris[r->ztri[o]];
+      if (!ensure_map(r, t->refl)) return 0;
+      pix_geom(r, sx, sy, x, y, &g, 1);
+      mp = &r->mir[r->nmir++];
+      mp->o = o;
+      mp->ks = r->s->mats[t->mat].ks;
+      mp->E[0] = mp->E[1] = mp->E[2] = 0;
+      rv = v3_unit(v3_sub(v3_scale(g.n, 2 * v3_dot(g.n, g.v)), g.v));
+      mp->tri = zem_trace(&r->maps[t->refl], &r->mesh, g.P, rv, FX_ONE / 1024, &th);
+      r->st.mirror_pixels++;
+      if (mp->tri < 0) { r->st.mirror_misses++; continue; }
+      mp->H = v3_add(g.P, v3_scale(rv, th));
+      tess_interp(&r->mesh, &r->mesh.tris[mp->tri], mp->H, 1, &mp->nh, 0);
+      if (v3_dot(mp->nh, rv) > 0) mp->nh = v3_neg(mp->nh);
+    }
+  return 1;
+}
+
+/* ** Reflected light of every map on the diffuse pixels and on what the
+** mirror pixels show; then the mirror pixels' radiance. */
+static void gather(rnd_ctx *r, const fx *sx, const fx *sy)
+{
+  const scn_scene *s = r->s;
+  int x, y, c, i, any = 0, k = r->o.q.filter;
+  long q;
+  for (i = 0; i < r->mesh.nrefl; i++) if (r->maps[i].deposits) any = 1;
+  if (any)
+    for (y = 0; y < r->o.h; y++)
+      for (x = 0; x < r->o.w; x++) {
+        long o = (long)y * r->o.w + x;
+        const scn_mat *mt;
+        fx E[3];
+        pix g;
+        if (r->ztri[o] < 0) continue;
+        mt = &s->mats[r->mesh.tris[r->ztri[o]].mat];
+        if (!(mt->kd[0] | mt->kd[1] | mt->kd[2])) continue;
+        pix_geom(r, sx, sy, x, y, &g, 0);
+        E[0] = E[1] = E[2] = 0;
+        for (i = 0; i < r->mesh.nrefl; i++)
+          if (r->maps[i].deposits)
+            zem_irradiance(&r->maps[i], &r->mesh, r->ztri[o], g.P, g.n, k, E);
+        for (c = 0; c < 3; c++)
+          r->rgb[o * 3 + c] = fx_add(r->rgb[o * 3 + c], fx_mul(fx_mul(mt->kd[c], INV_PI), E[c]));
+      }
+  for (q = 0; q < r->nmir; q++) {
+    rnd_mirror *mp = &r->mir[q];
+    const scn_mat *mh;
+    if (mp->tri < 0) {
+      for (c = 0; c < 3; c++)
+        r->rgb[mp->o * 3 + c] = fx_add(r->rgb[mp->o * 3 + c], fx_mul(mp->ks, s->bg[c]));
+      continue;
+    }
+    if (any)
+      for (i = 0; i < r->mesh.nrefl; i++)
+        if (r->maps[i].deposits)
+          zem_irradiance(&r->maps[i], &r->mesh, mp->tri, mp->H, mp->nh, k, mp->E);
+    mh = &s->mats[r->mesh.tris[mp->tri].mat];
+    for (c = 0; c < 3; c++) {
+      fx L = fx_mul(fx_mul(mh->kd[c], INV_PI), fx_add(mp->E[c], s->ambient[c]));
+      r->rgb[mp->o * 3 + c] = fx_add(r->rgb[mp->o * 3 + c], fx_mul(mp->ks, L));
+    }
+  }
 }
 
 static void start_shade(rnd_ctx *r)
@@ -179,6 +302,8 @@ int rnd_render(rnd_ctx *r, const scn_scene *s, const rnd_opts *o,
   r->s = s;
   r->o = *o;
   r->zq = 0; r->ztri = 0; r->rgb = 0; r->mat = 0;
+  r->maps = 0; r->reflpix = 0; r->mir = 0; r->nmir = 0;
+  r->st.maps_built = 0; r->st.mirror_pixels = r->st.mirror_misses = 0;
   r->mesh.verts = 0; r->mesh.tris = 0; r->mesh.refl_prim = 0;
   for (i = 0; i < RND_P_NUM; i++) r->st.us[i] = 0;
   r->st.tris = r->st.dropped = r->st.spans = r->st.edgeon = r->st.pixels = 0;
@@ -205,22 +330,39 @@ int rnd_render(rnd_ctx *r, const scn_scene *s, const rnd_opts *o,
   pass_vis(r);
   r->st.us[RND_P_VIS] = lap(&t0);
   start_shade(r);
+  /* plan: a map per reflector, built only when a pass needs it */
+  if (r->mesh.nrefl) {
+    r->maps = (zem_map *)alloc_n((unsigned long)r->mesh.nrefl, sizeof(zem_map));
+    if (!r->maps) goto oom;
+    for (i = 0; i < r->mesh.nrefl; i++) zem_init(&r->maps[i], &r->mesh, i, o->q.zem);
+    if ((o->effects & SCN_FX_REFLECTIONS) && !trace_mirrors(r, sx, sy)) goto oom;
+  }
+  r->st.us[RND_P_ZEM] += lap(&t0);
   for (i = 0; i < s->nlights; i++) {
     shd_cube sc;
     int shadows = (o->effects & SCN_FX_SHADOWS) != 0, ok = 1;
+    int caustics = (o->effects & SCN_FX_CAUSTICS) && r->mesh.nrefl;
     r->st.lights_used++;
-    if (shadows) {
+    if (shadows || caustics) {
       ok = shd_build(&sc, &r->mesh, s->lights[i].pos, o->q.shadow,
                      shadow_near(r), 63);
       r->st.shadow_faces += 6;
       r->st.shadow_writes += sc.written;
     }
     r->st.us[RND_P_SHADOW] += lap(&t0);
-    if (ok) light_pixels(r, &s->lights[i], shadows ? &sc : 0, sx, sy);
-    if (shadows) shd_free(&sc);
+    if (ok && caustics)
+      ok = lp_run(s, &r->mesh, &s->lights[i], &sc, r->maps, o->q.curv, ensure_map, r);
+    r->st.us[RND_P_LIGHT] += lap(&t0);
+    if (ok) {
+      light_pixels(r, &s->lights[i], shadows ? &sc : 0, sx, sy);
+      light_mirrors(r, &s->lights[i], shadows ? &sc : 0);
+    }
+    if (shadows || caustics) shd_free(&sc);
     r->st.us[RND_P_SHADE] += lap(&t0);
     if (!ok) goto oom;
   }
+  gather(r, sx, sy);
+  r->st.us[RND_P_SHADE] += lap(&t0);
   for (np = 0; np < (unsigned long)o->w * o->h; np++)
     if (r->ztri[np] >= 0) r->st.pixels++;
   plat_free(sx);
@@ -234,6 +376,10 @@ oom:
 
 void rnd_free(rnd_ctx *r)
 {
+  int i;
+  if (r->maps) for (i = 0; i < r->mesh.nrefl; i++) zem_free(&r->maps[i]);
+  plat_free(r->maps); plat_free(r->reflpix); plat_free(r->mir);
+  r->maps = 0; r->reflpix = 0; r->mir = 0;
   tess_free(&r->mesh);
   plat_free(r->zq); plat_free(r->ztri); plat_free(r->rgb); plat_free(r->mat);
   r->zq = 0; r->ztri = 0; r->rgb = 0; r->mat = 0;

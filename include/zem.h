@@ -1,0 +1,86 @@
+/*
+** zem.h -- Z-buffered environment maps (zem_*), DESIGN.md section 2.
+**
+** One cube map per reflector, centred at the centre C of the reflector's
+** bounding box, n x n texels a face.  Each texel holds a list of every
+** surface fragment seen through it from C (not only the nearest), sorted
+** nearest first; the reflector itself is left out.  Entries come from a
+** pool of fixed-size chunks (no allocation per entry).
+**
+** Formats:
+**   q      2.30  near / zeta, zeta = depth along the face axis (1 at near).
+**   flux   16.16 reflected flux in "nominal texel" units: the flux that
+**                lands in the texel times n^2 / 4, i.e. flux divided by the
+**                solid angle (2/n)^2 of a texel at the face centre.  The
+**                irradiance of an entry at distance rho from C, with
+**                cos_c = |m . (P-C)/rho| and texel direction d (face-axis
+**                component 1):  E = flux * |d|^3 * cos_c / rho^2.
+*/
+#ifndef ZEM_H
+#define ZEM_H
+
+#include "tess.h"
+#include "rast.h"
+
+#define ZEM_CHUNK_LOG2 12                 /* entries per pool chunk: 4096 */
+#define ZEM_MAX_CHUNKS 4096
+
+typedef struct zem_entry {
+  zb_i32 q;                /* 2.30 reciprocal depth                    */
+  int tri;                 /* triangle of the fragment                 */
+  zb_u32 next;             /* next farther entry, 0: end of the list    */
+  fx flux[3];              /* deposited flux, nominal texel units       */
+} zem_entry;
+
+typedef struct zem_acc { zb_u32 hi, lo; } zem_acc;  /* 64-bit fx sum */
+
+typedef struct zem_map {
+  int refl, prim;          /* reflector and its primitive              */
+  v3 c;                    /* centre                                    */
+  fx radius;               /* bounding radius of the reflector          */
+  int n;                   /* face size                                 */
+  fx near;                 /* near plane of the faces                   */
+  int facemask;            /* faces built (bit f)                        */
+  zb_u32 *head[6];         /* n*n list heads per face, NULL: not built  */
+  zem_entry *chunk[ZEM_MAX_CHUNKS];
+  zb_u32 nent;             /* entries in use (entry 0 is the null one)  */
+  rast_view face[6];
+  /* statistics */
+  unsigned long maxlist, traces, steps, hits;
+  unsigned long lit, deposits, lost;       /* light pass               */
+  zem_acc flux_in[3];      /* flux reaching the lit mirror texels      */
+  zem_acc flux_dep[3];     /* flux deposited into entries              */
+} zem_map;
+
+/* Centre and radius of reflector refl of the mesh; no allocation. */
+void zem_init(zem_map *z, const tess_mesh *m, int refl, int n);
+/* Scan-converts every triangle except the reflector's own into the
+** faces of facemask.  0 on out of memory. */
+int zem_build(zem_map *z, const tess_mesh *m, int facemask);
+void zem_free(zem_map *z);
+zem_entry *zem_entry_at(const zem_map *z, zb_u32 i);
+/* Face and continuous texel coordinates (16.16, texel i spans [i, i+1))
+** of world point P. */
+int zem_texel(const zem_map *z, v3 P, fx *u, fx *v);
+/* Entry of primitive prim in texel (i, j) of face f whose q is closest to
+** q; 0 if none. */
+zb_u32 zem_find(const zem_map *z, const tess_mesh *m, int f, int i, int j,
+                int prim, zb_i32 q);
+/* q of world point P seen from the map (its face must be given). */
+zb_i32 zem_q(const zem_map *z, int f, v3 P);
+/* Follows the ray W + t r (r unit) through the map: the first surface it
+** meets beyond tmin.  Returns its triangle (and *t), -1 when it leaves the
+** scene.  The hit is found by the 2D DDA along the ray's line on each
+** face (an add a step for position and reciprocal depth) and refined on
+** the plane of the triangle found. */
+int zem_trace(zem_map *z, const tess_mesh *m, v3 W, v3 r, fx tmin, fx *t);
+/* Reflected-light irradiance (internal units) of the surface of triangle
+** tri at P with unit normal nrm, filtered over the (2k)^2 texels around
+** P (tent weights).  Adds into E[3]. */
+void zem_irradiance(const zem_map *z, const tess_mesh *m, int tri, v3 P,
+                    v3 nrm, int k, fx *E);
+void zem_acc_add(zem_acc *a, fx v);
+/* a / b as 16.16 (both sums of non-negative values). */
+fx zem_acc_ratio(const zem_acc *a, const zem_acc *b);
+
+#endif
