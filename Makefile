@@ -38,7 +38,7 @@ TEST_PROGS   =
 TEST_SCRIPTS =
 TCFLAGS  = -std=c99 -O2 -Wall -Wextra -Iinclude -Itest $(CFLAGS)
 
-.PHONY: all test run golden bench clean
+.PHONY: all test run golden bench clean print-engine
 
 all: zbem
 
@@ -57,6 +57,9 @@ include $(wildcard src/dos/*.mk)
 
 test: zbem $(TEST_PROGS)
 	@sh test/run.sh $(TEST_PROGS) $(TEST_SCRIPTS)
+
+print-engine:
+	@echo $(ENGINE_SRC)
 
 run: zbem
 	./zbem -o paper.pcx scenes/paper.nff

@@ -3,6 +3,11 @@
 */
 #include "lp.h"
 
+/* Splat: an ellipse at least a texel wide, at most LP_MAXSIDE texels
+** across its bounding box (cost). */
+#define LP_MAXSIDE 12
+#define LP_MAXSPLAT ((LP_MAXSIDE + 2) * (LP_MAXSIDE + 2))
+
 typedef struct lp_ctx {
   const scn_scene *s;
   const tess_mesh *m;
@@ -63,9 +68,9 @@ static void deposit(lp_ctx *c, const rast_poly *p, int x, int y)
   zem_map *z = &c->maps[T->refl];
   v3 dir, W, nrm, iv, r, s, t, Kt, H, mh, dH;
   fx k[6], sx, sy, dl2, dl, dir3, zt, d1, cosi, Stt, Sts, Sss, Q11, Q22, Q12;
-  fx inv, th, cosr, A, ratio, side, rho2, rho, cosc, dHl, dH3, val[3], base;
-  fx u, v, half, wsum = 0, ww[64];
-  zb_u32 ent[64];
+  fx inv, th, val[3], base;
+  fx u, v, wsum = 0, ww[LP_MAXSPLAT];
+  zb_u32 ent[LP_MAXSPLAT];
   zb_i32 qH;
   int tri, fh, i, j, i0, i1, j0, j1, nfound = 0, ch;
   sx = fx_div(FX_INT(2 * x + 1 - c->sc->n), FX_INT(c->sc->n));
@@ -102,7 +107,6 @@ static void deposit(lp_ctx *c, const rast_poly *p, int x, int y)
   if (tri < 0) { z->lost++; return; }
   H = v3_add(W, v3_scale(r, th));
   tess_interp(m, &m->tris[tri], H, 1, &mh, 0);
-  cosr = clampf(fx_abs(v3_dot(r, mh)), FX_ONE / 64, FX_ONE);
   /* wavefront: tangent frame s across the plane of incidence, t = s x n */
   s = v3_cross(iv, nrm);
   if (v3_maxabs(s) < FX_ONE / 256) {
@@ -119,43 +123,66 @@ static void deposit(lp_ctx *c, const rast_poly *p, int x, int y)
   Q11 = inv - capdiv(2 * Stt, cosi);             /* Coddington, tangential */
   Q22 = inv - 2 * fx_mul(Sss, cosi);             /* sagittal */
   Q12 = -2 * Sts;
-  /* A(d) = (1 + d Q11)(1 + d Q22) - d^2 Q12^2 */
-  A = capmul(FX_ONE + capmul(th, Q11), FX_ONE + capmul(th, Q22))
-      - capmul(capmul(th, Q12), capmul(th, Q12));
-  A = clampf(fx_abs(A), FX_ONE / 4096, FX_INT(4096));
-  /* footprint on the receiver over the ZEM texel area there, in texels */
-  dH = v3_sub(H, z->c);
-  rho2 = v3_dot(dH, dH);
-  if (rho2 <= 0) { z->lost++; return; }
-  rho = fx_sqrt(rho2);
-  cosc = clampf(fx_div(fx_abs(v3_dot(mh, dH)), rho), FX_ONE / 64, FX_ONE);
-  fh = zem_texel(z, H, &u, &v);
+  /* The beam of this texel, a disc of radius a = d1 sqrt(dw) across the
+  ** ray at W, reaches distance d as the ellipse with conjugate semi-axes
+  ** a (Id + d Q_r) e_t and a (Id + d Q_r) e_s in the reflected ray's frame
+  ** (t_r in the plane of incidence, s across it); its area is
+  ** pi a^2 |A(d)|, A(d) = det(Id + d Q_r).  Projected along r onto the
+  ** receiver and into the map's texels it is the splat: weights
+  ** 1 - x^T C^-1 x with C = E1 E1^T + E2 E2^T + I (at least a texel),
+  ** normalised, so the flux is kept whatever the shape; a caustic (A = 0)
+  ** only makes the ellipse thin. */
   {
-    v3 cam = rast_face_vec(fh, dH);
-    dHl = cam.z > 0 ? fx_div(rho, cam.z) : FX_ONE;
-    dH3 = fx_mul(fx_mul(dHl, dHl), dHl);
-  }
-  ratio = capmul(capmul(base, capdiv(capmul(d1, d1), rho2)), cosc);
-  ratio = capdiv(capmul(capmul(ratio, A), dH3), cosr);
-  side = clampf(fx_sqrt(ratio), FX_INT(2), FX_INT(7));
-  half = side / 2;
-  qH = zem_q(z, fh, H);
-  i0 = (int)fx_floor(u - half); i1 = (int)fx_floor(u + half);
-  j0 = (int)fx_floor(v - half); j1 = (int)fx_floor(v + half);
-  for (j = j0; j <= j1; j++)
-    for (i = i0; i <= i1; i++) {
-      fx ox = (FX_INT(i + 1) < u + half ? FX_INT(i + 1) : u + half)
-            - (FX_INT(i) > u - half ? FX_INT(i) : u - half);
-      fx oy = (FX_INT(j + 1) < v + half ? FX_INT(j + 1) : v + half)
-            - (FX_INT(j) > v - half ? FX_INT(j) : v - half);
-      zb_u32 e;
-      if (ox <= 0 || oy <= 0 || nfound >= 64) continue;
-      e = zem_find(z, m, fh, i, j, m->tris[tri].prim, qH);
-      if (!e) continue;
-      ent[nfound] = e;
-      ww[nfound] = fx_mul(ox, oy);
-      wsum += ww[nfound++];
+    v3 tr = v3_cross(s, r), e3[2], cam, dc;
+    fx M11 = FX_ONE + capmul(th, Q11), M22 = FX_ONE + capmul(th, Q22);
+    fx M12 = capmul(th, Q12), aa, E[2][2], Cxx, Cxy, Cyy, det, hx, hy, rm;
+    int q2;
+    aa = capmul(d1, fx_div(fx_div(FX_INT(2), FX_INT(c->sc->n)), fx_sqrt(dir3)));
+    e3[0] = v3_add(v3_scale(tr, capmul(aa, M11)), v3_scale(s, capmul(aa, M12)));
+    e3[1] = v3_add(v3_scale(tr, capmul(aa, M12)), v3_scale(s, capmul(aa, M22)));
+    rm = v3_dot(r, mh);
+    if (fx_abs(rm) < FX_ONE / 64) rm = rm < 0 ? -FX_ONE / 64 : FX_ONE / 64;
+    dH = v3_sub(H, z->c);
+    fh = zem_texel(z, H, &u, &v);
+    cam = rast_face_vec(fh, dH);
+    if (cam.z <= z->near) { z->lost++; return; }
+    for (q2 = 0; q2 < 2; q2++) {
+      /* along r onto the receiver plane, then d(u, v) = f (d xy z - xy dz) / z^2 */
+      v3 pe = v3_sub(e3[q2], v3_scale(r, capdiv(v3_dot(e3[q2], mh), rm)));
+      fx ex, ey;
+      dc = rast_face_vec(fh, pe);
+      ex = capdiv(capmul(z->face[fh].f, capmul(dc.x, cam.z) - capmul(cam.x, dc.z)), capmul(cam.z, cam.z));
+      ey = capdiv(capmul(z->face[fh].f, capmul(dc.y, cam.z) - capmul(cam.y, dc.z)), capmul(cam.z, cam.z));
+      E[q2][0] = clampf(ex, -FX_INT(64), FX_INT(64));
+      E[q2][1] = clampf(ey, -FX_INT(64), FX_INT(64));
     }
+    Cxx = fx_mul(E[0][0], E[0][0]) + fx_mul(E[1][0], E[1][0]) + FX_ONE;
+    Cyy = fx_mul(E[0][1], E[0][1]) + fx_mul(E[1][1], E[1][1]) + FX_ONE;
+    Cxy = fx_mul(E[0][0], E[0][1]) + fx_mul(E[1][0], E[1][1]);
+    det = fx_mul(Cxx, Cyy) - fx_mul(Cxy, Cxy);
+    if (det < FX_ONE) det = FX_ONE;              /* C >= I: det >= 1 */
+    hx = clampf(fx_sqrt(Cxx), FX_ONE, FX_INT(LP_MAXSIDE / 2));
+    hy = clampf(fx_sqrt(Cyy), FX_ONE, FX_INT(LP_MAXSIDE / 2));
+    qH = zem_q(z, fh, H);
+    i0 = (int)fx_floor(u - hx); i1 = (int)fx_floor(u + hx);
+    j0 = (int)fx_floor(v - hy); j1 = (int)fx_floor(v + hy);
+    for (j = j0; j <= j1; j++)
+      for (i = i0; i <= i1; i++) {
+        fx ox = FX_INT(i) + FX_HALF - u, oy = FX_INT(j) + FX_HALF - v, r2, wt;
+        zb_u32 e;
+        if (nfound >= LP_MAXSPLAT) continue;
+        /* x^T C^-1 x = (Cyy ox^2 - 2 Cxy ox oy + Cxx oy^2) / det */
+        r2 = fx_div(fx_mul(Cyy, fx_mul(ox, ox)) - 2 * fx_mul(Cxy, fx_mul(ox, oy))
+                    + fx_mul(Cxx, fx_mul(oy, oy)), det);
+        wt = FX_ONE - r2;
+        if (wt <= 0) continue;
+        e = zem_find(z, m, fh, i, j, m->tris[tri].prim, qH);
+        if (!e) continue;
+        ent[nfound] = e;
+        ww[nfound] = wt;
+        wsum += ww[nfound++];
+      }
+  }
   if (!nfound || wsum <= 0) { z->lost++; return; }
   for (i = 0; i < nfound; i++) {
     zem_entry *en = zem_entry_at(z, ent[i]);

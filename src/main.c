@@ -129,6 +129,31 @@ static void print_stats(const cli *c, const rnd_ctx *r, const pal_image *im,
   fmt_err("  shadows: %lu faces built, %lu skipped, %lu texel writes, "
           "%lu tests\n", st->shadow_faces, st->shadow_faces_skipped,
           st->shadow_writes, st->shadow_tests);
+  fmt_err("  environment maps: %d built; mirror pixels %lu (%lu left the "
+          "scene)\n", st->maps_built, st->mirror_pixels, st->mirror_misses);
+  for (i = 0; i < r->mesh.nrefl; i++) {
+    const zem_map *z = &r->maps[i];
+    unsigned long texels = 0, used = 0;
+    int f, k;
+    for (f = 0; f < 6; f++) {
+      long t, nn = (long)z->n * z->n;
+      if (!z->head[f]) continue;
+      texels += (unsigned long)nn;
+      for (t = 0; t < nn; t++) if (z->head[f][t]) used++;
+    }
+    fmt_err("  reflector %d (line %d): map %dx%dx6, %lu texels built, %lu "
+            "entries, list mean %lu.%02lu max %lu\n", i,
+            r->s->prims[z->prim].line, z->n, z->n, texels,
+            z->nent ? (unsigned long)z->nent - 1 : 0UL,
+            used ? (z->nent - 1) / used : 0UL,
+            used ? ((z->nent - 1) % used) * 100 / used : 0UL, z->maxlist);
+    fmt_err("    light pass: %lu lit mirror texels, %lu deposits, %lu lost; "
+            "traces %lu, steps %lu\n", z->lit, z->deposits, z->lost,
+            z->traces, z->steps);
+    for (k = 0; k < 3; k++)
+      fmt_err("    flux %c: deposited / reaching the mirror = %F\n",
+              "rgb"[k], zem_acc_ratio(&z->flux_dep[k], &z->flux_in[k]));
+  }
   fmt_err("  palette: %d colours\n", im->ncolors);
   fmt_err("  memory: peak %lu bytes\n", plat_peak());
   fmt_err("  overflows: %lu\n", st->overflows);
