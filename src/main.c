@@ -10,13 +10,13 @@
 
 static const char *const usage[] = {
 "usage: zbem [options] SCENE.nff\n",
-"  -o FILE         output image format by extension: .pcx .bmp .ppm\n",
+"  -o FILE         output image, format by extension: .pcx .bmp .ppm\n",
 "                  (default: SCENE with .pcx, in the current folder)\n",
 "  -s WxH          image size (default: the scene's resolution)\n",
 "  -q KEY=VALUE    quality knob, repeatable: shadow=N zem=N tess=N\n",
 "                  curv=on|off palette=ramps|median dither=on|off filter=N\n",
 "  --effects LIST  comma-separated: shadows,caustics,reflections,highlights\n",
-"                  (or all, none) replaces the scene's 'effects'\n",
+"                  (or all, none); replaces the scene's effects\n",
 "  --raw FILE.pfm  also write the linear radiance as PFM\n",
 "  --stats         per-pass times, counts, peak memory, overflows on stderr\n",
 "  --quiet         no warnings or progress\n",
@@ -33,6 +33,7 @@ static void print_usage(int to_err)
 typedef struct cli {
   const char *scene, *out, *raw;
   int w, h, stats, quiet, effects;
+  unsigned long fail_alloc;      /* test hook: fail the Nth allocation */
   const char *qkv[32];
   int nq;
 } cli;
@@ -70,6 +71,7 @@ static int parse_args(cli *c, int argc, char **argv)
   int i;
   c->scene = c->out = c->raw = 0;
   c->w = c->h = 0; c->stats = c->quiet = 0; c->effects = -1; c->nq = 0;
+  c->fail_alloc = 0;
   for (i = 1; i < argc; i++) {
     const char *a = argv[i];
     int more = i + 1 < argc;
@@ -86,6 +88,10 @@ static int parse_args(cli *c, int argc, char **argv)
       if (c->effects < 0) return bad("bad effects list", argv[i]);
     } else if (streq(a, "--stats")) c->stats = 1;
     else if (streq(a, "--quiet")) c->quiet = 1;
+    else if (streq(a, "--fail-alloc") && more) {   /* test hook, undocumented */
+      const char *p = argv[++i];
+      while (*p >= '0' && *p <= '9') c->fail_alloc = c->fail_alloc * 10 + (unsigned long)(*p++ - '0');
+    }
     else if (a[0] == '-' && a[1]) return bad("unknown option or missing value", a);
     else if (c->scene) return bad("more than one scene", a);
     else c->scene = a;
@@ -173,6 +179,7 @@ int main(int argc, char **argv)
   fx (*matcol)[3] = 0;
   if (rc) return rc == 1 ? 0 : rc;
   if (!c.out) c.out = default_out(c.scene, outbuf, (int)sizeof outbuf);
+  if (c.fail_alloc) plat_fail_after(c.fail_alloc);
   kind = img_kind(c.out);
   if (kind == IMG_UNKNOWN || kind == IMG_PFM)
     return bad("output must end in .pcx, .bmp or .ppm:", c.out);
