@@ -29,8 +29,13 @@ W=$(cd "$W" && pwd)
 I386="-m32 -O2 -march=i386 -mtune=i486 -fno-pic -fno-pie -fno-stack-protector \
  -fno-asynchronous-unwind-tables -fcf-protection=none -mno-sse -mno-mmx \
  -mno-80387 -mstringop-strategy=loop -fno-tree-loop-distribute-patterns -fno-builtin"
-gcc $I386 -std=c89 -Iinclude -static -no-pie -o "$W/zbem32" \
-  $ENGINE_SRC src/plat_std.c $MAIN_SRC -x c -DZB_DOS_PM32=1 src/dos/libc.c
+# ZBEM32: a prebuilt one (test/bench.mk's $(B)/zbem_i386, the same flags).
+if [ -n "${ZBEM32:-}" ] && [ -x "$ZBEM32" ]; then
+  cp "$ZBEM32" "$W/zbem32"
+else
+  gcc $I386 -std=c89 -Iinclude -static -no-pie -o "$W/zbem32" \
+    $ENGINE_SRC src/plat_std.c $MAIN_SRC -x c -DZB_DOS_PM32=1 src/dos/libc.c
+fi
 
 # One DOSBox session at cycles fixed $1 running ZBEM.COM on every scene.
 dosbox_run() {
@@ -56,6 +61,12 @@ dosbox_run() {
 SCENES="$*"
 dosbox_run 100000
 dosbox_run 50000
+# DLC_DIRECT (default scenes/paper.nff when measured): also run at cycles
+# fixed 8500 itself (emulated time passes at wall-clock speed: ~10 s)
+DIRECT=${DLC_DIRECT-scenes/paper.nff}
+DSCENES=$SCENES; SCENES=; for s in $DSCENES; do [ "$s" = "$DIRECT" ] && SCENES=$s; done
+[ -n "$SCENES" ] && dosbox_run 8500
+SCENES=$DSCENES
 
 echo "zbem against a Cyrix Cx486DLC-33 (TIMING.md); options: $OPTS"
 echo "timed region: rnd_render + pal_make (render and palette; no scene"
@@ -98,6 +109,12 @@ for s in $SCENES; do
       name = $0; sub(/^ */, "", name); sub(/ *[0-9]+ us.*/, "", name)
       printf "      %-28s %8.2f s\n", name, us * 100000 / 8500 / 1e6 }'
     tr -d '\r' < "$o1" | grep -E "memory: peak" | sed 's/^ */    ZBEM.COM /'
+    if [ "$s" = "$DIRECT" ] && [ -f "$W/box8500/S1.OUT" ]; then
+      u3=$(tr -d '\r' < "$W/box8500/S1.OUT" | sed -n 's/.*total (no file I\/O) *\([0-9]*\) us.*/\1/p')
+      awk -v u3="$u3" -v u1="$u1" 'BEGIN {
+        printf "    run at cycles fixed 8500 itself: %.2f emulated s (rescaled from\n", u3 / 1e6
+        printf "    N = 100000: %.2f s; PIT tick 55 ms)\n", u1 * 100000 / 8500 / 1e6 }'
+    fi
     d=$(find "$W/box100000" -maxdepth 1 -iname "S$i.PCX" | head -n 1)
     if [ -n "$d" ] && cmp -s "$d" "$W/h$i.pcx"; then
       echo "    ZBEM.COM's PCX is bit-identical to the i386 build's"
@@ -107,6 +124,12 @@ for s in $SCENES; do
   else
     echo "(c) ZBEM.COM in DOSBox: no output ($o1)"
   fi
+  echo "    i386 build by function (callgrind, inclusive; zem_build runs lazily,"
+  echo "    from the mirror pass or the light pass), instructions and N = 8500 s:"
+  callgrind_annotate --inclusive=yes "$W/cg.$i" 2>/dev/null | tr -d ',' | awk -v n="$ins" '
+    { for (k = 1; k <= NF; k++) if ($k ~ /:(rnd_render|tess_build|zem_build|shd_build|lp_run|zem_trace|rast_scan|pal_make)( |$)/ ||
+                                     $k ~ /:(rnd_render|tess_build|zem_build|shd_build|lp_run|zem_trace|rast_scan|pal_make)$/) {
+        f = $k; sub(/.*:/, "", f); if (!(f in seen)) { seen[f] = 1; printf "      %-12s %12d %6.1f%% %8.2f s\n", f, $1, 100 * $1 / n, $1 / 8.5e6 } } }'
   echo "    instruction mix (top classes by DLC clocks):"
   grep '^# ' "$W/model.$i" | sed -n '2,9p' | sed 's/^# /      /'
 done

@@ -9,7 +9,10 @@
 # knob at a time (zem, shadow, tess, curv, palette, dither) and a "best"
 # setting, and the light tracer ltrace over a photon-count sweep.  Each run:
 # native wall time (median of RUNS, default 5), the executed instruction
-# count of ZBEM_I386 under valgrind (cachegrind, when both are there), and
+# count of ZBEM_I386 under valgrind (callgrind, when both are there) in the
+# region ZBEM.COM times itself (rnd_render + pal_make: no scene reading, no
+# file writing) and the 486DLC-33 seconds it projects to, instructions /
+# (8500 * 1000) (../shared/TIMING.md, DOSBox-style, N = 8500), and
 # the harness's error against the reference per mask: caustic region
 # (rel_l1, rmse), direct region (rel_l1), mirror pixels (rel_l1), and PSNR of
 # the displayed image (zbem: its PCX through the palette; ltrace: its
@@ -21,6 +24,7 @@
 # the speed-up.
 set -u
 B=build; Z=./zbem; Z32=; OUT=bench/results; RUNS=5; SIZE=; QUICK=0
+NPAR=$(nproc 2>/dev/null || echo 1)
 while [ $# -gt 0 ]; do
   case "$1" in
     -B) B=$2; shift 2 ;;
@@ -43,7 +47,9 @@ mkdir -p "$OUT/ref" "$OUT/tmp"
 TXT="$OUT/accuracy.txt"; TMP="$OUT/tmp"
 printf '# accuracy.sh %s: time = median wall seconds of %s runs; instr = i386 instructions (valgrind); errors against zref\n' \
   "$(date -u +%Y-%m-%d)" "$RUNS" > "$TXT"
-printf '%-10s %-7s %-22s %10s %12s %10s %10s %10s %10s %8s\n' scene tool setting time_s instr \
+printf '# zbem caus/dir/mir errors are of its --raw radiance (before palette and dither); psnr of the displayed PCX\n' >> "$TXT"
+printf '# machine: %s, %s CPUs\n' "$(lscpu 2>/dev/null | sed -n 's/^Model name: *//p' | head -n 1)" "$(nproc 2>/dev/null)" >> "$TXT"
+printf '%-10s %-7s %-22s %10s %12s %8s %10s %10s %10s %10s %8s\n' scene tool setting time_s instr dlc_s \
   caus_rl1 caus_rmse dir_rl1 mir_rl1 psnr >> "$TXT"
 
 now() { date +%s.%N; }
@@ -89,80 +95,93 @@ zem=128:-q zem=128"
 zem=16:-q zem=16
 zem=32:-q zem=32
 zem=128:-q zem=128
+zem=256:-q zem=256
 shadow=64:-q shadow=64
 shadow=128:-q shadow=128
 shadow=512:-q shadow=512
+shadow=1024:-q shadow=1024
 tess=8:-q tess=8
 tess=32:-q tess=32
 tess=64:-q tess=64
 curv=off:-q curv=off
+filter=0:-q filter=0
+filter=2:-q filter=2
 palette=ramps:-q palette=ramps
-palette=median:-q palette=median -q dither=off
-median+dither:-q palette=median -q dither=on
-best:-q zem=128 -q shadow=512 -q tess=64 -q curv=on -q palette=median -q dither=on"
+dither=off:-q dither=off
+low:-q zem=32 -q shadow=128 -q tess=8
+high:-q zem=128 -q shadow=512 -q tess=64
+best:-q zem=256 -q shadow=1024 -q tess=64 -q filter=2"
   fi
-  printf '%s\n' "$SETS" | while IFS=: read -r lab args; do
-    o="$TMP/$N-zbem"
+  # native times and errors first (nothing else of ours running), then the
+  # instruction counts, deterministic, NPAR valgrind runs at a time
+  : > "$TMP/rows"; : > "$TMP/jobs"
+  printf '%s\n' "$SETS" | { k=0; while IFS=: read -r lab args; do
+    k=$((k + 1)); o="$TMP/$N-zbem"
     # shellcheck disable=SC2086
     t=$(timeit "$Z" --quiet $ZS $args -o "$o.pcx" --raw "$o.pfm" "$S")
-    [ "$t" = fail ] && { printf '%-10s %-7s %-22s %10s\n' "$N" zbem "$lab" FAILED >> "$TXT"; continue; }
-    ins=-
-    if [ -n "$VG" ]; then
-      # shellcheck disable=SC2086
-      ins=$($VG --tool=cachegrind --cache-sim=no --cachegrind-out-file=/dev/null "$Z32" --quiet $ZS $args \
-            -o "$o-32.pcx" "$S" 2>&1 | awk '/I *refs:/ { gsub(",", "", $NF); print $NF }')
-      [ -n "$ins" ] || ins=-
-    fi
-    set -- $(errors "$o.pfm" "$o.pcx")
-    printf '%-10s %-7s %-22s %10.4f %12s %10.5f %10.5f %10.5f %10.5f %8.3f\n' "$N" zbem "$lab" "$t" "$ins" \
-      "$1" "$2" "$3" "$4" "$5" >> "$TXT"
-  done
-  if [ $QUICK = 1 ]; then PH="10000 100000 1000000"; else PH="10000 30000 100000 300000 1000000 3000000"; fi
+    if [ "$t" = fail ]; then echo "$k $lab FAILED" >> "$TMP/rows"; continue; fi
+    echo "$k $lab $t $(errors "$o.pfm" "$o.pcx")" >> "$TMP/rows"
+    echo "$VG --tool=callgrind --toggle-collect=rnd_render --toggle-collect=pal_make --callgrind-out-file=/dev/null $Z32 --quiet $ZS $args -o $TMP/$N-$k-32.pcx $S > $TMP/vg.$k 2>&1" >> "$TMP/jobs"
+  done; }
+  [ -n "$VG" ] && tr '\n' '\0' < "$TMP/jobs" | xargs -0 -P "$NPAR" -n 1 sh -c
+  while read -r k lab t e1 e2 e3 e4 e5; do
+    if [ "$t" = FAILED ]; then printf '%-10s %-7s %-22s %10s\n' "$N" zbem "$lab" FAILED >> "$TXT"; continue; fi
+    ins=-; [ -f "$TMP/vg.$k" ] && ins=$(sed -n 's/.*Collected *: *\([0-9]*\).*/\1/p' "$TMP/vg.$k")
+    [ -n "$ins" ] || ins=-
+    dlc=-; [ "$ins" != - ] && dlc=$(awk -v n="$ins" 'BEGIN { printf "%.2f", n / 8.5e6 }')
+    printf '%-10s %-7s %-22s %10.4f %12s %8s %10.5f %10.5f %10.5f %10.5f %8.3f\n' "$N" zbem "$lab" "$t" "$ins" "$dlc" \
+      "$e1" "$e2" "$e3" "$e4" "$e5" >> "$TXT"
+  done < "$TMP/rows"
+  rm -f "$TMP"/vg.* "$TMP/$N"-*-32.pcx
+  if [ $QUICK = 1 ]; then PH="10000 100000 1000000"; else PH=${LT_PHOTONS:-"10000 30000 100000 300000 1000000 3000000"}; fi
   for n in $PH; do
     o="$TMP/$N-lt"
     # shellcheck disable=SC2086
     t=$(timeit "$B/ltrace" $SZ -n "$n" -o "$o.pfm" "$S")
     set -- $(errors "$o.pfm" "$o.pfm")
-    printf '%-10s %-7s %-22s %10.4f %12s %10.5f %10.5f %10.5f %10.5f %8.3f\n' "$N" ltrace "photons=$n" "$t" - \
+    printf '%-10s %-7s %-22s %10.4f %12s %8s %10.5f %10.5f %10.5f %10.5f %8.3f\n' "$N" ltrace "photons=$n" "$t" - - \
       "$1" "$2" "$3" "$4" "$5" >> "$TXT"
   done
 done
 
-# speed-up at equal caustic error, per scene
+# speed-up at equal caustic error, per scene, for zbem's default and best
+# settings: the light tracer's time at that error by log-log interpolation
+# of its photon sweep (its last segment extended when zbem is below it)
 awk '
-  $1 ~ /^#/ || $1 == "scene" { next }
-  $2 == "zbem" && $3 == "default" { zt[$1] = $4; ze[$1] = $6 }
-  $2 == "ltrace" && $6 > 0 { k = ++n[$1]; lt[$1, k] = log($4); le[$1, k] = log($6) }
+  $1 ~ /^#/ || $1 == "scene" || $4 == "FAILED" { next }
+  $2 == "zbem" && ($3 == "default" || $3 == "best") { zt[$1 SUBSEP $3] = $4; ze[$1 SUBSEP $3] = $7; sc[$1] = 1 }
+  $2 == "ltrace" && $7 > 0 { k = ++n[$1]; lt[$1, k] = log($4); le[$1, k] = log($7) }
   END {
-    for (s in zt) {
-      if (!(s in n) || ze[s] <= 0) continue
-      e = log(ze[s]); best = ""; how = "interpolated"
+    for (s in sc) for (w = 1; w <= 2; w++) {
+      lab = (w == 1 ? "default" : "best"); key = s SUBSEP lab
+      if (!(key in zt) || !(s in n) || ze[key] <= 0) continue
+      e = log(ze[key]); best = ""; how = "interpolated"
       for (k = 1; k < n[s]; k++) {
         e0 = le[s, k]; e1 = le[s, k + 1]
         if ((e0 - e) * (e1 - e) <= 0 && e0 != e1) { best = lt[s, k] + (e - e0) / (e1 - e0) * (lt[s, k + 1] - lt[s, k]) }
       }
-      lo = 1e300; hi = -1e300
-      for (k = 1; k <= n[s]; k++) { if (le[s, k] < lo) { lo = le[s, k]; klo = k } if (le[s, k] > hi) { hi = le[s, k]; khi = k } }
+      hi = -1e300
+      for (k = 1; k <= n[s]; k++) if (le[s, k] > hi) { hi = le[s, k]; khi = k }
       if (best == "" && e > hi) {
-        printf "# speed-up %s: zbem default caustic rel_l1 %.4f in %.4f s; the light tracer is more accurate already at its cheapest run (%.4f in %.4f s)\n", \
-          s, ze[s], zt[s], exp(le[s, khi]), exp(lt[s, khi])
+        printf "# speed-up %s %s: zbem caustic rel_l1 %.4f in %.4f s; the light tracer is more accurate already at its cheapest run (%.4f in %.4f s): %.2fx or less\n", \
+          s, lab, ze[key], zt[key], exp(le[s, khi]), exp(lt[s, khi]), exp(lt[s, khi]) / zt[key]
         continue
       }
-      if (best == "" && n[s] >= 2) {   # below the curve: extend its last segment
+      if (best == "" && n[s] >= 2) {
         k = n[s] - 1; e0 = le[s, k]; e1 = le[s, k + 1]
-        if (e0 != e1) { best = lt[s, k] + (e - e0) / (e1 - e0) * (lt[s, k + 1] - lt[s, k]); how = "extrapolated" }
+        if (e0 != e1 && e1 < e0) { best = lt[s, k] + (e - e0) / (e1 - e0) * (lt[s, k + 1] - lt[s, k]); how = "extrapolated" }
       }
-      if (best == "") continue
-      printf "# speed-up %s: zbem default caustic rel_l1 %.4f in %.4f s; ltrace at that error %.4f s (%s): %.1fx\n", \
-        s, ze[s], zt[s], exp(best), how, exp(best) / zt[s]
+      if (best == "") { printf "# speed-up %s %s: zbem caustic rel_l1 %.4f in %.4f s; the light tracer curve does not reach it\n", s, lab, ze[key], zt[key]; continue }
+      printf "# speed-up %s %s: zbem caustic rel_l1 %.4f in %.4f s; ltrace at that error %.4f s (%s): %.1fx\n", \
+        s, lab, ze[key], zt[key], exp(best), how, exp(best) / zt[key]
     }
-  }' "$TXT" >> "$TXT.tmp" && cat "$TXT.tmp" >> "$TXT" && rm -f "$TXT.tmp"
+  }' "$TXT" | sort >> "$TXT.tmp" && cat "$TXT.tmp" >> "$TXT" && rm -f "$TXT.tmp"
 
 # SVG: one panel per scene, log10 time across, log10 caustic rel_l1 up
 awk '
-  $1 ~ /^#/ || $1 == "scene" || $4 == "FAILED" || $4 <= 0 || $6 <= 0 { next }
+  $1 ~ /^#/ || $1 == "scene" || $4 == "FAILED" || $4 <= 0 || $7 <= 0 { next }
   { if (!($1 in seen)) { seen[$1] = 1; order[++ns] = $1 }
-    k = ++np[$1]; tool[$1, k] = $2; lab[$1, k] = $3; x[$1, k] = log($4) / log(10); y[$1, k] = log($6) / log(10) }
+    k = ++np[$1]; tool[$1, k] = $2; lab[$1, k] = $3; x[$1, k] = log($4) / log(10); y[$1, k] = log($7) / log(10) }
   END {
     W = 640; H = 360; M = 60
     printf "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"%d\" height=\"%d\" font-family=\"sans-serif\" font-size=\"11\">\n", W, H * ns

@@ -1,0 +1,51 @@
+# test/bench.mk -- make bench: what accuracy costs in time, and the 486DLC.
+# Not part of make test (it takes minutes).  Writes bench/results/:
+#   summary.txt                  bench/summary.sh: the README's figures and
+#                                the accuracy goals, met or missed
+#   accuracy.txt, accuracy.svg   test/harness/accuracy.sh over BENCH_SCENES:
+#                                zbem's quality knobs and ltrace's photon
+#                                count; median native time of BENCH_RUNS
+#                                runs, i386 instructions (callgrind, when
+#                                valgrind is installed), error per mask
+#                                against zref, projected 486DLC-33 seconds
+#   dlc486.txt                   bench/dlc486/run.sh over DLC_BENCH_SCENES
+#                                (DOSBox-style, cycle model, ZBEM.COM in
+#                                DOSBox, per-pass split)
+#   make bench BENCH_SCENES=scenes/paper.nff   one scene
+#   make bench-accuracy / make bench-dlc       one half
+#
+# The i386 build: the DOS build's code generation (-march=i386, no x87, no
+# SSE, loop string ops; minus -mregparm=3 and -ffreestanding, which glibc's
+# ABI forbids), static, with the DOS build's own memcpy/memset
+# (src/dos/libc.c: REP MOVSD/STOSD) instead of glibc's SSE ones.  Compiled
+# straight from the sources into its own name: ./zbem is never touched.
+
+BENCH_SCENES     ?= $(wildcard scenes/*.nff)
+DLC_BENCH_SCENES ?= $(BENCH_SCENES)
+BENCH_RUNS       ?= 5
+BENCH_OPTS       ?=
+DLC_BENCH_OPTS   ?= -s 200x200
+I386_FLAGS = -m32 -O2 -march=i386 -mtune=i486 -fno-pic -fno-pie -fno-stack-protector \
+             -fno-asynchronous-unwind-tables -fcf-protection=none -mno-sse -mno-mmx \
+             -mno-80387 -mstringop-strategy=loop -fno-tree-loop-distribute-patterns -fno-builtin
+
+$(B)/zbem_i386: $(ENGINE_SRC) $(HOSTED_SRC) $(MAIN_SRC) src/dos/libc.c $(wildcard include/*.h)
+	@mkdir -p $(B)
+	gcc $(I386_FLAGS) -std=c89 -Iinclude -static -no-pie -o $@ \
+	  $(ENGINE_SRC) $(HOSTED_SRC) $(MAIN_SRC) -x c -DZB_DOS_PM32=1 src/dos/libc.c
+
+.PHONY: bench-accuracy bench-dlc
+bench: bench-accuracy bench-dlc
+
+bench-accuracy: zbem $(B)/zref $(B)/ltrace $(B)/zbem-cmp $(B)/zbem_i386
+	@mkdir -p bench/results
+	sh test/harness/accuracy.sh -B $(B) -z ./zbem -Z $(B)/zbem_i386 -n $(BENCH_RUNS) \
+	  $(BENCH_OPTS) $(BENCH_SCENES)
+	sh bench/summary.sh bench/results
+
+bench-dlc: ZBEM.COM $(B)/zbem_i386
+	@mkdir -p bench/results
+	B="$(B)" ZBEM32="$(B)/zbem_i386" ZBOPTS="$(DLC_BENCH_OPTS)" \
+	  sh bench/dlc486/run.sh $(DLC_BENCH_SCENES) > bench/results/dlc486.txt.new
+	mv bench/results/dlc486.txt.new bench/results/dlc486.txt
+	cat bench/results/dlc486.txt
