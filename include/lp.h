@@ -20,12 +20,9 @@
 #include "shd.h"
 #include "zem.h"
 
-/* Returns 0 on out of memory.  ensure(ctx, refl) is called before the
-** first deposit into a reflector's map and must build it (0: failed). */
-typedef int (*lp_ensure_fn)(void *ctx, int refl);
-
+/* Returns 0 on out of memory.  step: the pass samples every step-th texel in x and y, each standing
+** for step^2 texels (quality knob lpstep). */
 int lp_run(const scn_scene *s, const tess_mesh *m, const scn_light *L,
-           const shd_cube *sc, zem_map *maps, int curv, lp_ensure_fn ensure,
-           void *ctx);
+           shd_cube *sc, zem_map *maps, int curv, int step);
 
 #endif

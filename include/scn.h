@@ -60,6 +60,7 @@ typedef struct scn_quality {
   int palette;         /* 0: fixed ramps (colormap), 1: median cut        */
   int dither;          /* 1: ordered dithering (median-cut palette)       */
   int filter;          /* final-pass filter radius for reflected light    */
+  int lpstep;          /* light pass samples every lpstep-th shadow texel  */
 } scn_quality;
 
 typedef struct scn_scene {

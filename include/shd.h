@@ -20,6 +20,8 @@
 #include "rast.h"
 
 typedef struct shd_cube {
+  const tess_mesh *m;        /* what casts shadows                    */
+  int oom;                   /* a face could not be built             */
   v3 pos;                    /* light position                        */
   int n;                     /* face size                             */
   fx near;                   /* near plane of the faces               */
@@ -28,14 +30,15 @@ typedef struct shd_cube {
   unsigned long written;     /* texel writes (statistics)             */
 } shd_cube;
 
-/* Builds the faces whose bit is set in facemask (bit f: face f).
-** 0 on out of memory. */
-int shd_build(shd_cube *c, const tess_mesh *m, v3 pos, int n, fx near,
-              int facemask);
+/* Sets up the cube; faces are built on first use (shd_face), so a face
+** that sees nothing the camera or a mirror needs costs nothing. */
+void shd_init(shd_cube *c, const tess_mesh *m, v3 pos, int n, fx near);
+/* Builds face f if it is not built yet; 0 on out of memory (c->oom). */
+int shd_face(shd_cube *c, int f);
 void shd_free(shd_cube *c);
-/* 1 when P (with unit normal nrm towards the light's side, cos = n.l)
-** is lit.  A point on a face that was not built counts as lit. */
-int shd_lit(const shd_cube *c, v3 P, fx cosi);
+/* 1 when P (cos = n.l of its normal towards the light) is lit.  Out of
+** memory for its face: counts as lit and sets c->oom. */
+int shd_lit(shd_cube *c, v3 P, fx cosi);
 /* The 16-bit depth code of q (2.30) and back (the code's lower bound). */
 unsigned shd_encode(zb_i32 q);
 zb_i32 shd_decode(unsigned code);

@@ -36,7 +36,13 @@ typedef unsigned long zb_u32;
 #define ZB_DEF_ZEM 64        /* environment-map face size, texels */
 #endif
 #ifndef ZB_DEF_TESS
-#define ZB_DEF_TESS 16       /* segments around a curved primitive */
+#define ZB_DEF_TESS 32       /* segments around a curved primitive */
+#endif
+#ifndef ZB_DEF_FILTER
+#define ZB_DEF_FILTER 1      /* reflected-light filter radius, texels */
+#endif
+#ifndef ZB_DEF_LPSTEP
+#define ZB_DEF_LPSTEP 2      /* light pass samples every 2nd shadow texel */
 #endif
 
 /* ZB_USE_ASM: 1 lets x86 GCC/clang builds use MUL and DIV inside the fixed

@@ -12,9 +12,10 @@
 **   flux   16.16 reflected flux in "nominal texel" units: the flux that
 **                lands in the texel times n^2 / 4, i.e. flux divided by the
 **                solid angle (2/n)^2 of a texel at the face centre.  The
-**                irradiance of an entry at distance rho from C, with
-**                cos_c = |m . (P-C)/rho| and texel direction d (face-axis
-**                component 1):  E = flux * |d|^3 * cos_c / rho^2.
+**                irradiance of an entry whose surface (unit normal m) lies
+**                at face-axis depth zeta along the texel's centre direction
+**                d (face-axis component 1) is E = flux |m.d| / zeta^2
+**                (= flux |d|^3 cos / rho^2, rho = zeta |d|).
 */
 #ifndef ZEM_H
 #define ZEM_H
@@ -41,6 +42,8 @@ typedef struct zem_map {
   int n;                   /* face size                                 */
   fx near;                 /* near plane of the faces                   */
   int facemask;            /* faces built (bit f)                        */
+  int finalized;           /* entries hold irradiance, not flux         */
+  int oom;                 /* a face could not be built (out of memory) */
   zb_u32 *head[6];         /* n*n list heads per face, NULL: not built  */
   zem_entry *chunk[ZEM_MAX_CHUNKS];
   zb_u32 nent;             /* entries in use (entry 0 is the null one)  */
@@ -55,7 +58,7 @@ typedef struct zem_map {
 /* Centre and radius of reflector refl of the mesh; no allocation. */
 void zem_init(zem_map *z, const tess_mesh *m, int refl, int n);
 /* Scan-converts every triangle except the reflector's own into the
-** faces of facemask.  0 on out of memory. */
+** faces of facemask not yet built.  0 on out of memory. */
 int zem_build(zem_map *z, const tess_mesh *m, int facemask);
 void zem_free(zem_map *z);
 zem_entry *zem_entry_at(const zem_map *z, zb_u32 i);
@@ -66,11 +69,18 @@ int zem_texel(const zem_map *z, v3 P, fx *u, fx *v);
 ** q; 0 if none. */
 zb_u32 zem_find(const zem_map *z, const tess_mesh *m, int f, int i, int j,
                 int prim, zb_i32 q);
+/* Entry of triangle tri's surface in texel (i, j) of face f (texels past
+** the edge are found on the neighbouring face); 0 if none. */
+zb_u32 zem_find_plane(const zem_map *z, const tess_mesh *m, int f, int i,
+                      int j, int tri);
+/* After the light passes: flux -> irradiance of each entry's patch. */
+void zem_finalize(zem_map *z, const tess_mesh *m);
 /* q of world point P seen from the map (its face must be given). */
 zb_i32 zem_q(const zem_map *z, int f, v3 P);
 /* Follows the ray W + t r (r unit) through the map: the first surface it
 ** meets beyond tmin.  Returns its triangle (and *t), -1 when it leaves the
-** scene.  The hit is found by the 2D DDA along the ray's line on each
+** scene.  A face is built the first time a ray enters it (z->oom is set
+** if that fails).  The hit is found by the 2D DDA along the ray's line on each
 ** face (an add a step for position and reciprocal depth) and refined on
 ** the plane of the triangle found. */
 int zem_trace(zem_map *z, const tess_mesh *m, v3 W, v3 r, fx tmin, fx *t);

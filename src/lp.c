@@ -12,11 +12,9 @@ typedef struct lp_ctx {
   const scn_scene *s;
   const tess_mesh *m;
   const scn_light *L;
-  const shd_cube *sc;
+  shd_cube *sc;
   zem_map *maps;
-  int curv, face, oom;
-  lp_ensure_fn ensure;
-  void *ectx;
+  int curv, face, oom, step;    /* step: every step-th texel, flux x step^2 */
   const unsigned short *depth;   /* this face of the shadow buffer */
   zb_i32 rel;                    /* depth-test bias, 2.30 relative   */
 } lp_ctx;
@@ -71,19 +69,23 @@ static void deposit(lp_ctx *c, const rast_poly *p, int x, int y)
   fx inv, th, val[3], base;
   fx u, v, wsum = 0, ww[LP_MAXSPLAT];
   zb_u32 ent[LP_MAXSPLAT];
-  zb_i32 qH;
   int tri, fh, i, j, i0, i1, j0, j1, nfound = 0, ch;
-  sx = fx_div(FX_INT(2 * x + 1 - c->sc->n), FX_INT(c->sc->n));
-  sy = fx_div(FX_INT(2 * y + 1 - c->sc->n), FX_INT(c->sc->n));
+  /* the ray through the centre of the step x step block at (x, y), met
+  ** with the mirror triangle's plane */
+  sx = fx_div(FX_INT(2 * x + c->step - c->sc->n), FX_INT(c->sc->n));
+  sy = fx_div(FX_INT(2 * y + c->step - c->sc->n), FX_INT(c->sc->n));
   dir = v3_add(w->fwd, v3_add(v3_scale(w->right, sx), v3_scale(w->down, sy)));
-  zt = rast_z(p, x, y);
+  zt = v3_dot(T->n, dir);
+  if (zt == 0) return;
+  zt = fx_div(fx_sub(T->d, v3_dot(T->n, c->L->pos)), zt);
+  if (zt <= 0) return;
   W = v3_add(c->L->pos, v3_scale(dir, zt));
+  tess_interp(m, T, W, c->curv, &nrm, k);
   dl2 = FX_ONE + fx_mul(sx, sx) + fx_mul(sy, sy);
   dl = fx_sqrt(dl2);
   dir3 = fx_mul(dl2, dl);
   d1 = fx_mul(zt, dl);
   iv = v3_scale(dir, fx_recip(dl));
-  tess_interp(m, T, W, c->curv, &nrm, k);
   cosi = -v3_dot(iv, nrm);
   if (cosi <= 0) {
     if (!(T->flags & TT_TWOSIDED)) return;     /* the back does not reflect */
@@ -91,10 +93,9 @@ static void deposit(lp_ctx *c, const rast_poly *p, int x, int y)
     for (i = 0; i < 6; i++) k[i] = -k[i];
     cosi = -cosi;
   }
-  if (!z->facemask && (!c->ensure(c->ectx, T->refl))) { c->oom = 1; return; }
   z->lit++;
   /* flux in nominal ZEM-texel units: I (n/N)^2 / |dir|^3 (x ks) */
-  base = fx_div(FX_INT(z->n), FX_INT(c->sc->n));
+  base = fx_div(FX_INT(z->n * c->step), FX_INT(c->sc->n));
   base = fx_div(fx_mul(base, base), dir3);
   for (ch = 0; ch < 3; ch++) {
     fx in = fx_mul(c->L->I[ch], base);
@@ -104,6 +105,7 @@ static void deposit(lp_ctx *c, const rast_poly *p, int x, int y)
   cosi = clampf(cosi, FX_ONE / 4096, FX_ONE);
   r = v3_unit(v3_add(iv, v3_scale(nrm, 2 * cosi)));
   tri = zem_trace(z, m, W, r, FX_ONE / 1024, &th);
+  if (z->oom) { c->oom = 1; return; }
   if (tri < 0) { z->lost++; return; }
   H = v3_add(W, v3_scale(r, th));
   tess_interp(m, &m->tris[tri], H, 1, &mh, 0);
@@ -135,9 +137,9 @@ static void deposit(lp_ctx *c, const rast_poly *p, int x, int y)
   {
     v3 tr = v3_cross(s, r), e3[2], cam, dc;
     fx M11 = FX_ONE + capmul(th, Q11), M22 = FX_ONE + capmul(th, Q22);
-    fx M12 = capmul(th, Q12), aa, E[2][2], Cxx, Cxy, Cyy, det, hx, hy, rm;
+    fx M12 = capmul(th, Q12), aa, E[2][2], Cxx, Cxy, Cyy, det, hx, hy, rm, sc2;
     int q2;
-    aa = capmul(d1, fx_div(fx_div(FX_INT(2), FX_INT(c->sc->n)), fx_sqrt(dir3)));
+    aa = capmul(d1, fx_div(fx_div(FX_INT(2 * c->step), FX_INT(c->sc->n)), fx_sqrt(dir3)));
     e3[0] = v3_add(v3_scale(tr, capmul(aa, M11)), v3_scale(s, capmul(aa, M12)));
     e3[1] = v3_add(v3_scale(tr, capmul(aa, M12)), v3_scale(s, capmul(aa, M22)));
     rm = v3_dot(r, mh);
@@ -153,17 +155,22 @@ static void deposit(lp_ctx *c, const rast_poly *p, int x, int y)
       dc = rast_face_vec(fh, pe);
       ex = capdiv(capmul(z->face[fh].f, capmul(dc.x, cam.z) - capmul(cam.x, dc.z)), capmul(cam.z, cam.z));
       ey = capdiv(capmul(z->face[fh].f, capmul(dc.y, cam.z) - capmul(cam.y, dc.z)), capmul(cam.z, cam.z));
-      E[q2][0] = clampf(ex, -FX_INT(64), FX_INT(64));
-      E[q2][1] = clampf(ey, -FX_INT(64), FX_INT(64));
+      E[q2][0] = clampf(ex, -FX_INT(LP_MAXSIDE), FX_INT(LP_MAXSIDE));
+      E[q2][1] = clampf(ey, -FX_INT(LP_MAXSIDE), FX_INT(LP_MAXSIDE));
     }
     Cxx = fx_mul(E[0][0], E[0][0]) + fx_mul(E[1][0], E[1][0]) + FX_ONE;
     Cyy = fx_mul(E[0][1], E[0][1]) + fx_mul(E[1][1], E[1][1]) + FX_ONE;
     Cxy = fx_mul(E[0][0], E[0][1]) + fx_mul(E[1][0], E[1][1]);
-    det = fx_mul(Cxx, Cyy) - fx_mul(Cxy, Cxy);
-    if (det < FX_ONE) det = FX_ONE;              /* C >= I: det >= 1 */
     hx = clampf(fx_sqrt(Cxx), FX_ONE, FX_INT(LP_MAXSIDE / 2));
     hy = clampf(fx_sqrt(Cyy), FX_ONE, FX_INT(LP_MAXSIDE / 2));
-    qH = zem_q(z, fh, H);
+    /* C^-1 = adj(C) / det; C is scaled by its largest diagonal first so
+    ** that det cannot overflow (C >= I keeps it positive definite) */
+    sc2 = Cxx > Cyy ? Cxx : Cyy;
+    Cxx = fx_div(Cxx, sc2); Cyy = fx_div(Cyy, sc2); Cxy = fx_div(Cxy, sc2);
+    det = fx_mul(Cxx, Cyy) - fx_mul(Cxy, Cxy);
+    if (det < FX_ONE / 4096) det = FX_ONE / 4096;
+    det = fx_mul(det, sc2);
+    Cxx = fx_div(Cxx, det); Cyy = fx_div(Cyy, det); Cxy = fx_div(Cxy, det);
     i0 = (int)fx_floor(u - hx); i1 = (int)fx_floor(u + hx);
     j0 = (int)fx_floor(v - hy); j1 = (int)fx_floor(v + hy);
     for (j = j0; j <= j1; j++)
@@ -171,12 +178,14 @@ static void deposit(lp_ctx *c, const rast_poly *p, int x, int y)
         fx ox = FX_INT(i) + FX_HALF - u, oy = FX_INT(j) + FX_HALF - v, r2, wt;
         zb_u32 e;
         if (nfound >= LP_MAXSPLAT) continue;
-        /* x^T C^-1 x = (Cyy ox^2 - 2 Cxy ox oy + Cxx oy^2) / det */
-        r2 = fx_div(fx_mul(Cyy, fx_mul(ox, ox)) - 2 * fx_mul(Cxy, fx_mul(ox, oy))
-                    + fx_mul(Cxx, fx_mul(oy, oy)), det);
+        /* x^T C^-1 x = (Cyy ox^2 - 2 Cxy ox oy + Cxx oy^2) / det (C's
+        ** entries are divided by det above) */
+        r2 = fx_mul(Cyy, fx_mul(ox, ox)) - 2 * fx_mul(Cxy, fx_mul(ox, oy))
+             + fx_mul(Cxx, fx_mul(oy, oy));
+        if (r2 < 0) r2 = 0;
         wt = FX_ONE - r2;
         if (wt <= 0) continue;
-        e = zem_find(z, m, fh, i, j, m->tris[tri].prim, qH);
+        e = zem_find_plane(z, m, fh, i, j, tri);
         if (!e) continue;
         ent[nfound] = e;
         ww[nfound] = wt;
@@ -201,28 +210,35 @@ static void deposit(lp_ctx *c, const rast_poly *p, int x, int y)
 static void lp_span(const rast_poly *p, int y, int x0, int x1)
 {
   lp_ctx *c = (lp_ctx *)p->ctx;
-  const unsigned short *row = c->depth + (long)y * c->sc->n;
+  const unsigned short *row;
   zb_i32 q = rast_q(p, x0, y);
   int x;
+  if (!c->depth) {                    /* the face is built when a mirror needs it */
+    if (!shd_face(c->sc, c->face)) { c->oom = 1; return; }
+    c->depth = c->sc->depth[c->face];
+  }
+  row = c->depth + (long)y * c->sc->n;
+  if (y % c->step) return;
   for (x = x0; x < x1 && !c->oom; x++, q += p->dq) {
-    zb_i32 qs = shd_decode(row[x]);
+    zb_i32 qs;
+    if (x % c->step) continue;
+    qs = shd_decode(row[x]);
     if (qs == 0 || qs - fx_mulshift(qs, c->rel, 30) > q) continue;
     deposit(c, p, x, y);
   }
 }
 
 int lp_run(const scn_scene *s, const tess_mesh *m, const scn_light *L,
-           const shd_cube *sc, zem_map *maps, int curv, lp_ensure_fn ensure,
-           void *ctx)
+           shd_cube *sc, zem_map *maps, int curv, int step)
 {
   lp_ctx c;
   int f, i;
   rast_view v;
   c.s = s; c.m = m; c.L = L; c.sc = sc; c.maps = maps; c.curv = curv;
-  c.ensure = ensure; c.ectx = ctx; c.oom = 0;
+  c.oom = 0;
+  c.step = step < 1 ? 1 : step;
   c.rel = (zb_i32)(((zb_u32)1 << 30) / 512 + ((zb_u32)3 << 29) / (zb_u32)sc->n);
   for (f = 0; f < 6; f++) {
-    if (!sc->depth[f]) continue;
     c.face = f;
     c.depth = sc->depth[f];
     v = sc->face[f];

@@ -81,7 +81,7 @@ static fx fx_powi(fx c, long e)
 /* ** Irradiance I cos / d^2 of light L at P with unit normal n (towards
 ** the side being lit), shadow-tested when sc is given; 0 when unlit.
 ** *lp, *dp and *cp return l, d and cos for highlights. */
-static fx direct(rnd_ctx *r, const scn_light *L, const shd_cube *sc, v3 P,
+static fx direct(rnd_ctx *r, const scn_light *L, shd_cube *sc, v3 P,
                  v3 n, v3 *lp, fx *dp, fx *cp)
 {
   v3 l = v3_sub(L->pos, P);
@@ -105,7 +105,7 @@ static fx direct(rnd_ctx *r, const scn_light *L, const shd_cube *sc, v3 P,
 ** times I cos / d^2, shadow-tested) and, when asked, a Phong highlight
 ** ks I/d^2 cos^shine(r, v) on mirror materials (not physical: not part
 ** of the accuracy figures). */
-static void light_pixels(rnd_ctx *r, const scn_light *L, const shd_cube *sc,
+static void light_pixels(rnd_ctx *r, const scn_light *L, shd_cube *sc,
                          const fx *sx, const fx *sy)
 {
   int x, y, hl = (r->o.effects & SCN_FX_HIGHLIGHTS) != 0;
@@ -139,7 +139,7 @@ static void light_pixels(rnd_ctx *r, const scn_light *L, const shd_cube *sc,
 }
 
 /* ** Direct light on what the mirror pixels show. */
-static void light_mirrors(rnd_ctx *r, const scn_light *L, const shd_cube *sc)
+static void light_mirrors(rnd_ctx *r, const scn_light *L, shd_cube *sc)
 {
   long k;
   int c;
@@ -151,16 +151,6 @@ static void light_mirrors(rnd_ctx *r, const scn_light *L, const shd_cube *sc)
     if (e == 0) continue;
     for (c = 0; c < 3; c++) mp->E[c] = fx_add(mp->E[c], fx_mul(L->I[c], e));
   }
-}
-
-/* ** Builds reflector refl's environment map on first use. */
-static int ensure_map(void *ctx, int refl)
-{
-  rnd_ctx *r = (rnd_ctx *)ctx;
-  zem_map *z = &r->maps[refl];
-  if (z->facemask) return 1;
-  r->st.maps_built++;
-  return zem_build(z, &r->mesh, 63);
 }
 
 /* ** Mirror pixels: reflect the eye ray and find what it hits in the
@@ -184,7 +174,6 @@ static int trace_mirrors(rnd_ctx *r, const fx *sx, const fx *sy)
       fx th;
       if (r->ztri[o] < 0 || r->mesh.tris[r->ztri[o]].refl < 0) continue;
       t = &r->mesh.tris[r->ztri[o]];
-      if (!ensure_map(r, t->refl)) return 0;
       pix_geom(r, sx, sy, x, y, &g, 1);
       mp = &r->mir[r->nmir++];
       mp->o = o;
@@ -192,6 +181,7 @@ static int trace_mirrors(rnd_ctx *r, const fx *sx, const fx *sy)
       mp->E[0] = mp->E[1] = mp->E[2] = 0;
       rv = v3_unit(v3_sub(v3_scale(g.n, 2 * v3_dot(g.n, g.v)), g.v));
       mp->tri = zem_trace(&r->maps[t->refl], &r->mesh, g.P, rv, FX_ONE / 1024, &th);
+      if (r->maps[t->refl].oom) return 0;
       r->st.mirror_pixels++;
       if (mp->tri < 0) { r->st.mirror_misses++; continue; }
       mp->H = v3_add(g.P, v3_scale(rv, th));
@@ -208,7 +198,8 @@ static void gather(rnd_ctx *r, const fx *sx, const fx *sy)
   const scn_scene *s = r->s;
   int x, y, c, i, any = 0, k = r->o.q.filter;
   long q;
-  for (i = 0; i < r->mesh.nrefl; i++) if (r->maps[i].deposits) any = 1;
+  for (i = 0; i < r->mesh.nrefl; i++)
+    if (r->maps[i].deposits) { any = 1; zem_finalize(&r->maps[i], &r->mesh); }
   if (any)
     for (y = 0; y < r->o.h; y++)
       for (x = 0; x < r->o.w; x++) {
@@ -343,25 +334,30 @@ int rnd_render(rnd_ctx *r, const scn_scene *s, const rnd_opts *o,
     int shadows = (o->effects & SCN_FX_SHADOWS) != 0, ok = 1;
     int caustics = (o->effects & SCN_FX_CAUSTICS) && r->mesh.nrefl;
     r->st.lights_used++;
-    if (shadows || caustics) {
-      ok = shd_build(&sc, &r->mesh, s->lights[i].pos, o->q.shadow,
-                     shadow_near(r), 63);
-      r->st.shadow_faces += 6;
-      r->st.shadow_writes += sc.written;
-    }
+    if (shadows || caustics)
+      shd_init(&sc, &r->mesh, s->lights[i].pos, o->q.shadow, shadow_near(r));
     r->st.us[RND_P_SHADOW] += lap(&t0);
     if (ok && caustics)
-      ok = lp_run(s, &r->mesh, &s->lights[i], &sc, r->maps, o->q.curv, ensure_map, r);
+      ok = lp_run(s, &r->mesh, &s->lights[i], &sc, r->maps, o->q.curv,
+                  o->q.lpstep);
     r->st.us[RND_P_LIGHT] += lap(&t0);
     if (ok) {
       light_pixels(r, &s->lights[i], shadows ? &sc : 0, sx, sy);
       light_mirrors(r, &s->lights[i], shadows ? &sc : 0);
     }
-    if (shadows || caustics) shd_free(&sc);
+    if (shadows || caustics) {
+      int f;
+      for (f = 0; f < 6; f++)
+        if (sc.depth[f]) r->st.shadow_faces++; else r->st.shadow_faces_skipped++;
+      r->st.shadow_writes += sc.written;
+      if (sc.oom) ok = 0;
+      shd_free(&sc);
+    }
     r->st.us[RND_P_SHADE] += lap(&t0);
     if (!ok) goto oom;
   }
   gather(r, sx, sy);
+  for (i = 0; i < r->mesh.nrefl; i++) if (r->maps[i].facemask) r->st.maps_built++;
   r->st.us[RND_P_SHADE] += lap(&t0);
   for (np = 0; np < (unsigned long)o->w * o->h; np++)
     if (r->ztri[np] >= 0) r->st.pixels++;

@@ -999,14 +999,14 @@ static int span_is(const char *s, long n, const char *w)
 static int q_set(scn_quality *q, const char *k, long kn, const char *v, long vn)
 {
   static const char *const names[] = {
-    "shadow", "zem", "tess", "filter", "curv", "dither", "palette", 0
+    "shadow", "zem", "tess", "filter", "lpstep", "curv", "dither", "palette", 0
   };
-  static const long lo[] = { 1, 1, 3, 0 }, hi[] = { 4096, 1024, 1024, 8 };
+  static const long lo[] = { 1, 1, 3, 0, 1 }, hi[] = { 4096, 1024, 1024, 8, 8 };
   int i, which = -1, on = -1;
   for (i = 0; names[i]; i++)
     if (span_is(k, kn, names[i])) { which = i; break; }
   if (which < 0) return 1;
-  if (which < 4) {
+  if (which < 5) {
     scn_dec d;
     fx x;
     if (vn <= 0 || !dec_parse(v, vn, &d) || !dec_is_int(&d) ||
@@ -1014,10 +1014,11 @@ static int q_set(scn_quality *q, const char *k, long kn, const char *v, long vn)
     if (which == 0) q->shadow = (int)x;
     else if (which == 1) q->zem = (int)x;
     else if (which == 2) q->tess = (int)x;
-    else q->filter = (int)x;
+    else if (which == 3) q->filter = (int)x;
+    else q->lpstep = (int)x;
     return 0;
   }
-  if (which == 6) {
+  if (which == 7) {
     if (span_is(v, vn, "ramps")) on = 0;
     if (span_is(v, vn, "median")) on = 1;
   } else {
@@ -1027,8 +1028,8 @@ static int q_set(scn_quality *q, const char *k, long kn, const char *v, long vn)
   if (span_is(v, vn, "0")) on = 0;
   if (span_is(v, vn, "1")) on = 1;
   if (on < 0) return 2;
-  if (which == 4) q->curv = on;
-  else if (which == 5) q->dither = on;
+  if (which == 5) q->curv = on;
+  else if (which == 6) q->dither = on;
   else q->palette = on;
   return 0;
 }
@@ -1156,7 +1157,8 @@ static void scn_defaults(scn_scene *s)
   s->q.curv = 1;
   s->q.palette = 1;
   s->q.dither = 1;
-  s->q.filter = 1;
+  s->q.filter = ZB_DEF_FILTER;
+  s->q.lpstep = ZB_DEF_LPSTEP;
   s->geo_log2 = s->rad_log2 = 0;
   s->ntransparent = 0;
   s->nmats = s->nlights = s->nprims = s->nverts = 0;

@@ -45,28 +45,35 @@ static void depth_span(const rast_poly *p, int y, int x0, int x1)
   }
 }
 
-int shd_build(shd_cube *c, const tess_mesh *m, v3 pos, int n, fx near,
-              int facemask)
+void shd_init(shd_cube *c, const tess_mesh *m, v3 pos, int n, fx near)
 {
-  int f, i;
+  int f;
+  c->m = m; c->oom = 0;
   c->pos = pos; c->n = n; c->near = near; c->written = 0;
-  for (f = 0; f < 6; f++) c->depth[f] = 0;
   for (f = 0; f < 6; f++) {
-    depth_ctx dc;
-    long k;
+    c->depth[f] = 0;
     rast_cube_face(&c->face[f], pos, f, n, near);
-    if (!(facemask & (1 << f))) continue;
-    c->depth[f] = (unsigned short *)plat_alloc((unsigned long)n * n * 2);
-    if (!c->depth[f]) return 0;
-    for (k = 0; k < (long)n * n; k++) c->depth[f][k] = 0;
-    dc.buf = c->depth[f]; dc.n = n; dc.w = 0;
-    for (i = 0; i < m->ntris; i++) {
-      const tess_tri *t = &m->tris[i];
-      rast_tri(&c->face[f], m->verts[t->v[0]].p, m->verts[t->v[1]].p,
-               m->verts[t->v[2]].p, t->n, t->d, 0, depth_span, i, &dc);
-    }
-    c->written += dc.w;
   }
+}
+
+int shd_face(shd_cube *c, int f)
+{
+  const tess_mesh *m = c->m;
+  depth_ctx dc;
+  long k;
+  int i;
+  if (c->depth[f]) return 1;
+  if (c->oom) return 0;
+  c->depth[f] = (unsigned short *)plat_alloc((unsigned long)c->n * c->n * 2);
+  if (!c->depth[f]) { c->oom = 1; return 0; }
+  for (k = 0; k < (long)c->n * c->n; k++) c->depth[f][k] = 0;
+  dc.buf = c->depth[f]; dc.n = c->n; dc.w = 0;
+  for (i = 0; i < m->ntris; i++) {
+    const tess_tri *t = &m->tris[i];
+    rast_tri(&c->face[f], m->verts[t->v[0]].p, m->verts[t->v[1]].p,
+             m->verts[t->v[2]].p, t->n, t->d, 0, depth_span, i, &dc);
+  }
+  c->written += dc.w;
   return 1;
 }
 
@@ -76,14 +83,14 @@ void shd_free(shd_cube *c)
   for (f = 0; f < 6; f++) { plat_free(c->depth[f]); c->depth[f] = 0; }
 }
 
-int shd_lit(const shd_cube *c, v3 P, fx cosi)
+int shd_lit(shd_cube *c, v3 P, fx cosi)
 {
   v3 cam;
   int f = rast_cube_dir(v3_sub(P, c->pos), &cam), i, j;
   const rast_view *v = &c->face[f];
   zb_i32 qs;
   fx tn, rel, lim;
-  if (!c->depth[f] || cam.z <= 0) return 1;
+  if (cam.z <= 0 || !shd_face(c, f)) return 1;
   i = (int)fx_floor(v->cx + fx_muldiv(v->f, cam.x, cam.z));
   j = (int)fx_floor(v->cy + fx_muldiv(v->f, cam.y, cam.z));
   if (i < 0) i = 0;

@@ -501,3 +501,4 @@ void tess_interp(const tess_mesh *m, const tess_tri *t, v3 P, int curv,
       k[i] = fx_div(a->k[i] + b->k[i] + c->k[i], FX_INT(3));
   }
 }
+

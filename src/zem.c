@@ -68,6 +68,8 @@ void zem_init(zem_map *z, const tess_mesh *m, int refl, int n)
   z->near = r / 4 < FX_ONE / 64 ? r / 4 : FX_ONE / 64;
   if (z->near < FX_ONE / 4096) z->near = FX_ONE / 4096;
   z->facemask = 0;
+  z->finalized = 0;
+  z->oom = 0;
   for (f = 0; f < 6; f++) {
     z->head[f] = 0;
     rast_cube_face(&z->face[f], z->c, f, n, z->near);
@@ -179,6 +181,92 @@ zb_i32 zem_q(const zem_map *z, int f, v3 P)
   return fx_muldiv(z->near, (zb_i32)1 << 30, cam.z);
 }
 
+/* ** Texel centre direction (face-axis component 1) of texel (i, j) of face
+** f; a texel beyond the face's edge becomes the texel of the neighbouring
+** face that the same direction falls in (splats and filters cross the
+** seams).  0 if it falls nowhere. */
+static int texel_dir(const zem_map *z, int *f, int *i, int *j, v3 *d)
+{
+  const rast_view *w = &z->face[*f];
+  fx su = fx_div(FX_INT(2 * *i + 1 - z->n), FX_INT(z->n));
+  fx sv = fx_div(FX_INT(2 * *j + 1 - z->n), FX_INT(z->n));
+  *d = v3_add(w->fwd, v3_add(v3_scale(w->right, su), v3_scale(w->down, sv)));
+  if (*i < 0 || *j < 0 || *i >= z->n || *j >= z->n) {
+    v3 cam;
+    *f = rast_cube_dir(*d, &cam);
+    w = &z->face[*f];
+    if (cam.z <= 0) return 0;
+    *i = (int)fx_floor(w->cx + fx_muldiv(w->f, cam.x, cam.z));
+    *j = (int)fx_floor(w->cy + fx_muldiv(w->f, cam.y, cam.z));
+    if (*i < 0 || *j < 0 || *i >= z->n || *j >= z->n) return 0;
+    su = fx_div(FX_INT(2 * *i + 1 - z->n), FX_INT(z->n));
+    sv = fx_div(FX_INT(2 * *j + 1 - z->n), FX_INT(z->n));
+    *d = v3_add(w->fwd, v3_add(v3_scale(w->right, su), v3_scale(w->down, sv)));
+  }
+  return z->head[*f] != 0;
+}
+
+/* ** Depth q (2.30) and irradiance factor g = |n.d| / zeta^2 of the plane of
+** triangle t along direction d from C; 0 if the plane is not ahead. */
+static int plane_at(const zem_map *z, const tess_tri *t, v3 d, zb_i32 *q, fx *g)
+{
+  fx den = v3_dot(t->n, d), zeta;
+  if (den == 0) return 0;
+  zeta = fx_div(fx_sub(t->d, v3_dot(t->n, z->c)), den);
+  if (zeta <= z->near) return 0;
+  if (q) *q = fx_muldiv(z->near, (zb_i32)1 << 30, zeta);
+  if (g) *g = fx_div(fx_abs(den), fx_mul(zeta, zeta));
+  return 1;
+}
+
+/* ** The entry of triangle tri's surface (its primitive) in texel (i, j) of
+** face f.  Most texels hold one fragment of a primitive: that one is it;
+** when there are several (the far side of a sphere), the one nearest to
+** the depth of tri's plane along the texel's centre ray. */
+zb_u32 zem_find_plane(const zem_map *z, const tess_mesh *m, int f, int i,
+                      int j, int tri)
+{
+  int prim = m->tris[tri].prim, cnt = 0;
+  zb_u32 e, one = 0;
+  zb_i32 q;
+  v3 d;
+  if (i >= 0 && j >= 0 && i < z->n && j < z->n) {
+    if (!z->head[f]) return 0;
+  } else if (!texel_dir(z, &f, &i, &j, &d)) return 0;
+  for (e = z->head[f][(long)j * z->n + i]; e; e = zem_entry_at(z, e)->next)
+    if (m->tris[zem_entry_at(z, e)->tri].prim == prim) { one = e; cnt++; }
+  if (cnt <= 1) return one;
+  if (!texel_dir(z, &f, &i, &j, &d) || !plane_at(z, &m->tris[tri], d, &q, 0))
+    return one;
+  return zem_find(z, m, f, i, j, prim, q);
+}
+
+/* ** After the light passes: every entry's flux becomes the irradiance of its
+** own patch, E = flux |n.d| / zeta^2 (zem.h), so lookups only filter. */
+void zem_finalize(zem_map *z, const tess_mesh *m)
+{
+  int f, i, j, c;
+  if (z->finalized) return;
+  z->finalized = 1;
+  for (f = 0; f < 6; f++) {
+    if (!z->head[f]) continue;
+    for (j = 0; j < z->n; j++)
+      for (i = 0; i < z->n; i++) {
+        zb_u32 e;
+        int ff = f, ii = i, jj = j;
+        v3 d;
+        texel_dir(z, &ff, &ii, &jj, &d);
+        for (e = z->head[f][(long)j * z->n + i]; e; e = zem_entry_at(z, e)->next) {
+          zem_entry *en = zem_entry_at(z, e);
+          fx g;
+          if (!(en->flux[0] | en->flux[1] | en->flux[2])) continue;
+          if (!plane_at(z, &m->tris[en->tri], d, 0, &g)) g = 0;
+          for (c = 0; c < 3; c++) en->flux[c] = fx_mul(en->flux[c], g);
+        }
+      }
+  }
+}
+
 zb_u32 zem_find(const zem_map *z, const tess_mesh *m, int f, int i, int j,
                 int prim, zb_i32 q)
 {
@@ -209,10 +297,20 @@ typedef struct hit_state {
   const zem_map *z;
   const tess_mesh *m;
   v3 W, r;
-  fx tmin, tlo, thi;        /* acceptance window of the current step */
+  fx tmin;
+  fx tc, z0, rz, mu, dmu;   /* the segment and step, for the t window */
+  int first;                /* first step of the trace                */
   fx best;
   int tri;
+  int ctri[8];              /* planes met so far: triangle, ray distance */
+  fx cth[8];
+  int nc;
 } hit_state;
+
+static zb_i32 ifloor(fx a)
+{
+  return a >= 0 ? a >> 16 : -(((-(a + 1)) >> 16) + 1);
+}
 
 /* ** Candidates of one texel: entries whose depth lies in [qlo, qhi] are
 ** refined on their triangle's plane; the nearest accepted hit is kept. */
@@ -227,11 +325,28 @@ static void visit(hit_state *h, int f, int i, int j, zb_i32 qlo, zb_i32 qhi)
     fx den, th;
     if (en->q < qlo) break;                    /* sorted: the rest is farther */
     if (en->q > qhi) continue;
-    t = &h->m->tris[en->tri];
-    den = v3_dot(t->n, h->r);
-    if (den == 0) continue;
-    th = fx_div(fx_sub(t->d, v3_dot(t->n, h->W)), den);
-    if (th <= h->tmin || th < h->tlo || th > h->thi) continue;
+    {
+      /* the ray meets a triangle's plane at one distance: cache it */
+      int c, hit = -1;
+      for (c = 0; c < h->nc; c++) if (h->ctri[c] == en->tri) { hit = c; break; }
+      if (hit >= 0) th = h->cth[hit];
+      else {
+        t = &h->m->tris[en->tri];
+        den = v3_dot(t->n, h->r);
+        th = den == 0 ? -FX_ONE : fx_div(fx_sub(t->d, v3_dot(t->n, h->W)), den);
+        c = h->nc < 8 ? h->nc++ : (int)((zb_u32)en->tri & 7U);
+        h->ctri[c] = en->tri;
+        h->cth[c] = th;
+      }
+    }
+    if (th <= h->tmin) continue;
+    {
+      /* accept hits within three steps of this one (in ray distance) */
+      fx ma = h->mu - 3 * h->dmu, tlo, thi;
+      tlo = h->first ? h->tc : seg_t(h->tc, h->z0, h->rz, ma < 0 ? 0 : ma);
+      thi = seg_t(h->tc, h->z0, h->rz, h->mu + 3 * h->dmu);
+      if (th < tlo - h->z->near || th > thi + h->z->near) continue;
+    }
     if (h->tri < 0 || th < h->best) { h->best = th; h->tri = en->tri; }
   }
 }
@@ -249,6 +364,7 @@ int zem_trace(zem_map *z, const tess_mesh *m, v3 W, v3 r, fx tmin, fx *tout)
   fx tc = 0;
   int seg;
   h.z = z; h.m = m; h.W = W; h.r = r; h.tmin = tmin; h.tri = -1; h.best = 0;
+  h.nc = 0;
   z->traces++;
   if (v3_maxabs(a) < z->near) {                /* start off the centre */
     tc = z->near;
@@ -262,7 +378,9 @@ int zem_trace(zem_map *z, const tess_mesh *m, v3 W, v3 r, fx tmin, fx *tout)
     zb_i32 q0, q, dq, tol;
     int ends = 0;
     if (v3_maxabs(p) > FX_INT(256) || pc.z <= 0) break;
-    if (!z->head[f]) break;                    /* face not built: nothing there */
+    /* faces are built when a ray first enters them: a face no reflected
+    ** ray reaches costs nothing */
+    if (!z->head[f] && !zem_build(z, m, 1 << f)) { z->oom = 1; break; }
     rc = rast_face_vec(f, r);
     p0x = fx_div(pc.x, pc.z);
     p0y = fx_div(pc.y, pc.z);
@@ -287,16 +405,16 @@ int zem_trace(zem_map *z, const tess_mesh *m, v3 W, v3 r, fx tmin, fx *tout)
     ddX = fx_mul(fx_mul(dmu, dx), w->f);
     ddY = fx_mul(fx_mul(dmu, dy), w->f);
     q = q0; mu = 0;
+    h.tc = tc; h.z0 = pc.z; h.rz = rc.z; h.dmu = dmu;
     for (k = 0; k <= K; k++) {
-      int i = (int)fx_floor(X), j = (int)fx_floor(Y);
+      int i = (int)ifloor(X), j = (int)ifloor(Y);
       zb_i32 dqa = dq < 0 ? -dq : dq, qlo, qhi;
       /* window: two steps either side, plus 8/n of the depth for slanted
       ** surfaces whose depth changes across the texel */
       tol = 2 * dqa + q / z->n * 8;
       qlo = q - tol; qhi = q + tol;
-      h.tlo = seg_t(tc, pc.z, rc.z, mu - 3 * dmu < 0 ? 0 : mu - 3 * dmu) - z->near;
-      h.thi = seg_t(tc, pc.z, rc.z, mu + 3 * dmu) + z->near;
-      if (k == 0) h.tlo = tc - z->near;
+      h.mu = mu;
+      h.first = k == 0;
       z->steps++;
       visit(&h, f, i, j, qlo, qhi);
       if (pi >= 0 && i != pi && j != pj) {
@@ -315,51 +433,47 @@ int zem_trace(zem_map *z, const tess_mesh *m, v3 W, v3 r, fx tmin, fx *tout)
   return -1;
 }
 
-/* ** |d|^3 for the direction through texel (i, j): (1 + u^2 + v^2)^(3/2). */
-static fx dir3(const zem_map *z, int i, int j)
-{
-  fx u = fx_div(FX_INT(2 * i + 1 - z->n), FX_INT(z->n));
-  fx v = fx_div(FX_INT(2 * j + 1 - z->n), FX_INT(z->n));
-  fx s = FX_ONE + fx_mul(u, u) + fx_mul(v, v);
-  return fx_mul(s, fx_sqrt(s));
-}
-
 void zem_irradiance(const zem_map *z, const tess_mesh *m, int tri, v3 P,
                     v3 nrm, int k, fx *E)
 {
-  fx u, v, rho2, cosc, wsum = 0, acc[3], g;
-  v3 d = v3_sub(P, z->c);
+  fx u, v, wsum = 0, acc[3], wx[16], wy[16];
   int f = zem_texel(z, P, &u, &v), i, j, c, prim = m->tris[tri].prim;
-  int i0, i1, j0, j1;
-  zb_i32 qP;
+  int i0, j0, ni, nj, inside;
+  (void)nrm;
   if (!z->head[f]) return;
   if (k < 1) k = 1;
-  qP = zem_q(z, f, P);
+  if (k > 8) k = 8;
   acc[0] = acc[1] = acc[2] = 0;
-  i0 = (int)fx_floor(u - FX_INT(k) + FX_HALF); i1 = (int)fx_floor(u + FX_INT(k) - FX_HALF);
-  j0 = (int)fx_floor(v - FX_INT(k) + FX_HALF); j1 = (int)fx_floor(v + FX_INT(k) - FX_HALF);
-  for (j = j0; j <= j1; j++)
-    for (i = i0; i <= i1; i++) {
-      fx wx = FX_INT(k) - fx_abs(u - FX_INT(i) - FX_HALF);
-      fx wy = FX_INT(k) - fx_abs(v - FX_INT(j) - FX_HALF);
-      fx w, s;
+  /* separable tent weights over the 2k x 2k texel centres around (u, v) */
+  i0 = (int)fx_floor(u - FX_INT(k) + FX_HALF);
+  j0 = (int)fx_floor(v - FX_INT(k) + FX_HALF);
+  ni = nj = 2 * k;
+  for (i = 0; i < ni; i++) wx[i] = FX_INT(k) - fx_abs(u - FX_INT(i0 + i) - FX_HALF);
+  for (j = 0; j < nj; j++) wy[j] = FX_INT(k) - fx_abs(v - FX_INT(j0 + j) - FX_HALF);
+  inside = i0 >= 0 && j0 >= 0 && i0 + ni <= z->n && j0 + nj <= z->n;
+  for (j = 0; j < nj; j++) {
+    if (wy[j] <= 0) continue;
+    for (i = 0; i < ni; i++) {
+      fx w;
       zb_u32 e;
       const zem_entry *en;
-      if (wx <= 0 || wy <= 0) continue;
-      e = zem_find(z, m, f, i, j, prim, qP);
+      if (wx[i] <= 0) continue;
+      if (inside) {
+        /* the common case: one fragment of the primitive in the texel */
+        zb_u32 one = 0;
+        int cnt = 0;
+        for (e = z->head[f][(long)(j0 + j) * z->n + i0 + i]; e; e = zem_entry_at(z, e)->next)
+          if (m->tris[zem_entry_at(z, e)->tri].prim == prim) { one = e; cnt++; }
+        e = cnt <= 1 ? one : zem_find_plane(z, m, f, i0 + i, j0 + j, tri);
+      } else e = zem_find_plane(z, m, f, i0 + i, j0 + j, tri);
       if (!e) continue;
-      w = fx_mul(wx, wy);
+      w = fx_mul(wx[i], wy[j]);
       wsum += w;
       en = zem_entry_at(z, e);
       if (!(en->flux[0] | en->flux[1] | en->flux[2])) continue;
-      s = fx_mul(w, dir3(z, i, j));
-      for (c = 0; c < 3; c++) acc[c] = fx_add(acc[c], fx_mul(en->flux[c], s));
+      for (c = 0; c < 3; c++) acc[c] = fx_add(acc[c], fx_mul(en->flux[c], w));
     }
+  }
   if (wsum <= 0) return;
-  rho2 = v3_dot(d, d);
-  if (rho2 <= 0) return;
-  cosc = fx_div(fx_abs(v3_dot(nrm, d)), fx_sqrt(rho2));
-  g = fx_div(cosc, rho2);
-  for (c = 0; c < 3; c++)
-    E[c] = fx_add(E[c], fx_mul(fx_div(acc[c], wsum), g));
+  for (c = 0; c < 3; c++) E[c] = fx_add(E[c], fx_div(acc[c], wsum));
 }

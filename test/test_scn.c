@@ -615,7 +615,7 @@ static void test_defaults(void)
           s.exposure == 65536 && s.effects == SCN_FX_ALL && !s.effects_given && s.hither > 0 &&
           s.hither < 65536 && s.q.shadow == ZB_DEF_SHADOW && s.q.zem == ZB_DEF_ZEM &&
           s.q.tess == ZB_DEF_TESS && s.q.curv == 1 && s.q.palette == 1 && s.q.dither == 1 &&
-          s.q.filter == 1 && s.nlights == 0,
+          s.q.filter == ZB_DEF_FILTER && s.q.lpstep == ZB_DEF_LPSTEP && s.nlights == 0,
           "angle %d res %dx%d hither %d", s.angle, s.resx, s.resy, s.hither);
   scn_free(&s);
   /* primitives before any 'f' get a default material; tokens across lines */
