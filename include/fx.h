@@ -41,6 +41,9 @@ fx fx_add(fx a, fx b);          /* saturating a+b                         */
 fx fx_sub(fx a, fx b);          /* saturating a-b                         */
 fx fx_sqrt(fx a);               /* floor(sqrt(a)) in 16.16; a<0: 0 + flag */
 fx fx_recip(fx a);              /* fx_div(FX_ONE, a)                       */
+/* trunc(a*b / (c 2^12)), clamped to +-2^30 without counting: projected
+** 28.4 screen offsets of points far outside the view. */
+zb_i32 fx_proj(zb_i32 a, zb_i32 b, zb_i32 c);
 fx fx_dot3(fx a0, fx b0, fx a1, fx b1, fx a2, fx b2); /* exact floor(sum/2^16) */
 zb_u32 fx_isqrt64(zb_u32 hi, zb_u32 lo);  /* floor(sqrt(hi:lo)), hi < 2^30 */
 zb_i32 fx_mulshift(zb_i32 a, zb_i32 b, int s); /* floor(a*b/2^s), 0<=s<=62, sat. */

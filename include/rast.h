@@ -37,6 +37,7 @@ typedef struct rast_poly {    /* what a span function gets per triangle    */
   zb_i32 L00, Lx, Ly;         /* 6.26: n . dir at pixel centres            */
   zb_i32 kdm;                 /* near / dc scaled by 2^kt                  */
   int ksh;                    /* q30 = L * kdm >> ksh                      */
+  int steep;                  /* dq does not fit: spans of one pixel       */
   zb_i32 dq;                  /* q step a pixel along x (rounded): spans
                                  start exact and add dq, error <= 1 unit
                                  of 2^-30 a pixel                          */

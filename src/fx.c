@@ -235,6 +235,19 @@ fx fx_dot3(fx a0, fx b0, fx a1, fx b1, fx a2, fx b2)
   return fx_s32(((H << 16) | (L >> 16)) & U32_ALL);
 }
 
+zb_i32 fx_proj(zb_i32 a, zb_i32 b, zb_i32 c)
+{
+  zb_u32 hi, lo, q;
+  int ok = 1, neg = ((a < 0) != (b < 0)) != (c < 0);
+  if (c == 0) return neg ? -(zb_i32)0x40000000L : (zb_i32)0x40000000L;
+  umul64(mag(a), mag(b), &hi, &lo);
+  lo = ((lo >> 12) | (hi << 20)) & U32_ALL;       /* (a b) >> 12, exact */
+  hi >>= 12;
+  q = udiv64(hi, lo, mag(c), &ok);
+  if (!ok || q > 0x40000000UL) q = 0x40000000UL;  /* clamped, not counted */
+  return neg ? -(zb_i32)q : (zb_i32)q;
+}
+
 fx fx_recip(fx a)
 {
   return fx_div(FX_ONE, a);

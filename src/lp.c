@@ -219,7 +219,7 @@ static void lp_span(const rast_poly *p, int y, int x0, int x1)
   }
   row = c->depth + (long)y * c->sc->n;
   if (y % c->step) return;
-  for (x = x0; x < x1 && !c->oom; x++, q += p->dq) {
+  for (x = x0; x < x1 && !c->oom; x++, q += x < x1 ? p->dq : 0) {
     zb_i32 qs;
     if (x % c->step) continue;
     qs = shd_decode(row[x]);

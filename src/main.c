@@ -100,6 +100,28 @@ static int parse_args(cli *c, int argc, char **argv)
   return 0;
 }
 
+/* ** "out of memory" in a message? */
+static int has_oom(const char *m)
+{
+  const char *w = "out of memory";
+  for (; *m; m++) {
+    int i = 0;
+    while (w[i] && m[i] == w[i]) i++;
+    if (!w[i]) return 1;
+  }
+  return 0;
+}
+
+/* ** The side name of a file being written: its last character becomes
+** '~' (paper.pcx -> paper.pc~; valid on DOS too). */
+static void tmp_name(const char *path, char *buf, int n)
+{
+  int k = 0;
+  while (path[k] && k < n - 2) { buf[k] = path[k]; k++; }
+  if (k > 0) buf[k - 1] = '~';
+  buf[k] = 0;
+}
+
 /* ** SCENE path -> basename with .pcx (into buf). */
 static const char *default_out(const char *scene, char *buf, int n)
 {
@@ -173,7 +195,7 @@ int main(int argc, char **argv)
   rnd_opts o;
   pal_image im;
   pal_input pin;
-  char err[512], outbuf[256];
+  char err[512], outbuf[256], tout[260], traw[260];
   int rc = parse_args(&c, argc, argv), i, kind;
   unsigned long t0, us_pal, us_write;
   fx (*matcol)[3] = 0;
@@ -188,7 +210,7 @@ int main(int argc, char **argv)
   if (!scn_load(&s, c.scene, err, (int)sizeof err)) {
     fmt_err("%s\n", err);
     scn_free(&s);
-    return 2;
+    return has_oom(err) ? 1 : 2;       /* memory is not the input's fault */
   }
   o.q = s.q;
   for (i = 0; i < c.nq; i++)
@@ -229,14 +251,20 @@ int main(int argc, char **argv)
   us_pal = (plat_us() - t0) & 0xFFFFFFFFUL;
   t0 = plat_us();
   rc = 0;
-  if (!img_write_pal(c.out, kind, &im, err, (int)sizeof err)) {
+  /* both files complete under side names first, then both renamed: a
+  ** failure of either leaves every existing file as it was */
+  tmp_name(c.out, tout, (int)sizeof tout);
+  if (c.raw) tmp_name(c.raw, traw, (int)sizeof traw);
+  if (!img_write_pal(tout, kind, &im, err, (int)sizeof err) ||
+      (c.raw && !img_write_pfm(traw, o.w, o.h, r.rgb, s.rad_log2, err,
+                               (int)sizeof err))) {
     fmt_err("zbem: %s\n", err);
     rc = 1;
-  } else if (c.raw && !img_write_pfm(c.raw, o.w, o.h, r.rgb, s.rad_log2,
-                                     err, (int)sizeof err)) {
-    fmt_err("zbem: %s\n", err);
+  } else if (!plat_rename(tout, c.out) || (c.raw && !plat_rename(traw, c.raw))) {
+    fmt_err("zbem: cannot rename the finished image onto %s\n", c.out);
     rc = 1;
   }
+  if (rc) { plat_remove(tout); if (c.raw) plat_remove(traw); }
   us_write = (plat_us() - t0) & 0xFFFFFFFFUL;
   if (c.stats) print_stats(&c, &r, &im, us_pal, us_write);
   pal_free(&im);

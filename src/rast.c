@@ -137,12 +137,13 @@ static fx plane(const rast_view *v, int k, v3 p)
   }
 }
 
-/* ** Sutherland-Hodgman against the near plane and the guard band. */
+/* ** Sutherland-Hodgman against the near plane, in camera space (the
+** guard band is clipped exactly in screen space: clip2d). */
 static int clip(const rast_view *v, v3 *p, int n)
 {
   v3 tmp[MAXV];
   int k, i;
-  for (k = 0; k < 5 && n >= 3; k++) {
+  for (k = 0; k < 1 && n >= 3; k++) {
     int m = 0;
     for (i = 0; i < n; i++) {
       v3 a = p[i], b = p[(i + 1) % n];
@@ -157,6 +158,46 @@ static int clip(const rast_view *v, v3 *p, int n)
     }
     for (i = 0; i < m; i++) p[i] = tmp[i];
     n = m;
+  }
+  return n;
+}
+
+/* ** 28.4 screen coordinate c + f a / z (z >= near > 0), the offset
+** truncated (towards the centre); points beyond +-2^26 pixels are clamped
+** there, far outside any guard band. */
+static zb_i32 proj(fx c, fx f, fx a, fx z)
+{
+  return (c >> 12) + fx_proj(f, a, z);     /* c is a multiple of 1/2 pixel */
+}
+
+/* ** Sutherland-Hodgman of a screen polygon (28.4) against the guard band
+** [lo, hi] on axis k (0: x, 1: y); intersections are exact to rounding
+** (64-bit middle) and computed from the inside end, so two triangles that
+** share an edge get the same points. */
+static int clip2d(zb_i32 *X, zb_i32 *Y, int n, int k, zb_i32 lo, zb_i32 hi)
+{
+  zb_i32 tx[MAXV], ty[MAXV];
+  int side, i, m;
+  for (side = 0; side < 2; side++) {
+    zb_i32 e = side ? hi : lo;
+    m = 0;
+    for (i = 0; i < n && m < MAXV - 1; i++) {
+      int j = (i + 1) % n;
+      zb_i32 ai = k ? Y[i] : X[i], aj = k ? Y[j] : X[j];
+      int ini = side ? ai <= e : ai >= e, inj = side ? aj <= e : aj >= e;
+      if (ini) { tx[m] = X[i]; ty[m] = Y[i]; m++; }
+      if (ini != inj) {
+        int a = ini ? i : j, b = ini ? j : i;
+        zb_i32 aa = k ? Y[a] : X[a], ab = k ? Y[b] : X[b];
+        zb_i32 oa = k ? X[a] : Y[a], ob = k ? X[b] : Y[b];
+        zb_i32 o = oa + fx_muldiv(ob - oa, e - aa, ab - aa);
+        if (k) { tx[m] = o; ty[m] = e; } else { tx[m] = e; ty[m] = o; }
+        m++;
+      }
+    }
+    for (i = 0; i < m; i++) { X[i] = tx[i]; Y[i] = ty[i]; }
+    n = m;
+    if (n < 3) return n;
   }
   return n;
 }
@@ -198,7 +239,11 @@ int rast_scan(rast_view *v, const rast_poly *p, const zb_i32 *X,
     else { xr = xl; xl = xs; }
     if (xl < 0) xl = 0;
     if (xr > v->w) xr = v->w;
-    if (xl < xr) { fn(p, j, xl, xr); spans++; }
+    if (xl < xr) {
+      if (p->steep) { int x; for (x = xl; x < xr; x++) fn(p, j, x, x + 1); }
+      else fn(p, j, xl, xr);
+      spans++;
+    }
   }
   return spans;
 }
@@ -232,15 +277,29 @@ int rast_tri(rast_view *v, v3 a, v3 b, v3 c, v3 n, fx d, int cull,
   if (kt <= 30) poly.kdm = fx_muldiv(v->near, (zb_i32)1 << kt, dc);
   else poly.kdm = fx_muldiv(v->near << (kt - 30), (zb_i32)1 << 30, dc);
   poly.ksh = kt - 4;
-  poly.dq = fx_mulshift(poly.Lx, poly.kdm, poly.ksh);
+  {
+    /* q step a pixel; a plane so steep that it does not fit (q changes by
+    ** more than its range from one pixel to the next) is drawn pixel by
+    ** pixel, each pixel exact (rast_scan splits its spans) */
+    zb_u32 h, l;
+    fx_mul64(poly.Lx, poly.kdm, &h, &l);
+    poly.steep = poly.ksh - 2 <= 30 &&
+                 (fx_s32(h) >= ((zb_i32)1 << (poly.ksh - 2)) ||
+                  fx_s32(h) < -((zb_i32)1 << (poly.ksh - 2)));
+    poly.dq = poly.steep ? 0 : fx_mulshift(poly.Lx, poly.kdm, poly.ksh);
+  }
   poly.dc = dc;
   poly.tri = tri;
   poly.ctx = ctx;
   for (i = 0; i < m; i++) {
-    fx sx = v->cx + fx_muldiv(v->f, p[i].x, p[i].z);
-    fx sy = v->cy + fx_muldiv(v->f, p[i].y, p[i].z);
-    X[i] = fx_sar(sx + (1L << 11), 12);     /* 16.16 -> 28.4, rounded */
-    Y[i] = fx_sar(sy + (1L << 11), 12);
+    X[i] = proj(v->cx, v->f, p[i].x, p[i].z);
+    Y[i] = proj(v->cy, v->f, p[i].y, p[i].z);
+  }
+  {
+    zb_i32 gx = (zb_i32)(v->w / 8 + 2) * SUB, gy = (zb_i32)(v->h / 8 + 2) * SUB;
+    m = clip2d(X, Y, m, 0, -gx, (zb_i32)v->w * SUB + gx);
+    if (m >= 3) m = clip2d(X, Y, m, 1, -gy, (zb_i32)v->h * SUB + gy);
+    if (m < 3) return 0;
   }
   for (i = 1; i + 1 < m; i++) {
     tx[0] = X[0]; ty[0] = Y[0];

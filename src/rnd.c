@@ -22,7 +22,7 @@ static void vis_span(const rast_poly *p, int y, int x0, int x1)
   long o = (long)y * r->o.w;
   zb_i32 q = rast_q(p, x0, y);
   int x;
-  for (x = x0; x < x1; x++, q += p->dq)
+  for (x = x0; x < x1; x++, q += x < x1 ? p->dq : 0)
     if (q > r->zq[o + x]) { r->zq[o + x] = q; r->ztri[o + x] = p->tri; }
 }
 

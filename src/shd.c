@@ -37,7 +37,7 @@ static void depth_span(const rast_poly *p, int y, int x0, int x1)
   unsigned short *row = c->buf + (long)y * c->n;
   zb_i32 q = rast_q(p, x0, y);
   int x;
-  for (x = x0; x < x1; x++, q += p->dq) {
+  for (x = x0; x < x1; x++, q += x < x1 ? p->dq : 0) {
     if (q > shd_decode(row[x])) {
       unsigned code = shd_encode(q);
       if (code > row[x]) { row[x] = (unsigned short)code; c->w++; }

@@ -82,8 +82,9 @@ static int tri_setup(tess_mesh *m, tess_tri *t)
   while (mx < FX_INT(4)) { mx <<= 1; s++; }
   while (mx >= FX_INT(8)) { mx = fx_sar(mx, 1); s--; }
   if (s > 0) {
-    e1 = v3_make(e1.x << s, e1.y << s, e1.z << s);    /* max < 8: no wrap */
-    e2 = v3_make(e2.x << s, e2.y << s, e2.z << s);
+    zb_i32 k2 = (zb_i32)1 << s;                       /* |e| 2^s < 8: no wrap */
+    e1 = v3_make(e1.x * k2, e1.y * k2, e1.z * k2);
+    e2 = v3_make(e2.x * k2, e2.y * k2, e2.z * k2);
   } else if (s < 0) {
     e1 = v3_make(fx_sar(e1.x, -s), fx_sar(e1.y, -s), fx_sar(e1.z, -s));
     e2 = v3_make(fx_sar(e2.x, -s), fx_sar(e2.y, -s), fx_sar(e2.z, -s));
@@ -110,8 +111,10 @@ static int tri_setup(tess_mesh *m, tess_tri *t)
       if (a->k[i] || b->k[i] || c3->k[i]) flat = 0;
     if (flat) t->flags |= TT_FLAT;
   }
-  if (fx_abs(a2) < fx_mul(emax, emax) / 512 || a2 == 0) {
-    t->flags |= TT_SLIVER;                    /* smallest angle < ~0.1 deg */
+  if (fx_abs(a2) < fx_mul(emax, emax) / 512 || a2 == 0 || s > 14) {
+    /* smallest angle < ~0.1 deg, or edges below 2^-12 units (sub-pixel at
+    ** any view; their gradients would not fit): flat attributes */
+    t->flags |= TT_SLIVER;
     t->g1 = t->g2 = v3_make(0, 0, 0);
     return 1;
   }
@@ -298,9 +301,9 @@ static v3 newell(const scn_vert *v, int nv)
   int i;
   for (i = 0; i < nv; i++) {
     v3 a = v[i].p, c = v[(i + 1) % nv].p;
-    s.x = fx_add(s.x, fx_mul(a.y - c.y, a.z + c.z) / 8);
-    s.y = fx_add(s.y, fx_mul(a.z - c.z, a.x + c.x) / 8);
-    s.z = fx_add(s.z, fx_mul(a.x - c.x, a.y + c.y) / 8);
+    s.x = fx_add(s.x, fx_sar(fx_mul(a.y - c.y, a.z + c.z), 3));
+    s.y = fx_add(s.y, fx_sar(fx_mul(a.z - c.z, a.x + c.x), 3));
+    s.z = fx_add(s.z, fx_sar(fx_mul(a.x - c.x, a.y + c.y), 3));
   }
   return s;
 }
@@ -406,9 +409,9 @@ static int patch_curvature(tess_mesh *m, int t0, int t1)
     k[TK_XX] = -(fx_mul(d1.x, g1.x) + fx_mul(d2.x, g2.x));
     k[TK_YY] = -(fx_mul(d1.y, g1.y) + fx_mul(d2.y, g2.y));
     k[TK_ZZ] = -(fx_mul(d1.z, g1.z) + fx_mul(d2.z, g2.z));
-    k[TK_XY] = -(fx_mul(d1.x, g1.y) + fx_mul(d1.y, g1.x) + fx_mul(d2.x, g2.y) + fx_mul(d2.y, g2.x)) / 2;
-    k[TK_XZ] = -(fx_mul(d1.x, g1.z) + fx_mul(d1.z, g1.x) + fx_mul(d2.x, g2.z) + fx_mul(d2.z, g2.x)) / 2;
-    k[TK_YZ] = -(fx_mul(d1.y, g1.z) + fx_mul(d1.z, g1.y) + fx_mul(d2.y, g2.z) + fx_mul(d2.z, g2.y)) / 2;
+    k[TK_XY] = -fx_sar(fx_mul(d1.x, g1.y) + fx_mul(d1.y, g1.x) + fx_mul(d2.x, g2.y) + fx_mul(d2.y, g2.x), 1);
+    k[TK_XZ] = -fx_sar(fx_mul(d1.x, g1.z) + fx_mul(d1.z, g1.x) + fx_mul(d2.x, g2.z) + fx_mul(d2.z, g2.x), 1);
+    k[TK_YZ] = -fx_sar(fx_mul(d1.y, g1.z) + fx_mul(d1.z, g1.y) + fx_mul(d2.y, g2.z) + fx_mul(d2.z, g2.y), 1);
     for (j = 0; j < 3; j++) {
       tess_vert *v = &m->verts[t->v[j]];
       int c;

@@ -107,7 +107,7 @@ static void zem_span(const rast_poly *p, int y, int x0, int x1)
   zb_u32 *head = z->head[b->face] + (long)y * z->n;
   zb_i32 q = rast_q(p, x0, y);
   int x;
-  for (x = x0; x < x1; x++, q += p->dq) {
+  for (x = x0; x < x1; x++, q += x < x1 ? p->dq : 0) {
     zb_u32 prev = 0, cur = head[x], e = new_entry(z);
     zem_entry *ne;
     unsigned long len = 1;
@@ -283,14 +283,47 @@ zb_u32 zem_find(const zem_map *z, const tess_mesh *m, int f, int i, int j,
   return best;
 }
 
+/* ** a + b and a / b capped at +-2^30 without touching the overflow
+** count: in the DDA, "beyond the face" and "radial ray" are where these
+** are unbounded, and only their order matters. */
+static zb_i32 sadd(zb_i32 a, zb_i32 b)
+{
+  if (b > 0 && a > (zb_i32)0x40000000L - b) return (zb_i32)0x40000000L;
+  if (b < 0 && a < -(zb_i32)0x40000000L - b) return -(zb_i32)0x40000000L;
+  return a + b;
+}
+
+static zb_i32 smulq(zb_i32 a, fx b)         /* a * b / 2^16, capped */
+{
+  zb_u32 h, l;
+  fx_mul64(a, b, &h, &l);
+  if (fx_s32(h) >= 0x4000 || fx_s32(h) < -0x4000) {
+    int neg = (a < 0) != (b < 0);
+    return neg ? -(zb_i32)0x40000000L : (zb_i32)0x40000000L;
+  }
+  return fx_mulshift(a, b, 16);
+}
+
+static fx cdiv(fx a, fx b)
+{
+  fx ua = fx_abs(a), ub = fx_abs(b);
+  int neg = (a < 0) != (b < 0);
+  if (ub == 0 || ua / 16384 >= ub) return neg ? -FX_INT(16384) : FX_INT(16384);
+  return fx_div(a, b);
+}
+
 /* ** Ray parameter at line parameter mu of a face segment that starts at
 ** t0 with face-camera start depth z0 and direction depth component rz:
 ** t = t0 + mu z0 / (1 - mu rz). */
 static fx seg_t(fx t0, fx z0, fx rz, fx mu)
 {
-  fx den = FX_ONE - fx_mul(mu, rz);
+  fx den, num;
+  if (mu >= FX_INT(1024) || z0 >= FX_INT(1024)) return T_FAR;
+  den = FX_ONE - fx_mul(mu, rz);                /* |mu rz| < 2^15: fits */
   if (den <= FX_ONE / 4096) return T_FAR;
-  return fx_add(t0, fx_div(fx_mul(mu, z0), den));
+  num = fx_mul(mu, z0);                         /* < 2^20 / 2^16 units  */
+  num = cdiv(num, den);
+  return num >= T_FAR - t0 ? T_FAR : t0 + num;
 }
 
 typedef struct hit_state {
@@ -333,7 +366,7 @@ static void visit(hit_state *h, int f, int i, int j, zb_i32 qlo, zb_i32 qhi)
       else {
         t = &h->m->tris[en->tri];
         den = v3_dot(t->n, h->r);
-        th = den == 0 ? -FX_ONE : fx_div(fx_sub(t->d, v3_dot(t->n, h->W)), den);
+        th = den == 0 ? -FX_ONE : cdiv(fx_sub(t->d, v3_dot(t->n, h->W)), den);
         c = h->nc < 8 ? h->nc++ : (int)((zb_u32)en->tri & 7U);
         h->ctri[c] = en->tri;
         h->cth[c] = th;
@@ -361,11 +394,14 @@ int zem_trace(zem_map *z, const tess_mesh *m, v3 W, v3 r, fx tmin, fx *tout)
 {
   hit_state h;
   v3 a = v3_sub(W, z->c);
-  fx tc = 0;
-  int seg;
+  fx tc = 0, tstar;
+  int seg, pass;
   h.z = z; h.m = m; h.W = W; h.r = r; h.tmin = tmin; h.tri = -1; h.best = 0;
   h.nc = 0;
   z->traces++;
+  /* closest approach to the centre: t* = -a.r, at distance |a + t* r| */
+  tstar = -v3_dot(a, r);
+  pass = tstar > 0 && v3_len(v3_add(a, v3_scale(r, tstar))) < 4 * z->near;
   if (v3_maxabs(a) < z->near) {                /* start off the centre */
     tc = z->near;
     a = v3_add(a, v3_scale(r, tc));
@@ -376,7 +412,7 @@ int zem_trace(zem_map *z, const tess_mesh *m, v3 W, v3 r, fx tmin, fx *tout)
     const rast_view *w = &z->face[f];
     fx p0x, p0y, dx, dy, mex = FX_INT(16384), mend, D, dmu, mu, X, Y, ddX, ddY;
     zb_i32 q0, q, dq, tol;
-    int ends = 0;
+    int ends = 0, jump = 0;
     if (v3_maxabs(p) > FX_INT(256) || pc.z <= 0) break;
     /* faces are built when a ray first enters them: a face no reflected
     ** ray reaches costs nothing */
@@ -387,19 +423,29 @@ int zem_trace(zem_map *z, const tess_mesh *m, v3 W, v3 r, fx tmin, fx *tout)
     dx = rc.x - fx_mul(rc.z, p0x);
     dy = rc.y - fx_mul(rc.z, p0y);
     mend = rc.z > FX_ONE / 16384 ? fx_recip(rc.z) : FX_INT(16384);
-    if (dx > 0) { fx e = fx_div(FX_ONE - p0x, dx); if (e < mex) mex = e; }
-    if (dx < 0) { fx e = fx_div(-FX_ONE - p0x, dx); if (e < mex) mex = e; }
-    if (dy > 0) { fx e = fx_div(FX_ONE - p0y, dy); if (e < mex) mex = e; }
-    if (dy < 0) { fx e = fx_div(-FX_ONE - p0y, dy); if (e < mex) mex = e; }
+    if (dx > 0) { fx e = cdiv(FX_ONE - p0x, dx); if (e < mex) mex = e; }
+    if (dx < 0) { fx e = cdiv(-FX_ONE - p0x, dx); if (e < mex) mex = e; }
+    if (dy > 0) { fx e = cdiv(FX_ONE - p0y, dy); if (e < mex) mex = e; }
+    if (dy < 0) { fx e = cdiv(-FX_ONE - p0y, dy); if (e < mex) mex = e; }
     if (mend <= mex) { mex = mend; ends = 1; }
+    if (pass && tstar > tc) {
+      /* the ray passes within a few near-plane distances of C: run this
+      ** face up to just before, then jump past C (the map's projection is
+      ** singular there) */
+      fx sl = tstar - 2 * z->near - tc, den = pc.z + fx_mul(sl, rc.z);
+      fx mc = sl <= 0 ? 0 : den > 0 ? cdiv(sl, den) : mex;
+      if (mc < mex) { mex = mc; ends = 0; jump = 1; }
+    }
     if (mex < 0) mex = 0;
     D = fx_mul(fx_abs(dx) > fx_abs(dy) ? fx_abs(dx) : fx_abs(dy), w->f);
     dmu = D > FX_ONE / 4096 ? fx_recip(D) : mex;   /* one texel a step */
     if (dmu > mex || dmu <= 0) dmu = mex > 0 ? mex : 1;
     K = (int)fx_floor(fx_div(mex, dmu)) + 1;
     if (K > 4 * z->n) K = 4 * z->n;
-    q0 = fx_muldiv(z->near, (zb_i32)1 << 30, pc.z);
-    dq = -fx_mulshift(fx_mulshift(q0, dmu, 16), rc.z, 16);
+    /* start nearer than the near plane (a light or eye inside the map's
+    ** sphere): the depth scale saturates at the near plane */
+    q0 = pc.z <= z->near ? (zb_i32)1 << 30 : fx_muldiv(z->near, (zb_i32)1 << 30, pc.z);
+    dq = -smulq(smulq(q0, dmu), rc.z);
     X = w->cx + fx_mul(w->f, p0x);
     Y = w->cy + fx_mul(w->f, p0y);
     ddX = fx_mul(fx_mul(dmu, dx), w->f);
@@ -411,8 +457,8 @@ int zem_trace(zem_map *z, const tess_mesh *m, v3 W, v3 r, fx tmin, fx *tout)
       zb_i32 dqa = dq < 0 ? -dq : dq, qlo, qhi;
       /* window: two steps either side, plus 8/n of the depth for slanted
       ** surfaces whose depth changes across the texel */
-      tol = 2 * dqa + q / z->n * 8;
-      qlo = q - tol; qhi = q + tol;
+      tol = sadd(sadd(dqa, dqa), (q > 0 ? q : 0) / z->n * 8);
+      qlo = sadd(q, -tol); qhi = sadd(q, tol);
       h.mu = mu;
       h.first = k == 0;
       z->steps++;
@@ -423,11 +469,18 @@ int zem_trace(zem_map *z, const tess_mesh *m, v3 W, v3 r, fx tmin, fx *tout)
       }
       if (h.tri >= 0) { z->hits++; *tout = h.best; return h.tri; }
       pi = i; pj = j;
-      X += ddX; Y += ddY; q += dq; mu += dmu;
+      X = sadd(X, ddX); Y = sadd(Y, ddY); q = sadd(q, dq); mu = sadd(mu, dmu);
       if (mu > mex) break;
     }
     if (ends) break;
-    tc = seg_t(tc, pc.z, rc.z, mex + mex / 256 + 16);    /* onto the next face */
+    if (jump) { tc = tstar + 2 * z->near; pass = 0; continue; }
+    if (mex >= FX_INT(16384) && rc.z < 0) {
+      /* a ray towards C that never leaves this face: past C */
+      fx tz = cdiv(pc.z, -rc.z);
+      if (tz >= T_FAR - tc) break;
+      tc += tz + z->near;
+    } else
+      tc = seg_t(tc, pc.z, rc.z, mex + mex / 256 + 16);  /* onto the next face */
     if (tc >= T_FAR) break;
   }
   return -1;

@@ -104,7 +104,7 @@ int main(int argc, char **argv)
     int n = 4 + (int)(rnd() * 8);          /* angular gaps < pi: no overlap */
     double cxp = rnd() * W, cyp = rnd() * H;
     zb_i32 X[16], Y[16], CX, CY;
-    rast_poly poly = { 0, 0, 0, 0, 0, 0, 0, 0 };
+    rast_poly poly = { 0, 0, 0, 0, 0, 0, 0, 0, 0, 0 };
     if (trial % 2 == 0) { cxp = floor(cxp) + 0.5; cyp = floor(cyp) + 0.5; }
     CX = (zb_i32)llround(cxp * 16); CY = (zb_i32)llround(cyp * 16);
     for (int i = 0; i < n; i++) {

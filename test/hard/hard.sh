@@ -177,11 +177,17 @@ zref seams; against seams 2 0.05 "seams and the corner"; against seams 1 0.03
 render inside_cam; overflows inside_cam 0; finite inside_cam; energy inside_cam 0.9
 zref inside_cam; against inside_cam 0 0.10 "the dome's light on the floor"
 # With the light at the map centre every reflected ray passes through the
-# centre; the upper dome (2/3 of the lit part) sends its light onto the
-# floor, the rest onto the dome itself (mirror to mirror, not followed):
-# deposited >= 0.5 Ks.
-render inside_light; overflows inside_light 0; finite inside_light; energy inside_light 0.9 0.5
-sym inside_light 0.01
+# centre.  The light sees the dome down to polar angle 120 degrees (the
+# floor z = -2 hides the rest): 3 pi sr.  A ray from polar angle t comes
+# back through the centre at 180 - t and meets the floor only for t < 60
+# (pi sr, a third); the others meet the dome again (mirror to mirror, not
+# followed): deposited >= 0.3 Ks (0.9 of that third; the red box catches
+# a little more).
+render inside_light; overflows inside_light 0; finite inside_light; energy inside_light 0.9 0.3
+# Symmetry: the map picks a face for exact ties in a fixed order (x, then
+# y, then z), which is not mirror-symmetric; with every ray through the
+# centre that shows as about 2% (measured 0.019).
+sym inside_light 0.025
 zref inside_light; against inside_light 0 0.15 "Ks I / d^2 from the centre"
 
 # --- degenerate and sliver polygons, coincident vertices, tiny radii ----
