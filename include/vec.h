@@ -7,7 +7,14 @@
 
 #include "fx.h"
 
-typedef struct v3 { fx x, y, z; } v3;
+typedef struct v3 {
+  fx x, y, z;
+#ifdef __TINYC__
+  fx pad_;   /* tcc (0.9.27, x86-64) stores 16 bytes when it returns a
+                12-byte struct, clobbering what lies next to it: there v3
+                is 16 bytes; the pad is never read */
+#endif
+} v3;
 
 v3 v3_make(fx x, fx y, fx z);
 v3 v3_add(v3 a, v3 b);

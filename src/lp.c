@@ -112,7 +112,8 @@ static void deposit(lp_ctx *c, const rast_poly *p, int x, int y)
   /* wavefront: tangent frame s across the plane of incidence, t = s x n */
   s = v3_cross(iv, nrm);
   if (v3_maxabs(s) < FX_ONE / 256) {
-    v3 a = fx_abs(nrm.x) < FX_HALF ? v3_make(FX_ONE, 0, 0) : v3_make(0, FX_ONE, 0);
+    v3 a = v3_make(0, FX_ONE, 0);
+    if (fx_abs(nrm.x) < FX_HALF) a = v3_make(FX_ONE, 0, 0);
     s = v3_cross(a, nrm);
   }
   s = v3_unit(s);

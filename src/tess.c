@@ -60,7 +60,8 @@ static void tensor2(fx *k, fx k1, v3 e1, fx k2, v3 e2)
 /* ** Two unit vectors completing unit a to a right-handed frame. */
 static void frame(v3 a, v3 *e1, v3 *e2)
 {
-  v3 t = fx_abs(a.x) < FX_ONE / 2 ? v3_make(FX_ONE, 0, 0) : v3_make(0, FX_ONE, 0);
+  v3 t = v3_make(0, FX_ONE, 0);          /* (if, not ?: on structs: tcc) */
+  if (fx_abs(a.x) < FX_ONE / 2) t = v3_make(FX_ONE, 0, 0);
   *e1 = v3_unit(v3_cross(t, a));
   *e2 = v3_cross(a, *e1);
 }
@@ -189,7 +190,8 @@ static int tess_sphere(tb *b, const scn_prim *p, int n, int prim)
       v3 e2 = v3_cross(u, e1), nn;
       fx kk[6];
       u = v3_unit(u);
-      nn = inside ? v3_neg(u) : u;
+      nn = u;
+      if (inside) nn = v3_neg(u);
       if (j == 0 || j == rows) { e1 = v3_make(FX_ONE, 0, 0); e2 = v3_make(0, FX_ONE, 0); }
       tensor2(kk, k, e1, k, e2);
       if (add_vert(b, v3_add(p->a, v3_scale(u, r)), nn, kk) < 0) return 0;
@@ -206,7 +208,9 @@ static int tess_cone(tb *b, const scn_prim *p, int n, int prim)
 {
   v3 ax = v3_sub(p->b, p->a), u, e1, e2;
   fx len = v3_len(ax), r0 = fx_abs(p->ra), r1 = fx_abs(p->rb), dr, hyp, ca;
-  int inside = p->ra < 0 && p->rb < 0, i, j, base = b->m->nverts;
+  int inside, i, j, base;
+  inside = p->ra < 0 && p->rb < 0;
+  base = b->m->nverts;
   if (len == 0 || (r0 == 0 && r1 == 0)) return 1;
   u = v3_unit(ax);
   frame(u, &e1, &e2);
@@ -215,7 +219,9 @@ static int tess_cone(tb *b, const scn_prim *p, int n, int prim)
   ca = fx_div(len, hyp);                       /* cos of the slope */
   for (j = 0; j <= 1; j++) {
     fx r = j ? r1 : r0, k;
-    v3 c = j ? p->b : p->a;
+    v3 c;
+    c = p->a;                 /* (no ?: on structs: tcc mishandles it) */
+    if (j) c = p->b;
     k = fx_div(ca, r < FX_ONE / 256 ? FX_ONE / 256 : r);
     if (!inside) k = -k;
     for (i = 0; i < n; i++) {
@@ -283,9 +289,10 @@ static int tess_cap(tb *b, const scn_prim *p, int n, int prim)
       v3 radial = v3_add(v3_scale(e1, fx_cos(ph)), v3_scale(e2, fx_sin(ph)));
       v3 pos = v3_add(p->a, v3_add(v3_scale(p->b, concave ? h : -h),
                                    v3_scale(radial, rho)));
-      v3 nn = v3_unit(concave ? v3_sub(c, pos) : v3_sub(pos, c));
-      v3 t1, t2;
+      v3 nn = v3_sub(pos, c), t1, t2;
       fx kk[6];
+      if (concave) nn = v3_neg(nn);
+      nn = v3_unit(nn);
       frame(nn, &t1, &t2);
       tensor2(kk, k, t1, k, t2);
       if (add_vert(b, pos, nn, kk) < 0) return 0;
@@ -383,7 +390,8 @@ static int tess_poly(tb *b, const scn_scene *s, const scn_prim *p, int prim)
   v3 nrm = newell(sv, p->nv), un = v3_unit(nrm);
   int base = b->m->nverts, i;
   for (i = 0; i < p->nv; i++) {
-    v3 n = p->kind == SCN_PATCH && v3_maxabs(sv[i].n) ? sv[i].n : un;
+    v3 n = un;
+    if (p->kind == SCN_PATCH && v3_maxabs(sv[i].n)) n = sv[i].n;
     if (add_vert(b, sv[i].p, n, 0) < 0) return 0;
   }
   if (v3_maxabs(un) == 0) un = v3_make(0, 0, FX_ONE);

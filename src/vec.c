@@ -61,6 +61,9 @@ v3 v3_make(fx x, fx y, fx z)
 {
   v3 r;
   r.x = x; r.y = y; r.z = z;
+#ifdef __TINYC__
+  r.pad_ = 0;
+#endif
   return r;
 }
 
