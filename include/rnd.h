@@ -21,6 +21,7 @@ typedef struct rnd_opts {
   scn_quality q;          /* quality knobs in force                      */
   int effects;            /* SCN_FX_* in force                           */
   int progress;           /* 1: progress line on the console             */
+  const char *dump;       /* non-NULL: write every buffer as PREFIX-*.pcx  */
 } rnd_opts;
 
 typedef struct rnd_stats {

@@ -19,6 +19,9 @@ static const char *const usage[] = {
 "                  (or all, none); replaces the scene's effects\n",
 "  --raw FILE.pfm  also write the linear radiance as PFM\n",
 "  --stats         per-pass times, counts, peak memory, overflows on stderr\n",
+"  --dump PREFIX   write every buffer as a grey PCX: PREFIX-shadowL-F.pcx\n",
+"                  (depth), PREFIX-zemlistR-F.pcx (list length) and\n",
+"                  PREFIX-zemlightR-F.pcx (reflected light) per face F\n",
 "  --quiet         no warnings or progress\n",
 "  --help          this text\n",
   0
@@ -31,7 +34,7 @@ static void print_usage(int to_err)
 }
 
 typedef struct cli {
-  const char *scene, *out, *raw;
+  const char *scene, *out, *raw, *dump;
   int w, h, stats, quiet, effects;
   unsigned long fail_alloc;      /* test hook: fail the Nth allocation */
   const char *qkv[32];
@@ -69,7 +72,7 @@ static int bad(const char *msg, const char *arg)
 static int parse_args(cli *c, int argc, char **argv)
 {
   int i;
-  c->scene = c->out = c->raw = 0;
+  c->scene = c->out = c->raw = c->dump = 0;
   c->w = c->h = 0; c->stats = c->quiet = 0; c->effects = -1; c->nq = 0;
   c->fail_alloc = 0;
   for (i = 1; i < argc; i++) {
@@ -78,6 +81,7 @@ static int parse_args(cli *c, int argc, char **argv)
     if (streq(a, "--help") || streq(a, "-h")) { print_usage(0); return 1; }
     else if (streq(a, "-o") && more) c->out = argv[++i];
     else if (streq(a, "--raw") && more) c->raw = argv[++i];
+    else if (streq(a, "--dump") && more) c->dump = argv[++i];
     else if (streq(a, "-s") && more) {
       if (!parse_size(argv[++i], &c->w, &c->h)) return bad("bad size", argv[i]);
     } else if (streq(a, "-q") && more) {
@@ -223,6 +227,7 @@ int main(int argc, char **argv)
   o.w = c.w ? c.w : s.resx;
   o.h = c.h ? c.h : s.resy;
   o.progress = !c.quiet && plat_err_tty();
+  o.dump = c.dump;
   if (s.ntransparent && !c.quiet)
     fmt_err("zbem: warning: %d surfaces with T > 0: transmission is not "
             "simulated, treated as opaque\n", s.ntransparent);

@@ -4,6 +4,8 @@
 #include "rnd.h"
 #include "shd.h"
 #include "lp.h"
+#include "pal.h"
+#include "img.h"
 #include "plat.h"
 #include "fmt.h"
 
@@ -277,6 +279,79 @@ static int centres(rnd_ctx *r, fx **sx, fx **sy)
   return 1;
 }
 
+/* ** Makes the invisible visible (--dump PREFIX): one grey PCX per buffer.
+** v[] holds n*n values; they are scaled so the largest is white. */
+static void dump_grey(rnd_ctx *r, const char *what, int a, int f,
+                      const zb_u32 *v, int n)
+{
+  pal_image im;
+  char path[300], err[256];
+  zb_u32 mx = 1;
+  long k, nn = (long)n * n;
+  im.w = im.h = n;
+  im.idx = (unsigned char *)plat_alloc((unsigned long)nn);
+  if (!im.idx) return;
+  for (k = 0; k < nn; k++) if (v[k] > mx) mx = v[k];
+  for (k = 0; k < nn; k++)
+    im.idx[k] = (unsigned char)fx_muldiv((zb_i32)(v[k] & 0x7FFFFFFFUL), 255,
+                                         (zb_i32)(mx & 0x7FFFFFFFUL));
+  pal_grey(&im);
+  fmt_str(path, (int)sizeof path, "%s-%s%d-%c%c.pcx", r->o.dump, what, a,
+          "+-+-+-"[f], "xxyyzz"[f]);
+  if (!img_write_pal(path, IMG_PCX, &im, err, (int)sizeof err))
+    fmt_err("zbem: --dump: %s\n", err);
+  plat_free(im.idx);
+}
+
+/* ** Shadow faces: depth (nearer is brighter, nothing is black). */
+static void dump_shadow(rnd_ctx *r, const shd_cube *sc, int light)
+{
+  int f;
+  long k, nn = (long)sc->n * sc->n;
+  zb_u32 *v = (zb_u32 *)plat_alloc((unsigned long)nn * sizeof(zb_u32));
+  if (!v) return;
+  for (f = 0; f < 6; f++) {
+    if (!sc->depth[f]) continue;
+    for (k = 0; k < nn; k++) v[k] = sc->depth[f][k];
+    dump_grey(r, "shadow", light, f, v, sc->n);
+  }
+  plat_free(v);
+}
+
+/* ** Environment-map faces: list length, and the reflected light stored
+** (the brightest entry of each texel, square-root tone scale). */
+static void dump_maps(rnd_ctx *r)
+{
+  int i, f;
+  for (i = 0; i < r->mesh.nrefl; i++) {
+    const zem_map *z = &r->maps[i];
+    long k, nn = (long)z->n * z->n;
+    zb_u32 *v = (zb_u32 *)plat_alloc((unsigned long)nn * sizeof(zb_u32));
+    if (!v) return;
+    for (f = 0; f < 6; f++) {
+      if (!z->head[f]) continue;
+      for (k = 0; k < nn; k++) {
+        zb_u32 e, len = 0;
+        for (e = z->head[f][k]; e; e = zem_entry_at(z, e)->next) len++;
+        v[k] = len;
+      }
+      dump_grey(r, "zemlist", i, f, v, z->n);
+      for (k = 0; k < nn; k++) {
+        zb_u32 e;
+        fx best = 0;
+        for (e = z->head[f][k]; e; e = zem_entry_at(z, e)->next) {
+          const zem_entry *en = zem_entry_at(z, e);
+          fx y = en->flux[0] / 4 + en->flux[1] / 2 + en->flux[2] / 4;
+          if (y > best) best = y;
+        }
+        v[k] = (zb_u32)fx_sqrt(best);
+      }
+      dump_grey(r, "zemlight", i, f, v, z->n);
+    }
+    plat_free(v);
+  }
+}
+
 /* ** Shadow-buffer near plane: small against the scene, never zero. */
 static fx shadow_near(const rnd_ctx *r)
 {
@@ -351,12 +426,14 @@ int rnd_render(rnd_ctx *r, const scn_scene *s, const rnd_opts *o,
         if (sc.depth[f]) r->st.shadow_faces++; else r->st.shadow_faces_skipped++;
       r->st.shadow_writes += sc.written;
       if (sc.oom) ok = 0;
+      if (o->dump) dump_shadow(r, &sc, i);
       shd_free(&sc);
     }
     r->st.us[RND_P_SHADE] += lap(&t0);
     if (!ok) goto oom;
   }
   gather(r, sx, sy);
+  if (o->dump && r->maps) dump_maps(r);
   for (i = 0; i < r->mesh.nrefl; i++) if (r->maps[i].facemask) r->st.maps_built++;
   r->st.us[RND_P_SHADE] += lap(&t0);
   for (np = 0; np < (unsigned long)o->w * o->h; np++)
