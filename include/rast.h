@@ -27,6 +27,7 @@ typedef struct rast_view {
   fx cx, cy;                  /* principal point in pixels (16.16)         */
   int w, h;                   /* pixels                                    */
   fx near;                    /* near plane distance (16.16, > 0)          */
+  int face;                   /* cube face 0..5 (axis-aligned frame), -1   */
   fx ga[4];                   /* guard-band clip slopes: left right top bottom */
   unsigned long ntris;        /* statistics: triangles given,               */
   unsigned long nspans;       /*   spans emitted,                           */

@@ -44,6 +44,7 @@ int rast_setup(rast_view *v, v3 eye, v3 fwd, v3 up, fx fovdeg, int w, int h,
   v->cy = FX_INT(h) / 2;
   v->w = w; v->h = h;
   v->near = near;
+  v->face = -1;
   zero_counts(v);
   return guard(v);
 }
@@ -65,6 +66,7 @@ void rast_cube_face(rast_view *v, v3 eye, int face, int n, fx near)
   v->cx = v->cy = FX_INT(n) / 2;
   v->w = v->h = n;
   v->near = near;
+  v->face = face;
   zero_counts(v);
   guard(v);
 }
@@ -96,7 +98,21 @@ int rast_cube_dir(v3 d, v3 *cam)
 v3 rast_to_cam(const rast_view *v, v3 p)
 {
   v3 d = v3_sub(p, v->eye);
+  if (v->face >= 0) return rast_face_vec(v->face, d);   /* exact, no products */
   return v3_make(v3_dot(d, v->right), v3_dot(d, v->down), v3_dot(d, v->fwd));
+}
+
+/* ** Outcode of camera-space p: bit k set when p is outside the near plane
+** (k = 0) or a side of the guard band (1..4). */
+static int outcode(const rast_view *v, v3 p)
+{
+  int c = 0;
+  if (p.z < v->near) c |= 1;
+  if (p.x + fx_mul(v->ga[0], p.z) < 0) c |= 2;
+  if (fx_mul(v->ga[1], p.z) - p.x < 0) c |= 4;
+  if (p.y + fx_mul(v->ga[2], p.z) < 0) c |= 8;
+  if (fx_mul(v->ga[3], p.z) - p.y < 0) c |= 16;
+  return c;
 }
 
 v3 rast_dir(const rast_view *v, int x, int y)
@@ -263,6 +279,8 @@ int rast_tri(rast_view *v, v3 a, v3 b, v3 c, v3 n, fx d, int cull,
   p[0] = rast_to_cam(v, a);
   p[1] = rast_to_cam(v, b);
   p[2] = rast_to_cam(v, c);
+  /* all three outside one plane: nothing to draw, no set-up */
+  if (outcode(v, p[0]) & outcode(v, p[1]) & outcode(v, p[2])) return 0;
   m = clip(v, p, 3);
   if (m < 3) return 0;
   nc = v3_make(v3_dot(n, v->right), v3_dot(n, v->down), v3_dot(n, v->fwd));
