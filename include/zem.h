@@ -51,6 +51,7 @@ typedef struct zem_map {
   /* statistics */
   unsigned long maxlist, traces, steps, hits;
   unsigned long lit, deposits, lost;       /* light pass               */
+  unsigned long hidden;    /* light-pass faces skipped: the light cannot see it */
   zem_acc flux_in[3];      /* flux reaching the lit mirror texels      */
   zem_acc flux_dep[3];     /* flux deposited into entries              */
 } zem_map;

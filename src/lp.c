@@ -212,28 +212,70 @@ static void lp_span(const rast_poly *p, int y, int x0, int x1)
 {
   lp_ctx *c = (lp_ctx *)p->ctx;
   const unsigned short *row;
-  zb_i32 q = rast_q(p, x0, y);
+  zb_i32 q;
   int x;
+  if (y % c->step) return;            /* only every step-th row and column */
+  x = x0 + (c->step - x0 % c->step) % c->step;
+  if (x >= x1) return;
   if (!c->depth) {                    /* the face is built when a mirror needs it */
     if (!shd_face(c->sc, c->face)) { c->oom = 1; return; }
     c->depth = c->sc->depth[c->face];
   }
   row = c->depth + (long)y * c->sc->n;
-  if (y % c->step) return;
-  for (x = x0; x < x1 && !c->oom; x++, q += x < x1 ? p->dq : 0) {
-    zb_i32 qs;
-    if (x % c->step) continue;
-    qs = shd_decode(row[x]);
+  for (; x < x1 && !c->oom; x += c->step) {
+    zb_i32 qs = shd_decode(row[x]);
+    /* exact q at each sample: samples are step pixels apart */
+    q = rast_q(p, x, y);
     if (qs == 0 || qs - fx_mulshift(qs, c->rel, 30) > q) continue;
     deposit(c, p, x, y);
   }
+}
+
+/* ** Is reflector z hidden from the light on face f?  The texels of the
+** bounding box of its bounding sphere's projection all hold a surface
+** nearer than the sphere's nearest point (by more than the bias): then no
+** texel of it can pass the depth test, and it is not scan-converted at
+** all (a mirror no light sees costs this look and nothing more).  The
+** face must be built (it is, if anything visible falls in it; else the
+** look builds it, as the scan conversion would). */
+static int hidden(lp_ctx *c, const zem_map *z, int f)
+{
+  shd_cube *sc = c->sc;
+  const rast_view *w = &sc->face[f];
+  v3 cam = rast_face_vec(f, v3_sub(z->c, sc->pos));
+  fx R = z->radius, zn = cam.z - R, zf = cam.z + R, u0, u1, v0, v1;
+  zb_i32 qlim;
+  int i, j, i0, i1, j0, j1;
+  if (zf <= sc->near) return 1;                  /* all behind the face */
+  if (zn <= sc->near) return 0;                  /* around the light    */
+  u0 = fx_div(cam.x - R, cam.x - R < 0 ? zn : zf);
+  u1 = fx_div(cam.x + R, cam.x + R > 0 ? zn : zf);
+  v0 = fx_div(cam.y - R, cam.y - R < 0 ? zn : zf);
+  v1 = fx_div(cam.y + R, cam.y + R > 0 ? zn : zf);
+  if (u1 < -FX_ONE || u0 > FX_ONE || v1 < -FX_ONE || v0 > FX_ONE) return 1;
+  i0 = (int)fx_floor(w->cx + fx_mul(w->f, u0 < -FX_ONE ? -FX_ONE : u0));
+  i1 = (int)fx_floor(w->cx + fx_mul(w->f, u1 > FX_ONE ? FX_ONE : u1));
+  j0 = (int)fx_floor(w->cy + fx_mul(w->f, v0 < -FX_ONE ? -FX_ONE : v0));
+  j1 = (int)fx_floor(w->cy + fx_mul(w->f, v1 > FX_ONE ? FX_ONE : v1));
+  if (i0 < 0) i0 = 0;
+  if (j0 < 0) j0 = 0;
+  if (i1 >= sc->n) i1 = sc->n - 1;
+  if (j1 >= sc->n) j1 = sc->n - 1;
+  if (!shd_face(sc, f)) { c->oom = 1; return 1; }
+  /* nearer than the sphere's nearest point, with the depth-test bias */
+  qlim = fx_muldiv(sc->near, (zb_i32)1 << 30, zn);
+  qlim = qlim + fx_mulshift(qlim, c->rel, 30);
+  for (j = j0; j <= j1; j++)
+    for (i = i0; i <= i1; i++)
+      if (shd_decode(sc->depth[f][(long)j * sc->n + i]) <= qlim) return 0;
+  return 1;
 }
 
 int lp_run(const scn_scene *s, const tess_mesh *m, const scn_light *L,
            shd_cube *sc, zem_map *maps, int curv, int step)
 {
   lp_ctx c;
-  int f, i;
+  int f, i, r;
   rast_view v;
   c.s = s; c.m = m; c.L = L; c.sc = sc; c.maps = maps; c.curv = curv;
   c.oom = 0;
@@ -241,13 +283,16 @@ int lp_run(const scn_scene *s, const tess_mesh *m, const scn_light *L,
   c.rel = (zb_i32)(((zb_u32)1 << 30) / 512 + ((zb_u32)3 << 29) / (zb_u32)sc->n);
   for (f = 0; f < 6; f++) {
     c.face = f;
-    c.depth = sc->depth[f];
     v = sc->face[f];
-    for (i = 0; i < m->ntris && !c.oom; i++) {
-      const tess_tri *t = &m->tris[i];
-      if (t->refl < 0 || s->mats[t->mat].ks <= 0) continue;
-      rast_tri(&v, m->verts[t->v[0]].p, m->verts[t->v[1]].p,
-               m->verts[t->v[2]].p, t->n, t->d, 0, lp_span, i, &c);
+    for (r = 0; r < m->nrefl && !c.oom; r++) {
+      if (hidden(&c, &maps[r], f)) { maps[r].hidden++; continue; }
+      c.depth = sc->depth[f];
+      for (i = 0; i < m->ntris && !c.oom; i++) {
+        const tess_tri *t = &m->tris[i];
+        if (t->refl != r || s->mats[t->mat].ks <= 0) continue;
+        rast_tri(&v, m->verts[t->v[0]].p, m->verts[t->v[1]].p,
+                 m->verts[t->v[2]].p, t->n, t->d, 0, lp_span, i, &c);
+      }
     }
   }
   return !c.oom;

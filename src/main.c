@@ -180,8 +180,8 @@ static void print_stats(const cli *c, const rnd_ctx *r, const pal_image *im,
             used ? (z->nent - 1) / used : 0UL,
             used ? ((z->nent - 1) % used) * 100 / used : 0UL, z->maxlist);
     fmt_err("    light pass: %lu lit mirror texels, %lu deposits, %lu lost; "
-            "traces %lu, steps %lu\n", z->lit, z->deposits, z->lost,
-            z->traces, z->steps);
+            "traces %lu, steps %lu; %lu light faces skipped as hidden\n",
+            z->lit, z->deposits, z->lost, z->traces, z->steps, z->hidden);
     for (k = 0; k < 3; k++)
       fmt_err("    flux %c: deposited / reaching the mirror = %F\n",
               "rgb"[k], zem_acc_ratio(&z->flux_dep[k], &z->flux_in[k]));

@@ -77,7 +77,7 @@ void zem_init(zem_map *z, const tess_mesh *m, int refl, int n)
   for (k = 0; k < ZEM_MAX_CHUNKS; k++) z->chunk[k] = 0;
   z->nent = 0;
   z->maxlist = z->traces = z->steps = z->hits = 0;
-  z->lit = z->deposits = z->lost = 0;
+  z->lit = z->deposits = z->lost = z->hidden = 0;
   for (k = 0; k < 3; k++) {
     z->flux_in[k].hi = z->flux_in[k].lo = 0;
     z->flux_dep[k].hi = z->flux_dep[k].lo = 0;
