@@ -6,6 +6,7 @@
 
 #define CH_MASK (((zb_u32)1 << ZEM_CHUNK_LOG2) - 1)
 #define T_FAR FX_INT(1024)              /* beyond the canonical box: a miss */
+#define MU_MAX FX_INT(8192)             /* line parameter cap: mu + dmu < 2^31 */
 
 zem_entry *zem_entry_at(const zem_map *z, zb_u32 i)
 {
@@ -410,8 +411,8 @@ int zem_trace(zem_map *z, const tess_mesh *m, v3 W, v3 r, fx tmin, fx *tout)
     v3 p = v3_add(a, v3_scale(r, tc)), pc, rc;
     int f = rast_cube_dir(p, &pc), k, K, pi = -1, pj = -1;
     const rast_view *w = &z->face[f];
-    fx p0x, p0y, dx, dy, mex = FX_INT(16384), mend, D, dmu, mu, X, Y, ddX, ddY;
-    zb_i32 q0, q, dq, tol;
+    fx p0x, p0y, dx, dy, mex = MU_MAX, mend, D, dmu, mu, X, Y, ddX, ddY;
+    zb_i32 q0, q, dq, tol, tdq;
     int ends = 0, jump = 0;
     if (v3_maxabs(p) > FX_INT(256) || pc.z <= 0) break;
     /* faces are built when a ray first enters them: a face no reflected
@@ -452,12 +453,13 @@ int zem_trace(zem_map *z, const tess_mesh *m, v3 W, v3 r, fx tmin, fx *tout)
     ddY = fx_mul(fx_mul(dmu, dy), w->f);
     q = q0; mu = 0;
     h.tc = tc; h.z0 = pc.z; h.rz = rc.z; h.dmu = dmu;
+    tdq = sadd(dq < 0 ? -dq : dq, dq < 0 ? -dq : dq);   /* two steps of q */
     for (k = 0; k <= K; k++) {
       int i = (int)ifloor(X), j = (int)ifloor(Y);
-      zb_i32 dqa = dq < 0 ? -dq : dq, qlo, qhi;
+      zb_i32 qlo, qhi;
       /* window: two steps either side, plus 8/n of the depth for slanted
       ** surfaces whose depth changes across the texel */
-      tol = sadd(sadd(dqa, dqa), (q > 0 ? q : 0) / z->n * 8);
+      tol = sadd(tdq, (q > 0 ? q : 0) / z->n * 8);
       qlo = sadd(q, -tol); qhi = sadd(q, tol);
       h.mu = mu;
       h.first = k == 0;
@@ -469,12 +471,14 @@ int zem_trace(zem_map *z, const tess_mesh *m, v3 W, v3 r, fx tmin, fx *tout)
       }
       if (h.tri >= 0) { z->hits++; *tout = h.best; return h.tri; }
       pi = i; pj = j;
-      X = sadd(X, ddX); Y = sadd(Y, ddY); q = sadd(q, dq); mu = sadd(mu, dmu);
+      /* |ddX|, |ddY| <= one texel and K <= 4n steps: X, Y, mu stay small */
+      X += ddX; Y += ddY; mu += dmu;
+      q = sadd(q, dq);
       if (mu > mex) break;
     }
     if (ends) break;
     if (jump) { tc = tstar + 2 * z->near; pass = 0; continue; }
-    if (mex >= FX_INT(16384) && rc.z < 0) {
+    if (mex >= MU_MAX && rc.z < 0) {
       /* a ray towards C that never leaves this face: past C */
       fx tz = cdiv(pc.z, -rc.z);
       if (tz >= T_FAR - tc) break;
