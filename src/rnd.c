@@ -120,10 +120,11 @@ static void light_pixels(rnd_ctx *r, const scn_light *L, shd_cube *sc,
       const scn_mat *mt;
       int c;
       if (r->ztri[o] < 0) continue;
-      pix_geom(r, sx, sy, x, y, &g, hl);
+      mt = &r->s->mats[r->mesh.tris[r->ztri[o]].mat];
+      /* the view direction only where a highlight can be */
+      pix_geom(r, sx, sy, x, y, &g, hl && mt->ks > 0 && mt->shine < FX_INT(10000));
       e = direct(r, L, sc, g.P, g.n, &l, &d, &cosi);
       if (e == 0) continue;
-      mt = &r->s->mats[g.t->mat];
       for (c = 0; c < 3; c++)
         r->rgb[o * 3 + c] = fx_add(r->rgb[o * 3 + c],
             fx_mul(fx_mul(mt->kd[c], INV_PI), fx_mul(L->I[c], e)));
