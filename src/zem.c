@@ -73,6 +73,7 @@ void zem_init(zem_map *z, const tess_mesh *m, int refl, int n)
   z->oom = 0;
   for (f = 0; f < 6; f++) {
     z->head[f] = 0;
+    z->bmax[f] = 0;
     rast_cube_face(&z->face[f], z->c, f, n, z->near);
   }
   for (k = 0; k < ZEM_MAX_CHUNKS; k++) z->chunk[k] = 0;
@@ -150,6 +151,21 @@ int zem_build(zem_map *z, const tess_mesh *m, int facemask)
                m->verts[t->v[2]].p, t->n, t->d, 0, zem_span, i, &b);
     }
     if (b.oom) return 0;
+    /* per 8x8 block the nearest depth (largest q) of any entry: the DDA
+    ** skips the lists of blocks that hold nothing as near as the ray */
+    {
+      int nb = (z->n + 7) / 8, bi, bj;
+      zb_i32 *bm = (zb_i32 *)plat_alloc((unsigned long)nb * nb * sizeof(zb_i32));
+      if (!bm) return 0;
+      for (k = 0; k < (long)nb * nb; k++) bm[k] = 0;
+      for (bj = 0; bj < z->n; bj++)
+        for (bi = 0; bi < z->n; bi++) {
+          zb_u32 e = z->head[f][(long)bj * z->n + bi];
+          zb_i32 *t = &bm[(long)(bj >> 3) * nb + (bi >> 3)];
+          if (e && zem_entry_at(z, e)->q > *t) *t = zem_entry_at(z, e)->q;
+        }
+      z->bmax[f] = bm;
+    }
     z->facemask |= 1 << f;
   }
   return 1;
@@ -158,7 +174,10 @@ int zem_build(zem_map *z, const tess_mesh *m, int facemask)
 void zem_free(zem_map *z)
 {
   int f, k;
-  for (f = 0; f < 6; f++) { plat_free(z->head[f]); z->head[f] = 0; }
+  for (f = 0; f < 6; f++) {
+    plat_free(z->head[f]); z->head[f] = 0;
+    plat_free(z->bmax[f]); z->bmax[f] = 0;
+  }
   for (k = 0; k < ZEM_MAX_CHUNKS; k++) { plat_free(z->chunk[k]); z->chunk[k] = 0; }
   z->nent = 0;
   z->facemask = 0;
@@ -346,6 +365,14 @@ static zb_i32 ifloor(fx a)
   return a >= 0 ? a >> 16 : -(((-(a + 1)) >> 16) + 1);
 }
 
+/* ** Texel (i, j) of face f may hold a candidate: inside the face, and its
+** 8x8 block holds something as near as the window (small: inlined). */
+static int need(const zem_map *z, int f, int i, int j, zb_i32 qlo)
+{
+  return i >= 0 && j >= 0 && i < z->n && j < z->n &&
+         z->bmax[f][(long)(j >> 3) * ((z->n + 7) >> 3) + (i >> 3)] >= qlo;
+}
+
 /* ** Candidates of one texel: entries whose depth lies in [qlo, qhi] are
 ** refined on their triangle's plane; the nearest accepted hit is kept. */
 static void visit(hit_state *h, int f, int i, int j, zb_i32 qlo, zb_i32 qhi)
@@ -464,10 +491,10 @@ int zem_trace(zem_map *z, const tess_mesh *m, v3 W, v3 r, fx tmin, fx *tout)
       h.mu = mu;
       h.first = k == 0;
       z->steps++;
-      visit(&h, f, i, j, qlo, qhi);
+      if (need(z, f, i, j, qlo)) visit(&h, f, i, j, qlo, qhi);
       if (pi >= 0 && i != pi && j != pj) {
-        visit(&h, f, pi, j, qlo, qhi);
-        visit(&h, f, i, pj, qlo, qhi);
+        if (need(z, f, pi, j, qlo)) visit(&h, f, pi, j, qlo, qhi);
+        if (need(z, f, i, pj, qlo)) visit(&h, f, i, pj, qlo, qhi);
       }
       if (h.tri >= 0) { z->hits++; *tout = h.best; return h.tri; }
       pi = i; pj = j;
