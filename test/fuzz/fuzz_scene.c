@@ -54,6 +54,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     if (o.q.filter > 2) o.q.filter = 2;
     o.effects = (h & 16) ? (int)(h & SCN_FX_ALL) : s.effects;
     o.progress = 0;
+    o.dump = 0;
     fx_clear();
     if (rnd_render(&r, &s, &o, err, (int)sizeof err)) {
       pal_input in;
