@@ -59,6 +59,8 @@ typedef struct rnd_ctx {
   rnd_mirror *mir;        /* mirror pixels                             */
   long nmir;
   rnd_stats st;
+  unsigned long t_start;  /* plat_us() at the start (progress line)     */
+  int shown;              /* the progress line was printed             */
 } rnd_ctx;
 
 /* Renders s with options o into r (buffers allocated; rnd_free frees).

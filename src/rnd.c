@@ -266,6 +266,18 @@ static unsigned long lap(unsigned long *t0)
   return d;
 }
 
+/* ** The progress line: once a render has taken a second, each pass says
+** on the console (a terminal: o.progress) where it is. */
+static void progress(rnd_ctx *r, const char *what, int k, int n)
+{
+  unsigned long t = (plat_us() - r->t_start) & 0xFFFFFFFFUL;
+  if (!r->o.progress || t < 1000000UL) return;
+  if (n > 1) fmt_err("\rzbem: %lu.%lu s, %s %d/%d   ", t / 1000000UL,
+                     t / 100000UL % 10, what, k, n);
+  else fmt_err("\rzbem: %lu.%lu s, %s        ", t / 1000000UL, t / 100000UL % 10, what);
+  r->shown = 1;
+}
+
 /* ** Pixel-centre offsets (x + 0.5 - cx) / f, once per column and row. */
 static int centres(rnd_ctx *r, fx **sx, fx **sy)
 {
@@ -366,6 +378,8 @@ int rnd_render(rnd_ctx *r, const scn_scene *s, const rnd_opts *o,
   unsigned long t0 = plat_us(), np;
   fx *sx = 0, *sy = 0;
   int i;
+  r->t_start = t0;
+  r->shown = 0;
   r->s = s;
   r->o = *o;
   r->zq = 0; r->ztri = 0; r->rgb = 0; r->mat = 0;
@@ -396,6 +410,7 @@ int rnd_render(rnd_ctx *r, const scn_scene *s, const rnd_opts *o,
     goto oom;
   pass_vis(r);
   r->st.us[RND_P_VIS] = lap(&t0);
+  progress(r, "visibility done", 0, 0);
   start_shade(r);
   /* plan: a map per reflector, built only when a pass needs it */
   if (r->mesh.nrefl) {
@@ -405,6 +420,7 @@ int rnd_render(rnd_ctx *r, const scn_scene *s, const rnd_opts *o,
     if ((o->effects & SCN_FX_REFLECTIONS) && !trace_mirrors(r, sx, sy)) goto oom;
   }
   r->st.us[RND_P_ZEM] += lap(&t0);
+  progress(r, "mirror pixels traced", 0, 0);
   for (i = 0; i < s->nlights; i++) {
     shd_cube sc;
     int shadows = (o->effects & SCN_FX_SHADOWS) != 0, ok = 1;
@@ -431,6 +447,7 @@ int rnd_render(rnd_ctx *r, const scn_scene *s, const rnd_opts *o,
       shd_free(&sc);
     }
     r->st.us[RND_P_SHADE] += lap(&t0);
+    progress(r, "light", i + 1, s->nlights);
     if (!ok) goto oom;
   }
   gather(r, sx, sy);
