@@ -20,6 +20,10 @@
 # (src/dos/libc.c: REP MOVSD/STOSD) instead of glibc's SSE ones.  Compiled
 # straight from the sources into its own name: ./zbem is never touched.
 
+# which engine was measured: the commit, and whether src/ or include/ had
+# uncommitted changes
+BENCH_REV ?= $(shell git rev-parse --short HEAD 2>/dev/null)$(shell git status --porcelain -- src include 2>/dev/null | grep -q . && echo ' + uncommitted changes in src/ include/')
+export BENCH_REV
 BENCH_SCENES     ?= $(wildcard scenes/*.nff)
 DLC_BENCH_SCENES ?= $(BENCH_SCENES)
 BENCH_RUNS       ?= 5

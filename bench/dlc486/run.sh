@@ -58,7 +58,10 @@ dosbox_run() {
   HOME=$d/home SDL_VIDEODRIVER=dummy SDL_AUDIODRIVER=dummy \
     timeout 3600 dosbox -conf "$d/box.conf" > "$d/dosbox.log" 2>&1
 }
+# functions whose inclusive instruction counts are listed
+FUNCS=${DLC_FUNCS:-"rnd_render tess_build zem_build zem_finalize zem_trace shd_face lp_run rast_scan pal_make"}
 SCENES="$*"
+[ -n "${BENCH_REV:-}" ] && echo "engine: $BENCH_REV"
 dosbox_run 100000
 dosbox_run 50000
 # DLC_DIRECT (default scenes/paper.nff when measured): also run at cycles
@@ -126,10 +129,11 @@ for s in $SCENES; do
   fi
   echo "    i386 build by function (callgrind, inclusive; zem_build runs lazily,"
   echo "    from the mirror pass or the light pass), instructions and N = 8500 s:"
-  callgrind_annotate --inclusive=yes "$W/cg.$i" 2>/dev/null | tr -d ',' | awk -v n="$ins" '
-    { for (k = 1; k <= NF; k++) if ($k ~ /:(rnd_render|tess_build|zem_build|shd_build|lp_run|zem_trace|rast_scan|pal_make)( |$)/ ||
-                                     $k ~ /:(rnd_render|tess_build|zem_build|shd_build|lp_run|zem_trace|rast_scan|pal_make)$/) {
-        f = $k; sub(/.*:/, "", f); if (!(f in seen)) { seen[f] = 1; printf "      %-12s %12d %6.1f%% %8.2f s\n", f, $1, 100 * $1 / n, $1 / 8.5e6 } } }'
+  callgrind_annotate --inclusive=yes "$W/cg.$i" 2>/dev/null | tr -d ',' | awk -v n="$ins" -v fl="$FUNCS" '
+    BEGIN { split(fl, f, " "); for (k in f) want[f[k]] = 1 }
+    { for (k = 2; k <= NF; k++) { g = $k; sub(/^.*:/, "", g)
+        if ((g in want) && !(g in seen) && $1 ~ /^[0-9]+$/) { seen[g] = 1
+          printf "      %-13s %12d %6.1f%% %8.2f s\n", g, $1, 100 * $1 / n, $1 / 8.5e6 } } }'
   echo "    instruction mix (top classes by DLC clocks):"
   grep '^# ' "$W/model.$i" | sed -n '2,9p' | sed 's/^# /      /'
 done

@@ -9,10 +9,12 @@
 # knob at a time (zem, shadow, tess, curv, palette, dither) and a "best"
 # setting, and the light tracer ltrace over a photon-count sweep.  Each run:
 # native wall time (median of RUNS, default 5), the executed instruction
-# count of ZBEM_I386 under valgrind (callgrind, when both are there) in the
-# region ZBEM.COM times itself (rnd_render + pal_make: no scene reading, no
-# file writing) and the 486DLC-33 seconds it projects to, instructions /
-# (8500 * 1000) (../shared/TIMING.md, DOSBox-style, N = 8500), and
+# count of ZBEM_I386 under valgrind (cachegrind without cache simulation,
+# three times faster than callgrind, when both are there; NPAR at a time,
+# after the timings) of the whole run: the region ZBEM.COM times
+# (rnd_render + pal_make, bench/dlc486) is ~99.5% of it, scene reading and
+# image writing the rest) and the 486DLC-33 seconds it projects to,
+# instructions / (8500 * 1000) (../shared/TIMING.md, DOSBox-style), and
 # the harness's error against the reference per mask: caustic region
 # (rel_l1, rmse), direct region (rel_l1), mirror pixels (rel_l1), and PSNR of
 # the displayed image (zbem: its PCX through the palette; ltrace: its
@@ -45,9 +47,10 @@ done
 VG=; if [ -n "$Z32" ] && command -v valgrind >/dev/null 2>&1 && [ -x "$Z32" ]; then VG=valgrind; fi
 mkdir -p "$OUT/ref" "$OUT/tmp"
 TXT="$OUT/accuracy.txt"; TMP="$OUT/tmp"
-printf '# accuracy.sh %s: time = median wall seconds of %s runs; instr = i386 instructions (valgrind); errors against zref\n' \
+printf '# accuracy.sh %s: time = median wall seconds of %s runs; instr = i386 instructions of the whole run (cachegrind); dlc_s = instr / 8.5e6 (486DLC-33, N = 8500); errors against zref\n' \
   "$(date -u +%Y-%m-%d)" "$RUNS" > "$TXT"
 printf '# zbem caus/dir/mir errors are of its --raw radiance (before palette and dither); psnr of the displayed PCX\n' >> "$TXT"
+[ -n "${BENCH_REV:-}" ] && printf '# engine: %s\n' "$BENCH_REV" >> "$TXT"
 printf '# machine: %s, %s CPUs\n' "$(lscpu 2>/dev/null | sed -n 's/^Model name: *//p' | head -n 1)" "$(nproc 2>/dev/null)" >> "$TXT"
 printf '%-10s %-7s %-22s %10s %12s %8s %10s %10s %10s %10s %8s\n' scene tool setting time_s instr dlc_s \
   caus_rl1 caus_rmse dir_rl1 mir_rl1 psnr >> "$TXT"
@@ -121,12 +124,12 @@ best:-q zem=256 -q shadow=1024 -q tess=64 -q filter=2"
     t=$(timeit "$Z" --quiet $ZS $args -o "$o.pcx" --raw "$o.pfm" "$S")
     if [ "$t" = fail ]; then echo "$k $lab FAILED" >> "$TMP/rows"; continue; fi
     echo "$k $lab $t $(errors "$o.pfm" "$o.pcx")" >> "$TMP/rows"
-    echo "$VG --tool=callgrind --toggle-collect=rnd_render --toggle-collect=pal_make --callgrind-out-file=/dev/null $Z32 --quiet $ZS $args -o $TMP/$N-$k-32.pcx $S > $TMP/vg.$k 2>&1" >> "$TMP/jobs"
+    echo "$VG --tool=cachegrind --cache-sim=no --cachegrind-out-file=/dev/null $Z32 --quiet $ZS $args -o $TMP/$N-$k-32.pcx $S > $TMP/vg.$k 2>&1" >> "$TMP/jobs"
   done; }
   [ -n "$VG" ] && tr '\n' '\0' < "$TMP/jobs" | xargs -0 -P "$NPAR" -n 1 sh -c
   while read -r k lab t e1 e2 e3 e4 e5; do
     if [ "$t" = FAILED ]; then printf '%-10s %-7s %-22s %10s\n' "$N" zbem "$lab" FAILED >> "$TXT"; continue; fi
-    ins=-; [ -f "$TMP/vg.$k" ] && ins=$(sed -n 's/.*Collected *: *\([0-9]*\).*/\1/p' "$TMP/vg.$k")
+    ins=-; [ -f "$TMP/vg.$k" ] && ins=$(sed -n 's/.*I *refs: *\([0-9,]*\).*/\1/p' "$TMP/vg.$k" | tr -d ,)
     [ -n "$ins" ] || ins=-
     dlc=-; [ "$ins" != - ] && dlc=$(awk -v n="$ins" 'BEGIN { printf "%.2f", n / 8.5e6 }')
     printf '%-10s %-7s %-22s %10.4f %12s %8s %10.5f %10.5f %10.5f %10.5f %8.3f\n' "$N" zbem "$lab" "$t" "$ins" "$dlc" \
