@@ -32,9 +32,9 @@ static fx clampf(fx v, fx lo, fx hi)
   return v < lo ? lo : v > hi ? hi : v;
 }
 
-#define CAP FX_INT(16384)
+#define CAP FX_INT(8192)     /* sums and differences of two capped values fit */
 
-/* ** a*b and a/b capped at +-16384 without touching the overflow count:
+/* ** a*b and a/b capped at +-8192 without touching the overflow count:
 ** the footprint only needs to know "very large", and grazing incidence
 ** and caustics are where the exact values are unbounded. */
 static fx capmul(fx a, fx b)
@@ -42,7 +42,7 @@ static fx capmul(fx a, fx b)
   zb_u32 hi, lo;
   int neg = (a < 0) != (b < 0);
   fx_mul64(fx_abs(a), fx_abs(b), &hi, &lo);
-  if (hi >= 0x4000U) return neg ? -CAP : CAP;
+  if (hi >= 0x2000U) return neg ? -CAP : CAP;     /* |a b| >= 2^29 in 16.16 */
   a = fx_mulshift(fx_abs(a), fx_abs(b), 16);
   return neg ? -a : a;
 }
@@ -51,7 +51,7 @@ static fx capdiv(fx a, fx b)
 {
   fx ua = fx_abs(a), ub = fx_abs(b);
   int neg = (a < 0) != (b < 0);
-  if (ub == 0 || ua / 16384 >= ub) return neg ? -CAP : CAP;
+  if (ub == 0 || ua / 8192 >= ub) return neg ? -CAP : CAP;
   a = fx_div(ua, ub);
   return neg ? -a : a;
 }

@@ -203,7 +203,8 @@ static int tess_sphere(tb *b, const scn_prim *p, int n, int prim)
 /* ** Cone or cylinder from base a (radius ra) to apex b (radius rb), one
 ** band of quads (the surface is ruled).  Around the axis the normal
 ** curvature is cos(slope)/rho (negative seen from outside), along the
-** generator 0.  Both radii negative: only the inside is visible. */
+** generator 0.  As NFF says, objects are one-sided: the outside is seen
+** (and reflects), or with both radii negative only the inside. */
 static int tess_cone(tb *b, const scn_prim *p, int n, int prim)
 {
   v3 ax = v3_sub(p->b, p->a), u, e1, e2;
@@ -235,7 +236,7 @@ static int tess_cone(tb *b, const scn_prim *p, int n, int prim)
       if (add_vert(b, v3_add(c, v3_scale(radial, r)), nn, kk) < 0) return 0;
     }
   }
-  return grid(b, base, 1, n, p->mat, prim, inside ? TT_CULL : TT_TWOSIDED);
+  return grid(b, base, 1, n, p->mat, prim, TT_CULL);   /* one-sided, as NFF */
 }
 
 /* ** Paraboloid dish: z = rho^2/(4f) along the axis, normal into the bowl;
