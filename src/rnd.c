@@ -412,6 +412,7 @@ int rnd_render(rnd_ctx *r, const scn_scene *s, const rnd_opts *o,
   r->st.us[RND_P_VIS] = lap(&t0);
   progress(r, "visibility done", 0, 0);
   start_shade(r);
+  r->st.us[RND_P_SHADE] += lap(&t0);
   /* plan: a map per reflector, built only when a pass needs it */
   if (r->mesh.nrefl) {
     r->maps = (zem_map *)alloc_n((unsigned long)r->mesh.nrefl, sizeof(zem_map));
