@@ -15,6 +15,7 @@ static const char *const usage[] = {
 "  -s WxH          image size (default: the scene's resolution)\n",
 "  -q KEY=VALUE    quality knob, repeatable: shadow=N zem=N tess=N\n",
 "                  curv=on|off palette=ramps|median dither=on|off filter=N\n",
+"                  lpstep=N (light pass samples every Nth shadow texel)\n",
 "  --effects LIST  comma-separated: shadows,caustics,reflections,highlights\n",
 "                  (or all, none); replaces the scene's effects\n",
 "  --raw FILE.pfm  also write the linear radiance as PFM\n",
