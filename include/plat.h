@@ -29,5 +29,10 @@ unsigned long plat_us(void);      /* monotonic microseconds, wraps          */
 void plat_err(const char *s);     /* to the console's error stream          */
 void plat_out(const char *s);     /* to standard output                     */
 int plat_err_tty(void);           /* error stream is a terminal?            */
+/* Shows a w x h image of palette indices on the screen (DOS: VGA mode
+** 13h, dac = 256 x (r, g, b) 6-bit); idx NULL: back to text.  0 where
+** there is no screen (hosted). */
+int plat_show(const unsigned char *idx, int w, int h,
+              const unsigned char *dac);
 
 #endif

@@ -23,6 +23,8 @@ static const char *const usage[] = {
 "  --dump PREFIX   write every buffer as a grey PCX: PREFIX-shadowL-F.pcx\n",
 "                  (depth), PREFIX-zemlistR-F.pcx (list length) and\n",
 "                  PREFIX-zemlightR-F.pcx (reflected light) per face F\n",
+"  --show, /v      show the picture on the screen (DOS: VGA mode 13h;\n",
+"                  any key returns to text mode)\n",
 "  --quiet         no warnings or progress\n",
 "  --help          this text\n",
   0
@@ -36,7 +38,7 @@ static void print_usage(int to_err)
 
 typedef struct cli {
   const char *scene, *out, *raw, *dump;
-  int w, h, stats, quiet, effects;
+  int w, h, stats, quiet, effects, show;
   unsigned long fail_alloc;      /* test hook: fail the Nth allocation */
   const char *qkv[32];
   int nq;
@@ -76,6 +78,7 @@ static int parse_args(cli *c, int argc, char **argv)
   c->scene = c->out = c->raw = c->dump = 0;
   c->w = c->h = 0; c->stats = c->quiet = 0; c->effects = -1; c->nq = 0;
   c->fail_alloc = 0;
+  c->show = 0;
   for (i = 1; i < argc; i++) {
     const char *a = argv[i];
     int more = i + 1 < argc;
@@ -93,6 +96,7 @@ static int parse_args(cli *c, int argc, char **argv)
       if (c->effects < 0) return bad("bad effects list", argv[i]);
     } else if (streq(a, "--stats")) c->stats = 1;
     else if (streq(a, "--quiet")) c->quiet = 1;
+    else if (streq(a, "--show") || streq(a, "/v") || streq(a, "/V")) c->show = 1;
     else if (streq(a, "--fail-alloc") && more) {   /* test hook, undocumented */
       const char *p = argv[++i];
       while (*p >= '0' && *p <= '9') c->fail_alloc = c->fail_alloc * 10 + (unsigned long)(*p++ - '0');
@@ -255,6 +259,8 @@ int main(int argc, char **argv)
     return 1;
   }
   us_pal = (plat_us() - t0) & 0xFFFFFFFFUL;
+  if (c.show && !plat_show(im.idx, im.w, im.h, &im.dac[0][0]) && !c.quiet)
+    fmt_err("zbem: --show: no screen here; the picture is in %s\n", c.out);
   t0 = plat_us();
   rc = 0;
   /* both files complete under side names first, then both renamed: a

@@ -179,6 +179,13 @@ void plat_out(const char *s)
   fputs(s, stdout);
 }
 
+int plat_show(const unsigned char *idx, int w, int h,
+              const unsigned char *dac)
+{
+  (void)idx; (void)w; (void)h; (void)dac;
+  return 0;                         /* no screen of its own: write a file */
+}
+
 int plat_err_tty(void)
 {
 #ifdef PLAT_POSIX
