@@ -75,9 +75,5 @@ int rast_scan(rast_view *v, const rast_poly *p, const zb_i32 *X,
               const zb_i32 *Y, rast_span_fn fn);
 /* q (2.30) of the triangle at pixel (x, y). */
 zb_i32 rast_q(const rast_poly *p, int x, int y);
-/* Camera z (16.16) of the triangle at pixel (x, y). */
-fx rast_z(const rast_poly *p, int x, int y);
-/* World direction (unnormalised, fwd component 1) through pixel centre. */
-v3 rast_dir(const rast_view *v, int x, int y);
 
 #endif

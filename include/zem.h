@@ -77,8 +77,6 @@ zb_u32 zem_find_plane(const zem_map *z, const tess_mesh *m, int f, int i,
                       int j, int tri);
 /* After the light passes: flux -> irradiance of each entry's patch. */
 void zem_finalize(zem_map *z, const tess_mesh *m);
-/* q of world point P seen from the map (its face must be given). */
-zb_i32 zem_q(const zem_map *z, int f, v3 P);
 /* Follows the ray W + t r (r unit) through the map: the first surface it
 ** meets beyond tmin.  Returns its triangle (and *t), -1 when it leaves the
 ** scene.  A face is built the first time a ray enters it (z->oom is set

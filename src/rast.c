@@ -115,23 +115,9 @@ static int outcode(const rast_view *v, v3 p)
   return c;
 }
 
-v3 rast_dir(const rast_view *v, int x, int y)
-{
-  fx sx = fx_div(FX_INT(x) + FX_HALF - v->cx, v->f);
-  fx sy = fx_div(FX_INT(y) + FX_HALF - v->cy, v->f);
-  return v3_add(v->fwd, v3_add(v3_scale(v->right, sx), v3_scale(v->down, sy)));
-}
-
 zb_i32 rast_q(const rast_poly *p, int x, int y)
 {
   return fx_mulshift(p->L00 + x * p->Lx + y * p->Ly, p->kdm, p->ksh);
-}
-
-fx rast_z(const rast_poly *p, int x, int y)
-{
-  zb_i32 L = p->L00 + x * p->Lx + y * p->Ly;
-  if (L == 0) return FX_MAX;
-  return fx_muldiv(p->dc, (zb_i32)1 << 26, L);
 }
 
 static int bitlen(zb_u32 u)

@@ -194,13 +194,6 @@ int zem_texel(const zem_map *z, v3 P, fx *u, fx *v)
   return f;
 }
 
-zb_i32 zem_q(const zem_map *z, int f, v3 P)
-{
-  v3 cam = rast_face_vec(f, v3_sub(P, z->c));
-  if (cam.z <= z->near / 2) return ZB_I32_MAX;      /* nearer than near */
-  return fx_muldiv(z->near, (zb_i32)1 << 30, cam.z);
-}
-
 /* ** Texel centre direction (face-axis component 1) of texel (i, j) of face
 ** f; a texel beyond the face's edge becomes the texel of the neighbouring
 ** face that the same direction falls in (splats and filters cross the
