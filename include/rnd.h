@@ -55,7 +55,6 @@ typedef struct rnd_ctx {
   fx *rgb;                /* w*h*3 linear radiance, internal units     */
   short *mat;             /* w*h material, -1: background              */
   zem_map *maps;          /* one per reflector (mesh.nrefl)            */
-  unsigned long *reflpix; /* camera pixels seeing each reflector       */
   rnd_mirror *mir;        /* mirror pixels                             */
   long nmir;
   rnd_stats st;

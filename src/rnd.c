@@ -383,7 +383,7 @@ int rnd_render(rnd_ctx *r, const scn_scene *s, const rnd_opts *o,
   r->s = s;
   r->o = *o;
   r->zq = 0; r->ztri = 0; r->rgb = 0; r->mat = 0;
-  r->maps = 0; r->reflpix = 0; r->mir = 0; r->nmir = 0;
+  r->maps = 0; r->mir = 0; r->nmir = 0;
   r->st.maps_built = 0; r->st.mirror_pixels = r->st.mirror_misses = 0;
   r->mesh.verts = 0; r->mesh.tris = 0; r->mesh.refl_prim = 0;
   for (i = 0; i < RND_P_NUM; i++) r->st.us[i] = 0;
@@ -470,8 +470,8 @@ void rnd_free(rnd_ctx *r)
 {
   int i;
   if (r->maps) for (i = 0; i < r->mesh.nrefl; i++) zem_free(&r->maps[i]);
-  plat_free(r->maps); plat_free(r->reflpix); plat_free(r->mir);
-  r->maps = 0; r->reflpix = 0; r->mir = 0;
+  plat_free(r->maps); plat_free(r->mir);
+  r->maps = 0; r->mir = 0;
   tess_free(&r->mesh);
   plat_free(r->zq); plat_free(r->ztri); plat_free(r->rgb); plat_free(r->mat);
   r->zq = 0; r->ztri = 0; r->rgb = 0; r->mat = 0;
