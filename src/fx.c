@@ -220,7 +220,11 @@ fx fx_dot3(fx a0, fx b0, fx a1, fx b1, fx a2, fx b2)
   A[0] = a0; A[1] = a1; A[2] = a2; B[0] = b0; B[1] = b1; B[2] = b2;
   for (i = 0; i < 3; i++) {
     zb_u32 c, nh;
+#if FX_ASM
+    __asm__("imull %3" : "=a"(l), "=d"(h) : "a"(A[i]), "rm"(B[i]) : "cc");
+#else
     fx_mul64(A[i], B[i], &h, &l);
+#endif
     L = (L + l) & U32_ALL;
     c = L < l ? 1U : 0U;
     nh = (H + h) & U32_ALL;

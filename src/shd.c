@@ -24,7 +24,8 @@ static const unsigned char bitlen8[256] = {
   8, 8, 8, 8, 8, 8, 8, 8, 8, 8, 8, 8, 8, 8, 8, 8,
 };
 
-unsigned shd_encode(zb_i32 q)
+/* ** (static so that the depth span inlines it) */
+static unsigned encode(zb_i32 q)
 {
   zb_u32 u;
   int e;
@@ -34,6 +35,11 @@ unsigned shd_encode(zb_i32 q)
     : u >> 8 ? 8 + bitlen8[u >> 8] : bitlen8[u];      /* bit length */
   if (e <= 12) return (unsigned)u;
   return (unsigned)(((zb_u32)(e - 11) << 11) | ((u >> (e - 12)) & 0x7FFU));
+}
+
+unsigned shd_encode(zb_i32 q)
+{
+  return encode(q);
 }
 
 zb_i32 shd_decode(unsigned code)
@@ -55,7 +61,7 @@ static void depth_span(const rast_poly *p, int y, int x0, int x1)
   int x;
   for (x = x0; x < x1; x++, q += x < x1 ? p->dq : 0) {
     if (q > shd_decode(row[x])) {
-      unsigned code = shd_encode(q);
+      unsigned code = encode(q);
       if (code > row[x]) { row[x] = (unsigned short)code; c->w++; }
     }
   }
