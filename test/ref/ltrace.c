@@ -197,11 +197,11 @@ static int usage(void) {
 }
 
 int main(int argc, char **argv) {
-  const char *out = "ltrace.pfm", *pre = NULL, *prev = NULL, *scene = NULL, *ext;
+  const char *out = "ltrace.pfm", *pre = NULL, *prev = NULL, *scene = NULL;
   int w = 0, h = 0, i, erode = 1;
   long N = 100000;
   double expo = -1, t0, t1, t2, R = -1;
-  char err[512], path[1024];
+  char err[512];
   rscene s; rimage im; rrender rr; pmap pm;
   memset(&rr, 0, sizeof rr); memset(&pm, 0, sizeof pm);
   rr.bounces = 1; rr.aa = 1; rr.refl = photon_refl; rr.ctx = &pm;
@@ -244,19 +244,8 @@ int main(int argc, char **argv) {
   fprintf(stderr, "ltrace: %s %dx%d: %ld photons (%ld stored) in %.3f s, render %.3f s\n",
           scene, w, h, N, pm.n, t1 - t0, t2 - t1);
   printf("photons=%ld stored=%ld k=%d trace_s=%.6f render_s=%.6f total_s=%.6f\n", N, pm.n, pm.k, t1 - t0, t2 - t1, t2 - t0);
-  if (!rimg_write(out, w, h, im.rgb, expo, err, sizeof err)) { fprintf(stderr, "ltrace: %s\n", err); return 1; }
-  ext = rimg_ext(out, "exr") ? "exr" : "pfm";
-  if (pre) {
-    const float *b[3] = {im.dir, im.refl, im.mask};
-    const char *nm[3] = {"direct", "refl", "mask"};
-    for (i = 0; i < 3; i++) {
-      snprintf(path, sizeof path, "%s_%s.%s", pre, nm[i], ext);
-      if (!rimg_write(path, w, h, b[i], 1, err, sizeof err)) { fprintf(stderr, "ltrace: %s\n", err); return 1; }
-    }
-  }
-  if (prev && !rimg_write_ppm(prev, w, h, im.rgb, expo, err, sizeof err)) {
-    fprintf(stderr, "ltrace: %s\n", err); return 1;
-  }
+  if (!rimg_write_set("ltrace", out, pre, prev, w, h, im.rgb, im.dir, im.refl,
+                      im.mask, expo)) return 1;
   free(pm.ph);
   rref_image_free(&im);
   rref_free(&s);

@@ -120,3 +120,30 @@ int rimg_read(const char *path, int *w, int *h, float **rgb, char *err, int n) {
   if (rimg_ext(path, "exr")) return rimg_read_exr(path, w, h, rgb, err, n);
   return rimg_read_pfm(path, w, h, rgb, err, n);
 }
+
+int rimg_write_set(const char *prog, const char *out, const char *pre,
+                   const char *prev, int w, int h, const float *rgb,
+                   const float *dir, const float *refl, const float *mask,
+                   double expo)
+{
+  char err[512], path[1024];
+  const float *b[3];
+  const char *nm[3] = {"direct", "refl", "mask"};
+  const char *ext = rimg_ext(out, "exr") ? "exr" : "pfm";
+  int i;
+  b[0] = dir; b[1] = refl; b[2] = mask;
+  if (!rimg_write(out, w, h, rgb, expo, err, sizeof err)) {
+    fprintf(stderr, "%s: %s\n", prog, err); return 0;
+  }
+  if (pre)
+    for (i = 0; i < 3; i++) {
+      snprintf(path, sizeof path, "%s_%s.%s", pre, nm[i], ext);
+      if (!rimg_write(path, w, h, b[i], 1, err, sizeof err)) {
+        fprintf(stderr, "%s: %s\n", prog, err); return 0;
+      }
+    }
+  if (prev && !rimg_write_ppm(prev, w, h, rgb, expo, err, sizeof err)) {
+    fprintf(stderr, "%s: %s\n", prog, err); return 0;
+  }
+  return 1;
+}

@@ -16,6 +16,14 @@ int rimg_write_pfm(const char *path, int w, int h, const float *rgb, char *err, 
 int rimg_read_pfm(const char *path, int *w, int *h, float **rgb, char *err, int n);
 int rimg_write_ppm(const char *path, int w, int h, const float *rgb, double exposure,
                    char *err, int n);
+/* The outputs of zref and ltrace: the image OUT (PFM or EXR by extension),
+** with PRE (if not NULL) PRE_direct/_refl/_mask in the same format, and
+** with PREV (if not NULL) an sRGB PPM preview at exposure EXPO.  Failures
+** are reported on stderr as "PROG: message"; 1 when all were written. */
+int rimg_write_set(const char *prog, const char *out, const char *pre,
+                   const char *prev, int w, int h, const float *rgb,
+                   const float *dir, const float *refl, const float *mask,
+                   double expo);
 /* OpenEXR (test/harness/hexr.c); without HAVE_EXR they fail with a message. */
 int rimg_write_exr(const char *path, int w, int h, const float *rgb, char *err, int n);
 int rimg_read_exr(const char *path, int *w, int *h, float **rgb, char *err, int n);

@@ -43,10 +43,10 @@ static int usage(void) {
 }
 
 int main(int argc, char **argv) {
-  const char *out = "zref.pfm", *pre = NULL, *prev = NULL, *scene = NULL, *ext;
+  const char *out = "zref.pfm", *pre = NULL, *prev = NULL, *scene = NULL;
   int w = 0, h = 0, i, erode = 1;
   double expo = -1, t0, t1;
-  char err[512], path[1024];
+  char err[512];
   rscene s; rimage im; ropts ro = {8, 16}; rrender rr;
   memset(&rr, 0, sizeof rr);
   rr.bounces = 1; rr.aa = 1; rr.refl = rref_refl_exact; rr.ctx = &ro;
@@ -74,19 +74,8 @@ int main(int argc, char **argv) {
   t1 = now();
   rref_masks(&im, erode);
   fprintf(stderr, "zref: %s %dx%d in %.3f s\n", scene, w, h, t1 - t0);
-  if (!rimg_write(out, w, h, im.rgb, expo, err, sizeof err)) { fprintf(stderr, "zref: %s\n", err); return 1; }
-  ext = rimg_ext(out, "exr") ? "exr" : "pfm";
-  if (pre) {
-    const float *b[3] = {im.dir, im.refl, im.mask};
-    const char *nm[3] = {"direct", "refl", "mask"};
-    for (i = 0; i < 3; i++) {
-      snprintf(path, sizeof path, "%s_%s.%s", pre, nm[i], ext);
-      if (!rimg_write(path, w, h, b[i], 1, err, sizeof err)) { fprintf(stderr, "zref: %s\n", err); return 1; }
-    }
-  }
-  if (prev && !rimg_write_ppm(prev, w, h, im.rgb, expo, err, sizeof err)) {
-    fprintf(stderr, "zref: %s\n", err); return 1;
-  }
+  if (!rimg_write_set("zref", out, pre, prev, w, h, im.rgb, im.dir, im.refl,
+                      im.mask, expo)) return 1;
   rref_image_free(&im);
   rref_free(&s);
   return 0;
