@@ -5,7 +5,7 @@
 # other engine modules are still in progress.
 
 FIX_OBJ  = $(B)/fx.o $(B)/vec.o $(B)/fmt.o $(B)/plat_std.o
-FIX_HDR  = include/zb_conf.h include/fx.h include/vec.h include/fmt.h include/plat.h
+FIX_HDR  = test/tgroup.h include/zb_conf.h include/fx.h include/vec.h include/fmt.h include/plat.h
 
 TEST_PROGS   += $(B)/test_fix $(B)/test_fix_c $(B)/test_fmt
 TEST_SCRIPTS += test/ubsan.sh

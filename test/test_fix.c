@@ -17,6 +17,7 @@
 
 #include "fx.h"
 #include "vec.h"
+#include "tgroup.h"
 
 #ifndef M_PI
 #define M_PI 3.14159265358979323846
@@ -24,42 +25,10 @@
 
 /* ------------------------------------------------------------ harness */
 
-static int npass, nfail;
 
-typedef struct grp {
-  const char *name;
-  long checks, fails;
-  char msg[400];
-} grp;
 
-static void g_begin(grp *g, const char *name)
-{
-  g->name = name;
-  g->checks = g->fails = 0;
-  g->msg[0] = 0;
-}
 
-static void g_fail(grp *g, const char *f, ...)
-{
-  if (g->fails++ == 0) {
-    va_list ap;
-    va_start(ap, f);
-    vsnprintf(g->msg, sizeof g->msg, f, ap);
-    va_end(ap);
-  }
-}
 
-static void g_end(grp *g)
-{
-  if (g->fails == 0) {
-    printf("%s (%ld checks)... ok\n", g->name, g->checks);
-    npass++;
-  } else {
-    printf("%s... FAILED: %s (%ld of %ld checks failed)\n", g->name, g->msg,
-           g->fails, g->checks);
-    nfail++;
-  }
-}
 
 /* One check of a 32-bit result and the overflow count it added. */
 static void g_chk(grp *g, const char *call, int64_t e, int eov, int64_t r,

@@ -18,31 +18,11 @@
 #include "fmt.h"
 #include "fx.h"
 #include "plat.h"
+#include "tgroup.h"
 
-static int npass, nfail;
 
-typedef struct grp {
-  const char *name;
-  long checks, fails;
-  char msg[600];
-} grp;
 
-static void g_begin(grp *g, const char *name)
-{
-  g->name = name;
-  g->checks = g->fails = 0;
-  g->msg[0] = 0;
-}
 
-static void g_fail(grp *g, const char *f, ...)
-{
-  if (g->fails++ == 0) {
-    va_list ap;
-    va_start(ap, f);
-    vsnprintf(g->msg, sizeof g->msg, f, ap);
-    va_end(ap);
-  }
-}
 
 static void g_ok(grp *g, int ok, const char *what)
 {
@@ -50,17 +30,6 @@ static void g_ok(grp *g, int ok, const char *what)
   if (!ok) g_fail(g, "%s", what);
 }
 
-static void g_end(grp *g)
-{
-  if (g->fails == 0) {
-    printf("%s (%ld checks)... ok\n", g->name, g->checks);
-    npass++;
-  } else {
-    printf("%s... FAILED: %s (%ld of %ld checks failed)\n", g->name, g->msg,
-           g->fails, g->checks);
-    nfail++;
-  }
-}
 
 static void g_str(grp *g, const char *what, const char *exp, int elen,
                   const char *got, int glen)
