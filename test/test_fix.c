@@ -25,11 +25,6 @@
 
 /* ------------------------------------------------------------ harness */
 
-
-
-
-
-
 /* One check of a 32-bit result and the overflow count it added. */
 static void g_chk(grp *g, const char *call, int64_t e, int eov, int64_t r,
                   unsigned long dov)
