@@ -218,24 +218,26 @@ int fmt_str(char *buf, int n, const char *f, ...)
   return r;
 }
 
-/* ** Formatted line to the error stream (truncated at FMT_LINE - 1). */
-void fmt_err(const char *f, ...)
+/* ** A formatted line (truncated at FMT_LINE - 1) to a console stream. */
+static void fmt_line(void (*put)(const char *), const char *f, va_list ap)
 {
   char line[FMT_LINE];
-  va_list ap;
-  va_start(ap, f);
   fmt_vstr(line, (int)sizeof line, f, ap);
-  va_end(ap);
-  plat_err(line);
+  put(line);
 }
 
-/* ** Formatted text to standard output (truncated at FMT_LINE - 1). */
-void fmt_out(const char *f, ...)
+void fmt_err(const char *f, ...)
 {
-  char line[FMT_LINE];
   va_list ap;
   va_start(ap, f);
-  fmt_vstr(line, (int)sizeof line, f, ap);
+  fmt_line(plat_err, f, ap);
   va_end(ap);
-  plat_out(line);
+}
+
+void fmt_out(const char *f, ...)
+{
+  va_list ap;
+  va_start(ap, f);
+  fmt_line(plat_out, f, ap);
+  va_end(ap);
 }
