@@ -219,11 +219,11 @@ int fmt_str(char *buf, int n, const char *f, ...)
 }
 
 /* ** A formatted line (truncated at FMT_LINE - 1) to a console stream. */
-static void fmt_line(void (*put)(const char *), const char *f, va_list ap)
+static void fmt_line(void (*sink)(const char *), const char *f, va_list ap)
 {
   char line[FMT_LINE];
   fmt_vstr(line, (int)sizeof line, f, ap);
-  put(line);
+  sink(line);
 }
 
 void fmt_err(const char *f, ...)
