@@ -21,10 +21,13 @@ enum {                          /* effect bits of 'effects' / --effects */
   SCN_FX_HIGHLIGHTS = 8, SCN_FX_ALL = 15
 };
 
+/* Shine at or above this: no Phong highlight (NFF's convention). */
+#define SCN_NO_SHINE FX_INT(10000)
+
 typedef struct scn_mat {
   fx kd[3];            /* diffuse albedo Kd*(r,g,b), 16.16 in [0,1]        */
   fx ks;               /* mirror reflectance, 16.16 in [0,1]; > 0: mirror */
-  fx shine;            /* Phong exponent (16.16); >= 10000: no highlight   */
+  fx shine;            /* Phong exponent (16.16); >= SCN_NO_SHINE: none   */
   fx col[3];           /* the raw colour (r,g,b) of the 'f' statement      */
   int line;            /* source line of its 'f'                          */
 } scn_mat;

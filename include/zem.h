@@ -25,6 +25,10 @@
 
 #define ZEM_CHUNK_LOG2 12                 /* entries per pool chunk: 4096 */
 #define ZEM_MAX_CHUNKS 4096
+/* A reflected ray ignores hits nearer than this to its start point: the
+** start lies on the mirror to within rounding (about 2^-16), and its own
+** mirror is not in the map; 2^-10 is that with a wide margin. */
+#define ZEM_TMIN (FX_ONE / 1024)
 
 typedef struct zem_entry {
   zb_i32 q;                /* 2.30 reciprocal depth                    */

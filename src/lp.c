@@ -102,16 +102,17 @@ static void deposit(lp_ctx *c, const rast_poly *p, int x, int y)
     zem_acc_add(&z->flux_in[ch], in);
     val[ch] = fx_mul(mt->ks, in);
   }
+  /* grazing: 1/cos stays below 2^12 (the curvature term is capped anyway) */
   cosi = clampf(cosi, FX_ONE / 4096, FX_ONE);
   r = v3_unit(v3_add(iv, v3_scale(nrm, 2 * cosi)));
-  tri = zem_trace(z, m, W, r, FX_ONE / 1024, &th);
+  tri = zem_trace(z, m, W, r, ZEM_TMIN, &th);
   if (z->oom) { c->oom = 1; return; }
   if (tri < 0) { z->lost++; return; }
   H = v3_add(W, v3_scale(r, th));
   tess_interp(m, &m->tris[tri], H, 1, &mh, 0);
   /* wavefront: tangent frame s across the plane of incidence, t = s x n */
   s = v3_cross(iv, nrm);
-  if (v3_maxabs(s) < FX_ONE / 256) {
+  if (v3_maxabs(s) < FX_ONE / 256) {   /* normal incidence: any tangent */
     v3 a = v3_make(0, FX_ONE, 0);
     if (fx_abs(nrm.x) < FX_HALF) a = v3_make(FX_ONE, 0, 0);
     s = v3_cross(a, nrm);
@@ -144,6 +145,8 @@ static void deposit(lp_ctx *c, const rast_poly *p, int x, int y)
     e3[0] = v3_add(v3_scale(tr, capmul(aa, M11)), v3_scale(s, capmul(aa, M12)));
     e3[1] = v3_add(v3_scale(tr, capmul(aa, M12)), v3_scale(s, capmul(aa, M22)));
     rm = v3_dot(r, mh);
+    /* a beam meeting its receiver at grazing incidence: the projection
+    ** stretches it at most 64 times (the texel bound clamps it later) */
     if (fx_abs(rm) < FX_ONE / 64) rm = rm < 0 ? -FX_ONE / 64 : FX_ONE / 64;
     dH = v3_sub(H, z->c);
     fh = zem_texel(z, H, &u, &v);
@@ -169,7 +172,7 @@ static void deposit(lp_ctx *c, const rast_poly *p, int x, int y)
     sc2 = Cxx > Cyy ? Cxx : Cyy;
     Cxx = fx_div(Cxx, sc2); Cyy = fx_div(Cyy, sc2); Cxy = fx_div(Cxy, sc2);
     det = fx_mul(Cxx, Cyy) - fx_mul(Cxy, Cxy);
-    if (det < FX_ONE / 4096) det = FX_ONE / 4096;
+    if (det < FX_ONE / 4096) det = FX_ONE / 4096;   /* scaled C: det > 0 */
     det = fx_mul(det, sc2);
     Cxx = fx_div(Cxx, det); Cyy = fx_div(Cyy, det); Cxy = fx_div(Cxy, det);
     i0 = (int)fx_floor(u - hx); i1 = (int)fx_floor(u + hx);

@@ -122,13 +122,13 @@ static void light_pixels(rnd_ctx *r, const scn_light *L, shd_cube *sc,
       if (r->ztri[o] < 0) continue;
       mt = &r->s->mats[r->mesh.tris[r->ztri[o]].mat];
       /* the view direction only where a highlight can be */
-      pix_geom(r, sx, sy, x, y, &g, hl && mt->ks > 0 && mt->shine < FX_INT(10000));
+      pix_geom(r, sx, sy, x, y, &g, hl && mt->ks > 0 && mt->shine < SCN_NO_SHINE);
       e = direct(r, L, sc, g.P, g.n, &l, &d, &cosi);
       if (e == 0) continue;
       for (c = 0; c < 3; c++)
         r->rgb[o * 3 + c] = fx_add(r->rgb[o * 3 + c],
             fx_mul(fx_mul(mt->kd[c], INV_PI), fx_mul(L->I[c], e)));
-      if (hl && mt->ks > 0 && mt->shine < FX_INT(10000)) {
+      if (hl && mt->ks > 0 && mt->shine < SCN_NO_SHINE) {
         v3 rr = v3_sub(v3_scale(g.n, 2 * cosi), v3_scale(l, fx_recip(d)));
         fx cr = v3_dot(rr, g.v), sp;
         if (cr > 0) {
@@ -183,7 +183,7 @@ static int trace_mirrors(rnd_ctx *r, const fx *sx, const fx *sy)
       mp->ks = r->s->mats[t->mat].ks;
       mp->E[0] = mp->E[1] = mp->E[2] = 0;
       rv = v3_unit(v3_sub(v3_scale(g.n, 2 * v3_dot(g.n, g.v)), g.v));
-      mp->tri = zem_trace(&r->maps[t->refl], &r->mesh, g.P, rv, FX_ONE / 1024, &th);
+      mp->tri = zem_trace(&r->maps[t->refl], &r->mesh, g.P, rv, ZEM_TMIN, &th);
       if (r->maps[t->refl].oom) return 0;
       r->st.mirror_pixels++;
       if (mp->tri < 0) { r->st.mirror_misses++; continue; }
@@ -369,7 +369,7 @@ static void dump_maps(rnd_ctx *r)
 static fx shadow_near(const rnd_ctx *r)
 {
   (void)r;
-  return FX_ONE / 64;
+  return FX_ONE / 64;     /* 1/2048 of the canonical box: q keeps >= 2^-13 */
 }
 
 int rnd_render(rnd_ctx *r, const scn_scene *s, const rnd_opts *o,

@@ -434,7 +434,7 @@ int zem_trace(zem_map *z, const tess_mesh *m, v3 W, v3 r, fx tmin, fx *tout)
     fx p0x, p0y, dx, dy, mex = MU_MAX, mend, D, dmu, mu, X, Y, ddX, ddY;
     zb_i32 q0, q, dq, tol, tdq;
     int ends = 0, jump = 0;
-    if (v3_maxabs(p) > FX_INT(256) || pc.z <= 0) break;
+    if (v3_maxabs(p) > FX_INT(256) || pc.z <= 0) break;   /* far outside the box */
     /* faces are built when a ray first enters them: a face no reflected
     ** ray reaches costs nothing */
     if (!z->head[f] && !zem_build(z, m, 1 << f)) { z->oom = 1; break; }
@@ -443,7 +443,10 @@ int zem_trace(zem_map *z, const tess_mesh *m, v3 W, v3 r, fx tmin, fx *tout)
     p0y = fx_div(pc.y, pc.z);
     dx = rc.x - fx_mul(rc.z, p0x);
     dy = rc.y - fx_mul(rc.z, p0y);
-    mend = rc.z > FX_ONE / 16384 ? fx_recip(rc.z) : FX_INT(16384);
+    /* the line reaches the ray's own direction at mu = 1/rz; a direction
+    ** (almost) parallel to the face never does (2 MU_MAX: beyond any exit,
+    ** so the ray goes on to the next face) */
+    mend = rc.z > FX_ONE / 16384 ? fx_recip(rc.z) : 2 * MU_MAX;
     if (dx > 0) { fx e = cdiv(FX_ONE - p0x, dx); if (e < mex) mex = e; }
     if (dx < 0) { fx e = cdiv(-FX_ONE - p0x, dx); if (e < mex) mex = e; }
     if (dy > 0) { fx e = cdiv(FX_ONE - p0y, dy); if (e < mex) mex = e; }
