@@ -758,9 +758,11 @@ static void test_alloc(void)
 /* ---- command-line parsers ---- */
 static void test_cli(void)
 {
-  scn_quality q = { 1, 2, 3, 1, 1, 1, 1 };
+  scn_quality q = { 1, 2, 3, 1, 1, 1, 1, 1 };
   char err[128];
   check("scn_set_quality shadow=1024", scn_set_quality(&q, "shadow=1024", err, sizeof err) && q.shadow == 1024, "%s", err);
+  check("scn_set_quality lpstep=4", scn_set_quality(&q, "lpstep=4", err, sizeof err) && q.lpstep == 4, "%s", err);
+  check("scn_set_quality lpstep=0 is out of range", !scn_set_quality(&q, "lpstep=0", err, sizeof err), "accepted");
   check("scn_set_quality curv=off palette=ramps dither=0 filter=3 zem=16 tess=8",
         scn_set_quality(&q, "curv=off", err, sizeof err) && scn_set_quality(&q, "palette=ramps", err, sizeof err) &&
         scn_set_quality(&q, "dither=0", err, sizeof err) && scn_set_quality(&q, "filter=3", err, sizeof err) &&
