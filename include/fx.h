@@ -35,10 +35,7 @@ void fx_mul64(zb_i32 a, zb_i32 b, zb_u32 *hi, zb_u32 *lo);
 /* Unsigned <-> signed conversion without implementation-defined behaviour. */
 zb_i32 fx_s32(zb_u32 u);
 
-fx fx_mul(fx a, fx b);          /* floor(a*b/2^16), saturating           */
 fx fx_div(fx a, fx b);          /* trunc(a*2^16/b), saturating; b=0: by sign */
-fx fx_add(fx a, fx b);          /* saturating a+b                         */
-fx fx_sub(fx a, fx b);          /* saturating a-b                         */
 fx fx_sqrt(fx a);               /* floor(sqrt(a)) in 16.16; a<0: 0 + flag */
 fx fx_recip(fx a);              /* fx_div(FX_ONE, a)                       */
 /* trunc(a*b / (c 2^12)), clamped to +-2^30 without counting: projected
@@ -49,10 +46,63 @@ zb_u32 fx_isqrt64(zb_u32 hi, zb_u32 lo);  /* floor(sqrt(hi:lo)), hi < 2^30 */
 zb_i32 fx_mulshift(zb_i32 a, zb_i32 b, int s); /* floor(a*b/2^s), 0<=s<=62, sat. */
 zb_i32 fx_muldiv(zb_i32 a, zb_i32 b, zb_i32 c); /* trunc(a*b/c), 64-bit middle, sat. */
 zb_i32 fx_floordiv(zb_i32 a, zb_i32 b); /* floor(a/b), b != 0 */
-zb_i32 fx_floor(fx a);          /* floor(a) as an integer                 */
 zb_i32 fx_round(fx a);          /* nearest integer, halves up             */
 zb_i32 fx_sar(zb_i32 a, int s); /* floor(a / 2^s), 0 <= s <= 31           */
+fx fx_sat(int neg);             /* counts one overflow: FX_MIN if neg, else FX_MAX */
+
+/* The hot five: floor(a*b/2^16), a+b, a-b, |a| (all saturating) and
+** floor(a).  FX_INLINE (x86 GCC and clang with ZB_USE_ASM): defined here,
+** inlined where they are used (the 486 pays ~10 instructions a call for
+** what is one IMUL or ADD); otherwise ordinary functions in fx.c (the
+** portable C).  test/test_fix proves both give the same bits. */
+#if ZB_USE_ASM && defined(__GNUC__) && (defined(__i386__) || defined(__x86_64__))
+#define FX_INLINE 1
+#else
+#define FX_INLINE 0
+#endif
+
+#if FX_INLINE
+static __inline__ fx fx_mul(fx a, fx b)
+{
+  zb_i32 r, hi;
+  /* IMUL, SHRD: r is bits 16..47 of the product; it is the floor when
+  ** the high word is in [-2^15, 2^15) */
+  __asm__("imull %3\n\tshrdl $16, %%edx, %%eax"
+          : "=a"(r), "=d"(hi) : "a"(a), "rm"(b) : "cc");
+  if (hi < -0x8000L || hi > 0x7FFFL) return fx_sat(hi < 0);
+  return r;
+}
+
+static __inline__ fx fx_add(fx a, fx b)
+{
+  if (b >= 0 ? a > FX_MAX - b : a < FX_MIN - b) return fx_sat(b < 0);
+  return a + b;
+}
+
+static __inline__ fx fx_sub(fx a, fx b)
+{
+  if (b >= 0 ? a < FX_MIN + b : a > FX_MAX + b) return fx_sat(b >= 0);
+  return a - b;
+}
+
+static __inline__ fx fx_abs(fx a)
+{
+  if (a == FX_MIN) return fx_sat(0);
+  return a < 0 ? -a : a;
+}
+
+static __inline__ zb_i32 fx_floor(fx a)
+{
+  if (a >= 0) return (zb_i32)((zb_u32)a >> FX_SHIFT);
+  return -(zb_i32)(((zb_u32)(-(a + 1))) >> FX_SHIFT) - 1;
+}
+#else
+fx fx_mul(fx a, fx b);          /* floor(a*b/2^16), saturating           */
+fx fx_add(fx a, fx b);          /* saturating a+b                         */
+fx fx_sub(fx a, fx b);          /* saturating a-b                         */
 fx fx_abs(fx a);                /* |a|, FX_MIN saturates                  */
+zb_i32 fx_floor(fx a);          /* floor(a) as an integer                 */
+#endif
 
 /* Trigonometry on binary angles: a full turn is 65536 (so wrap is a mask). */
 fx fx_sin(zb_u32 ang);

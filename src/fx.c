@@ -29,17 +29,13 @@ static zb_u32 mag(zb_i32 a)
   return a < 0 ? (zb_u32)0 - (zb_u32)a : (zb_u32)a;
 }
 
-static zb_i32 sat(int neg)
+fx fx_sat(int neg)
 {
   fx_overflows++;
   return neg ? ZB_I32_MIN : ZB_I32_MAX;
 }
 
-#if ZB_USE_ASM && defined(__GNUC__) && (defined(__i386__) || defined(__x86_64__))
-#define FX_ASM 1
-#else
-#define FX_ASM 0
-#endif
+#define FX_ASM FX_INLINE      /* MUL and DIV inside fx.c on the same builds */
 
 /* ** Unsigned 32x32 -> 64 product.  Portable: four 16x16 partial products;
 ** with ZB_USE_ASM on x86 GCC: one MUL (bit-identical, test/test_fix). */
@@ -90,23 +86,18 @@ static zb_i32 shr64(zb_u32 hi, zb_u32 lo, int s)
     rlo = s == 32 ? hi : ((hi >> (s - 32)) | (fill << (64 - s))) & U32_ALL;
     rhi = fill;
   }
-  if (rhi != ((rlo & U32_TOP) ? U32_ALL : 0)) return sat(neg);
+  if (rhi != ((rlo & U32_TOP) ? U32_ALL : 0)) return fx_sat(neg);
   return fx_s32(rlo);
 }
 
+#if !FX_INLINE
 fx fx_mul(fx a, fx b)
 {
   zb_u32 hi, lo;
-#if FX_ASM
-  /* IMUL: floor(P / 2^16) fits iff the high word is in [-2^15, 2^15) */
-  __asm__("imull %3" : "=a"(lo), "=d"(hi) : "a"(a), "rm"(b) : "cc");
-  if (((hi + 0x8000U) & U32_ALL) > 0xFFFFU) return sat((hi & U32_TOP) != 0);
-  return fx_s32(((hi << 16) | (lo >> 16)) & U32_ALL);
-#else
   fx_mul64(a, b, &hi, &lo);
   return shr64(hi, lo, FX_SHIFT);
-#endif
 }
+#endif
 
 zb_i32 fx_mulshift(zb_i32 a, zb_i32 b, int s)
 {
@@ -140,10 +131,10 @@ static zb_u32 udiv64(zb_u32 hi, zb_u32 lo, zb_u32 d, int *ok)
 static zb_i32 signq(zb_u32 q, int neg)
 {
   if (neg) {
-    if (q > U32_TOP) return sat(1);
+    if (q > U32_TOP) return fx_sat(1);
     return fx_s32((zb_u32)0 - q);
   }
-  if (q > (zb_u32)ZB_I32_MAX) return sat(0);
+  if (q > (zb_u32)ZB_I32_MAX) return fx_sat(0);
   return (zb_i32)q;
 }
 
@@ -153,11 +144,11 @@ fx fx_div(fx a, fx b)
   int neg = (a < 0) != (b < 0);
   if (b == 0) {
     if (a == 0) { fx_overflows++; return 0; }
-    return sat(a < 0);
+    return fx_sat(a < 0);
   }
   qi = ua / ub;
   r = ua % ub;
-  if (qi > 0x8000U) return sat(neg);
+  if (qi > 0x8000U) return fx_sat(neg);
   q = qi << 16;
   if (ub <= 0xFFFFU) {
     q |= (r << 16) / ub;                 /* r < ub <= 0xFFFF: no wrap */
@@ -180,11 +171,11 @@ zb_i32 fx_muldiv(zb_i32 a, zb_i32 b, zb_i32 c)
 {
   zb_u32 hi, lo, q;
   int ok = 1, neg = ((a < 0) != (b < 0)) != (c < 0);
-  if (c == 0) return sat(neg);
+  if (c == 0) return fx_sat(neg);
   umul64(mag(a), mag(b), &hi, &lo);
   if (a == 0 || b == 0) return 0;
   q = udiv64(hi, lo, mag(c), &ok);
-  if (!ok) return sat(neg);
+  if (!ok) return fx_sat(neg);
   return signq(q, neg);
 }
 
@@ -235,7 +226,7 @@ fx fx_dot3(fx a0, fx b0, fx a1, fx b1, fx a2, fx b2)
   /* value = top*2^64 + H*2^32 + L; floor / 2^16 fits iff top:H is the
   ** sign extension of bit 47 */
   if (top == 0 ? H >= 0x8000U : (top != -1 || H < (zb_u32)0xFFFF8000UL))
-    return sat(top < 0);
+    return fx_sat(top < 0);
   return fx_s32(((H << 16) | (L >> 16)) & U32_ALL);
 }
 
@@ -257,11 +248,12 @@ fx fx_recip(fx a)
   return fx_div(FX_ONE, a);
 }
 
+#if !FX_INLINE
 fx fx_add(fx a, fx b)
 {
   zb_u32 s = ((zb_u32)a + (zb_u32)b) & U32_ALL;
   zb_i32 r = fx_s32(s);
-  if ((a < 0) == (b < 0) && (r < 0) != (a < 0)) return sat(a < 0);
+  if ((a < 0) == (b < 0) && (r < 0) != (a < 0)) return fx_sat(a < 0);
   return r;
 }
 
@@ -269,15 +261,16 @@ fx fx_sub(fx a, fx b)
 {
   zb_u32 s = ((zb_u32)a - (zb_u32)b) & U32_ALL;
   zb_i32 r = fx_s32(s);
-  if ((a < 0) != (b < 0) && (r < 0) != (a < 0)) return sat(a < 0);
+  if ((a < 0) != (b < 0) && (r < 0) != (a < 0)) return fx_sat(a < 0);
   return r;
 }
 
 fx fx_abs(fx a)
 {
-  if (a == FX_MIN) return sat(0);
+  if (a == FX_MIN) return fx_sat(0);
   return a < 0 ? -a : a;
 }
+#endif
 
 zb_i32 fx_sar(zb_i32 a, int s)
 {
@@ -289,17 +282,19 @@ zb_i32 fx_floordiv(zb_i32 a, zb_i32 b)
 {
   zb_u32 ua = mag(a), ub = mag(b), q, r;
   int neg = (a < 0) != (b < 0);
-  if (b == 0) return sat(a < 0);
+  if (b == 0) return fx_sat(a < 0);
   q = ua / ub;
   r = ua % ub;
   if (neg && r != 0) q++;
   return signq(q, neg);
 }
 
+#if !FX_INLINE
 zb_i32 fx_floor(fx a)
 {
   return fx_sar(a, FX_SHIFT);
 }
+#endif
 
 zb_i32 fx_round(fx a)
 {

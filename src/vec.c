@@ -57,6 +57,7 @@ static void acc_zero(v3_acc *s)
   s->hi = s->lo = 0;
 }
 
+#if !FX_INLINE
 v3 v3_make(fx x, fx y, fx z)
 {
   v3 r;
@@ -89,6 +90,12 @@ v3 v3_neg(v3 a)
 
 /* ** floor((ax*bx + ay*by + az*bz) / 2^16), the sum formed exactly. */
 fx v3_dot(v3 a, v3 b)
+{
+  return fx_dot3(a.x, b.x, a.y, b.y, a.z, b.z);
+}
+#endif
+
+fx v3_dot_exact(v3 a, v3 b)
 {
   return fx_dot3(a.x, b.x, a.y, b.y, a.z, b.z);
 }

@@ -13,14 +13,16 @@ TEST_SCRIPTS += test/ubsan.sh
 $(B)/test_fix: test/test_fix.c $(FIX_OBJ) $(FIX_HDR)
 	$(CC) $(TCFLAGS) -o $@ test/test_fix.c $(FIX_OBJ) -lm
 
-# The same tests against the portable C core (ZB_USE_ASM=0): both paths of
-# fx.c must give the same bits.
-$(B)/portable/fx.o: src/fx.c $(FIX_HDR)
+# The same tests against the portable C core (ZB_USE_ASM=0: no MUL/DIV in
+# fx.c, and fx.h's and vec.h's hot functions out of line in fx.c and
+# vec.c): both paths must give the same bits.
+$(B)/portable/%.o: src/%.c $(FIX_HDR)
 	@mkdir -p $(dir $@)
 	$(CC) $(ALL_CFLAGS) -DZB_USE_ASM=0 -c -o $@ $<
 
-$(B)/test_fix_c: test/test_fix.c $(B)/portable/fx.o $(B)/vec.o $(B)/fmt.o $(B)/plat_std.o $(FIX_HDR)
-	$(CC) $(TCFLAGS) -o $@ test/test_fix.c $(B)/portable/fx.o $(B)/vec.o $(B)/fmt.o $(B)/plat_std.o -lm
+FIX_C_OBJ = $(B)/portable/fx.o $(B)/portable/vec.o $(B)/portable/fmt.o $(B)/plat_std.o
+$(B)/test_fix_c: test/test_fix.c $(FIX_C_OBJ) $(FIX_HDR)
+	$(CC) $(TCFLAGS) -DZB_USE_ASM=0 -o $@ test/test_fix.c $(FIX_C_OBJ) -lm
 
 $(B)/test_fmt: test/test_fmt.c $(FIX_OBJ) $(FIX_HDR)
 	$(CC) $(TCFLAGS) -o $@ test/test_fmt.c $(FIX_OBJ) -lm
