@@ -16,12 +16,21 @@
 enum { RND_P_TESS, RND_P_ZEM, RND_P_SHADOW, RND_P_LIGHT, RND_P_VIS,
        RND_P_SHADE, RND_P_NUM };
 
+struct rnd_ctx;
+
 typedef struct rnd_opts {
   int w, h;               /* image size                                  */
   scn_quality q;          /* quality knobs in force                      */
   int effects;            /* SCN_FX_* in force                           */
   int progress;           /* 1: progress line on the console             */
   const char *dump;       /* non-NULL: write every buffer as PREFIX-*.pcx  */
+  /* non-NULL: shown the picture so far (r->rgb, r->mat) as it renders:
+  ** after the visibility pass, every eighth of the rows while a light is
+  ** shaded, after each light and after the reflected light (DOS /v).
+  ** Returns 1 if it showed it.  Its time is left out of the pass times
+  ** (st.us_preview). */
+  int (*preview)(void *ctx, const struct rnd_ctx *r);
+  void *preview_ctx;
 } rnd_opts;
 
 typedef struct rnd_stats {
@@ -34,6 +43,7 @@ typedef struct rnd_stats {
   int maps_built;                /* environment maps built               */
   unsigned long mirror_pixels, mirror_misses;
   unsigned long overflows;       /* fx_overflows at the end              */
+  unsigned long previews, us_preview;  /* pictures o.preview showed, time */
 } rnd_stats;
 
 typedef struct rnd_mirror {  /* a camera pixel that shows a reflection      */
@@ -54,12 +64,14 @@ typedef struct rnd_ctx {
   int *ztri;              /* w*h triangle seen, -1: background         */
   fx *rgb;                /* w*h*3 linear radiance, internal units     */
   short *mat;             /* w*h material, -1: background              */
+  v3 *nrm;                /* w*h unit normal seen, towards the eye     */
   zem_map *maps;          /* one per reflector (mesh.nrefl)            */
   rnd_mirror *mir;        /* mirror pixels                             */
   long nmir;
   rnd_stats st;
   unsigned long t_start;  /* plat_us() at the start (progress line)     */
   int shown;              /* the progress line was printed             */
+  unsigned long pv_lap;   /* preview time since the last pass lap, us  */
 } rnd_ctx;
 
 /* Renders s with options o into r (buffers allocated; rnd_free frees).

@@ -49,7 +49,10 @@ typedef struct zem_map {
   int finalized;           /* entries hold irradiance, not flux         */
   int oom;                 /* a face could not be built (out of memory) */
   zb_u32 *head[6];         /* n*n list heads per face, NULL: not built  */
-  zb_i32 *bmax[6];         /* per 8x8 block: largest q of its entries    */
+  zb_i32 *bmax[6];         /* per 8x8 block: largest q of its entries;  */
+                           /* then per block: 1 if an entry holds light  */
+                           /* (zem_finalize sets it; lookups skip dark  */
+                           /* blocks)                                    */
   zem_entry *chunk[ZEM_MAX_CHUNKS];
   zb_u32 nent;             /* entries in use (entry 0 is the null one)  */
   rast_view face[6];

@@ -23,8 +23,8 @@ static const char *const usage[] = {
 "  --dump PREFIX   write every buffer as a grey PCX: PREFIX-shadowL-F.pcx\n",
 "                  (depth), PREFIX-zemlistR-F.pcx (list length) and\n",
 "                  PREFIX-zemlightR-F.pcx (reflected light) per face F\n",
-"  --show, /v      show the picture on the screen (DOS: VGA mode 13h;\n",
-"                  any key returns to text mode)\n",
+"  --show, /v      show the picture on the screen as it renders, then the\n",
+"                  finished one (DOS: VGA mode 13h; a key returns to text)\n",
 "  --quiet         no warnings or progress\n",
 "  --help          this text\n",
   0
@@ -191,9 +191,30 @@ static void print_stats(const cli *c, const rnd_ctx *r, const pal_image *im,
       fmt_err("    flux %c: deposited / reaching the mirror = %F\n",
               "rgb"[k], zem_acc_ratio(&z->flux_dep[k], &z->flux_in[k]));
   }
+  if (st->previews)
+    fmt_err("  preview: %lu pictures shown as it rendered, %lu us (not in "
+            "the pass times)\n", st->previews, st->us_preview);
   fmt_err("  palette: %d colours\n", im->ncolors);
   fmt_err("  memory: peak %lu bytes\n", plat_peak());
   fmt_err("  overflows: %lu\n", st->overflows);
+}
+
+/* ** --show, /v: the picture as it renders (rnd_opts.preview), through the
+** fixed ramps palette (no fitting, no dither: fast); off for good when
+** there is no screen or no memory for it. */
+typedef struct show_ctx { pal_input *pin; int off; } show_ctx;
+
+static int show_preview(void *ctx, const rnd_ctx *r)
+{
+  show_ctx *v = (show_ctx *)ctx;
+  pal_image im;
+  if (v->off) return 0;
+  v->pin->rgb = r->rgb;
+  v->pin->mat = r->mat;
+  if (!pal_make(v->pin, PAL_RAMPS, 0, &im)) { v->off = 1; return 0; }
+  if (!plat_show(im.idx, im.w, im.h, &im.dac[0][0])) v->off = 1;
+  pal_free(&im);
+  return !v->off;
 }
 
 int main(int argc, char **argv)
@@ -208,6 +229,7 @@ int main(int argc, char **argv)
   int rc = parse_args(&c, argc, argv), i, kind;
   unsigned long t0, us_pal, us_write;
   fx (*matcol)[3] = 0;
+  show_ctx sv;
   if (rc) return rc == 1 ? 0 : rc;
   if (!c.out) c.out = default_out(c.scene, outbuf, (int)sizeof outbuf);
   if (c.fail_alloc) plat_fail_after(c.fail_alloc);
@@ -236,23 +258,27 @@ int main(int argc, char **argv)
   if (s.ntransparent && !c.quiet)
     fmt_err("zbem: warning: %d surfaces with T > 0: transmission is not "
             "simulated, treated as opaque\n", s.ntransparent);
-  fx_clear();
-  if (!rnd_render(&r, &s, &o, err, (int)sizeof err)) {
-    fmt_err("zbem: %s: %s\n", c.scene, err);
-    rnd_free(&r); scn_free(&s);
-    return 1;
-  }
-  t0 = plat_us();
   matcol = (fx (*)[3])plat_alloc((unsigned long)(s.nmats + 1) * sizeof *matcol);
-  if (!matcol) { fmt_err("zbem: out of memory\n"); rnd_free(&r); scn_free(&s); return 1; }
+  if (!matcol) { fmt_err("zbem: out of memory\n"); scn_free(&s); return 1; }
   for (i = 0; i < s.nmats; i++) {
     int k, grey = s.mats[i].kd[0] == 0 && s.mats[i].kd[1] == 0 && s.mats[i].kd[2] == 0;
     for (k = 0; k < 3; k++) matcol[i][k] = grey ? s.mats[i].ks : s.mats[i].kd[k];
   }
-  pin.w = o.w; pin.h = o.h; pin.rgb = r.rgb; pin.mat = r.mat;
+  pin.w = o.w; pin.h = o.h; pin.rgb = 0; pin.mat = 0;
   pin.matcol = (const fx (*)[3])matcol; pin.nmats = s.nmats;
   for (i = 0; i < 3; i++) pin.bgcol[i] = s.bg[i];
   pin.exposure = s.exposure; pin.rad_log2 = s.rad_log2;
+  sv.pin = &pin; sv.off = 0;
+  o.preview = c.show ? show_preview : 0;
+  o.preview_ctx = &sv;
+  fx_clear();
+  if (!rnd_render(&r, &s, &o, err, (int)sizeof err)) {
+    fmt_err("zbem: %s: %s\n", c.scene, err);
+    plat_free(matcol); rnd_free(&r); scn_free(&s);
+    return 1;
+  }
+  t0 = plat_us();
+  pin.rgb = r.rgb; pin.mat = r.mat;
   if (!pal_make(&pin, o.q.palette, o.q.dither, &im)) {
     fmt_err("zbem: out of memory\n");
     plat_free(matcol); rnd_free(&r); scn_free(&s);

@@ -16,6 +16,28 @@ static void *alloc_n(unsigned long n, unsigned long size)
   return plat_alloc(n * size);
 }
 
+/* ** Microseconds since *t0, less the previews shown meanwhile. */
+static unsigned long lap(rnd_ctx *r, unsigned long *t0)
+{
+  unsigned long t = plat_us(), d = (t - *t0) & 0xFFFFFFFFUL;
+  *t0 = t;
+  d = d > r->pv_lap ? d - r->pv_lap : 0;
+  r->pv_lap = 0;
+  return d;
+}
+
+/* ** The picture so far to o.preview, timed apart. */
+static void preview(rnd_ctx *r)
+{
+  unsigned long t;
+  if (!r->o.preview) return;
+  t = plat_us();
+  if (r->o.preview(r->o.preview_ctx, r)) r->st.previews++;
+  t = (plat_us() - t) & 0xFFFFFFFFUL;
+  r->pv_lap += t;
+  r->st.us_preview += t;
+}
+
 /* ** Camera visibility span: nearest q wins, the triangle id is kept;
 ** q starts exact at the span and steps by dq. */
 static void vis_span(const rast_poly *p, int y, int x0, int x1)
@@ -45,7 +67,7 @@ static int pass_vis(rnd_ctx *r)
   return 1;
 }
 
-/* Per-pixel geometry of the visible surface. */
+/* Per-pixel geometry of the visible surface (pix_geom). */
 typedef struct pix {
   const tess_tri *t;
   v3 P;                 /* world position                          */
@@ -53,19 +75,42 @@ typedef struct pix {
   v3 v;                 /* unit direction to the eye               */
 } pix;
 
-static void pix_geom(const rnd_ctx *r, const fx *sx, const fx *sy, int x,
+/* ** The eye ray dir through the centre of pixel (x, y) and its point P
+** on the visible surface. */
+static void pix_ray(const rnd_ctx *r, const v3 *col, const v3 *row, int x,
+                    int y, v3 *dir, v3 *P)
+{
+  const rast_view *c = &r->cam;
+  *dir = v3_add(row[y], col[x]);
+  *P = v3_add(c->eye, v3_scale(*dir, fx_muldiv(c->near, (zb_i32)1 << 30,
+                                               r->zq[(long)y * r->o.w + x])));
+}
+
+static void pix_geom(const rnd_ctx *r, const v3 *col, const v3 *row, int x,
                      int y, pix *g, int want_v)
 {
   long o = (long)y * r->o.w + x;
-  const rast_view *c = &r->cam;
-  v3 dir = v3_add(c->fwd, v3_add(v3_scale(c->right, sx[x]),
-                                  v3_scale(c->down, sy[y])));
-  fx z = fx_muldiv(c->near, (zb_i32)1 << 30, r->zq[o]);
+  v3 dir;
+  pix_ray(r, col, row, x, y, &dir, &g->P);
   g->t = &r->mesh.tris[r->ztri[o]];
-  g->P = v3_add(c->eye, v3_scale(dir, z));
-  tess_interp(&r->mesh, g->t, g->P, 1, &g->n, 0);
-  if (v3_dot(g->n, dir) > 0) g->n = v3_neg(g->n);    /* face the eye */
+  g->n = r->nrm[o];
   if (want_v) g->v = v3_unit(v3_neg(dir));
+}
+
+/* ** The interpolated normal of every visible pixel, turned towards the
+** eye, once (the light and gather passes read it). */
+static void pass_normals(rnd_ctx *r, const v3 *col, const v3 *row)
+{
+  int x, y;
+  for (y = 0; y < r->o.h; y++)
+    for (x = 0; x < r->o.w; x++) {
+      long o = (long)y * r->o.w + x;
+      v3 dir, P;
+      if (r->ztri[o] < 0) continue;
+      pix_ray(r, col, row, x, y, &dir, &P);
+      tess_interp(&r->mesh, &r->mesh.tris[r->ztri[o]], P, 1, &r->nrm[o], 0);
+      if (v3_dot(r->nrm[o], dir) > 0) r->nrm[o] = v3_neg(r->nrm[o]);
+    }
 }
 
 /* ** c^e for c in [0,1] and an integer exponent, by squaring. */
@@ -108,10 +153,11 @@ static fx direct(rnd_ctx *r, const scn_light *L, shd_cube *sc, v3 P,
 ** ks I/d^2 cos^shine(r, v) on mirror materials (not physical: not part
 ** of the accuracy figures). */
 static void light_pixels(rnd_ctx *r, const scn_light *L, shd_cube *sc,
-                         const fx *sx, const fx *sy)
+                         const v3 *col, const v3 *row)
 {
   int x, y, hl = (r->o.effects & SCN_FX_HIGHLIGHTS) != 0;
-  for (y = 0; y < r->o.h; y++)
+  for (y = 0; y < r->o.h; y++) {
+    if (y > 0 && y % ((r->o.h + 7) / 8) == 0) preview(r);
     for (x = 0; x < r->o.w; x++) {
       long o = (long)y * r->o.w + x;
       pix g;
@@ -122,7 +168,7 @@ static void light_pixels(rnd_ctx *r, const scn_light *L, shd_cube *sc,
       if (r->ztri[o] < 0) continue;
       mt = &r->s->mats[r->mesh.tris[r->ztri[o]].mat];
       /* the view direction only where a highlight can be */
-      pix_geom(r, sx, sy, x, y, &g, hl && mt->ks > 0 && mt->shine < SCN_NO_SHINE);
+      pix_geom(r, col, row, x, y, &g, hl && mt->ks > 0 && mt->shine < SCN_NO_SHINE);
       e = direct(r, L, sc, g.P, g.n, &l, &d, &cosi);
       if (e == 0) continue;
       for (c = 0; c < 3; c++)
@@ -139,6 +185,7 @@ static void light_pixels(rnd_ctx *r, const scn_light *L, shd_cube *sc,
         }
       }
     }
+  }
 }
 
 /* ** Direct light on what the mirror pixels show. */
@@ -158,7 +205,7 @@ static void light_mirrors(rnd_ctx *r, const scn_light *L, shd_cube *sc)
 
 /* ** Mirror pixels: reflect the eye ray and find what it hits in the
 ** mirror's own environment map. */
-static int trace_mirrors(rnd_ctx *r, const fx *sx, const fx *sy)
+static int trace_mirrors(rnd_ctx *r, const v3 *col, const v3 *row)
 {
   long np = (long)r->o.w * r->o.h, k, n = 0;
   int x, y;
@@ -177,7 +224,7 @@ static int trace_mirrors(rnd_ctx *r, const fx *sx, const fx *sy)
       fx th;
       if (r->ztri[o] < 0 || r->mesh.tris[r->ztri[o]].refl < 0) continue;
       t = &r->mesh.tris[r->ztri[o]];
-      pix_geom(r, sx, sy, x, y, &g, 1);
+      pix_geom(r, col, row, x, y, &g, 1);
       mp = &r->mir[r->nmir++];
       mp->o = o;
       mp->ks = r->s->mats[t->mat].ks;
@@ -196,7 +243,7 @@ static int trace_mirrors(rnd_ctx *r, const fx *sx, const fx *sy)
 
 /* ** Reflected light of every map on the diffuse pixels and on what the
 ** mirror pixels show; then the mirror pixels' radiance. */
-static void gather(rnd_ctx *r, const fx *sx, const fx *sy)
+static void gather(rnd_ctx *r, const v3 *col, const v3 *row)
 {
   const scn_scene *s = r->s;
   int x, y, c, i, any = 0, k = r->o.q.filter;
@@ -213,7 +260,7 @@ static void gather(rnd_ctx *r, const fx *sx, const fx *sy)
         if (r->ztri[o] < 0) continue;
         mt = &s->mats[r->mesh.tris[r->ztri[o]].mat];
         if (!(mt->kd[0] | mt->kd[1] | mt->kd[2])) continue;
-        pix_geom(r, sx, sy, x, y, &g, 0);
+        pix_geom(r, col, row, x, y, &g, 0);
         E[0] = E[1] = E[2] = 0;
         for (i = 0; i < r->mesh.nrefl; i++)
           if (r->maps[i].deposits)
@@ -259,13 +306,6 @@ static void start_shade(rnd_ctx *r)
   }
 }
 
-static unsigned long lap(unsigned long *t0)
-{
-  unsigned long t = plat_us(), d = (t - *t0) & 0xFFFFFFFFUL;
-  *t0 = t;
-  return d;
-}
-
 /* ** The progress line: once a render has taken a second, each pass says
 ** on the console (a terminal: o.progress) where it is. */
 static void progress(rnd_ctx *r, const char *what, int k, int n)
@@ -278,17 +318,20 @@ static void progress(rnd_ctx *r, const char *what, int k, int n)
   r->shown = 1;
 }
 
-/* ** Pixel-centre offsets (x + 0.5 - cx) / f, once per column and row. */
-static int centres(rnd_ctx *r, fx **sx, fx **sy)
+/* ** Pixel-centre rays, once per column and row: col[x] = right (x + 0.5 -
+** cx) / f, row[y] = fwd + down (y + 0.5 - cy) / f; the ray through pixel
+** (x, y) is row[y] + col[x]. */
+static int centres(rnd_ctx *r, v3 **col, v3 **row)
 {
+  const rast_view *c = &r->cam;
   int i;
-  *sx = (fx *)alloc_n((unsigned long)r->o.w + r->o.h, sizeof(fx));
-  if (!*sx) return 0;
-  *sy = *sx + r->o.w;
+  *col = (v3 *)alloc_n((unsigned long)r->o.w + r->o.h, sizeof(v3));
+  if (!*col) return 0;
+  *row = *col + r->o.w;
   for (i = 0; i < r->o.w; i++)
-    (*sx)[i] = fx_div(FX_INT(i) + FX_HALF - r->cam.cx, r->cam.f);
+    (*col)[i] = v3_scale(c->right, fx_div(FX_INT(i) + FX_HALF - c->cx, c->f));
   for (i = 0; i < r->o.h; i++)
-    (*sy)[i] = fx_div(FX_INT(i) + FX_HALF - r->cam.cy, r->cam.f);
+    (*row)[i] = v3_add(c->fwd, v3_scale(c->down, fx_div(FX_INT(i) + FX_HALF - c->cy, c->f)));
   return 1;
 }
 
@@ -376,13 +419,13 @@ int rnd_render(rnd_ctx *r, const scn_scene *s, const rnd_opts *o,
                char *err, int n)
 {
   unsigned long t0 = plat_us(), np;
-  fx *sx = 0, *sy = 0;
+  v3 *col = 0, *row = 0;
   int i;
   r->t_start = t0;
   r->shown = 0;
   r->s = s;
   r->o = *o;
-  r->zq = 0; r->ztri = 0; r->rgb = 0; r->mat = 0;
+  r->zq = 0; r->ztri = 0; r->rgb = 0; r->mat = 0; r->nrm = 0;
   r->maps = 0; r->mir = 0; r->nmir = 0;
   r->st.maps_built = 0; r->st.mirror_pixels = r->st.mirror_misses = 0;
   r->mesh.verts = 0; r->mesh.tris = 0; r->mesh.refl_prim = 0;
@@ -391,6 +434,8 @@ int rnd_render(rnd_ctx *r, const scn_scene *s, const rnd_opts *o,
   r->st.shadow_faces = r->st.shadow_faces_skipped = r->st.shadow_writes = 0;
   r->st.shadow_tests = 0;
   r->st.lights_used = 0;
+  r->st.previews = r->st.us_preview = 0;
+  r->pv_lap = 0;
   if (!rast_setup(&r->cam, s->from, v3_sub(s->at, s->from), s->up, s->angle,
                   o->w, o->h, s->hither)) {
     fmt_str(err, n, "cannot set up the view (field of view %F, %dx%d)",
@@ -400,27 +445,30 @@ int rnd_render(rnd_ctx *r, const scn_scene *s, const rnd_opts *o,
   if (!tess_build(s, o->q.tess, &r->mesh)) goto oom;
   r->st.tris = (unsigned long)r->mesh.ntris;
   r->st.dropped = (unsigned long)r->mesh.ndropped;
-  r->st.us[RND_P_TESS] = lap(&t0);
+  r->st.us[RND_P_TESS] = lap(r, &t0);
   np = (unsigned long)o->w * o->h;
   r->zq = (zb_i32 *)alloc_n(np, sizeof(zb_i32));
   r->ztri = (int *)alloc_n(np, sizeof(int));
   r->rgb = (fx *)alloc_n(np * 3, sizeof(fx));
   r->mat = (short *)alloc_n(np, sizeof(short));
-  if (!r->zq || !r->ztri || !r->rgb || !r->mat || !centres(r, &sx, &sy))
+  r->nrm = (v3 *)alloc_n(np, sizeof(v3));
+  if (!r->zq || !r->ztri || !r->rgb || !r->mat || !r->nrm || !centres(r, &col, &row))
     goto oom;
   pass_vis(r);
-  r->st.us[RND_P_VIS] = lap(&t0);
+  pass_normals(r, col, row);
+  r->st.us[RND_P_VIS] = lap(r, &t0);
   progress(r, "visibility done", 0, 0);
   start_shade(r);
-  r->st.us[RND_P_SHADE] += lap(&t0);
+  r->st.us[RND_P_SHADE] += lap(r, &t0);
+  preview(r);
   /* plan: a map per reflector, built only when a pass needs it */
   if (r->mesh.nrefl) {
     r->maps = (zem_map *)alloc_n((unsigned long)r->mesh.nrefl, sizeof(zem_map));
     if (!r->maps) goto oom;
     for (i = 0; i < r->mesh.nrefl; i++) zem_init(&r->maps[i], &r->mesh, i, o->q.zem);
-    if ((o->effects & SCN_FX_REFLECTIONS) && !trace_mirrors(r, sx, sy)) goto oom;
+    if ((o->effects & SCN_FX_REFLECTIONS) && !trace_mirrors(r, col, row)) goto oom;
   }
-  r->st.us[RND_P_ZEM] += lap(&t0);
+  r->st.us[RND_P_ZEM] += lap(r, &t0);
   progress(r, "mirror pixels traced", 0, 0);
   for (i = 0; i < s->nlights; i++) {
     shd_cube sc;
@@ -429,13 +477,13 @@ int rnd_render(rnd_ctx *r, const scn_scene *s, const rnd_opts *o,
     r->st.lights_used++;
     if (shadows || caustics)
       shd_init(&sc, &r->mesh, s->lights[i].pos, o->q.shadow, shadow_near(r));
-    r->st.us[RND_P_SHADOW] += lap(&t0);
+    r->st.us[RND_P_SHADOW] += lap(r, &t0);
     if (ok && caustics)
       ok = lp_run(s, &r->mesh, &s->lights[i], &sc, r->maps, o->q.curv,
                   o->q.lpstep);
-    r->st.us[RND_P_LIGHT] += lap(&t0);
+    r->st.us[RND_P_LIGHT] += lap(r, &t0);
     if (ok) {
-      light_pixels(r, &s->lights[i], shadows ? &sc : 0, sx, sy);
+      light_pixels(r, &s->lights[i], shadows ? &sc : 0, col, row);
       light_mirrors(r, &s->lights[i], shadows ? &sc : 0);
     }
     if (shadows || caustics) {
@@ -447,21 +495,23 @@ int rnd_render(rnd_ctx *r, const scn_scene *s, const rnd_opts *o,
       if (o->dump) dump_shadow(r, &sc, i);
       shd_free(&sc);
     }
-    r->st.us[RND_P_SHADE] += lap(&t0);
+    preview(r);
+    r->st.us[RND_P_SHADE] += lap(r, &t0);
     progress(r, "light", i + 1, s->nlights);
     if (!ok) goto oom;
   }
-  gather(r, sx, sy);
+  gather(r, col, row);
+  preview(r);
   if (o->dump && r->maps) dump_maps(r);
   for (i = 0; i < r->mesh.nrefl; i++) if (r->maps[i].facemask) r->st.maps_built++;
-  r->st.us[RND_P_SHADE] += lap(&t0);
+  r->st.us[RND_P_SHADE] += lap(r, &t0);
   for (np = 0; np < (unsigned long)o->w * o->h; np++)
     if (r->ztri[np] >= 0) r->st.pixels++;
-  plat_free(sx);
+  plat_free(col);
   r->st.overflows = fx_overflows;
   return 1;
 oom:
-  plat_free(sx);
+  plat_free(col);
   fmt_str(err, n, "out of memory");
   return 0;
 }
@@ -474,5 +524,6 @@ void rnd_free(rnd_ctx *r)
   r->maps = 0; r->mir = 0;
   tess_free(&r->mesh);
   plat_free(r->zq); plat_free(r->ztri); plat_free(r->rgb); plat_free(r->mat);
-  r->zq = 0; r->ztri = 0; r->rgb = 0; r->mat = 0;
+  plat_free(r->nrm);
+  r->zq = 0; r->ztri = 0; r->rgb = 0; r->mat = 0; r->nrm = 0;
 }

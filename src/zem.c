@@ -155,9 +155,9 @@ int zem_build(zem_map *z, const tess_mesh *m, int facemask)
     ** skips the lists of blocks that hold nothing as near as the ray */
     {
       int nb = (z->n + 7) / 8, bi, bj;
-      zb_i32 *bm = (zb_i32 *)plat_alloc((unsigned long)nb * nb * sizeof(zb_i32));
+      zb_i32 *bm = (zb_i32 *)plat_alloc((unsigned long)nb * nb * 2 * sizeof(zb_i32));
       if (!bm) return 0;
-      for (k = 0; k < (long)nb * nb; k++) bm[k] = 0;
+      for (k = 0; k < (long)nb * nb * 2; k++) bm[k] = 0;
       for (bj = 0; bj < z->n; bj++)
         for (bi = 0; bi < z->n; bi++) {
           zb_u32 e = z->head[f][(long)bj * z->n + bi];
@@ -258,7 +258,7 @@ zb_u32 zem_find_plane(const zem_map *z, const tess_mesh *m, int f, int i,
 ** own patch, E = flux |n.d| / zeta^2 (zem.h), so lookups only filter. */
 void zem_finalize(zem_map *z, const tess_mesh *m)
 {
-  int f, i, j, c;
+  int f, i, j, c, nb = (z->n + 7) / 8;
   if (z->finalized) return;
   z->finalized = 1;
   for (f = 0; f < 6; f++) {
@@ -273,6 +273,7 @@ void zem_finalize(zem_map *z, const tess_mesh *m)
           zem_entry *en = zem_entry_at(z, e);
           fx g;
           if (!(en->flux[0] | en->flux[1] | en->flux[2])) continue;
+          z->bmax[f][(long)nb * nb + (long)(j >> 3) * nb + (i >> 3)] = 1;
           if (!plane_at(z, &m->tris[en->tri], d, 0, &g)) g = 0;
           for (c = 0; c < 3; c++) en->flux[c] = fx_mul(en->flux[c], g);
         }
@@ -358,21 +359,70 @@ static zb_i32 ifloor(fx a)
   return a >= 0 ? a >> 16 : -(((-(a + 1)) >> 16) + 1);
 }
 
-/* ** Texel (i, j) of face f may hold a candidate: inside the face, and its
-** 8x8 block holds something as near as the window (small: inlined). */
-static int need(const zem_map *z, int f, int i, int j, zb_i32 qlo)
+#define Q_LIM ((zb_i32)0x40000000L)  /* 2^30: q, steps and windows stay within */
+
+/* ** Depth window of a step at q: two steps of q (tdq) either side, plus
+** 8/n of the depth for slanted surfaces whose depth changes across the
+** texel (n = 2^nsh, or nsh < 0).  Non-decreasing in q; <= 2^30. */
+static zb_i32 window(zb_i32 q, zb_i32 tdq, int n, int nsh)
 {
-  return i >= 0 && j >= 0 && i < z->n && j < z->n &&
-         z->bmax[f][(long)(j >> 3) * ((z->n + 7) >> 3) + (i >> 3)] >= qlo;
+  zb_i32 t2 = q <= 0 ? 0 : nsh >= 0 ? q >> nsh : q / n;
+  t2 = t2 >= Q_LIM / 8 ? Q_LIM : t2 * 8;       /* n < 8 (zem=1..7) */
+  return t2 >= Q_LIM - tdq ? Q_LIM : tdq + t2;
 }
 
-/* ** Candidates of one texel: entries whose depth lies in [qlo, qhi] are
-** refined on their triangle's plane; the nearest accepted hit is kept. */
-static void visit(hit_state *h, int f, int i, int j, zb_i32 qlo, zb_i32 qhi)
+/* Steps the DDA takes at once where the map is dark. */
+#define ZEM_RUN 8
+
+/* ** Would the next ZEM_RUN steps (from X, Y, q; the previous texel
+** (pi, pj), pi < 0: none) look at no texel?  Every texel they look at
+** (samples and corners) lies in the box of their first and last samples
+** and the previous texel; every window's low edge q - tol is at least
+** min(q) - window(max(q)) (q is monotone along the run, the window
+** non-decreasing in q).  Yes when no block under the box holds an entry
+** that near: then the steps one by one would visit nothing.  (Exact:
+** this only skips work.) */
+static int dark_run(const zb_i32 *bm, int n, int nsh, fx X, fx Y, fx ddX,
+                    fx ddY, zb_i32 q, zb_i32 dq, zb_i32 tdq, int pi, int pj)
+{
+  int i0 = (int)ifloor(X), i1 = (int)ifloor(X + (ZEM_RUN - 1) * ddX);
+  int j0 = (int)ifloor(Y), j1 = (int)ifloor(Y + (ZEM_RUN - 1) * ddY);
+  int t, bw = (n + 7) >> 3, bi, bj;
+  zb_i32 qe, lo, hi, low;
+  if (n < 8 || dq > Q_LIM / 8 || dq < -Q_LIM / 8) return 0;
+  if (i0 > i1) { t = i0; i0 = i1; i1 = t; }
+  if (j0 > j1) { t = j0; j0 = j1; j1 = t; }
+  if (pi >= 0) {
+    if (pi < i0) i0 = pi;
+    if (pi > i1) i1 = pi;
+    if (pj < j0) j0 = pj;
+    if (pj > j1) j1 = pj;
+  }
+  if (i0 < 0) i0 = 0;
+  if (j0 < 0) j0 = 0;
+  if (i1 >= n) i1 = n - 1;
+  if (j1 >= n) j1 = n - 1;
+  if (i0 > i1 || j0 > j1) return 1;             /* all outside the face */
+  qe = q + (ZEM_RUN - 1) * dq;                  /* |dq| <= 2^27: no wrap */
+  if (qe > Q_LIM) qe = Q_LIM;                   /* sadd's caps, step by step */
+  if (qe < -Q_LIM) qe = -Q_LIM;
+  lo = q < qe ? q : qe;
+  hi = q < qe ? qe : q;
+  low = lo - window(hi, tdq, n, nsh);
+  for (bj = j0 >> 3; bj <= j1 >> 3; bj++)
+    for (bi = i0 >> 3; bi <= i1 >> 3; bi++)
+      if (bm[(long)bj * bw + bi] >= low) return 0;
+  return 1;
+}
+
+/* ** Candidates of texel (i, j) (inside face f): entries whose depth lies
+** in the window q +- tol are refined on their triangle's plane; the
+** nearest accepted hit is kept. */
+static void visit(hit_state *h, int f, int i, int j, zb_i32 q, zb_i32 tol)
 {
   const zem_map *z = h->z;
+  zb_i32 qlo = q - tol, qhi = tol >= Q_LIM - q ? Q_LIM : q + tol;
   zb_u32 e;
-  if (i < 0 || j < 0 || i >= z->n || j >= z->n) return;
   for (e = z->head[f][(long)j * z->n + i]; e; e = zem_entry_at(z, e)->next) {
     const zem_entry *en = zem_entry_at(z, e);
     const tess_tri *t;
@@ -416,7 +466,10 @@ int zem_trace(zem_map *z, const tess_mesh *m, v3 W, v3 r, fx tmin, fx *tout)
   hit_state h;
   v3 a = v3_sub(W, z->c);
   fx tc = 0, tstar;
-  int seg, pass;
+  int seg, pass, n = z->n, bw = (z->n + 7) >> 3, nsh = -1;
+  const zb_i32 *bm;
+  while (++nsh < 16 && (1 << nsh) != n) {}     /* n = 2^nsh, else -1 */
+  if (nsh >= 16) nsh = -1;
   h.z = z; h.m = m; h.W = W; h.r = r; h.tmin = tmin; h.tri = -1; h.best = 0;
   h.nc = 0;
   z->traces++;
@@ -477,28 +530,50 @@ int zem_trace(zem_map *z, const tess_mesh *m, v3 W, v3 r, fx tmin, fx *tout)
     q = q0; mu = 0;
     h.tc = tc; h.z0 = pc.z; h.rz = rc.z; h.dmu = dmu;
     tdq = sadd(dq < 0 ? -dq : dq, dq < 0 ? -dq : dq);   /* two steps of q */
-    for (k = 0; k <= K; k++) {
-      int i = (int)ifloor(X), j = (int)ifloor(Y);
-      zb_i32 qlo, qhi;
-      /* window: two steps either side, plus 8/n of the depth for slanted
-      ** surfaces whose depth changes across the texel */
-      tol = sadd(tdq, (q > 0 ? q : 0) / z->n * 8);
-      qlo = sadd(q, -tol); qhi = sadd(q, tol);
+    bm = z->bmax[f];
+    /* A step: the texel at its sample and, when both coordinates changed,
+    ** the two corner texels; a texel is looked at when it is inside the
+    ** face and its 8x8 block holds something as near as the window.
+    ** q, dq, tdq lie in [-2^30, 2^30] (capped): q - tol cannot wrap, and
+    ** a window edge beyond +-2^30 compares as the cap would (entries'
+    ** q lie in [0, 2^30]). */
+#define ZEM_NEED(i, j) ((unsigned)(i) < (unsigned)n && (unsigned)(j) < (unsigned)n \
+                        && bm[(long)((j) >> 3) * bw + ((i) >> 3)] >= q - tol)
+    for (k = 0; k <= K; ) {
+      int i, j;
+      if (k + ZEM_RUN - 1 <= K &&
+          dark_run(bm, n, nsh, X, Y, ddX, ddY, q, dq, tdq, pi, pj)) {
+        /* the next ZEM_RUN steps look at no texel: only step */
+        int st;
+        for (st = 0; st < ZEM_RUN; st++) {
+          if (st == ZEM_RUN - 1) { pi = (int)ifloor(X); pj = (int)ifloor(Y); }
+          X += ddX; Y += ddY; mu += dmu;
+          q = sadd(q, dq);
+          k++;
+          if (mu > mex) break;
+        }
+        if (mu > mex) break;
+        continue;
+      }
+      i = (int)ifloor(X); j = (int)ifloor(Y);
+      tol = window(q, tdq, n, nsh);
       h.mu = mu;
       h.first = k == 0;
-      z->steps++;
-      if (need(z, f, i, j, qlo)) visit(&h, f, i, j, qlo, qhi);
+      if (ZEM_NEED(i, j)) visit(&h, f, i, j, q, tol);
       if (pi >= 0 && i != pi && j != pj) {
-        if (need(z, f, pi, j, qlo)) visit(&h, f, pi, j, qlo, qhi);
-        if (need(z, f, i, pj, qlo)) visit(&h, f, i, pj, qlo, qhi);
+        if (ZEM_NEED(pi, j)) visit(&h, f, pi, j, q, tol);
+        if (ZEM_NEED(i, pj)) visit(&h, f, i, pj, q, tol);
       }
-      if (h.tri >= 0) { z->hits++; *tout = h.best; return h.tri; }
+      k++;
+      if (h.tri >= 0) { z->steps += k; z->hits++; *tout = h.best; return h.tri; }
       pi = i; pj = j;
       /* |ddX|, |ddY| <= one texel and K <= 4n steps: X, Y, mu stay small */
       X += ddX; Y += ddY; mu += dmu;
       q = sadd(q, dq);
       if (mu > mex) break;
     }
+#undef ZEM_NEED
+    z->steps += k;
     if (ends) break;
     if (jump) { tc = tstar + 2 * z->near; pass = 0; continue; }
     if (mex >= MU_MAX && rc.z < 0) {
@@ -531,6 +606,14 @@ void zem_irradiance(const zem_map *z, const tess_mesh *m, int tri, v3 P,
   for (i = 0; i < ni; i++) wx[i] = FX_INT(k) - fx_abs(u - FX_INT(i0 + i) - FX_HALF);
   for (j = 0; j < nj; j++) wy[j] = FX_INT(k) - fx_abs(v - FX_INT(j0 + j) - FX_HALF);
   inside = i0 >= 0 && j0 >= 0 && i0 + ni <= z->n && j0 + nj <= z->n;
+  if (inside) {
+    /* no block under the filter holds light: nothing to add */
+    int nb = (z->n + 7) / 8, bi, bj, lit = 0;
+    const zb_i32 *bl = z->bmax[f] + (long)nb * nb;
+    for (bj = j0 >> 3; bj <= (j0 + nj - 1) >> 3; bj++)
+      for (bi = i0 >> 3; bi <= (i0 + ni - 1) >> 3; bi++) lit |= bl[(long)bj * nb + bi];
+    if (!lit) return;
+  }
   for (j = 0; j < nj; j++) {
     if (wy[j] <= 0) continue;
     for (i = 0; i < ni; i++) {

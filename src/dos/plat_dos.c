@@ -672,8 +672,11 @@ int plat_dos_start(void)
   clk_fini();
   mem_fini();
   if (vga_on) {
-    regs_clear(&r);                   /* wait for a key, then text mode */
-    dos_int16(&r);
+    /* wait for a key, then text mode: DOS character input (07h) reads
+    ** standard input, so a redirected one (< KEY.TXT) answers it too */
+    regs_clear(&r);
+    r.eax = 0x0700;
+    int21(&r);
     plat_show(NULL, 0, 0, NULL);
   }
   return rc;

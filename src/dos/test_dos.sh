@@ -45,6 +45,10 @@ if [ -f src/main.c ] || [ -f ZBEM.COM ]; then
       cp "$s" "$run/S$i.NFF"
       echo "ZBEM.COM $OPTS -o S$i.PCX S$i.NFF > S$i.OUT" >> "$run/auto.txt"
     done
+    # /v on the last scene: mode 13h pictures as it renders, then the
+    # finished one; the key it waits for comes from KEY.TXT
+    printf 'x' > "$run/KEY.TXT"
+    [ $i -gt 0 ] && echo "ZBEM.COM $OPTS /v --stats -o V.PCX S$i.NFF < KEY.TXT > V.OUT" >> "$run/auto.txt"
   fi
 fi
 echo "exit" >> "$run/auto.txt"
@@ -123,5 +127,16 @@ if [ $withzbem -eq 1 ]; then
     else bad "$name" "PCX differs from hosted ($(cmp "$d" "$run/h$i.pcx" | head -n 1))"
     fi
   done
+  if [ $i -gt 0 ]; then
+    name="ZBEM.COM /v $(basename "$s")"
+    o=$(dosfile V.OUT); d=$(dosfile V.PCX)
+    pv=$(tr -d '\r' < "${o:-/dev/null}" | sed -n 's/.*preview: \([0-9]*\) pictures.*/\1/p')
+    [ -n "$o" ] && tr -d '\r' < "$o" | grep -E "preview|total" | sed 's/^/  /'
+    if [ -z "$d" ]; then bad "$name" "no PCX written"
+    elif ! cmp -s "$d" "$run/h$i.pcx"; then bad "$name" "PCX differs from hosted"
+    elif [ -z "$pv" ] || [ "$pv" -lt 3 ]; then bad "$name" "pictures shown while rendering: '${pv}' (want >= 3)"
+    else ok "$name: $pv pictures while rendering, then back to text; PCX unchanged"
+    fi
+  fi
 fi
 finish

@@ -55,6 +55,8 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     o.effects = (h & 16) ? (int)(h & SCN_FX_ALL) : s.effects;
     o.progress = 0;
     o.dump = 0;
+    o.preview = 0;
+    o.preview_ctx = 0;
     fx_clear();
     if (rnd_render(&r, &s, &o, err, (int)sizeof err)) {
       pal_input in;
