@@ -135,7 +135,7 @@ v3 v3_lerp(v3 a, v3 b, fx t)
   return v3_make(lerp1(a.x, b.x, t), lerp1(a.y, b.y, t), lerp1(a.z, b.z, t));
 }
 
-static zb_u32 mag(fx a)
+static zb_u32 vmag(fx a)
 {
   return a < 0 ? ((zb_u32)0 - (zb_u32)a) & U32_ALL : (zb_u32)a;
 }
@@ -143,9 +143,9 @@ static zb_u32 mag(fx a)
 /* ** Largest |component|; a component of FX_MIN saturates (and counts). */
 fx v3_maxabs(v3 a)
 {
-  zb_u32 m = mag(a.x);
-  if (mag(a.y) > m) m = mag(a.y);
-  if (mag(a.z) > m) m = mag(a.z);
+  zb_u32 m = vmag(a.x);
+  if (vmag(a.y) > m) m = vmag(a.y);
+  if (vmag(a.z) > m) m = vmag(a.z);
   if (m > (zb_u32)FX_MAX) {
     fx_overflows++;
     return FX_MAX;
@@ -194,9 +194,9 @@ fx v3_len(v3 a)
 ** overflow), take the exact 64-bit root, divide.  Zero gives zero. */
 v3 v3_unit(v3 a)
 {
-  zb_u32 m = mag(a.x);
-  if (mag(a.y) > m) m = mag(a.y);
-  if (mag(a.z) > m) m = mag(a.z);
+  zb_u32 m = vmag(a.x);
+  if (vmag(a.y) > m) m = vmag(a.y);
+  if (vmag(a.z) > m) m = vmag(a.z);
   if (m == 0) return a;
   {
     /* scale the largest component into [2^28, 2^29): the exact sum of

@@ -29,14 +29,14 @@ DLC_BENCH_SCENES ?= $(BENCH_SCENES)
 BENCH_RUNS       ?= 5
 BENCH_OPTS       ?=
 DLC_BENCH_OPTS   ?= -s 200x200
-I386_FLAGS = -m32 -O2 -march=i386 -mtune=i486 -fno-pic -fno-pie -fno-stack-protector \
+I386_FLAGS = -m32 -O3 -march=i386 -mtune=i486 -fno-pic -fno-pie -fno-stack-protector \
              -fno-asynchronous-unwind-tables -fcf-protection=none -mno-sse -mno-mmx \
              -mno-80387 -mstringop-strategy=loop -fno-tree-loop-distribute-patterns -fno-builtin
 
-$(B)/zbem_i386: $(ENGINE_SRC) $(HOSTED_SRC) $(MAIN_SRC) src/dos/libc.c $(wildcard include/*.h)
+$(B)/zbem_i386: $(ONE_SRC) $(ENGINE_SRC) $(HOSTED_SRC) $(MAIN_SRC) src/dos/libc.c $(wildcard include/*.h)
 	@mkdir -p $(B)
-	gcc $(I386_FLAGS) -std=c89 -Iinclude -static -no-pie -o $@ \
-	  $(ENGINE_SRC) $(HOSTED_SRC) $(MAIN_SRC) -x c -DZB_DOS_PM32=1 src/dos/libc.c
+	gcc $(I386_FLAGS) -std=c89 -Iinclude -I. -static -no-pie -o $@ \
+	  $(ONE_SRC) $(HOSTED_SRC) $(MAIN_SRC) -x c -DZB_DOS_PM32=1 src/dos/libc.c
 
 .PHONY: bench-accuracy bench-dlc
 bench: bench-accuracy bench-dlc

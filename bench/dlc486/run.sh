@@ -1,7 +1,7 @@
 #!/bin/sh
 # bench/dlc486/run.sh -- zbem against a Cyrix 486DLC-33 (../shared/TIMING.md).
-# usage: ENGINE_SRC="..." MAIN_SRC=src/main.c sh bench/dlc486/run.sh SCENE...
-#        (make bench-dlc486 sets them; ZBOPTS: zbem options, default -s 200x200)
+# usage: ZBEM32=build/zbem_i386 sh bench/dlc486/run.sh SCENE...
+#        (make bench-dlc sets it; ZBOPTS: zbem options, default -s 200x200)
 # For each scene, the timed region of zbem (rnd_render + pal_make: the
 # render and palette, no scene reading, no file writing) measured three ways:
 #  (a) DOSBox-style: instructions of an i386 hosted build counted by callgrind
@@ -22,20 +22,16 @@ W=$B/dlc486
 mkdir -p "$W"
 W=$(cd "$W" && pwd)
 
-# The i386 hosted build: the DOS build's code generation flags (minus
-# -mregparm=3 and -ffreestanding, which glibc's ABI forbids), no libgcc
-# helpers needed, CET off (no endbr32 in the engine), static, and the DOS
-# build's own memcpy/memset (REP MOVSD / STOSD) instead of glibc's SSE ones.
-I386="-m32 -O2 -march=i386 -mtune=i486 -fno-pic -fno-pie -fno-stack-protector \
- -fno-asynchronous-unwind-tables -fcf-protection=none -mno-sse -mno-mmx \
- -mno-80387 -mstringop-strategy=loop -fno-tree-loop-distribute-patterns -fno-builtin"
-# ZBEM32: a prebuilt one (test/bench.mk's $(B)/zbem_i386, the same flags).
-if [ -n "${ZBEM32:-}" ] && [ -x "$ZBEM32" ]; then
-  cp "$ZBEM32" "$W/zbem32"
-else
-  gcc $I386 -std=c89 -Iinclude -static -no-pie -o "$W/zbem32" \
-    $ENGINE_SRC src/plat_std.c $MAIN_SRC -x c -DZB_DOS_PM32=1 src/dos/libc.c
+# ZBEM32: the i386 hosted build (test/bench.mk's $(B)/zbem_i386): the DOS
+# build's code generation (-O3, the engine as one translation unit) minus
+# -mregparm=3 and -ffreestanding, which glibc's ABI forbids; no libgcc
+# helpers, CET off (no endbr32 in the engine), static, and the DOS build's
+# own memcpy/memset (REP MOVSD / STOSD) instead of glibc's SSE ones.
+if [ -z "${ZBEM32:-}" ] || [ ! -x "$ZBEM32" ]; then
+  echo "run.sh: ZBEM32 must name the i386 build (make bench-dlc builds it)" >&2
+  exit 2
 fi
+cp "$ZBEM32" "$W/zbem32"
 
 # One DOSBox session at cycles fixed $1 running ZBEM.COM on every scene.
 dosbox_run() {

@@ -34,7 +34,7 @@ DOS_SCRIPT = src/dos/com.ld
 DOS_IMG    = objcopy -O binary -j .text -j .rodata -j .data $(1).elf $(2)
 else
 DOS_B      = $(B)/dos
-DOS_FLAGS  = -m32 -O2 $(DOS_COMMON) -DZB_DOS_PM32=1
+DOS_FLAGS  = -m32 -O3 $(DOS_COMMON) -DZB_DOS_PM32=1
 DOS_FIX    = cat
 DOS_CRT    = crt0_pm
 DOS_SCRIPT = src/dos/pm.ld
@@ -46,7 +46,13 @@ DOS_LDR    = ld -m elf_i386 -nostdlib -z noexecstack
 DOS_LD     = $(DOS_LDR) --no-warn-rwx-segments -T $(DOS_SCRIPT)
 
 DOS_PLAT   = $(DOS_B)/dos/$(DOS_CRT).o $(DOS_B)/dos/plat_dos.o $(DOS_B)/dos/libc.o
+# tiny: file by file at -Os (size is what counts); pm32: the engine as one
+# translation unit ($(ONE_SRC)) at -O3, inlined across modules (speed).
+ifeq ($(DOS_MODEL),tiny)
 DOS_ENGINE = $(patsubst src/%.c,$(DOS_B)/%.o,$(wildcard $(ENGINE_SRC)))
+else
+DOS_ENGINE = $(DOS_B)/zbem_one.o
+endif
 DOS_MAIN   = $(MAIN_SRC:src/%.c=$(DOS_B)/%.o)
 DOS_LIB    = $(DOS_B)/libzbem_dos.a
 DOS_DEPS   = $(DOS_LIB) $(DOS_SCRIPT) src/dos/check.sh src/dos/mkmz.sh
@@ -64,6 +70,11 @@ dostest: $(DOS_B)/DOSTEST.COM
 $(DOS_B)/%.s: src/%.c src/dos/addr32.sed
 	@mkdir -p $(dir $@)
 	$(DOS_GCC) $(DOS_CFLAGS) -MMD -MT $@ -MF $@.d -S -o $@.raw $<
+	$(DOS_FIX) $@.raw > $@
+
+$(DOS_B)/zbem_one.s: $(ONE_SRC) src/dos/addr32.sed
+	@mkdir -p $(dir $@)
+	$(DOS_GCC) $(DOS_CFLAGS) -I. -MMD -MT $@ -MF $@.d -S -o $@.raw $<
 	$(DOS_FIX) $@.raw > $@
 
 $(DOS_B)/%.o: $(DOS_B)/%.s
@@ -109,13 +120,3 @@ dos-clean:
 	rm -rf $(B)/dos $(B)/dos16 ZBEM.COM
 
 -include $(wildcard $(DOS_B)/*.s.d $(DOS_B)/dos/*.s.d)
-
-# The 486DLC timing reproduction (bench/dlc486/run.sh): writes
-# bench/results/dlc486.txt.  DLC_SCENES / DLC_OPTS choose what is measured.
-DLC_SCENES ?= $(firstword $(wildcard scenes/paper.nff) $(wildcard scenes/*.nff))
-DLC_OPTS   ?= -s 200x200
-.PHONY: bench-dlc486
-bench-dlc486: ZBEM.COM
-	@mkdir -p bench/results
-	ENGINE_SRC="$(ENGINE_SRC)" MAIN_SRC="$(MAIN_SRC)" ZBOPTS="$(DLC_OPTS)" B="$(B)" \
-	  sh bench/dlc486/run.sh $(DLC_SCENES) | tee bench/results/dlc486.txt
