@@ -93,24 +93,9 @@ static void pix_geom(const rnd_ctx *r, const v3 *col, const v3 *row, int x,
   v3 dir;
   pix_ray(r, col, row, x, y, &dir, &g->P);
   g->t = &r->mesh.tris[r->ztri[o]];
-  g->n = r->nrm[o];
+  tess_interp(&r->mesh, g->t, g->P, 1, &g->n, 0);
+  if (v3_dot(g->n, dir) > 0) g->n = v3_neg(g->n);    /* face the eye */
   if (want_v) g->v = v3_unit(v3_neg(dir));
-}
-
-/* ** The interpolated normal of every visible pixel, turned towards the
-** eye, once (the light and gather passes read it). */
-static void pass_normals(rnd_ctx *r, const v3 *col, const v3 *row)
-{
-  int x, y;
-  for (y = 0; y < r->o.h; y++)
-    for (x = 0; x < r->o.w; x++) {
-      long o = (long)y * r->o.w + x;
-      v3 dir, P;
-      if (r->ztri[o] < 0) continue;
-      pix_ray(r, col, row, x, y, &dir, &P);
-      tess_interp(&r->mesh, &r->mesh.tris[r->ztri[o]], P, 1, &r->nrm[o], 0);
-      if (v3_dot(r->nrm[o], dir) > 0) r->nrm[o] = v3_neg(r->nrm[o]);
-    }
 }
 
 /* ** c^e for c in [0,1] and an integer exponent, by squaring. */
@@ -148,42 +133,58 @@ static fx direct(rnd_ctx *r, const scn_light *L, shd_cube *sc, v3 P,
   return fx_div(cosi, d2);
 }
 
-/* ** Direct light of one light on every visible pixel: Lambert (albedo/pi
-** times I cos / d^2, shadow-tested) and, when asked, a Phong highlight
-** ks I/d^2 cos^shine(r, v) on mirror materials (not physical: not part
-** of the accuracy figures). */
-static void light_pixels(rnd_ctx *r, const scn_light *L, shd_cube *sc,
-                         const v3 *col, const v3 *row)
+/* ** On every visible pixel: the direct light of light L (sc: its shadow
+** buffer; L NULL: none) -- Lambert (albedo/pi times I cos / d^2,
+** shadow-tested) and, when asked, a Phong highlight ks I/d^2
+** cos^shine(r, v) on mirror materials (not physical: not part of the
+** accuracy figures) -- and, when refl is set (the last light: every
+** light pass is done), the reflected light of every map, so that each
+** pixel's geometry is found once a light. */
+static void shade_pixels(rnd_ctx *r, const scn_light *L, shd_cube *sc,
+                         int refl, const v3 *col, const v3 *row)
 {
-  int x, y, hl = (r->o.effects & SCN_FX_HIGHLIGHTS) != 0;
+  int x, y, i, hl = (r->o.effects & SCN_FX_HIGHLIGHTS) != 0, k = r->o.q.filter;
+  int any = 0;
+  if (refl)
+    for (i = 0; i < r->mesh.nrefl; i++) if (r->maps[i].deposits) any = 1;
   for (y = 0; y < r->o.h; y++) {
     if (y > 0 && y % ((r->o.h + 7) / 8) == 0) preview(r);
     for (x = 0; x < r->o.w; x++) {
       long o = (long)y * r->o.w + x;
       pix g;
       v3 l;
-      fx d = 0, e, cosi = 0;
+      fx d = 0, e, cosi = 0, E[3];
       const scn_mat *mt;
-      int c;
+      int c, gath;
       if (r->ztri[o] < 0) continue;
       mt = &r->s->mats[r->mesh.tris[r->ztri[o]].mat];
+      gath = any && (mt->kd[0] | mt->kd[1] | mt->kd[2]);
+      if (!L && !gath) continue;
       /* the view direction only where a highlight can be */
-      pix_geom(r, col, row, x, y, &g, hl && mt->ks > 0 && mt->shine < SCN_NO_SHINE);
-      e = direct(r, L, sc, g.P, g.n, &l, &d, &cosi);
-      if (e == 0) continue;
-      for (c = 0; c < 3; c++)
-        r->rgb[o * 3 + c] = fx_add(r->rgb[o * 3 + c],
-            fx_mul(fx_mul(mt->kd[c], INV_PI), fx_mul(L->I[c], e)));
-      if (hl && mt->ks > 0 && mt->shine < SCN_NO_SHINE) {
-        v3 rr = v3_sub(v3_scale(g.n, 2 * cosi), v3_scale(l, fx_recip(d)));
-        fx cr = v3_dot(rr, g.v), sp;
-        if (cr > 0) {
-          sp = fx_mul(mt->ks, fx_powi(cr, fx_floor(mt->shine)));
-          for (c = 0; c < 3; c++)
-            r->rgb[o * 3 + c] = fx_add(r->rgb[o * 3 + c],
-                fx_mul(sp, fx_div(L->I[c], fx_mul(d, d))));
+      pix_geom(r, col, row, x, y, &g, L && hl && mt->ks > 0 && mt->shine < SCN_NO_SHINE);
+      e = L ? direct(r, L, sc, g.P, g.n, &l, &d, &cosi) : 0;
+      if (e != 0) {
+        for (c = 0; c < 3; c++)
+          r->rgb[o * 3 + c] = fx_add(r->rgb[o * 3 + c],
+              fx_mul(fx_mul(mt->kd[c], INV_PI), fx_mul(L->I[c], e)));
+        if (hl && mt->ks > 0 && mt->shine < SCN_NO_SHINE) {
+          v3 rr = v3_sub(v3_scale(g.n, 2 * cosi), v3_scale(l, fx_recip(d)));
+          fx cr = v3_dot(rr, g.v), sp;
+          if (cr > 0) {
+            sp = fx_mul(mt->ks, fx_powi(cr, fx_floor(mt->shine)));
+            for (c = 0; c < 3; c++)
+              r->rgb[o * 3 + c] = fx_add(r->rgb[o * 3 + c],
+                  fx_mul(sp, fx_div(L->I[c], fx_mul(d, d))));
+          }
         }
       }
+      if (!gath) continue;
+      E[0] = E[1] = E[2] = 0;
+      for (i = 0; i < r->mesh.nrefl; i++)
+        if (r->maps[i].deposits)
+          zem_irradiance(&r->maps[i], &r->mesh, r->ztri[o], g.P, g.n, k, E);
+      for (c = 0; c < 3; c++)
+        r->rgb[o * 3 + c] = fx_add(r->rgb[o * 3 + c], fx_mul(fx_mul(mt->kd[c], INV_PI), E[c]));
     }
   }
 }
@@ -241,33 +242,14 @@ static int trace_mirrors(rnd_ctx *r, const v3 *col, const v3 *row)
   return 1;
 }
 
-/* ** Reflected light of every map on the diffuse pixels and on what the
-** mirror pixels show; then the mirror pixels' radiance. */
-static void gather(rnd_ctx *r, const v3 *col, const v3 *row)
+/* ** The mirror pixels' radiance: what each shows, lit directly (E, from
+** light_mirrors) and by every map's reflected light. */
+static void shade_mirrors(rnd_ctx *r)
 {
   const scn_scene *s = r->s;
-  int x, y, c, i, any = 0, k = r->o.q.filter;
+  int c, i, any = 0, k = r->o.q.filter;
   long q;
-  for (i = 0; i < r->mesh.nrefl; i++)
-    if (r->maps[i].deposits) { any = 1; zem_finalize(&r->maps[i], &r->mesh); }
-  if (any)
-    for (y = 0; y < r->o.h; y++)
-      for (x = 0; x < r->o.w; x++) {
-        long o = (long)y * r->o.w + x;
-        const scn_mat *mt;
-        fx E[3];
-        pix g;
-        if (r->ztri[o] < 0) continue;
-        mt = &s->mats[r->mesh.tris[r->ztri[o]].mat];
-        if (!(mt->kd[0] | mt->kd[1] | mt->kd[2])) continue;
-        pix_geom(r, col, row, x, y, &g, 0);
-        E[0] = E[1] = E[2] = 0;
-        for (i = 0; i < r->mesh.nrefl; i++)
-          if (r->maps[i].deposits)
-            zem_irradiance(&r->maps[i], &r->mesh, r->ztri[o], g.P, g.n, k, E);
-        for (c = 0; c < 3; c++)
-          r->rgb[o * 3 + c] = fx_add(r->rgb[o * 3 + c], fx_mul(fx_mul(mt->kd[c], INV_PI), E[c]));
-      }
+  for (i = 0; i < r->mesh.nrefl; i++) if (r->maps[i].deposits) any = 1;
   for (q = 0; q < r->nmir; q++) {
     rnd_mirror *mp = &r->mir[q];
     const scn_mat *mh;
@@ -425,7 +407,7 @@ int rnd_render(rnd_ctx *r, const scn_scene *s, const rnd_opts *o,
   r->shown = 0;
   r->s = s;
   r->o = *o;
-  r->zq = 0; r->ztri = 0; r->rgb = 0; r->mat = 0; r->nrm = 0;
+  r->zq = 0; r->ztri = 0; r->rgb = 0; r->mat = 0;
   r->maps = 0; r->mir = 0; r->nmir = 0;
   r->st.maps_built = 0; r->st.mirror_pixels = r->st.mirror_misses = 0;
   r->mesh.verts = 0; r->mesh.tris = 0; r->mesh.refl_prim = 0;
@@ -451,11 +433,9 @@ int rnd_render(rnd_ctx *r, const scn_scene *s, const rnd_opts *o,
   r->ztri = (int *)alloc_n(np, sizeof(int));
   r->rgb = (fx *)alloc_n(np * 3, sizeof(fx));
   r->mat = (short *)alloc_n(np, sizeof(short));
-  r->nrm = (v3 *)alloc_n(np, sizeof(v3));
-  if (!r->zq || !r->ztri || !r->rgb || !r->mat || !r->nrm || !centres(r, &col, &row))
+  if (!r->zq || !r->ztri || !r->rgb || !r->mat || !centres(r, &col, &row))
     goto oom;
   pass_vis(r);
-  pass_normals(r, col, row);
   r->st.us[RND_P_VIS] = lap(r, &t0);
   progress(r, "visibility done", 0, 0);
   start_shade(r);
@@ -483,7 +463,13 @@ int rnd_render(rnd_ctx *r, const scn_scene *s, const rnd_opts *o,
                   o->q.lpstep);
     r->st.us[RND_P_LIGHT] += lap(r, &t0);
     if (ok) {
-      light_pixels(r, &s->lights[i], shadows ? &sc : 0, col, row);
+      /* the last light's pixels also take the reflected light: every
+      ** light pass is done, the maps' flux becomes irradiance */
+      int last = i == s->nlights - 1, m;
+      if (last)
+        for (m = 0; m < r->mesh.nrefl; m++)
+          if (r->maps[m].deposits) zem_finalize(&r->maps[m], &r->mesh);
+      shade_pixels(r, &s->lights[i], shadows ? &sc : 0, last, col, row);
       light_mirrors(r, &s->lights[i], shadows ? &sc : 0);
     }
     if (shadows || caustics) {
@@ -500,7 +486,7 @@ int rnd_render(rnd_ctx *r, const scn_scene *s, const rnd_opts *o,
     progress(r, "light", i + 1, s->nlights);
     if (!ok) goto oom;
   }
-  gather(r, col, row);
+  shade_mirrors(r);
   preview(r);
   if (o->dump && r->maps) dump_maps(r);
   for (i = 0; i < r->mesh.nrefl; i++) if (r->maps[i].facemask) r->st.maps_built++;
@@ -524,6 +510,5 @@ void rnd_free(rnd_ctx *r)
   r->maps = 0; r->mir = 0;
   tess_free(&r->mesh);
   plat_free(r->zq); plat_free(r->ztri); plat_free(r->rgb); plat_free(r->mat);
-  plat_free(r->nrm);
-  r->zq = 0; r->ztri = 0; r->rgb = 0; r->mat = 0; r->nrm = 0;
+  r->zq = 0; r->ztri = 0; r->rgb = 0; r->mat = 0;
 }

@@ -266,13 +266,13 @@ void zem_finalize(zem_map *z, const tess_mesh *m)
     for (j = 0; j < z->n; j++)
       for (i = 0; i < z->n; i++) {
         zb_u32 e;
-        int ff = f, ii = i, jj = j;
+        int ff = f, ii = i, jj = j, have = 0;
         v3 d;
-        texel_dir(z, &ff, &ii, &jj, &d);
         for (e = z->head[f][(long)j * z->n + i]; e; e = zem_entry_at(z, e)->next) {
           zem_entry *en = zem_entry_at(z, e);
           fx g;
           if (!(en->flux[0] | en->flux[1] | en->flux[2])) continue;
+          if (!have) { texel_dir(z, &ff, &ii, &jj, &d); have = 1; }
           z->bmax[f][(long)nb * nb + (long)(j >> 3) * nb + (i >> 3)] = 1;
           if (!plane_at(z, &m->tris[en->tri], d, 0, &g)) g = 0;
           for (c = 0; c < 3; c++) en->flux[c] = fx_mul(en->flux[c], g);
