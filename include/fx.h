@@ -35,16 +35,16 @@ void fx_mul64(zb_i32 a, zb_i32 b, zb_u32 *hi, zb_u32 *lo);
 /* Unsigned <-> signed conversion without implementation-defined behaviour. */
 zb_i32 fx_s32(zb_u32 u);
 
-fx fx_div(fx a, fx b);          /* trunc(a*2^16/b), saturating; b=0: by sign */
+fx fx_div_exact(fx a, fx b);    /* fx_div and fx_muldiv, any operands (the */
+zb_i32 fx_muldiv_exact(zb_i32 a, zb_i32 b, zb_i32 c);   /* inline ones' slow path) */
 fx fx_sqrt(fx a);               /* floor(sqrt(a)) in 16.16; a<0: 0 + flag */
 fx fx_recip(fx a);              /* fx_div(FX_ONE, a)                       */
 /* trunc(a*b / (c 2^12)), clamped to +-2^30 without counting: projected
 ** 28.4 screen offsets of points far outside the view. */
 zb_i32 fx_proj(zb_i32 a, zb_i32 b, zb_i32 c);
-fx fx_dot3(fx a0, fx b0, fx a1, fx b1, fx a2, fx b2); /* exact floor(sum/2^16) */
+fx fx_dot3_exact(fx a0, fx b0, fx a1, fx b1, fx a2, fx b2); /* any operands */
 zb_u32 fx_isqrt64(zb_u32 hi, zb_u32 lo);  /* floor(sqrt(hi:lo)), hi < 2^30 */
 zb_i32 fx_mulshift(zb_i32 a, zb_i32 b, int s); /* floor(a*b/2^s), 0<=s<=62, sat. */
-zb_i32 fx_muldiv(zb_i32 a, zb_i32 b, zb_i32 c); /* trunc(a*b/c), 64-bit middle, sat. */
 zb_i32 fx_floordiv(zb_i32 a, zb_i32 b); /* floor(a/b), b != 0 */
 zb_i32 fx_round(fx a);          /* nearest integer, halves up             */
 zb_i32 fx_sar(zb_i32 a, int s); /* floor(a / 2^s), 0 <= s <= 31           */
@@ -91,12 +91,63 @@ static __inline__ fx fx_abs(fx a)
   return a < 0 ? -a : a;
 }
 
+/* ** trunc(a*b/c) with a 64-bit middle, saturating: MUL and DIV of the
+** magnitudes when the quotient surely fits (high word below |c|/2, so
+** DIV cannot fault and |q| < 2^31), else the exact path. */
+static __inline__ zb_i32 fx_muldiv(zb_i32 a, zb_i32 b, zb_i32 c)
+{
+  zb_u32 ua = a < 0 ? 0U - (zb_u32)a : (zb_u32)a;
+  zb_u32 ub = b < 0 ? 0U - (zb_u32)b : (zb_u32)b;
+  zb_u32 uc = c < 0 ? 0U - (zb_u32)c : (zb_u32)c, hi, lo, q, r;
+  __asm__("mull %3" : "=a"(lo), "=d"(hi) : "a"(ua), "rm"(ub) : "cc");
+  if (hi >= (uc >> 1)) return fx_muldiv_exact(a, b, c);
+  __asm__("divl %4" : "=a"(q), "=d"(r) : "a"(lo), "d"(hi), "rm"(uc) : "cc");
+  return ((a < 0) != (b < 0)) != (c < 0) ? -(zb_i32)q : (zb_i32)q;
+}
+
+static __inline__ fx fx_div(fx a, fx b)           /* trunc(a 2^16 / b) */
+{
+  zb_u32 ua = a < 0 ? 0U - (zb_u32)a : (zb_u32)a;
+  zb_u32 ub = b < 0 ? 0U - (zb_u32)b : (zb_u32)b, q, r;
+  if ((ua >> 16) >= (ub >> 1)) return fx_div_exact(a, b);   /* also b = 0 */
+  __asm__("divl %4" : "=a"(q), "=d"(r) : "a"((ua << 16) & 0xFFFFFFFFUL),
+          "d"(ua >> 16), "rm"(ub) : "cc");
+  return (a < 0) != (b < 0) ? -(zb_i32)q : (zb_i32)q;
+}
+
+/* ** floor(sum / 2^16) of the three 64-bit products: when every operand
+** lies in [-2^30, 2^30) (raw), |sum| < 3 * 2^60 and two's complement
+** 64-bit addition of IMUL's halves is exact; otherwise the 96-bit path. */
+static __inline__ fx fx_dot3(fx a0, fx b0, fx a1, fx b1, fx a2, fx b2)
+{
+  zb_u32 l0, l1, l2, L, H, c;
+  zb_i32 h0, h1, h2;
+  const zb_u32 o = 0x40000000UL;
+  if ((((zb_u32)a0 + o) | ((zb_u32)a1 + o) | ((zb_u32)a2 + o) |
+       ((zb_u32)b0 + o) | ((zb_u32)b1 + o) | ((zb_u32)b2 + o)) & 0x80000000UL)
+    return fx_dot3_exact(a0, b0, a1, b1, a2, b2);
+  __asm__("imull %3" : "=a"(l0), "=d"(h0) : "a"(a0), "rm"(b0) : "cc");
+  __asm__("imull %3" : "=a"(l1), "=d"(h1) : "a"(a1), "rm"(b1) : "cc");
+  __asm__("imull %3" : "=a"(l2), "=d"(h2) : "a"(a2), "rm"(b2) : "cc");
+  L = (l0 + l1) & 0xFFFFFFFFUL; c = L < l1;
+  H = ((zb_u32)h0 + (zb_u32)h1 + c) & 0xFFFFFFFFUL;
+  l0 = (L + l2) & 0xFFFFFFFFUL; c = l0 < l2;
+  H = (H + (zb_u32)h2 + c) & 0xFFFFFFFFUL;
+  /* fits iff H (signed) is in [-2^15, 2^15) */
+  if (((H + 0x8000UL) & 0xFFFFFFFFUL) > 0xFFFFUL) return fx_sat((H & 0x80000000UL) != 0);
+  H = ((H << 16) | (l0 >> 16)) & 0xFFFFFFFFUL;
+  return H <= 0x7FFFFFFFUL ? (fx)H : -(fx)(~H & 0xFFFFFFFFUL) - 1;
+}
+
 static __inline__ zb_i32 fx_floor(fx a)
 {
   if (a >= 0) return (zb_i32)((zb_u32)a >> FX_SHIFT);
   return -(zb_i32)(((zb_u32)(-(a + 1))) >> FX_SHIFT) - 1;
 }
 #else
+fx fx_dot3(fx a0, fx b0, fx a1, fx b1, fx a2, fx b2); /* exact floor(sum/2^16) */
+fx fx_div(fx a, fx b);          /* trunc(a*2^16/b), saturating; b=0: by sign */
+zb_i32 fx_muldiv(zb_i32 a, zb_i32 b, zb_i32 c); /* trunc(a*b/c), 64-bit middle, sat. */
 fx fx_mul(fx a, fx b);          /* floor(a*b/2^16), saturating           */
 fx fx_add(fx a, fx b);          /* saturating a+b                         */
 fx fx_sub(fx a, fx b);          /* saturating a-b                         */

@@ -16,7 +16,7 @@ typedef struct v3 {
 #endif
 } v3;
 
-fx v3_dot_exact(v3 a, v3 b);    /* v3_dot for any components (96-bit sum) */
+v3 v3_cross_exact(v3 a, v3 b);  /* v3_cross for any components */
 
 #if FX_INLINE
 /* As fx.h's hot five: inlined on x86 GCC and clang, functions elsewhere. */
@@ -47,29 +47,22 @@ static __inline__ v3 v3_neg(v3 a)
   return v3_make(fx_sub(0, a.x), fx_sub(0, a.y), fx_sub(0, a.z));
 }
 
-/* ** floor(sum / 2^16) of the three 64-bit products: when every component
-** lies in [-2^14, 2^14) units (raw [-2^30, 2^30)), |sum| < 3 * 2^60 and
-** two's complement 64-bit addition of IMUL's halves is exact; any other
-** vector takes the 96-bit path. */
 static __inline__ fx v3_dot(v3 a, v3 b)
 {
-  zb_u32 l0, l1, l2, L, H, c;
-  zb_i32 h0, h1, h2;
+  return fx_dot3(a.x, b.x, a.y, b.y, a.z, b.z);
+}
+
+/* ** a x b, each component floor((p q - r t) / 2^16): with every component
+** in [-2^30, 2^30) (raw) fx_dot3's 64-bit path is exact (and -t cannot
+** overflow); otherwise the exact function. */
+static __inline__ v3 v3_cross(v3 a, v3 b)
+{
   const zb_u32 o = 0x40000000UL;
   if ((((zb_u32)a.x + o) | ((zb_u32)a.y + o) | ((zb_u32)a.z + o) |
        ((zb_u32)b.x + o) | ((zb_u32)b.y + o) | ((zb_u32)b.z + o)) & 0x80000000UL)
-    return v3_dot_exact(a, b);
-  __asm__("imull %3" : "=a"(l0), "=d"(h0) : "a"(a.x), "rm"(b.x) : "cc");
-  __asm__("imull %3" : "=a"(l1), "=d"(h1) : "a"(a.y), "rm"(b.y) : "cc");
-  __asm__("imull %3" : "=a"(l2), "=d"(h2) : "a"(a.z), "rm"(b.z) : "cc");
-  L = (l0 + l1) & 0xFFFFFFFFUL; c = L < l1;
-  H = ((zb_u32)h0 + (zb_u32)h1 + c) & 0xFFFFFFFFUL;
-  l0 = (L + l2) & 0xFFFFFFFFUL; c = l0 < l2;
-  H = (H + (zb_u32)h2 + c) & 0xFFFFFFFFUL;
-  /* fits iff H (signed) is in [-2^15, 2^15) */
-  if (((H + 0x8000UL) & 0xFFFFFFFFUL) > 0xFFFFUL) return fx_sat((H & 0x80000000UL) != 0);
-  H = ((H << 16) | (l0 >> 16)) & 0xFFFFFFFFUL;
-  return H <= 0x7FFFFFFFUL ? (fx)H : -(fx)(~H & 0xFFFFFFFFUL) - 1;
+    return v3_cross_exact(a, b);
+  return v3_make(fx_dot3(a.y, b.z, a.z, -b.y, 0, 0), fx_dot3(a.z, b.x, a.x, -b.z, 0, 0),
+                 fx_dot3(a.x, b.y, a.y, -b.x, 0, 0));
 }
 #else
 v3 v3_make(fx x, fx y, fx z);
@@ -78,8 +71,8 @@ v3 v3_sub(v3 a, v3 b);
 v3 v3_scale(v3 a, fx s);
 v3 v3_neg(v3 a);
 fx v3_dot(v3 a, v3 b);          /* rounded once: floor(sum of products / 2^16) */
-#endif
 v3 v3_cross(v3 a, v3 b);
+#endif
 fx v3_len(v3 a);                /* scales first: no overflow below 32768 */
 v3 v3_unit(v3 a);               /* zero vector -> zero vector */
 v3 v3_lerp(v3 a, v3 b, fx t);

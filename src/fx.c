@@ -138,7 +138,7 @@ static zb_i32 signq(zb_u32 q, int neg)
   return (zb_i32)q;
 }
 
-fx fx_div(fx a, fx b)
+fx fx_div_exact(fx a, fx b)
 {
   zb_u32 ua = mag(a), ub = mag(b), qi, r, q;
   int neg = (a < 0) != (b < 0);
@@ -167,7 +167,7 @@ fx fx_div(fx a, fx b)
   return signq(q, neg);
 }
 
-zb_i32 fx_muldiv(zb_i32 a, zb_i32 b, zb_i32 c)
+zb_i32 fx_muldiv_exact(zb_i32 a, zb_i32 b, zb_i32 c)
 {
   zb_u32 hi, lo, q;
   int ok = 1, neg = ((a < 0) != (b < 0)) != (c < 0);
@@ -203,7 +203,7 @@ zb_u32 fx_isqrt64(zb_u32 hi, zb_u32 lo)
 
 /* ** floor((a0 b0 + a1 b1 + a2 b2) / 2^16), exact (a 96-bit sum of the
 ** three 64-bit products), saturated. */
-fx fx_dot3(fx a0, fx b0, fx a1, fx b1, fx a2, fx b2)
+fx fx_dot3_exact(fx a0, fx b0, fx a1, fx b1, fx a2, fx b2)
 {
   zb_u32 H = 0, L = 0, h, l;
   int top = 0, i;
@@ -242,6 +242,25 @@ zb_i32 fx_proj(zb_i32 a, zb_i32 b, zb_i32 c)
   if (!ok || q > 0x40000000UL) q = 0x40000000UL;  /* clamped, not counted */
   return neg ? -(zb_i32)q : (zb_i32)q;
 }
+
+#if !FX_INLINE
+fx fx_div(fx a, fx b)
+{
+  return fx_div_exact(a, b);
+}
+
+zb_i32 fx_muldiv(zb_i32 a, zb_i32 b, zb_i32 c)
+{
+  return fx_muldiv_exact(a, b, c);
+}
+#endif
+
+#if !FX_INLINE
+fx fx_dot3(fx a0, fx b0, fx a1, fx b1, fx a2, fx b2)
+{
+  return fx_dot3_exact(a0, b0, a1, b1, a2, b2);
+}
+#endif
 
 fx fx_recip(fx a)
 {

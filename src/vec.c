@@ -95,11 +95,6 @@ fx v3_dot(v3 a, v3 b)
 }
 #endif
 
-fx v3_dot_exact(v3 a, v3 b)
-{
-  return fx_dot3(a.x, b.x, a.y, b.y, a.z, b.z);
-}
-
 /* ** One cross-product component: floor((p*q - r*t) / 2^16), exact. */
 static fx cross1(fx p, fx q, fx r, fx t)
 {
@@ -110,7 +105,14 @@ static fx cross1(fx p, fx q, fx r, fx t)
   return acc_fx(&s);
 }
 
+#if !FX_INLINE
 v3 v3_cross(v3 a, v3 b)
+{
+  return v3_cross_exact(a, b);
+}
+#endif
+
+v3 v3_cross_exact(v3 a, v3 b)
 {
   return v3_make(cross1(a.y, b.z, a.z, b.y),
                  cross1(a.z, b.x, a.x, b.z),
