@@ -4,6 +4,7 @@
 ** triangulated by ear clipping (SPD gears have 144-vertex concave faces);
 ** pp meshes get a shape operator estimated from their vertex normals.
 */
+#include <string.h>
 #include "tess.h"
 #include "plat.h"
 
@@ -18,14 +19,12 @@ static int grow(void **p, int *cap, int need, unsigned long size)
 {
   void *q;
   int ncap;
-  unsigned long i;
   if (need <= *cap) return 1;
   ncap = *cap ? *cap : 64;
   while (ncap < need) ncap *= 2;
   q = plat_alloc((unsigned long)ncap * size);
   if (!q) return 0;
-  for (i = 0; i < (unsigned long)*cap * size; i++)
-    ((unsigned char *)q)[i] = ((unsigned char *)*p)[i];
+  if (*cap) memcpy(q, *p, (size_t)*cap * size);
   plat_free(*p);
   *p = q;
   *cap = ncap;

@@ -603,8 +603,6 @@ void zem_irradiance(const zem_map *z, const tess_mesh *m, int tri, v3 P,
   i0 = (int)fx_floor(u - FX_INT(k) + FX_HALF);
   j0 = (int)fx_floor(v - FX_INT(k) + FX_HALF);
   ni = nj = 2 * k;
-  for (i = 0; i < ni; i++) wx[i] = FX_INT(k) - fx_abs(u - FX_INT(i0 + i) - FX_HALF);
-  for (j = 0; j < nj; j++) wy[j] = FX_INT(k) - fx_abs(v - FX_INT(j0 + j) - FX_HALF);
   inside = i0 >= 0 && j0 >= 0 && i0 + ni <= z->n && j0 + nj <= z->n;
   if (inside) {
     /* no block under the filter holds light: nothing to add */
@@ -614,6 +612,8 @@ void zem_irradiance(const zem_map *z, const tess_mesh *m, int tri, v3 P,
       for (bi = i0 >> 3; bi <= (i0 + ni - 1) >> 3; bi++) lit |= bl[(long)bj * nb + bi];
     if (!lit) return;
   }
+  for (i = 0; i < ni; i++) wx[i] = FX_INT(k) - fx_abs(u - FX_INT(i0 + i) - FX_HALF);
+  for (j = 0; j < nj; j++) wy[j] = FX_INT(k) - fx_abs(v - FX_INT(j0 + j) - FX_HALF);
   for (j = 0; j < nj; j++) {
     if (wy[j] <= 0) continue;
     for (i = 0; i < ni; i++) {
