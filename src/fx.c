@@ -179,19 +179,48 @@ zb_i32 fx_muldiv_exact(zb_i32 a, zb_i32 b, zb_i32 c)
   return signq(q, neg);
 }
 
-/* ** floor(sqrt(hi:lo)) for hi < 2^30: Newton from above (x0 = 2^31 >= the
-** root; x >= root keeps (hi:lo)/x below 2^32 when the root >= 2^28, and the
-** caller scales so it is; smaller values fall back to fx_sqrt's range). */
+#include "fx_sqrt.h"
+
+static int bits32(zb_u32 u)                    /* bit length, 0 for 0 */
+{
+  int b = 0;
+  if (u >> 16) { b = 16; u >>= 16; }
+  if (u >> 8) { b += 8; u >>= 8; }
+  if (u >> 4) { b += 4; u >>= 4; }
+  if (u >> 2) { b += 2; u >>= 2; }
+  if (u >> 1) { b += 1; u >>= 1; }
+  return b + (int)u;
+}
+
+/* ** Start of Newton's method: an x >= sqrt(v) within 7% of it (v >= 1).
+** With the even shift s that leaves t = v >> s below 256, sqrt(v) <
+** sqrt(t + 1) 2^(s/2) <= fx_sqrttab[t] 2^(s/2) / 16. */
+static zb_u32 isqrt_start(zb_u32 v)
+{
+  int b = bits32(v), s = b <= 8 ? 0 : (b - 7) & ~1, h = s / 2;
+  zb_u32 r = fx_sqrttab[(v >> s) & 0xFFU];
+  if (h >= 4) return r << (h - 4);                    /* <= 2^16 */
+  return (r + ((zb_u32)1 << (4 - h)) - 1) >> (4 - h);
+}
+
+/* ** floor(sqrt(hi:lo)) for hi < 2^30: Newton from above (from isqrt_start,
+** >= the root and <= 2^31: x >= root keeps (hi:lo)/x below 2^32, and the
+** iterates fall monotonically to the floor); values below 2^31 go to
+** fx_sqrt. */
 zb_u32 fx_isqrt64(zb_u32 hi, zb_u32 lo)
 {
-  zb_u32 x = (zb_u32)1 << 31, y;
+  zb_u32 x, y;
   int ok = 1;
-  if (hi == 0) {
-    if (lo < ((zb_u32)1 << 31)) {            /* root < 2^15.5: exact below */
-      zb_u32 r = (zb_u32)fx_sqrt((fx)lo);    /* sqrt(lo * 2^16) */
-      return r >> 8;
-    }
-    x = (zb_u32)1 << 16;
+  if (hi == 0 && lo < ((zb_u32)1 << 31)) {   /* root < 2^15.5: exact below */
+    zb_u32 r = (zb_u32)fx_sqrt((fx)lo);      /* sqrt(lo * 2^16) */
+    return r >> 8;
+  }
+  /* >= the root: sqrt(hi:lo) < sqrt(hi + 1) 2^16 (hi < 2^30), and at
+  ** most 2^31 */
+  if (hi == 0) x = isqrt_start(lo);
+  else {
+    x = isqrt_start(hi + 1);
+    x = x >= ((zb_u32)1 << 15) ? (zb_u32)1 << 31 : x << 16;
   }
   for (;;) {
     y = (x + udiv64(hi, lo, x, &ok)) >> 1;
@@ -335,14 +364,10 @@ fx fx_sqrt(fx a)
   lo = ((zb_u32)a << 16) & U32_ALL;
 #if FX_ASM
   {
-    /* Newton from above: x0 = 2^ceil(bits/2) >= sqrt(N); the iterates
-    ** fall monotonically to floor(sqrt(N)).  N/x < 2^32 since x >= sqrt(N). */
-    zb_u32 x, y;
-    int b = 32, ok = 1;
-    zb_u32 t = hi;
-    if (t == 0) { t = lo; b = 0; }
-    while (t) { b++; t >>= 1; }
-    x = (zb_u32)1 << ((b + 1) / 2);
+    /* Newton from above: x0 >= sqrt(N) (isqrt_start); the iterates fall
+    ** monotonically to floor(sqrt(N)).  N/x < 2^32 since x >= sqrt(N). */
+    zb_u32 x = isqrt_start((zb_u32)a) << 8, y;     /* sqrt(N) = 2^8 sqrt(a) */
+    int ok = 1;
     for (;;) {
       y = (x + udiv64(hi, lo, x, &ok)) >> 1;
       if (y >= x) break;
