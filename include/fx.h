@@ -30,10 +30,9 @@ typedef zb_i32 fx;
 extern unsigned long fx_overflows;
 void fx_clear(void);
 
-/* 64-bit signed product of two 32-bit integers as hi:lo (two's complement). */
-void fx_mul64(zb_i32 a, zb_i32 b, zb_u32 *hi, zb_u32 *lo);
-/* Unsigned <-> signed conversion without implementation-defined behaviour. */
-zb_i32 fx_s32(zb_u32 u);
+/* fx_mul64: 64-bit signed product of two 32-bit integers as hi:lo (two's
+** complement); fx_s32: unsigned -> signed without implementation-defined
+** behaviour.  Both inline on FX_INLINE builds (below). */
 
 fx fx_div_exact(fx a, fx b);    /* fx_div and fx_muldiv, any operands (the */
 zb_i32 fx_muldiv_exact(zb_i32 a, zb_i32 b, zb_i32 c);   /* inline ones' slow path) */
@@ -44,7 +43,7 @@ fx fx_recip(fx a);              /* fx_div(FX_ONE, a)                       */
 zb_i32 fx_proj(zb_i32 a, zb_i32 b, zb_i32 c);
 fx fx_dot3_exact(fx a0, fx b0, fx a1, fx b1, fx a2, fx b2); /* any operands */
 zb_u32 fx_isqrt64(zb_u32 hi, zb_u32 lo);  /* floor(sqrt(hi:lo)), hi < 2^30 */
-zb_i32 fx_mulshift(zb_i32 a, zb_i32 b, int s); /* floor(a*b/2^s), 0<=s<=62, sat. */
+zb_i32 fx_mulshift_exact(zb_i32 a, zb_i32 b, int s); /* floor(a*b/2^s), 0<=s<=62, sat. */
 zb_i32 fx_floordiv(zb_i32 a, zb_i32 b); /* floor(a/b), b != 0 */
 zb_i32 fx_round(fx a);          /* nearest integer, halves up             */
 zb_i32 fx_sar(zb_i32 a, int s); /* floor(a / 2^s), 0 <= s <= 31           */
@@ -70,6 +69,32 @@ static __inline__ fx fx_mul(fx a, fx b)
   __asm__("imull %3\n\tshrdl $16, %%edx, %%eax"
           : "=a"(r), "=d"(hi) : "a"(a), "rm"(b) : "cc");
   if (hi < -0x8000L || hi > 0x7FFFL) return fx_sat(hi < 0);
+  return r;
+}
+
+static __inline__ void fx_mul64(zb_i32 a, zb_i32 b, zb_u32 *hi, zb_u32 *lo)
+{
+  zb_u32 h, l;
+  __asm__("imull %3" : "=a"(l), "=d"(h) : "a"(a), "rm"(b) : "cc");
+  *hi = h;
+  *lo = l;
+}
+
+static __inline__ zb_i32 fx_s32(zb_u32 u)
+{
+  u &= 0xFFFFFFFFUL;
+  return u <= 0x7FFFFFFFUL ? (zb_i32)u : -(zb_i32)(~u & 0xFFFFFFFFUL) - 1;
+}
+
+/* ** floor(a*b / 2^s), saturating: IMUL, SHRD and SAR by s for 0 < s < 32
+** (it fits iff the bits above are the sign of the result), else exact. */
+static __inline__ zb_i32 fx_mulshift(zb_i32 a, zb_i32 b, int s)
+{
+  zb_i32 r, hi;
+  if (s <= 0 || s >= 32) return fx_mulshift_exact(a, b, s);
+  __asm__("imull %3\n\tshrdl %%cl, %%edx, %%eax\n\tsarl %%cl, %%edx"
+          : "=a"(r), "=d"(hi) : "a"(a), "rm"(b), "c"(s) : "cc");
+  if (hi != (r < 0 ? -1 : 0)) return fx_sat(hi < 0);
   return r;
 }
 
@@ -145,6 +170,9 @@ static __inline__ zb_i32 fx_floor(fx a)
   return -(zb_i32)(((zb_u32)(-(a + 1))) >> FX_SHIFT) - 1;
 }
 #else
+void fx_mul64(zb_i32 a, zb_i32 b, zb_u32 *hi, zb_u32 *lo);
+zb_i32 fx_s32(zb_u32 u);
+zb_i32 fx_mulshift(zb_i32 a, zb_i32 b, int s); /* floor(a*b/2^s), 0<=s<=62, sat. */
 fx fx_dot3(fx a0, fx b0, fx a1, fx b1, fx a2, fx b2); /* exact floor(sum/2^16) */
 fx fx_div(fx a, fx b);          /* trunc(a*2^16/b), saturating; b=0: by sign */
 zb_i32 fx_muldiv(zb_i32 a, zb_i32 b, zb_i32 c); /* trunc(a*b/c), 64-bit middle, sat. */

@@ -16,6 +16,7 @@ void fx_clear(void)
   fx_overflows = 0;
 }
 
+#if !FX_INLINE
 /* ** Two's complement reinterpretation of an unsigned 32-bit value. */
 zb_i32 fx_s32(zb_u32 u)
 {
@@ -23,6 +24,7 @@ zb_i32 fx_s32(zb_u32 u)
   if (u <= (zb_u32)ZB_I32_MAX) return (zb_i32)u;
   return -(zb_i32)(~u & U32_ALL) - 1;
 }
+#endif
 
 static zb_u32 mag(zb_i32 a)
 {
@@ -59,6 +61,8 @@ static void umul64(zb_u32 a, zb_u32 b, zb_u32 *hi, zb_u32 *lo)
 #endif
 }
 
+
+#if !FX_INLINE
 static void neg64(zb_u32 *hi, zb_u32 *lo)
 {
   *lo = (~*lo + 1) & U32_ALL;
@@ -70,6 +74,7 @@ void fx_mul64(zb_i32 a, zb_i32 b, zb_u32 *hi, zb_u32 *lo)
   umul64(mag(a), mag(b), hi, lo);
   if ((a < 0) != (b < 0)) neg64(hi, lo);
 }
+#endif
 
 /* ** floor(P / 2^s) of the signed 64-bit P = hi:lo, saturated to 32 bits. */
 static zb_i32 shr64(zb_u32 hi, zb_u32 lo, int s)
@@ -99,12 +104,19 @@ fx fx_mul(fx a, fx b)
 }
 #endif
 
-zb_i32 fx_mulshift(zb_i32 a, zb_i32 b, int s)
+zb_i32 fx_mulshift_exact(zb_i32 a, zb_i32 b, int s)
 {
   zb_u32 hi, lo;
   fx_mul64(a, b, &hi, &lo);
   return shr64(hi, lo, s);
 }
+
+#if !FX_INLINE
+zb_i32 fx_mulshift(zb_i32 a, zb_i32 b, int s)
+{
+  return fx_mulshift_exact(a, b, s);
+}
+#endif
 
 /* ** Magnitude quotient of hi:lo by d (unsigned, d != 0); 0 when it does not
 ** fit 32 bits (*ok cleared).  Shift-subtract over the low word; the
