@@ -195,13 +195,8 @@ zb_i32 fx_muldiv_exact(zb_i32 a, zb_i32 b, zb_i32 c)
 
 static int bits32(zb_u32 u)                    /* bit length, 0 for 0 */
 {
-  int b = 0;
-  if (u >> 16) { b = 16; u >>= 16; }
-  if (u >> 8) { b += 8; u >>= 8; }
-  if (u >> 4) { b += 4; u >>= 4; }
-  if (u >> 2) { b += 2; u >>= 2; }
-  if (u >> 1) { b += 1; u >>= 1; }
-  return b + (int)u;
+  if (u >> 16) return u >> 24 ? 24 + fx_bitlen8[u >> 24] : 16 + fx_bitlen8[u >> 16];
+  return u >> 8 ? 8 + fx_bitlen8[u >> 8] : fx_bitlen8[u];
 }
 
 /* ** Start of Newton's method: an x >= sqrt(v) within 7% of it (v >= 1).
