@@ -64,6 +64,13 @@ int rast_cube_dir(v3 d, v3 *cam);
 v3 rast_face_vec(int face, v3 d);
 /* Camera-space coordinates of world point p. */
 v3 rast_to_cam(const rast_view *v, v3 p);
+/* Outcodes of world point p in the six faces of a cube (rast_cube_face
+** views; face f in bits 5f..5f+4).  A triangle whose three vertices share
+** a bit of face f draws nothing there: rast_tri rejects it by the same
+** test.  Callers that scan every triangle into several faces look the
+** codes up once per vertex instead (RAST_OC_OUT). */
+zb_u32 rast_cube_oc(const rast_view face[6], v3 p);
+#define RAST_OC_OUT(a, b, c, f) ((((a) & (b) & (c)) >> (5 * (f))) & 31U)
 /* Scan-converts the world triangle (a, b, c) with world plane n.p = d.
 ** cull: skip it when the eye is on the back side of n.  Returns the number
 ** of spans emitted (0 when culled or clipped away). */

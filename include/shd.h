@@ -26,6 +26,7 @@ typedef struct shd_cube {
   int n;                     /* face size                             */
   fx near;                   /* near plane of the faces               */
   unsigned short *depth[6];  /* n*n codes per face; NULL: not built  */
+  zb_u32 *oc;                /* per mesh vertex rast_cube_oc; NULL: not yet */
   rast_view face[6];
   unsigned long written;     /* texel writes (statistics)             */
 } shd_cube;

@@ -53,6 +53,7 @@ typedef struct zem_map {
                            /* then per block: 1 if an entry holds light  */
                            /* (zem_finalize sets it; lookups skip dark  */
                            /* blocks)                                    */
+  zb_u32 *oc;              /* per mesh vertex rast_cube_oc; NULL: not yet */
   zem_entry *chunk[ZEM_MAX_CHUNKS];
   zb_u32 nent;             /* entries in use (entry 0 is the null one)  */
   rast_view face[6];

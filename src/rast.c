@@ -128,6 +128,15 @@ static int bitlen(zb_u32 u)
 }
 
 /* ** Signed distance of camera-space p to clip plane k (>= 0 inside). */
+zb_u32 rast_cube_oc(const rast_view face[6], v3 p)
+{
+  zb_u32 oc = 0;
+  int f;
+  for (f = 0; f < 6; f++)
+    oc |= (zb_u32)outcode(&face[f], rast_to_cam(&face[f], p)) << (5 * f);
+  return oc;
+}
+
 static fx plane(const rast_view *v, int k, v3 p)
 {
   switch (k) {

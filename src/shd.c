@@ -71,7 +71,7 @@ void shd_init(shd_cube *c, const tess_mesh *m, v3 pos, int n, fx near)
 {
   int f;
   c->m = m; c->oom = 0;
-  c->pos = pos; c->n = n; c->near = near; c->written = 0;
+  c->pos = pos; c->n = n; c->near = near; c->written = 0; c->oc = 0;
   for (f = 0; f < 6; f++) {
     c->depth[f] = 0;
     rast_cube_face(&c->face[f], pos, f, n, near);
@@ -86,12 +86,18 @@ int shd_face(shd_cube *c, int f)
   int i;
   if (c->depth[f]) return 1;
   if (c->oom) return 0;
+  if (!c->oc) {                       /* once a cube: which faces a vertex is out of */
+    c->oc = (zb_u32 *)plat_alloc((unsigned long)(m->nverts + 1) * sizeof(zb_u32));
+    if (!c->oc) { c->oom = 1; return 0; }
+    for (i = 0; i < m->nverts; i++) c->oc[i] = rast_cube_oc(c->face, m->verts[i].p);
+  }
   c->depth[f] = (unsigned short *)plat_alloc((unsigned long)c->n * c->n * 2);
   if (!c->depth[f]) { c->oom = 1; return 0; }
   for (k = 0; k < (long)c->n * c->n; k++) c->depth[f][k] = 0;
   dc.buf = c->depth[f]; dc.n = c->n; dc.w = 0;
   for (i = 0; i < m->ntris; i++) {
     const tess_tri *t = &m->tris[i];
+    if (RAST_OC_OUT(c->oc[t->v[0]], c->oc[t->v[1]], c->oc[t->v[2]], f)) continue;
     rast_tri(&c->face[f], m->verts[t->v[0]].p, m->verts[t->v[1]].p,
              m->verts[t->v[2]].p, t->n, t->d, 0, depth_span, i, &dc);
   }
@@ -103,6 +109,8 @@ void shd_free(shd_cube *c)
 {
   int f;
   for (f = 0; f < 6; f++) { plat_free(c->depth[f]); c->depth[f] = 0; }
+  plat_free(c->oc);
+  c->oc = 0;
 }
 
 int shd_lit(shd_cube *c, v3 P, fx cosi)

@@ -77,6 +77,7 @@ void zem_init(zem_map *z, const tess_mesh *m, int refl, int n)
     rast_cube_face(&z->face[f], z->c, f, n, z->near);
   }
   for (k = 0; k < ZEM_MAX_CHUNKS; k++) z->chunk[k] = 0;
+  z->oc = 0;
   z->nent = 0;
   z->maxlist = z->traces = z->steps = z->hits = 0;
   z->lit = z->deposits = z->lost = z->hidden = 0;
@@ -137,6 +138,11 @@ int zem_build(zem_map *z, const tess_mesh *m, int facemask)
     new_entry(z);
     if (!z->chunk[0]) return 0;
   }
+  if (!z->oc) {                     /* once a map: which faces a vertex is out of */
+    z->oc = (zb_u32 *)plat_alloc((unsigned long)(m->nverts + 1) * sizeof(zb_u32));
+    if (!z->oc) return 0;
+    for (i = 0; i < m->nverts; i++) z->oc[i] = rast_cube_oc(z->face, m->verts[i].p);
+  }
   for (f = 0; f < 6; f++) {
     build_ctx b;
     if (!(facemask & (1 << f)) || z->head[f]) continue;
@@ -147,6 +153,7 @@ int zem_build(zem_map *z, const tess_mesh *m, int facemask)
     for (i = 0; i < m->ntris && !b.oom; i++) {
       const tess_tri *t = &m->tris[i];
       if (t->refl == z->refl) continue;          /* not in its own map */
+      if (RAST_OC_OUT(z->oc[t->v[0]], z->oc[t->v[1]], z->oc[t->v[2]], f)) continue;
       rast_tri(&z->face[f], m->verts[t->v[0]].p, m->verts[t->v[1]].p,
                m->verts[t->v[2]].p, t->n, t->d, 0, zem_span, i, &b);
     }
@@ -179,6 +186,8 @@ void zem_free(zem_map *z)
     plat_free(z->bmax[f]); z->bmax[f] = 0;
   }
   for (k = 0; k < ZEM_MAX_CHUNKS; k++) { plat_free(z->chunk[k]); z->chunk[k] = 0; }
+  plat_free(z->oc);
+  z->oc = 0;
   z->nent = 0;
   z->facemask = 0;
 }
