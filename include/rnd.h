@@ -64,6 +64,7 @@ typedef struct rnd_ctx {
   int *ztri;              /* w*h triangle seen, -1: background         */
   fx *rgb;                /* w*h*3 linear radiance, internal units     */
   short *mat;             /* w*h material, -1: background              */
+  fx *kdpi;               /* per material: kd / pi (3 channels)        */
   zem_map *maps;          /* one per reflector (mesh.nrefl)            */
   rnd_mirror *mir;        /* mirror pixels                             */
   long nmir;

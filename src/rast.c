@@ -275,8 +275,12 @@ int rast_tri(rast_view *v, v3 a, v3 b, v3 c, v3 n, fx d, int cull,
   p[1] = rast_to_cam(v, b);
   p[2] = rast_to_cam(v, c);
   /* all three outside one plane: nothing to draw, no set-up */
-  if (outcode(v, p[0]) & outcode(v, p[1]) & outcode(v, p[2])) return 0;
-  m = clip(v, p, 3);
+  {
+    int o0 = outcode(v, p[0]), o1 = outcode(v, p[1]), o2 = outcode(v, p[2]);
+    if (o0 & o1 & o2) return 0;
+    /* the near plane clips only a triangle with a vertex in front of it */
+    m = (o0 | o1 | o2) & 1 ? clip(v, p, 3) : 3;
+  }
   if (m < 3) return 0;
   nc = v3_make(v3_dot(n, v->right), v3_dot(n, v->down), v3_dot(n, v->fwd));
   poly.Lx = fx_muldiv(nc.x, (zb_i32)1 << 26, v->f);
@@ -310,8 +314,15 @@ int rast_tri(rast_view *v, v3 a, v3 b, v3 c, v3 n, fx d, int cull,
   }
   {
     zb_i32 gx = (zb_i32)(v->w / 8 + 2) * SUB, gy = (zb_i32)(v->h / 8 + 2) * SUB;
-    m = clip2d(X, Y, m, 0, -gx, (zb_i32)v->w * SUB + gx);
-    if (m >= 3) m = clip2d(X, Y, m, 1, -gy, (zb_i32)v->h * SUB + gy);
+    int in = 1;
+    /* a polygon inside the guard band is its own clip */
+    for (i = 0; i < m; i++)
+      if (X[i] < -gx || X[i] > (zb_i32)v->w * SUB + gx ||
+          Y[i] < -gy || Y[i] > (zb_i32)v->h * SUB + gy) in = 0;
+    if (!in) {
+      m = clip2d(X, Y, m, 0, -gx, (zb_i32)v->w * SUB + gx);
+      if (m >= 3) m = clip2d(X, Y, m, 1, -gy, (zb_i32)v->h * SUB + gy);
+    }
     if (m < 3) return 0;
   }
   for (i = 1; i + 1 < m; i++) {

@@ -155,9 +155,10 @@ static void shade_pixels(rnd_ctx *r, const scn_light *L, shd_cube *sc,
       v3 l;
       fx d = 0, e, cosi = 0, E[3];
       const scn_mat *mt;
-      int c, gath;
+      int c, gath, mi;
       if (r->ztri[o] < 0) continue;
-      mt = &r->s->mats[r->mesh.tris[r->ztri[o]].mat];
+      mi = r->mesh.tris[r->ztri[o]].mat;
+      mt = &r->s->mats[mi];
       gath = any && (mt->kd[0] | mt->kd[1] | mt->kd[2]);
       if (!L && !gath) continue;
       /* the view direction only where a highlight can be */
@@ -166,7 +167,7 @@ static void shade_pixels(rnd_ctx *r, const scn_light *L, shd_cube *sc,
       if (e != 0) {
         for (c = 0; c < 3; c++)
           r->rgb[o * 3 + c] = fx_add(r->rgb[o * 3 + c],
-              fx_mul(fx_mul(mt->kd[c], INV_PI), fx_mul(L->I[c], e)));
+              fx_mul(r->kdpi[mi * 3 + c], fx_mul(L->I[c], e)));
         if (hl && mt->ks > 0 && mt->shine < SCN_NO_SHINE) {
           v3 rr = v3_sub(v3_scale(g.n, 2 * cosi), v3_scale(l, fx_recip(d)));
           fx cr = v3_dot(rr, g.v), sp;
@@ -184,7 +185,7 @@ static void shade_pixels(rnd_ctx *r, const scn_light *L, shd_cube *sc,
         if (r->maps[i].deposits)
           zem_irradiance(&r->maps[i], &r->mesh, r->ztri[o], g.P, g.n, k, E);
       for (c = 0; c < 3; c++)
-        r->rgb[o * 3 + c] = fx_add(r->rgb[o * 3 + c], fx_mul(fx_mul(mt->kd[c], INV_PI), E[c]));
+        r->rgb[o * 3 + c] = fx_add(r->rgb[o * 3 + c], fx_mul(r->kdpi[mi * 3 + c], E[c]));
     }
   }
 }
@@ -252,7 +253,6 @@ static void shade_mirrors(rnd_ctx *r)
   for (i = 0; i < r->mesh.nrefl; i++) if (r->maps[i].deposits) any = 1;
   for (q = 0; q < r->nmir; q++) {
     rnd_mirror *mp = &r->mir[q];
-    const scn_mat *mh;
     if (mp->tri < 0) {
       for (c = 0; c < 3; c++)
         r->rgb[mp->o * 3 + c] = fx_add(r->rgb[mp->o * 3 + c], fx_mul(mp->ks, s->bg[c]));
@@ -262,9 +262,8 @@ static void shade_mirrors(rnd_ctx *r)
       for (i = 0; i < r->mesh.nrefl; i++)
         if (r->maps[i].deposits)
           zem_irradiance(&r->maps[i], &r->mesh, mp->tri, mp->H, mp->nh, k, mp->E);
-    mh = &s->mats[r->mesh.tris[mp->tri].mat];
     for (c = 0; c < 3; c++) {
-      fx L = fx_mul(fx_mul(mh->kd[c], INV_PI), fx_add(mp->E[c], s->ambient[c]));
+      fx L = fx_mul(r->kdpi[r->mesh.tris[mp->tri].mat * 3 + c], fx_add(mp->E[c], s->ambient[c]));
       r->rgb[mp->o * 3 + c] = fx_add(r->rgb[mp->o * 3 + c], fx_mul(mp->ks, L));
     }
   }
@@ -280,10 +279,9 @@ static void start_shade(rnd_ctx *r)
       r->mat[k] = -1;
       for (c = 0; c < 3; c++) r->rgb[k * 3 + c] = s->bg[c];
     } else {
-      const scn_mat *mt = &s->mats[r->mesh.tris[r->ztri[k]].mat];
-      r->mat[k] = (short)r->mesh.tris[r->ztri[k]].mat;
-      for (c = 0; c < 3; c++)
-        r->rgb[k * 3 + c] = fx_mul(fx_mul(mt->kd[c], INV_PI), s->ambient[c]);
+      int mi = r->mesh.tris[r->ztri[k]].mat;
+      r->mat[k] = (short)mi;
+      for (c = 0; c < 3; c++) r->rgb[k * 3 + c] = fx_mul(r->kdpi[mi * 3 + c], s->ambient[c]);
     }
   }
 }
@@ -407,7 +405,7 @@ int rnd_render(rnd_ctx *r, const scn_scene *s, const rnd_opts *o,
   r->shown = 0;
   r->s = s;
   r->o = *o;
-  r->zq = 0; r->ztri = 0; r->rgb = 0; r->mat = 0;
+  r->zq = 0; r->ztri = 0; r->rgb = 0; r->mat = 0; r->kdpi = 0;
   r->maps = 0; r->mir = 0; r->nmir = 0;
   r->st.maps_built = 0; r->st.mirror_pixels = r->st.mirror_misses = 0;
   r->mesh.verts = 0; r->mesh.tris = 0; r->mesh.refl_prim = 0;
@@ -433,8 +431,10 @@ int rnd_render(rnd_ctx *r, const scn_scene *s, const rnd_opts *o,
   r->ztri = (int *)alloc_n(np, sizeof(int));
   r->rgb = (fx *)alloc_n(np * 3, sizeof(fx));
   r->mat = (short *)alloc_n(np, sizeof(short));
-  if (!r->zq || !r->ztri || !r->rgb || !r->mat || !centres(r, &col, &row))
+  r->kdpi = (fx *)alloc_n((unsigned long)s->nmats * 3 + 1, sizeof(fx));
+  if (!r->zq || !r->ztri || !r->rgb || !r->mat || !r->kdpi || !centres(r, &col, &row))
     goto oom;
+  for (i = 0; i < s->nmats * 3; i++) r->kdpi[i] = fx_mul(s->mats[i / 3].kd[i % 3], INV_PI);
   pass_vis(r);
   r->st.us[RND_P_VIS] = lap(r, &t0);
   progress(r, "visibility done", 0, 0);
@@ -510,5 +510,6 @@ void rnd_free(rnd_ctx *r)
   r->maps = 0; r->mir = 0;
   tess_free(&r->mesh);
   plat_free(r->zq); plat_free(r->ztri); plat_free(r->rgb); plat_free(r->mat);
-  r->zq = 0; r->ztri = 0; r->rgb = 0; r->mat = 0;
+  plat_free(r->kdpi);
+  r->zq = 0; r->ztri = 0; r->rgb = 0; r->mat = 0; r->kdpi = 0;
 }

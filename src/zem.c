@@ -356,6 +356,8 @@ typedef struct hit_state {
   fx tmin;
   fx tc, z0, rz, mu, dmu;   /* the segment and step, for the t window */
   int first;                /* first step of the trace                */
+  int range;                /* tlo, thi hold this step's accepted range */
+  fx tlo, thi;
   fx best;
   int tri;
   int ctri[8];              /* planes met so far: triangle, ray distance */
@@ -453,13 +455,15 @@ static void visit(hit_state *h, int f, int i, int j, zb_i32 q, zb_i32 tol)
       }
     }
     if (th <= h->tmin) continue;
-    {
-      /* accept hits within three steps of this one (in ray distance) */
-      fx ma = h->mu - 3 * h->dmu, tlo, thi;
-      tlo = h->first ? h->tc : seg_t(h->tc, h->z0, h->rz, ma < 0 ? 0 : ma);
-      thi = seg_t(h->tc, h->z0, h->rz, h->mu + 3 * h->dmu);
-      if (th < tlo - h->z->near || th > thi + h->z->near) continue;
+    if (!h->range) {
+      /* accept hits within three steps of this one (in ray distance);
+      ** once a step, for every texel and entry it looks at */
+      fx ma = h->mu - 3 * h->dmu;
+      h->tlo = h->first ? h->tc : seg_t(h->tc, h->z0, h->rz, ma < 0 ? 0 : ma);
+      h->thi = seg_t(h->tc, h->z0, h->rz, h->mu + 3 * h->dmu);
+      h->range = 1;
     }
+    if (th < h->tlo - h->z->near || th > h->thi + h->z->near) continue;
     if (h->tri < 0 || th < h->best) { h->best = th; h->tri = en->tri; }
   }
 }
@@ -568,6 +572,7 @@ int zem_trace(zem_map *z, const tess_mesh *m, v3 W, v3 r, fx tmin, fx *tout)
       tol = window(q, tdq, n, nsh);
       h.mu = mu;
       h.first = k == 0;
+      h.range = 0;
       if (ZEM_NEED(i, j)) visit(&h, f, i, j, q, tol);
       if (pi >= 0 && i != pi && j != pj) {
         if (ZEM_NEED(pi, j)) visit(&h, f, pi, j, q, tol);
