@@ -382,8 +382,10 @@ static zb_i32 window(zb_i32 q, zb_i32 tdq, int n, int nsh)
   return t2 >= Q_LIM - tdq ? Q_LIM : tdq + t2;
 }
 
-/* Steps the DDA takes at once where the map is dark. */
+/* Steps the DDA takes at once where the map is dark; steps it takes one
+** by one after a run that was not dark before it asks again. */
 #define ZEM_RUN 8
+#define ZEM_BACKOFF 4
 
 /* ** Would the next ZEM_RUN steps (from X, Y, q; the previous texel
 ** (pi, pj), pi < 0: none) look at no texel?  Every texel they look at
@@ -495,7 +497,7 @@ int zem_trace(zem_map *z, const tess_mesh *m, v3 W, v3 r, fx tmin, fx *tout)
   }
   for (seg = 0; seg < 8; seg++) {
     v3 p = v3_add(a, v3_scale(r, tc)), pc, rc;
-    int f = rast_cube_dir(p, &pc), k, K, pi = -1, pj = -1;
+    int f = rast_cube_dir(p, &pc), k, kr, K, pi = -1, pj = -1;
     const rast_view *w = &z->face[f];
     fx p0x, p0y, dx, dy, mex = MU_MAX, mend, D, dmu, mu, X, Y, ddX, ddY;
     zb_i32 q0, q, dq, tol, tdq;
@@ -552,21 +554,23 @@ int zem_trace(zem_map *z, const tess_mesh *m, v3 W, v3 r, fx tmin, fx *tout)
     ** q lie in [0, 2^30]). */
 #define ZEM_NEED(i, j) ((unsigned)(i) < (unsigned)n && (unsigned)(j) < (unsigned)n \
                         && bm[(long)((j) >> 3) * bw + ((i) >> 3)] >= q - tol)
-    for (k = 0; k <= K; ) {
+    for (k = 0, kr = 0; k <= K; ) {
       int i, j;
-      if (k + ZEM_RUN - 1 <= K &&
-          dark_run(bm, n, nsh, X, Y, ddX, ddY, q, dq, tdq, pi, pj)) {
-        /* the next ZEM_RUN steps look at no texel: only step */
-        int st;
-        for (st = 0; st < ZEM_RUN; st++) {
-          if (st == ZEM_RUN - 1) { pi = (int)ifloor(X); pj = (int)ifloor(Y); }
-          X += ddX; Y += ddY; mu += dmu;
-          q = sadd(q, dq);
-          k++;
+      if (k >= kr && k + ZEM_RUN - 1 <= K) {
+        if (dark_run(bm, n, nsh, X, Y, ddX, ddY, q, dq, tdq, pi, pj)) {
+          /* the next ZEM_RUN steps look at no texel: only step */
+          int st;
+          for (st = 0; st < ZEM_RUN; st++) {
+            if (st == ZEM_RUN - 1) { pi = (int)ifloor(X); pj = (int)ifloor(Y); }
+            X += ddX; Y += ddY; mu += dmu;
+            q = sadd(q, dq);
+            k++;
+            if (mu > mex) break;
+          }
           if (mu > mex) break;
+          continue;
         }
-        if (mu > mex) break;
-        continue;
+        kr = k + ZEM_BACKOFF;        /* not dark: ask again a few steps on */
       }
       i = (int)ifloor(X); j = (int)ifloor(Y);
       tol = window(q, tdq, n, nsh);
