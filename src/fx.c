@@ -193,7 +193,7 @@ zb_i32 fx_muldiv_exact(zb_i32 a, zb_i32 b, zb_i32 c)
 
 #include "fx_sqrt.h"
 
-static int bits32(zb_u32 u)                    /* bit length, 0 for 0 */
+int fx_bitlen(zb_u32 u)
 {
   if (u >> 16) return u >> 24 ? 24 + fx_bitlen8[u >> 24] : 16 + fx_bitlen8[u >> 16];
   return u >> 8 ? 8 + fx_bitlen8[u >> 8] : fx_bitlen8[u];
@@ -204,7 +204,7 @@ static int bits32(zb_u32 u)                    /* bit length, 0 for 0 */
 ** sqrt(t + 1) 2^(s/2) <= fx_sqrttab[t] 2^(s/2) / 16. */
 static zb_u32 isqrt_start(zb_u32 v)
 {
-  int b = bits32(v), s = b <= 8 ? 0 : (b - 7) & ~1, h = s / 2;
+  int b = fx_bitlen(v), s = b <= 8 ? 0 : (b - 7) & ~1, h = s / 2;
   zb_u32 r = fx_sqrttab[(v >> s) & 0xFFU];
   if (h >= 4) return r << (h - 4);                    /* <= 2^16 */
   return (r + ((zb_u32)1 << (4 - h)) - 1) >> (4 - h);

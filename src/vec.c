@@ -207,9 +207,7 @@ v3 v3_unit(v3 a)
     int sh = 0;
     zb_u32 hi, lo, ph, pl, c, len;
     v3 b;
-    while ((m << sh) < 0x10000000UL) sh++;
-    if (sh == 0)
-      while ((m >> -sh) >= 0x20000000UL) sh--;
+    sh = 29 - fx_bitlen(m);     /* m 2^sh in [2^28, 2^29) */
     if (sh >= 0)
       b = v3_make(fx_s32(((zb_u32)a.x << sh) & U32_ALL), fx_s32(((zb_u32)a.y << sh) & U32_ALL),
                   fx_s32(((zb_u32)a.z << sh) & U32_ALL));
