@@ -99,16 +99,24 @@ static __inline__ zb_i32 fx_mulshift(zb_i32 a, zb_i32 b, int s)
   return r;
 }
 
+/* ADD / SUB and the overflow flag (SETO): signed overflow exactly, the
+** saturated side that of b (add) or of -b (sub). */
 static __inline__ fx fx_add(fx a, fx b)
 {
-  if (b >= 0 ? a > FX_MAX - b : a < FX_MIN - b) return fx_sat(b < 0);
-  return a + b;
+  fx r;
+  unsigned char o;
+  __asm__("addl %3, %0\n\tseto %1" : "=r"(r), "=q"(o) : "0"(a), "rm"(b) : "cc");
+  if (o) return fx_sat(b < 0);
+  return r;
 }
 
 static __inline__ fx fx_sub(fx a, fx b)
 {
-  if (b >= 0 ? a < FX_MIN + b : a > FX_MAX + b) return fx_sat(b >= 0);
-  return a - b;
+  fx r;
+  unsigned char o;
+  __asm__("subl %3, %0\n\tseto %1" : "=r"(r), "=q"(o) : "0"(a), "rm"(b) : "cc");
+  if (o) return fx_sat(b > 0);
+  return r;
 }
 
 static __inline__ fx fx_abs(fx a)
@@ -141,28 +149,37 @@ static __inline__ fx fx_div(fx a, fx b)           /* trunc(a 2^16 / b) */
   return (a < 0) != (b < 0) ? -(zb_i32)q : (zb_i32)q;
 }
 
-/* ** floor(sum / 2^16) of the three 64-bit products: when every operand
-** lies in [-2^30, 2^30) (raw), |sum| < 3 * 2^60 and two's complement
-** 64-bit addition of IMUL's halves is exact; otherwise the 96-bit path. */
+/* ** floor(sum / 2^16) of the three 64-bit products: IMUL each, summed
+** with ADD/ADC; a signed overflow of the 64-bit sum (OF) sends it to the
+** exact 96-bit path, as does a result that does not fit. */
 static __inline__ fx fx_dot3(fx a0, fx b0, fx a1, fx b1, fx a2, fx b2)
 {
-  zb_u32 l0, l1, l2, L, H, c;
-  zb_i32 h0, h1, h2;
-  const zb_u32 o = 0x40000000UL;
-  if ((((zb_u32)a0 + o) | ((zb_u32)a1 + o) | ((zb_u32)a2 + o) |
-       ((zb_u32)b0 + o) | ((zb_u32)b1 + o) | ((zb_u32)b2 + o)) & 0x80000000UL)
-    return fx_dot3_exact(a0, b0, a1, b1, a2, b2);
-  __asm__("imull %3" : "=a"(l0), "=d"(h0) : "a"(a0), "rm"(b0) : "cc");
-  __asm__("imull %3" : "=a"(l1), "=d"(h1) : "a"(a1), "rm"(b1) : "cc");
-  __asm__("imull %3" : "=a"(l2), "=d"(h2) : "a"(a2), "rm"(b2) : "cc");
-  L = (l0 + l1) & 0xFFFFFFFFUL; c = L < l1;
-  H = ((zb_u32)h0 + (zb_u32)h1 + c) & 0xFFFFFFFFUL;
-  l0 = (L + l2) & 0xFFFFFFFFUL; c = l0 < l2;
-  H = (H + (zb_u32)h2 + c) & 0xFFFFFFFFUL;
-  /* fits iff H (signed) is in [-2^15, 2^15) */
-  if (((H + 0x8000UL) & 0xFFFFFFFFUL) > 0xFFFFUL) return fx_sat((H & 0x80000000UL) != 0);
-  H = ((H << 16) | (l0 >> 16)) & 0xFFFFFFFFUL;
-  return H <= 0x7FFFFFFFUL ? (fx)H : -(fx)(~H & 0xFFFFFFFFUL) - 1;
+  zb_u32 lo, hi, t;
+  zb_i32 t2;
+  unsigned char ov;
+  __asm__("imull %6\n\t"
+          "movl %%eax, %0\n\t"
+          "movl %%edx, %1\n\t"
+          "movl %7, %%eax\n\t"
+          "imull %8\n\t"
+          "addl %%eax, %0\n\t"
+          "adcl %%edx, %1\n\t"
+          "seto %2\n\t"
+          "movl %9, %%eax\n\t"
+          "imull %10\n\t"
+          "addl %%eax, %0\n\t"
+          "adcl %%edx, %1\n\t"
+          "jno 1f\n\t"
+          "movb $1, %2\n"
+          "1:"
+          : "=&r"(lo), "=&r"(hi), "=&q"(ov), "=&a"(t), "=&d"(t2)
+          : "3"(a0), "m"(b0), "m"(a1), "m"(b1), "m"(a2), "m"(b2)
+          : "cc");
+  if (ov) return fx_dot3_exact(a0, b0, a1, b1, a2, b2);
+  /* fits iff hi (signed) is in [-2^15, 2^15) */
+  if (((hi + 0x8000UL) & 0xFFFFFFFFUL) > 0xFFFFUL) return fx_sat((hi & 0x80000000UL) != 0);
+  hi = ((hi << 16) | (lo >> 16)) & 0xFFFFFFFFUL;
+  return hi <= 0x7FFFFFFFUL ? (fx)hi : -(fx)(~hi & 0xFFFFFFFFUL) - 1;
 }
 
 static __inline__ zb_i32 fx_floor(fx a)

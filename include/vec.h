@@ -52,15 +52,11 @@ static __inline__ fx v3_dot(v3 a, v3 b)
   return fx_dot3(a.x, b.x, a.y, b.y, a.z, b.z);
 }
 
-/* ** a x b, each component floor((p q - r t) / 2^16): with every component
-** in [-2^30, 2^30) (raw) fx_dot3's 64-bit path is exact (and -t cannot
-** overflow); otherwise the exact function. */
+/* ** a x b, each component floor((p q - r t) / 2^16) by fx_dot3 (-t cannot
+** overflow unless a component is FX_MIN: then the exact function). */
 static __inline__ v3 v3_cross(v3 a, v3 b)
 {
-  const zb_u32 o = 0x40000000UL;
-  if ((((zb_u32)a.x + o) | ((zb_u32)a.y + o) | ((zb_u32)a.z + o) |
-       ((zb_u32)b.x + o) | ((zb_u32)b.y + o) | ((zb_u32)b.z + o)) & 0x80000000UL)
-    return v3_cross_exact(a, b);
+  if (b.x == FX_MIN || b.y == FX_MIN || b.z == FX_MIN) return v3_cross_exact(a, b);
   return v3_make(fx_dot3(a.y, b.z, a.z, -b.y, 0, 0), fx_dot3(a.z, b.x, a.x, -b.z, 0, 0),
                  fx_dot3(a.x, b.y, a.y, -b.x, 0, 0));
 }
