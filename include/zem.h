@@ -29,6 +29,9 @@
 ** start lies on the mirror to within rounding (about 2^-16), and its own
 ** mirror is not in the map; 2^-10 is that with a wide margin. */
 #define ZEM_TMIN (FX_ONE / 1024)
+/* Primitives whose "holds light" bit a map keeps (lookups of the others
+** find nothing to add and return at once). */
+#define ZEM_PRIM_LIT 2048
 
 typedef struct zem_entry {
   zb_i32 q;                /* 2.30 reciprocal depth                    */
@@ -54,6 +57,8 @@ typedef struct zem_map {
                            /* (zem_finalize sets it; lookups skip dark  */
                            /* blocks)                                    */
   zb_u32 *oc;              /* per mesh vertex rast_cube_oc; NULL: not yet */
+  unsigned char prim_lit[ZEM_PRIM_LIT / 8]; /* bit p: an entry of primitive */
+                           /* p holds light (zem_finalize); p beyond: assumed */
   zem_entry *chunk[ZEM_MAX_CHUNKS];
   zb_u32 nent;             /* entries in use (entry 0 is the null one)  */
   rast_view face[6];

@@ -78,6 +78,7 @@ void zem_init(zem_map *z, const tess_mesh *m, int refl, int n)
   }
   for (k = 0; k < ZEM_MAX_CHUNKS; k++) z->chunk[k] = 0;
   z->oc = 0;
+  for (k = 0; k < ZEM_PRIM_LIT / 8; k++) z->prim_lit[k] = 0;
   z->nent = 0;
   z->maxlist = z->traces = z->steps = z->hits = 0;
   z->lit = z->deposits = z->lost = z->hidden = 0;
@@ -188,6 +189,7 @@ void zem_free(zem_map *z)
   for (k = 0; k < ZEM_MAX_CHUNKS; k++) { plat_free(z->chunk[k]); z->chunk[k] = 0; }
   plat_free(z->oc);
   z->oc = 0;
+  for (k = 0; k < ZEM_PRIM_LIT / 8; k++) z->prim_lit[k] = 0;
   z->nent = 0;
   z->facemask = 0;
 }
@@ -282,6 +284,10 @@ void zem_finalize(zem_map *z, const tess_mesh *m)
           fx g;
           if (!(en->flux[0] | en->flux[1] | en->flux[2])) continue;
           if (!have) { texel_dir(z, &ff, &ii, &jj, &d); have = 1; }
+          {
+            int p = m->tris[en->tri].prim;
+            if (p < ZEM_PRIM_LIT) z->prim_lit[p >> 3] |= (unsigned char)(1U << (p & 7));
+          }
           z->bmax[f][(long)nb * nb + (long)(j >> 3) * nb + (i >> 3)] = 1;
           if (!plane_at(z, &m->tris[en->tri], d, 0, &g)) g = 0;
           for (c = 0; c < 3; c++) en->flux[c] = fx_mul(en->flux[c], g);
@@ -610,9 +616,12 @@ void zem_irradiance(const zem_map *z, const tess_mesh *m, int tri, v3 P,
                     v3 nrm, int k, fx *E)
 {
   fx u, v, wsum = 0, acc[3], wx[16], wy[16];
-  int f = zem_texel(z, P, &u, &v), i, j, c, prim = m->tris[tri].prim;
+  int f, i, j, c, prim = m->tris[tri].prim;
   int i0, j0, ni, nj, inside;
   (void)nrm;
+  /* only entries of the same primitive count: none of them lit, nothing */
+  if (prim < ZEM_PRIM_LIT && !(z->prim_lit[prim >> 3] & (1U << (prim & 7)))) return;
+  f = zem_texel(z, P, &u, &v);
   if (!z->head[f]) return;
   if (k < 1) k = 1;
   if (k > 8) k = 8;
