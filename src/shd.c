@@ -57,13 +57,17 @@ static void depth_span(const rast_poly *p, int y, int x0, int x1)
 {
   depth_ctx *c = (depth_ctx *)p->ctx;
   unsigned short *row = c->buf + (long)y * c->n;
-  zb_i32 q = rast_q(p, x0, y);
-  int x;
-  for (x = x0; x < x1; x++, q += x < x1 ? p->dq : 0) {
-    if (q > shd_decode(row[x])) {
+  zb_i32 q = rast_q(p, x0, y), dq = p->dq;
+  int x = x0;
+  if (x >= x1) return;
+  for (;;) {
+    unsigned old = row[x];
+    if (q > shd_decode(old)) {
       unsigned code = encode(q);
-      if (code > row[x]) { row[x] = (unsigned short)code; c->w++; }
+      if (code > old) { row[x] = (unsigned short)code; c->w++; }
     }
+    if (++x >= x1) break;
+    q += dq;                          /* not past the span's last pixel */
   }
 }
 
