@@ -39,7 +39,7 @@ int shd_face(shd_cube *c, int f);
 void shd_free(shd_cube *c);
 /* 1 when P (cos = n.l of its normal towards the light) is lit.  Out of
 ** memory for its face: counts as lit and sets c->oom. */
-int shd_lit(shd_cube *c, v3 P, fx cosi);
+int shd_lit(shd_cube *c, const v3 *P, fx cosi);
 /* The 16-bit depth code of q (2.30) and back (the code's lower bound). */
 unsigned shd_encode(zb_i32 q);
 zb_i32 shd_decode(unsigned code);

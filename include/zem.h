@@ -98,10 +98,10 @@ void zem_finalize(zem_map *z, const tess_mesh *m);
 ** the plane of the triangle found. */
 int zem_trace(zem_map *z, const tess_mesh *m, v3 W, v3 r, fx tmin, fx *t);
 /* Reflected-light irradiance (internal units) of the surface of triangle
-** tri at P with unit normal nrm, filtered over the (2k)^2 texels around
-** P (tent weights).  Adds into E[3]. */
-void zem_irradiance(const zem_map *z, const tess_mesh *m, int tri, v3 P,
-                    v3 nrm, int k, fx *E);
+** tri at *P, filtered over the (2k)^2 texels around P (tent weights).
+** Adds into E[3]. */
+void zem_irradiance(const zem_map *z, const tess_mesh *m, int tri,
+                    const v3 *P, int k, fx *E);
 void zem_acc_add(zem_acc *a, fx v);
 /* a / b as 16.16 (both sums of non-negative values). */
 fx zem_acc_ratio(const zem_acc *a, const zem_acc *b);

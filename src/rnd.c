@@ -113,11 +113,11 @@ static fx fx_powi(fx c, long e)
 /* ** Irradiance I cos / d^2 of light L at P with unit normal n (towards
 ** the side being lit), shadow-tested when sc is given; 0 when unlit.
 ** *lp, *dp and *cp return l, d and cos for highlights. */
-static fx direct(rnd_ctx *r, const scn_light *L, shd_cube *sc, v3 P,
-                 v3 n, v3 *lp, fx *dp, fx *cp)
+static fx direct(rnd_ctx *r, const scn_light *L, shd_cube *sc, const v3 *P,
+                 const v3 *n, v3 *lp, fx *dp, fx *cp)
 {
-  v3 l = v3_sub(L->pos, P);
-  fx cosi = v3_dot(n, l), d2, d;              /* |l| cos, sign first */
+  v3 l = v3_sub(L->pos, *P);
+  fx cosi = v3_dot(*n, l), d2, d;              /* |l| cos, sign first */
   if (cosi <= 0) return 0;
   d2 = v3_dot(l, l);
   if (d2 <= 0) return 0;
@@ -163,7 +163,7 @@ static void shade_pixels(rnd_ctx *r, const scn_light *L, shd_cube *sc,
       if (!L && !gath) continue;
       /* the view direction only where a highlight can be */
       pix_geom(r, col, row, x, y, &g, L && hl && mt->ks > 0 && mt->shine < SCN_NO_SHINE);
-      e = L ? direct(r, L, sc, g.P, g.n, &l, &d, &cosi) : 0;
+      e = L ? direct(r, L, sc, &g.P, &g.n, &l, &d, &cosi) : 0;
       if (e != 0) {
         for (c = 0; c < 3; c++)
           r->rgb[o * 3 + c] = fx_add(r->rgb[o * 3 + c],
@@ -183,7 +183,7 @@ static void shade_pixels(rnd_ctx *r, const scn_light *L, shd_cube *sc,
       E[0] = E[1] = E[2] = 0;
       for (i = 0; i < r->mesh.nrefl; i++)
         if (r->maps[i].deposits)
-          zem_irradiance(&r->maps[i], &r->mesh, r->ztri[o], g.P, g.n, k, E);
+          zem_irradiance(&r->maps[i], &r->mesh, r->ztri[o], &g.P, k, E);
       for (c = 0; c < 3; c++)
         r->rgb[o * 3 + c] = fx_add(r->rgb[o * 3 + c], fx_mul(r->kdpi[mi * 3 + c], E[c]));
     }
@@ -199,7 +199,7 @@ static void light_mirrors(rnd_ctx *r, const scn_light *L, shd_cube *sc)
     rnd_mirror *mp = &r->mir[k];
     fx e;
     if (mp->tri < 0) continue;
-    e = direct(r, L, sc, mp->H, mp->nh, 0, 0, 0);
+    e = direct(r, L, sc, &mp->H, &mp->nh, 0, 0, 0);
     if (e == 0) continue;
     for (c = 0; c < 3; c++) mp->E[c] = fx_add(mp->E[c], fx_mul(L->I[c], e));
   }
@@ -261,7 +261,7 @@ static void shade_mirrors(rnd_ctx *r)
     if (any)
       for (i = 0; i < r->mesh.nrefl; i++)
         if (r->maps[i].deposits)
-          zem_irradiance(&r->maps[i], &r->mesh, mp->tri, mp->H, mp->nh, k, mp->E);
+          zem_irradiance(&r->maps[i], &r->mesh, mp->tri, &mp->H, k, mp->E);
     for (c = 0; c < 3; c++) {
       fx L = fx_mul(r->kdpi[r->mesh.tris[mp->tri].mat * 3 + c], fx_add(mp->E[c], s->ambient[c]));
       r->rgb[mp->o * 3 + c] = fx_add(r->rgb[mp->o * 3 + c], fx_mul(mp->ks, L));

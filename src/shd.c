@@ -117,10 +117,10 @@ void shd_free(shd_cube *c)
   c->oc = 0;
 }
 
-int shd_lit(shd_cube *c, v3 P, fx cosi)
+int shd_lit(shd_cube *c, const v3 *P, fx cosi)
 {
   v3 cam;
-  int f = rast_cube_dir(v3_sub(P, c->pos), &cam), i, j;
+  int f = rast_cube_dir(v3_sub(*P, c->pos), &cam), i, j;
   const rast_view *v = &c->face[f];
   zb_i32 qs;
   fx tn, rel, lim;

@@ -612,16 +612,15 @@ int zem_trace(zem_map *z, const tess_mesh *m, v3 W, v3 r, fx tmin, fx *tout)
   return -1;
 }
 
-void zem_irradiance(const zem_map *z, const tess_mesh *m, int tri, v3 P,
-                    v3 nrm, int k, fx *E)
+void zem_irradiance(const zem_map *z, const tess_mesh *m, int tri,
+                    const v3 *P, int k, fx *E)
 {
   fx u, v, wsum = 0, acc[3], wx[16], wy[16];
   int f, i, j, c, prim = m->tris[tri].prim;
   int i0, j0, ni, nj, inside;
-  (void)nrm;
   /* only entries of the same primitive count: none of them lit, nothing */
   if (prim < ZEM_PRIM_LIT && !(z->prim_lit[prim >> 3] & (1U << (prim & 7)))) return;
-  f = zem_texel(z, P, &u, &v);
+  f = zem_texel(z, *P, &u, &v);
   if (!z->head[f]) return;
   if (k < 1) k = 1;
   if (k > 8) k = 8;
