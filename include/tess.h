@@ -57,7 +57,7 @@ int tess_build(const scn_scene *s, int n, tess_mesh *m);
 void tess_free(tess_mesh *m);
 /* Interpolated unit normal and shape operator at P on triangle t
 ** (Phong).  curv 0: the triangle's mean tensor instead (per facet). */
-void tess_interp(const tess_mesh *m, const tess_tri *t, v3 P, int curv,
+void tess_interp(const tess_mesh *m, const tess_tri *t, const v3 *P, int curv,
                  v3 *n, fx k[6]);
 
 #endif

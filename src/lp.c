@@ -80,7 +80,7 @@ static void deposit(lp_ctx *c, const rast_poly *p, int x, int y)
   zt = fx_div(fx_sub(T->d, v3_dot(T->n, c->L->pos)), zt);
   if (zt <= 0) return;
   W = v3_add(c->L->pos, v3_scale(dir, zt));
-  tess_interp(m, T, W, c->curv, &nrm, k);
+  tess_interp(m, T, &W, c->curv, &nrm, k);
   dl2 = FX_ONE + fx_mul(sx, sx) + fx_mul(sy, sy);
   dl = fx_sqrt(dl2);
   dir3 = fx_mul(dl2, dl);
@@ -109,7 +109,7 @@ static void deposit(lp_ctx *c, const rast_poly *p, int x, int y)
   if (z->oom) { c->oom = 1; return; }
   if (tri < 0) { z->lost++; return; }
   H = v3_add(W, v3_scale(r, th));
-  tess_interp(m, &m->tris[tri], H, 1, &mh, 0);
+  tess_interp(m, &m->tris[tri], &H, 1, &mh, 0);
   /* wavefront: tangent frame s across the plane of incidence, t = s x n */
   s = v3_cross(iv, nrm);
   if (v3_maxabs(s) < FX_ONE / 256) {   /* normal incidence: any tangent */

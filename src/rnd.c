@@ -93,7 +93,7 @@ static void pix_geom(const rnd_ctx *r, const v3 *col, const v3 *row, int x,
   v3 dir;
   pix_ray(r, col, row, x, y, &dir, &g->P);
   g->t = &r->mesh.tris[r->ztri[o]];
-  tess_interp(&r->mesh, g->t, g->P, 1, &g->n, 0);
+  tess_interp(&r->mesh, g->t, &g->P, 1, &g->n, 0);
   if (v3_dot(g->n, dir) > 0) g->n = v3_neg(g->n);    /* face the eye */
   if (want_v) g->v = v3_unit(v3_neg(dir));
 }
@@ -237,7 +237,7 @@ static int trace_mirrors(rnd_ctx *r, const v3 *col, const v3 *row)
       r->st.mirror_pixels++;
       if (mp->tri < 0) { r->st.mirror_misses++; continue; }
       mp->H = v3_add(g.P, v3_scale(rv, th));
-      tess_interp(&r->mesh, &r->mesh.tris[mp->tri], mp->H, 1, &mp->nh, 0);
+      tess_interp(&r->mesh, &r->mesh.tris[mp->tri], &mp->H, 1, &mp->nh, 0);
       if (v3_dot(mp->nh, rv) > 0) mp->nh = v3_neg(mp->nh);
     }
   return 1;

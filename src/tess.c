@@ -482,7 +482,7 @@ void tess_free(tess_mesh *m)
   m->nverts = m->ntris = m->nrefl = 0;
 }
 
-void tess_interp(const tess_mesh *m, const tess_tri *t, v3 P, int curv,
+void tess_interp(const tess_mesh *m, const tess_tri *t, const v3 *P, int curv,
                  v3 *n, fx k[6])
 {
   const tess_vert *a = &m->verts[t->v[0]], *b = &m->verts[t->v[1]];
@@ -497,7 +497,7 @@ void tess_interp(const tess_mesh *m, const tess_tri *t, v3 P, int curv,
   if (t->flags & TT_SLIVER) {
     b1 = b2 = FX_ONE / 3;
   } else {
-    v3 d = v3_sub(P, a->p);
+    v3 d = v3_sub(*P, a->p);
     b1 = v3_dot(d, t->g1);
     b2 = v3_dot(d, t->g2);
   }
