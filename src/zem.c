@@ -564,8 +564,18 @@ int zem_trace(zem_map *z, const tess_mesh *m, v3 W, v3 r, fx tmin, fx *tout)
       int i, j;
       if (k >= kr && k + ZEM_RUN - 1 <= K) {
         if (dark_run(bm, n, nsh, X, Y, ddX, ddY, q, dq, tdq, pi, pj)) {
-          /* the next ZEM_RUN steps look at no texel: only step */
+          /* the next ZEM_RUN steps look at no texel: only step (at once
+          ** when the line does not end within them; dark_run holds |dq|
+          ** <= 2^27, so the capped sum is that of the steps) */
           int st;
+          if (mu + ZEM_RUN * dmu <= mex) {
+            pi = (int)ifloor(X + (ZEM_RUN - 1) * ddX);
+            pj = (int)ifloor(Y + (ZEM_RUN - 1) * ddY);
+            X += ZEM_RUN * ddX; Y += ZEM_RUN * ddY; mu += ZEM_RUN * dmu;
+            q = sadd(q, ZEM_RUN * dq);
+            k += ZEM_RUN;
+            continue;
+          }
           for (st = 0; st < ZEM_RUN; st++) {
             if (st == ZEM_RUN - 1) { pi = (int)ifloor(X); pj = (int)ifloor(Y); }
             X += ddX; Y += ddY; mu += dmu;
