@@ -71,15 +71,18 @@ void rast_cube_face(rast_view *v, v3 eye, int face, int n, fx near)
   guard(v);
 }
 
+#define NEG(a) ((a) == FX_MIN ? FX_MAX : -(a))
+
 v3 rast_face_vec(int face, v3 d)
 {
-  switch (face) {           /* (d.right, d.down, d.fwd), exact */
+  /* (d.right, d.down, d.fwd), exact; -FX_MIN is taken as FX_MAX */
+  switch (face) {
   case 0: return v3_make(d.y, d.z, d.x);
-  case 1: return v3_make(-d.y, d.z, -d.x);
+  case 1: return v3_make(NEG(d.y), d.z, NEG(d.x));
   case 2: return v3_make(d.z, d.x, d.y);
-  case 3: return v3_make(-d.z, d.x, -d.y);
+  case 3: return v3_make(NEG(d.z), d.x, NEG(d.y));
   case 4: return v3_make(d.x, d.y, d.z);
-  default: return v3_make(-d.x, d.y, -d.z);
+  default: return v3_make(NEG(d.x), d.y, NEG(d.z));
   }
 }
 
