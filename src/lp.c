@@ -293,6 +293,8 @@ int lp_run(const scn_scene *s, const tess_mesh *m, const scn_light *L,
       for (i = 0; i < m->ntris && !c.oom; i++) {
         const tess_tri *t = &m->tris[i];
         if (t->refl != r || s->mats[t->mat].ks <= 0) continue;
+        if (sc->oc && RAST_OC_OUT(sc->oc[t->v[0]], sc->oc[t->v[1]], sc->oc[t->v[2]], f))
+          continue;                     /* rast_tri would reject it */
         rast_tri(&v, m->verts[t->v[0]].p, m->verts[t->v[1]].p,
                  m->verts[t->v[2]].p, t->n, t->d, 0, lp_span, i, &c);
       }
