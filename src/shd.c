@@ -1,6 +1,7 @@
 /*
 ** shd.c -- cube shadow buffers (see shd.h).
 */
+#include <string.h>
 #include "shd.h"
 #include "plat.h"
 
@@ -86,7 +87,6 @@ int shd_face(shd_cube *c, int f)
 {
   const tess_mesh *m = c->m;
   depth_ctx dc;
-  long k;
   int i;
   if (c->depth[f]) return 1;
   if (c->oom) return 0;
@@ -97,7 +97,7 @@ int shd_face(shd_cube *c, int f)
   }
   c->depth[f] = (unsigned short *)plat_alloc((unsigned long)c->n * c->n * 2);
   if (!c->depth[f]) { c->oom = 1; return 0; }
-  for (k = 0; k < (long)c->n * c->n; k++) c->depth[f][k] = 0;
+  memset(c->depth[f], 0, (size_t)c->n * c->n * 2);
   dc.buf = c->depth[f]; dc.n = c->n; dc.w = 0;
   for (i = 0; i < m->ntris; i++) {
     const tess_tri *t = &m->tris[i];

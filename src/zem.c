@@ -1,6 +1,7 @@
 /*
 ** zem.c -- Z-buffered environment maps (see zem.h).
 */
+#include <string.h>
 #include "zem.h"
 #include "plat.h"
 
@@ -149,7 +150,7 @@ int zem_build(zem_map *z, const tess_mesh *m, int facemask)
     if (!(facemask & (1 << f)) || z->head[f]) continue;
     z->head[f] = (zb_u32 *)plat_alloc((unsigned long)nn * sizeof(zb_u32));
     if (!z->head[f]) return 0;
-    for (k = 0; k < nn; k++) z->head[f][k] = 0;
+    memset(z->head[f], 0, (size_t)nn * sizeof(zb_u32));
     b.z = z; b.face = f; b.oom = 0;
     for (i = 0; i < m->ntris && !b.oom; i++) {
       const tess_tri *t = &m->tris[i];
