@@ -222,12 +222,29 @@ static int ceildiv(zb_i32 N, zb_i32 D)
   return (int)-fx_floordiv(-N, D);
 }
 
-/* ** First pixel column whose centre is at or right of edge A->B on row j
-** (rows run from A to B, YB > YA): ceil((x_edge - 8) / 16) exactly. */
-static int edge_x(zb_i32 XA, zb_i32 YA, zb_i32 XB, zb_i32 YB, int j)
+/* ** An edge A->B (YB > YA) walked row by row: x is the first pixel column
+** whose centre is at or right of the edge on the current row j, ceil(N /
+** D) exactly, N = (XA - 8) dy + (16 j + 8 - YA)(XB - XA), D = 16 dy;
+** r = x D - N in [0, D).  A row adds S = 16 (XB - XA) = a D + b to N
+** (0 <= b < D): x gains a, and one more when b > r. */
+typedef struct edge { int x; zb_i32 r, D, a, b; } edge;
+
+static void edge_at(edge *e, zb_i32 XA, zb_i32 YA, zb_i32 XB, zb_i32 YB, int j)
 {
   zb_i32 dy = YB - YA, yc = (zb_i32)j * SUB + SUB / 2;
-  return ceildiv((XA - SUB / 2) * dy + (yc - YA) * (XB - XA), SUB * dy);
+  zb_i32 N = (XA - SUB / 2) * dy + (yc - YA) * (XB - XA), S = SUB * (XB - XA);
+  e->D = SUB * dy;
+  e->x = ceildiv(N, e->D);
+  e->r = (zb_i32)e->x * e->D - N;
+  e->a = fx_floordiv(S, e->D);
+  e->b = S - e->a * e->D;
+}
+
+static void edge_step(edge *e)
+{
+  e->x += (int)e->a;
+  if (e->b > e->r) { e->x++; e->r += e->D - e->b; }
+  else e->r -= e->b;
 }
 
 int rast_scan(rast_view *v, const rast_poly *p, const zb_i32 *X,
@@ -235,6 +252,7 @@ int rast_scan(rast_view *v, const rast_poly *p, const zb_i32 *X,
 {
   int i0 = 0, i1 = 1, i2 = 2, t, j, j0, j1, jm, spans = 0;
   zb_i32 cr;
+  edge el, es;                      /* the long edge, the short one */
   if (Y[i1] < Y[i0]) { t = i0; i0 = i1; i1 = t; }
   if (Y[i2] < Y[i0]) { t = i0; i0 = i2; i2 = t; }
   if (Y[i2] < Y[i1]) { t = i1; i1 = i2; i2 = t; }
@@ -245,10 +263,16 @@ int rast_scan(rast_view *v, const rast_poly *p, const zb_i32 *X,
   jm = ceildiv(Y[i1] - SUB / 2, SUB);
   if (j0 < 0) j0 = 0;
   if (j1 > v->h) j1 = v->h;
+  if (j0 >= j1) return 0;
+  edge_at(&el, X[i0], Y[i0], X[i2], Y[i2], j0);
+  if (j0 < jm) edge_at(&es, X[i0], Y[i0], X[i1], Y[i1], j0);
   for (j = j0; j < j1; j++) {
-    int xl = edge_x(X[i0], Y[i0], X[i2], Y[i2], j), xs, xr;
-    if (j < jm) xs = edge_x(X[i0], Y[i0], X[i1], Y[i1], j);
-    else xs = edge_x(X[i1], Y[i1], X[i2], Y[i2], j);
+    int xl, xs, xr;
+    if (j > j0) edge_step(&el);
+    if (j == jm || (j == j0 && j0 > jm)) edge_at(&es, X[i1], Y[i1], X[i2], Y[i2], j);
+    else if (j > j0) edge_step(&es);
+    xl = el.x;
+    xs = es.x;
     if (cr > 0) xr = xs;            /* middle vertex right: long edge left */
     else { xr = xl; xl = xs; }
     if (xl < 0) xl = 0;
