@@ -1,6 +1,10 @@
 /*
-** plat_dos.c -- the DOS platform layer (plat.h) of ZBEM.COM: a tiny-model
-** .COM built by gcc -m16 (32-bit code in real mode, 386 or later, no FPU).
+** plat_dos.c -- the DOS platform layer (plat.h) of ZBEM.COM, 386 or later,
+** no FPU.  Two builds share it (src/dos/dos.mk): pm32, the default, 32-bit
+** code in protected mode under the small extender of crt0_pm.S (which
+** drops to real mode for every DOS, BIOS and XMS call: ZB_DOS_PM32), and
+** tiny, gcc -m16 code in one 64 KB real-mode segment (crt0.S; the engine
+** is too large for it).
 **
 **   files    INT 21h handle calls.  DOS only sees 16-bit offsets in our
 **            segment, so every transfer goes through a buffer in the .COM
@@ -9,8 +13,9 @@
 **            linear address turned into a DS-relative 32-bit pointer:
 **            linear - DS*16), carved by a first-fit free list with 16-byte
 **            size headers.  Without XMS: conventional memory above the
-**            .COM's 64 KB.  Reached with 32-bit offsets, which needs
-**            unreal mode on real hardware (crt0.S: dos_unreal).
+**            .COM's 64 KB.  Reached with 32-bit offsets: flat 4 GB
+**            segments in pm32; in tiny, unreal mode, which real hardware
+**            needs for them (crt0.S: dos_unreal).
 **   clock    PIT channel 0 reprogrammed to mode 2 (rate unchanged, 18.2 Hz
 **            interrupts, monotonic count), latched and joined with the BIOS
 **            tick count at 0040:006C; restored to mode 3 on exit.
