@@ -569,7 +569,9 @@ static int tok_kw(const rd *r)
 /* ** A token made printable and short for a message. */
 static void tok_show(char *b, const char *s, long n)
 {
-  long i, m = n > 24 ? 24 : n;
+  long i, m;
+  if (n < 0) n = 0;
+  m = n > 24 ? 24 : n;
   if (n == 0) {
     const char *e = "<eof>";
     for (i = 0; e[i]; i++) b[i] = e[i];

@@ -34,7 +34,7 @@ DOS_SCRIPT = src/dos/com.ld
 DOS_IMG    = objcopy -O binary -j .text -j .rodata -j .data $(1).elf $(2)
 else
 DOS_B      = $(B)/dos
-DOS_FLAGS  = -m32 -O3 $(DOS_COMMON) -DZB_DOS_PM32=1
+DOS_FLAGS  = -m32 $(ONE_OPT) $(DOS_COMMON) -DZB_DOS_PM32=1
 DOS_FIX    = cat
 DOS_CRT    = crt0_pm
 DOS_SCRIPT = src/dos/pm.ld
