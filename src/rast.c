@@ -123,14 +123,6 @@ zb_i32 rast_q(const rast_poly *p, int x, int y)
   return fx_mulshift(p->L00 + x * p->Lx + y * p->Ly, p->kdm, p->ksh);
 }
 
-static int bitlen(zb_u32 u)
-{
-  int b = 0;
-  while (u) { b++; u >>= 1; }
-  return b;
-}
-
-/* ** Signed distance of camera-space p to clip plane k (>= 0 inside). */
 zb_u32 rast_cube_oc(const rast_view face[6], v3 p)
 {
   zb_u32 oc = 0;
@@ -140,6 +132,7 @@ zb_u32 rast_cube_oc(const rast_view face[6], v3 p)
   return oc;
 }
 
+/* ** Signed distance of camera-space p to clip plane k (>= 0 inside). */
 static fx plane(const rast_view *v, int k, v3 p)
 {
   switch (k) {
@@ -314,8 +307,8 @@ int rast_tri(rast_view *v, v3 a, v3 b, v3 c, v3 n, fx d, int cull,
   poly.Ly = fx_muldiv(nc.y, (zb_i32)1 << 26, v->f);
   poly.L00 = nc.z * 1024 + fx_mulshift(poly.Lx, FX_HALF - v->cx, 16)
                          + fx_mulshift(poly.Ly, FX_HALF - v->cy, 16);
-  bk = bitlen((zb_u32)v->near);
-  bd = bitlen((zb_u32)fx_abs(dc));
+  bk = fx_bitlen((zb_u32)v->near);
+  bd = fx_bitlen((zb_u32)fx_abs(dc));
   kt = 29 - bk + bd;
   if (kt < 14) { v->nedgeon++; return 0; }
   if (kt <= 30) poly.kdm = fx_muldiv(v->near, (zb_i32)1 << kt, dc);

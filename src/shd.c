@@ -59,17 +59,19 @@ static void depth_span(const rast_poly *p, int y, int x0, int x1)
   depth_ctx *c = (depth_ctx *)p->ctx;
   unsigned short *row = c->buf + (long)y * c->n;
   zb_i32 q = rast_q(p, x0, y), dq = p->dq;
+  unsigned long w = 0;
   int x = x0;
   if (x >= x1) return;
   for (;;) {
     unsigned old = row[x];
-    if (q > shd_decode(old)) {
+    if (old == 0 || q > shd_decode(old)) {   /* (code 0 is q 0) */
       unsigned code = encode(q);
-      if (code > old) { row[x] = (unsigned short)code; c->w++; }
+      if (code > old) { row[x] = (unsigned short)code; w++; }
     }
     if (++x >= x1) break;
     q += dq;                          /* not past the span's last pixel */
   }
+  c->w += w;
 }
 
 void shd_init(shd_cube *c, const tess_mesh *m, v3 pos, int n, fx near)
