@@ -68,8 +68,10 @@ $(ONE_SRC): Makefile
 include $(wildcard test/*.mk)
 include $(wildcard src/dos/*.mk)
 
+# (scripts first: the long ones -- fuzzing, DOSBox, the hard cases -- start
+# early and the unit tests fill the other CPU meanwhile)
 test: zbem $(TEST_PROGS)
-	@sh test/run.sh $(TEST_PROGS) $(TEST_SCRIPTS)
+	@sh test/run.sh $(TEST_SCRIPTS) $(TEST_PROGS)
 
 print-engine:
 	@echo $(ENGINE_SRC)

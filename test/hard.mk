@@ -4,7 +4,7 @@
 #                        test/hard/lost.sh (temporary files, failed renders,
 #                        every failing allocation), test/hard/det_quick.sh
 #                        (gcc -O0 = -O2 = -m32, bit for bit) and
-#                        test/fuzz/fuzz.sh (a 30 s libFuzzer run)
+#                        test/fuzz/fuzz.sh (an 8 s libFuzzer run)
 #   make determinism     the whole matrix: gcc -O0 -O2 -O3, clang, tcc,
 #                        gcc -m32, s390x (big-endian, under qemu-user)
 #   make fuzz-long       libFuzzer for FUZZ_SECONDS (default 1800) seconds

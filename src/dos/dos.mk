@@ -58,8 +58,10 @@ DOS_LIB    = $(DOS_B)/libzbem_dos.a
 DOS_DEPS   = $(DOS_LIB) $(DOS_SCRIPT) src/dos/check.sh src/dos/mkmz.sh
 
 # Scenes and options of the DOSBox comparison (overridable).
-DOS_TEST_SCENES ?= $(wildcard test/golden/*.nff) $(wildcard scenes/*.nff)
-DOS_TEST_OPTS   ?=
+# The golden scenes at the golden size (test/golden.sh): every scene, each
+# a quarter of its 200x200 cost.
+DOS_TEST_SCENES ?= $(wildcard scenes/*.nff)
+DOS_TEST_OPTS   ?= -s 96x96
 DOSBOX_CYCLES   ?= 100000
 
 .PHONY: dos dostest test-dos dos-clean

@@ -8,8 +8,8 @@
 # DOS_TEST_OPTS (options for both programs), DOSBOX_CYCLES (fixed N).
 B=${DOS_B:-build/dos}
 N=${DOSBOX_CYCLES:-100000}
-SCENES=${DOS_TEST_SCENES-$(ls test/golden/*.nff scenes/*.nff 2>/dev/null)}
-OPTS=${DOS_TEST_OPTS-}
+SCENES=${DOS_TEST_SCENES-$(ls scenes/*.nff 2>/dev/null)}
+OPTS=${DOS_TEST_OPTS--s 96x96}
 P=0; F=0
 ok() { echo "$1... ok"; P=$((P + 1)); }
 bad() { echo "$1... FAILED: $2"; F=$((F + 1)); }

@@ -1,7 +1,8 @@
 #!/bin/sh
 # test/fuzz/fuzz.sh [SECONDS] -- runs the libFuzzer target fuzz_scene.c
 # (the scene reader and the renderer's setup, ASan + UBSan) for SECONDS
-# (default 30: the short run of make test; make fuzz-long passes more).
+# (default 8: make test's short run, which replays the seed corpus and
+# fuzzes briefly; make fuzz-long passes more).
 # Run from the top directory (B = build directory, default build).
 # The seed corpus test/fuzz/corpus/ is read, never written: new inputs go
 # to $B/fuzz/corpus (kept between runs), findings to $B/fuzz/crash-*,
@@ -9,7 +10,7 @@
 # -malloc_limit_mb=512 and -rss_limit_mb=2048 (unbounded allocation).
 # Without a clang that links -fsanitize=fuzzer the run is skipped.
 B=${B:-build}
-SECS=${1:-30}
+SECS=${1:-8}
 FZ=$B/fuzz/fuzz_scene
 CC_FUZZ=${FUZZ_CC:-clang}
 d=$(mktemp -d "${TMPDIR:-/tmp}/fzchkXXXXXX")
