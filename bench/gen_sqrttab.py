@@ -15,7 +15,7 @@ with open('src/fx_sqrt.h', 'w') as f:
     for i in range(0, 256, 12):
         f.write("  " + ", ".join("%d" % v for v in vals[i:i + 12]) + ",\n")
     f.write("};\n")
-    f.write("static const unsigned char fx_bitlen8[256] = {\n")
+    f.write("const unsigned char fx_bitlen8[256] = {\n")
     bl = [t.bit_length() for t in range(256)]
     for i in range(0, 256, 16):
         f.write("  " + ", ".join("%d" % v for v in bl[i:i + 16]) + ",\n")

@@ -48,6 +48,7 @@ zb_i32 fx_floordiv(zb_i32 a, zb_i32 b); /* floor(a/b), b != 0 */
 zb_i32 fx_round(fx a);          /* nearest integer, halves up             */
 zb_i32 fx_sar(zb_i32 a, int s); /* floor(a / 2^s), 0 <= s <= 31           */
 int fx_bitlen(zb_u32 u);        /* bit length of u, 0 for 0               */
+extern const unsigned char fx_bitlen8[256];   /* bit length of a byte    */
 fx fx_sat(int neg);             /* counts one overflow: FX_MIN if neg, else FX_MAX */
 
 /* The hot five: floor(a*b/2^16), a+b, a-b, |a| (all saturating) and

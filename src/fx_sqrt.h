@@ -25,7 +25,7 @@ static const unsigned short fx_sqrttab[256] = {
   249, 249, 250, 250, 251, 251, 252, 252, 253, 253, 254, 254,
   255, 255, 256, 256,
 };
-static const unsigned char fx_bitlen8[256] = {
+const unsigned char fx_bitlen8[256] = {
   0, 1, 2, 2, 3, 3, 3, 3, 4, 4, 4, 4, 4, 4, 4, 4,
   5, 5, 5, 5, 5, 5, 5, 5, 5, 5, 5, 5, 5, 5, 5, 5,
   6, 6, 6, 6, 6, 6, 6, 6, 6, 6, 6, 6, 6, 6, 6, 6,

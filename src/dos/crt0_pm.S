@@ -21,6 +21,23 @@
 */
         .section .stub, "awx"
 
+/* ENTER_PM target (real mode, 16-bit code): interrupts off, every IRQ but
+** the timer's masked at the PIC (the mask kept in pic_mask), our GDT and
+** IDT loaded, PE set, far jump to the 32-bit code at target. */
+        .macro  ENTER_PM target
+        cli
+        inb     $0x21, %al
+        movb    %al, pic_mask
+        movb    $0xFE, %al
+        outb    %al, $0x21
+        lgdtl   pm_gdtr
+        lidtl   pm_idtr
+        movl    %cr0, %eax
+        orb     $1, %al
+        movl    %eax, %cr0
+        ljmpl   $0x08, $\target
+        .endm
+
 /* ---------------- real-mode entry ---------------- */
         .code16
         .globl  _start
@@ -59,17 +76,7 @@ _start:
         movl    dos_base, %eax
         addl    $dos_idt, %eax
         movl    %eax, pm_idtr + 2
-        cli
-        inb     $0x21, %al
-        movb    %al, pic_mask
-        movb    $0xFE, %al
-        outb    %al, $0x21
-        lgdtl   pm_gdtr
-        lidtl   pm_idtr
-        movl    %cr0, %eax
-        orb     $1, %al
-        movl    %eax, %cr0
-        ljmpl   $0x08, $pm_start
+        ENTER_PM pm_start
 
         .code32
 pm_start:
@@ -192,17 +199,7 @@ rm_int:
         movl    %esi, rm_regs + 16
         movl    %edi, rm_regs + 20
         movw    %es, rm_regs + 24
-        cli
-        inb     $0x21, %al
-        movb    %al, pic_mask
-        movb    $0xFE, %al
-        outb    %al, $0x21
-        lgdtl   pm_gdtr
-        lidtl   pm_idtr
-        movl    %cr0, %eax
-        orb     $1, %al
-        movl    %eax, %cr0
-        ljmpl   $0x08, $rm_up32
+        ENTER_PM rm_up32
 
         .code32
 rm_up32:
