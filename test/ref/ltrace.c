@@ -32,12 +32,6 @@
 #include "rref.h"
 #include "rimg.h"
 
-static double now(void) {
-  struct timespec t;
-  clock_gettime(CLOCK_MONOTONIC, &t);
-  return t.tv_sec + 1e-9 * t.tv_nsec;
-}
-
 typedef struct { d3 p, n; float flux[3]; int axis; } photon;
 
 typedef struct {
@@ -197,39 +191,32 @@ static int usage(void) {
 }
 
 int main(int argc, char **argv) {
-  const char *out = "ltrace.pfm", *pre = NULL, *prev = NULL, *scene = NULL;
-  int w = 0, h = 0, i, erode = 1;
+  int i;
   long N = 100000;
-  double expo = -1, t0, t1, t2, R = -1;
+  double t0, t1, t2, R = -1;
   char err[512];
-  rscene s; rimage im; rrender rr; pmap pm;
+  rscene s; rimage im; rrender rr; pmap pm; rtool t;
   memset(&rr, 0, sizeof rr); memset(&pm, 0, sizeof pm);
   rr.bounces = 1; rr.aa = 1; rr.refl = photon_refl; rr.ctx = &pm;
   pm.k = 0;
+  rtool_init(&t, "ltrace.pfm");
   for (i = 1; i < argc; i++) {
     const char *a = argv[i];
-    if (!strcmp(a, "-o") && i + 1 < argc) out = argv[++i];
-    else if (!strcmp(a, "-c") && i + 1 < argc) pre = argv[++i];
-    else if (!strcmp(a, "-p") && i + 1 < argc) prev = argv[++i];
-    else if (!strcmp(a, "-r") && i + 1 < argc) { if (sscanf(argv[++i], "%dx%d", &w, &h) != 2) return usage(); }
-    else if (!strcmp(a, "-aa") && i + 1 < argc) rr.aa = atoi(argv[++i]);
-    else if (!strcmp(a, "-b") && i + 1 < argc) rr.bounces = atoi(argv[++i]);
-    else if (!strcmp(a, "-n") && i + 1 < argc) N = atol(argv[++i]);
+    int k = rtool_arg(&t, &rr, argc, argv, &i);
+    if (k < 0) return usage();
+    if (k > 0) continue;
+    if (!strcmp(a, "-n") && i + 1 < argc) N = atol(argv[++i]);
     else if (!strcmp(a, "-k") && i + 1 < argc) pm.k = atoi(argv[++i]);
     else if (!strcmp(a, "-R") && i + 1 < argc) R = atof(argv[++i]);
     else if (!strcmp(a, "-seed") && i + 1 < argc) rng_s = strtoull(argv[++i], NULL, 10) * 2654435761ULL + 1;
-    else if (!strcmp(a, "-e") && i + 1 < argc) expo = atof(argv[++i]);
-    else if (!strcmp(a, "-noerode")) erode = 0;
-    else if (!strcmp(a, "-v")) rr.verbose = 1;
-    else if (a[0] == '-' || scene) return usage();
-    else scene = a;
+    else return usage();
   }
-  if (!scene || pm.k < 0 || pm.k > 4096 || N < 0) return usage();
-  if (!rref_load(&s, scene, err, sizeof err)) { fprintf(stderr, "ltrace: %s\n", err); return 1; }
-  if (w <= 0 || h <= 0) { w = s.w; h = s.h; }
-  if (expo < 0) expo = s.exposure;
+  if (!t.scene || pm.k < 0 || pm.k > 4096 || N < 0) return usage();
+  if (!rref_load(&s, t.scene, err, sizeof err)) { fprintf(stderr, "ltrace: %s\n", err); return 1; }
+  if (t.w <= 0 || t.h <= 0) { t.w = s.w; t.h = s.h; }
+  if (t.expo < 0) t.expo = s.exposure;
   pm.rmax = R > 0 ? R : s.scale / 20;
-  t0 = now();
+  t0 = rtool_now();
   shoot(&s, N, &pm);
   kd_build(pm.ph, 0, pm.n);
   if (pm.k == 0) {          /* k ~ stored^(2/3): bias and noise both fall with N */
@@ -237,15 +224,15 @@ int main(int argc, char **argv) {
     if (pm.k < 16) pm.k = 16;
     if (pm.k > 4096) pm.k = 4096;
   }
-  t1 = now();
-  if (!rref_render(&s, &rr, w, h, &im)) { fprintf(stderr, "ltrace: out of memory\n"); return 1; }
-  t2 = now();
-  rref_masks(&im, erode);
+  t1 = rtool_now();
+  if (!rref_render(&s, &rr, t.w, t.h, &im)) { fprintf(stderr, "ltrace: out of memory\n"); return 1; }
+  t2 = rtool_now();
+  rref_masks(&im, t.erode);
   fprintf(stderr, "ltrace: %s %dx%d: %ld photons (%ld stored) in %.3f s, render %.3f s\n",
-          scene, w, h, N, pm.n, t1 - t0, t2 - t1);
+          t.scene, t.w, t.h, N, pm.n, t1 - t0, t2 - t1);
   printf("photons=%ld stored=%ld k=%d trace_s=%.6f render_s=%.6f total_s=%.6f\n", N, pm.n, pm.k, t1 - t0, t2 - t1, t2 - t0);
-  if (!rimg_write_set("ltrace", out, pre, prev, w, h, im.rgb, im.dir, im.refl,
-                      im.mask, expo)) return 1;
+  if (!rimg_write_set("ltrace", t.out, t.pre, t.prev, t.w, t.h, im.rgb, im.dir, im.refl,
+                      im.mask, t.expo)) return 1;
   free(pm.ph);
   rref_image_free(&im);
   rref_free(&s);

@@ -158,6 +158,20 @@ typedef struct {
 } rrender;
 
 int rref_render(const rscene *s, const rrender *r, int w, int h, rimage *im);
+
+/* The command line zref and ltrace share (rscene.c): outputs, size,
+** exposure, masks, and the -aa -b -v of rr. */
+typedef struct rtool {
+  const char *out, *pre, *prev, *scene;
+  int w, h, erode;            /* w, h <= 0: the scene's resolution */
+  double expo;                /* < 0: the scene's exposure         */
+} rtool;
+void rtool_init(rtool *t, const char *out);
+/* argv[*i] (with its value): 1 if it was a shared option (-o -c -p -r -aa
+** -b -e -noerode -v) or the scene, *i moved past it; 0 if it is none of
+** them; -1 if it is malformed or a second scene. */
+int rtool_arg(rtool *t, rrender *rr, int argc, char **argv, int *i);
+double rtool_now(void);        /* monotonic seconds */
 void rref_image_free(rimage *im);
 /* Region masks from the components (see rref.c for the thresholds). */
 void rref_masks(rimage *im, int erode);

@@ -3,10 +3,12 @@
 ** Token based (not line based), '#' comments, the statements and meanings of
 ** ../shared/SCENES.md.  Lengths stay in world units (no canonical box).
 */
+#define _POSIX_C_SOURCE 200809L     /* clock_gettime (rtool_now) */
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <ctype.h>
+#include <time.h>
 #include "rref.h"
 
 typedef struct {
@@ -272,4 +274,36 @@ int rref_load(rscene *s, const char *path, char *err, int n) {
 void rref_free(rscene *s) {
   free(s->mats); free(s->prims); free(s->verts); free(s->vnorm);
   memset(s, 0, sizeof *s);
+}
+
+void rtool_init(rtool *t, const char *out) {
+  t->out = out; t->pre = t->prev = t->scene = NULL;
+  t->w = t->h = 0; t->erode = 1; t->expo = -1;
+}
+
+int rtool_arg(rtool *t, rrender *rr, int argc, char **argv, int *i) {
+  const char *a = argv[*i], *v = *i + 1 < argc ? argv[*i + 1] : NULL;
+  int val = 1;
+  if (!strcmp(a, "-o") && v) t->out = v;
+  else if (!strcmp(a, "-c") && v) t->pre = v;
+  else if (!strcmp(a, "-p") && v) t->prev = v;
+  else if (!strcmp(a, "-r") && v) { if (sscanf(v, "%dx%d", &t->w, &t->h) != 2) return -1; }
+  else if (!strcmp(a, "-aa") && v) rr->aa = atoi(v);
+  else if (!strcmp(a, "-b") && v) rr->bounces = atoi(v);
+  else if (!strcmp(a, "-e") && v) t->expo = atof(v);
+  else {
+    val = 0;
+    if (!strcmp(a, "-noerode")) t->erode = 0;
+    else if (!strcmp(a, "-v")) rr->verbose = 1;
+    else if (a[0] != '-') { if (t->scene) return -1; t->scene = a; }
+    else return 0;
+  }
+  *i += val;
+  return 1;
+}
+
+double rtool_now(void) {
+  struct timespec ts;
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return ts.tv_sec + 1e-9 * ts.tv_nsec;
 }

@@ -30,12 +30,6 @@
 #include "rref.h"
 #include "rimg.h"
 
-static double now(void) {
-  struct timespec t;
-  clock_gettime(CLOCK_MONOTONIC, &t);
-  return t.tv_sec + 1e-9 * t.tv_nsec;
-}
-
 static int usage(void) {
   fprintf(stderr, "usage: zref [-o out.pfm|out.exr] [-c prefix] [-p preview.ppm] [-r WxH] "
                   "[-aa N] [-b N] [-s N] [-e K] [-noerode] [-v] scene.nff\n");
@@ -43,39 +37,31 @@ static int usage(void) {
 }
 
 int main(int argc, char **argv) {
-  const char *out = "zref.pfm", *pre = NULL, *prev = NULL, *scene = NULL;
-  int w = 0, h = 0, i, erode = 1;
-  double expo = -1, t0, t1;
+  int i;
+  double t0, t1;
   char err[512];
-  rscene s; rimage im; ropts ro = {8, 16}; rrender rr;
+  rscene s; rimage im; ropts ro = {8, 16}; rrender rr; rtool t;
   memset(&rr, 0, sizeof rr);
   rr.bounces = 1; rr.aa = 1; rr.refl = rref_refl_exact; rr.ctx = &ro;
+  rtool_init(&t, "zref.pfm");
   for (i = 1; i < argc; i++) {
-    const char *a = argv[i];
-    if (!strcmp(a, "-o") && i + 1 < argc) out = argv[++i];
-    else if (!strcmp(a, "-c") && i + 1 < argc) pre = argv[++i];
-    else if (!strcmp(a, "-p") && i + 1 < argc) prev = argv[++i];
-    else if (!strcmp(a, "-r") && i + 1 < argc) { if (sscanf(argv[++i], "%dx%d", &w, &h) != 2) return usage(); }
-    else if (!strcmp(a, "-aa") && i + 1 < argc) rr.aa = atoi(argv[++i]);
-    else if (!strcmp(a, "-b") && i + 1 < argc) rr.bounces = atoi(argv[++i]);
-    else if (!strcmp(a, "-s") && i + 1 < argc) ro.nseed = atoi(argv[++i]);
-    else if (!strcmp(a, "-e") && i + 1 < argc) expo = atof(argv[++i]);
-    else if (!strcmp(a, "-noerode")) erode = 0;
-    else if (!strcmp(a, "-v")) rr.verbose = 1;
-    else if (a[0] == '-' || scene) return usage();
-    else scene = a;
+    int k = rtool_arg(&t, &rr, argc, argv, &i);
+    if (k < 0) return usage();
+    if (k > 0) continue;
+    if (!strcmp(argv[i], "-s") && i + 1 < argc) ro.nseed = atoi(argv[++i]);
+    else return usage();
   }
-  if (!scene) return usage();
-  if (!rref_load(&s, scene, err, sizeof err)) { fprintf(stderr, "zref: %s\n", err); return 1; }
-  if (w <= 0 || h <= 0) { w = s.w; h = s.h; }
-  if (expo < 0) expo = s.exposure;
-  t0 = now();
-  if (!rref_render(&s, &rr, w, h, &im)) { fprintf(stderr, "zref: out of memory\n"); return 1; }
-  t1 = now();
-  rref_masks(&im, erode);
-  fprintf(stderr, "zref: %s %dx%d in %.3f s\n", scene, w, h, t1 - t0);
-  if (!rimg_write_set("zref", out, pre, prev, w, h, im.rgb, im.dir, im.refl,
-                      im.mask, expo)) return 1;
+  if (!t.scene) return usage();
+  if (!rref_load(&s, t.scene, err, sizeof err)) { fprintf(stderr, "zref: %s\n", err); return 1; }
+  if (t.w <= 0 || t.h <= 0) { t.w = s.w; t.h = s.h; }
+  if (t.expo < 0) t.expo = s.exposure;
+  t0 = rtool_now();
+  if (!rref_render(&s, &rr, t.w, t.h, &im)) { fprintf(stderr, "zref: out of memory\n"); return 1; }
+  t1 = rtool_now();
+  rref_masks(&im, t.erode);
+  fprintf(stderr, "zref: %s %dx%d in %.3f s\n", t.scene, t.w, t.h, t1 - t0);
+  if (!rimg_write_set("zref", t.out, t.pre, t.prev, t.w, t.h, im.rgb, im.dir, im.refl,
+                      im.mask, t.expo)) return 1;
   rref_image_free(&im);
   rref_free(&s);
   return 0;
