@@ -143,14 +143,35 @@ static void put32(unsigned char *p, unsigned long v) { p[0] = v & 255; p[1] = (v
 ** equal indices 200 on row 1 (RLE run longer than 63). */
 static int idx(int x, int y) { return y == 1 && x < 70 ? 200 : (x * 7 + y * 13) % 251; }
 
+enum { PW = 75, PH = 4 };
+
+/* Reads the 8-bit test image at path through the harness: 1 when it is
+** PW x PH, with *worst the largest relative error against the palette's
+** colours through the inverse sRGB curve divided by the exposure ex. */
+static int read_8bit(const char *path, const unsigned char *pal, double ex, double *worst) {
+  int w, h, x, y, i;
+  float *im;
+  char err[256];
+  *worst = 0;
+  if (!hcmp_read(path, ex, 0, &w, &h, &im, err, sizeof err) || w != PW || h != PH) {
+    printf("  (%s)\n", err);
+    return 0;
+  }
+  for (y = 0; y < PH; y++) for (x = 0; x < PW; x++) for (i = 0; i < 3; i++) {
+    double c = pal[idx(x, y) * 3 + i] / 255.0;
+    double want = (c <= 0.04045 ? c / 12.92 : pow((c + 0.055) / 1.055, 2.4)) / ex;
+    *worst = fmax(*worst, fabs(im[(y * PW + x) * 3 + i] - want) / fmax(want, 1e-6));
+  }
+  free(im);
+  return 1;
+}
+
 static void test_8bit(void) {
-  enum { PW = 75, PH = 4 };
   static unsigned char buf[65536];
   unsigned char pal[768];
-  char path[512], err[512];
-  float *im;
+  char path[512];
   double ex = 2, worst = 0;
-  int i, x, y, w, h, ok;
+  int i, x, y, ok;
   long n = 0;
   FILE *f;
   for (i = 0; i < 768; i++) pal[i] = (unsigned char)((i * 37 + 11) % 256);
@@ -171,15 +192,7 @@ static void test_8bit(void) {
   buf[n++] = 12; memcpy(buf + n, pal, 768); n += 768;
   snprintf(path, sizeof path, "%s/t.pcx", tmpdir);
   f = fopen(path, "wb"); fwrite(buf, 1, (size_t)n, f); fclose(f);
-  ok = hcmp_read(path, ex, 0, &w, &h, &im, err, sizeof err) && w == PW && h == PH;
-  if (ok) {
-    for (y = 0; y < PH; y++) for (x = 0; x < PW; x++) for (i = 0; i < 3; i++) {
-      double c = pal[idx(x, y) * 3 + i] / 255.0;
-      double want = (c <= 0.04045 ? c / 12.92 : pow((c + 0.055) / 1.055, 2.4)) / ex;
-      worst = fmax(worst, fabs(im[(y * PW + x) * 3 + i] - want) / fmax(want, 1e-6));
-    }
-    free(im);
-  } else printf("  (%s)\n", err);
+  ok = read_8bit(path, pal, ex, &worst);
   check("PCX: palette + inverse sRGB / exposure (rel err < 1e-6)", ok && worst < 1e-6, 0, worst);
   /* BMP 8-bit, bottom-up, rows padded to 4 bytes, BGRA palette */
   {
@@ -192,16 +205,7 @@ static void test_8bit(void) {
     for (y = 0; y < PH; y++) for (x = 0; x < PW; x++) buf[off + stride * (PH - 1 - y) + x] = (unsigned char)idx(x, y);
     snprintf(path, sizeof path, "%s/t.bmp", tmpdir);
     f = fopen(path, "wb"); fwrite(buf, 1, (size_t)(off + stride * PH), f); fclose(f);
-    worst = 0;
-    ok = hcmp_read(path, ex, 0, &w, &h, &im, err, sizeof err) && w == PW && h == PH;
-    if (ok) {
-      for (y = 0; y < PH; y++) for (x = 0; x < PW; x++) for (i = 0; i < 3; i++) {
-        double c = pal[idx(x, y) * 3 + i] / 255.0;
-        double want = (c <= 0.04045 ? c / 12.92 : pow((c + 0.055) / 1.055, 2.4)) / ex;
-        worst = fmax(worst, fabs(im[(y * PW + x) * 3 + i] - want) / fmax(want, 1e-6));
-      }
-      free(im);
-    } else printf("  (%s)\n", err);
+    ok = read_8bit(path, pal, ex, &worst);
     check("BMP: bottom-up rows, palette, inverse sRGB / exposure", ok && worst < 1e-6, 0, worst);
   }
   /* pal6: byte 252 = DAC 63 = white */
