@@ -133,6 +133,24 @@ static fx direct(rnd_ctx *r, const scn_light *L, shd_cube *sc, const v3 *P,
   return fx_div(cosi, d2);
 }
 
+/* ** Does any map hold deposited light (so lookups can find some)? */
+static int any_reflected(const rnd_ctx *r)
+{
+  int i;
+  for (i = 0; i < r->mesh.nrefl; i++) if (r->maps[i].deposits) return 1;
+  return 0;
+}
+
+/* ** Adds every lit map's reflected-light irradiance at P on triangle tri
+** into E. */
+static void gather_at(const rnd_ctx *r, int tri, const v3 *P, fx *E)
+{
+  int i;
+  for (i = 0; i < r->mesh.nrefl; i++)
+    if (r->maps[i].deposits)
+      zem_irradiance(&r->maps[i], &r->mesh, tri, P, r->o.q.filter, E);
+}
+
 /* ** On every visible pixel: the direct light of light L (sc: its shadow
 ** buffer; L NULL: none) -- Lambert (albedo/pi times I cos / d^2,
 ** shadow-tested) and, when asked, a Phong highlight ks I/d^2
@@ -143,10 +161,8 @@ static fx direct(rnd_ctx *r, const scn_light *L, shd_cube *sc, const v3 *P,
 static void shade_pixels(rnd_ctx *r, const scn_light *L, shd_cube *sc,
                          int refl, const v3 *col, const v3 *row)
 {
-  int x, y, i, hl = (r->o.effects & SCN_FX_HIGHLIGHTS) != 0, k = r->o.q.filter;
-  int any = 0;
-  if (refl)
-    for (i = 0; i < r->mesh.nrefl; i++) if (r->maps[i].deposits) any = 1;
+  int x, y, hl = (r->o.effects & SCN_FX_HIGHLIGHTS) != 0;
+  int any = refl && any_reflected(r);
   for (y = 0; y < r->o.h; y++) {
     if (y > 0 && y % ((r->o.h + 7) / 8) == 0) preview(r);
     for (x = 0; x < r->o.w; x++) {
@@ -155,20 +171,21 @@ static void shade_pixels(rnd_ctx *r, const scn_light *L, shd_cube *sc,
       v3 l;
       fx d = 0, e, cosi = 0, E[3];
       const scn_mat *mt;
-      int c, gath, mi;
+      int c, gath, mi, spec;
       if (r->ztri[o] < 0) continue;
       mi = r->mesh.tris[r->ztri[o]].mat;
       mt = &r->s->mats[mi];
       gath = any && (mt->kd[0] | mt->kd[1] | mt->kd[2]);
+      spec = L && hl && mt->ks > 0 && mt->shine < SCN_NO_SHINE;
       if (!L && !gath) continue;
       /* the view direction only where a highlight can be */
-      pix_geom(r, col, row, x, y, &g, L && hl && mt->ks > 0 && mt->shine < SCN_NO_SHINE);
+      pix_geom(r, col, row, x, y, &g, spec);
       e = L ? direct(r, L, sc, &g.P, &g.n, &l, &d, &cosi) : 0;
       if (e != 0) {
         for (c = 0; c < 3; c++)
           r->rgb[o * 3 + c] = fx_add(r->rgb[o * 3 + c],
               fx_mul(r->kdpi[mi * 3 + c], fx_mul(L->I[c], e)));
-        if (hl && mt->ks > 0 && mt->shine < SCN_NO_SHINE) {
+        if (spec) {
           v3 rr = v3_sub(v3_scale(g.n, 2 * cosi), v3_scale(l, fx_recip(d)));
           fx cr = v3_dot(rr, g.v), sp;
           if (cr > 0) {
@@ -181,9 +198,7 @@ static void shade_pixels(rnd_ctx *r, const scn_light *L, shd_cube *sc,
       }
       if (!gath) continue;
       E[0] = E[1] = E[2] = 0;
-      for (i = 0; i < r->mesh.nrefl; i++)
-        if (r->maps[i].deposits)
-          zem_irradiance(&r->maps[i], &r->mesh, r->ztri[o], &g.P, k, E);
+      gather_at(r, r->ztri[o], &g.P, E);
       for (c = 0; c < 3; c++)
         r->rgb[o * 3 + c] = fx_add(r->rgb[o * 3 + c], fx_mul(r->kdpi[mi * 3 + c], E[c]));
     }
@@ -248,9 +263,8 @@ static int trace_mirrors(rnd_ctx *r, const v3 *col, const v3 *row)
 static void shade_mirrors(rnd_ctx *r)
 {
   const scn_scene *s = r->s;
-  int c, i, any = 0, k = r->o.q.filter;
+  int c;
   long q;
-  for (i = 0; i < r->mesh.nrefl; i++) if (r->maps[i].deposits) any = 1;
   for (q = 0; q < r->nmir; q++) {
     rnd_mirror *mp = &r->mir[q];
     if (mp->tri < 0) {
@@ -258,10 +272,7 @@ static void shade_mirrors(rnd_ctx *r)
         r->rgb[mp->o * 3 + c] = fx_add(r->rgb[mp->o * 3 + c], fx_mul(mp->ks, s->bg[c]));
       continue;
     }
-    if (any)
-      for (i = 0; i < r->mesh.nrefl; i++)
-        if (r->maps[i].deposits)
-          zem_irradiance(&r->maps[i], &r->mesh, mp->tri, &mp->H, k, mp->E);
+    gather_at(r, mp->tri, &mp->H, mp->E);
     for (c = 0; c < 3; c++) {
       fx L = fx_mul(r->kdpi[r->mesh.tris[mp->tri].mat * 3 + c], fx_add(mp->E[c], s->ambient[c]));
       r->rgb[mp->o * 3 + c] = fx_add(r->rgb[mp->o * 3 + c], fx_mul(mp->ks, L));
