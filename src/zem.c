@@ -633,6 +633,8 @@ void zem_irradiance(const zem_map *z, const tess_mesh *m, int tri,
   if (prim < ZEM_PRIM_LIT && !(z->prim_lit[prim >> 3] & (1U << (prim & 7)))) return;
   f = zem_texel(z, *P, &u, &v);
   if (!z->head[f]) return;
+  /* k = 1 is the bilinear 2 x 2, the least a lookup between texel centres
+  ** needs, so filter=0 reads as 1; at most 8: the 16-entry weight rows */
   if (k < 1) k = 1;
   if (k > 8) k = 8;
   acc[0] = acc[1] = acc[2] = 0;
