@@ -115,8 +115,10 @@ int shd_lit(shd_cube *c, const v3 *P, fx cosi)
   if (j >= c->n) j = c->n - 1;
   qs = shd_decode(c->depth[f][(long)j * c->n + i]);
   if (qs == 0) return 1;
-  /* 1/cos >= tan of the incidence angle: the bias grows with the slant,
-  ** capped at 8 */
+  /* relative depth bias: the depth a surface changes across 1.5 texels
+  ** (3 / 2n of the face, times 1 + 1/cos, 1/cos >= tan of the incidence
+  ** angle, capped at 8 near grazing) plus 1/1024, two steps of the
+  ** code's 11-bit mantissa */
   tn = cosi <= FX_ONE / 8 ? FX_INT(8) : fx_recip(cosi);
   rel = fx_muldiv(FX_ONE + tn, 3, 2 * c->n) + FX_ONE / 1024;
   lim = c->near + fx_mul(c->near, rel);

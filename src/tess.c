@@ -79,6 +79,8 @@ static int tri_setup(tess_mesh *m, tess_tri *t)
   mx = v3_maxabs(e1);
   if (v3_maxabs(e2) > mx) mx = v3_maxabs(e2);
   if (mx == 0) return 0;
+  /* edges scaled by 2^s into [4, 8) units: their cross product keeps its
+  ** bits for tiny triangles and cannot overflow for huge ones */
   while (mx < FX_INT(4)) { mx <<= 1; s++; }
   while (mx >= FX_INT(8)) { mx = fx_sar(mx, 1); s--; }
   if (s > 0) {
@@ -222,6 +224,8 @@ static int tess_cone(tb *b, const scn_prim *p, int n, int prim)
     v3 c;
     c = p->a;                 /* (no ?: on structs: tcc mishandles it) */
     if (j) c = p->b;
+    /* at an apex (r -> 0) the curvature is unbounded: radius at least
+    ** 1/256 unit, curvature at most 256 (the light pass caps its use) */
     k = fx_div(ca, r < FX_ONE / 256 ? FX_ONE / 256 : r);
     if (!inside) k = -k;
     for (i = 0; i < n; i++) {

@@ -66,7 +66,9 @@ void zem_init(zem_map *z, const tess_mesh *m, int refl, int n)
     }
   }
   z->radius = r;
-  /* near plane: inside the reflector's own sphere, never tiny */
+  /* near plane: inside the reflector's own sphere (r/4), at most 1/64 as
+  ** the shadow faces', at least 1/4096 so that q = near/zeta keeps bits
+  ** at the far side of the canonical box */
   z->near = r / 4 < FX_ONE / 64 ? r / 4 : FX_ONE / 64;
   if (z->near < FX_ONE / 4096) z->near = FX_ONE / 4096;
   z->facemask = 0;
@@ -348,6 +350,8 @@ static fx cdiv(fx a, fx b)
 static fx seg_t(fx t0, fx z0, fx rz, fx mu)
 {
   fx den, num;
+  /* beyond the box, or a ray all but parallel to its direction seen from
+  ** C (1 - mu rz below 2^-12): no finite point here */
   if (mu >= FX_INT(1024) || z0 >= FX_INT(1024)) return T_FAR;
   den = FX_ONE - fx_mul(mu, rz);                /* |mu rz| < 2^15: fits */
   if (den <= FX_ONE / 4096) return T_FAR;
@@ -537,7 +541,9 @@ int zem_trace(zem_map *z, const tess_mesh *m, v3 W, v3 r, fx tmin, fx *tout)
     }
     if (mex < 0) mex = 0;
     D = fx_mul(fx_abs(dx) > fx_abs(dy) ? fx_abs(dx) : fx_abs(dy), w->f);
-    dmu = D > FX_ONE / 4096 ? fx_recip(D) : mex;   /* one texel a step */
+    /* one texel a step; a line that moves less than 1/4096 texel per unit
+    ** of mu is covered by one step */
+    dmu = D > FX_ONE / 4096 ? fx_recip(D) : mex;
     if (dmu > mex || dmu <= 0) dmu = mex > 0 ? mex : 1;
     K = (int)fx_floor(fx_div(mex, dmu)) + 1;
     if (K > 4 * z->n) K = 4 * z->n;
