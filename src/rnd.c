@@ -291,6 +291,7 @@ static void start_shade(rnd_ctx *r)
       for (c = 0; c < 3; c++) r->rgb[k * 3 + c] = s->bg[c];
     } else {
       int mi = r->mesh.tris[r->ztri[k]].mat;
+      r->st.pixels++;
       r->mat[k] = (short)mi;
       for (c = 0; c < 3; c++) r->rgb[k * 3 + c] = fx_mul(r->kdpi[mi * 3 + c], s->ambient[c]);
     }
@@ -502,8 +503,6 @@ int rnd_render(rnd_ctx *r, const scn_scene *s, const rnd_opts *o,
   if (o->dump && r->maps) dump_maps(r);
   for (i = 0; i < r->mesh.nrefl; i++) if (r->maps[i].facemask) r->st.maps_built++;
   r->st.us[RND_P_SHADE] += lap(r, &t0);
-  for (np = 0; np < (unsigned long)o->w * o->h; np++)
-    if (r->ztri[np] >= 0) r->st.pixels++;
   plat_free(col);
   r->st.overflows = fx_overflows;
   return 1;
