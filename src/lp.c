@@ -41,13 +41,7 @@ static fx capmul(fx a, fx b)
 {
   zb_u32 hi, lo;
   int neg = (a < 0) != (b < 0);
-  if (a == FX_MIN || b == FX_MIN) {               /* (fx_abs saturates) */
-    fx_mul64(fx_abs(a), fx_abs(b), &hi, &lo);
-    if (hi >= 0x2000U) return neg ? -CAP : CAP;
-    a = fx_mulshift(fx_abs(a), fx_abs(b), 16);
-    return neg ? -a : a;
-  }
-  fx_mul64(a < 0 ? -a : a, b < 0 ? -b : b, &hi, &lo);
+  fx_mul64(fx_abs(a), fx_abs(b), &hi, &lo);       /* of the magnitudes: >= 0 */
   if (hi >= 0x2000U) return neg ? -CAP : CAP;     /* |a b| >= 2^29 in 16.16 */
   a = (fx)(((hi << 16) | (lo >> 16)) & 0x1FFFFFFFUL);   /* floor(|a b| / 2^16) */
   return neg ? -a : a;
