@@ -140,6 +140,8 @@ static __inline__ zb_i32 fx_muldiv(zb_i32 a, zb_i32 b, zb_i32 c)
   return ((a < 0) != (b < 0)) != (c < 0) ? -(zb_i32)q : (zb_i32)q;
 }
 
+/* ** fx_muldiv(a, FX_ONE, b) with the multiply as a shift (measured: the
+** shared form costs 0.7% more instructions on paper.nff); 0/0 is 0. */
 static __inline__ fx fx_div(fx a, fx b)           /* trunc(a 2^16 / b) */
 {
   zb_u32 ua = a < 0 ? 0U - (zb_u32)a : (zb_u32)a;
