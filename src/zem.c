@@ -376,11 +376,6 @@ typedef struct hit_state {
   int nc;
 } hit_state;
 
-static zb_i32 ifloor(fx a)
-{
-  return a >= 0 ? a >> 16 : -(((-(a + 1)) >> 16) + 1);
-}
-
 #define Q_LIM ((zb_i32)0x40000000L)  /* 2^30: q, steps and windows stay within */
 
 /* ** Depth window of a step at q: two steps of q (tdq) either side, plus
@@ -409,8 +404,8 @@ static zb_i32 window(zb_i32 q, zb_i32 tdq, int n, int nsh)
 static int dark_run(const zb_i32 *bm, int n, int nsh, fx X, fx Y, fx ddX,
                     fx ddY, zb_i32 q, zb_i32 dq, zb_i32 tdq, int pi, int pj)
 {
-  int i0 = (int)ifloor(X), i1 = (int)ifloor(X + (ZEM_RUN - 1) * ddX);
-  int j0 = (int)ifloor(Y), j1 = (int)ifloor(Y + (ZEM_RUN - 1) * ddY);
+  int i0 = (int)fx_floor(X), i1 = (int)fx_floor(X + (ZEM_RUN - 1) * ddX);
+  int j0 = (int)fx_floor(Y), j1 = (int)fx_floor(Y + (ZEM_RUN - 1) * ddY);
   int t, bw = (n + 7) >> 3, bi, bj;
   zb_i32 qe, lo, hi, low;
   if (n < 8 || dq > Q_LIM / 8 || dq < -Q_LIM / 8) return 0;
@@ -576,15 +571,15 @@ int zem_trace(zem_map *z, const tess_mesh *m, v3 W, v3 r, fx tmin, fx *tout)
           ** <= 2^27, so the capped sum is that of the steps) */
           int st;
           if (mu + ZEM_RUN * dmu <= mex) {
-            pi = (int)ifloor(X + (ZEM_RUN - 1) * ddX);
-            pj = (int)ifloor(Y + (ZEM_RUN - 1) * ddY);
+            pi = (int)fx_floor(X + (ZEM_RUN - 1) * ddX);
+            pj = (int)fx_floor(Y + (ZEM_RUN - 1) * ddY);
             X += ZEM_RUN * ddX; Y += ZEM_RUN * ddY; mu += ZEM_RUN * dmu;
             q = sadd(q, ZEM_RUN * dq);
             k += ZEM_RUN;
             continue;
           }
           for (st = 0; st < ZEM_RUN; st++) {
-            if (st == ZEM_RUN - 1) { pi = (int)ifloor(X); pj = (int)ifloor(Y); }
+            if (st == ZEM_RUN - 1) { pi = (int)fx_floor(X); pj = (int)fx_floor(Y); }
             X += ddX; Y += ddY; mu += dmu;
             q = sadd(q, dq);
             k++;
@@ -595,7 +590,7 @@ int zem_trace(zem_map *z, const tess_mesh *m, v3 W, v3 r, fx tmin, fx *tout)
         }
         kr = k + ZEM_BACKOFF;        /* not dark: ask again a few steps on */
       }
-      i = (int)ifloor(X); j = (int)ifloor(Y);
+      i = (int)fx_floor(X); j = (int)fx_floor(Y);
       tol = window(q, tdq, n, nsh);
       h.mu = mu;
       h.first = k == 0;
