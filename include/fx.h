@@ -30,6 +30,10 @@ typedef zb_i32 fx;
 extern unsigned long fx_overflows;
 void fx_clear(void);
 
+/* |a| as an unsigned 32-bit value, exact for every a (also ZB_I32_MIN);
+** a is evaluated twice. */
+#define FX_MAG(a) ((a) < 0 ? (zb_u32)0 - (zb_u32)(a) : (zb_u32)(a))
+
 /* fx_mul64: 64-bit signed product of two 32-bit integers as hi:lo (two's
 ** complement); fx_s32: unsigned -> signed without implementation-defined
 ** behaviour.  Both inline on FX_INLINE builds (below). */
@@ -131,9 +135,9 @@ static __inline__ fx fx_abs(fx a)
 ** DIV cannot fault and |q| < 2^31), else the exact path. */
 static __inline__ zb_i32 fx_muldiv(zb_i32 a, zb_i32 b, zb_i32 c)
 {
-  zb_u32 ua = a < 0 ? 0U - (zb_u32)a : (zb_u32)a;
-  zb_u32 ub = b < 0 ? 0U - (zb_u32)b : (zb_u32)b;
-  zb_u32 uc = c < 0 ? 0U - (zb_u32)c : (zb_u32)c, hi, lo, q, r;
+  zb_u32 ua = FX_MAG(a);
+  zb_u32 ub = FX_MAG(b);
+  zb_u32 uc = FX_MAG(c), hi, lo, q, r;
   __asm__("mull %3" : "=a"(lo), "=d"(hi) : "a"(ua), "rm"(ub) : "cc");
   if (hi >= (uc >> 1)) return fx_muldiv_exact(a, b, c);
   __asm__("divl %4" : "=a"(q), "=d"(r) : "a"(lo), "d"(hi), "rm"(uc) : "cc");
@@ -144,8 +148,8 @@ static __inline__ zb_i32 fx_muldiv(zb_i32 a, zb_i32 b, zb_i32 c)
 ** shared form costs 0.7% more instructions on paper.nff); 0/0 is 0. */
 static __inline__ fx fx_div(fx a, fx b)           /* trunc(a 2^16 / b) */
 {
-  zb_u32 ua = a < 0 ? 0U - (zb_u32)a : (zb_u32)a;
-  zb_u32 ub = b < 0 ? 0U - (zb_u32)b : (zb_u32)b, q, r;
+  zb_u32 ua = FX_MAG(a);
+  zb_u32 ub = FX_MAG(b), q, r;
   if ((ua >> 16) >= (ub >> 1)) return fx_div_exact(a, b);   /* also b = 0 */
   __asm__("divl %4" : "=a"(q), "=d"(r) : "a"((ua << 16) & 0xFFFFFFFFUL),
           "d"(ua >> 16), "rm"(ub) : "cc");

@@ -26,11 +26,6 @@ zb_i32 fx_s32(zb_u32 u)
 }
 #endif
 
-static zb_u32 mag(zb_i32 a)
-{
-  return a < 0 ? (zb_u32)0 - (zb_u32)a : (zb_u32)a;
-}
-
 fx fx_sat(int neg)
 {
   fx_overflows++;
@@ -71,7 +66,7 @@ static void neg64(zb_u32 *hi, zb_u32 *lo)
 
 void fx_mul64(zb_i32 a, zb_i32 b, zb_u32 *hi, zb_u32 *lo)
 {
-  umul64(mag(a), mag(b), hi, lo);
+  umul64(FX_MAG(a), FX_MAG(b), hi, lo);
   if ((a < 0) != (b < 0)) neg64(hi, lo);
 }
 #endif
@@ -152,7 +147,7 @@ static zb_i32 signq(zb_u32 q, int neg)
 
 fx fx_div_exact(fx a, fx b)
 {
-  zb_u32 ua = mag(a), ub = mag(b), qi, r, q;
+  zb_u32 ua = FX_MAG(a), ub = FX_MAG(b), qi, r, q;
   int neg = (a < 0) != (b < 0);
   if (b == 0) {
     if (a == 0) { fx_overflows++; return 0; }
@@ -184,9 +179,9 @@ zb_i32 fx_muldiv_exact(zb_i32 a, zb_i32 b, zb_i32 c)
   zb_u32 hi, lo, q;
   int ok = 1, neg = ((a < 0) != (b < 0)) != (c < 0);
   if (c == 0) return fx_sat(neg);
-  umul64(mag(a), mag(b), &hi, &lo);
+  umul64(FX_MAG(a), FX_MAG(b), &hi, &lo);
   if (a == 0 || b == 0) return 0;
-  q = udiv64(hi, lo, mag(c), &ok);
+  q = udiv64(hi, lo, FX_MAG(c), &ok);
   if (!ok) return fx_sat(neg);
   return signq(q, neg);
 }
@@ -271,10 +266,10 @@ zb_i32 fx_proj(zb_i32 a, zb_i32 b, zb_i32 c)
   zb_u32 hi, lo, q;
   int ok = 1, neg = ((a < 0) != (b < 0)) != (c < 0);
   if (c == 0) return neg ? -(zb_i32)0x40000000L : (zb_i32)0x40000000L;
-  umul64(mag(a), mag(b), &hi, &lo);
+  umul64(FX_MAG(a), FX_MAG(b), &hi, &lo);
   lo = ((lo >> 12) | (hi << 20)) & U32_ALL;       /* (a b) >> 12, exact */
   hi >>= 12;
-  q = udiv64(hi, lo, mag(c), &ok);
+  q = udiv64(hi, lo, FX_MAG(c), &ok);
   if (!ok || q > 0x40000000UL) q = 0x40000000UL;  /* clamped, not counted */
   return neg ? -(zb_i32)q : (zb_i32)q;
 }
@@ -335,7 +330,7 @@ zb_i32 fx_sar(zb_i32 a, int s)
 
 zb_i32 fx_floordiv(zb_i32 a, zb_i32 b)
 {
-  zb_u32 ua = mag(a), ub = mag(b), q, r;
+  zb_u32 ua = FX_MAG(a), ub = FX_MAG(b), q, r;
   int neg = (a < 0) != (b < 0);
   if (b == 0) return fx_sat(a < 0);
   q = ua / ub;

@@ -137,17 +137,19 @@ v3 v3_lerp(v3 a, v3 b, fx t)
   return v3_make(lerp1(a.x, b.x, t), lerp1(a.y, b.y, t), lerp1(a.z, b.z, t));
 }
 
-static zb_u32 vmag(fx a)
+/* ** The largest |component| of a, unsigned (exact for FX_MIN). */
+static zb_u32 maxmag(v3 a)
 {
-  return a < 0 ? ((zb_u32)0 - (zb_u32)a) & U32_ALL : (zb_u32)a;
+  zb_u32 m = FX_MAG(a.x);
+  if (FX_MAG(a.y) > m) m = FX_MAG(a.y);
+  if (FX_MAG(a.z) > m) m = FX_MAG(a.z);
+  return m;
 }
 
 /* ** Largest |component|; a component of FX_MIN saturates (and counts). */
 fx v3_maxabs(v3 a)
 {
-  zb_u32 m = vmag(a.x);
-  if (vmag(a.y) > m) m = vmag(a.y);
-  if (vmag(a.z) > m) m = vmag(a.z);
+  zb_u32 m = maxmag(a);
   if (m > (zb_u32)FX_MAX) {
     fx_overflows++;
     return FX_MAX;
@@ -196,9 +198,7 @@ fx v3_len(v3 a)
 ** overflow), take the exact 64-bit root, divide.  Zero gives zero. */
 v3 v3_unit(v3 a)
 {
-  zb_u32 m = vmag(a.x);
-  if (vmag(a.y) > m) m = vmag(a.y);
-  if (vmag(a.z) > m) m = vmag(a.z);
+  zb_u32 m = maxmag(a);
   if (m == 0) return a;
   {
     /* scale the largest component into [2^28, 2^29): the exact sum of
