@@ -100,7 +100,6 @@ dos_exit:
 
         REGCALL dos_int10, int $0x10
         REGCALL dos_int15, int $0x15
-        REGCALL dos_int16, int $0x16
         REGCALL dos_int21, int $0x21
         REGCALL dos_int2f, int $0x2F
         REGCALL dos_xms, lcallw *%cs:dos_xms_entry

@@ -110,15 +110,12 @@ dos_exit:
         hlt
 
 /* ---------------- services ---------------- */
-        .globl  dos_int10, dos_int15, dos_int16, dos_int21, dos_int2f, dos_xms
+        .globl  dos_int10, dos_int15, dos_int21, dos_int2f, dos_xms
 dos_int10:
         movb    $0x10, %cl
         jmp     rm_call
 dos_int15:
         movb    $0x15, %cl
-        jmp     rm_call
-dos_int16:
-        movb    $0x16, %cl
         jmp     rm_call
 dos_int21:
         movb    $0x21, %cl

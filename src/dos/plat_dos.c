@@ -38,7 +38,6 @@ typedef struct dos_regs {
 } dos_regs;
 
 void dos_int10(dos_regs *r);
-void dos_int16(dos_regs *r);
 void dos_int21(dos_regs *r);
 void dos_int2f(dos_regs *r);
 void dos_xms(dos_regs *r);
