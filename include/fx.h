@@ -51,7 +51,6 @@ zb_i32 fx_mulshift_exact(zb_i32 a, zb_i32 b, int s); /* floor(a*b/2^s), 0<=s<=62
 zb_i32 fx_floordiv(zb_i32 a, zb_i32 b); /* floor(a/b), b != 0 */
 zb_i32 fx_round(fx a);          /* nearest integer, halves up             */
 zb_i32 fx_sar(zb_i32 a, int s); /* floor(a / 2^s), 0 <= s <= 31           */
-int fx_bitlen(zb_u32 u);        /* bit length of u, 0 for 0               */
 extern const unsigned char fx_bitlen8[256];   /* bit length of a byte    */
 fx fx_sat(int neg);             /* counts one overflow: FX_MIN if neg, else FX_MAX */
 
@@ -189,12 +188,22 @@ static __inline__ fx fx_dot3(fx a0, fx b0, fx a1, fx b1, fx a2, fx b2)
   return hi <= 0x7FFFFFFFUL ? (fx)hi : -(fx)(~hi & 0xFFFFFFFFUL) - 1;
 }
 
+/* ** bit length: BSR (the index of the highest set bit) plus one */
+static __inline__ int fx_bitlen(zb_u32 u)
+{
+  zb_u32 r;
+  if (u == 0) return 0;
+  __asm__("bsrl %1, %0" : "=r"(r) : "rm"(u) : "cc");
+  return (int)r + 1;
+}
+
 static __inline__ zb_i32 fx_floor(fx a)
 {
   if (a >= 0) return (zb_i32)((zb_u32)a >> FX_SHIFT);
   return -(zb_i32)(((zb_u32)(-(a + 1))) >> FX_SHIFT) - 1;
 }
 #else
+int fx_bitlen(zb_u32 u);        /* bit length of u, 0 for 0               */
 void fx_mul64(zb_i32 a, zb_i32 b, zb_u32 *hi, zb_u32 *lo);
 zb_i32 fx_s32(zb_u32 u);
 zb_i32 fx_mulshift(zb_i32 a, zb_i32 b, int s); /* floor(a*b/2^s), 0<=s<=62, sat. */

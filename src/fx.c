@@ -188,11 +188,13 @@ zb_i32 fx_muldiv_exact(zb_i32 a, zb_i32 b, zb_i32 c)
 
 #include "fx_sqrt.h"
 
+#if !FX_INLINE
 int fx_bitlen(zb_u32 u)
 {
   if (u >> 16) return u >> 24 ? 24 + fx_bitlen8[u >> 24] : 16 + fx_bitlen8[u >> 16];
   return u >> 8 ? 8 + fx_bitlen8[u >> 8] : fx_bitlen8[u];
 }
+#endif
 
 /* ** Start of Newton's method: an x >= sqrt(v) within 7% of it (v >= 1).
 ** With the even shift s that leaves t = v >> s below 256, sqrt(v) <

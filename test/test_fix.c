@@ -434,6 +434,31 @@ static void test_trig(void)
          maxs, maxc, maxt);
 }
 
+/* fx_bitlen (BSR inline on x86, the byte table otherwise): every power
+** of two and its neighbours, and random values, against a shift loop. */
+static void test_bitlen(long count)
+{
+  grp g;
+  long n;
+  int k;
+  g_begin(&g, "fx_bitlen");
+  g_chk(&g, "fx_bitlen(0)", 0, 0, fx_bitlen(0), 0);
+  for (k = 0; k < 32; k++) {
+    uint32_t p = (uint32_t)1 << k;
+    g_chk(&g, "fx_bitlen(2^k)", k + 1, 0, fx_bitlen(p), 0);
+    g_chk(&g, "fx_bitlen(2^k - 1)", k, 0, fx_bitlen(p - 1), 0);
+    if (k > 0) g_chk(&g, "fx_bitlen(2^k + 1)", k + 1, 0, fx_bitlen(p + 1), 0);
+  }
+  g_chk(&g, "fx_bitlen(2^32 - 1)", 32, 0, fx_bitlen(0xFFFFFFFFU), 0);
+  for (n = 0; n < count; n++) {
+    uint32_t u = (uint32_t)(xorshift() >> (xorshift() & 31));
+    int e = 0;
+    while (e < 32 && (u >> e) != 0) e++;
+    g_chk(&g, "fx_bitlen(random)", e, 0, fx_bitlen(u), 0);
+  }
+  g_end(&g);
+}
+
 /* The sticky counter: only saturations add, one each; fx_clear resets. */
 static void test_sticky(void)
 {
@@ -677,6 +702,7 @@ int main(int argc, char **argv)
   rng = seed;
   printf("test_fix: seed 0x%016" PRIX64 ", %ld random cases per group\n", seed, count);
   test_sticky();
+  test_bitlen(count);
   test_binary(count);
   test_unary(count);
   test_trig();
