@@ -258,6 +258,7 @@ int rast_scan(rast_view *v, const rast_poly *p, const zb_i32 *X,
   if (j1 > v->h) j1 = v->h;
   if (j0 >= j1) return 0;
   edge_at(&el, X[i0], Y[i0], X[i2], Y[i2], j0);
+  es = el;       /* es is always set at j0 below: this only quiets gcc */
   if (j0 < jm) edge_at(&es, X[i0], Y[i0], X[i1], Y[i1], j0);
   for (j = j0; j < j1; j++) {
     int xl, xs, xr;

@@ -29,7 +29,7 @@ DLC_BENCH_SCENES ?= $(BENCH_SCENES)
 BENCH_RUNS       ?= 5
 BENCH_OPTS       ?=
 DLC_BENCH_OPTS   ?= -s 200x200
-I386_FLAGS = -m32 $(ONE_OPT) -march=i386 -mtune=i486 -fno-pic -fno-pie -fno-stack-protector \
+I386_FLAGS = -m32 $(ONE_OPT) $(ONE_ARCH) -fno-pic -fno-pie -fno-stack-protector \
              -fno-asynchronous-unwind-tables -fcf-protection=none -mno-sse -mno-mmx \
              -mno-80387 -mstringop-strategy=loop -fno-tree-loop-distribute-patterns -fno-builtin
 

@@ -21,7 +21,7 @@
 
 DOS_GCC   ?= gcc
 DOS_MODEL ?= pm32
-DOS_COMMON = -march=i386 -mtune=i486 -ffreestanding -fno-pic -fno-pie \
+DOS_COMMON = $(ONE_ARCH) -ffreestanding -fno-pic -fno-pie \
              -fno-asynchronous-unwind-tables -fno-unwind-tables \
              -fno-stack-protector -fno-builtin -mno-sse -mno-mmx -mno-80387 \
              -mregparm=3 -mstringop-strategy=loop -fno-tree-loop-distribute-patterns
