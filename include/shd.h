@@ -25,6 +25,7 @@ typedef struct shd_cube {
   v3 pos;                    /* light position                        */
   int n;                     /* face size                             */
   fx near;                   /* near plane of the faces               */
+  fx lim_lo, lim_hi;         /* shd_lit's limit at tn = 0 and tn = 8  */
   unsigned short *depth[6];  /* n*n codes per face; NULL: not built  */
   zb_u32 *oc;                /* per mesh vertex rast_cube_oc; NULL: not yet */
   rast_view face[6];

@@ -58,11 +58,25 @@ static void depth_span(const rast_poly *p, int y, int x0, int x1)
   c->w += w;
 }
 
+/* ** Depth-test limit of shd_lit for tn = 1/cos (0 <= tn <= 8): non-
+** decreasing in tn. */
+static fx bias_limit(const shd_cube *c, fx tn)
+{
+  /* relative depth bias: the depth a surface changes across 1.5 texels
+  ** (3 / 2n of the face, times 1 + 1/cos, 1/cos >= tan of the incidence
+  ** angle, capped at 8 near grazing) plus 1/1024, two steps of the
+  ** code's 11-bit mantissa */
+  fx rel = fx_muldiv(FX_ONE + tn, 3, 2 * c->n) + FX_ONE / 1024;
+  return c->near + fx_mul(c->near, rel);
+}
+
 void shd_init(shd_cube *c, const tess_mesh *m, v3 pos, int n, fx near)
 {
   int f;
   c->m = m; c->oom = 0;
   c->pos = pos; c->n = n; c->near = near; c->written = 0; c->oc = 0;
+  c->lim_lo = bias_limit(c, 0);
+  c->lim_hi = bias_limit(c, FX_INT(8));
   for (f = 0; f < 6; f++) {
     c->depth[f] = 0;
     rast_cube_face(&c->face[f], pos, f, n, near);
@@ -108,8 +122,7 @@ int shd_lit(shd_cube *c, const v3 *P, fx cosi)
   v3 cam;
   int f = rast_cube_dir(v3_sub(*P, c->pos), &cam), i, j;
   const rast_view *v = &c->face[f];
-  zb_i32 qs;
-  fx tn, rel, lim;
+  zb_i32 qs, qz;
   if (cam.z <= 0 || !shd_face(c, f)) return 1;
   i = (int)fx_floor(v->cx + fx_muldiv(v->f, cam.x, cam.z));
   j = (int)fx_floor(v->cy + fx_muldiv(v->f, cam.y, cam.z));
@@ -119,13 +132,11 @@ int shd_lit(shd_cube *c, const v3 *P, fx cosi)
   if (j >= c->n) j = c->n - 1;
   qs = shd_decode(c->depth[f][(long)j * c->n + i]);
   if (qs == 0) return 1;
-  /* relative depth bias: the depth a surface changes across 1.5 texels
-  ** (3 / 2n of the face, times 1 + 1/cos, 1/cos >= tan of the incidence
-  ** angle, capped at 8 near grazing) plus 1/1024, two steps of the
-  ** code's 11-bit mantissa */
-  tn = cosi <= FX_ONE / 8 ? FX_INT(8) : fx_recip(cosi);
-  rel = fx_muldiv(FX_ONE + tn, 3, 2 * c->n) + FX_ONE / 1024;
-  lim = c->near + fx_mul(c->near, rel);
-  /* stored nearer than P by more than the bias: q_s * z_P > near (1+rel) */
-  return fx_mulshift(qs, cam.z, 30) <= lim;
+  /* stored nearer than P by more than the bias: q_s * z_P > near (1+rel);
+  ** the limit lies between those of tn = 0 and 8, so only a depth
+  ** between the two needs this pixel's */
+  qz = fx_mulshift(qs, cam.z, 30);
+  if (qz <= c->lim_lo) return 1;
+  if (qz > c->lim_hi) return 0;
+  return qz <= bias_limit(c, cosi <= FX_ONE / 8 ? FX_INT(8) : fx_recip(cosi));
 }
