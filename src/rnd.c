@@ -199,6 +199,7 @@ static void shade_pixels(rnd_ctx *r, const scn_light *L, shd_cube *sc,
       if (!gath) continue;
       E[0] = E[1] = E[2] = 0;
       gather_at(r, r->ztri[o], &g.P, E);
+      if (!(E[0] | E[1] | E[2])) continue;      /* most pixels: none */
       for (c = 0; c < 3; c++)
         r->rgb[o * 3 + c] = fx_add(r->rgb[o * 3 + c], fx_mul(r->kdpi[mi * 3 + c], E[c]));
     }
