@@ -389,9 +389,12 @@ static zb_i32 window(zb_i32 q, zb_i32 tdq, int n, int nsh)
 }
 
 /* Steps the DDA takes at once where the map is dark; steps it takes one
-** by one after a run that was not dark before it asks again. */
+** by one after a run that was not dark before it asks again (measured,
+** i386 instructions of every scene in scenes/: a run that was not dark is
+** near a surface, so asking again soon rarely pays; 16 beats 4, 8, 12
+** and 32 on all but cup.nff, where 12 is 0.1% better). */
 #define ZEM_RUN 8
-#define ZEM_BACKOFF 4
+#define ZEM_BACKOFF 16
 
 /* ** Would the next ZEM_RUN steps (from X, Y, q; the previous texel
 ** (pi, pj), pi < 0: none) look at no texel?  Every texel they look at
