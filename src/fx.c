@@ -196,15 +196,21 @@ int fx_bitlen(zb_u32 u)
 }
 #endif
 
-/* ** Start of Newton's method: an x >= sqrt(v) within 7% of it (v >= 1).
-** With the even shift s that leaves t = v >> s below 256, sqrt(v) <
-** sqrt(t + 1) 2^(s/2) <= fx_sqrttab[t] 2^(s/2) / 16. */
-static zb_u32 isqrt_start(zb_u32 v)
+/* ** Start of Newton's method: an x >= sqrt(v) 2^e (v >= 1, e = 0 or 8),
+** within 0.06% of it for v >= 2^12 (one step then leaves an error below
+** 2e-7 of the root: one more division to see the floor is reached).
+** With the even shift s that brings v to t = v / 2^s in [2^10, 2^12)
+** (exact when s <= 0): sqrt(v) < sqrt(t + 1) 2^(s/2) <= fx_sqrttab[t -
+** 1024] 2^(s/2) / 512; times 2^e, rounded up. */
+static zb_u32 isqrt_start(zb_u32 v, int e)
 {
-  int b = fx_bitlen(v), s = b <= 8 ? 0 : (b - 7) & ~1, h = s / 2;
-  zb_u32 r = fx_sqrttab[(v >> s) & 0xFFU];
-  if (h >= 4) return r << (h - 4);                    /* <= 2^16 */
-  return (r + ((zb_u32)1 << (4 - h)) - 1) >> (4 - h);
+  int b = fx_bitlen(v), s, k;
+  zb_u32 t, r;
+  if (b > 12) { s = (b - 11) & ~1; t = v >> s; k = s / 2 + e - 9; }
+  else { s = (12 - b) & ~1; t = v << s; k = e - 9 - s / 2; }
+  r = fx_sqrttab[t - 1024];
+  if (k >= 0) return r << k;                        /* <= 2^16 2^e */
+  return (r + ((zb_u32)1 << -k) - 1) >> -k;
 }
 
 /* ** floor(sqrt(hi:lo)) for hi < 2^30: Newton from above (from isqrt_start,
@@ -221,10 +227,15 @@ zb_u32 fx_isqrt64(zb_u32 hi, zb_u32 lo)
   }
   /* >= the root: sqrt(hi:lo) < sqrt(hi + 1) 2^16 (hi < 2^30), and at
   ** most 2^31 */
-  if (hi == 0) x = isqrt_start(lo);
+  if (hi == 0) x = isqrt_start(lo, 0);
   else {
-    x = isqrt_start(hi + 1);
-    x = x >= ((zb_u32)1 << 15) ? (zb_u32)1 << 31 : x << 16;
+    x = isqrt_start(hi + 1, 0);
+    if (x >= ((zb_u32)1 << 15)) {
+      /* from (2^31 - 1)^2 = 2^62 - 2^32 + 1 on the root is 2^31 - 1,
+      ** and there x + N/x can reach 2^32 */
+      if (hi == 0x3FFFFFFFUL && lo != 0) return 0x7FFFFFFFUL;
+      x = (zb_u32)1 << 31;
+    } else x <<= 16;
   }
   for (;;) {
     y = (x + udiv64(hi, lo, x, &ok)) >> 1;
@@ -370,7 +381,7 @@ fx fx_sqrt(fx a)
   {
     /* Newton from above: x0 >= sqrt(N) (isqrt_start); the iterates fall
     ** monotonically to floor(sqrt(N)).  N/x < 2^32 since x >= sqrt(N). */
-    zb_u32 x = isqrt_start((zb_u32)a) << 8, y;     /* sqrt(N) = 2^8 sqrt(a) */
+    zb_u32 x = isqrt_start((zb_u32)a, 8), y;       /* sqrt(N) = 2^8 sqrt(a) */
     int ok = 1;
     for (;;) {
       y = (x + udiv64(hi, lo, x, &ok)) >> 1;

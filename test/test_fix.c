@@ -459,6 +459,41 @@ static void test_bitlen(long count)
   g_end(&g);
 }
 
+/* fx_isqrt64: the exact floor of the 62-bit root (the start table's
+** bound and Newton's descent from above), at perfect squares and their
+** neighbours, the ends of its range and random values. */
+static void chk_isqrt64(grp *g, uint64_t x)
+{
+  char call[64];
+  sprintf(call, "fx_isqrt64(0x%" PRIX64 ")", x);
+  g_chk(g, call, (int64_t)isqrt64(x), 0,
+        (int64_t)fx_isqrt64((zb_u32)(x >> 32), (zb_u32)(x & 0xFFFFFFFFU)), 0);
+}
+
+static void test_isqrt64(long count)
+{
+  grp g;
+  long n;
+  int k;
+  g_begin(&g, "fx_isqrt64 floor of exact root");
+  for (k = 0; k < 62; k++) {
+    uint64_t p = (uint64_t)1 << k, r = isqrt64(p);
+    chk_isqrt64(&g, p);
+    chk_isqrt64(&g, p - 1);
+    chk_isqrt64(&g, p + 1);
+    chk_isqrt64(&g, r * r);
+    if (r > 0) chk_isqrt64(&g, r * r - 1);
+  }
+  chk_isqrt64(&g, ((uint64_t)1 << 62) - 1);
+  for (n = 0; n < count; n++) {
+    uint64_t x = (xorshift() >> 2) >> (xorshift() & 63);
+    uint64_t r = isqrt64(x);
+    chk_isqrt64(&g, x);
+    if (r > 0 && r * r - 1 < ((uint64_t)1 << 62)) chk_isqrt64(&g, r * r - 1);
+  }
+  g_end(&g);
+}
+
 /* The sticky counter: only saturations add, one each; fx_clear resets. */
 static void test_sticky(void)
 {
@@ -703,6 +738,7 @@ int main(int argc, char **argv)
   printf("test_fix: seed 0x%016" PRIX64 ", %ld random cases per group\n", seed, count);
   test_sticky();
   test_bitlen(count);
+  test_isqrt64(count / 4);
   test_binary(count);
   test_unary(count);
   test_trig();
