@@ -197,8 +197,9 @@ int fx_bitlen(zb_u32 u)
 #endif
 
 /* ** Start of Newton's method: an x >= sqrt(v) 2^e (v >= 1, e = 0 or 8),
-** within 0.06% of it for v >= 2^12 (one step then leaves an error below
-** 2e-7 of the root: one more division to see the floor is reached).
+** above it by at most 0.055% plus the rounding up to an integer (none for
+** e = 8 and v >= 2^12; one step then leaves an error below 2e-7 of the
+** root, and one more division sees the floor is reached).
 ** With the even shift s that brings v to t = v / 2^s in [2^10, 2^12)
 ** (exact when s <= 0): sqrt(v) < sqrt(t + 1) 2^(s/2) <= fx_sqrttab[t -
 ** 1024] 2^(s/2) / 512; times 2^e, rounded up. */
