@@ -246,6 +246,18 @@ static int plane_at(const zem_map *z, const tess_tri *t, v3 d, zb_i32 *q, fx *g)
   return 1;
 }
 
+/* ** The last entry of primitive prim in texel (i, j) (inside built face
+** f), 0 if none; *cnt: how many it holds. */
+static zb_u32 prim_entry(const zem_map *z, const tess_mesh *m, int f, int i,
+                         int j, int prim, int *cnt)
+{
+  zb_u32 e, one = 0;
+  *cnt = 0;
+  for (e = z->head[f][(long)j * z->n + i]; e; e = zem_entry_at(z, e)->next)
+    if (m->tris[zem_entry_at(z, e)->tri].prim == prim) { one = e; ++*cnt; }
+  return one;
+}
+
 /* ** The entry of triangle tri's surface (its primitive) in texel (i, j) of
 ** face f.  Most texels hold one fragment of a primitive: that one is it;
 ** when there are several (the far side of a sphere), the one nearest to
@@ -253,15 +265,14 @@ static int plane_at(const zem_map *z, const tess_tri *t, v3 d, zb_i32 *q, fx *g)
 zb_u32 zem_find_plane(const zem_map *z, const tess_mesh *m, int f, int i,
                       int j, int tri)
 {
-  int prim = m->tris[tri].prim, cnt = 0;
-  zb_u32 e, one = 0;
+  int prim = m->tris[tri].prim, cnt;
+  zb_u32 one;
   zb_i32 q;
   v3 d;
   if (i >= 0 && j >= 0 && i < z->n && j < z->n) {
     if (!z->head[f]) return 0;
   } else if (!texel_dir(z, &f, &i, &j, &d)) return 0;
-  for (e = z->head[f][(long)j * z->n + i]; e; e = zem_entry_at(z, e)->next)
-    if (m->tris[zem_entry_at(z, e)->tri].prim == prim) { one = e; cnt++; }
+  one = prim_entry(z, m, f, i, j, prim, &cnt);
   if (cnt <= 1) return one;
   if (!texel_dir(z, &f, &i, &j, &d) || !plane_at(z, &m->tris[tri], d, &q, 0))
     return one;
@@ -665,12 +676,10 @@ void zem_irradiance(const zem_map *z, const tess_mesh *m, int tri,
       const zem_entry *en;
       if (wx[i] <= 0) continue;
       if (inside) {
-        /* the common case: one fragment of the primitive in the texel */
-        zb_u32 one = 0;
-        int cnt = 0;
-        for (e = z->head[f][(long)(j0 + j) * z->n + i0 + i]; e; e = zem_entry_at(z, e)->next)
-          if (m->tris[zem_entry_at(z, e)->tri].prim == prim) { one = e; cnt++; }
-        e = cnt <= 1 ? one : zem_find_plane(z, m, f, i0 + i, j0 + j, tri);
+        /* the common case, without a call: one fragment of the primitive */
+        int cnt;
+        e = prim_entry(z, m, f, i0 + i, j0 + j, prim, &cnt);
+        if (cnt > 1) e = zem_find_plane(z, m, f, i0 + i, j0 + j, tri);
       } else e = zem_find_plane(z, m, f, i0 + i, j0 + j, tri);
       if (!e) continue;
       w = fx_mul(wx[i], wy[j]);
