@@ -62,6 +62,10 @@ void rast_cube_face(rast_view *v, v3 eye, int face, int n, fx near);
 int rast_cube_dir(v3 d, v3 *cam);
 /* Direction d in the camera space of cube face 'face'. */
 v3 rast_face_vec(int face, v3 d);
+/* Direction (face-axis component 1) from a cube face's eye through the
+** point (x2/2, y2/2) of the face, in pixels: fwd + right (x2 - n)/n +
+** down (y2 - n)/n.  x2 = 2i + 1 is pixel i's centre. */
+v3 rast_cube_ray(const rast_view *v, int x2, int y2);
 /* Camera-space coordinates of world point p. */
 v3 rast_to_cam(const rast_view *v, v3 p);
 /* Outcodes of world point p in the six faces of a cube (rast_cube_face

@@ -72,9 +72,12 @@ static void deposit(lp_ctx *c, const rast_poly *p, int x, int y)
   int tri, fh, i, j, i0, i1, j0, j1, nfound = 0, ch;
   /* the ray through the centre of the step x step block at (x, y), met
   ** with the mirror triangle's plane */
-  sx = fx_div(FX_INT(2 * x + c->step - c->sc->n), FX_INT(c->sc->n));
-  sy = fx_div(FX_INT(2 * y + c->step - c->sc->n), FX_INT(c->sc->n));
-  dir = v3_add(w->fwd, v3_add(v3_scale(w->right, sx), v3_scale(w->down, sy)));
+  dir = rast_cube_ray(w, 2 * x + c->step, 2 * y + c->step);
+  {
+    v3 dc = rast_face_vec(c->face, dir);       /* (sx, sy, 1), exactly */
+    sx = dc.x;
+    sy = dc.y;
+  }
   zt = v3_dot(T->n, dir);
   if (zt == 0) return;
   zt = fx_div(fx_sub(T->d, v3_dot(T->n, c->L->pos)), zt);

@@ -71,6 +71,13 @@ void rast_cube_face(rast_view *v, v3 eye, int face, int n, fx near)
   guard(v);
 }
 
+v3 rast_cube_ray(const rast_view *v, int x2, int y2)
+{
+  fx sx = fx_div(FX_INT(x2 - v->w), FX_INT(v->w));
+  fx sy = fx_div(FX_INT(y2 - v->h), FX_INT(v->h));
+  return v3_add(v->fwd, v3_add(v3_scale(v->right, sx), v3_scale(v->down, sy)));
+}
+
 #define NEG(a) ((a) == FX_MIN ? FX_MAX : -(a))
 
 v3 rast_face_vec(int face, v3 d)

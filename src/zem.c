@@ -137,7 +137,7 @@ static void zem_span(const rast_poly *p, int y, int x0, int x1)
 int zem_build(zem_map *z, const tess_mesh *m, int facemask)
 {
   int f, i;
-  long k, nn = (long)z->n * z->n;
+  long nn = (long)z->n * z->n;
   if (z->nent == 0) {                          /* entry 0: the null one */
     new_entry(z);
     if (!z->chunk[0]) return 0;
@@ -168,7 +168,7 @@ int zem_build(zem_map *z, const tess_mesh *m, int facemask)
       int nb = (z->n + 7) / 8, bi, bj;
       zb_i32 *bm = (zb_i32 *)plat_alloc((unsigned long)nb * nb * 2 * sizeof(zb_i32));
       if (!bm) return 0;
-      for (k = 0; k < (long)nb * nb * 2; k++) bm[k] = 0;
+      memset(bm, 0, (size_t)nb * nb * 2 * sizeof(zb_i32));
       for (bj = 0; bj < z->n; bj++)
         for (bi = 0; bi < z->n; bi++) {
           zb_u32 e = z->head[f][(long)bj * z->n + bi];
@@ -214,21 +214,17 @@ int zem_texel(const zem_map *z, v3 P, fx *u, fx *v)
 ** seams).  0 if it falls nowhere. */
 static int texel_dir(const zem_map *z, int *f, int *i, int *j, v3 *d)
 {
-  const rast_view *w = &z->face[*f];
-  fx su = fx_div(FX_INT(2 * *i + 1 - z->n), FX_INT(z->n));
-  fx sv = fx_div(FX_INT(2 * *j + 1 - z->n), FX_INT(z->n));
-  *d = v3_add(w->fwd, v3_add(v3_scale(w->right, su), v3_scale(w->down, sv)));
+  *d = rast_cube_ray(&z->face[*f], 2 * *i + 1, 2 * *j + 1);
   if (*i < 0 || *j < 0 || *i >= z->n || *j >= z->n) {
     v3 cam;
+    const rast_view *w;
     *f = rast_cube_dir(*d, &cam);
     w = &z->face[*f];
     if (cam.z <= 0) return 0;
     *i = (int)fx_floor(w->cx + fx_muldiv(w->f, cam.x, cam.z));
     *j = (int)fx_floor(w->cy + fx_muldiv(w->f, cam.y, cam.z));
     if (*i < 0 || *j < 0 || *i >= z->n || *j >= z->n) return 0;
-    su = fx_div(FX_INT(2 * *i + 1 - z->n), FX_INT(z->n));
-    sv = fx_div(FX_INT(2 * *j + 1 - z->n), FX_INT(z->n));
-    *d = v3_add(w->fwd, v3_add(v3_scale(w->right, su), v3_scale(w->down, sv)));
+    *d = rast_cube_ray(&z->face[*f], 2 * *i + 1, 2 * *j + 1);
   }
   return z->head[*f] != 0;
 }
