@@ -11,16 +11,20 @@ static void zero_counts(rast_view *v)
   v->ntris = v->nspans = v->nedgeon = 0;
 }
 
-/* ** Guard band: G pixels beyond each edge keep projected coordinates and
-** the 6.26 depth numerator bounded (|L| < 32 needs every slope < 16). */
+/* Guard band: pixels beyond each edge of an n-pixel side that a polygon
+** may reach unclipped (outcodes, clip2d). */
+#define GUARD(n) ((n) / 8 + 2)
+
+/* ** The guard band's slopes: they keep projected coordinates and the
+** 6.26 depth numerator bounded (|L| < 32 needs every slope < 16). */
 static int guard(rast_view *v)
 {
-  fx G = FX_INT(v->w / 8 + 2);
+  fx gx = FX_INT(GUARD(v->w)), gy = FX_INT(GUARD(v->h));
   int i;
-  v->ga[0] = fx_div(v->cx + G, v->f);
-  v->ga[1] = fx_div(FX_INT(v->w) + G - v->cx, v->f);
-  v->ga[2] = fx_div(v->cy + G, v->f);
-  v->ga[3] = fx_div(FX_INT(v->h) + G - v->cy, v->f);
+  v->ga[0] = fx_div(v->cx + gx, v->f);
+  v->ga[1] = fx_div(FX_INT(v->w) + gx - v->cx, v->f);
+  v->ga[2] = fx_div(v->cy + gy, v->f);
+  v->ga[3] = fx_div(FX_INT(v->h) + gy - v->cy, v->f);
   for (i = 0; i < 4; i++)
     if (v->ga[i] <= 0 || v->ga[i] >= FX_INT(10)) return 0;
   return 1;
@@ -139,41 +143,25 @@ zb_u32 rast_cube_oc(const rast_view face[6], v3 p)
   return oc;
 }
 
-/* ** Signed distance of camera-space p to clip plane k (>= 0 inside). */
-static fx plane(const rast_view *v, int k, v3 p)
-{
-  switch (k) {
-  case 0: return p.z - v->near;
-  case 1: return p.x + fx_mul(v->ga[0], p.z);
-  case 2: return fx_mul(v->ga[1], p.z) - p.x;
-  case 3: return p.y + fx_mul(v->ga[2], p.z);
-  default: return fx_mul(v->ga[3], p.z) - p.y;
-  }
-}
-
 /* ** Sutherland-Hodgman against the near plane, in camera space (the
 ** guard band is clipped exactly in screen space: clip2d). */
-static int clip(const rast_view *v, v3 *p, int n)
+static int clip_near(const rast_view *v, v3 *p, int n)
 {
   v3 tmp[MAXV];
-  int k, i;
-  for (k = 0; k < 1 && n >= 3; k++) {
-    int m = 0;
-    for (i = 0; i < n; i++) {
-      v3 a = p[i], b = p[(i + 1) % n];
-      fx da = plane(v, k, a), db = plane(v, k, b);
-      if (da >= 0) tmp[m++] = a;
-      if ((da >= 0) != (db >= 0) && m < MAXV) {
-        /* from the inside end, so that the two triangles sharing this
-        ** edge compute the very same point (no cracks, no overlap) */
-        if (da >= 0) tmp[m++] = v3_add(a, v3_scale(v3_sub(b, a), fx_div(da, da - db)));
-        else tmp[m++] = v3_add(b, v3_scale(v3_sub(a, b), fx_div(db, db - da)));
-      }
+  int i, m = 0;
+  for (i = 0; i < n; i++) {
+    v3 a = p[i], b = p[(i + 1) % n];
+    fx da = a.z - v->near, db = b.z - v->near;   /* >= 0: in front */
+    if (da >= 0) tmp[m++] = a;
+    if ((da >= 0) != (db >= 0) && m < MAXV) {
+      /* from the inside end, so that the two triangles sharing this
+      ** edge compute the very same point (no cracks, no overlap) */
+      if (da >= 0) tmp[m++] = v3_add(a, v3_scale(v3_sub(b, a), fx_div(da, da - db)));
+      else tmp[m++] = v3_add(b, v3_scale(v3_sub(a, b), fx_div(db, db - da)));
     }
-    for (i = 0; i < m; i++) p[i] = tmp[i];
-    n = m;
   }
-  return n;
+  for (i = 0; i < m; i++) p[i] = tmp[i];
+  return m;
 }
 
 /* ** 28.4 screen coordinate c + f a / z (z >= near > 0), the offset
@@ -307,7 +295,7 @@ int rast_tri(rast_view *v, v3 a, v3 b, v3 c, v3 n, fx d, int cull,
     int o0 = outcode(v, p[0]), o1 = outcode(v, p[1]), o2 = outcode(v, p[2]);
     if (o0 & o1 & o2) return 0;
     /* the near plane clips only a triangle with a vertex in front of it */
-    m = (o0 | o1 | o2) & 1 ? clip(v, p, 3) : 3;
+    m = (o0 | o1 | o2) & 1 ? clip_near(v, p, 3) : 3;
   }
   if (m < 3) return 0;
   nc = v3_make(v3_dot(n, v->right), v3_dot(n, v->down), v3_dot(n, v->fwd));
@@ -341,7 +329,7 @@ int rast_tri(rast_view *v, v3 a, v3 b, v3 c, v3 n, fx d, int cull,
     Y[i] = proj(v->cy, v->f, p[i].y, p[i].z);
   }
   {
-    zb_i32 gx = (zb_i32)(v->w / 8 + 2) * SUB, gy = (zb_i32)(v->h / 8 + 2) * SUB;
+    zb_i32 gx = (zb_i32)GUARD(v->w) * SUB, gy = (zb_i32)GUARD(v->h) * SUB;
     int in = 1;
     /* a polygon inside the guard band is its own clip */
     for (i = 0; i < m; i++)
