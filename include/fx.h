@@ -51,11 +51,12 @@ zb_i32 fx_mulshift_exact(zb_i32 a, zb_i32 b, int s); /* floor(a*b/2^s), 0<=s<=62
 zb_i32 fx_floordiv(zb_i32 a, zb_i32 b); /* floor(a/b), b != 0 */
 zb_i32 fx_round(fx a);          /* nearest integer, halves up             */
 zb_i32 fx_sar(zb_i32 a, int s); /* floor(a / 2^s), 0 <= s <= 31           */
-extern const unsigned char fx_bitlen8[256];   /* bit length of a byte    */
 fx fx_sat(int neg);             /* counts one overflow: FX_MIN if neg, else FX_MAX */
 
-/* The hot five: floor(a*b/2^16), a+b, a-b, |a| (all saturating) and
-** floor(a).  FX_INLINE (x86 GCC and clang with ZB_USE_ASM): defined here,
+/* The hot ones: floor(a*b/2^16), a+b, a-b, |a| (all saturating), floor(a),
+** the 64-bit product and its shifts, the 64-bit-middle quotients, the
+** three-term dot product and the bit length.  FX_INLINE (x86 GCC and
+** clang with ZB_USE_ASM): defined here,
 ** inlined where they are used (the 486 pays ~10 instructions a call for
 ** what is one IMUL or ADD); otherwise ordinary functions in fx.c (the
 ** portable C).  test/test_fix proves both give the same bits. */

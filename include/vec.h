@@ -19,7 +19,7 @@ typedef struct v3 {
 v3 v3_cross_exact(v3 a, v3 b);  /* v3_cross for any components */
 
 #if FX_INLINE
-/* As fx.h's hot five: inlined on x86 GCC and clang, functions elsewhere. */
+/* As fx.h's hot ones: inlined on x86 GCC and clang, functions elsewhere. */
 static __inline__ v3 v3_make(fx x, fx y, fx z)
 {
   v3 r;

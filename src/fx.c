@@ -56,7 +56,6 @@ static void umul64(zb_u32 a, zb_u32 b, zb_u32 *hi, zb_u32 *lo)
 #endif
 }
 
-
 #if !FX_INLINE
 static void neg64(zb_u32 *hi, zb_u32 *lo)
 {
@@ -231,15 +230,13 @@ zb_u32 fx_isqrt64(zb_u32 hi, zb_u32 lo)
   if (hi == 0) x = isqrt_start(lo, 0);
   else {
     x = isqrt_start(hi + 1, 0);
-    if (x >= ((zb_u32)1 << 15)) {
-      /* from (2^31 - 1)^2 = 2^62 - 2^32 + 1 on the root is 2^31 - 1,
-      ** and there x + N/x can reach 2^32 */
-      if (hi == 0x3FFFFFFFUL && lo != 0) return 0x7FFFFFFFUL;
-      x = (zb_u32)1 << 31;
-    } else x <<= 16;
+    x = x >= ((zb_u32)1 << 15) ? (zb_u32)1 << 31 : x << 16;
   }
   for (;;) {
-    y = (x + udiv64(hi, lo, x, &ok)) >> 1;
+    /* (x + q) / 2 without forming x + q: near the top of the range
+    ** (roots from 2^31 - 1) the sum reaches 2^32 */
+    zb_u32 q = udiv64(hi, lo, x, &ok);
+    y = (x >> 1) + (q >> 1) + (x & q & 1U);
     if (!ok || y >= x) break;
     x = y;
   }
@@ -256,11 +253,7 @@ fx fx_dot3_exact(fx a0, fx b0, fx a1, fx b1, fx a2, fx b2)
   A[0] = a0; A[1] = a1; A[2] = a2; B[0] = b0; B[1] = b1; B[2] = b2;
   for (i = 0; i < 3; i++) {
     zb_u32 c, nh;
-#if FX_ASM
-    __asm__("imull %3" : "=a"(l), "=d"(h) : "a"(A[i]), "rm"(B[i]) : "cc");
-#else
-    fx_mul64(A[i], B[i], &h, &l);
-#endif
+    fx_mul64(A[i], B[i], &h, &l);      /* one IMUL where fx.h inlines it */
     L = (L + l) & U32_ALL;
     c = L < l ? 1U : 0U;
     nh = (H + h) & U32_ALL;

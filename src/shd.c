@@ -12,12 +12,7 @@ static unsigned encode(zb_i32 q)
   int e;
   if (q <= 0) return 0;
   u = (zb_u32)q;
-#if FX_INLINE
-  e = fx_bitlen(u);                                      /* BSR */
-#else
-  e = u >> 24 ? 24 + fx_bitlen8[u >> 24] : u >> 16 ? 16 + fx_bitlen8[u >> 16]
-    : u >> 8 ? 8 + fx_bitlen8[u >> 8] : fx_bitlen8[u];   /* fx_bitlen, inline */
-#endif
+  e = fx_bitlen(u);
   if (e <= 12) return (unsigned)u;
   return (unsigned)(((zb_u32)(e - 11) << 11) | ((u >> (e - 12)) & 0x7FFU));
 }
