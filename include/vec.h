@@ -71,6 +71,7 @@ v3 v3_cross(v3 a, v3 b);
 #endif
 fx v3_len(v3 a);                /* scales first: no overflow below 32768 */
 v3 v3_unit(v3 a);               /* zero vector -> zero vector */
+v3 v3_perp(v3 a);               /* a unit vector perpendicular to unit a   */
 v3 v3_lerp(v3 a, v3 b, fx t);
 fx v3_maxabs(v3 a);
 

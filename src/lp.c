@@ -115,12 +115,8 @@ static void deposit(lp_ctx *c, const rast_poly *p, int x, int y)
   tess_interp(m, &m->tris[tri], &H, 1, &mh, 0);
   /* wavefront: tangent frame s across the plane of incidence, t = s x n */
   s = v3_cross(iv, nrm);
-  if (v3_maxabs(s) < FX_ONE / 256) {   /* normal incidence: any tangent */
-    v3 a = v3_make(0, FX_ONE, 0);
-    if (fx_abs(nrm.x) < FX_HALF) a = v3_make(FX_ONE, 0, 0);
-    s = v3_cross(a, nrm);
-  }
-  s = v3_unit(s);
+  if (v3_maxabs(s) < FX_ONE / 256) s = v3_perp(nrm);   /* normal incidence */
+  else s = v3_unit(s);
   t = v3_cross(s, nrm);
   Kt = kmul(k, t);
   Stt = v3_dot(t, Kt);

@@ -59,9 +59,7 @@ static void tensor2(fx *k, fx k1, v3 e1, fx k2, v3 e2)
 /* ** Two unit vectors completing unit a to a right-handed frame. */
 static void frame(v3 a, v3 *e1, v3 *e2)
 {
-  v3 t = v3_make(0, FX_ONE, 0);          /* (if, not ?: on structs: tcc) */
-  if (fx_abs(a.x) < FX_ONE / 2) t = v3_make(FX_ONE, 0, 0);
-  *e1 = v3_unit(v3_cross(t, a));
+  *e1 = v3_perp(a);
   *e2 = v3_cross(a, *e1);
 }
 

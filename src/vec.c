@@ -224,3 +224,12 @@ v3 v3_unit(v3 a)
                    fx_muldiv(b.z, FX_ONE, (zb_i32)len));
   }
 }
+
+/* ** unit(t x a) with t the x axis, or the y axis when a is within 60
+** degrees of x: never nearly parallel to a. */
+v3 v3_perp(v3 a)
+{
+  v3 t = v3_make(0, FX_ONE, 0);          /* (if, not ?: on structs: tcc) */
+  if (fx_abs(a.x) < FX_ONE / 2) t = v3_make(FX_ONE, 0, 0);
+  return v3_unit(v3_cross(t, a));
+}
