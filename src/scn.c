@@ -1000,27 +1000,30 @@ static int span_is(const char *s, long n, const char *w)
 ** (or 1/0), the palette ramps/median (or 0/1). */
 static int q_set(scn_quality *q, const char *k, long kn, const char *v, long vn)
 {
+  /* the first NUMERIC keys take an integer in [lo, hi]; the others on/off
+  ** (palette: ramps/median) */
+  enum { NUMERIC = 5, PALETTE = 7 };
   static const char *const names[] = {
     "shadow", "zem", "tess", "filter", "lpstep", "curv", "dither", "palette", 0
   };
   static const long lo[] = { 1, 1, 3, 0, 1 }, hi[] = { 4096, 1024, 1024, 8, 8 };
+  int *field[8];
   int i, which = -1, on = -1;
+  field[0] = &q->shadow; field[1] = &q->zem; field[2] = &q->tess;
+  field[3] = &q->filter; field[4] = &q->lpstep; field[5] = &q->curv;
+  field[6] = &q->dither; field[7] = &q->palette;
   for (i = 0; names[i]; i++)
     if (span_is(k, kn, names[i])) { which = i; break; }
   if (which < 0) return 1;
-  if (which < 5) {
+  if (which < NUMERIC) {
     scn_dec d;
     fx x;
     if (vn <= 0 || !dec_parse(v, vn, &d) || !dec_is_int(&d) ||
         !dec_conv(&d, 0, 0, 0, &x) || x < lo[which] || x > hi[which]) return 2;
-    if (which == 0) q->shadow = (int)x;
-    else if (which == 1) q->zem = (int)x;
-    else if (which == 2) q->tess = (int)x;
-    else if (which == 3) q->filter = (int)x;
-    else q->lpstep = (int)x;
+    *field[which] = (int)x;
     return 0;
   }
-  if (which == 7) {
+  if (which == PALETTE) {
     if (span_is(v, vn, "ramps")) on = 0;
     if (span_is(v, vn, "median")) on = 1;
   } else {
@@ -1030,9 +1033,7 @@ static int q_set(scn_quality *q, const char *k, long kn, const char *v, long vn)
   if (span_is(v, vn, "0")) on = 0;
   if (span_is(v, vn, "1")) on = 1;
   if (on < 0) return 2;
-  if (which == 5) q->curv = on;
-  else if (which == 6) q->dither = on;
-  else q->palette = on;
+  *field[which] = on;
   return 0;
 }
 
