@@ -20,8 +20,9 @@
 #include "shd.h"
 #include "zem.h"
 
-/* Returns 0 on out of memory.  step: the pass samples every step-th texel in x and y, each standing
-** for step^2 texels (quality knob lpstep). */
+/* Returns 0 on out of memory.  step: the pass samples every step-th
+** shadow texel in x and y, each standing for step^2 texels (quality knob
+** lpstep). */
 int lp_run(const scn_scene *s, const tess_mesh *m, const scn_light *L,
            shd_cube *sc, zem_map *maps, int curv, int step);
 

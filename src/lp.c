@@ -282,6 +282,12 @@ int lp_run(const scn_scene *s, const tess_mesh *m, const scn_light *L,
   c.s = s; c.m = m; c.L = L; c.sc = sc; c.maps = maps; c.curv = curv;
   c.oom = 0;
   c.step = step < 1 ? 1 : step;
+  /* is the mirror texel the nearest thing the light sees there?  The
+  ** shadow face holds the same surface, rasterized at the same pixel
+  ** centre, so the bias need not grow with the slant as shd_lit's does:
+  ** 1.5 texels of depth change at 45 degrees (3 / 2n) for the facets of
+  ** a tessellated mirror, plus 2^-9, four steps of the code's 11-bit
+  ** mantissa */
   c.rel = (zb_i32)(((zb_u32)1 << 30) / 512 + ((zb_u32)3 << 29) / (zb_u32)sc->n);
   for (f = 0; f < 6; f++) {
     c.face = f;

@@ -341,6 +341,8 @@ static void dump_grey(rnd_ctx *r, const char *what, int a, int f,
   im.idx = (unsigned char *)plat_alloc((unsigned long)nn);
   if (!im.idx) return;
   for (k = 0; k < nn; k++) if (v[k] > mx) mx = v[k];
+  /* (every v[] here is below 2^31: codes, lengths, roots; the masks only
+  ** keep the conversions defined) */
   for (k = 0; k < nn; k++)
     im.idx[k] = (unsigned char)fx_muldiv((zb_i32)(v[k] & 0x7FFFFFFFUL), 255,
                                          (zb_i32)(mx & 0x7FFFFFFFUL));
@@ -390,7 +392,7 @@ static void dump_maps(rnd_ctx *r)
         fx best = 0;
         for (e = z->head[f][k]; e; e = zem_entry_at(z, e)->next) {
           const zem_entry *en = zem_entry_at(z, e);
-          fx y = en->flux[0] / 4 + en->flux[1] / 2 + en->flux[2] / 4;
+          fx y = en->flux[0] / 4 + en->flux[1] / 2 + en->flux[2] / 4;   /* ~luma */
           if (y > best) best = y;
         }
         v[k] = (zb_u32)fx_sqrt(best);
@@ -471,7 +473,7 @@ int rnd_render(rnd_ctx *r, const scn_scene *s, const rnd_opts *o,
     if (shadows || caustics)
       shd_init(&sc, &r->mesh, s->lights[i].pos, o->q.shadow, shadow_near(r));
     r->st.us[RND_P_SHADOW] += lap(r, &t0);
-    if (ok && caustics)
+    if (caustics)
       ok = lp_run(s, &r->mesh, &s->lights[i], &sc, r->maps, o->q.curv,
                   o->q.lpstep);
     r->st.us[RND_P_LIGHT] += lap(r, &t0);
