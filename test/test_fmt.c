@@ -20,17 +20,6 @@
 #include "plat.h"
 #include "tgroup.h"
 
-
-
-
-
-static void g_ok(grp *g, int ok, const char *what)
-{
-  g->checks++;
-  if (!ok) g_fail(g, "%s", what);
-}
-
-
 static void g_str(grp *g, const char *what, const char *exp, int elen,
                   const char *got, int glen)
 {

@@ -25,8 +25,7 @@
 #include <stdint.h>
 #include "scn.h"
 #include "plat.h"
-
-static int npass, nfail;
+#include "tgroup.h"
 
 static void check(const char *name, int ok, const char *fmtx, ...)
 {
@@ -42,27 +41,6 @@ static void check(const char *name, int ok, const char *fmtx, ...)
     va_end(ap);
     printf("\n");
   }
-}
-
-/* Quiet aggregate: count one case per group, report the first failure. */
-typedef struct grp { const char *name; long n, bad; char first[400]; } grp;
-static void grp_add(grp *g, int ok, const char *fmtx, ...)
-{
-  g->n++;
-  if (!ok) {
-    if (g->bad++ == 0) {
-      va_list ap;
-      va_start(ap, fmtx);
-      vsnprintf(g->first, sizeof g->first, fmtx, ap);
-      va_end(ap);
-    }
-  }
-}
-static void grp_end(grp *g)
-{
-  char nm[200];
-  snprintf(nm, sizeof nm, "%s (%ld cases)", g->name, g->n);
-  check(nm, g->bad == 0, "%ld wrong; first: %s", g->bad, g->first);
 }
 
 /* ---- exact decimals: value = digits * 10^e, digits without leading 0 ---- */
@@ -208,12 +186,13 @@ static void gen_number(char *s, int *k)
 
 static void test_num(void)
 {
-  grp g = { "scn_num random decimals exact rounding", 0, 0, "" };
-  grp gt = { "scn_num exact ties to even, tie +- tiny", 0, 0, "" };
-  grp gs = { "scn_num sign symmetry and syntax", 0, 0, "" };
+  grp g, gt, gs;
   static char s[6000], s2[6000], tmp[XD + 20];
   static xdec x;
   long i;
+  g_begin(&g, "scn_num random decimals exact rounding");
+  g_begin(&gt, "scn_num exact ties to even, tie +- tiny");
+  g_begin(&gs, "scn_num sign symmetry and syntax");
   for (i = 0; i < 20000; i++) {
     int k, ok;
     fx q = 0;
@@ -221,11 +200,11 @@ static void test_num(void)
     gen_number(s, &k);
     ok = scn_num(s, (long)strlen(s), k, &q);
     v = verdict(s, k, ok, ok ? q : 0, &x);
-    grp_add(&g, v == NULL, "'%.80s' k=%d: %s (got %s %ld)", s, k, v ? v : "", ok ? "ok" : "fail", (long)q);
+    g_ok(&g, v == NULL, "'%.80s' k=%d: %s (got %s %ld)", s, k, v ? v : "", ok ? "ok" : "fail", (long)q);
     if (s[0] != '-' && ok) {
       fx q2 = 0;
       snprintf(s2, sizeof s2, "-%s", s[0] == '+' ? s + 1 : s);
-      grp_add(&gs, scn_num(s2, (long)strlen(s2), k, &q2) && q2 == -q,
+      g_ok(&gs, scn_num(s2, (long)strlen(s2), k, &q2) && q2 == -q,
               "'%.60s' -> %ld, negated %ld", s, (long)q, (long)q2);
     }
   }
@@ -248,25 +227,25 @@ static void test_num(void)
       *p = '\0';
     }
     ok = scn_num(s, (long)strlen(s), k, &r);
-    grp_add(&gt, ok && r == want, "tie '%.60s' k=%d want %ld got %ld", s, k, want, (long)r);
+    g_ok(&gt, ok && r == want, "tie '%.60s' k=%d want %ld got %ld", s, k, want, (long)r);
     /* + tiny: append zeros and a 1 */
     snprintf(s2, sizeof s2, "%s%0*d1", s, (int)rr(0, 300), 0);
     ok = scn_num(s2, (long)strlen(s2), k, &r);
-    grp_add(&gt, ok && r == (long)q + 1, "tie+ '%.60s' k=%d want %ld got %ld", s2, k, (long)q + 1, (long)r);
+    g_ok(&gt, ok && r == (long)q + 1, "tie+ '%.60s' k=%d want %ld got %ld", s2, k, (long)q + 1, (long)r);
     /* - tiny: the last digit (a 5) becomes 4, then 9s */
     strcpy(s2, s);
     s2[strlen(s2) - 1] = '4';
     for (j = (int)rr(1, 300), p = s2 + strlen(s2); j > 0; j--) *p++ = '9';
     *p = '\0';
     ok = scn_num(s2, (long)strlen(s2), k, &r);
-    grp_add(&gt, ok && r == (long)q, "tie- '%.60s' k=%d want %ld got %ld", s2, k, (long)q, (long)r);
+    g_ok(&gt, ok && r == (long)q, "tie- '%.60s' k=%d want %ld got %ld", s2, k, (long)q, (long)r);
     /* same tie in exponent form: digits e exp */
     xd_str(&t, tmp);
     ok = scn_num(tmp, (long)strlen(tmp), k, &r);
-    grp_add(&gt, ok && r == want, "tie '%.60s' k=%d want %ld got %ld", tmp, k, want, (long)r);
+    g_ok(&gt, ok && r == want, "tie '%.60s' k=%d want %ld got %ld", tmp, k, want, (long)r);
   }
-  grp_end(&g);
-  grp_end(&gt);
+  g_end(&g);
+  g_end(&gt);
   {
     static const char *bad[] = { "", ".", "-", "+", "e5", "1e", "1e+", "1.2.3", "1x",
                                  "--1", "0x10", "inf", "nan", " 1", "1 ", "1e5.0", 0 };
@@ -279,17 +258,17 @@ static void test_num(void)
     };
     fx q;
     for (i = 0; bad[i]; i++)
-      grp_add(&gs, !scn_num(bad[i], (long)strlen(bad[i]), 16, &q), "'%s' accepted", bad[i]);
+      g_ok(&gs, !scn_num(bad[i], (long)strlen(bad[i]), 16, &q), "'%s' accepted", bad[i]);
     for (i = 0; good[i].s; i++) {
       int ok = scn_num(good[i].s, (long)strlen(good[i].s), good[i].k, &q);
-      grp_add(&gs, ok && q == good[i].want, "'%s' k=%d want %ld got %s %ld", good[i].s,
+      g_ok(&gs, ok && q == good[i].want, "'%s' k=%d want %ld got %s %ld", good[i].s,
               good[i].k, good[i].want, ok ? "" : "fail", (long)q);
     }
-    grp_add(&gs, !scn_num("32768", 5, 16, &q), "32768 accepted in 16.16");
-    grp_add(&gs, !scn_num("1e999999999999999", 17, 16, &q), "1e999999999999999 accepted");
-    grp_add(&gs, scn_num("1e-999999999999999", 18, 16, &q) && q == 0, "1e-huge not 0");
+    g_ok(&gs, !scn_num("32768", 5, 16, &q), "32768 accepted in 16.16");
+    g_ok(&gs, !scn_num("1e999999999999999", 17, 16, &q), "1e999999999999999 accepted");
+    g_ok(&gs, scn_num("1e-999999999999999", 18, 16, &q) && q == 0, "1e-huge not 0");
   }
-  grp_end(&gs);
+  g_end(&gs);
 }
 
 /* ---- independent reading of NFF text for counts and extents ---- */
