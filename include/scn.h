@@ -81,6 +81,7 @@ typedef struct scn_scene {
   int geo_log2;        /* canonical = world * 2^-geo_log2                 */
   int rad_log2;        /* real radiometric = internal * 2^rad_log2        */
   int ntransparent;    /* surfaces with T > 0 (treated as opaque)         */
+  int oom;             /* a failed load ran out of memory (not bad input) */
 
   scn_mat *mats;   int nmats;
   scn_light *lights; int nlights;

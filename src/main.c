@@ -109,18 +109,6 @@ static int parse_args(cli *c, int argc, char **argv)
   return 0;
 }
 
-/* ** "out of memory" in a message? */
-static int has_oom(const char *m)
-{
-  const char *w = "out of memory";
-  for (; *m; m++) {
-    int i = 0;
-    while (w[i] && m[i] == w[i]) i++;
-    if (!w[i]) return 1;
-  }
-  return 0;
-}
-
 /* ** The side name of a file being written: its last character becomes
 ** '~' (paper.pcx -> paper.pc~; valid on DOS too). */
 static void tmp_name(const char *path, char *buf, int n)
@@ -239,9 +227,10 @@ int main(int argc, char **argv)
   if (c.raw && img_kind(c.raw) != IMG_PFM)
     return bad("--raw takes a .pfm file:", c.raw);
   if (!scn_load(&s, c.scene, err, (int)sizeof err)) {
+    int oom = s.oom;                   /* memory is not the input's fault */
     fmt_err("%s\n", err);
     scn_free(&s);
-    return has_oom(err) ? 1 : 2;       /* memory is not the input's fault */
+    return oom ? 1 : 2;
   }
   o.q = s.q;
   for (i = 0; i < c.nq; i++)

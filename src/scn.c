@@ -1170,6 +1170,7 @@ static void scn_defaults(scn_scene *s)
 static void scn_init(scn_scene *s)
 {
   s->mats = 0; s->lights = 0; s->prims = 0; s->verts = 0;
+  s->oom = 0;
   scn_defaults(s);
 }
 
@@ -1335,6 +1336,7 @@ int scn_parse(scn_scene *s, const char *name, const char *text, long len,
   s->verts = (scn_vert *)scn_array(r.nvert, sizeof(scn_vert), &ok);
   r.ls = (scn_lst *)scn_array(r.nlight, sizeof(scn_lst), &ok);
   if (!ok) {
+    s->oom = 1;
     rd_fail_at(&r, "out of memory", "", 0, 1);
   } else {
     r.hither_given = r.bg_given = r.am_given = 0;
@@ -1368,6 +1370,7 @@ int scn_load(scn_scene *s, const char *path, char *err, int n)
       }
       nb = (char *)plat_alloc((unsigned long)nc);
       if (!nb) {
+        s->oom = 1;
         if (err && n > 0) fmt_str(err, n, "%s: out of memory", path);
         break;
       }
