@@ -37,8 +37,9 @@ determinism:
 	sh test/hard/det.sh --full
 
 # Fuzzing: libFuzzer (clang -fsanitize=fuzzer,address,undefined).  The
-# target is test/fuzz/fuzz_scene.c; the corpus test/fuzz/corpus/ (new
-# finds of fuzz-long go to $(B)/fuzz/corpus, never into the tree).
+# target is test/fuzz/fuzz_scene.c; its seeds test/fuzz/corpus/ and the
+# scene directories (test/fuzz/fuzz.sh; new finds of fuzz-long go to
+# $(B)/fuzz/corpus, never into the tree).
 FUZZ_CC      ?= clang
 FUZZ_SECONDS ?= 1800
 $(B)/fuzz/fuzz_scene: test/fuzz/fuzz_scene.c $(ENGINE_SRC) $(HOSTED_SRC) $(HARD_HDR)

@@ -4,7 +4,9 @@
 # (default 8: make test's short run, which replays the seed corpus and
 # fuzzes briefly; make fuzz-long passes more).
 # Run from the top directory (B = build directory, default build).
-# The seed corpus test/fuzz/corpus/ is read, never written: new inputs go
+# The seeds are read, never written: test/fuzz/corpus/ (small inputs for
+# the reader's corners) and, as they are, the scenes of scenes/, test/hard/
+# and test/scn/spd/ (no copies to drift from them).  New inputs go
 # to $B/fuzz/corpus (kept between runs), findings to $B/fuzz/crash-*,
 # timeout-*, oom-*, leak-* (printed below).  Limits: -timeout=10 (a hang),
 # -malloc_limit_mb=512 and -rss_limit_mb=2048 (unbounded allocation).
@@ -30,7 +32,8 @@ fi
 mkdir -p "$B/fuzz/corpus"
 "$FZ" -max_total_time="$SECS" -max_len=8192 -timeout=10 -malloc_limit_mb=512 \
   -rss_limit_mb=2048 -print_final_stats=1 -artifact_prefix="$B/fuzz/" \
-  "$B/fuzz/corpus" test/fuzz/corpus >"$B/fuzz/last.log" 2>&1
+  "$B/fuzz/corpus" test/fuzz/corpus scenes test/hard test/scn/spd \
+  >"$B/fuzz/last.log" 2>&1
 rc=$?
 runs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$B/fuzz/last.log")
 cov=$(grep -E '^#[0-9]+' "$B/fuzz/last.log" | tail -n 1 | sed -n 's/.*cov: \([0-9]*\).*/\1/p')
