@@ -10,16 +10,13 @@ B=${DOS_B:-build/dos}
 N=${DOSBOX_CYCLES:-100000}
 SCENES=${DOS_TEST_SCENES-$(ls scenes/*.nff 2>/dev/null)}
 OPTS=${DOS_TEST_OPTS--s 96x96}
-P=0; F=0
-ok() { echo "$1... ok"; P=$((P + 1)); }
-bad() { echo "$1... FAILED: $2"; F=$((F + 1)); }
-finish() { echo "dos: $P passed, $F failed"; [ "$F" -eq 0 ]; exit $?; }
+. test/tlib.sh
 
 if ! command -v dosbox >/dev/null 2>&1; then
-  bad "dosbox installed" "no dosbox on PATH"; finish
+  fail "dosbox installed" "no dosbox on PATH"; finish dos
 fi
 if [ ! -f "$B/DOSTEST.COM" ]; then
-  bad "DOSTEST.COM built" "missing (make dostest)"; finish
+  fail "DOSTEST.COM built" "missing (make dostest)"; finish dos
 fi
 run=$B/run
 rm -rf "$run"; mkdir -p "$run/home"
@@ -35,7 +32,7 @@ cp "$B/DOSTEST.COM" "$run/"
 withzbem=0
 if [ -f src/main.c ] || [ -f ZBEM.COM ]; then
   if [ ! -f ZBEM.COM ] || [ ! -x ./zbem ]; then
-    bad "ZBEM.COM and zbem built" "missing (make dos zbem)"
+    fail "ZBEM.COM and zbem built" "missing (make dos zbem)"
   else
     withzbem=1
     cp ZBEM.COM "$run/"
@@ -85,21 +82,21 @@ EOC
 HOME=$run/home SDL_VIDEODRIVER=dummy SDL_AUDIODRIVER=dummy \
   timeout 1800 dosbox -conf "$run/box.conf" > "$run/dosbox.log" 2>&1
 rc=$?
-[ $rc -eq 0 ] && ok "dosbox ran (cycles fixed $N)" || bad "dosbox ran" "exit $rc"
+[ $rc -eq 0 ] && ok "dosbox ran (cycles fixed $N)" || fail "dosbox ran" "exit $rc"
 
 # DOS may have written the names in any case.
 dosfile() { find "$run" -maxdepth 1 -iname "$1" | head -n 1; }
 
 out=$(dosfile DOSTEST.OUT)
 if [ -z "$out" ]; then
-  bad "DOSTEST.COM output" "no DOSTEST.OUT"
+  fail "DOSTEST.COM output" "no DOSTEST.OUT"
 else
   tr -d '\r' < "$out" | sed 's/^/  /'
   last=$(tr -d '\r' < "$out" | grep -E '^[0-9]+ passed, [0-9]+ failed' | tail -n 1)
   case "$last" in
     *" passed, 0 failed") ok "DOSTEST.COM ($last)" ;;
-    "") bad "DOSTEST.COM" "no closing line" ;;
-    *) bad "DOSTEST.COM" "$last" ;;
+    "") fail "DOSTEST.COM" "no closing line" ;;
+    *) fail "DOSTEST.COM" "$last" ;;
   esac
 fi
 
@@ -108,7 +105,7 @@ case "$B" in *16) ;; *)
   if [ -n "$out" ] && grep -q "CPU exception 00" "$out"; then
     ok "divide fault reported, back to DOS"
   else
-    bad "divide fault reported" "$(tr -d '\r' < "${out:-/dev/null}" | tail -n 1)"
+    fail "divide fault reported" "$(tr -d '\r' < "${out:-/dev/null}" | tail -n 1)"
   fi ;;
 esac
 
@@ -121,10 +118,10 @@ if [ $withzbem -eq 1 ]; then
     d=$(dosfile "S$i.PCX")
     ./zbem $OPTS -o "$run/h$i.pcx" "$s" > "$run/h$i.out" 2>&1
     hr=$?
-    if [ $hr -ne 0 ]; then bad "$name" "hosted ./zbem failed ($hr)"
-    elif [ -z "$d" ]; then bad "$name" "no PCX written in DOSBox"
+    if [ $hr -ne 0 ]; then fail "$name" "hosted ./zbem failed ($hr)"
+    elif [ -z "$d" ]; then fail "$name" "no PCX written in DOSBox"
     elif cmp -s "$d" "$run/h$i.pcx"; then ok "$name: PCX bit-identical to hosted"
-    else bad "$name" "PCX differs from hosted ($(cmp "$d" "$run/h$i.pcx" | head -n 1))"
+    else fail "$name" "PCX differs from hosted ($(cmp "$d" "$run/h$i.pcx" | head -n 1))"
     fi
   done
   if [ $i -gt 0 ]; then
@@ -132,11 +129,11 @@ if [ $withzbem -eq 1 ]; then
     o=$(dosfile V.OUT); d=$(dosfile V.PCX)
     pv=$(tr -d '\r' < "${o:-/dev/null}" | sed -n 's/.*preview: \([0-9]*\) pictures.*/\1/p')
     [ -n "$o" ] && tr -d '\r' < "$o" | grep -E "preview|total" | sed 's/^/  /'
-    if [ -z "$d" ]; then bad "$name" "no PCX written"
-    elif ! cmp -s "$d" "$run/h$i.pcx"; then bad "$name" "PCX differs from hosted"
-    elif [ -z "$pv" ] || [ "$pv" -lt 3 ]; then bad "$name" "pictures shown while rendering: '${pv}' (want >= 3)"
+    if [ -z "$d" ]; then fail "$name" "no PCX written"
+    elif ! cmp -s "$d" "$run/h$i.pcx"; then fail "$name" "PCX differs from hosted"
+    elif [ -z "$pv" ] || [ "$pv" -lt 3 ]; then fail "$name" "pictures shown while rendering: '${pv}' (want >= 3)"
     else ok "$name: $pv pictures while rendering, then back to text; PCX unchanged"
     fi
   fi
 fi
-finish
+finish dos

@@ -16,14 +16,11 @@
 # missing tool is a failure; in --quick mode a missing -m32 is a skip.
 B=${B:-build}
 MODE=${1:---quick}
-P=0; F=0
-ok()   { echo "$1... ok"; P=$((P + 1)); }
-fail() { echo "$1... FAILED: $2"; F=$((F + 1)); }
+. test/tlib.sh
 skip() { if [ "$MODE" = --full ]; then fail "$1" "$2"; else echo "$1... skipped: $2"; fi; }
 SRC="$(make -s --no-print-directory print-engine) src/plat_std.c src/main.c"
 C89="-std=c89 -pedantic-errors -Wall -Wextra"
-T=$(mktemp -d "${TMPDIR:-/tmp}/detXXXXXX")
-trap 'rm -rf "$T"' EXIT
+tmpdir det
 
 # build NAME RUNNER CC FLAGS...: $B/det-NAME/zbem
 build() {
@@ -92,5 +89,4 @@ while IFS='|' read -r name run cc flags; do
     fail "det: $name: $nsc scenes bit-identical to $REF" "$nbad differ:$what"
   fi
 done <"$T/list"
-echo "determinism: $P passed, $F failed"
-[ "$F" -eq 0 ]
+finish determinism

@@ -31,12 +31,8 @@ PT=$B/pfmtool
 ZR=$B/zref
 ZC=$B/zbem-cmp
 H=test/hard
-T=$(mktemp -d "${TMPDIR:-/tmp}/hardXXXXXX")
-trap 'rm -rf "$T"' EXIT
-P=0; F=0
-ok()   { echo "$1... ok"; P=$((P + 1)); }
-fail() { echo "$1... FAILED: $2"; F=$((F + 1)); }
-field() { printf '%s\n' "$1" | sed -n "s/.*$2=\([^ ]*\).*/\1/p"; }
+. test/tlib.sh
+tmpdir hard
 le() { awk -v a="$1" -v b="$2" 'BEGIN { exit !(a == a + 0 && b == b + 0 && a + 0 <= b + 0) }'; }
 SIZE=64x64
 
@@ -258,5 +254,4 @@ for s in scale_m3 scale_p3; do
 done
 zref scale_0; against scale_0 1 0.1 "direct, 27 pixels"
 
-echo "hard: $P passed, $F failed"
-[ "$F" -eq 0 ]
+finish hard

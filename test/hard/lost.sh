@@ -13,11 +13,8 @@
 # also checked for leaks and undefined behaviour.
 B=${B:-build}
 Z=${ZSAN:-$B/asan/zbem}
-T=$(mktemp -d "${TMPDIR:-/tmp}/lostXXXXXX")
-trap 'chmod -R u+w "$T" 2>/dev/null; rm -rf "$T"' EXIT
-P=0; F=0
-ok()   { echo "$1... ok"; P=$((P + 1)); }
-fail() { echo "$1... FAILED: $2"; F=$((F + 1)); }
+. test/tlib.sh
+tmpdir lost
 [ -x "$Z" ] || { echo "lost: $Z missing"; echo "0 passed, 1 failed"; exit 1; }
 S=test/hard/lost.nff
 D=$T/out
@@ -120,5 +117,4 @@ fi
 [ $bad -eq 0 ] && ok "--fail-alloc 1..$((N - 1)): each exit 1, 'out of memory', no file left, outputs untouched" \
   || fail "--fail-alloc 1..$((N - 1)): each exit 1, 'out of memory', no file left, outputs untouched" "$bad cases failed, first $first"
 
-echo "lost: $P passed, $F failed"
-[ "$F" -eq 0 ]
+finish lost

@@ -2,12 +2,8 @@
 # test/harness/cmp.sh -- end-to-end tests of zbem-cmp, zref and ltrace (run
 # from the top directory by make test; B = build directory, default build).
 B=${B:-build}
-T=$(mktemp -d "${TMPDIR:-/tmp}/cmpshXXXXXX")
-trap 'rm -rf "$T"' EXIT
-P=0; F=0
-ok()   { echo "$1... ok"; P=$((P + 1)); }
-fail() { echo "$1... FAILED: $2"; F=$((F + 1)); }
-field() { printf '%s\n' "$1" | sed -n "s/.*$2=\([^ ]*\).*/\1/p"; }
+. test/tlib.sh
+tmpdir cmpsh
 # awk test of a condition on numbers: lt A B -> A < B
 lt() { awk -v a="$1" -v b="$2" 'BEGIN { exit !(a + 0 < b + 0) }'; }
 
@@ -81,5 +77,4 @@ ed=$(field "$("$B/zbem-cmp" compare "$T/lt2_direct.pfm" "$T/ref_direct.pfm")" ma
 "$B/zbem-cmp" compare "$T/ref.pfm" "$T/nonexistent.pfm" >/dev/null 2>&1
 [ $? -eq 2 ] && ok "missing file: exit status 2" || fail "missing file: exit status 2" "other status"
 
-echo "$P passed, $F failed"
-[ "$F" -eq 0 ]
+finish
