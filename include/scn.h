@@ -102,10 +102,5 @@ int scn_set_quality(scn_quality *q, const char *kv, char *err, int n);
 /* Parses "shadows,caustics" into SCN_FX_* bits ("all", "none" too); -1 if
 ** a word is unknown or the list is empty. */
 int scn_parse_effects(const char *list);
-/* Decimal number S (N characters: [+-]digits[.digits][e[+-]digits]) times
-** 2^K, rounded to the nearest integer, ties to even, into *OUT (K = 16
-** gives 16.16).  0 if S is not a number or the result is not within
-** +-(2^31 - 1).  No floating point: exact for any number of digits. */
-int scn_num(const char *s, long n, int k, fx *out);
 
 #endif

@@ -1,6 +1,6 @@
 /*
 ** test_scn.c -- tests of the scene reader (src/scn.c).
-**   1. scn_num: correct rounding (nearest, ties to even) of decimal strings,
+**   1. dec_fx: correct rounding (nearest, ties to even) of decimal strings,
 **      checked exactly: the two rounding boundaries (2q +- 1) 2^(-k-1) of
 **      the result q are expanded into exact decimals (digit arrays, an
 **      arithmetic independent of scn.c's binary bignums) and compared
@@ -24,6 +24,7 @@
 #include <math.h>
 #include <stdint.h>
 #include "scn.h"
+#include "dec.h"
 #include "plat.h"
 #include "tgroup.h"
 
@@ -127,7 +128,7 @@ static uint64_t rnd(void)
 }
 static long rr(long lo, long hi) { return lo + (long)(rnd() % (uint64_t)(hi - lo + 1)); }
 
-/* Exact verdict on scn_num(s, k): NULL if right, else a reason. */
+/* Exact verdict on dec_fx(s, k): NULL if right, else a reason. */
 static const char *verdict(const char *s, int k, int ok, long q, xdec *x)
 {
   int neg;
@@ -190,21 +191,21 @@ static void test_num(void)
   static char s[6000], s2[6000], tmp[XD + 20];
   static xdec x;
   long i;
-  g_begin(&g, "scn_num random decimals exact rounding");
-  g_begin(&gt, "scn_num exact ties to even, tie +- tiny");
-  g_begin(&gs, "scn_num sign symmetry and syntax");
+  g_begin(&g, "dec_fx random decimals exact rounding");
+  g_begin(&gt, "dec_fx exact ties to even, tie +- tiny");
+  g_begin(&gs, "dec_fx sign symmetry and syntax");
   for (i = 0; i < 20000; i++) {
     int k, ok;
     fx q = 0;
     const char *v;
     gen_number(s, &k);
-    ok = scn_num(s, (long)strlen(s), k, &q);
+    ok = dec_fx(s, (long)strlen(s), k, &q);
     v = verdict(s, k, ok, ok ? q : 0, &x);
     g_ok(&g, v == NULL, "'%.80s' k=%d: %s (got %s %ld)", s, k, v ? v : "", ok ? "ok" : "fail", (long)q);
     if (s[0] != '-' && ok) {
       fx q2 = 0;
       snprintf(s2, sizeof s2, "-%s", s[0] == '+' ? s + 1 : s);
-      g_ok(&gs, scn_num(s2, (long)strlen(s2), k, &q2) && q2 == -q,
+      g_ok(&gs, dec_fx(s2, (long)strlen(s2), k, &q2) && q2 == -q,
               "'%.60s' -> %ld, negated %ld", s, (long)q, (long)q2);
     }
   }
@@ -226,22 +227,22 @@ static void test_num(void)
       for (j = 0; j < t.n; j++) { if (j == intd && intd > 0) *p++ = '.'; *p++ = '0' + t.d[j]; }
       *p = '\0';
     }
-    ok = scn_num(s, (long)strlen(s), k, &r);
+    ok = dec_fx(s, (long)strlen(s), k, &r);
     g_ok(&gt, ok && r == want, "tie '%.60s' k=%d want %ld got %ld", s, k, want, (long)r);
     /* + tiny: append zeros and a 1 */
     snprintf(s2, sizeof s2, "%s%0*d1", s, (int)rr(0, 300), 0);
-    ok = scn_num(s2, (long)strlen(s2), k, &r);
+    ok = dec_fx(s2, (long)strlen(s2), k, &r);
     g_ok(&gt, ok && r == (long)q + 1, "tie+ '%.60s' k=%d want %ld got %ld", s2, k, (long)q + 1, (long)r);
     /* - tiny: the last digit (a 5) becomes 4, then 9s */
     strcpy(s2, s);
     s2[strlen(s2) - 1] = '4';
     for (j = (int)rr(1, 300), p = s2 + strlen(s2); j > 0; j--) *p++ = '9';
     *p = '\0';
-    ok = scn_num(s2, (long)strlen(s2), k, &r);
+    ok = dec_fx(s2, (long)strlen(s2), k, &r);
     g_ok(&gt, ok && r == (long)q, "tie- '%.60s' k=%d want %ld got %ld", s2, k, (long)q, (long)r);
     /* same tie in exponent form: digits e exp */
     xd_str(&t, tmp);
-    ok = scn_num(tmp, (long)strlen(tmp), k, &r);
+    ok = dec_fx(tmp, (long)strlen(tmp), k, &r);
     g_ok(&gt, ok && r == want, "tie '%.60s' k=%d want %ld got %ld", tmp, k, want, (long)r);
   }
   g_end(&g);
@@ -258,15 +259,15 @@ static void test_num(void)
     };
     fx q;
     for (i = 0; bad[i]; i++)
-      g_ok(&gs, !scn_num(bad[i], (long)strlen(bad[i]), 16, &q), "'%s' accepted", bad[i]);
+      g_ok(&gs, !dec_fx(bad[i], (long)strlen(bad[i]), 16, &q), "'%s' accepted", bad[i]);
     for (i = 0; good[i].s; i++) {
-      int ok = scn_num(good[i].s, (long)strlen(good[i].s), good[i].k, &q);
+      int ok = dec_fx(good[i].s, (long)strlen(good[i].s), good[i].k, &q);
       g_ok(&gs, ok && q == good[i].want, "'%s' k=%d want %ld got %s %ld", good[i].s,
               good[i].k, good[i].want, ok ? "" : "fail", (long)q);
     }
-    g_ok(&gs, !scn_num("32768", 5, 16, &q), "32768 accepted in 16.16");
-    g_ok(&gs, !scn_num("1e999999999999999", 17, 16, &q), "1e999999999999999 accepted");
-    g_ok(&gs, scn_num("1e-999999999999999", 18, 16, &q) && q == 0, "1e-huge not 0");
+    g_ok(&gs, !dec_fx("32768", 5, 16, &q), "32768 accepted in 16.16");
+    g_ok(&gs, !dec_fx("1e999999999999999", 17, 16, &q), "1e999999999999999 accepted");
+    g_ok(&gs, dec_fx("1e-999999999999999", 18, 16, &q) && q == 0, "1e-huge not 0");
   }
   g_end(&gs);
 }
