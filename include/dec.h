@@ -45,6 +45,8 @@ int dec_fx(const char *s, long n, int k, fx *out);
 /* Parses the N characters at S into d; 0 if they are not a number
 ** ([+-] digits [. digits] [e|E [+-] digits], a digit in the mantissa). */
 int dec_parse(const char *s, long n, dec_num *d);
+/* Whether a and b have the same value. */
+int dec_eq(const dec_num *a, const dec_num *b);
 /* Whether the value of d is an integer. */
 int dec_is_int(const dec_num *d);
 /* Signed: *out = round(d * 10^esh * M * 2^k) within +-(2^31 - 1); M NULL
@@ -64,11 +66,17 @@ int dec_big_mul(dec_big *r, const dec_big *a, const dec_big *b); /* r = a b, r d
 int dec_big_add(dec_big *a, const dec_big *b);          /* a = a + b      */
 int dec_big_shl(dec_big *a, long s);                    /* a = a 2^s, s >= 0 */
 int dec_big_cmp(const dec_big *a, const dec_big *b);    /* sign of a - b  */
+/* s = d[0]^2 + ... + d[n-1]^2 exactly. */
+int dec_big_sumsq(dec_big *s, const fx *d, int n);
+/* The largest c <= 2^(e/2) with c^2 n <= 2^e; e even, 0 <= e <= 62,
+** 1 <= n < 2^16. */
+zb_u32 dec_rsqrt(long n, int e);
 
 /* Estimates. */
 dec_est dec_est_make(zb_u32 m, long e);                 /* m * 2^e        */
 dec_est dec_est_add(dec_est a, dec_est b);
 dec_est dec_est_max(dec_est a, dec_est b);
+int dec_est_less(dec_est a, dec_est b);                 /* a < b          */
 dec_est dec_est_mul(dec_est a, dec_est b);
 /* |d| as an estimate; 0 if it is beyond 10^DEC_EST_L (*a = 0 below
 ** 10^-DEC_EST_L). */

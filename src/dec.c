@@ -273,6 +273,25 @@ int dec_parse(const char *s, long n, dec_num *d)
   return 1;
 }
 
+/* ** Whether a and b have the same value (digits compared, not text). */
+int dec_eq(const dec_num *a, const dec_num *b)
+{
+  long i = a->m0, j = b->m0;
+  if (a->zero || b->zero) return a->zero && b->zero;
+  if (a->neg != b->neg || a->L != b->L) return 0;
+  while (a->s[i] == '.' || a->s[i] == '0') i++;   /* to the first nonzero */
+  while (b->s[j] == '.' || b->s[j] == '0') j++;   /* digits (both have one) */
+  for (; i < a->m1 || j < b->m1; i++, j++) {
+    int ca, cb;
+    while (i < a->m1 && a->s[i] == '.') i++;
+    while (j < b->m1 && b->s[j] == '.') j++;
+    ca = i < a->m1 ? a->s[i] : '0';
+    cb = j < b->m1 ? b->s[j] : '0';
+    if (ca != cb) return 0;
+  }
+  return 1;
+}
+
 /* ** Whether the value of d is an integer (no nonzero digit below 10^0). */
 int dec_is_int(const dec_num *d)
 {
@@ -389,14 +408,14 @@ dec_est dec_est_add(dec_est a, dec_est b)
   return dec_est_make(a.m + (s >= 31 ? 0 : b.m >> s), a.e);
 }
 
-static int est_less(dec_est a, dec_est b)
+int dec_est_less(dec_est a, dec_est b)
 {
   if (a.m == 0 || b.m == 0) return b.m != 0;
   if (a.e != b.e) return a.e < b.e;
   return a.m < b.m;
 }
 
-dec_est dec_est_max(dec_est a, dec_est b) { return est_less(a, b) ? b : a; }
+dec_est dec_est_max(dec_est a, dec_est b) { return dec_est_less(a, b) ? b : a; }
 
 dec_est dec_est_mul(dec_est a, dec_est b)
 {
@@ -435,3 +454,35 @@ dec_est dec_est_big(const dec_big *a)
   return dec_est_make(m, lo);
 }
 
+/* ** s = d[0]^2 + ... + d[n-1]^2 exactly; 0 on capacity overflow. */
+int dec_big_sumsq(dec_big *s, const fx *d, int n)
+{
+  int i;
+  s->n = 0;
+  for (i = 0; i < n; i++) {
+    dec_big t, u;
+    zb_u32 m = d[i] < 0 ? (zb_u32)0 - (zb_u32)d[i] : (zb_u32)d[i];
+    dec_big_set(&t, m);
+    if (!dec_big_mul(&u, &t, &t) || !dec_big_add(s, &u)) return 0;
+  }
+  return 1;
+}
+
+/* ** The largest c <= 2^(e/2) with c^2 n <= 2^e (bisection on exact
+** products). */
+zb_u32 dec_rsqrt(long n, int e)
+{
+  zb_u32 lo = 0, hi = (zb_u32)1 << (e / 2);
+  dec_big lim;
+  dec_big_set(&lim, 1);
+  dec_big_shl(&lim, e);
+  while (lo < hi) {
+    zb_u32 mid = lo + (hi - lo + 1) / 2;
+    dec_big t, u;
+    dec_big_set(&t, mid);
+    dec_big_mul(&u, &t, &t);
+    dec_big_muladd(&u, (zb_u32)n & 0xFFFFU, 0);
+    if (dec_big_cmp(&u, &lim) <= 0) lo = mid; else hi = mid - 1;
+  }
+  return lo;
+}

@@ -59,6 +59,8 @@ typedef struct rd {
   int pass;                 /* 1: check, count, measure; 2: store        */
   int g, r;                 /* geo_log2, rad_log2                        */
   dec_est maxlen;               /* pass 1: largest length                    */
+  dec_est maxa; dec_num maxd;   /* pass 1: largest number of a length, text  */
+  dec_num pd[3];                /* the last point's coordinates              */
   long nstmt, nmat, nlight, nnff, nprim, nvert;
   int view, hither_given;
   int bg_given, am_given;
@@ -99,14 +101,17 @@ static void rd_next(rd *r)
   rd_scan(r);
 }
 
-/* ** Whether the lookahead token is the word w. */
-static int tok_is(const rd *r, const char *w)
+/* ** Whether the n characters at s are the word w. */
+static int span_is(const char *s, long n, const char *w)
 {
   long i;
-  for (i = 0; i < r->tn; i++)
-    if (w[i] == '\0' || w[i] != r->t[r->tk + i]) return 0;
+  for (i = 0; i < n; i++)
+    if (w[i] == '\0' || w[i] != s[i]) return 0;
   return w[i] == '\0';
 }
+
+/* ** Whether the lookahead token is the word w. */
+static int tok_is(const rd *r, const char *w) { return span_is(r->t + r->tk, r->tn, w); }
 
 static int tok_kw(const rd *r);    /* a statement's keyword (scn_stmts) */
 
@@ -206,19 +211,19 @@ static int rd_len(rd *r, dec_num *d, fx *v, dec_est *a)
   *v = 0;
   if (r->pass == 1) {
     if (!dec_estimate(d, a)) return rd_fail_dec(r, "number out of range", d);
+    if (dec_est_less(r->maxa, *a)) { r->maxa = *a; r->maxd = *d; }
   } else if (!dec_conv(d, 0, 0, 16 - r->g, v)) {
     return rd_fail_dec(r, "number out of range", d);
   }
   return 1;
 }
 
-/* ** A point: *a = the largest |component| (pass 1). */
+/* ** A point: *a = the largest |component| (pass 1); its text in r->pd. */
 static int rd_point(rd *r, v3 *p, dec_est *a)
 {
-  dec_num d;
   dec_est ax, ay, az;
-  if (!rd_len(r, &d, &p->x, &ax) || !rd_len(r, &d, &p->y, &ay) ||
-      !rd_len(r, &d, &p->z, &az)) return 0;
+  if (!rd_len(r, &r->pd[0], &p->x, &ax) || !rd_len(r, &r->pd[1], &p->y, &ay) ||
+      !rd_len(r, &r->pd[2], &p->z, &az)) return 0;
   *a = dec_est_max(ax, dec_est_max(ay, az));
   return 1;
 }
@@ -294,12 +299,31 @@ static scn_prim *rd_prim(rd *r, int kind)
   return p;
 }
 
+/* ** Pass 2: the view (keyword at vk, vn, vl) must have a direction.
+** 'from' and 'at' whose texts fd, ad differ but which round to one
+** canonical point are the scene's size: reported at its largest number. */
+static int rd_view_ok(rd *r, const dec_num *fd, const dec_num *ad, long vk,
+                      long vn, long vl)
+{
+  v3 dir = v3_sub(r->s->at, r->s->from), c;
+  if (dir.x == 0 && dir.y == 0 && dir.z == 0) {
+    if (!dec_eq(&fd[0], &ad[0]) || !dec_eq(&fd[1], &ad[1]) || !dec_eq(&fd[2], &ad[2]))
+      return rd_fail_dec(r, "scene too large for its view ('from' and 'at' "
+                         "round to one point)", &r->maxd);
+    return rd_fail_at(r, "'from' equals 'at'", r->t + vk, vn, vl);
+  }
+  c = v3_cross(v3_unit(dir), r->s->up);
+  if (c.x == 0 && c.y == 0 && c.z == 0)
+    return rd_fail_at(r, "'up' parallel to the view direction", r->t + vk, vn, vl);
+  return 1;
+}
+
 /* ** v: from, at, up, angle, hither, resolution in any order. */
 static int st_view(rd *r)
 {
   scn_scene *s = r->s;
-  int from = 0, at = 0, up = 0;
-  dec_num d;
+  int from = 0, at = 0, up = 0, i;
+  dec_num d, fd[3], ad[3];
   dec_est a;
   v3 p;
   fx x;
@@ -311,11 +335,13 @@ static int st_view(rd *r)
       rd_next(r);
       if (!rd_point(r, &p, &a)) return 0;
       rd_extent(r, a);
+      for (i = 0; i < 3; i++) fd[i] = r->pd[i];
       s->from = p; from = 1;
     } else if (tok_is(r, "at")) {
       rd_next(r);
       if (!rd_point(r, &p, &a)) return 0;
       rd_extent(r, a);
+      for (i = 0; i < 3; i++) ad[i] = r->pd[i];
       s->at = p; at = 1;
     } else if (tok_is(r, "up")) {
       rd_next(r);
@@ -345,15 +371,7 @@ static int st_view(rd *r)
   if (!from) return rd_fail(r, "view without 'from'");
   if (!at) return rd_fail(r, "view without 'at'");
   if (!up) s->up = v3_make(0, 0, FX_ONE);
-  if (r->pass == 2) {
-    v3 dir = v3_sub(s->at, s->from), c;
-    if (dir.x == 0 && dir.y == 0 && dir.z == 0)
-      return rd_fail_at(r, "'from' equals 'at'", r->t + vk, vn, vl);
-    c = v3_cross(v3_unit(dir), s->up);
-    if (c.x == 0 && c.y == 0 && c.z == 0)
-      return rd_fail_at(r, "'up' parallel to the view direction", r->t + vk, vn, vl);
-  }
-  return 1;
+  return r->pass == 1 || rd_view_ok(r, fd, ad, vk, vn, vl);
 }
 
 /* ** Three radiometric numbers kept as text until rad_log2 is known. */
@@ -530,15 +548,6 @@ static int rd_mirror(rd *r, int cap)
   return !r->failed;
 }
 
-/* ** Whether the n characters at s are the word w. */
-static int span_is(const char *s, long n, const char *w)
-{
-  long i;
-  for (i = 0; i < n; i++)
-    if (w[i] == '\0' || w[i] != s[i]) return 0;
-  return w[i] == '\0';
-}
-
 /* ** A quality knob KEY (kn characters) = V (vn characters): 0 ok, 1 unknown
 ** key, 2 bad value.  Integer knobs have ranges; the others take on/off
 ** (or 1/0), the palette ramps/median (or 0/1). */
@@ -640,21 +649,8 @@ static int st_pp(rd *r) { return rd_poly(r, 1); }
 static int st_dish(rd *r) { return rd_mirror(r, 0); }
 static int st_cap(rd *r) { return rd_mirror(r, 1); }
 
-/* ** b r g b: the background radiance. */
-static int st_bg(rd *r)
-{
-  r->bg_given = 1;
-  return rd_rad3(r, r->bgd);
-}
-
-/* ** ambient r g b: the ambient irradiance. */
-static int st_ambient(rd *r)
-{
-  r->am_given = 1;
-  return rd_rad3(r, r->amd);
-}
-
-/* ** exposure m. */
+static int st_bg(rd *r) { r->bg_given = 1; return rd_rad3(r, r->bgd); }
+static int st_ambient(rd *r) { r->am_given = 1; return rd_rad3(r, r->amd); }
 static int st_exposure(rd *r)
 {
   dec_num d;
@@ -762,34 +758,8 @@ static void *scn_array(long n, unsigned long sz, int *ok)
 static int d2_big(v3 a, v3 b, dec_big *D2)
 {
   fx d[3];
-  int i;
   d[0] = fx_sub(a.x, b.x); d[1] = fx_sub(a.y, b.y); d[2] = fx_sub(a.z, b.z);
-  D2->n = 0;
-  for (i = 0; i < 3; i++) {
-    dec_big t, u;
-    zb_u32 m = d[i] < 0 ? (zb_u32)0 - (zb_u32)d[i] : (zb_u32)d[i];
-    dec_big_set(&t, m);
-    if (!dec_big_mul(&u, &t, &t) || !dec_big_add(D2, &u)) return 0;
-  }
-  return 1;
-}
-
-/* ** c30 ~ 2^30 / (2 sqrt(n)): the largest c with c^2 n <= 2^58. */
-static zb_u32 grey30(long n)
-{
-  zb_u32 lo = 0, hi = 0x20000000UL;
-  dec_big lim;
-  dec_big_set(&lim, 1);
-  dec_big_shl(&lim, 58);
-  while (lo < hi) {
-    zb_u32 mid = lo + (hi - lo + 1) / 2;
-    dec_big t, u;
-    dec_big_set(&t, mid);
-    dec_big_mul(&u, &t, &t);
-    dec_big_muladd(&u, (zb_u32)n & 0xFFFFU, 0);   /* n <= SCN_MAX_LIGHTS */
-    if (dec_big_cmp(&u, &lim) <= 0) lo = mid; else hi = mid - 1;
-  }
-  return lo;
+  return dec_big_sumsq(D2, d, 3);
 }
 
 /* ** After pass 2: hither default, rad_log2 and every radiometric value.
@@ -799,7 +769,7 @@ static int rd_finish(rd *r)
 {
   scn_scene *s = r->s;
   dec_est mx = dec_est_make(0, 0), a, pi = dec_est_make(SCN_PI30, -30);
-  zb_u32 g30 = r->nnff > 0 ? grey30(r->nnff) : 0;
+  zb_u32 g30 = r->nnff > 0 ? dec_rsqrt(r->nnff, 58)   /* 2^30 / (2 sqrt(n)) */ : 0;
   dec_big M, D;
   long i, rr;
   int c;
@@ -868,6 +838,21 @@ static int rd_finish(rd *r)
   return 1;
 }
 
+/* ** A UTF-8 byte-order mark before the text, and the DOS end of file ^Z
+** (the first one ends the text: CP/M and DOS editors pad with them), are
+** not part of the scene. */
+static void scn_trim(rd *r)
+{
+  const unsigned char *t = (const unsigned char *)r->t;
+  long i;
+  if (r->len >= 3 && t[0] == 0xEF && t[1] == 0xBB && t[2] == 0xBF) {
+    r->t += 3;
+    r->len -= 3;
+  }
+  for (i = 0; i < r->len && r->t[i] != 0x1A; i++) ;
+  r->len = i;
+}
+
 int scn_parse(scn_scene *s, const char *name, const char *text, long len,
               char *err, int n)
 {
@@ -878,9 +863,11 @@ int scn_parse(scn_scene *s, const char *name, const char *text, long len,
   if (err && n > 0) err[0] = '\0';
   r.s = s; r.name = name ? name : "?"; r.t = text ? text : ""; r.len = text ? len : 0;
   if (r.len < 0) r.len = 0;
+  scn_trim(&r);
   r.err = err; r.nerr = n; r.failed = 0;
   r.g = r.r = 0;
-  r.maxlen = dec_est_make(0, 0);
+  r.maxlen = r.maxa = dec_est_make(0, 0);
+  r.maxd.s = ""; r.maxd.n = 0; r.maxd.line = 1;
   r.nmat = r.nlight = r.nnff = r.nprim = r.nvert = 0;
   r.view = r.hither_given = r.bg_given = r.am_given = 0;
   r.ls = 0;
@@ -889,7 +876,7 @@ int scn_parse(scn_scene *s, const char *name, const char *text, long len,
   if (r.nstmt == 0) return rd_fail(&r, "empty scene");
   if (!r.view) return rd_fail(&r, "missing view ('v')");
   gl = r.maxlen.m ? dec_est_log2up(r.maxlen) - 5 : 0;
-  if (gl > SCN_GEO_MAX) return rd_fail(&r, "scene too large");
+  if (gl > SCN_GEO_MAX) return rd_fail_dec(&r, "scene too large", &r.maxd);
   if (gl < SCN_GEO_MIN) gl = SCN_GEO_MIN;
   r.g = (int)gl;
   scn_defaults(s);
@@ -968,28 +955,18 @@ void scn_free(scn_scene *s)
 int scn_set_quality(scn_quality *q, const char *kv, char *err, int n)
 {
   long i = 0, j;
-  int c;
+  int c = 3;                      /* 1 unknown key, 2 bad value, 3 no '=' */
   char show[32];
   if (err && n > 0) err[0] = '\0';
   while (kv[i] && kv[i] != '=') i++;
   for (j = i; kv[j]; j++) ;
-  if (kv[i] != '=') {
-    tok_show(show, kv, j);
-    if (err && n > 0) fmt_str(err, n, "quality setting '%s' is not KEY=VALUE", show);
-    return 0;
-  }
-  c = q_set(q, kv, i, kv + i + 1, j - i - 1);
-  if (c == 1) {
-    tok_show(show, kv, i);
-    if (err && n > 0) fmt_str(err, n, "unknown quality key '%s'", show);
-    return 0;
-  }
-  if (c == 2) {
-    tok_show(show, kv + i + 1, j - i - 1);
-    if (err && n > 0) fmt_str(err, n, "bad quality value '%s'", show);
-    return 0;
-  }
-  return 1;
+  if (kv[i] == '=' && (c = q_set(q, kv, i, kv + i + 1, j - i - 1)) == 0) return 1;
+  if (c == 2) tok_show(show, kv + i + 1, j - i - 1);
+  else tok_show(show, kv, c == 1 ? i : j);
+  if (err && n > 0)
+    fmt_str(err, n, c == 1 ? "unknown quality key '%s'" : c == 2 ?
+            "bad quality value '%s'" : "quality setting '%s' is not KEY=VALUE", show);
+  return 0;
 }
 
 int scn_parse_effects(const char *list)

@@ -12,7 +12,8 @@
 **      and NFF light intensities as computed in double.
 **   3. canonical scale: a scene x1024 (intensities x2^20) is identical
 **      with geo_log2 + 10; x1000 agrees within rounding.
-**   4. every bad input in test/bad names the right line and token.
+**   4. every bad input in test/bad names the right line and token; a
+**      UTF-8 byte-order mark and DOS ^Z end-of-file marks are accepted.
 **   5. no leaks, allocation failures, the quality and effects parsers.
 ** C99 (test code).
 */
@@ -268,6 +269,20 @@ static void test_num(void)
     g_ok(&gs, !dec_fx("32768", 5, 16, &q), "32768 accepted in 16.16");
     g_ok(&gs, !dec_fx("1e999999999999999", 17, 16, &q), "1e999999999999999 accepted");
     g_ok(&gs, dec_fx("1e-999999999999999", 18, 16, &q) && q == 0, "1e-huge not 0");
+  }
+  {   /* dec_eq: equal values in different texts */
+    static const struct { const char *a, *b; int eq; } eqs[] = {
+      { "1.50", "15e-1", 1 }, { "0.0", "-0", 1 }, { "1", "-1", 0 }, { "12", "120e-1", 1 },
+      { "12", "121e-1", 0 }, { "100", "1e2", 1 }, { "0.001", "1e-3", 1 }, { "1.0001", "1", 0 },
+      { "007.50", "7.5000", 1 }, { "7.5", "75", 0 }, { "0", "1e-99", 0 }, { 0, 0, 0 }
+    };
+    for (i = 0; eqs[i].a; i++) {
+      dec_num x, y;
+      int ok = dec_parse(eqs[i].a, (long)strlen(eqs[i].a), &x) &&
+               dec_parse(eqs[i].b, (long)strlen(eqs[i].b), &y);
+      g_ok(&gs, ok && dec_eq(&x, &y) == eqs[i].eq && dec_eq(&y, &x) == eqs[i].eq,
+           "dec_eq('%s', '%s') should be %d", eqs[i].a, eqs[i].b, eqs[i].eq);
+    }
   }
   g_end(&gs);
 }
@@ -641,6 +656,9 @@ static void test_bad(void)
     { "badnum", 8, "1.2.3", "expected a number" },
     { "from_at", 1, "v", "'from' equals 'at'" },
     { "up_par", 2, "v", "parallel to the view" },
+    { "from_at_text", 1, "v", "'from' equals 'at'" },
+    { "big19", 8, "9999999999999999999", "scene too large" },
+    { "scale_view", 8, "1e9", "scene too large for its view" },
     { 0, 0, 0, 0 }
   };
   int i;
@@ -715,6 +733,40 @@ static void test_bad(void)
   }
 }
 
+/* ---- a byte-order mark and DOS end-of-file marks are not statements ---- */
+static void test_marks(void)
+{
+  static const char *const texts[] = {
+    "\xEF\xBB\xBFv from 0 -4 1 at 0 0 0\ns 0 0 0 1\n",     /* UTF-8 BOM      */
+    "v from 0 -4 1 at 0 0 0\r\ns 0 0 0 1\r\n\x1A",          /* trailing ^Z    */
+    "\xEF\xBB\xBFv from 0 -4 1 at 0 0 0\ns 0 0 0 1\x1A\x1A\x1A", /* both, CP/M pad */
+    "v from 0 -4 1 at 0 0 0\ns 0 0 0 1\n\x1Agarbage after ^Z\n",
+    0
+  };
+  int i;
+  for (i = 0; texts[i]; i++) {
+    scn_scene s;
+    char err[256], name[64];
+    int ok = scn_parse(&s, "marks", texts[i], (long)strlen(texts[i]), err, sizeof err);
+    snprintf(name, sizeof name, "BOM / ^Z accepted (case %d)", i);
+    check(name, ok && s.nprims == 1 && s.prims[0].line == 2, "%s", err);
+    scn_free(&s);
+  }
+  {   /* a BOM is only a mark at the start; ^Z before a statement ends it */
+    scn_scene s;
+    char err[256];
+    const char *t = "v from 0 -4 1 at 0 0 0\n\xEF\xBB\xBFs 0 0 0 1\n";
+    int ok = scn_parse(&s, "marks", t, (long)strlen(t), err, sizeof err);
+    check("BOM after the start is an unknown statement", !ok &&
+          strstr(err, "marks:2: unknown statement near '???s'"), "%s", ok ? "accepted" : err);
+    scn_free(&s);
+    t = "\x1Av from 0 -4 1 at 0 0 0\n";
+    ok = scn_parse(&s, "marks", t, (long)strlen(t), err, sizeof err);
+    check("^Z first: an empty scene", !ok && strstr(err, "marks:1: empty scene"), "%s", ok ? "accepted" : err);
+    scn_free(&s);
+  }
+}
+
 /* ---- allocation failures ---- */
 static void test_alloc(void)
 {
@@ -765,6 +817,7 @@ int main(void)
   test_scale();
   test_defaults();
   test_bad();
+  test_marks();
   test_alloc();
   test_cli();
   printf("%d passed, %d failed\n", npass, nfail);
