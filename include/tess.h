@@ -55,6 +55,13 @@ typedef struct tess_mesh {
 ** 0 on out of memory. */
 int tess_build(const scn_scene *s, int n, tess_mesh *m);
 void tess_free(tess_mesh *m);
+/* Ear clipping of the polygon (X[i], Y[i]), i < n, n >= 3, whose front is
+** counter-clockwise for sgn = 1 (clockwise: -1): the first ear in vertex
+** order each time, a fan from the first vertex left when no ear is
+** (self-intersecting input).  Writes the n - 2 triangles as index triples
+** into tri (3(n - 2) ints) and returns their number, -1 on out of memory;
+** *work (if work) = rows, cells and vertices its searches visited. */
+int tess_ears(const fx *X, const fx *Y, int n, int sgn, int *tri, long *work);
 /* Interpolated unit normal and shape operator at P on triangle t
 ** (Phong).  curv 0: the triangle's mean tensor instead (per facet). */
 void tess_interp(const tess_mesh *m, const tess_tri *t, const v3 *P, int curv,

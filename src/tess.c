@@ -1,7 +1,8 @@
 /*
 ** tess.c -- tessellation (see tess.h).  Curved primitives get analytic
 ** positions, normals and shape operators at each vertex; polygons are
-** triangulated by ear clipping (SPD gears have 144-vertex concave faces);
+** triangulated by ear clipping (SPD gears have 144-vertex concave faces;
+** tess_ears keeps 100,000 vertices fast);
 ** pp meshes get a shape operator estimated from their vertex normals.
 */
 #include <string.h>
@@ -328,59 +329,270 @@ static int orient(fx ax, fx ay, fx bx, fx by, fx cx, fx cy)
   return l1 > l2 ? 1 : -1;
 }
 
-/* ** Ear clipping in the plane of the dominant axis of the normal.  Falls
-** back to a fan when no ear is left (self-intersecting input). */
+/* ---- Polygon triangulation: ear clipping (tess_ears) ----
+** The rule: while more than 3 vertices remain, clip the first ear in
+** vertex order (v, its neighbours p and n: strictly convex, and no other
+** remaining vertex in the closed triangle p v n); when none is left
+** (self-intersecting input), fan the rest from the first vertex.
+** Scanning for that ear and testing it against every vertex is quadratic
+** (100,000 vertices: 30 s and more); the same triangles come out of
+**   - an ear flag per vertex kept current, in an OR tree for "the first
+**     ear" in O(log n).  Clipping v changes only the flags of its two
+**     neighbours and of the vertices v had blocked: each blocked vertex
+**     keeps the vertex found in its triangle (its witness), in a list per
+**     witness, and is tested again when its witness is clipped;
+**   - a grid of the vertices (about 2 cells a vertex) whose cells are
+**     visited along the triangle, row by row, so that long thin triangles
+**     cost their length in cells, not their bounding box. */
+
+typedef struct ears {
+  const fx *X, *Y;
+  int n, sgn;
+  int *nx, *pv;        /* the remaining polygon, circular, in vertex order */
+  int *wit, *wn, *wp, *wh;   /* witness; list of the blocked per witness */
+  int *cs, *ci;        /* grid: cell c holds ci[cs[c] .. cs[c+1]-1]      */
+  zb_i32 *rx, *ry;     /* grid coordinates: (X - min X) >> rs, < 2^30    */
+  unsigned char *gone, *tree;  /* clipped; ear flags, OR tree on P leaves */
+  int P, gx, gy, k;    /* leaves; grid columns, rows; cell = 2^k units    */
+  long work;           /* rows, cells and vertices visited                */
+} ears;
+
+static void ear_flag(ears *e, int v, int on)
+{
+  int i = e->P + v;
+  e->tree[i] = (unsigned char)on;
+  for (i >>= 1; i >= 1; i >>= 1) {
+    unsigned char t = (unsigned char)(e->tree[2 * i] | e->tree[2 * i + 1]);
+    if (e->tree[i] == t) break;
+    e->tree[i] = t;
+  }
+}
+
+/* ** The first vertex whose ear flag is set, or -1. */
+static int ear_first(const ears *e)
+{
+  int i = 1;
+  if (!e->tree[1]) return -1;
+  while (i < e->P) i = e->tree[2 * i] ? 2 * i : 2 * i + 1;
+  return i - e->P;
+}
+
+/* ** x-extent (*lo, *hi) of triangle t's part in grid rows y0..y1. */
+static void ear_span(const ears *e, const int *t, zb_i32 y0, zb_i32 y1,
+                     zb_i32 *lo, zb_i32 *hi)
+{
+  int i, j;
+  for (i = 0; i < 3; i++) {
+    zb_i32 px = e->rx[t[i]], py = e->ry[t[i]];
+    zb_i32 qx = e->rx[t[(i + 1) % 3]], qy = e->ry[t[(i + 1) % 3]];
+    if (py >= y0 && py <= y1) {
+      if (px < *lo) *lo = px;
+      if (px > *hi) *hi = px;
+    }
+    for (j = 0; j < 2 && py != qy; j++) {
+      zb_i32 y = j ? y1 : y0, x;
+      if ((y <= py || y >= qy) && (y <= qy || y >= py)) continue;
+      x = px + fx_muldiv(y - py, qx - px, qy - py);   /* |.| <= |qx - px| */
+      if (x < *lo) *lo = x;
+      if (x > *hi) *hi = x;
+    }
+  }
+}
+
+/* ** A remaining vertex other than a, b, c in the closed triangle a b c,
+** or -1.  Grid coordinates are the positions' floors at 2^-rs: the cells
+** of the triangle grown by one unit (and one for the truncation of
+** ear_span's division) hold every candidate. */
+static int ear_inside(ears *e, int a, int b, int c)
+{
+  const fx *X = e->X, *Y = e->Y;
+  int t[3], cy, cx, j, s = e->sgn;
+  zb_i32 ylo = e->ry[a], yhi = ylo, r0, r1;
+  t[0] = a; t[1] = b; t[2] = c;
+  for (j = 1; j < 3; j++) {
+    if (e->ry[t[j]] < ylo) ylo = e->ry[t[j]];
+    if (e->ry[t[j]] > yhi) yhi = e->ry[t[j]];
+  }
+  r0 = ylo < 1 ? 0 : (ylo - 1) >> e->k;
+  r1 = (yhi + 1) >> e->k;
+  if (r1 >= e->gy) r1 = e->gy - 1;
+  for (cy = (int)r0; cy <= r1; cy++) {
+    zb_i32 lo = 0x7FFFFFFFL, hi = -0x7FFFFFFFL, c0, c1;
+    ear_span(e, t, ((zb_i32)cy << e->k) - 1, ((zb_i32)(cy + 1) << e->k), &lo, &hi);
+    e->work++;
+    if (lo > hi || hi < -2) continue;
+    c0 = lo < 2 ? 0 : (lo - 2) >> e->k;
+    c1 = (hi + 2) >> e->k;
+    if (c1 >= e->gx) c1 = e->gx - 1;
+    for (cx = (int)c0; cx <= c1; cx++) {
+      int cell = cy * e->gx + cx;
+      e->work++;
+      for (j = e->cs[cell]; j < e->cs[cell + 1]; j++) {
+        int q = e->ci[j];
+        e->work++;
+        if (e->gone[q] || q == a || q == b || q == c) continue;
+        if (orient(X[a], Y[a], X[b], Y[b], X[q], Y[q]) * s >= 0 &&
+            orient(X[b], Y[b], X[c], Y[c], X[q], Y[q]) * s >= 0 &&
+            orient(X[c], Y[c], X[a], Y[a], X[q], Y[q]) * s >= 0)
+          return q;
+      }
+    }
+  }
+  return -1;
+}
+
+/* ** Sets v's ear flag for its current neighbours; a blocked convex v
+** joins the list of the vertex found in its triangle. */
+static void ear_test(ears *e, int v)
+{
+  int a = e->pv[v], c = e->nx[v], w = e->wit[v], q = -1, convex;
+  if (w >= 0) {                                   /* leave w's list */
+    if (e->wp[v] >= 0) e->wn[e->wp[v]] = e->wn[v]; else e->wh[w] = e->wn[v];
+    if (e->wn[v] >= 0) e->wp[e->wn[v]] = e->wp[v];
+    e->wit[v] = -1;
+  }
+  convex = orient(e->X[a], e->Y[a], e->X[v], e->Y[v], e->X[c], e->Y[c]) * e->sgn > 0;
+  if (convex) q = ear_inside(e, a, v, c);
+  if (q >= 0) {                                   /* join q's list */
+    e->wit[v] = q;
+    e->wp[v] = -1;
+    e->wn[v] = e->wh[q];
+    if (e->wh[q] >= 0) e->wp[e->wh[q]] = v;
+    e->wh[q] = v;
+  }
+  ear_flag(e, v, convex && q < 0);
+}
+/* ** The grid of e's n vertices; k: cells of 2^k units, at most about 2n
+** of them. */
+static void ear_grid(ears *e)
+{
+  const fx *X = e->X, *Y = e->Y;
+  fx x0 = X[0], x1 = X[0], y0 = Y[0], y1 = Y[0];
+  zb_u32 sx, sy;
+  int i, rs = 0, k = 0, nc;
+  for (i = 1; i < e->n; i++) {
+    if (X[i] < x0) x0 = X[i];
+    if (X[i] > x1) x1 = X[i];
+    if (Y[i] < y0) y0 = Y[i];
+    if (Y[i] > y1) y1 = Y[i];
+  }
+  sx = (zb_u32)x1 - (zb_u32)x0;                   /* exact: < 2^32 */
+  sy = (zb_u32)y1 - (zb_u32)y0;
+  i = fx_bitlen(sx > sy ? sx : sy);
+  if (i > 30) rs = i - 30;
+  sx >>= rs; sy >>= rs;
+  if (i - rs > 15) k = i - rs - 15;               /* sides below 2^15 cells */
+  while (((sx >> k) + 1) * ((sy >> k) + 1) > 2UL * (zb_u32)e->n + 2) k++;
+  e->k = k;
+  e->gx = (int)(sx >> k) + 1;
+  e->gy = (int)(sy >> k) + 1;
+  nc = e->gx * e->gy;
+  for (i = 0; i <= nc; i++) e->cs[i] = 0;
+  for (i = 0; i < e->n; i++) {
+    e->rx[i] = (zb_i32)(((zb_u32)X[i] - (zb_u32)x0) >> rs);
+    e->ry[i] = (zb_i32)(((zb_u32)Y[i] - (zb_u32)y0) >> rs);
+    e->cs[(e->ry[i] >> k) * e->gx + (e->rx[i] >> k) + 1]++;
+  }
+  for (i = 0; i < nc; i++) e->cs[i + 1] += e->cs[i];
+  for (i = 0; i < e->n; i++)                      /* ascending in each cell */
+    e->ci[e->cs[(e->ry[i] >> k) * e->gx + (e->rx[i] >> k)]++] = i;
+  for (i = nc; i > 0; i--) e->cs[i] = e->cs[i - 1];
+  e->cs[0] = 0;
+}
+
+/* ** Carves e's arrays out of one block of plat_alloc (NULL: no memory):
+** the zb_i32 first, then the ints, then the bytes (alignment). */
+static void *ear_alloc(ears *e, int n)
+{
+  unsigned long ni = 9UL * (unsigned long)n + 3, nb;
+  void *blk;
+  int *p;
+  e->P = 1;
+  while (e->P < n) e->P *= 2;
+  nb = (unsigned long)n + 2UL * (unsigned long)e->P;
+  blk = plat_alloc(2UL * (unsigned long)n * sizeof(zb_i32) + ni * sizeof(int) + nb);
+  if (!blk) return 0;
+  e->rx = (zb_i32 *)blk;
+  e->ry = e->rx + n;
+  p = (int *)(e->ry + n);
+  e->nx = p; e->pv = p + n; e->wit = p + 2 * n; e->wn = p + 3 * n;
+  e->wp = p + 4 * n; e->wh = p + 5 * n; e->ci = p + 6 * n;
+  e->cs = p + 7 * n;                              /* 2n + 3: the cells + 1 */
+  e->gone = (unsigned char *)(p + ni);
+  e->tree = e->gone + n;
+  memset(e->gone, 0, nb);
+  return blk;
+}
+
+int tess_ears(const fx *X, const fx *Y, int n, int sgn, int *tri, long *work)
+{
+  ears e;
+  void *blk;
+  int v, cnt = n, head = 0, nt = 0;
+  e.X = X; e.Y = Y; e.n = n; e.sgn = sgn; e.work = 0;
+  blk = ear_alloc(&e, n);
+  if (!blk) return -1;
+  ear_grid(&e);
+  for (v = 0; v < n; v++) {
+    e.nx[v] = v + 1 < n ? v + 1 : 0;
+    e.pv[v] = v > 0 ? v - 1 : n - 1;
+    e.wit[v] = e.wh[v] = -1;
+  }
+  if (n > 3) for (v = 0; v < n; v++) ear_test(&e, v);
+  while (cnt > 3) {
+    int a, c;
+    v = ear_first(&e);
+    if (v < 0) {                                  /* no ear: fan the rest */
+      for (v = e.nx[head]; e.nx[v] != head; v = e.nx[v], nt++) {
+        tri[3 * nt] = head; tri[3 * nt + 1] = v; tri[3 * nt + 2] = e.nx[v];
+      }
+      cnt = 0;
+      break;
+    }
+    a = e.pv[v]; c = e.nx[v];
+    tri[3 * nt] = a; tri[3 * nt + 1] = v; tri[3 * nt + 2] = c; nt++;
+    e.nx[a] = c; e.pv[c] = a; e.gone[v] = 1;
+    ear_flag(&e, v, 0);
+    if (v == head) head = c;
+    if (--cnt > 3) {
+      ear_test(&e, a);
+      ear_test(&e, c);
+      while (e.wh[v] >= 0) ear_test(&e, e.wh[v]);  /* leaves v's list */
+    }
+  }
+  if (cnt == 3) {
+    tri[3 * nt] = head; tri[3 * nt + 1] = e.nx[head]; tri[3 * nt + 2] = e.nx[e.nx[head]];
+    nt++;
+  }
+  plat_free(blk);
+  if (work) *work = e.work;
+  return nt;
+}
+
+/* ** A polygon's triangles: tess_ears in the plane of the dominant axis of
+** its normal. */
 static int triangulate(tb *b, int base, int nv, v3 nrm, int mat, int prim, int fl)
 {
-  int *idx = (int *)plat_alloc((unsigned long)nv * sizeof(int));
-  int cnt = nv, i, guard = 0, ok = 1;
-  int ax = 0, sgn;
-  fx *X, *Y;
-  const tess_vert *V = 0;
-  if (!idx) return 0;
+  int ax = 0, sgn, i, nt, ok;
+  fx *X = (fx *)plat_alloc((unsigned long)nv * 2 * sizeof(fx));
+  int *tri = (int *)plat_alloc((unsigned long)nv * 3 * sizeof(int));
+  const tess_vert *V = b->m->verts;
+  if (!X || !tri) { plat_free(X); plat_free(tri); return 0; }
   if (fx_abs(nrm.y) >= fx_abs(nrm.x) && fx_abs(nrm.y) >= fx_abs(nrm.z)) ax = 1;
   if (fx_abs(nrm.z) >= fx_abs(nrm.x) && fx_abs(nrm.z) >= fx_abs(nrm.y)) ax = 2;
   sgn = (ax == 0 ? nrm.x : ax == 1 ? nrm.y : nrm.z) >= 0 ? 1 : -1;
-  for (i = 0; i < nv; i++) idx[i] = base + i;
-  X = (fx *)plat_alloc((unsigned long)nv * 2 * sizeof(fx));
-  if (!X) { plat_free(idx); return 0; }
-  Y = X + nv;
-  V = b->m->verts;
   for (i = 0; i < nv; i++) {
     v3 p = V[base + i].p;
     X[i] = ax == 0 ? p.y : ax == 1 ? p.z : p.x;
-    Y[i] = ax == 0 ? p.z : ax == 1 ? p.x : p.y;
+    X[nv + i] = ax == 0 ? p.z : ax == 1 ? p.x : p.y;
   }
-  while (cnt > 3 && ok) {
-    int found = 0;
-    for (i = 0; i < cnt && !found; i++) {
-      int ia = idx[(i + cnt - 1) % cnt] - base, ib = idx[i] - base;
-      int ic = idx[(i + 1) % cnt] - base, j, inside = 0;
-      if (orient(X[ia], Y[ia], X[ib], Y[ib], X[ic], Y[ic]) * sgn <= 0) continue;
-      for (j = 0; j < cnt && !inside; j++) {
-        int q = idx[j] - base;
-        if (q == ia || q == ib || q == ic) continue;
-        if (orient(X[ia], Y[ia], X[ib], Y[ib], X[q], Y[q]) * sgn >= 0 &&
-            orient(X[ib], Y[ib], X[ic], Y[ic], X[q], Y[q]) * sgn >= 0 &&
-            orient(X[ic], Y[ic], X[ia], Y[ia], X[q], Y[q]) * sgn >= 0)
-          inside = 1;
-      }
-      if (inside) continue;
-      ok = add_tri(b, ia + base, ib + base, ic + base, mat, prim, fl);
-      for (j = i; j < cnt - 1; j++) idx[j] = idx[j + 1];
-      cnt--;
-      found = 1;
-    }
-    if (!found) {                 /* no ear: fan the rest */
-      for (i = 1; i + 1 < cnt && ok; i++)
-        ok = add_tri(b, idx[0], idx[i], idx[i + 1], mat, prim, fl);
-      cnt = 0;
-    }
-    if (++guard > nv * 2) break;
-  }
-  if (cnt == 3 && ok) ok = add_tri(b, idx[0], idx[1], idx[2], mat, prim, fl);
+  nt = tess_ears(X, X + nv, nv, sgn, tri, 0);
+  ok = nt >= 0;
+  for (i = 0; i < nt && ok; i++)
+    ok = add_tri(b, base + tri[3 * i], base + tri[3 * i + 1], base + tri[3 * i + 2],
+                 mat, prim, fl);
   plat_free(X);
-  plat_free(idx);
+  plat_free(tri);
   return ok;
 }
 

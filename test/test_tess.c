@@ -1,0 +1,223 @@
+/*
+** test_tess.c -- tests of the polygon triangulation (tess_ears, src/tess.c).
+**   1. tess_ears gives exactly the triangles, in the same order, of the
+**      plain quadratic ear clipping it replaced (reference below, the old
+**      code of tess.c): random star-shaped and self-intersecting polygons,
+**      small integer grids (collinear and repeated vertices), all points
+**      on a line, both orientations, tiny and huge coordinates (the grid's
+**      reduced coordinates), 3 to 400 vertices.
+**   2. the 100,000-vertex polygon of test/bigpoly.py (a circle, as 'pp'):
+**      scn_parse + tess_build give its 99,998 triangles, and tess_ears's
+**      work (rows, cells and vertices visited) stays below 40 n log2 n --
+**      the quadratic clipping made about n^2 / 2 = 5e9 tests.  The time
+**      is printed for information, not checked (shared machines).
+**   3. out of memory: -1, nothing leaked.
+** C99 (test code).
+*/
+#define _POSIX_C_SOURCE 200809L
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <math.h>
+#include <time.h>
+#include "tess.h"
+#include "plat.h"
+#include "tgroup.h"
+
+#define M_PI 3.14159265358979323846
+
+/* ---- the reference: tess.c's ear clipping before tess_ears ---- */
+static int ref_orient(fx ax, fx ay, fx bx, fx by, fx cx, fx cy)
+{
+  long long a = (long long)(bx - ax) * (cy - ay), b = (long long)(by - ay) * (cx - ax);
+  return a == b ? 0 : a > b ? 1 : -1;
+}
+
+static int ref_ears(const fx *X, const fx *Y, int nv, int sgn, int *tri)
+{
+  int *idx = malloc(sizeof(int) * nv), cnt = nv, i, guard = 0, nt = 0;
+  for (i = 0; i < nv; i++) idx[i] = i;
+#define EMIT(a, b, c) (tri[3 * nt] = (a), tri[3 * nt + 1] = (b), tri[3 * nt + 2] = (c), nt++)
+  while (cnt > 3) {
+    int found = 0;
+    for (i = 0; i < cnt && !found; i++) {
+      int ia = idx[(i + cnt - 1) % cnt], ib = idx[i], ic = idx[(i + 1) % cnt], j, inside = 0;
+      if (ref_orient(X[ia], Y[ia], X[ib], Y[ib], X[ic], Y[ic]) * sgn <= 0) continue;
+      for (j = 0; j < cnt && !inside; j++) {
+        int q = idx[j];
+        if (q == ia || q == ib || q == ic) continue;
+        if (ref_orient(X[ia], Y[ia], X[ib], Y[ib], X[q], Y[q]) * sgn >= 0 &&
+            ref_orient(X[ib], Y[ib], X[ic], Y[ic], X[q], Y[q]) * sgn >= 0 &&
+            ref_orient(X[ic], Y[ic], X[ia], Y[ia], X[q], Y[q]) * sgn >= 0)
+          inside = 1;
+      }
+      if (inside) continue;
+      EMIT(ia, ib, ic);
+      for (j = i; j < cnt - 1; j++) idx[j] = idx[j + 1];
+      cnt--;
+      found = 1;
+    }
+    if (!found) {
+      for (i = 1; i + 1 < cnt; i++) EMIT(idx[0], idx[i], idx[i + 1]);
+      cnt = 0;
+    }
+    if (++guard > nv * 2) break;
+  }
+  if (cnt == 3) EMIT(idx[0], idx[1], idx[2]);
+#undef EMIT
+  free(idx);
+  return nt;
+}
+
+static unsigned long long rng = 88172645463325252ULL;
+static long rr(long lo, long hi)    /* uniform in [lo, hi] */
+{
+  rng ^= rng << 13; rng ^= rng >> 7; rng ^= rng << 17;
+  return lo + (long)(rng % (unsigned long long)(hi - lo + 1));
+}
+
+/* ** One random polygon of n vertices, kind 0..5, coordinates up to amp. */
+static void make_poly(int kind, int n, long amp, fx *X, fx *Y)
+{
+  int i;
+  for (i = 0; i < n; i++) {
+    double a = 2 * M_PI * i / n, r;
+    switch (kind) {
+    case 0:                               /* star-shaped, simple */
+      r = amp * (0.2 + 0.8 * rr(0, 1000) / 1000.0);
+      X[i] = (fx)(r * cos(a)); Y[i] = (fx)(r * sin(a));
+      break;
+    case 1:                               /* random points: self-intersecting */
+      X[i] = (fx)rr(-amp, amp); Y[i] = (fx)rr(-amp, amp);
+      break;
+    case 2:                               /* small integer grid: collinear, repeats */
+      X[i] = (fx)(rr(0, 4) * (amp / 4)); Y[i] = (fx)(rr(0, 4) * (amp / 4));
+      break;
+    case 3:                               /* star on a coarse grid */
+      r = rr(1, 3) * (amp / 3);
+      X[i] = (fx)(r * cos(a) / (amp / 4)) * (amp / 4); Y[i] = (fx)(r * sin(a) / (amp / 4)) * (amp / 4);
+      break;
+    case 4:                               /* comb: long thin teeth */
+      X[i] = (fx)((i / 2) * (2 * amp / n));
+      Y[i] = (fx)(i % 2 ? amp : -amp + rr(0, amp / 8));
+      if (i >= n / 2 * 2 - 1) Y[i] = -2 * amp;
+      break;
+    default:                              /* all on one line, some repeated */
+      X[i] = (fx)rr(-amp, amp); Y[i] = X[i] / 2;
+      break;
+    }
+  }
+}
+
+static void test_same(void)
+{
+  static const long amps[] = { 3, 1000, 65536L * 30, 1L << 30 };
+  grp g;
+  int it;
+  g_begin(&g, "tess_ears = the quadratic ear clipping, triangle for triangle");
+  for (it = 0; it < 6000; it++) {
+    int kind = it % 6, n = (int)(it % 97 == 0 ? rr(200, 400) : rr(3, 60));
+    long amp = amps[rr(0, 3)];
+    int sgn = rr(0, 1) ? 1 : -1, na, nb;
+    fx *X = malloc(sizeof(fx) * n), *Y = malloc(sizeof(fx) * n);
+    int *ta = malloc(sizeof(int) * 3 * n), *tb = malloc(sizeof(int) * 3 * n);
+    if (kind == 4 && amp < 1000) amp = 1000;
+    make_poly(kind, n, amp, X, Y);
+    na = ref_ears(X, Y, n, sgn, ta);
+    nb = tess_ears(X, Y, n, sgn, tb, 0);
+    g_ok(&g, na == nb && na == n - 2 && memcmp(ta, tb, sizeof(int) * 3 * na) == 0,
+         "kind %d n %d amp %ld sgn %d: %d vs %d triangles, differ", kind, n, amp, sgn, na, nb);
+    free(X); free(Y); free(ta); free(tb);
+  }
+  g_ok(&g, plat_inuse() == 0, "%lu bytes leaked", plat_inuse());
+  g_end(&g);
+}
+
+/* ---- the big polygon: test/bigpoly.py's scene, made here the same way ---- */
+static char *bigpoly_text(int n, long *len)
+{
+  size_t cap = (size_t)n * 64 + 1024, k = 0;
+  char *t = malloc(cap);
+  int i;
+  k += snprintf(t + k, cap - k, "v\nfrom 0 -6 2\nat 0 0 0.5\nup 0 0 1\nangle 40\nhither 0.01\n"
+                "resolution 64 64\nlight 1 -2 3 5 5 5\nf 0.8 0.8 0.8 0.8 0 100000 0 0\npp %d\n", n);
+  for (i = 0; i < n; i++) {
+    double a = 2 * M_PI * i / n;
+    k += snprintf(t + k, cap - k, "%.6f %.6f 1 0 0 1\n", cos(a), sin(a));
+  }
+  *len = (long)k;
+  return t;
+}
+
+static double now(void)
+{
+  struct timespec ts;
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return ts.tv_sec + ts.tv_nsec * 1e-9;
+}
+
+static void test_big(void)
+{
+  const int n = 100000;
+  long len, work = 0;
+  char *text = bigpoly_text(n, &len), err[256];
+  scn_scene s;
+  tess_mesh m;
+  grp g;
+  int ok, i, nt;
+  double t0, t1, bound = 40.0 * n * log2(n);
+  g_begin(&g, "100,000-vertex polygon: triangles, work below 40 n log2 n");
+  ok = scn_parse(&s, "bigpoly", text, len, err, sizeof err);
+  g_ok(&g, ok && s.nverts == n, "%s", err);
+  if (ok) {
+    fx *X = malloc(sizeof(fx) * n), *Y = malloc(sizeof(fx) * n);
+    int *tri = malloc(sizeof(int) * 3 * n);
+    for (i = 0; i < n; i++) { X[i] = s.verts[i].p.x; Y[i] = s.verts[i].p.y; }
+    t0 = now();
+    nt = tess_ears(X, Y, n, 1, tri, &work);
+    t1 = now();
+    printf("  tess_ears on %d vertices: %.3f s, work %ld (%.1f n log2 n)\n", n, t1 - t0,
+           work, work / (n * log2(n)));
+    g_ok(&g, nt == n - 2 && work > n && work < bound, "%d triangles, work %ld", nt, work);
+    t0 = now();
+    ok = tess_build(&s, 8, &m);
+    t1 = now();
+    printf("  tess_build: %.3f s, %d triangles, %d dropped\n", t1 - t0, m.ntris, m.ndropped);
+    g_ok(&g, ok && m.ntris + m.ndropped == n - 2 && m.ntris > n - 100, "%d + %d triangles",
+         m.ntris, m.ndropped);
+    tess_free(&m);
+    free(X); free(Y); free(tri);
+  }
+  scn_free(&s);
+  free(text);
+  g_ok(&g, plat_inuse() == 0, "%lu bytes leaked", plat_inuse());
+  g_end(&g);
+}
+
+static void test_oom(void)
+{
+  fx X[5] = { 0, 4, 4, 2, 0 }, Y[5] = { 0, 0, 4, 2, 4 };
+  int tri[9], nt;
+  grp g;
+  g_begin(&g, "tess_ears out of memory");
+  plat_fail_after(1);
+  nt = tess_ears(X, Y, 5, 1, tri, 0);
+  plat_fail_after(0);
+  g_ok(&g, nt == -1 && plat_inuse() == 0, "%d, %lu bytes in use", nt, plat_inuse());
+  {
+    int ref[9];
+    nt = tess_ears(X, Y, 5, 1, tri, 0);
+    g_ok(&g, nt == 3 && ref_ears(X, Y, 5, 1, ref) == 3 && !memcmp(tri, ref, sizeof tri),
+         "%d triangles", nt);
+  }
+  g_end(&g);
+}
+
+int main(void)
+{
+  test_same();
+  test_oom();
+  test_big();
+  printf("%d passed, %d failed\n", npass, nfail);
+  return nfail != 0;
+}
