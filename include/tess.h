@@ -60,7 +60,7 @@ void tess_free(tess_mesh *m);
 ** order each time, a fan from the first vertex left when no ear is
 ** (self-intersecting input).  Writes the n - 2 triangles as index triples
 ** into tri (3(n - 2) ints) and returns their number, -1 on out of memory;
-** *work (if work) = rows, cells and vertices its searches visited. */
+** *work (if work) = the grid nodes and vertices its searches visited. */
 int tess_ears(const fx *X, const fx *Y, int n, int sgn, int *tri, long *work);
 /* Interpolated unit normal and shape operator at P on triangle t
 ** (Phong).  curv 0: the triangle's mean tensor instead (per facet). */

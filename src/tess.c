@@ -335,15 +335,18 @@ static int orient(fx ax, fx ay, fx bx, fx by, fx cx, fx cy)
 ** remaining vertex in the closed triangle p v n); when none is left
 ** (self-intersecting input), fan the rest from the first vertex.
 ** Scanning for that ear and testing it against every vertex is quadratic
-** (100,000 vertices: 30 s and more); the same triangles come out of
+** (100,000 vertices: 30 s); the same triangles come out of
 **   - an ear flag per vertex kept current, in an OR tree for "the first
 **     ear" in O(log n).  Clipping v changes only the flags of its two
 **     neighbours and of the vertices v had blocked: each blocked vertex
 **     keeps the vertex found in its triangle (its witness), in a list per
 **     witness, and is tested again when its witness is clipped;
-**   - a grid of the vertices (about 2 cells a vertex) whose cells are
-**     visited along the triangle, row by row, so that long thin triangles
-**     cost their length in cells, not their bounding box. */
+**   - a grid of the vertices (about 8 cells a vertex) under a pyramid of
+**     counts of the vertices left (each level halves the grid): a search
+**     descends only into nonempty nodes that meet the triangle, so long
+**     thin triangles (the fans of convex polygons) cost about log n. */
+
+#define EAR_LEVELS 24
 
 typedef struct ears {
   const fx *X, *Y;
@@ -351,10 +354,15 @@ typedef struct ears {
   int *nx, *pv;        /* the remaining polygon, circular, in vertex order */
   int *wit, *wn, *wp, *wh;   /* witness; list of the blocked per witness */
   int *cs, *ci;        /* grid: cell c holds ci[cs[c] .. cs[c+1]-1]      */
-  zb_i32 *rx, *ry;     /* grid coordinates: (X - min X) >> rs, < 2^30    */
+  int *cnt;            /* vertices left per node, level after level      */
+  zb_i32 *rx, *ry;     /* grid coordinates: (X - min X) >> rs, < 2^28    */
   unsigned char *gone, *tree;  /* clipped; ear flags, OR tree on P leaves */
-  int P, gx, gy, k;    /* leaves; grid columns, rows; cell = 2^k units    */
-  long work;           /* rows, cells and vertices visited                */
+  int P, k, rs, top;   /* leaves; cells of 2^k units; the root's level   */
+  int lw[EAR_LEVELS], lh[EAR_LEVELS], lo[EAR_LEVELS];  /* levels: size, */
+  long nodes;          /* first node; all nodes                          */
+  zb_i32 t[6];         /* the triangle searched: grid coordinates        */
+  int tb[4], to;       /* its box (x0 x1 y0 y1), orientation there       */
+  long work;           /* nodes and vertices visited                      */
 } ears;
 
 static void ear_flag(ears *e, int v, int on)
@@ -377,68 +385,70 @@ static int ear_first(const ears *e)
   return i - e->P;
 }
 
-/* ** x-extent (*lo, *hi) of triangle t's part in grid rows y0..y1. */
-static void ear_span(const ears *e, const int *t, zb_i32 y0, zb_i32 y1,
-                     zb_i32 *lo, zb_i32 *hi)
+/* ** Whether node (L, x, y), grown by one unit, may meet the searched
+** triangle: in its box and not wholly outside one of its edges. */
+static int ear_meets(const ears *e, int L, int x, int y)
 {
-  int i, j;
-  for (i = 0; i < 3; i++) {
-    zb_i32 px = e->rx[t[i]], py = e->ry[t[i]];
-    zb_i32 qx = e->rx[t[(i + 1) % 3]], qy = e->ry[t[(i + 1) % 3]];
-    if (py >= y0 && py <= y1) {
-      if (px < *lo) *lo = px;
-      if (px > *hi) *hi = px;
-    }
-    for (j = 0; j < 2 && py != qy; j++) {
-      zb_i32 y = j ? y1 : y0, x;
-      if ((y <= py || y >= qy) && (y <= qy || y >= py)) continue;
-      x = px + fx_muldiv(y - py, qx - px, qy - py);   /* |.| <= |qx - px| */
-      if (x < *lo) *lo = x;
-      if (x > *hi) *hi = x;
-    }
+  int sh = e->k + L, i, j;
+  zb_i32 b[4];
+  b[0] = ((zb_i32)x << sh) - 1; b[1] = (zb_i32)(x + 1) << sh;
+  b[2] = ((zb_i32)y << sh) - 1; b[3] = (zb_i32)(y + 1) << sh;
+  if (b[1] < e->tb[0] || b[0] > e->tb[1] || b[3] < e->tb[2] || b[2] > e->tb[3])
+    return 0;
+  for (i = 0; i < 3 && e->to; i++) {
+    const zb_i32 *p = e->t + 2 * i, *q = e->t + (i < 2 ? 2 * i + 2 : 0);
+    for (j = 0; j < 4; j++)
+      if (orient(p[0], p[1], q[0], q[1], b[j & 1], b[2 + (j >> 1)]) * e->to >= 0) break;
+    if (j == 4) return 0;
   }
+  return 1;
 }
 
-/* ** A remaining vertex other than a, b, c in the closed triangle a b c,
-** or -1.  Grid coordinates are the positions' floors at 2^-rs: the cells
-** of the triangle grown by one unit (and one for the truncation of
-** ear_span's division) hold every candidate. */
-static int ear_inside(ears *e, int a, int b, int c)
+/* ** A remaining vertex other than a, b, c in the closed triangle a b c
+** under node (L, x, y), or -1.  Grid coordinates are the positions'
+** floors at 2^-rs: a vertex in the triangle is within one unit of the
+** triangle there, so nodes grown by one unit hold every candidate. */
+static int ear_node(ears *e, int a, int b, int c, int L, int x, int y)
 {
   const fx *X = e->X, *Y = e->Y;
-  int t[3], cy, cx, j, s = e->sgn;
-  zb_i32 ylo = e->ry[a], yhi = ylo, r0, r1;
-  t[0] = a; t[1] = b; t[2] = c;
-  for (j = 1; j < 3; j++) {
-    if (e->ry[t[j]] < ylo) ylo = e->ry[t[j]];
-    if (e->ry[t[j]] > yhi) yhi = e->ry[t[j]];
-  }
-  r0 = ylo < 1 ? 0 : (ylo - 1) >> e->k;
-  r1 = (yhi + 1) >> e->k;
-  if (r1 >= e->gy) r1 = e->gy - 1;
-  for (cy = (int)r0; cy <= r1; cy++) {
-    zb_i32 lo = 0x7FFFFFFFL, hi = -0x7FFFFFFFL, c0, c1;
-    ear_span(e, t, ((zb_i32)cy << e->k) - 1, ((zb_i32)(cy + 1) << e->k), &lo, &hi);
-    e->work++;
-    if (lo > hi || hi < -2) continue;
-    c0 = lo < 2 ? 0 : (lo - 2) >> e->k;
-    c1 = (hi + 2) >> e->k;
-    if (c1 >= e->gx) c1 = e->gx - 1;
-    for (cx = (int)c0; cx <= c1; cx++) {
-      int cell = cy * e->gx + cx;
-      e->work++;
-      for (j = e->cs[cell]; j < e->cs[cell + 1]; j++) {
-        int q = e->ci[j];
-        e->work++;
-        if (e->gone[q] || q == a || q == b || q == c) continue;
-        if (orient(X[a], Y[a], X[b], Y[b], X[q], Y[q]) * s >= 0 &&
-            orient(X[b], Y[b], X[c], Y[c], X[q], Y[q]) * s >= 0 &&
-            orient(X[c], Y[c], X[a], Y[a], X[q], Y[q]) * s >= 0)
-          return q;
-      }
+  int i, s = e->sgn;
+  if (x >= e->lw[L] || y >= e->lh[L] || e->cnt[e->lo[L] + y * e->lw[L] + x] == 0)
+    return -1;
+  e->work++;
+  if (!ear_meets(e, L, x, y)) return -1;
+  if (L > 0) {
+    for (i = 0; i < 4; i++) {
+      int q = ear_node(e, a, b, c, L - 1, 2 * x + (i & 1), 2 * y + (i >> 1));
+      if (q >= 0) return q;
     }
+    return -1;
+  }
+  for (i = e->cs[y * e->lw[0] + x]; i < e->cs[y * e->lw[0] + x + 1]; i++) {
+    int q = e->ci[i];
+    e->work++;
+    if (e->gone[q] || q == a || q == b || q == c) continue;
+    if (orient(X[a], Y[a], X[b], Y[b], X[q], Y[q]) * s >= 0 &&
+        orient(X[b], Y[b], X[c], Y[c], X[q], Y[q]) * s >= 0 &&
+        orient(X[c], Y[c], X[a], Y[a], X[q], Y[q]) * s >= 0)
+      return q;
   }
   return -1;
+}
+
+static int ear_inside(ears *e, int a, int b, int c)
+{
+  int i;
+  e->t[0] = e->rx[a]; e->t[1] = e->ry[a]; e->t[2] = e->rx[b];
+  e->t[3] = e->ry[b]; e->t[4] = e->rx[c]; e->t[5] = e->ry[c];
+  e->tb[0] = e->tb[1] = e->t[0]; e->tb[2] = e->tb[3] = e->t[1];
+  for (i = 2; i < 6; i += 2) {
+    if (e->t[i] < e->tb[0]) e->tb[0] = e->t[i];
+    if (e->t[i] > e->tb[1]) e->tb[1] = e->t[i];
+    if (e->t[i + 1] < e->tb[2]) e->tb[2] = e->t[i + 1];
+    if (e->t[i + 1] > e->tb[3]) e->tb[3] = e->t[i + 1];
+  }
+  e->to = orient(e->t[0], e->t[1], e->t[2], e->t[3], e->t[4], e->t[5]);
+  return ear_node(e, a, b, c, e->top, 0, 0);
 }
 
 /* ** Sets v's ear flag for its current neighbours; a blocked convex v
@@ -462,49 +472,65 @@ static void ear_test(ears *e, int v)
   }
   ear_flag(e, v, convex && q < 0);
 }
-/* ** The grid of e's n vertices; k: cells of 2^k units, at most about 2n
-** of them. */
-static void ear_grid(ears *e)
+
+/* ** v leaves the counts of the pyramid. */
+static void ear_gone(ears *e, int v)
 {
-  const fx *X = e->X, *Y = e->Y;
-  fx x0 = X[0], x1 = X[0], y0 = Y[0], y1 = Y[0];
-  zb_u32 sx, sy;
-  int i, rs = 0, k = 0, nc;
-  for (i = 1; i < e->n; i++) {
-    if (X[i] < x0) x0 = X[i];
-    if (X[i] > x1) x1 = X[i];
-    if (Y[i] < y0) y0 = Y[i];
-    if (Y[i] > y1) y1 = Y[i];
-  }
-  sx = (zb_u32)x1 - (zb_u32)x0;                   /* exact: < 2^32 */
-  sy = (zb_u32)y1 - (zb_u32)y0;
-  i = fx_bitlen(sx > sy ? sx : sy);
-  if (i > 30) rs = i - 30;
-  sx >>= rs; sy >>= rs;
-  if (i - rs > 15) k = i - rs - 15;               /* sides below 2^15 cells */
-  while (((sx >> k) + 1) * ((sy >> k) + 1) > 2UL * (zb_u32)e->n + 2) k++;
+  int L, x = (int)(e->rx[v] >> e->k), y = (int)(e->ry[v] >> e->k);
+  e->gone[v] = 1;
+  for (L = 0; L <= e->top; L++, x >>= 1, y >>= 1) e->cnt[e->lo[L] + y * e->lw[L] + x]--;
+}
+
+/* ** The grid's size: cells of 2^k units, at most about 8n of them, and
+** the levels of the pyramid above it. */
+static void ear_size(ears *e, zb_u32 sx, zb_u32 sy)
+{
+  int i = fx_bitlen(sx > sy ? sx : sy), k = 0, L;
+  e->rs = i > 28 ? i - 28 : 0;
+  sx >>= e->rs; sy >>= e->rs;
+  if (i - e->rs > 15) k = i - e->rs - 15;        /* sides below 2^15 cells */
+  while (((sx >> k) + 1) * ((sy >> k) + 1) > 8UL * (zb_u32)e->n + 8) k++;
   e->k = k;
-  e->gx = (int)(sx >> k) + 1;
-  e->gy = (int)(sy >> k) + 1;
-  nc = e->gx * e->gy;
+  e->lw[0] = (int)(sx >> k) + 1;
+  e->lh[0] = (int)(sy >> k) + 1;
+  e->lo[0] = 0;
+  for (L = 0; e->lw[L] > 1 || e->lh[L] > 1; L++) {
+    e->lo[L + 1] = e->lo[L] + e->lw[L] * e->lh[L];
+    e->lw[L + 1] = (e->lw[L] + 1) / 2;
+    e->lh[L + 1] = (e->lh[L] + 1) / 2;
+  }
+  e->top = L;
+  e->nodes = (long)e->lo[L] + 1;
+}
+
+/* ** The grid coordinates, the cells' vertex lists and the counts. */
+static void ear_fill(ears *e, fx x0, fx y0)
+{
+  int i, L, nc = e->lw[0] * e->lh[0], k = e->k;
   for (i = 0; i <= nc; i++) e->cs[i] = 0;
   for (i = 0; i < e->n; i++) {
-    e->rx[i] = (zb_i32)(((zb_u32)X[i] - (zb_u32)x0) >> rs);
-    e->ry[i] = (zb_i32)(((zb_u32)Y[i] - (zb_u32)y0) >> rs);
-    e->cs[(e->ry[i] >> k) * e->gx + (e->rx[i] >> k) + 1]++;
+    e->rx[i] = (zb_i32)(((zb_u32)e->X[i] - (zb_u32)x0) >> e->rs);
+    e->ry[i] = (zb_i32)(((zb_u32)e->Y[i] - (zb_u32)y0) >> e->rs);
+    e->cs[(e->ry[i] >> k) * e->lw[0] + (e->rx[i] >> k) + 1]++;
   }
   for (i = 0; i < nc; i++) e->cs[i + 1] += e->cs[i];
   for (i = 0; i < e->n; i++)                      /* ascending in each cell */
-    e->ci[e->cs[(e->ry[i] >> k) * e->gx + (e->rx[i] >> k)]++] = i;
+    e->ci[e->cs[(e->ry[i] >> k) * e->lw[0] + (e->rx[i] >> k)]++] = i;
   for (i = nc; i > 0; i--) e->cs[i] = e->cs[i - 1];
   e->cs[0] = 0;
+  for (i = 0; i < e->nodes; i++) e->cnt[i] = 0;
+  for (i = 0; i < e->n; i++) {
+    int x = (int)(e->rx[i] >> k), y = (int)(e->ry[i] >> k);
+    for (L = 0; L <= e->top; L++, x >>= 1, y >>= 1) e->cnt[e->lo[L] + y * e->lw[L] + x]++;
+  }
 }
 
 /* ** Carves e's arrays out of one block of plat_alloc (NULL: no memory):
 ** the zb_i32 first, then the ints, then the bytes (alignment). */
 static void *ear_alloc(ears *e, int n)
 {
-  unsigned long ni = 9UL * (unsigned long)n + 3, nb;
+  unsigned long nc = (unsigned long)e->lw[0] * (unsigned long)e->lh[0];
+  unsigned long ni = 7UL * (unsigned long)n + nc + 1 + (unsigned long)e->nodes, nb;
   void *blk;
   int *p;
   e->P = 1;
@@ -517,7 +543,8 @@ static void *ear_alloc(ears *e, int n)
   p = (int *)(e->ry + n);
   e->nx = p; e->pv = p + n; e->wit = p + 2 * n; e->wn = p + 3 * n;
   e->wp = p + 4 * n; e->wh = p + 5 * n; e->ci = p + 6 * n;
-  e->cs = p + 7 * n;                              /* 2n + 3: the cells + 1 */
+  e->cs = p + 7 * n;
+  e->cnt = e->cs + nc + 1;
   e->gone = (unsigned char *)(p + ni);
   e->tree = e->gone + n;
   memset(e->gone, 0, nb);
@@ -529,10 +556,18 @@ int tess_ears(const fx *X, const fx *Y, int n, int sgn, int *tri, long *work)
   ears e;
   void *blk;
   int v, cnt = n, head = 0, nt = 0;
+  fx x0 = X[0], x1 = X[0], y0 = Y[0], y1 = Y[0];
   e.X = X; e.Y = Y; e.n = n; e.sgn = sgn; e.work = 0;
+  for (v = 1; v < n; v++) {
+    if (X[v] < x0) x0 = X[v];
+    if (X[v] > x1) x1 = X[v];
+    if (Y[v] < y0) y0 = Y[v];
+    if (Y[v] > y1) y1 = Y[v];
+  }
+  ear_size(&e, (zb_u32)x1 - (zb_u32)x0, (zb_u32)y1 - (zb_u32)y0);   /* exact */
   blk = ear_alloc(&e, n);
   if (!blk) return -1;
-  ear_grid(&e);
+  ear_fill(&e, x0, y0);
   for (v = 0; v < n; v++) {
     e.nx[v] = v + 1 < n ? v + 1 : 0;
     e.pv[v] = v > 0 ? v - 1 : n - 1;
@@ -551,7 +586,8 @@ int tess_ears(const fx *X, const fx *Y, int n, int sgn, int *tri, long *work)
     }
     a = e.pv[v]; c = e.nx[v];
     tri[3 * nt] = a; tri[3 * nt + 1] = v; tri[3 * nt + 2] = c; nt++;
-    e.nx[a] = c; e.pv[c] = a; e.gone[v] = 1;
+    e.nx[a] = c; e.pv[c] = a;
+    ear_gone(&e, v);
     ear_flag(&e, v, 0);
     if (v == head) head = c;
     if (--cnt > 3) {

@@ -4,11 +4,11 @@
 **      plain quadratic ear clipping it replaced (reference below, the old
 **      code of tess.c): random star-shaped and self-intersecting polygons,
 **      small integer grids (collinear and repeated vertices), all points
-**      on a line, both orientations, tiny and huge coordinates (the grid's
-**      reduced coordinates), 3 to 400 vertices.
+**      on a line, both orientations, tiny and huge coordinates (to 2^30:
+**      the grid's reduced coordinates), 3 to 400 vertices.
 **   2. the 100,000-vertex polygon of test/bigpoly.py (a circle, as 'pp'):
 **      scn_parse + tess_build give its 99,998 triangles, and tess_ears's
-**      work (rows, cells and vertices visited) stays below 40 n log2 n --
+**      work (grid nodes and vertices visited) stays below 40 n log2 n --
 **      the quadratic clipping made about n^2 / 2 = 5e9 tests.  The time
 **      is printed for information, not checked (shared machines).
 **   3. out of memory: -1, nothing leaked.
@@ -111,7 +111,7 @@ static void make_poly(int kind, int n, long amp, fx *X, fx *Y)
 
 static void test_same(void)
 {
-  static const long amps[] = { 3, 1000, 65536L * 30, 1L << 30 };
+  static const long amps[] = { 3, 1000, 65536L * 30, 1L << 29 };   /* differences < 2^31 */
   grp g;
   int it;
   g_begin(&g, "tess_ears = the quadratic ear clipping, triangle for triangle");
