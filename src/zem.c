@@ -486,19 +486,160 @@ static void visit(hit_state *h, int f, int i, int j, zb_i32 q, zb_i32 tol)
   }
 }
 
-/* ** The ray seen from C, on one cube face, is the line P0 + mu delta of
+/* The ray seen from C, on one cube face, is the line P0 + mu delta of
 ** the face plane (P0 = start direction, delta = r_xy - r_z P0), and its
 ** reciprocal depth is q0 (1 - mu r_z): both linear in mu.  The DDA steps
 ** mu by one texel along the major axis: three adds a step, then a
-** compare with the texel's list.  A step visits the texel at its sample
-** and, when both coordinates changed, the two corner texels. */
+** compare with the texel's list.  A face's segment of the ray: its
+** set-up (dda_setup) apart from its walk (dda_walk), as Doom keeps a
+** span's set-up apart from R_DrawSpan. */
+typedef struct dda {
+  int f;                    /* the face                                 */
+  fx mex;                   /* the segment ends at mu = mex              */
+  int ends;                 /* ... because the ray's direction is there  */
+  int jump;                 /* ... because it passes near C: jump past   */
+  int K;                    /* steps at most                             */
+  fx X, Y, ddX, ddY;        /* texel coordinates at mu = 0, and a step   */
+  zb_i32 q0, dq, tdq;       /* q at mu = 0, a step of it, two (capped)   */
+} dda;
+
+/* ** The segment of the ray that starts at ray distance tc (from a, the
+** start relative to C) on the face it is in; fills d and the segment
+** fields of h.  0: no segment (far outside the box, or out of memory for
+** the face, z->oom). */
+static int dda_setup(hit_state *h, zem_map *z, v3 a, fx tc, int pass,
+                     fx tstar, dda *d)
+{
+  v3 p = v3_add(a, v3_scale(h->r, tc)), pc, rc;
+  int f = rast_cube_dir(p, &pc);
+  const rast_view *w = &z->face[f];
+  fx p0x, p0y, dx, dy, mex = MU_MAX, mend, D, dmu;
+  zb_i32 dq;
+  if (v3_maxabs(p) > FX_INT(256) || pc.z <= 0) return 0;  /* far outside the box */
+  /* faces are built when a ray first enters them: a face no reflected
+  ** ray reaches costs nothing */
+  if (!z->head[f] && !zem_build(z, h->m, 1 << f)) { z->oom = 1; return 0; }
+  rc = rast_face_vec(f, h->r);
+  p0x = fx_div(pc.x, pc.z);
+  p0y = fx_div(pc.y, pc.z);
+  dx = rc.x - fx_mul(rc.z, p0x);
+  dy = rc.y - fx_mul(rc.z, p0y);
+  /* the line reaches the ray's own direction at mu = 1/rz; a direction
+  ** (almost) parallel to the face never does (2 MU_MAX: beyond any exit,
+  ** so the ray goes on to the next face) */
+  mend = rc.z > FX_ONE / 16384 ? fx_recip(rc.z) : 2 * MU_MAX;
+  if (dx > 0) { fx e = cdiv(FX_ONE - p0x, dx); if (e < mex) mex = e; }
+  if (dx < 0) { fx e = cdiv(-FX_ONE - p0x, dx); if (e < mex) mex = e; }
+  if (dy > 0) { fx e = cdiv(FX_ONE - p0y, dy); if (e < mex) mex = e; }
+  if (dy < 0) { fx e = cdiv(-FX_ONE - p0y, dy); if (e < mex) mex = e; }
+  d->ends = d->jump = 0;
+  if (mend <= mex) { mex = mend; d->ends = 1; }
+  if (pass && tstar > tc) {
+    /* the ray passes within a few near-plane distances of C: run this
+    ** face up to just before, then jump past C (the map's projection is
+    ** singular there) */
+    fx sl = tstar - 2 * z->near - tc, den = pc.z + fx_mul(sl, rc.z);
+    fx mc = sl <= 0 ? 0 : den > 0 ? cdiv(sl, den) : mex;
+    if (mc < mex) { mex = mc; d->ends = 0; d->jump = 1; }
+  }
+  if (mex < 0) mex = 0;
+  D = fx_mul(fx_abs(dx) > fx_abs(dy) ? fx_abs(dx) : fx_abs(dy), w->f);
+  /* one texel a step; a line that moves less than 1/4096 texel per unit
+  ** of mu is covered by one step */
+  dmu = D > FX_ONE / 4096 ? fx_recip(D) : mex;
+  if (dmu > mex || dmu <= 0) dmu = mex > 0 ? mex : 1;
+  d->K = (int)fx_floor(fx_div(mex, dmu)) + 1;
+  if (d->K > 4 * z->n) d->K = 4 * z->n;
+  /* start nearer than the near plane (a light or eye inside the map's
+  ** sphere): the depth scale saturates at the near plane */
+  d->q0 = pc.z <= z->near ? (zb_i32)1 << 30 : fx_muldiv(z->near, (zb_i32)1 << 30, pc.z);
+  d->dq = dq = -smulq(smulq(d->q0, dmu), rc.z);
+  d->X = w->cx + fx_mul(w->f, p0x);
+  d->Y = w->cy + fx_mul(w->f, p0y);
+  d->ddX = fx_mul(fx_mul(dmu, dx), w->f);
+  d->ddY = fx_mul(fx_mul(dmu, dy), w->f);
+  d->f = f;
+  d->mex = mex;
+  h->tc = tc; h->z0 = pc.z; h->rz = rc.z; h->dmu = dmu;
+  d->tdq = sadd(dq < 0 ? -dq : dq, dq < 0 ? -dq : dq);   /* two steps of q */
+  return 1;
+}
+
+/* ** The walk of segment d: at most d->K + 1 steps, or to mu > mex.  A
+** step visits the texel at its sample and, when both coordinates changed,
+** the two corner texels; a texel is looked at when it is inside the face
+** and its 8x8 block holds something as near as the window.  Returns 1 on
+** a hit (h->tri, h->best); *steps: the steps taken. */
+static int dda_walk(hit_state *h, const dda *d, int nsh, int *steps)
+{
+  const zem_map *z = h->z;
+  int n = z->n, bw = (z->n + 7) >> 3, f = d->f, K = d->K, k, kr, pi = -1, pj = -1;
+  const zb_i32 *bm = z->bmax[f];
+  fx X = d->X, Y = d->Y, ddX = d->ddX, ddY = d->ddY, mu = 0, dmu = h->dmu, mex = d->mex;
+  zb_i32 q = d->q0, dq = d->dq, tdq = d->tdq, tol;
+  /* q, dq, tdq lie in [-2^30, 2^30] (capped): q - tol cannot wrap, and
+  ** a window edge beyond +-2^30 compares as the cap would (entries'
+  ** q lie in [0, 2^30]). */
+#define ZEM_NEED(i, j) ((unsigned)(i) < (unsigned)n && (unsigned)(j) < (unsigned)n \
+                        && bm[(long)((j) >> 3) * bw + ((i) >> 3)] >= q - tol)
+  for (k = 0, kr = 0; k <= K; ) {
+    int i, j;
+    if (k >= kr && k + ZEM_RUN - 1 <= K) {
+      if (dark_run(bm, n, nsh, X, Y, ddX, ddY, q, dq, tdq, pi, pj)) {
+        /* the next ZEM_RUN steps look at no texel: only step (at once
+        ** when the line does not end within them; dark_run holds |dq|
+        ** <= 2^27, so the capped sum is that of the steps) */
+        int st;
+        if (mu + ZEM_RUN * dmu <= mex) {
+          pi = (int)fx_floor(X + (ZEM_RUN - 1) * ddX);
+          pj = (int)fx_floor(Y + (ZEM_RUN - 1) * ddY);
+          X += ZEM_RUN * ddX; Y += ZEM_RUN * ddY; mu += ZEM_RUN * dmu;
+          q = sadd(q, ZEM_RUN * dq);
+          k += ZEM_RUN;
+          continue;
+        }
+        for (st = 0; st < ZEM_RUN; st++) {
+          if (st == ZEM_RUN - 1) { pi = (int)fx_floor(X); pj = (int)fx_floor(Y); }
+          X += ddX; Y += ddY; mu += dmu;
+          q = sadd(q, dq);
+          k++;
+          if (mu > mex) break;
+        }
+        if (mu > mex) break;
+        continue;
+      }
+      kr = k + ZEM_BACKOFF;        /* not dark: ask again a few steps on */
+    }
+    i = (int)fx_floor(X); j = (int)fx_floor(Y);
+    tol = window(q, tdq, n, nsh);
+    h->mu = mu;
+    h->first = k == 0;
+    h->range = 0;
+    if (ZEM_NEED(i, j)) visit(h, f, i, j, q, tol);
+    if (pi >= 0 && i != pi && j != pj) {
+      if (ZEM_NEED(pi, j)) visit(h, f, pi, j, q, tol);
+      if (ZEM_NEED(i, pj)) visit(h, f, i, pj, q, tol);
+    }
+    k++;
+    if (h->tri >= 0) { *steps = k; return 1; }
+    pi = i; pj = j;
+    /* |ddX|, |ddY| <= one texel and K <= 4n steps: X, Y, mu stay small */
+    X += ddX; Y += ddY; mu += dmu;
+    q = sadd(q, dq);
+    if (mu > mex) break;
+  }
+#undef ZEM_NEED
+  *steps = k;
+  return 0;
+}
+
 int zem_trace(zem_map *z, const tess_mesh *m, v3 W, v3 r, fx tmin, fx *tout)
 {
   hit_state h;
+  dda d;
   v3 a = v3_sub(W, z->c);
   fx tc = 0, tstar;
-  int seg, pass, n = z->n, bw = (z->n + 7) >> 3, nsh = -1;
-  const zb_i32 *bm;
+  int seg, pass, n = z->n, nsh = -1, k;
   while (++nsh < 16 && (1 << nsh) != n) {}     /* n = 2^nsh, else -1 */
   if (nsh >= 16) nsh = -1;
   h.z = z; h.m = m; h.W = W; h.r = r; h.tmin = tmin; h.tri = -1; h.best = 0;
@@ -512,123 +653,20 @@ int zem_trace(zem_map *z, const tess_mesh *m, v3 W, v3 r, fx tmin, fx *tout)
     a = v3_add(a, v3_scale(r, tc));
   }
   for (seg = 0; seg < 8; seg++) {
-    v3 p = v3_add(a, v3_scale(r, tc)), pc, rc;
-    int f = rast_cube_dir(p, &pc), k, kr, K, pi = -1, pj = -1;
-    const rast_view *w = &z->face[f];
-    fx p0x, p0y, dx, dy, mex = MU_MAX, mend, D, dmu, mu, X, Y, ddX, ddY;
-    zb_i32 q0, q, dq, tol, tdq;
-    int ends = 0, jump = 0;
-    if (v3_maxabs(p) > FX_INT(256) || pc.z <= 0) break;   /* far outside the box */
-    /* faces are built when a ray first enters them: a face no reflected
-    ** ray reaches costs nothing */
-    if (!z->head[f] && !zem_build(z, m, 1 << f)) { z->oom = 1; break; }
-    rc = rast_face_vec(f, r);
-    p0x = fx_div(pc.x, pc.z);
-    p0y = fx_div(pc.y, pc.z);
-    dx = rc.x - fx_mul(rc.z, p0x);
-    dy = rc.y - fx_mul(rc.z, p0y);
-    /* the line reaches the ray's own direction at mu = 1/rz; a direction
-    ** (almost) parallel to the face never does (2 MU_MAX: beyond any exit,
-    ** so the ray goes on to the next face) */
-    mend = rc.z > FX_ONE / 16384 ? fx_recip(rc.z) : 2 * MU_MAX;
-    if (dx > 0) { fx e = cdiv(FX_ONE - p0x, dx); if (e < mex) mex = e; }
-    if (dx < 0) { fx e = cdiv(-FX_ONE - p0x, dx); if (e < mex) mex = e; }
-    if (dy > 0) { fx e = cdiv(FX_ONE - p0y, dy); if (e < mex) mex = e; }
-    if (dy < 0) { fx e = cdiv(-FX_ONE - p0y, dy); if (e < mex) mex = e; }
-    if (mend <= mex) { mex = mend; ends = 1; }
-    if (pass && tstar > tc) {
-      /* the ray passes within a few near-plane distances of C: run this
-      ** face up to just before, then jump past C (the map's projection is
-      ** singular there) */
-      fx sl = tstar - 2 * z->near - tc, den = pc.z + fx_mul(sl, rc.z);
-      fx mc = sl <= 0 ? 0 : den > 0 ? cdiv(sl, den) : mex;
-      if (mc < mex) { mex = mc; ends = 0; jump = 1; }
+    if (!dda_setup(&h, z, a, tc, pass, tstar, &d)) break;
+    if (dda_walk(&h, &d, nsh, &k)) {
+      z->steps += k; z->hits++; *tout = h.best; return h.tri;
     }
-    if (mex < 0) mex = 0;
-    D = fx_mul(fx_abs(dx) > fx_abs(dy) ? fx_abs(dx) : fx_abs(dy), w->f);
-    /* one texel a step; a line that moves less than 1/4096 texel per unit
-    ** of mu is covered by one step */
-    dmu = D > FX_ONE / 4096 ? fx_recip(D) : mex;
-    if (dmu > mex || dmu <= 0) dmu = mex > 0 ? mex : 1;
-    K = (int)fx_floor(fx_div(mex, dmu)) + 1;
-    if (K > 4 * z->n) K = 4 * z->n;
-    /* start nearer than the near plane (a light or eye inside the map's
-    ** sphere): the depth scale saturates at the near plane */
-    q0 = pc.z <= z->near ? (zb_i32)1 << 30 : fx_muldiv(z->near, (zb_i32)1 << 30, pc.z);
-    dq = -smulq(smulq(q0, dmu), rc.z);
-    X = w->cx + fx_mul(w->f, p0x);
-    Y = w->cy + fx_mul(w->f, p0y);
-    ddX = fx_mul(fx_mul(dmu, dx), w->f);
-    ddY = fx_mul(fx_mul(dmu, dy), w->f);
-    q = q0; mu = 0;
-    h.tc = tc; h.z0 = pc.z; h.rz = rc.z; h.dmu = dmu;
-    tdq = sadd(dq < 0 ? -dq : dq, dq < 0 ? -dq : dq);   /* two steps of q */
-    bm = z->bmax[f];
-    /* A step: the texel at its sample and, when both coordinates changed,
-    ** the two corner texels; a texel is looked at when it is inside the
-    ** face and its 8x8 block holds something as near as the window.
-    ** q, dq, tdq lie in [-2^30, 2^30] (capped): q - tol cannot wrap, and
-    ** a window edge beyond +-2^30 compares as the cap would (entries'
-    ** q lie in [0, 2^30]). */
-#define ZEM_NEED(i, j) ((unsigned)(i) < (unsigned)n && (unsigned)(j) < (unsigned)n \
-                        && bm[(long)((j) >> 3) * bw + ((i) >> 3)] >= q - tol)
-    for (k = 0, kr = 0; k <= K; ) {
-      int i, j;
-      if (k >= kr && k + ZEM_RUN - 1 <= K) {
-        if (dark_run(bm, n, nsh, X, Y, ddX, ddY, q, dq, tdq, pi, pj)) {
-          /* the next ZEM_RUN steps look at no texel: only step (at once
-          ** when the line does not end within them; dark_run holds |dq|
-          ** <= 2^27, so the capped sum is that of the steps) */
-          int st;
-          if (mu + ZEM_RUN * dmu <= mex) {
-            pi = (int)fx_floor(X + (ZEM_RUN - 1) * ddX);
-            pj = (int)fx_floor(Y + (ZEM_RUN - 1) * ddY);
-            X += ZEM_RUN * ddX; Y += ZEM_RUN * ddY; mu += ZEM_RUN * dmu;
-            q = sadd(q, ZEM_RUN * dq);
-            k += ZEM_RUN;
-            continue;
-          }
-          for (st = 0; st < ZEM_RUN; st++) {
-            if (st == ZEM_RUN - 1) { pi = (int)fx_floor(X); pj = (int)fx_floor(Y); }
-            X += ddX; Y += ddY; mu += dmu;
-            q = sadd(q, dq);
-            k++;
-            if (mu > mex) break;
-          }
-          if (mu > mex) break;
-          continue;
-        }
-        kr = k + ZEM_BACKOFF;        /* not dark: ask again a few steps on */
-      }
-      i = (int)fx_floor(X); j = (int)fx_floor(Y);
-      tol = window(q, tdq, n, nsh);
-      h.mu = mu;
-      h.first = k == 0;
-      h.range = 0;
-      if (ZEM_NEED(i, j)) visit(&h, f, i, j, q, tol);
-      if (pi >= 0 && i != pi && j != pj) {
-        if (ZEM_NEED(pi, j)) visit(&h, f, pi, j, q, tol);
-        if (ZEM_NEED(i, pj)) visit(&h, f, i, pj, q, tol);
-      }
-      k++;
-      if (h.tri >= 0) { z->steps += k; z->hits++; *tout = h.best; return h.tri; }
-      pi = i; pj = j;
-      /* |ddX|, |ddY| <= one texel and K <= 4n steps: X, Y, mu stay small */
-      X += ddX; Y += ddY; mu += dmu;
-      q = sadd(q, dq);
-      if (mu > mex) break;
-    }
-#undef ZEM_NEED
     z->steps += k;
-    if (ends) break;
-    if (jump) { tc = tstar + 2 * z->near; pass = 0; continue; }
-    if (mex >= MU_MAX && rc.z < 0) {
+    if (d.ends) break;
+    if (d.jump) { tc = tstar + 2 * z->near; pass = 0; continue; }
+    if (d.mex >= MU_MAX && h.rz < 0) {
       /* a ray towards C that never leaves this face: past C */
-      fx tz = cdiv(pc.z, -rc.z);
+      fx tz = cdiv(h.z0, -h.rz);
       if (tz >= T_FAR - tc) break;
       tc += tz + z->near;
     } else
-      tc = seg_t(tc, pc.z, rc.z, mex + mex / 256 + 16);  /* onto the next face */
+      tc = seg_t(tc, h.z0, h.rz, d.mex + d.mex / 256 + 16);  /* onto the next face */
     if (tc >= T_FAR) break;
   }
   return -1;
