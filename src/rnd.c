@@ -410,11 +410,11 @@ static fx shadow_near(const rnd_ctx *r)
   return FX_ONE / 64;     /* 1/2048 of the canonical box: q keeps >= 2^-13 */
 }
 
-int rnd_render(rnd_ctx *r, const scn_scene *s, const rnd_opts *o,
-               char *err, int n)
+/* ** A render's state before its first pass: nothing allocated, every
+** counter 0. */
+static void start_render(rnd_ctx *r, const scn_scene *s, const rnd_opts *o,
+                         unsigned long t0)
 {
-  unsigned long t0 = plat_us(), np;
-  v3 *col = 0, *row = 0;
   int i;
   r->t_start = t0;
   r->shown = 0;
@@ -431,6 +431,76 @@ int rnd_render(rnd_ctx *r, const scn_scene *s, const rnd_opts *o,
   r->st.lights_used = 0;
   r->st.previews = r->st.us_preview = 0;
   r->pv_lap = 0;
+}
+
+/* ** The per-pixel buffers, kd/pi per material and the pixel-centre rays.
+** 0 on out of memory. */
+static int alloc_pixels(rnd_ctx *r, v3 **col, v3 **row)
+{
+  const scn_scene *s = r->s;
+  unsigned long np = (unsigned long)r->o.w * r->o.h;
+  int i;
+  r->zq = (zb_i32 *)alloc_n(np, sizeof(zb_i32));
+  r->ztri = (int *)alloc_n(np, sizeof(int));
+  r->rgb = (fx *)alloc_n(np * 3, sizeof(fx));
+  r->mat = (short *)alloc_n(np, sizeof(short));
+  r->kdpi = (fx *)alloc_n((unsigned long)s->nmats * 3 + 1, sizeof(fx));
+  if (!r->zq || !r->ztri || !r->rgb || !r->mat || !r->kdpi || !centres(r, col, row))
+    return 0;
+  for (i = 0; i < s->nmats * 3; i++) r->kdpi[i] = fx_mul(s->mats[i / 3].kd[i % 3], INV_PI);
+  return 1;
+}
+
+/* ** Light i: its shadow buffer, its light pass through the mirrors, then
+** the pixels it lights.  0 on out of memory. */
+static int pass_light(rnd_ctx *r, int i, unsigned long *t0, const v3 *col,
+                      const v3 *row)
+{
+  const scn_scene *s = r->s;
+  const rnd_opts *o = &r->o;
+  shd_cube sc;
+  int shadows = (o->effects & SCN_FX_SHADOWS) != 0, ok = 1;
+  int caustics = (o->effects & SCN_FX_CAUSTICS) && r->mesh.nrefl;
+  r->st.lights_used++;
+  if (shadows || caustics)
+    shd_init(&sc, &r->mesh, s->lights[i].pos, o->q.shadow, shadow_near(r));
+  r->st.us[RND_P_SHADOW] += lap(r, t0);
+  if (caustics)
+    ok = lp_run(s, &r->mesh, &s->lights[i], &sc, r->maps, o->q.curv,
+                o->q.lpstep);
+  r->st.us[RND_P_LIGHT] += lap(r, t0);
+  if (ok) {
+    /* the last light's pixels also take the reflected light: every
+    ** light pass is done, the maps' flux becomes irradiance */
+    int last = i == s->nlights - 1, m;
+    if (last)
+      for (m = 0; m < r->mesh.nrefl; m++)
+        if (r->maps[m].deposits) zem_finalize(&r->maps[m], &r->mesh);
+    shade_pixels(r, &s->lights[i], shadows ? &sc : 0, last, col, row);
+    light_mirrors(r, &s->lights[i], shadows ? &sc : 0);
+  }
+  if (shadows || caustics) {
+    int f;
+    for (f = 0; f < 6; f++)
+      if (sc.depth[f]) r->st.shadow_faces++; else r->st.shadow_faces_skipped++;
+    r->st.shadow_writes += sc.written;
+    if (sc.oom) ok = 0;
+    if (o->dump) dump_shadow(r, &sc, i);
+    shd_free(&sc);
+  }
+  preview(r);
+  r->st.us[RND_P_SHADE] += lap(r, t0);
+  progress(r, "light", i + 1, s->nlights);
+  return ok;
+}
+
+int rnd_render(rnd_ctx *r, const scn_scene *s, const rnd_opts *o,
+               char *err, int n)
+{
+  unsigned long t0 = plat_us();
+  v3 *col = 0, *row = 0;
+  int i;
+  start_render(r, s, o, t0);
   if (!rast_setup(&r->cam, s->from, v3_sub(s->at, s->from), s->up, s->angle,
                   o->w, o->h, s->hither)) {
     fmt_str(err, n, "cannot set up the view (field of view %F, %dx%d)",
@@ -441,15 +511,7 @@ int rnd_render(rnd_ctx *r, const scn_scene *s, const rnd_opts *o,
   r->st.tris = (unsigned long)r->mesh.ntris;
   r->st.dropped = (unsigned long)r->mesh.ndropped;
   r->st.us[RND_P_TESS] = lap(r, &t0);
-  np = (unsigned long)o->w * o->h;
-  r->zq = (zb_i32 *)alloc_n(np, sizeof(zb_i32));
-  r->ztri = (int *)alloc_n(np, sizeof(int));
-  r->rgb = (fx *)alloc_n(np * 3, sizeof(fx));
-  r->mat = (short *)alloc_n(np, sizeof(short));
-  r->kdpi = (fx *)alloc_n((unsigned long)s->nmats * 3 + 1, sizeof(fx));
-  if (!r->zq || !r->ztri || !r->rgb || !r->mat || !r->kdpi || !centres(r, &col, &row))
-    goto oom;
-  for (i = 0; i < s->nmats * 3; i++) r->kdpi[i] = fx_mul(s->mats[i / 3].kd[i % 3], INV_PI);
+  if (!alloc_pixels(r, &col, &row)) goto oom;
   pass_vis(r);
   r->st.us[RND_P_VIS] = lap(r, &t0);
   progress(r, "visibility done", 0, 0);
@@ -465,42 +527,8 @@ int rnd_render(rnd_ctx *r, const scn_scene *s, const rnd_opts *o,
   }
   r->st.us[RND_P_ZEM] += lap(r, &t0);
   progress(r, "mirror pixels traced", 0, 0);
-  for (i = 0; i < s->nlights; i++) {
-    shd_cube sc;
-    int shadows = (o->effects & SCN_FX_SHADOWS) != 0, ok = 1;
-    int caustics = (o->effects & SCN_FX_CAUSTICS) && r->mesh.nrefl;
-    r->st.lights_used++;
-    if (shadows || caustics)
-      shd_init(&sc, &r->mesh, s->lights[i].pos, o->q.shadow, shadow_near(r));
-    r->st.us[RND_P_SHADOW] += lap(r, &t0);
-    if (caustics)
-      ok = lp_run(s, &r->mesh, &s->lights[i], &sc, r->maps, o->q.curv,
-                  o->q.lpstep);
-    r->st.us[RND_P_LIGHT] += lap(r, &t0);
-    if (ok) {
-      /* the last light's pixels also take the reflected light: every
-      ** light pass is done, the maps' flux becomes irradiance */
-      int last = i == s->nlights - 1, m;
-      if (last)
-        for (m = 0; m < r->mesh.nrefl; m++)
-          if (r->maps[m].deposits) zem_finalize(&r->maps[m], &r->mesh);
-      shade_pixels(r, &s->lights[i], shadows ? &sc : 0, last, col, row);
-      light_mirrors(r, &s->lights[i], shadows ? &sc : 0);
-    }
-    if (shadows || caustics) {
-      int f;
-      for (f = 0; f < 6; f++)
-        if (sc.depth[f]) r->st.shadow_faces++; else r->st.shadow_faces_skipped++;
-      r->st.shadow_writes += sc.written;
-      if (sc.oom) ok = 0;
-      if (o->dump) dump_shadow(r, &sc, i);
-      shd_free(&sc);
-    }
-    preview(r);
-    r->st.us[RND_P_SHADE] += lap(r, &t0);
-    progress(r, "light", i + 1, s->nlights);
-    if (!ok) goto oom;
-  }
+  for (i = 0; i < s->nlights; i++)
+    if (!pass_light(r, i, &t0, col, row)) goto oom;
   shade_mirrors(r);
   preview(r);
   if (o->dump && r->maps) dump_maps(r);
