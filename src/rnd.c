@@ -451,46 +451,16 @@ static int alloc_pixels(rnd_ctx *r, v3 **col, v3 **row)
   return 1;
 }
 
-/* ** Light i: its shadow buffer, its light pass through the mirrors, then
-** the pixels it lights.  0 on out of memory. */
-static int pass_light(rnd_ctx *r, int i, unsigned long *t0, const v3 *col,
-                      const v3 *row)
+/* ** After light i: its shadow buffer's counters (and --dump), then it
+** is freed.  0 when a face of it ran out of memory. */
+static int end_light(rnd_ctx *r, shd_cube *sc, int i)
 {
-  const scn_scene *s = r->s;
-  const rnd_opts *o = &r->o;
-  shd_cube sc;
-  int shadows = (o->effects & SCN_FX_SHADOWS) != 0, ok = 1;
-  int caustics = (o->effects & SCN_FX_CAUSTICS) && r->mesh.nrefl;
-  r->st.lights_used++;
-  if (shadows || caustics)
-    shd_init(&sc, &r->mesh, s->lights[i].pos, o->q.shadow, shadow_near(r));
-  r->st.us[RND_P_SHADOW] += lap(r, t0);
-  if (caustics)
-    ok = lp_run(s, &r->mesh, &s->lights[i], &sc, r->maps, o->q.curv,
-                o->q.lpstep);
-  r->st.us[RND_P_LIGHT] += lap(r, t0);
-  if (ok) {
-    /* the last light's pixels also take the reflected light: every
-    ** light pass is done, the maps' flux becomes irradiance */
-    int last = i == s->nlights - 1, m;
-    if (last)
-      for (m = 0; m < r->mesh.nrefl; m++)
-        if (r->maps[m].deposits) zem_finalize(&r->maps[m], &r->mesh);
-    shade_pixels(r, &s->lights[i], shadows ? &sc : 0, last, col, row);
-    light_mirrors(r, &s->lights[i], shadows ? &sc : 0);
-  }
-  if (shadows || caustics) {
-    int f;
-    for (f = 0; f < 6; f++)
-      if (sc.depth[f]) r->st.shadow_faces++; else r->st.shadow_faces_skipped++;
-    r->st.shadow_writes += sc.written;
-    if (sc.oom) ok = 0;
-    if (o->dump) dump_shadow(r, &sc, i);
-    shd_free(&sc);
-  }
-  preview(r);
-  r->st.us[RND_P_SHADE] += lap(r, t0);
-  progress(r, "light", i + 1, s->nlights);
+  int f, ok = !sc->oom;
+  for (f = 0; f < 6; f++)
+    if (sc->depth[f]) r->st.shadow_faces++; else r->st.shadow_faces_skipped++;
+  r->st.shadow_writes += sc->written;
+  if (r->o.dump) dump_shadow(r, sc, i);
+  shd_free(sc);
   return ok;
 }
 
@@ -527,8 +497,34 @@ int rnd_render(rnd_ctx *r, const scn_scene *s, const rnd_opts *o,
   }
   r->st.us[RND_P_ZEM] += lap(r, &t0);
   progress(r, "mirror pixels traced", 0, 0);
-  for (i = 0; i < s->nlights; i++)
-    if (!pass_light(r, i, &t0, col, row)) goto oom;
+  for (i = 0; i < s->nlights; i++) {
+    shd_cube sc;
+    int shadows = (o->effects & SCN_FX_SHADOWS) != 0, ok = 1;
+    int caustics = (o->effects & SCN_FX_CAUSTICS) && r->mesh.nrefl;
+    r->st.lights_used++;
+    if (shadows || caustics)
+      shd_init(&sc, &r->mesh, s->lights[i].pos, o->q.shadow, shadow_near(r));
+    r->st.us[RND_P_SHADOW] += lap(r, &t0);
+    if (caustics)
+      ok = lp_run(s, &r->mesh, &s->lights[i], &sc, r->maps, o->q.curv,
+                  o->q.lpstep);
+    r->st.us[RND_P_LIGHT] += lap(r, &t0);
+    if (ok) {
+      /* the last light's pixels also take the reflected light: every
+      ** light pass is done, the maps' flux becomes irradiance */
+      int last = i == s->nlights - 1, m;
+      if (last)
+        for (m = 0; m < r->mesh.nrefl; m++)
+          if (r->maps[m].deposits) zem_finalize(&r->maps[m], &r->mesh);
+      shade_pixels(r, &s->lights[i], shadows ? &sc : 0, last, col, row);
+      light_mirrors(r, &s->lights[i], shadows ? &sc : 0);
+    }
+    if ((shadows || caustics) && !end_light(r, &sc, i)) ok = 0;
+    preview(r);
+    r->st.us[RND_P_SHADE] += lap(r, &t0);
+    progress(r, "light", i + 1, s->nlights);
+    if (!ok) goto oom;
+  }
   shade_mirrors(r);
   preview(r);
   if (o->dump && r->maps) dump_maps(r);
