@@ -410,11 +410,11 @@ static fx shadow_near(const rnd_ctx *r)
   return FX_ONE / 64;     /* 1/2048 of the canonical box: q keeps >= 2^-13 */
 }
 
-int rnd_render(rnd_ctx *r, const scn_scene *s, const rnd_opts *o,
-               char *err, int n)
+/* ** A render's state before its first pass: nothing allocated, every
+** counter 0. */
+static void start_render(rnd_ctx *r, const scn_scene *s, const rnd_opts *o,
+                         unsigned long t0)
 {
-  unsigned long t0 = plat_us(), np;
-  v3 *col = 0, *row = 0;
   int i;
   r->t_start = t0;
   r->shown = 0;
@@ -431,6 +431,46 @@ int rnd_render(rnd_ctx *r, const scn_scene *s, const rnd_opts *o,
   r->st.lights_used = 0;
   r->st.previews = r->st.us_preview = 0;
   r->pv_lap = 0;
+}
+
+/* ** The per-pixel buffers, kd/pi per material and the pixel-centre rays.
+** 0 on out of memory. */
+static int alloc_pixels(rnd_ctx *r, v3 **col, v3 **row)
+{
+  const scn_scene *s = r->s;
+  unsigned long np = (unsigned long)r->o.w * r->o.h;
+  int i;
+  r->zq = (zb_i32 *)alloc_n(np, sizeof(zb_i32));
+  r->ztri = (int *)alloc_n(np, sizeof(int));
+  r->rgb = (fx *)alloc_n(np * 3, sizeof(fx));
+  r->mat = (short *)alloc_n(np, sizeof(short));
+  r->kdpi = (fx *)alloc_n((unsigned long)s->nmats * 3 + 1, sizeof(fx));
+  if (!r->zq || !r->ztri || !r->rgb || !r->mat || !r->kdpi || !centres(r, col, row))
+    return 0;
+  for (i = 0; i < s->nmats * 3; i++) r->kdpi[i] = fx_mul(s->mats[i / 3].kd[i % 3], INV_PI);
+  return 1;
+}
+
+/* ** After light i: its shadow buffer's counters (and --dump), then it
+** is freed.  0 when a face of it ran out of memory. */
+static int end_light(rnd_ctx *r, shd_cube *sc, int i)
+{
+  int f, ok = !sc->oom;
+  for (f = 0; f < 6; f++)
+    if (sc->depth[f]) r->st.shadow_faces++; else r->st.shadow_faces_skipped++;
+  r->st.shadow_writes += sc->written;
+  if (r->o.dump) dump_shadow(r, sc, i);
+  shd_free(sc);
+  return ok;
+}
+
+int rnd_render(rnd_ctx *r, const scn_scene *s, const rnd_opts *o,
+               char *err, int n)
+{
+  unsigned long t0 = plat_us();
+  v3 *col = 0, *row = 0;
+  int i;
+  start_render(r, s, o, t0);
   if (!rast_setup(&r->cam, s->from, v3_sub(s->at, s->from), s->up, s->angle,
                   o->w, o->h, s->hither)) {
     fmt_str(err, n, "cannot set up the view (field of view %F, %dx%d)",
@@ -441,15 +481,7 @@ int rnd_render(rnd_ctx *r, const scn_scene *s, const rnd_opts *o,
   r->st.tris = (unsigned long)r->mesh.ntris;
   r->st.dropped = (unsigned long)r->mesh.ndropped;
   r->st.us[RND_P_TESS] = lap(r, &t0);
-  np = (unsigned long)o->w * o->h;
-  r->zq = (zb_i32 *)alloc_n(np, sizeof(zb_i32));
-  r->ztri = (int *)alloc_n(np, sizeof(int));
-  r->rgb = (fx *)alloc_n(np * 3, sizeof(fx));
-  r->mat = (short *)alloc_n(np, sizeof(short));
-  r->kdpi = (fx *)alloc_n((unsigned long)s->nmats * 3 + 1, sizeof(fx));
-  if (!r->zq || !r->ztri || !r->rgb || !r->mat || !r->kdpi || !centres(r, &col, &row))
-    goto oom;
-  for (i = 0; i < s->nmats * 3; i++) r->kdpi[i] = fx_mul(s->mats[i / 3].kd[i % 3], INV_PI);
+  if (!alloc_pixels(r, &col, &row)) goto oom;
   pass_vis(r);
   r->st.us[RND_P_VIS] = lap(r, &t0);
   progress(r, "visibility done", 0, 0);
@@ -487,15 +519,7 @@ int rnd_render(rnd_ctx *r, const scn_scene *s, const rnd_opts *o,
       shade_pixels(r, &s->lights[i], shadows ? &sc : 0, last, col, row);
       light_mirrors(r, &s->lights[i], shadows ? &sc : 0);
     }
-    if (shadows || caustics) {
-      int f;
-      for (f = 0; f < 6; f++)
-        if (sc.depth[f]) r->st.shadow_faces++; else r->st.shadow_faces_skipped++;
-      r->st.shadow_writes += sc.written;
-      if (sc.oom) ok = 0;
-      if (o->dump) dump_shadow(r, &sc, i);
-      shd_free(&sc);
-    }
+    if ((shadows || caustics) && !end_light(r, &sc, i)) ok = 0;
     preview(r);
     r->st.us[RND_P_SHADE] += lap(r, &t0);
     progress(r, "light", i + 1, s->nlights);
