@@ -16,62 +16,27 @@ void fx_clear(void)
   fx_overflows = 0;
 }
 
-#if !FX_INLINE
-/* ** Two's complement reinterpretation of an unsigned 32-bit value. */
-zb_i32 fx_s32(zb_u32 u)
-{
-  u &= U32_ALL;
-  if (u <= (zb_u32)ZB_I32_MAX) return (zb_i32)u;
-  return -(zb_i32)(~u & U32_ALL) - 1;
-}
-#endif
-
 fx fx_sat(int neg)
 {
   fx_overflows++;
   return neg ? ZB_I32_MIN : ZB_I32_MAX;
 }
 
-#define FX_ASM FX_INLINE      /* MUL and DIV inside fx.c on the same builds */
-
-/* ** Unsigned 32x32 -> 64 product.  Portable: four 16x16 partial products;
-** with ZB_USE_ASM on x86 GCC: one MUL (bit-identical, test/test_fix). */
-static void umul64(zb_u32 a, zb_u32 b, zb_u32 *hi, zb_u32 *lo)
-{
-#if FX_ASM
-  zb_u32 h, l;
-  __asm__("mull %3" : "=a"(l), "=d"(h) : "a"(a), "rm"(b) : "cc");
-  *hi = h;
-  *lo = l;
-#else
-  zb_u32 a0 = a & 0xFFFFU, a1 = (a >> 16) & 0xFFFFU;
-  zb_u32 b0 = b & 0xFFFFU, b1 = (b >> 16) & 0xFFFFU;
-  zb_u32 p00 = a0 * b0, p01 = a0 * b1, p10 = a1 * b0, p11 = a1 * b1;
-  zb_u32 mid = (p01 + p10) & U32_ALL;
-  zb_u32 midc = mid < p01 ? 1 : 0;              /* carry out of mid */
-  zb_u32 l = (p00 + (mid << 16)) & U32_ALL;
-  zb_u32 c = l < p00 ? 1 : 0;
-  *lo = l;
-  *hi = (p11 + (mid >> 16) + (midc << 16) + c) & U32_ALL;
-#endif
-}
-
-#if !FX_INLINE
 static void neg64(zb_u32 *hi, zb_u32 *lo)
 {
   *lo = (~*lo + 1) & U32_ALL;
   *hi = (~*hi + (*lo == 0 ? 1 : 0)) & U32_ALL;
 }
 
-void fx_mul64(zb_i32 a, zb_i32 b, zb_u32 *hi, zb_u32 *lo)
+/* ** hi:lo = |a b| (at most 2^62) */
+static void umul64(zb_i32 a, zb_i32 b, zb_u32 *hi, zb_u32 *lo)
 {
-  umul64(FX_MAG(a), FX_MAG(b), hi, lo);
-  if ((a < 0) != (b < 0)) neg64(hi, lo);
+  fx_mul64(a, b, hi, lo);
+  if (*hi & U32_TOP) neg64(hi, lo);
 }
-#endif
 
 /* ** floor(P / 2^s) of the signed 64-bit P = hi:lo, saturated to 32 bits. */
-static zb_i32 shr64(zb_u32 hi, zb_u32 lo, int s)
+zb_i32 fx_shr64(zb_u32 hi, zb_u32 lo, int s)
 {
   int neg = (hi & U32_TOP) != 0;
   zb_u32 fill = neg ? U32_ALL : 0;
@@ -89,32 +54,11 @@ static zb_i32 shr64(zb_u32 hi, zb_u32 lo, int s)
   return fx_s32(rlo);
 }
 
-#if !FX_INLINE
-fx fx_mul(fx a, fx b)
-{
-  zb_u32 hi, lo;
-  fx_mul64(a, b, &hi, &lo);
-  return shr64(hi, lo, FX_SHIFT);
-}
-#endif
-
-zb_i32 fx_mulshift_exact(zb_i32 a, zb_i32 b, int s)
-{
-  zb_u32 hi, lo;
-  fx_mul64(a, b, &hi, &lo);
-  return shr64(hi, lo, s);
-}
-
-#if !FX_INLINE
-zb_i32 fx_mulshift(zb_i32 a, zb_i32 b, int s)
-{
-  return fx_mulshift_exact(a, b, s);
-}
-#endif
-
 /* ** Magnitude quotient of hi:lo by d (unsigned, d != 0); 0 when it does not
-** fit 32 bits (*ok cleared).  Shift-subtract over the low word; the
-** remainder stays below d <= 2^31 so r << 1 never wraps. */
+** fit 32 bits (*ok cleared).  DIV on FX_ASM builds (measured: the C costs
+** 6% to 26% more i386 instructions, through fx_isqrt64); the C shifts and
+** subtracts over the low word, the remainder below d <= 2^31 so r << 1
+** never wraps. */
 static zb_u32 udiv64(zb_u32 hi, zb_u32 lo, zb_u32 d, int *ok)
 {
   zb_u32 r = hi, q = 0;
@@ -159,16 +103,8 @@ fx fx_div_exact(fx a, fx b)
   if (ub <= 0xFFFFU) {
     q |= (r << 16) / ub;                 /* r < ub <= 0xFFFF: no wrap */
   } else {
-#if FX_ASM
     int ok = 1;                          /* (r:0000) / ub, r < ub: fits */
     q |= udiv64(r >> 16, (r << 16) & U32_ALL, ub, &ok);
-#else
-    int i;
-    for (i = 0; i < 16; i++) {           /* r < ub <= 2^31: 2r < 2^32 */
-      r <<= 1;
-      if (r >= ub) { r -= ub; q |= (zb_u32)1 << (15 - i); }
-    }
-#endif
   }
   return signq(q, neg);
 }
@@ -178,7 +114,7 @@ zb_i32 fx_muldiv_exact(zb_i32 a, zb_i32 b, zb_i32 c)
   zb_u32 hi, lo, q;
   int ok = 1, neg = ((a < 0) != (b < 0)) != (c < 0);
   if (c == 0) return fx_sat(neg);
-  umul64(FX_MAG(a), FX_MAG(b), &hi, &lo);
+  umul64(a, b, &hi, &lo);
   if (a == 0 || b == 0) return 0;
   q = udiv64(hi, lo, FX_MAG(c), &ok);
   if (!ok) return fx_sat(neg);
@@ -186,14 +122,6 @@ zb_i32 fx_muldiv_exact(zb_i32 a, zb_i32 b, zb_i32 c)
 }
 
 #include "fx_sqrt.h"
-
-#if !FX_INLINE
-int fx_bitlen(zb_u32 u)
-{
-  if (u >> 16) return u >> 24 ? 24 + fx_bitlen8[u >> 24] : 16 + fx_bitlen8[u >> 16];
-  return u >> 8 ? 8 + fx_bitlen8[u >> 8] : fx_bitlen8[u];
-}
-#endif
 
 /* ** Start of Newton's method: an x >= sqrt(v) 2^e (v >= 1, e = 0 or 8),
 ** above it by at most 0.055% plus the rounding up to an integer (none for
@@ -243,29 +171,47 @@ zb_u32 fx_isqrt64(zb_u32 hi, zb_u32 lo)
   return x;
 }
 
-/* ** floor((a0 b0 + a1 b1 + a2 b2) / 2^16), exact (a 96-bit sum of the
-** three 64-bit products), saturated. */
+void fx_acc_zero(fx_acc *s)
+{
+  s->top = 0;
+  s->hi = s->lo = 0;
+}
+
+/* ** s += a*b (neg = 0) or s -= a*b (neg != 0).  |a*b| <= 2^62, so the
+** negated product still fits 64-bit two's complement. */
+void fx_acc_mul(fx_acc *s, zb_i32 a, zb_i32 b, int neg)
+{
+  zb_u32 hi, lo, l;
+  fx_mul64(a, b, &hi, &lo);
+  if (neg) neg64(&hi, &lo);
+  if (hi & U32_TOP) s->top--;                /* sign extension */
+  l = (s->lo + lo) & U32_ALL;
+  hi = (hi + (l < lo ? 1 : 0)) & U32_ALL;    /* carry into bit 32 */
+  if (hi == 0 && l < lo) s->top++;           /* hi wrapped: 0xFFFFFFFF + 1 */
+  s->lo = l;
+  l = (s->hi + hi) & U32_ALL;
+  if (l < hi) s->top++;                      /* carry into bit 64 */
+  s->hi = l;
+}
+
+/* ** floor(s / 2^16) saturated to 32 bits: fits iff the value is in
+** [-2^47, 2^47); the result is then bits 16..47, read as two's complement. */
+fx fx_acc_fx(const fx_acc *s)
+{
+  if (s->top == 0 ? s->hi >= 0x8000UL
+                  : s->top != -1 || s->hi < (zb_u32)0xFFFF8000UL)
+    return fx_sat(s->top < 0);
+  return fx_s32(((s->lo >> 16) | (s->hi << 16)) & U32_ALL);
+}
+
 fx fx_dot3_exact(fx a0, fx b0, fx a1, fx b1, fx a2, fx b2)
 {
-  zb_u32 H = 0, L = 0, h, l;
-  int top = 0, i;
-  zb_i32 A[3], B[3];
-  A[0] = a0; A[1] = a1; A[2] = a2; B[0] = b0; B[1] = b1; B[2] = b2;
-  for (i = 0; i < 3; i++) {
-    zb_u32 c, nh;
-    fx_mul64(A[i], B[i], &h, &l);      /* one IMUL where fx.h inlines it */
-    L = (L + l) & U32_ALL;
-    c = L < l ? 1U : 0U;
-    nh = (H + h) & U32_ALL;
-    top += (nh < h ? 1 : 0) - ((h & U32_TOP) ? 1 : 0);
-    H = (nh + c) & U32_ALL;
-    if (c && H == 0) top++;
-  }
-  /* value = top*2^64 + H*2^32 + L; floor / 2^16 fits iff top:H is the
-  ** sign extension of bit 47 */
-  if (top == 0 ? H >= 0x8000U : (top != -1 || H < (zb_u32)0xFFFF8000UL))
-    return fx_sat(top < 0);
-  return fx_s32(((H << 16) | (L >> 16)) & U32_ALL);
+  fx_acc s;
+  fx_acc_zero(&s);
+  fx_acc_mul(&s, a0, b0, 0);
+  fx_acc_mul(&s, a1, b1, 0);
+  fx_acc_mul(&s, a2, b2, 0);
+  return fx_acc_fx(&s);
 }
 
 zb_i32 fx_proj(zb_i32 a, zb_i32 b, zb_i32 c)
@@ -273,7 +219,7 @@ zb_i32 fx_proj(zb_i32 a, zb_i32 b, zb_i32 c)
   zb_u32 hi, lo, q;
   int ok = 1, neg = ((a < 0) != (b < 0)) != (c < 0);
   if (c == 0) return neg ? -(zb_i32)0x40000000L : (zb_i32)0x40000000L;
-  umul64(FX_MAG(a), FX_MAG(b), &hi, &lo);
+  umul64(a, b, &hi, &lo);
   lo = ((lo >> 12) | (hi << 20)) & U32_ALL;       /* (a b) >> 12, exact */
   hi >>= 12;
   q = udiv64(hi, lo, FX_MAG(c), &ok);
@@ -281,53 +227,10 @@ zb_i32 fx_proj(zb_i32 a, zb_i32 b, zb_i32 c)
   return neg ? -(zb_i32)q : (zb_i32)q;
 }
 
-#if !FX_INLINE
-fx fx_div(fx a, fx b)
-{
-  return fx_div_exact(a, b);
-}
-
-zb_i32 fx_muldiv(zb_i32 a, zb_i32 b, zb_i32 c)
-{
-  return fx_muldiv_exact(a, b, c);
-}
-#endif
-
-#if !FX_INLINE
-fx fx_dot3(fx a0, fx b0, fx a1, fx b1, fx a2, fx b2)
-{
-  return fx_dot3_exact(a0, b0, a1, b1, a2, b2);
-}
-#endif
-
 fx fx_recip(fx a)
 {
   return fx_div(FX_ONE, a);
 }
-
-#if !FX_INLINE
-fx fx_add(fx a, fx b)
-{
-  zb_u32 s = ((zb_u32)a + (zb_u32)b) & U32_ALL;
-  zb_i32 r = fx_s32(s);
-  if ((a < 0) == (b < 0) && (r < 0) != (a < 0)) return fx_sat(a < 0);
-  return r;
-}
-
-fx fx_sub(fx a, fx b)
-{
-  zb_u32 s = ((zb_u32)a - (zb_u32)b) & U32_ALL;
-  zb_i32 r = fx_s32(s);
-  if ((a < 0) != (b < 0) && (r < 0) != (a < 0)) return fx_sat(a < 0);
-  return r;
-}
-
-fx fx_abs(fx a)
-{
-  if (a == FX_MIN) return fx_sat(0);
-  return a < 0 ? -a : a;
-}
-#endif
 
 zb_i32 fx_sar(zb_i32 a, int s)
 {
@@ -346,58 +249,32 @@ zb_i32 fx_floordiv(zb_i32 a, zb_i32 b)
   return signq(q, neg);
 }
 
-#if !FX_INLINE
-zb_i32 fx_floor(fx a)
-{
-  return fx_sar(a, FX_SHIFT);
-}
-#endif
-
 zb_i32 fx_round(fx a)
 {
   if (a > FX_MAX - FX_HALF) return 32768L;
   return fx_sar(a + FX_HALF, FX_SHIFT);
 }
 
-/* ** floor(sqrt(a * 2^16)) of the 48-bit value a:0000.  Portable: digit by
-** digit, two bits a step (the remainder stays below 2^26); with the x86
-** DIV: Newton from above.  Both give the exact floor. */
+/* ** floor(sqrt(a * 2^16)) of the 48-bit value N = a:0000: Newton from
+** above, x0 >= sqrt(N) (isqrt_start); the iterates fall monotonically to
+** the floor.  N / x < 2^32 since x >= sqrt(N). */
 fx fx_sqrt(fx a)
 {
-  zb_u32 hi, lo;
+  zb_u32 hi, lo, x, y;
+  int ok = 1;
   if (a <= 0) {
     if (a < 0) fx_overflows++;
     return 0;
   }
   hi = ((zb_u32)a >> 16) & 0xFFFFU;
   lo = ((zb_u32)a << 16) & U32_ALL;
-#if FX_ASM
-  {
-    /* Newton from above: x0 >= sqrt(N) (isqrt_start); the iterates fall
-    ** monotonically to floor(sqrt(N)).  N/x < 2^32 since x >= sqrt(N). */
-    zb_u32 x = isqrt_start((zb_u32)a, 8), y;       /* sqrt(N) = 2^8 sqrt(a) */
-    int ok = 1;
-    for (;;) {
-      y = (x + udiv64(hi, lo, x, &ok)) >> 1;
-      if (y >= x) break;
-      x = y;
-    }
-    return (fx)x;
+  x = isqrt_start((zb_u32)a, 8);                  /* sqrt(N) = 2^8 sqrt(a) */
+  for (;;) {
+    y = (x + udiv64(hi, lo, x, &ok)) >> 1;
+    if (y >= x) break;
+    x = y;
   }
-#else
-  {
-    zb_u32 res = 0, rem = 0, trial;
-    int k;
-    for (k = 23; k >= 0; k--) {
-      zb_u32 two = 2 * k >= 32 ? (hi >> (2 * k - 32)) & 3U : (lo >> (2 * k)) & 3U;
-      rem = (rem << 2) | two;
-      trial = (res << 2) | 1U;
-      res <<= 1;
-      if (rem >= trial) { rem -= trial; res |= 1U; }
-    }
-    return (fx)res;
-  }
-#endif
+  return (fx)x;
 }
 
 #include "fx_sin.h"

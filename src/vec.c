@@ -1,7 +1,7 @@
 /*
 ** vec.c -- 3-vectors of 16.16 fx (vec.h).  Checked: every result that does
 ** not fit saturates and counts in fx_overflows.  Sums of products (dot,
-** cross, lerp) are formed exactly in a 66-bit accumulator from fx_mul64 and
+** cross, lerp, squared lengths) are formed exactly in fx.h's accumulator and
 ** rounded once (floor), so v3_dot(a, b) is floor(sum a_i*b_i / 2^16).
 */
 #include "vec.h"
@@ -9,108 +9,15 @@
 #define U32_ALL ((zb_u32)0xFFFFFFFFUL)
 #define U32_TOP ((zb_u32)0x80000000UL)
 
-/* Exact sum of a few 64-bit products: value = top * 2^64 + hi * 2^32 + lo,
-** hi and lo unsigned.  Three products of magnitude <= 2^62 need 65 bits;
-** top (-3..3) holds the bits above 64. */
-typedef struct v3_acc {
-  int top;            /* bits 64 and up, signed */
-  zb_u32 hi, lo;      /* bits 32..63 and 0..31 */
-} v3_acc;
-
-/* ** acc += a*b (neg = 0) or acc -= a*b (neg != 0).  |a*b| <= 2^62, so the
-** negated product still fits 64-bit two's complement. */
-static void acc_mul(v3_acc *s, zb_i32 a, zb_i32 b, int neg)
-{
-  zb_u32 hi, lo, l;
-  fx_mul64(a, b, &hi, &lo);
-  if (neg) {
-    lo = (~lo + 1) & U32_ALL;
-    hi = (~hi + (lo == 0 ? 1 : 0)) & U32_ALL;
-  }
-  if (hi & U32_TOP) s->top--;                /* sign extension */
-  l = (s->lo + lo) & U32_ALL;
-  hi = (hi + (l < lo ? 1 : 0)) & U32_ALL;    /* carry into bit 32 */
-  if (hi == 0 && l < lo) {                   /* hi wrapped: 0xFFFFFFFF + 1 */
-    s->top++;
-  }
-  s->lo = l;
-  l = (s->hi + hi) & U32_ALL;
-  if (l < hi) s->top++;                      /* carry into bit 64 */
-  s->hi = l;
-}
-
-/* ** floor(acc / 2^16) saturated to 32 bits: fits iff the value is in
-** [-2^47, 2^47); the result is then bits 16..47, read as two's complement. */
-static fx acc_fx(const v3_acc *s)
-{
-  if (s->top == 0 ? s->hi >= 0x8000UL
-                  : s->top != -1 || s->hi < (zb_u32)0xFFFF8000UL) {
-    fx_overflows++;
-    return s->top < 0 ? FX_MIN : FX_MAX;
-  }
-  return fx_s32(((s->lo >> 16) | (s->hi << 16)) & U32_ALL);
-}
-
-static void acc_zero(v3_acc *s)
-{
-  s->top = 0;
-  s->hi = s->lo = 0;
-}
-
-#if !FX_INLINE
-v3 v3_make(fx x, fx y, fx z)
-{
-  v3 r;
-  r.x = x; r.y = y; r.z = z;
-#ifdef __TINYC__
-  r.pad_ = 0;
-#endif
-  return r;
-}
-
-v3 v3_add(v3 a, v3 b)
-{
-  return v3_make(fx_add(a.x, b.x), fx_add(a.y, b.y), fx_add(a.z, b.z));
-}
-
-v3 v3_sub(v3 a, v3 b)
-{
-  return v3_make(fx_sub(a.x, b.x), fx_sub(a.y, b.y), fx_sub(a.z, b.z));
-}
-
-v3 v3_scale(v3 a, fx s)
-{
-  return v3_make(fx_mul(a.x, s), fx_mul(a.y, s), fx_mul(a.z, s));
-}
-
-v3 v3_neg(v3 a)
-{
-  return v3_make(fx_sub(0, a.x), fx_sub(0, a.y), fx_sub(0, a.z));
-}
-
-/* ** floor((ax*bx + ay*by + az*bz) / 2^16), the sum formed exactly. */
-fx v3_dot(v3 a, v3 b)
-{
-  return fx_dot3(a.x, b.x, a.y, b.y, a.z, b.z);
-}
-#endif
-
 /* ** One cross-product component: floor((p*q - r*t) / 2^16), exact. */
 static fx cross1(fx p, fx q, fx r, fx t)
 {
-  v3_acc s;
-  acc_zero(&s);
-  acc_mul(&s, p, q, 0);
-  acc_mul(&s, r, t, 1);
-  return acc_fx(&s);
+  fx_acc s;
+  fx_acc_zero(&s);
+  fx_acc_mul(&s, p, q, 0);
+  fx_acc_mul(&s, r, t, 1);
+  return fx_acc_fx(&s);
 }
-
-#if !FX_INLINE
-v3 v3_cross(v3 a, v3 b)
-{
-  return v3_cross_exact(a, b);
-}
-#endif
 
 v3 v3_cross_exact(v3 a, v3 b)
 {
@@ -124,12 +31,12 @@ v3 v3_cross_exact(v3 a, v3 b)
 ** overflow even when b - a would not fit. */
 static fx lerp1(fx a, fx b, fx t)
 {
-  v3_acc s;
-  acc_zero(&s);
-  acc_mul(&s, a, FX_ONE, 0);
-  acc_mul(&s, b, t, 0);
-  acc_mul(&s, a, t, 1);
-  return acc_fx(&s);
+  fx_acc s;
+  fx_acc_zero(&s);
+  fx_acc_mul(&s, a, FX_ONE, 0);
+  fx_acc_mul(&s, b, t, 0);
+  fx_acc_mul(&s, a, t, 1);
+  return fx_acc_fx(&s);
 }
 
 v3 v3_lerp(v3 a, v3 b, fx t)
@@ -157,6 +64,18 @@ fx v3_maxabs(v3 a)
   return (fx)m;
 }
 
+/* ** hi:lo = the exact sum of the squares of a's components (< 3 2^62). */
+static void sumsq(v3 a, zb_u32 *hi, zb_u32 *lo)
+{
+  fx_acc s;
+  fx_acc_zero(&s);
+  fx_acc_mul(&s, a.x, a.x, 0);
+  fx_acc_mul(&s, a.y, a.y, 0);
+  fx_acc_mul(&s, a.z, a.z, 0);
+  *hi = s.hi;                                /* top is 0 */
+  *lo = s.lo;
+}
+
 /* ** Length from the exact 64-bit sum of squares S (raw units), so no square
 ** can overflow: S is scaled down by the least power of four 4^k that brings
 ** it below 2^31, then fx_sqrt(S / 4^k) = sqrt(S / 4^k * 2^16) and the
@@ -166,14 +85,9 @@ fx v3_maxabs(v3 a)
 ** |a| >= 32768 saturates. */
 static fx len_raw(v3 a)
 {
-  v3_acc s;
   zb_u32 hi, lo, r;
   int k = 0;
-  acc_zero(&s);
-  acc_mul(&s, a.x, a.x, 0);
-  acc_mul(&s, a.y, a.y, 0);
-  acc_mul(&s, a.z, a.z, 0);
-  hi = s.hi; lo = s.lo;                      /* top is 0: S < 3 * 2^62 */
+  sumsq(a, &hi, &lo);                        /* S < 3 * 2^62 */
   if (hi >= 0x40000000UL) {                  /* S >= 2^62: |a| >= 32768 */
     fx_overflows++;
     return FX_MAX;
@@ -205,7 +119,7 @@ v3 v3_unit(v3 a)
     ** squares S is below 2^60 and its root, the length in the scaled
     ** units, lies in [2^28, 2^30), so each quotient is exact to a unit */
     int sh = 0;
-    zb_u32 hi, lo, ph, pl, c, len;
+    zb_u32 hi, lo, len;
     v3 b;
     sh = 29 - fx_bitlen(m);     /* m 2^sh in [2^28, 2^29) */
     if (sh >= 0)
@@ -213,11 +127,7 @@ v3 v3_unit(v3 a)
                   fx_s32(((zb_u32)a.z << sh) & U32_ALL));
     else
       b = v3_make(fx_sar(a.x, -sh), fx_sar(a.y, -sh), fx_sar(a.z, -sh));
-    fx_mul64(b.x, b.x, &hi, &lo);
-    fx_mul64(b.y, b.y, &ph, &pl);
-    lo = (lo + pl) & U32_ALL; c = lo < pl ? 1U : 0U; hi = (hi + ph + c) & U32_ALL;
-    fx_mul64(b.z, b.z, &ph, &pl);
-    lo = (lo + pl) & U32_ALL; c = lo < pl ? 1U : 0U; hi = (hi + ph + c) & U32_ALL;
+    sumsq(b, &hi, &lo);
     len = fx_isqrt64(hi, lo);
     return v3_make(fx_muldiv(b.x, FX_ONE, (zb_i32)len),
                    fx_muldiv(b.y, FX_ONE, (zb_i32)len),
