@@ -2,8 +2,15 @@
 ** fx.h -- fixed-point arithmetic, the number core of zbem (fx_* in fx.c).
 **
 ** Formats (every integer that is not plain is one of these):
-**   fx     16.16  signed, range [-32768, 32768 - 2^-16], step 2^-16.
-**   fx30    2.30  signed, range [-2, 2), for unit-vector products.
+**   fx     16.16  signed, range [-32768, 32768 - 2^-16], step 2^-16:
+**                 positions, normals, colours, irradiance, flux.
+**   q       2.30  zb_i32, reciprocal depth near/z of depth buffers and maps,
+**                 FX_Q_ONE at the near plane (fx_qinv below).
+**   L       6.26  zb_i32, n . dir, the screen-linear numerator of 1/z of a
+**                 plane (rast.h).
+**   28.4          zb_i32, screen coordinates snapped to 1/16 pixel (rast.h).
+**   code  16 bit  shadow-buffer depth: q as a float, 5-bit exponent and
+**                 11-bit mantissa (shd.h).
 ** Rules: fx_mul is exactly floor(a*b / 2^16) of the full 64-bit product
 ** (what IMUL then SHRD 16 give on a 386); fx_div is trunc(a*2^16 / b)
 ** (what IDIV gives).  Results that do not fit saturate to FX_MAX/FX_MIN
@@ -38,6 +45,7 @@ fx fx_div_exact(fx a, fx b);    /* fx_div, fx_muldiv and fx_dot3 below for */
 zb_i32 fx_muldiv_exact(zb_i32 a, zb_i32 b, zb_i32 c);   /* any operands */
 fx fx_sqrt(fx a);               /* floor(sqrt(a)) in 16.16; a<0: 0 + flag */
 fx fx_recip(fx a);              /* fx_div(FX_ONE, a)                       */
+fx fx_powi(fx c, long e);       /* c^e, c in [0,1], e >= 0, by squaring    */
 /* trunc(a*b / (c 2^12)), clamped to +-2^30 without counting: projected
 ** 28.4 screen offsets of points far outside the view. */
 zb_i32 fx_proj(zb_i32 a, zb_i32 b, zb_i32 c);
@@ -263,6 +271,16 @@ FX_INL int fx_bitlen(zb_u32 u)  /* bit length of u, 0 for 0 */
   if (u >> 16) return u >> 24 ? 24 + fx_bitlen8[u >> 24] : 16 + fx_bitlen8[u >> 16];
   return u >> 8 ? 8 + fx_bitlen8[u >> 8] : fx_bitlen8[u];
 #endif
+}
+
+/* q, the 2.30 reciprocal depth: near/z, 1 (FX_Q_ONE) at the near plane.
+** fx_qinv(near, x) = trunc(near 2^30 / x) is q of a depth x, and also the
+** depth of a q x: the map is its own inverse.  x = 0 saturates. */
+#define FX_Q_SHIFT 30
+#define FX_Q_ONE ((zb_i32)1 << FX_Q_SHIFT)
+FX_INL zb_i32 fx_qinv(fx near, zb_i32 x)
+{
+  return fx_muldiv(near, FX_Q_ONE, x);
 }
 
 FX_INL zb_i32 fx_floor(fx a)    /* floor(a) as an integer */

@@ -32,6 +32,11 @@
 /* Primitives whose "holds light" bit a map keeps (lookups of the others
 ** find nothing to add and return at once). */
 #define ZEM_PRIM_LIT 2048
+/* The map keeps depth bounds and "holds light" per block of ZEM_BLK x
+** ZEM_BLK texels (bmax); a face of n texels is ZEM_NBLK(n) blocks wide. */
+#define ZEM_BLK_LOG2 3
+#define ZEM_BLK (1 << ZEM_BLK_LOG2)
+#define ZEM_NBLK(n) (((n) + ZEM_BLK - 1) >> ZEM_BLK_LOG2)
 
 typedef struct zem_entry {
   zb_i32 q;                /* 2.30 reciprocal depth                    */

@@ -106,6 +106,69 @@ static int fxdigits(char *out, unsigned long m, int nd)
   return len;
 }
 
+/* ** Flags, width, precision and 'l' of a conversion, f just after its
+** '%'.  A '*' width or precision is only noted (*wstar, *pstar; the
+** caller takes them from the arguments, in that order).  Returns f at the
+** conversion letter. */
+static const char *spec_parse(const char *f, fmt_spec *sp, int *wstar, int *pstar,
+                              int *lng)
+{
+  sp->left = sp->zero = sp->width = 0;
+  sp->prec = -1;
+  *wstar = *pstar = *lng = 0;
+  for (;; f++) {
+    if (*f == '-') sp->left = 1;
+    else if (*f == '0') sp->zero = 1;
+    else break;
+  }
+  if (*f == '*') { *wstar = 1; f++; }
+  else while (*f >= '0' && *f <= '9') {
+    if (sp->width < 10000) sp->width = sp->width * 10 + (*f - '0');
+    f++;
+  }
+  if (*f == '.') {
+    f++;
+    sp->prec = 0;
+    if (*f == '*') { *pstar = 1; f++; }
+    else while (*f >= '0' && *f <= '9') {
+      if (sp->prec < 10000) sp->prec = sp->prec * 10 + (*f - '0');
+      f++;
+    }
+  }
+  if (*f == 'l') { *lng = 1; f++; }
+  return f;
+}
+
+static void conv_s(fmt_sink *k, fmt_spec *sp, const char *s)
+{
+  int sl = 0;
+  if (s == 0) s = "(null)";
+  while (s[sl] != '\0' && (sp->prec < 0 || sl < sp->prec)) sl++;
+  sp->zero = 0;
+  field(k, sp, "", s, sl);
+}
+
+/* ** %d (neg: v is minus the magnitude m), %u, %x and %X (upper), at least
+** ipr digits. */
+static void conv_int(fmt_sink *k, fmt_spec *sp, int neg, unsigned long m,
+                     unsigned base, int upper, int ipr)
+{
+  char tmp[32];
+  char *end = tmp + sizeof tmp, *p;
+  if (sp->prec >= 0) sp->zero = 0;
+  p = udigits(end, m, base, upper, ipr);
+  field(k, sp, neg ? "-" : "", p, (int)(end - p));
+}
+
+static void conv_fx(fmt_sink *k, const fmt_spec *sp, fx v)
+{
+  char tmp[32];
+  unsigned long m = v < 0 ? 0UL - (unsigned long)v : (unsigned long)v;
+  int nd = sp->prec < 0 ? 4 : sp->prec > FMT_MAXFRAC ? FMT_MAXFRAC : sp->prec;
+  int len = fxdigits(tmp, m & 0xFFFFFFFFUL, nd);
+  field(k, sp, v < 0 ? "-" : "", tmp, len);
+}
+
 /* ** Formats f with the arguments ap into buf (n bytes, always NUL-ended
 ** when n > 0).  Returns the untruncated length. */
 int fmt_vstr(char *buf, int n, const char *f, va_list ap)
@@ -116,83 +179,43 @@ int fmt_vstr(char *buf, int n, const char *f, va_list ap)
   k.len = 0;
   while (*f != '\0') {
     fmt_spec sp;
-    int lng = 0, ipr;
-    char tmp[32];
-    char *end = tmp + sizeof tmp, *p;
+    int lng, ipr, wstar, pstar;
+    char c;
     const char *start = f;
     if (*f != '%') { put(&k, *f++); continue; }
-    f++;
-    sp.left = sp.zero = sp.width = 0;
-    sp.prec = -1;
-    for (;; f++) {
-      if (*f == '-') sp.left = 1;
-      else if (*f == '0') sp.zero = 1;
-      else break;
-    }
-    if (*f == '*') {
+    f = spec_parse(f + 1, &sp, &wstar, &pstar, &lng);
+    if (wstar) {
       sp.width = va_arg(ap, int);
       if (sp.width < 0) {
         sp.left = 1;
         sp.width = sp.width < -10000 ? 10000 : -sp.width;
       }
-      f++;
-    } else {
-      while (*f >= '0' && *f <= '9') {
-        if (sp.width < 10000) sp.width = sp.width * 10 + (*f - '0');
-        f++;
-      }
     }
-    if (*f == '.') {
-      f++;
-      sp.prec = 0;
-      if (*f == '*') { sp.prec = va_arg(ap, int); f++; }
-      else while (*f >= '0' && *f <= '9') {
-        if (sp.prec < 10000) sp.prec = sp.prec * 10 + (*f - '0');
-        f++;
-      }
-    }
-    if (*f == 'l') { lng = 1; f++; }
+    if (pstar) sp.prec = va_arg(ap, int);
     ipr = sp.prec < 0 ? 1 : sp.prec > FMT_MAXPREC ? FMT_MAXPREC : sp.prec;
     switch (*f) {
-    case 's': {
-      const char *s = va_arg(ap, const char *);
-      int sl = 0;
-      if (s == 0) s = "(null)";
-      while (s[sl] != '\0' && (sp.prec < 0 || sl < sp.prec)) sl++;
-      sp.zero = 0;
-      field(&k, &sp, "", s, sl);
+    case 's':
+      conv_s(&k, &sp, va_arg(ap, const char *));
       break;
-    }
     case 'c':
-      tmp[0] = (char)va_arg(ap, int);
+      c = (char)va_arg(ap, int);
       sp.zero = 0;
-      field(&k, &sp, "", tmp, 1);
+      field(&k, &sp, "", &c, 1);
       break;
     case 'd': case 'i': {
       long v = lng ? va_arg(ap, long) : (long)va_arg(ap, int);
-      unsigned long m = v < 0 ? 0UL - (unsigned long)v : (unsigned long)v;
-      if (sp.prec >= 0) sp.zero = 0;
-      p = udigits(end, m, 10, 0, ipr);
-      field(&k, &sp, v < 0 ? "-" : "", p, (int)(end - p));
+      conv_int(&k, &sp, v < 0, v < 0 ? 0UL - (unsigned long)v : (unsigned long)v, 10U, 0,
+               ipr);
       break;
     }
-    case 'u': case 'x': case 'X': {
-      unsigned long v = lng ? va_arg(ap, unsigned long)
-                            : (unsigned long)va_arg(ap, unsigned int);
-      if (sp.prec >= 0) sp.zero = 0;
-      p = udigits(end, v, *f == 'u' ? 10U : 16U, *f == 'X',
-                  ipr);
-      field(&k, &sp, "", p, (int)(end - p));
+    case 'u': case 'x': case 'X':
+      conv_int(&k, &sp, 0, lng ? va_arg(ap, unsigned long)
+                               : (unsigned long)va_arg(ap, unsigned int),
+               *f == 'u' ? 10U : 16U, *f == 'X', ipr);
       break;
-    }
-    case 'F': case 'f': {
-      fx v = va_arg(ap, fx);
-      unsigned long m = v < 0 ? 0UL - (unsigned long)v : (unsigned long)v;
-      int nd = sp.prec < 0 ? 4 : sp.prec > FMT_MAXFRAC ? FMT_MAXFRAC : sp.prec;
-      int len = fxdigits(tmp, m & 0xFFFFFFFFUL, nd);
-      field(&k, &sp, v < 0 ? "-" : "", tmp, len);
+    case 'F': case 'f':
+      conv_fx(&k, &sp, va_arg(ap, fx));
       break;
-    }
     case '%':
       put(&k, '%');
       break;

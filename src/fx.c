@@ -227,6 +227,19 @@ zb_i32 fx_proj(zb_i32 a, zb_i32 b, zb_i32 c)
   return neg ? -(zb_i32)q : (zb_i32)q;
 }
 
+/* ** c^e for c in [0,1] and an integer exponent, by squaring (specular
+** highlights). */
+fx fx_powi(fx c, long e)
+{
+  fx r = FX_ONE;
+  while (e > 0 && r > 0) {
+    if (e & 1) r = fx_mul(r, c);
+    c = fx_mul(c, c);
+    e >>= 1;
+  }
+  return r;
+}
+
 fx fx_recip(fx a)
 {
   return fx_div(FX_ONE, a);

@@ -265,7 +265,7 @@ static int hidden(lp_ctx *c, const zem_map *z, int f)
   if (j1 >= sc->n) j1 = sc->n - 1;
   if (!shd_face(sc, f)) { c->oom = 1; return 1; }
   /* nearer than the sphere's nearest point, with the depth-test bias */
-  qlim = fx_muldiv(sc->near, (zb_i32)1 << 30, zn);
+  qlim = fx_qinv(sc->near, zn);
   qlim = qlim + fx_mulshift(qlim, c->rel, 30);
   for (j = j0; j <= j1; j++)
     for (i = i0; i <= i1; i++)

@@ -283,10 +283,15 @@ static pal_conv *conv_make(const pal_input *in, int s)
   return cv;
 }
 
-/* ** Linear luminance (Rec. 709 weights summing to 65536) of [0,1] values. */
+/* Rec. 709 luminance weights in 16.16, summing to FX_ONE (65536). */
+#define LUMA_R 13933
+#define LUMA_G 46871
+#define LUMA_B 4732
+
+/* ** Linear luminance of [0,1] values. */
 static fx lum(const fx v[3])
 {
-  return fx_mul(13933, v[0]) + fx_mul(46871, v[1]) + fx_mul(4732, v[2]);
+  return fx_mul(LUMA_R, v[0]) + fx_mul(LUMA_G, v[1]) + fx_mul(LUMA_B, v[2]);
 }
 
 static unsigned char dac6(int c8)
@@ -372,33 +377,16 @@ static void rtab_ramp(pal_rtab *rt, const pal_conv *cv, int r, int L, fx ylum)
   rt->lev[r][0] = 0;
 }
 
-static int ramps_make(const pal_input *in, int s, pal_image *out)
+/* ** Counts each material's pixels (cnt), gives the R most used ones a
+** ramp each (rep[r] the material, base[m] = r, in material order) and
+** every other used material the ramp of the nearest colour; returns R. */
+static int ramps_assign(const pal_input *in, int nm, unsigned long *cnt, int *base,
+                        int *rep)
 {
-  static const fx white[3] = { FX_ONE, FX_ONE, FX_ONE };
-  static const fx lw[3] = { 13933, 46871, 4732 };
   unsigned long np = (unsigned long)in->w * (unsigned long)in->h, p;
-  int nm = in->mat ? in->nmats : 1;
-  unsigned long *cnt;
-  int rep[PAL_MAX_RAMPS], first[PAL_MAX_RAMPS], *base, nused = 0, R, L, m,
-      r, best, k;
-  fx bd, d, y;
-  const fx *col, *src, *T;
-  const short *mat;
-  unsigned char *idx;
-  zb_u32 v;
-  pal_cent *e;
-  pal_conv *cv;
-  pal_rtab *rt;
+  int nused = 0, R, m, r, best;
+  fx bd, d;
 
-  if (nm < 1) nm = 1;
-  cnt = (unsigned long *)plat_alloc((unsigned long)nm * sizeof *cnt);
-  base = (int *)plat_alloc((unsigned long)nm * sizeof *base);
-  rt = (pal_rtab *)plat_alloc((unsigned long)sizeof *rt);
-  cv = cnt && base && rt ? conv_make(in, s) : 0;
-  if (!cv) {
-    plat_free(cnt); plat_free(base); plat_free(rt);
-    return 0;
-  }
   for (m = 0; m < nm; m++) { cnt[m] = 0; base[m] = -1; }
   if (!in->mat) cnt[0] = np;
   else
@@ -406,8 +394,6 @@ static int ramps_make(const pal_input *in, int s, pal_image *out)
       if (in->mat[p] >= 0 && in->mat[p] < in->nmats) cnt[in->mat[p]]++;
   for (m = 0; m < nm; m++) if (cnt[m]) nused++;
   R = nused < PAL_MAX_RAMPS ? nused : PAL_MAX_RAMPS;
-  L = R ? 255 / R : 1;
-  if (L > PAL_RAMP_MAX) L = PAL_RAMP_MAX;
 
   /* Ramps go to the R most used materials (base[m] = ramp number, -2
   ** marks a chosen one during the search), in material order. */
@@ -429,26 +415,23 @@ static int ramps_make(const pal_input *in, int s, pal_image *out)
     }
     base[m] = best;
   }
-  for (r = 0; r < R; r++) {
-    col = in->mat ? in->matcol[rep[r]] : white;
-    first[r] = 1 + r * L;
-    rtab_ramp(rt, cv, r, L, ramp_fill(out, col, first[r], L));
-  }
-  v = (zb_u32)conv_c8(cv, in->bgcol[0]) << 16 |
-      (zb_u32)conv_c8(cv, in->bgcol[1]) << 8 |
-      (zb_u32)conv_c8(cv, in->bgcol[2]);
-  out->dac[0][0] = dac6((int)(v >> 16));
-  out->dac[0][1] = dac6((int)((v >> 8) & 255U));
-  out->dac[0][2] = dac6((int)(v & 255U));
-  for (k = 0; k < 3; k++)
-    for (m = 0; m < 256; m++) rt->w[k][m] = fx_mul(lw[k], pal_uncurve8(m));
+  return R;
+}
 
-  /* Per pixel: material -> ramp; then, unless cached: 3 conversions and
-  ** lookups -> luminance, 6 compares -> level.  The level bisection
-  ** relies on lev[r][] rising with k. */
-  mat = in->mat;
-  src = in->rgb;
-  idx = out->idx;
+/* ** Per pixel: material -> ramp; then, unless cached: 3 conversions and
+** lookups -> luminance, 6 compares -> level.  The level bisection relies
+** on lev[r][] rising with k. */
+static void ramps_index(const pal_input *in, int nm, const int *base, const int *first,
+                        pal_conv *cv, const pal_rtab *rt, pal_image *out)
+{
+  unsigned long np = (unsigned long)in->w * (unsigned long)in->h, p;
+  const short *mat = in->mat;
+  const fx *src = in->rgb, *T;
+  unsigned char *idx = out->idx;
+  pal_cent *e;
+  int m, r, k;
+  fx y;
+
   for (p = 0; p < np; p++, src += 3) {
     m = mat ? mat[p] : 0;
     /* (unsigned) of a negative material is >= nm: background. */
@@ -475,6 +458,46 @@ static int ramps_make(const pal_input *in, int s, pal_image *out)
     }
     idx[p] = (unsigned char)e->v;
   }
+}
+
+static int ramps_make(const pal_input *in, int s, pal_image *out)
+{
+  static const fx white[3] = { FX_ONE, FX_ONE, FX_ONE };
+  static const fx lw[3] = { LUMA_R, LUMA_G, LUMA_B };
+  int nm = in->mat ? in->nmats : 1;
+  unsigned long *cnt;
+  int rep[PAL_MAX_RAMPS], first[PAL_MAX_RAMPS], *base, R, L, m, r, k;
+  const fx *col;
+  zb_u32 v;
+  pal_conv *cv;
+  pal_rtab *rt;
+
+  if (nm < 1) nm = 1;
+  cnt = (unsigned long *)plat_alloc((unsigned long)nm * sizeof *cnt);
+  base = (int *)plat_alloc((unsigned long)nm * sizeof *base);
+  rt = (pal_rtab *)plat_alloc((unsigned long)sizeof *rt);
+  cv = cnt && base && rt ? conv_make(in, s) : 0;
+  if (!cv) {
+    plat_free(cnt); plat_free(base); plat_free(rt);
+    return 0;
+  }
+  R = ramps_assign(in, nm, cnt, base, rep);
+  L = R ? 255 / R : 1;
+  if (L > PAL_RAMP_MAX) L = PAL_RAMP_MAX;
+  for (r = 0; r < R; r++) {
+    col = in->mat ? in->matcol[rep[r]] : white;
+    first[r] = 1 + r * L;
+    rtab_ramp(rt, cv, r, L, ramp_fill(out, col, first[r], L));
+  }
+  v = (zb_u32)conv_c8(cv, in->bgcol[0]) << 16 |
+      (zb_u32)conv_c8(cv, in->bgcol[1]) << 8 |
+      (zb_u32)conv_c8(cv, in->bgcol[2]);
+  out->dac[0][0] = dac6((int)(v >> 16));
+  out->dac[0][1] = dac6((int)((v >> 8) & 255U));
+  out->dac[0][2] = dac6((int)(v & 255U));
+  for (k = 0; k < 3; k++)
+    for (m = 0; m < 256; m++) rt->w[k][m] = fx_mul(lw[k], pal_uncurve8(m));
+  ramps_index(in, nm, base, first, cv, rt, out);
   out->ncolors = 1 + R * L;
   plat_free(cnt); plat_free(base); plat_free(rt); plat_free(cv);
   return 1;

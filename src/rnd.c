@@ -82,7 +82,7 @@ static void pix_ray(const rnd_ctx *r, const v3 *col, const v3 *row, int x,
 {
   const rast_view *c = &r->cam;
   *dir = v3_add(row[y], col[x]);
-  *P = v3_add(c->eye, v3_scale(*dir, fx_muldiv(c->near, (zb_i32)1 << 30,
+  *P = v3_add(c->eye, v3_scale(*dir, fx_qinv(c->near,
                                                r->zq[(long)y * r->o.w + x])));
 }
 
@@ -96,18 +96,6 @@ static void pix_geom(const rnd_ctx *r, const v3 *col, const v3 *row, int x,
   tess_interp(&r->mesh, g->t, &g->P, 1, &g->n, 0);
   if (v3_dot(g->n, dir) > 0) g->n = v3_neg(g->n);    /* face the eye */
   if (want_v) g->v = v3_unit(v3_neg(dir));
-}
-
-/* ** c^e for c in [0,1] and an integer exponent, by squaring. */
-static fx fx_powi(fx c, long e)
-{
-  fx r = FX_ONE;
-  while (e > 0 && r > 0) {
-    if (e & 1) r = fx_mul(r, c);
-    c = fx_mul(c, c);
-    e >>= 1;
-  }
-  return r;
 }
 
 /* ** Irradiance I cos / d^2 of light L at P with unit normal n (towards
@@ -392,7 +380,8 @@ static void dump_maps(rnd_ctx *r)
         fx best = 0;
         for (e = z->head[f][k]; e; e = zem_entry_at(z, e)->next) {
           const zem_entry *en = zem_entry_at(z, e);
-          fx y = en->flux[0] / 4 + en->flux[1] / 2 + en->flux[2] / 4;   /* ~luma */
+          fx y = en->flux[0] / 4 + en->flux[1] / 2 + en->flux[2] / 4;   /* ~luma:
+          ** a debug view, for which shifts do; pal.c's weights are the picture's */
           if (y > best) best = y;
         }
         v[k] = (zb_u32)fx_sqrt(best);

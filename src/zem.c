@@ -165,14 +165,14 @@ int zem_build(zem_map *z, const tess_mesh *m, int facemask)
     /* per 8x8 block the nearest depth (largest q) of any entry: the DDA
     ** skips the lists of blocks that hold nothing as near as the ray */
     {
-      int nb = (z->n + 7) / 8, bi, bj;
+      int nb = ZEM_NBLK(z->n), bi, bj;
       zb_i32 *bm = (zb_i32 *)plat_alloc((unsigned long)nb * nb * 2 * sizeof(zb_i32));
       if (!bm) return 0;
       memset(bm, 0, (size_t)nb * nb * 2 * sizeof(zb_i32));
       for (bj = 0; bj < z->n; bj++)
         for (bi = 0; bi < z->n; bi++) {
           zb_u32 e = z->head[f][(long)bj * z->n + bi];
-          zb_i32 *t = &bm[(long)(bj >> 3) * nb + (bi >> 3)];
+          zb_i32 *t = &bm[(long)(bj >> ZEM_BLK_LOG2) * nb + (bi >> ZEM_BLK_LOG2)];
           if (e && zem_entry_at(z, e)->q > *t) *t = zem_entry_at(z, e)->q;
         }
       z->bmax[f] = bm;
@@ -237,7 +237,7 @@ static int plane_at(const zem_map *z, const tess_tri *t, v3 d, zb_i32 *q, fx *g)
   if (den == 0) return 0;
   zeta = fx_div(fx_sub(t->d, v3_dot(t->n, z->c)), den);
   if (zeta <= z->near) return 0;
-  if (q) *q = fx_muldiv(z->near, (zb_i32)1 << 30, zeta);
+  if (q) *q = fx_qinv(z->near, zeta);
   if (g) *g = fx_div(fx_abs(den), fx_mul(zeta, zeta));
   return 1;
 }
@@ -279,7 +279,7 @@ zb_u32 zem_find_plane(const zem_map *z, const tess_mesh *m, int f, int i,
 ** own patch, E = flux |n.d| / zeta^2 (zem.h), so lookups only filter. */
 void zem_finalize(zem_map *z, const tess_mesh *m)
 {
-  int f, i, j, c, nb = (z->n + 7) / 8;
+  int f, i, j, c, nb = ZEM_NBLK(z->n);
   if (z->finalized) return;
   z->finalized = 1;
   for (f = 0; f < 6; f++) {
@@ -298,7 +298,7 @@ void zem_finalize(zem_map *z, const tess_mesh *m)
             int p = m->tris[en->tri].prim;
             if (p < ZEM_PRIM_LIT) z->prim_lit[p >> 3] |= (unsigned char)(1U << (p & 7));
           }
-          z->bmax[f][(long)nb * nb + (long)(j >> 3) * nb + (i >> 3)] = 1;
+          z->bmax[f][(long)nb * nb + (long)(j >> ZEM_BLK_LOG2) * nb + (i >> ZEM_BLK_LOG2)] = 1;
           if (!plane_at(z, &m->tris[en->tri], d, 0, &g)) g = 0;
           for (c = 0; c < 3; c++) en->flux[c] = fx_mul(en->flux[c], g);
         }
@@ -322,13 +322,15 @@ zb_u32 zem_find(const zem_map *z, const tess_mesh *m, int f, int i, int j,
   return best;
 }
 
+#define Q_LIM FX_Q_ONE       /* 2^30: q, steps and windows stay within */
+
 /* ** a + b and a / b capped at +-2^30 without touching the overflow
 ** count: in the DDA, "beyond the face" and "radial ray" are where these
 ** are unbounded, and only their order matters. */
 static zb_i32 sadd(zb_i32 a, zb_i32 b)
 {
-  if (b > 0 && a > (zb_i32)0x40000000L - b) return (zb_i32)0x40000000L;
-  if (b < 0 && a < -(zb_i32)0x40000000L - b) return -(zb_i32)0x40000000L;
+  if (b > 0 && a > Q_LIM - b) return Q_LIM;
+  if (b < 0 && a < -Q_LIM - b) return -Q_LIM;
   return a + b;
 }
 
@@ -338,7 +340,7 @@ static zb_i32 smulq(zb_i32 a, fx b)         /* a * b / 2^16, capped */
   fx_mul64(a, b, &h, &l);
   if (fx_s32(h) >= 0x4000 || fx_s32(h) < -0x4000) {
     int neg = (a < 0) != (b < 0);
-    return neg ? -(zb_i32)0x40000000L : (zb_i32)0x40000000L;
+    return neg ? -Q_LIM : Q_LIM;
   }
   return fx_mulshift(a, b, 16);
 }
@@ -383,7 +385,6 @@ typedef struct hit_state {
   int nc;
 } hit_state;
 
-#define Q_LIM ((zb_i32)0x40000000L)  /* 2^30: q, steps and windows stay within */
 
 /* ** Depth window of a step at q: two steps of q (tdq) either side, plus
 ** 8/n of the depth for slanted surfaces whose depth changes across the
@@ -416,7 +417,7 @@ static int dark_run(const zb_i32 *bm, int n, int nsh, fx X, fx Y, fx ddX,
 {
   int i0 = (int)fx_floor(X), i1 = (int)fx_floor(X + (ZEM_RUN - 1) * ddX);
   int j0 = (int)fx_floor(Y), j1 = (int)fx_floor(Y + (ZEM_RUN - 1) * ddY);
-  int t, bw = (n + 7) >> 3, bi, bj;
+  int t, bw = ZEM_NBLK(n), bi, bj;
   zb_i32 qe, lo, hi, low;
   if (n < 8 || dq > Q_LIM / 8 || dq < -Q_LIM / 8) return 0;
   if (i0 > i1) { t = i0; i0 = i1; i1 = t; }
@@ -438,8 +439,8 @@ static int dark_run(const zb_i32 *bm, int n, int nsh, fx X, fx Y, fx ddX,
   lo = q < qe ? q : qe;
   hi = q < qe ? qe : q;
   low = lo - window(hi, tdq, n, nsh);
-  for (bj = j0 >> 3; bj <= j1 >> 3; bj++)
-    for (bi = i0 >> 3; bi <= i1 >> 3; bi++)
+  for (bj = j0 >> ZEM_BLK_LOG2; bj <= j1 >> ZEM_BLK_LOG2; bj++)
+    for (bi = i0 >> ZEM_BLK_LOG2; bi <= i1 >> ZEM_BLK_LOG2; bi++)
       if (bm[(long)bj * bw + bi] >= low) return 0;
   return 1;
 }
@@ -497,7 +498,7 @@ int zem_trace(zem_map *z, const tess_mesh *m, v3 W, v3 r, fx tmin, fx *tout)
   hit_state h;
   v3 a = v3_sub(W, z->c);
   fx tc = 0, tstar;
-  int seg, pass, n = z->n, bw = (z->n + 7) >> 3, nsh = -1;
+  int seg, pass, n = z->n, bw = ZEM_NBLK(z->n), nsh = -1;
   const zb_i32 *bm;
   while (++nsh < 16 && (1 << nsh) != n) {}     /* n = 2^nsh, else -1 */
   if (nsh >= 16) nsh = -1;
@@ -554,7 +555,7 @@ int zem_trace(zem_map *z, const tess_mesh *m, v3 W, v3 r, fx tmin, fx *tout)
     if (K > 4 * z->n) K = 4 * z->n;
     /* start nearer than the near plane (a light or eye inside the map's
     ** sphere): the depth scale saturates at the near plane */
-    q0 = pc.z <= z->near ? (zb_i32)1 << 30 : fx_muldiv(z->near, (zb_i32)1 << 30, pc.z);
+    q0 = pc.z <= z->near ? FX_Q_ONE : fx_qinv(z->near, pc.z);
     dq = -smulq(smulq(q0, dmu), rc.z);
     X = w->cx + fx_mul(w->f, p0x);
     Y = w->cy + fx_mul(w->f, p0y);
@@ -571,7 +572,7 @@ int zem_trace(zem_map *z, const tess_mesh *m, v3 W, v3 r, fx tmin, fx *tout)
     ** a window edge beyond +-2^30 compares as the cap would (entries'
     ** q lie in [0, 2^30]). */
 #define ZEM_NEED(i, j) ((unsigned)(i) < (unsigned)n && (unsigned)(j) < (unsigned)n \
-                        && bm[(long)((j) >> 3) * bw + ((i) >> 3)] >= q - tol)
+                        && bm[(long)((j) >> ZEM_BLK_LOG2) * bw + ((i) >> ZEM_BLK_LOG2)] >= q - tol)
     for (k = 0, kr = 0; k <= K; ) {
       int i, j;
       if (k >= kr && k + ZEM_RUN - 1 <= K) {
@@ -656,10 +657,11 @@ void zem_irradiance(const zem_map *z, const tess_mesh *m, int tri,
   inside = i0 >= 0 && j0 >= 0 && i0 + ni <= z->n && j0 + nj <= z->n;
   if (inside) {
     /* no block under the filter holds light: nothing to add */
-    int nb = (z->n + 7) / 8, bi, bj, lit = 0;
+    int nb = ZEM_NBLK(z->n), bi, bj, lit = 0;
     const zb_i32 *bl = z->bmax[f] + (long)nb * nb;
-    for (bj = j0 >> 3; bj <= (j0 + nj - 1) >> 3; bj++)
-      for (bi = i0 >> 3; bi <= (i0 + ni - 1) >> 3; bi++) lit |= bl[(long)bj * nb + bi];
+    for (bj = j0 >> ZEM_BLK_LOG2; bj <= (j0 + nj - 1) >> ZEM_BLK_LOG2; bj++)
+      for (bi = i0 >> ZEM_BLK_LOG2; bi <= (i0 + ni - 1) >> ZEM_BLK_LOG2; bi++)
+        lit |= bl[(long)bj * nb + bi];
     if (!lit) return;
   }
   for (i = 0; i < ni; i++) wx[i] = FX_INT(k) - fx_abs(u - FX_INT(i0 + i) - FX_HALF);
