@@ -13,9 +13,9 @@ TEST_SCRIPTS += test/ubsan.sh
 $(B)/test_fix: test/test_fix.c $(FIX_OBJ) $(FIX_HDR)
 	$(CC) $(TCFLAGS) -o $@ test/test_fix.c $(FIX_OBJ) -lm
 
-# The same tests against the portable C core (ZB_USE_ASM=0: no MUL/DIV in
-# fx.c, and fx.h's and vec.h's hot functions out of line in fx.c and
-# vec.c): both paths must give the same bits.
+# The same tests against the portable C core (ZB_USE_ASM=0: the C of every
+# fx.h/vec.h hot function and of fx.c, no x86 path): both must give the
+# same bits.
 $(B)/portable/%.o: src/%.c $(FIX_HDR)
 	@mkdir -p $(dir $@)
 	$(CC) $(ALL_CFLAGS) -DZB_USE_ASM=0 -c -o $@ $<
