@@ -1,8 +1,9 @@
 /*
 ** img.h -- image files (img_*), each written byte by byte (no struct is
-** ever fwritten, so byte order is explicit), under a temporary name that
-** is renamed over the target only after a complete write: a failed run
-** never destroys an existing file.
+** ever fwritten, so byte order is explicit), as pending outputs of the
+** platform layer (plat_create): the caller's plat_commit puts them in
+** place, all at the end, only if every one was written whole; an existing
+** file is never destroyed by a failed run.
 **   PCX  ZSoft version 5, 8 bits, RLE, 256-colour palette at the end.
 **   BMP  8-bit uncompressed, bottom-up rows, 256-entry palette.
 **   PPM  binary P6 of the palettized colours.

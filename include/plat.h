@@ -15,8 +15,34 @@ plat_file *plat_open(const char *name, int write);   /* binary; NULL: failed */
 long plat_read(plat_file *f, void *buf, long n);     /* bytes read, -1 error */
 long plat_write(plat_file *f, const void *buf, long n); /* bytes written     */
 int plat_close(plat_file *f);                        /* 0: a write failed    */
-int plat_rename(const char *from, const char *to);   /* replaces 'to'        */
+/* Renames 'from' to 'to', replacing a file 'to' (never a folder) without
+** ever removing it first: where the system's rename cannot replace, 'to'
+** is renamed to a unique backup name, 'from' to 'to', the backup removed
+** (put back if the second rename failed). */
+int plat_rename(const char *from, const char *to);
 int plat_remove(const char *name);
+
+/* Output files (the run's images, --raw, --dump).  plat_create makes a
+** new file exclusively (hosted POSIX: open O_CREAT|O_EXCL, so never
+** through a symlink; DOS: INT 21h AH=5Bh) under a unique temporary name
+** in target's own folder and keeps the pair pending.  plat_commit puts
+** every pending file in place (plat_rename, in the order created) only
+** if every one of them was created and written whole (plat_close said
+** so), else removes them all and returns 0; a rename that fails (the
+** target became a folder meanwhile) stops it, the rest are removed,
+** those renamed before it stay, and its target's name goes into bad
+** (n bytes; "" when a file failed before).  plat_discard removes every pending
+** file.  Pending files are removed at exit, and on the hosted POSIX
+** build when SIGINT, SIGTERM or SIGHUP ends the program (SIGXFSZ is
+** ignored there: the write fails instead). */
+plat_file *plat_create(const char *target);          /* NULL: failed         */
+int plat_commit(char *bad, int n);
+void plat_discard(void);
+enum { PLAT_NONE, PLAT_FILE, PLAT_DIR };
+int plat_kind(const char *path);     /* what is there: PLAT_NONE/FILE/DIR    */
+/* 1 when a new file can be made in path's folder (one is created there
+** exclusively and removed at once). */
+int plat_can_create(const char *path);
 
 void *plat_alloc(unsigned long n);                   /* NULL: out of memory  */
 void plat_free(void *p);

@@ -72,6 +72,8 @@ typedef struct rnd_ctx {
   unsigned long t_start;  /* plat_us() at the start (progress line)     */
   int shown;              /* the progress line was printed             */
   unsigned long pv_lap;   /* preview time since the last pass lap, us  */
+  int dump_failed;        /* a --dump file could not be written: the run
+                             fails (said once, on the console)         */
 } rnd_ctx;
 
 /* Renders s with options o into r (buffers allocated; rnd_free frees).

@@ -72,6 +72,7 @@ typedef struct scn_scene {
   fx angle;            /* full vertical field of view, degrees            */
   fx hither;           /* near plane, canonical                          */
   int resx, resy;      /* default image size                             */
+  int angle_line, res_line;  /* source lines of 'angle', 'resolution'; 0 */
   fx bg[3];            /* background radiance, internal units             */
   fx ambient[3];       /* ambient irradiance, internal units              */
   fx exposure;         /* display multiplier (16.16)                      */

@@ -45,6 +45,21 @@ typedef unsigned long zb_u32;
 #define ZB_DEF_LPSTEP 2      /* light pass samples every 2nd shadow texel */
 #endif
 
+/* ZB_POSIX: 1 lets the hosted platform layer (src/plat_std.c) use POSIX
+** for output files: exclusive creation (open O_CREAT|O_EXCL), stat, a
+** rename that replaces, signal handlers that remove temporary files, the
+** monotonic clock.  0: C89 stdio only -- the same files, with a portable
+** fallback (a temporary name is checked free with fopen before it is
+** created, which another program could race; no signal handling).
+** Default: 1 on Unix-like systems.  The engine never looks at it. */
+#ifndef ZB_POSIX
+#if defined(__unix__) || defined(__unix) || (defined(__APPLE__) && defined(__MACH__))
+#define ZB_POSIX 1
+#else
+#define ZB_POSIX 0
+#endif
+#endif
+
 /* ZB_USE_ASM: 1 lets x86 GCC/clang builds use MUL and DIV inside the fixed
 ** point core (bit-identical to the portable C, proved by test/test_fix,
 ** which runs against both builds).  Default: on where available. */

@@ -3,12 +3,10 @@
 ** a small buffer (little-endian fields written low byte first), so the
 ** files do not depend on the host's byte order or struct layout.
 **
-** Safe replacement: a file is written under a temporary name in the same
-** directory (the target's extension replaced by '~' and its first two
-** letters, e.g. paper.pcx -> paper.~pc: still an 8.3 name for DOS, and
-** distinct per format), then renamed over the target only after every
-** write and the close succeeded.  On any failure the temporary file is
-** removed and an existing target is left as it was.
+** Safe replacement: each file is a pending output of the platform layer
+** (plat_create: a new file under a unique temporary name in the target's
+** folder); it is put in place by the caller's plat_commit, with the other
+** outputs of the run, only when all were written whole.
 */
 #include "img.h"
 #include "plat.h"
@@ -17,7 +15,7 @@
 #define IMG_BUF 512
 
 typedef struct img_out {
-  plat_file *f;                 /* the temporary file                  */
+  plat_file *f;                 /* the pending file (plat_create)      */
   int ok;                       /* 0 once any write failed             */
   int n;                        /* bytes waiting in buf                */
   unsigned char buf[IMG_BUF];
@@ -99,67 +97,28 @@ int img_kind(const char *path)
   return IMG_UNKNOWN;
 }
 
-/* ** Temporary name for path (plat_alloc'ed): the extension becomes '~'
-** plus its first two characters ("$$$" if that would be the target's own
-** name), a missing one becomes ".~". */
-static char *tmp_name(const char *path)
-{
-  const char *e = ext_of(path);
-  unsigned long len = 0, stem;
-  char *t;
-  int i;
-  while (path[len]) len++;
-  stem = e ? (unsigned long)(e - path) : len;
-  t = (char *)plat_alloc(stem + 5);
-  if (!t) return 0;
-  for (i = 0; (unsigned long)i < stem; i++) t[i] = path[i];
-  if (!e) t[stem++] = '.';
-  t[stem] = '~';
-  t[stem + 1] = t[stem + 2] = t[stem + 3] = 0;
-  if (e && e[0]) {
-    t[stem + 1] = e[0];
-    if (e[1]) t[stem + 2] = e[1];
-    if (e[0] == '~' && e[1] == '~' && e[2] == '~' && e[3] == 0)
-      t[stem] = t[stem + 1] = t[stem + 2] = '$';
-  }
-  return t;
-}
-
-/* ** Opens the temporary file of path; 0 with a message on failure. */
-static int out_begin(img_out *o, const char *path, char **tmp,
-                     char *err, int n)
+/* ** Creates path's pending file; 0 with a message on failure. */
+static int out_begin(img_out *o, const char *path, char *err, int n)
 {
   o->ok = 1;
   o->n = 0;
-  o->f = 0;
-  *tmp = tmp_name(path);
-  if (!*tmp) { set_err(err, n, "out of memory", path); return 0; }
-  o->f = plat_open(*tmp, 1);
+  o->f = plat_create(path);
   if (!o->f) {
-    set_err(err, n, "cannot create temporary file", path);
-    plat_free(*tmp);
-    *tmp = 0;
+    set_err(err, n, "cannot create a new file in its folder", path);
     return 0;
   }
   return 1;
 }
 
-/* ** Flushes and closes; renames the temporary file over path only if all
-** went well, else removes it. */
-static int out_end(img_out *o, const char *path, char *tmp, char *err, int n)
+/* ** Flushes and closes; 0 with a message when a write failed (the file
+** stays pending, marked failed: plat_commit will not use it). */
+static int out_end(img_out *o, const char *path, char *err, int n)
 {
   int ok;
   out_flush(o);
   ok = o->ok;
   if (!plat_close(o->f)) ok = 0;
-  if (!ok) {
-    set_err(err, n, "write failed", path);
-  } else if (!plat_rename(tmp, path)) {
-    set_err(err, n, "cannot rename temporary file over it", path);
-    ok = 0;
-  }
-  if (!ok) plat_remove(tmp);
-  plat_free(tmp);
+  if (!ok) set_err(err, n, "write failed", path);
   return ok;
 }
 
@@ -257,7 +216,6 @@ int img_write_pal(const char *path, int kind, const pal_image *im,
                   char *err, int n)
 {
   img_out o;
-  char *tmp;
   if (!im || !im->idx || im->w <= 0 || im->h <= 0 || im->w > 32767 ||
       im->h > 32767) {
     set_err(err, n, "no image to write", path ? path : "?");
@@ -267,11 +225,11 @@ int img_write_pal(const char *path, int kind, const pal_image *im,
     set_err(err, n, "not a palettized image format", path ? path : "?");
     return 0;
   }
-  if (!out_begin(&o, path, &tmp, err, n)) return 0;
+  if (!out_begin(&o, path, err, n)) return 0;
   if (kind == IMG_PCX) pcx_body(&o, im);
   else if (kind == IMG_BMP) bmp_body(&o, im);
   else ppm_body(&o, im);
-  return out_end(&o, path, tmp, err, n);
+  return out_end(&o, path, err, n);
 }
 
 /* ** IEEE 754 single of v * 2^e / 65536, round to nearest even, built from
@@ -320,7 +278,7 @@ int img_write_pfm(const char *path, int w, int h, const fx *rgb,
                   int rad_log2, char *err, int n)
 {
   img_out o;
-  char *tmp, hdr[40];
+  char hdr[40];
   unsigned long i, x;
   zb_u32 b;
   int y, c;
@@ -328,7 +286,7 @@ int img_write_pfm(const char *path, int w, int h, const fx *rgb,
     set_err(err, n, "no image to write", path ? path : "?");
     return 0;
   }
-  if (!out_begin(&o, path, &tmp, err, n)) return 0;
+  if (!out_begin(&o, path, err, n)) return 0;
   fmt_str(hdr, (int)sizeof hdr, "PF\n%d %d\n-1.0\n", w, h);
   out_str(&o, hdr);
   for (y = h - 1; y >= 0; y--)
@@ -339,5 +297,5 @@ int img_write_pfm(const char *path, int w, int h, const fx *rgb,
         out_u32(&o, b);
       }
     }
-  return out_end(&o, path, tmp, err, n);
+  return out_end(&o, path, err, n);
 }

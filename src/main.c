@@ -39,6 +39,7 @@ static void print_usage(int to_err)
 typedef struct cli {
   const char *scene, *out, *raw, *dump;
   int w, h, stats, quiet, effects, show;
+  int kind;                      /* IMG_* of out                      */
   unsigned long fail_alloc;      /* test hook: fail the Nth allocation */
   const char *qkv[32];
   int nq;
@@ -109,26 +110,100 @@ static int parse_args(cli *c, int argc, char **argv)
   return 0;
 }
 
-/* ** The side name of a file being written: its last character becomes
-** '~' (paper.pcx -> paper.pc~; valid on DOS too). */
-static void tmp_name(const char *path, char *buf, int n)
-{
-  int k = 0;
-  while (path[k] && k < n - 2) { buf[k] = path[k]; k++; }
-  if (k > 0) buf[k - 1] = '~';
-  buf[k] = 0;
-}
-
-/* ** SCENE path -> basename with .pcx (into buf). */
-static const char *default_out(const char *scene, char *buf, int n)
+/* ** SCENE path -> its file name with .pcx, in the current folder
+** (plat_alloc'ed, never cut short); NULL: out of memory. */
+static char *default_out(const char *scene)
 {
   const char *b = scene, *p;
-  int k = 0, dot = -1;
+  unsigned long n = 0;
+  long k = 0, dot = -1;
+  char *buf;
   for (p = scene; *p; p++) if (*p == '/' || *p == '\\' || *p == ':') b = p + 1;
-  for (p = b; *p && k < n - 5; p++, k++) { buf[k] = *p; if (*p == '.') dot = k; }
+  for (p = b; *p; p++) n++;
+  buf = (char *)plat_alloc(n + 5);
+  if (!buf) return 0;
+  for (p = b; *p; p++, k++) { buf[k] = *p; if (*p == '.') dot = k; }
   if (dot > 0) k = dot;
   buf[k++] = '.'; buf[k++] = 'p'; buf[k++] = 'c'; buf[k++] = 'x'; buf[k] = 0;
   return buf;
+}
+
+/* ** An output that cannot be written is refused before any work: a
+** folder in its place, or a folder that takes no new file (missing,
+** read-only, full of names).  what: "" or the option's name. */
+static int out_refused(const char *path, const char *what)
+{
+  if (plat_kind(path) == PLAT_DIR)
+    fmt_err("zbem: %s%s: is a folder, not a file\n", what, path);
+  else if (!plat_can_create(path))
+    fmt_err("zbem: %s%s: cannot create a file in its folder\n", what, path);
+  else return 0;
+  return 1;
+}
+
+/* ** Output names: formats by extension (2: bad usage), then each one
+** writable (1: not).  c->out gets the default name if none was given. */
+static int check_outputs(cli *c, char **outbuf)
+{
+  *outbuf = 0;
+  if (!c->out) {
+    c->out = *outbuf = default_out(c->scene);
+    if (!c->out) { fmt_err("zbem: out of memory\n"); return 1; }
+  }
+  c->kind = img_kind(c->out);
+  if (c->kind == IMG_UNKNOWN || c->kind == IMG_PFM)
+    return bad("output must end in .pcx, .bmp or .ppm:", c->out);
+  if (c->raw && img_kind(c->raw) != IMG_PFM)
+    return bad("--raw takes a .pfm file:", c->raw);
+  if (out_refused(c->out, "") || (c->raw && out_refused(c->raw, "--raw ")))
+    return 1;
+  if (c->dump && !plat_can_create(c->dump)) {
+    fmt_err("zbem: --dump %s: cannot create a file in its folder\n", c->dump);
+    return 1;
+  }
+  return 0;
+}
+
+/* ** The view fits the renderer (rast_setup: field of view below 179
+** degrees, the guard band's slopes below 10) for a w x h picture? */
+static int view_fits(fx angle, int w, int h)
+{
+  rast_view v;
+  return rast_setup(&v, v3_make(0, 0, 0), v3_make(0, 0, FX_ONE),
+                    v3_make(0, FX_ONE, 0), angle, w, h, FX_ONE);
+}
+
+/* ** A view the renderer cannot take is bad input (2), said before any
+** work: the widest picture of that height if there is one (then the
+** width is to blame: -s or 'resolution'), else the angle. */
+static int check_view(const cli *c, const scn_scene *s, int w, int h)
+{
+  int lo = 0, hi = ZB_MAX_RES;            /* widest fitting width: lo */
+  char at[300];
+  if (view_fits(s->angle, w, h)) return 0;
+  while (lo < hi) {
+    int mid = (lo + hi + 1) / 2;
+    if (view_fits(s->angle, mid, h)) lo = mid; else hi = mid - 1;
+  }
+  if (s->angle_line)
+    fmt_str(at, (int)sizeof at, "%s:%d", c->scene, s->angle_line);
+  else
+    fmt_str(at, (int)sizeof at, "the default");
+  if (c->w && lo > 0)
+    fmt_err("zbem: -s %dx%d: too wide for the view's angle %F (%s): at most "
+            "%dx%d\n", w, h, s->angle, at, lo, h);
+  else if (c->w)
+    fmt_err("zbem: -s %dx%d: the view's angle %F (%s) is too wide for a "
+            "picture %d pixels tall\n", w, h, s->angle, at, h);
+  else if (lo > 0)
+    fmt_err("%s:%d: resolution %dx%d too wide for angle %F: at most %dx%d "
+            "near 'resolution'\n", c->scene, s->res_line, w, h, s->angle, lo,
+            h);
+  else
+    fmt_err("%s:%d: angle %F too wide for a picture %d pixels tall (the "
+            "widest is about 165) near 'angle'\n", c->scene, s->angle_line,
+            s->angle, h);
+  return 2;
 }
 
 static void print_stats(const cli *c, const rnd_ctx *r, const pal_image *im,
@@ -205,98 +280,136 @@ static int show_preview(void *ctx, const rnd_ctx *r)
   return !v->off;
 }
 
-int main(int argc, char **argv)
+/* ** Scene, -q knobs and view: 0, or the exit status (the message said). */
+static int load(const cli *c, scn_scene *s, rnd_opts *o)
 {
-  cli c;
-  scn_scene s;
-  rnd_ctx r;
-  rnd_opts o;
-  pal_image im;
-  pal_input pin;
-  char err[512], outbuf[256], tout[260], traw[260];
-  int rc = parse_args(&c, argc, argv), i, kind;
-  unsigned long t0, us_pal, us_write;
-  fx (*matcol)[3] = 0;
-  show_ctx sv;
-  if (rc) return rc == 1 ? 0 : rc;
-  if (!c.out) c.out = default_out(c.scene, outbuf, (int)sizeof outbuf);
-  if (c.fail_alloc) plat_fail_after(c.fail_alloc);
-  kind = img_kind(c.out);
-  if (kind == IMG_UNKNOWN || kind == IMG_PFM)
-    return bad("output must end in .pcx, .bmp or .ppm:", c.out);
-  if (c.raw && img_kind(c.raw) != IMG_PFM)
-    return bad("--raw takes a .pfm file:", c.raw);
-  if (!scn_load(&s, c.scene, err, (int)sizeof err)) {
-    int oom = s.oom;                   /* memory is not the input's fault */
+  char err[512];
+  int i;
+  if (!scn_load(s, c->scene, err, (int)sizeof err)) {
     fmt_err("%s\n", err);
-    scn_free(&s);
-    return oom ? 1 : 2;
+    return s->oom ? 1 : 2;             /* memory is not the input's fault */
   }
-  o.q = s.q;
-  for (i = 0; i < c.nq; i++)
-    if (!scn_set_quality(&o.q, c.qkv[i], err, (int)sizeof err)) {
-      fmt_err("zbem: -q %s: %s\n", c.qkv[i], err);
-      scn_free(&s);
+  o->q = s->q;
+  for (i = 0; i < c->nq; i++)
+    if (!scn_set_quality(&o->q, c->qkv[i], err, (int)sizeof err)) {
+      fmt_err("zbem: -q %s: %s\n", c->qkv[i], err);
       return 2;
     }
-  o.effects = c.effects >= 0 ? c.effects : s.effects;
-  o.w = c.w ? c.w : s.resx;
-  o.h = c.h ? c.h : s.resy;
-  o.progress = !c.quiet && plat_err_tty();
-  o.dump = c.dump;
-  if (s.ntransparent && !c.quiet)
+  o->effects = c->effects >= 0 ? c->effects : s->effects;
+  o->w = c->w ? c->w : s->resx;
+  o->h = c->h ? c->h : s->resy;
+  o->progress = !c->quiet && plat_err_tty();
+  o->dump = c->dump;
+  if (s->ntransparent && !c->quiet)
     fmt_err("zbem: warning: %d surfaces with T > 0: transmission is not "
-            "simulated, treated as opaque\n", s.ntransparent);
-  matcol = (fx (*)[3])plat_alloc((unsigned long)(s.nmats + 1) * sizeof *matcol);
-  if (!matcol) { fmt_err("zbem: out of memory\n"); scn_free(&s); return 1; }
-  for (i = 0; i < s.nmats; i++) {
-    int k, grey = s.mats[i].kd[0] == 0 && s.mats[i].kd[1] == 0 && s.mats[i].kd[2] == 0;
-    for (k = 0; k < 3; k++) matcol[i][k] = grey ? s.mats[i].ks : s.mats[i].kd[k];
+            "simulated, treated as opaque\n", s->ntransparent);
+  return check_view(c, s, o->w, o->h);
+}
+
+/* ** The palette's input: materials' display colours (kd, or ks for a
+** pure mirror), background, exposure.  0: out of memory. */
+static int palette_input(const scn_scene *s, const rnd_opts *o,
+                         pal_input *pin, fx (**matcol)[3])
+{
+  int i, k;
+  *matcol = (fx (*)[3])plat_alloc((unsigned long)(s->nmats + 1) * sizeof **matcol);
+  if (!*matcol) return 0;
+  for (i = 0; i < s->nmats; i++) {
+    int grey = s->mats[i].kd[0] == 0 && s->mats[i].kd[1] == 0 && s->mats[i].kd[2] == 0;
+    for (k = 0; k < 3; k++) (*matcol)[i][k] = grey ? s->mats[i].ks : s->mats[i].kd[k];
   }
-  pin.w = o.w; pin.h = o.h; pin.rgb = 0; pin.mat = 0;
-  pin.matcol = (const fx (*)[3])matcol; pin.nmats = s.nmats;
-  for (i = 0; i < 3; i++) pin.bgcol[i] = s.bg[i];
-  pin.exposure = s.exposure; pin.rad_log2 = s.rad_log2;
+  pin->w = o->w; pin->h = o->h; pin->rgb = 0; pin->mat = 0;
+  pin->matcol = (const fx (*)[3])*matcol; pin->nmats = s->nmats;
+  for (i = 0; i < 3; i++) pin->bgcol[i] = s->bg[i];
+  pin->exposure = s->exposure; pin->rad_log2 = s->rad_log2;
+  return 1;
+}
+
+/* ** Every output of the run (the --dump files are pending already) as
+** new files, then all put in place together (plat_commit); any failure
+** removes them all and leaves every existing file as it was. */
+static int write_outputs(const cli *c, const rnd_ctx *r, const pal_image *im)
+{
+  char err[512];
+  if (r->dump_failed) { plat_discard(); return 1; }
+  if (!img_write_pal(c->out, c->kind, im, err, (int)sizeof err) ||
+      (c->raw && !img_write_pfm(c->raw, r->o.w, r->o.h, r->rgb,
+                                r->s->rad_log2, err, (int)sizeof err))) {
+    fmt_err("zbem: %s\n", err);
+    plat_discard();
+    return 1;
+  }
+  if (!plat_commit(err, (int)sizeof err)) {
+    if (err[0])
+      fmt_err("zbem: %s: cannot put the new file in its place; it is as it "
+              "was\n", err);
+    else
+      fmt_err("zbem: an output file failed; no file was written\n");
+    return 1;
+  }
+  return 0;
+}
+
+/* ** Render, palette, files: the exit status. */
+static int run(const cli *c, const scn_scene *s, rnd_opts *o)
+{
+  rnd_ctx r;
+  pal_image im;
+  pal_input pin;
+  show_ctx sv;
+  char err[512];
+  unsigned long t0, us_pal, us_write;
+  fx (*matcol)[3] = 0;
+  int rc;
+  if (!palette_input(s, o, &pin, &matcol)) {
+    fmt_err("zbem: out of memory\n");
+    return 1;
+  }
   sv.pin = &pin; sv.off = 0;
-  o.preview = c.show ? show_preview : 0;
-  o.preview_ctx = &sv;
+  o->preview = c->show ? show_preview : 0;
+  o->preview_ctx = &sv;
   fx_clear();
-  if (!rnd_render(&r, &s, &o, err, (int)sizeof err)) {
-    fmt_err("zbem: %s: %s\n", c.scene, err);
-    plat_free(matcol); rnd_free(&r); scn_free(&s);
+  if (!rnd_render(&r, s, o, err, (int)sizeof err)) {
+    fmt_err("zbem: %s: %s\n", c->scene, err);
+    plat_free(matcol); rnd_free(&r);
     return 1;
   }
   t0 = plat_us();
   pin.rgb = r.rgb; pin.mat = r.mat;
-  if (!pal_make(&pin, o.q.palette, o.q.dither, &im)) {
+  if (!pal_make(&pin, o->q.palette, o->q.dither, &im)) {
     fmt_err("zbem: out of memory\n");
-    plat_free(matcol); rnd_free(&r); scn_free(&s);
+    plat_free(matcol); rnd_free(&r);
     return 1;
   }
   us_pal = (plat_us() - t0) & 0xFFFFFFFFUL;
-  if (c.show && !plat_show(im.idx, im.w, im.h, &im.dac[0][0]) && !c.quiet)
-    fmt_err("zbem: --show: no screen here; the picture is in %s\n", c.out);
+  if (c->show && !plat_show(im.idx, im.w, im.h, &im.dac[0][0]) && !c->quiet)
+    fmt_err("zbem: --show: no screen here; the picture is in %s\n", c->out);
   t0 = plat_us();
-  rc = 0;
-  /* both files complete under side names first, then both renamed: a
-  ** failure of either leaves every existing file as it was */
-  tmp_name(c.out, tout, (int)sizeof tout);
-  if (c.raw) tmp_name(c.raw, traw, (int)sizeof traw);
-  if (!img_write_pal(tout, kind, &im, err, (int)sizeof err) ||
-      (c.raw && !img_write_pfm(traw, o.w, o.h, r.rgb, s.rad_log2, err,
-                               (int)sizeof err))) {
-    fmt_err("zbem: %s\n", err);
-    rc = 1;
-  } else if (!plat_rename(tout, c.out) || (c.raw && !plat_rename(traw, c.raw))) {
-    fmt_err("zbem: cannot rename the finished image onto %s\n", c.out);
-    rc = 1;
-  }
-  if (rc) { plat_remove(tout); if (c.raw) plat_remove(traw); }
+  rc = write_outputs(c, &r, &im);
   us_write = (plat_us() - t0) & 0xFFFFFFFFUL;
-  if (c.stats) print_stats(&c, &r, &im, us_pal, us_write);
+  if (c->stats) print_stats(c, &r, &im, us_pal, us_write);
   pal_free(&im);
   plat_free(matcol);
   rnd_free(&r);
-  scn_free(&s);
+  return rc;
+}
+
+int main(int argc, char **argv)
+{
+  cli c;
+  scn_scene s;
+  rnd_opts o;
+  char *outbuf = 0;
+  int rc = parse_args(&c, argc, argv);
+  if (rc) return rc == 1 ? 0 : rc;
+  rc = check_outputs(&c, &outbuf);
+  if (!rc) {
+    if (c.fail_alloc) plat_fail_after(c.fail_alloc);
+    rc = load(&c, &s, &o);
+    if (!rc) rc = run(&c, &s, &o);
+    scn_free(&s);
+  }
+  plat_discard();                /* (nothing is pending unless it failed) */
+  plat_free(outbuf);
   return rc;
 }

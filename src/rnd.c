@@ -328,18 +328,40 @@ static int centres(rnd_ctx *r, v3 **col, v3 **row)
   return 1;
 }
 
+/* ** --dump could not write a file (or had no memory for one): said once;
+** the run fails (main) and writes nothing. */
+static void dump_fail(rnd_ctx *r, const char *why)
+{
+  if (!r->dump_failed) fmt_err("zbem: --dump: %s\n", why);
+  r->dump_failed = 1;
+}
+
 /* ** Makes the invisible visible (--dump PREFIX): one grey PCX per buffer.
-** v[] holds n*n values; they are scaled so the largest is white. */
+** v[] holds n*n values; they are scaled so the largest is white.  The
+** name is never cut short: a long PREFIX gets a buffer of its size. */
 static void dump_grey(rnd_ctx *r, const char *what, int a, int f,
                       const zb_u32 *v, int n)
 {
   pal_image im;
-  char path[300], err[256];
+  char name[300], err[256], *path = name;
   zb_u32 mx = 1;
   long k, nn = (long)n * n;
+  int len;
+  if (r->dump_failed) return;
+  len = fmt_str(name, (int)sizeof name, "%s-%s%d-%c%c.pcx", r->o.dump, what,
+                a, "+-+-+-"[f], "xxyyzz"[f]);
+  if (len >= (int)sizeof name) {
+    path = (char *)plat_alloc((unsigned long)len + 1);
+    if (path) fmt_str(path, len + 1, "%s-%s%d-%c%c.pcx", r->o.dump, what, a,
+                      "+-+-+-"[f], "xxyyzz"[f]);
+  }
   im.w = im.h = n;
-  im.idx = (unsigned char *)plat_alloc((unsigned long)nn);
-  if (!im.idx) return;
+  im.idx = path ? (unsigned char *)plat_alloc((unsigned long)nn) : 0;
+  if (!im.idx) {
+    dump_fail(r, "out of memory");
+    if (path != name) plat_free(path);
+    return;
+  }
   for (k = 0; k < nn; k++) if (v[k] > mx) mx = v[k];
   /* (every v[] here is below 2^31: codes, lengths, roots; the masks only
   ** keep the conversions defined) */
@@ -347,11 +369,10 @@ static void dump_grey(rnd_ctx *r, const char *what, int a, int f,
     im.idx[k] = (unsigned char)fx_muldiv((zb_i32)(v[k] & 0x7FFFFFFFUL), 255,
                                          (zb_i32)(mx & 0x7FFFFFFFUL));
   pal_grey(&im);
-  fmt_str(path, (int)sizeof path, "%s-%s%d-%c%c.pcx", r->o.dump, what, a,
-          "+-+-+-"[f], "xxyyzz"[f]);
   if (!img_write_pal(path, IMG_PCX, &im, err, (int)sizeof err))
-    fmt_err("zbem: --dump: %s\n", err);
+    dump_fail(r, err);
   plat_free(im.idx);
+  if (path != name) plat_free(path);
 }
 
 /* ** Shadow faces: depth (nearer is brighter, nothing is black). */
@@ -360,7 +381,7 @@ static void dump_shadow(rnd_ctx *r, const shd_cube *sc, int light)
   int f;
   long k, nn = (long)sc->n * sc->n;
   zb_u32 *v = (zb_u32 *)plat_alloc((unsigned long)nn * sizeof(zb_u32));
-  if (!v) return;
+  if (!v) { dump_fail(r, "out of memory"); return; }
   for (f = 0; f < 6; f++) {
     if (!sc->depth[f]) continue;
     for (k = 0; k < nn; k++) v[k] = sc->depth[f][k];
@@ -378,7 +399,7 @@ static void dump_maps(rnd_ctx *r)
     const zem_map *z = &r->maps[i];
     long k, nn = (long)z->n * z->n;
     zb_u32 *v = (zb_u32 *)plat_alloc((unsigned long)nn * sizeof(zb_u32));
-    if (!v) return;
+    if (!v) { dump_fail(r, "out of memory"); return; }
     for (f = 0; f < 6; f++) {
       if (!z->head[f]) continue;
       for (k = 0; k < nn; k++) {
@@ -431,6 +452,7 @@ int rnd_render(rnd_ctx *r, const scn_scene *s, const rnd_opts *o,
   r->st.lights_used = 0;
   r->st.previews = r->st.us_preview = 0;
   r->pv_lap = 0;
+  r->dump_failed = 0;
   if (!rast_setup(&r->cam, s->from, v3_sub(s->at, s->from), s->up, s->angle,
                   o->w, o->h, s->hither)) {
     fmt_str(err, n, "cannot set up the view (field of view %F, %dx%d)",

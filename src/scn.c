@@ -782,6 +782,7 @@ static int st_view(rd *r)
       if (!rd_fx(r, &d, &x)) return 0;
       if (x <= 0 || x >= FX_INT(180)) return rd_fail_dec(r, "angle out of range", &d);
       s->angle = x;
+      s->angle_line = (int)r->kl;
     } else if (tok_is(r, "hither")) {
       rd_next(r);
       if (!rd_len(r, &d, &x, &a)) return 0;
@@ -794,6 +795,7 @@ static int st_view(rd *r)
       if (!rd_int(r, 1, ZB_MAX_RES, &w, "resolution out of range") ||
           !rd_int(r, 1, ZB_MAX_RES, &h, "resolution out of range")) return 0;
       s->resx = (int)w; s->resy = (int)h;
+      s->res_line = (int)r->kl;
     } else {
       break;
     }
@@ -1150,6 +1152,7 @@ static void scn_defaults(scn_scene *s)
   s->angle = FX_INT(45);
   s->hither = 0;
   s->resx = s->resy = 256;
+  s->angle_line = s->res_line = 0;
   for (i = 0; i < 3; i++) s->bg[i] = s->ambient[i] = 0;
   s->exposure = FX_ONE;
   s->effects = SCN_FX_ALL;

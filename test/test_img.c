@@ -14,6 +14,7 @@
 #include <float.h>
 #include <stdint.h>
 #include <sys/stat.h>
+#include <sys/resource.h>
 #include <unistd.h>
 #include "img.h"
 #include "plat.h"
@@ -59,6 +60,22 @@ static int exists(const char *p)
 {
   struct stat st;
   return stat(p, &st) == 0;
+}
+
+/* The writers make pending files (plat_create); these put them in place
+** the way main does: plat_commit after a good write, else plat_discard. */
+static int put_pal(const char *path, int kind, const pal_image *im,
+                   char *err, int n)
+{
+  if (!img_write_pal(path, kind, im, err, n)) { plat_discard(); return 0; }
+  return plat_commit(err, n);
+}
+
+static int put_pfm(const char *path, int w, int h, const fx *rgb, int e,
+                   char *err, int n)
+{
+  if (!img_write_pfm(path, w, h, rgb, e, err, n)) { plat_discard(); return 0; }
+  return plat_commit(err, n);
 }
 
 static unsigned u16(const unsigned char *b) { return b[0] | (b[1] << 8); }
@@ -127,7 +144,7 @@ static void test_pcx_image(const char *name, const pal_image *im)
 {
   char path[300], err[200], tn[100];
   snprintf(path, sizeof path, "%s/%s.pcx", dir, name);
-  int ok = img_write_pal(path, IMG_PCX, im, err, sizeof err);
+  int ok = put_pal(path, IMG_PCX, im, err, sizeof err);
   snprintf(tn, sizeof tn, "pcx %s written", name);
   check(tn, ok, "1 got 0 (%s)", err);
   long n;
@@ -176,7 +193,7 @@ static void test_bmp(const pal_image *im)
 {
   char path[300], err[200];
   snprintf(path, sizeof path, "%s/t.bmp", dir);
-  check("bmp written", img_write_pal(path, IMG_BMP, im, err, sizeof err), "1 (%s)", err);
+  check("bmp written", put_pal(path, IMG_BMP, im, err, sizeof err), "1 (%s)", err);
   long n;
   unsigned char *b = slurp(path, &n);
   int row = (im->w + 3) / 4 * 4;
@@ -213,7 +230,7 @@ static void test_ppm(const pal_image *im)
 {
   char path[300], err[200], hdr[64];
   snprintf(path, sizeof path, "%s/t.ppm", dir);
-  check("ppm written", img_write_pal(path, IMG_PPM, im, err, sizeof err), "1 (%s)", err);
+  check("ppm written", put_pal(path, IMG_PPM, im, err, sizeof err), "1 (%s)", err);
   long n;
   unsigned char *b = slurp(path, &n);
   int hl = snprintf(hdr, sizeof hdr, "P6\n%d %d\n255\n", im->w, im->h);
@@ -241,7 +258,7 @@ static void test_pfm(void)
     int e = exps[k];
     snprintf(path, sizeof path, "%s/t%d.pfm", dir, k);
     snprintf(tn, sizeof tn, "pfm written (rad_log2 %d)", e);
-    check(tn, img_write_pfm(path, W, H, rgb, e, err, sizeof err), "1 (%s)", err);
+    check(tn, put_pfm(path, W, H, rgb, e, err, sizeof err), "1 (%s)", err);
     long n;
     unsigned char *b = slurp(path, &n);
     int hl = snprintf(hdr, sizeof hdr, "PF\n%d %d\n-1.0\n", W, H);
@@ -382,28 +399,31 @@ static void test_failures(const pal_image *im)
   /* 1. Missing directory: nothing created, a message. */
   snprintf(p, sizeof p, "%s/nodir/x.pcx", d);
   err[0] = 0;
-  int r = img_write_pal(p, IMG_PCX, im, err, sizeof err);
+  int r = put_pal(p, IMG_PCX, im, err, sizeof err);
   check("write into a missing directory fails with a message",
         r == 0 && err[0] != 0 && strstr(err, "nodir/x.pcx") != NULL,
         "0 and a message naming the file, got %d \"%s\"", r, err);
 
-  /* 2. Temporary name blocked (a directory of that name): target kept. */
+  /* 2. Files and symlinks at the old fixed temporary names (keep.~pc,
+  **    keep.pc~) are none of the writer's business: left as they were. */
   snprintf(p, sizeof p, "%s/keep.pcx", d);
+  write_file(p, old);
+  snprintf(q, sizeof q, "%s/keep.pc~", d);
+  write_file(q, "mine");
+  snprintf(q, sizeof q, "%s/victim", d);
+  write_file(q, "victim");
   snprintf(q, sizeof q, "%s/keep.~pc", d);
-  write_file(p, old);
-  mkdir(q, 0755);
-  r = img_write_pal(p, IMG_PCX, im, err, sizeof err);
-  check("pcx: temp file cannot be created -> target untouched",
-        r == 0 && same_file(p, old), "0 and old bytes, got %d", r);
-  rmdir(q);
-  snprintf(p, sizeof p, "%s/keep.pfm", d);
-  snprintf(q, sizeof q, "%s/keep.~pf", d);
-  write_file(p, old);
-  mkdir(q, 0755);
-  r = img_write_pfm(p, W, H, rgb, 0, err, sizeof err);
-  check("pfm: temp file cannot be created -> target untouched",
-        r == 0 && same_file(p, old), "0 and old bytes, got %d", r);
-  rmdir(q);
+  if (symlink("victim", q) != 0) perror("symlink");
+  r = put_pal(p, IMG_PCX, im, err, sizeof err);
+  snprintf(q, sizeof q, "%s/keep.pc~", d);
+  int mine = same_file(q, "mine");
+  snprintf(q, sizeof q, "%s/victim", d);
+  check("pcx: keep.pc~ and a symlink keep.~pc untouched, target replaced",
+        r == 1 && mine && same_file(q, "victim") && !same_file(p, old),
+        "1, both kept; got %d, keep.pc~ %s", r, mine ? "kept" : "changed");
+  snprintf(q, sizeof q, "%s/keep.~pc", d); unlink(q);
+  snprintf(q, sizeof q, "%s/keep.pc~", d); unlink(q);
+  snprintf(q, sizeof q, "%s/victim", d); unlink(q);
 
   /* 3. Rename fails (the target is a non-empty directory): temp removed,
   **    directory untouched. */
@@ -412,24 +432,37 @@ static void test_failures(const pal_image *im)
   snprintf(q, sizeof q, "%s/isdir.bmp/inside", d);
   write_file(q, old);
   int before = dir_count(d);
-  r = img_write_pal(p, IMG_BMP, im, err, sizeof err);
+  r = put_pal(p, IMG_BMP, im, err, sizeof err);
   check("bmp: rename fails -> 0, temp removed, target kept",
         r == 0 && dir_count(d) == before && same_file(q, old) && err[0],
         "0 and %d entries, got %d and %d entries", before, r, dir_count(d));
 
-  /* 4. Out of memory for the temporary name. */
+  /* 4. One output of two fails its write (over the file-size limit:
+  **    SIGXFSZ is ignored, the write fails): plat_commit puts neither in
+  **    place and removes both temporaries. */
   snprintf(p, sizeof p, "%s/keep.ppm", d);
+  snprintf(q, sizeof q, "%s/keep.pfm", d);
   write_file(p, old);
-  plat_fail_after(1);
-  r = img_write_pal(p, IMG_PPM, im, err, sizeof err);
-  plat_fail_after(0);
-  check("ppm: out of memory -> 0, target untouched", r == 0 && same_file(p, old),
-        "0 and old bytes, got %d", r);
+  write_file(q, old);
+  before = dir_count(d);
+  int r1 = img_write_pfm(q, W, H, rgb, 0, err, sizeof err), r2;
+  struct rlimit rl0, rl;
+  getrlimit(RLIMIT_FSIZE, &rl0);
+  rl = rl0; rl.rlim_cur = 100;
+  setrlimit(RLIMIT_FSIZE, &rl);
+  r2 = img_write_pal(p, IMG_PPM, im, err, sizeof err);
+  setrlimit(RLIMIT_FSIZE, &rl0);
+  r = plat_commit(err, sizeof err);
+  check("a write over the size limit fails; the commit then writes nothing",
+        r1 == 1 && r2 == 0 && r == 0 && same_file(p, old) && same_file(q, old)
+        && dir_count(d) == before,
+        "1 0 0, old bytes, %d entries; got %d %d %d, %d entries", before, r1,
+        r2, r, dir_count(d));
 
   /* 5. Success replaces an existing file and leaves no temp file. */
   snprintf(p, sizeof p, "%s/keep.pcx", d);
   before = dir_count(d);
-  r = img_write_pal(p, IMG_PCX, im, err, sizeof err);
+  r = put_pal(p, IMG_PCX, im, err, sizeof err);
   long n;
   unsigned char *b = slurp(p, &n);
   check("pcx: success replaces the target, no temp left",
@@ -441,9 +474,9 @@ static void test_failures(const pal_image *im)
   /* 6. Bad arguments. */
   pal_image empty = *im;
   empty.idx = NULL;
-  r = img_write_pal(p, IMG_PCX, &empty, err, sizeof err);
+  r = put_pal(p, IMG_PCX, &empty, err, sizeof err);
   check("no pixels -> 0, target kept", r == 0 && n > 128 && exists(p), "0, got %d", r);
-  r = img_write_pal(p, IMG_PFM, im, err, sizeof err);
+  r = put_pal(p, IMG_PFM, im, err, sizeof err);
   check("img_write_pal with IMG_PFM -> 0", r == 0, "0, got %d", r);
 }
 
