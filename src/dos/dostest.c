@@ -2,6 +2,8 @@
 ** dostest.c -- self-test of the DOS platform layer, built as DOSTEST.COM
 ** with the same tool chain as ZBEM.COM and run in DOSBox by test-dos.
 ** Checks: command-line words, file write / read back / rename / remove,
+** output files (plat_create, plat_commit over an existing file, onto a
+** folder -- DOSDIR.PCX, made by test_dos.sh -- and plat_discard),
 ** 2 MB and many small XMS allocations (pattern checked across the 64 KB
 ** and 1 MB lines), the allocator's books and fail hook, copies above
 ** 64 KB (the addr32 string instructions), a monotonic clock, fx_mul /
@@ -63,6 +65,65 @@ static void test_files(tally *t)
   check(t, "file remove", plat_remove("DOSTEST.DAT"), 1, 0);
   f = plat_open("DOSTEST.DAT", 0);
   check(t, "file gone", f == NULL, 0, 1);
+}
+
+/* ** 1 when name holds exactly the n bytes want. */
+static int holds(const char *name, const char *want, long n)
+{
+  char b[16];
+  long k, i;
+  plat_file *f = plat_open(name, 0);
+  if (f == NULL) return 0;
+  k = plat_read(f, b, (long)sizeof b);
+  plat_close(f);
+  if (k != n) return 0;
+  for (i = 0; i < n; i++) if (b[i] != want[i]) return 0;
+  return 1;
+}
+
+/* ** A pending file for name holding s; 1 if written and closed. */
+static int pending(const char *name, const char *s, long n)
+{
+  plat_file *f = plat_create(name);
+  if (f == NULL) return 0;
+  plat_write(f, s, n);
+  return plat_close(f);
+}
+
+/* ** Output files: new temporaries, put in place only by plat_commit (over
+** an existing file: DOS's rename cannot replace, plat_rename goes through
+** a backup name), never onto a folder; test_dos.sh checks that no
+** temporary or backup file is left in the folder. */
+static void test_outputs(tally *t)
+{
+  char bad[80];
+  plat_file *f = plat_open("DOSOUT.DAT", 1);
+  if (f) { plat_write(f, "old", 3); plat_close(f); }
+  check(t, "output pending", pending("DOSOUT.DAT", "new!", 4), 1, 0);
+  check(t, "old file as it was until the commit", holds("DOSOUT.DAT", "old", 3), 1, 0);
+  check(t, "commit", plat_commit(bad, (int)sizeof bad), 1, 0);
+  check(t, "commit replaced the old file", holds("DOSOUT.DAT", "new!", 4), 1, 0);
+  pending("DOSOUT.DAT", "zzz", 3);
+  plat_discard();
+  check(t, "discard leaves the file", holds("DOSOUT.DAT", "new!", 4), 1, 0);
+  check(t, "kind: file", plat_kind("DOSOUT.DAT") == PLAT_FILE, PLAT_FILE,
+        plat_kind("DOSOUT.DAT"));
+  check(t, "kind: missing", plat_kind("NONE.DAT") == PLAT_NONE, PLAT_NONE,
+        plat_kind("NONE.DAT"));
+  check(t, "kind: folder", plat_kind("DOSDIR.PCX") == PLAT_DIR, PLAT_DIR,
+        plat_kind("DOSDIR.PCX"));
+  check(t, "can create here", plat_can_create("X.PCX"), 1, 0);
+  check(t, "cannot create in a missing folder",
+        !plat_can_create("NODIR\\X.PCX"), 1, 0);
+  pending("DOSOUT.DAT", "two", 3);
+  check(t, "create in a missing folder fails",
+        plat_create("NODIR\\X.PCX") == NULL, 1, 0);
+  check(t, "then the commit writes nothing", !plat_commit(bad, (int)sizeof bad)
+        && holds("DOSOUT.DAT", "new!", 4), 1, 0);
+  pending("DOSDIR.PCX", "dir", 3);
+  check(t, "commit onto a folder fails", !plat_commit(bad, (int)sizeof bad)
+        && plat_kind("DOSDIR.PCX") == PLAT_DIR && bad[0] == 'D', 1, 0);
+  plat_remove("DOSOUT.DAT");
 }
 
 /* ** 2 MB block: a position-dependent pattern written and verified word by
@@ -205,6 +266,7 @@ int main(int argc, char **argv)
           && argv[2][2] == 'c', 1, 0);
   }
   test_files(&t);
+  test_outputs(&t);
   test_memory(&t);
   test_fx(&t);
   test_clock(&t);

@@ -131,11 +131,22 @@ struct plat_file {
   unsigned handle;                /* DOS file handle                   */
   unsigned pos, len;              /* read: next byte, bytes in buf;
                                      write: bytes waiting in buf       */
+  struct plat_pend *pend;         /* plat_create's file: its entry     */
   unsigned char buf[PLAT_FBUF];   /* in our segment: DOS can reach it  */
 };
 
 static plat_file plat_files[PLAT_NFILES];
-static char plat_name[2][80];     /* file names for DOS (bounce)       */
+
+#define PEND_NAME 80                  /* = the name bounce buffers' size */
+
+typedef struct plat_pend {            /* a pending output (plat_create) */
+  struct plat_pend *next;
+  plat_file *file;                    /* still open, else NULL          */
+  int failed;                         /* a write or the close failed    */
+  char tmp[PEND_NAME], target[PEND_NAME];
+} plat_pend;
+
+static char plat_name[2][PEND_NAME];  /* file names for DOS (bounce)    */
 
 /* ** Copies a C string into a name bounce buffer; 0 if it is too long. */
 static int name_copy(int k, const char *s)
@@ -147,24 +158,57 @@ static int name_copy(int k, const char *s)
   return 1;
 }
 
-plat_file *plat_open(const char *name, int write)
+/* ** A free file slot for an open DOS handle. */
+static plat_file *file_slot(unsigned handle, int write)
 {
-  dos_regs r;
   plat_file *f = NULL;
   int i;
   for (i = 0; i < PLAT_NFILES; i++)
     if (!plat_files[i].used) { f = &plat_files[i]; break; }
-  if (f == NULL || !name_copy(0, name)) return NULL;
-  regs_clear(&r);
-  r.eax = write ? 0x3C00UL : 0x3D00UL;    /* create / open for reading */
-  regs_buf(&r, plat_name[0]);
-  if (!int21(&r)) return NULL;
+  if (f == NULL) return NULL;
   f->used = 1;
   f->write = write != 0;
   f->failed = 0;
   f->eof = 0;
-  f->handle = (unsigned)(r.eax & 0xFFFF);
+  f->handle = handle;
   f->pos = f->len = 0;
+  f->pend = NULL;
+  return f;
+}
+
+/* ** INT 21h on a name: ax, the name in DS:DX; 0: DOS said no (its error
+** code in *code when code is not NULL). */
+static int name_call(unsigned long ax, unsigned long cx, const char *name,
+                     unsigned long *ret, unsigned long *code)
+{
+  dos_regs r;
+  if (!name_copy(0, name)) { if (code) *code = 0; return 0; }
+  regs_clear(&r);
+  r.eax = ax;
+  r.ecx = cx;
+  regs_buf(&r, plat_name[0]);
+  if (!int21(&r)) { if (code) *code = r.eax & 0xFFFF; return 0; }
+  if (ret) *ret = r.eax & 0xFFFF;
+  if (code) *code = r.ecx & 0xFFFF;     /* (4300h: the attributes) */
+  return 1;
+}
+
+static void handle_close(unsigned handle)
+{
+  dos_regs r;
+  regs_clear(&r);
+  r.eax = 0x3E00;
+  r.ebx = handle;
+  int21(&r);
+}
+
+plat_file *plat_open(const char *name, int write)
+{
+  unsigned long h;
+  plat_file *f;
+  if (!name_call(write ? 0x3C00UL : 0x3D00UL, 0, name, &h, NULL)) return NULL;
+  f = file_slot((unsigned)h, write);             /* create / open to read */
+  if (f == NULL) handle_close((unsigned)h);
   return f;
 }
 
@@ -240,24 +284,30 @@ int plat_close(plat_file *f)
   r.ebx = f->handle;
   if (!int21(&r)) ok = 0;
   f->used = 0;
+  if (f->pend != NULL) {
+    f->pend->file = NULL;
+    if (!ok) f->pend->failed = 1;
+    f->pend = NULL;
+  }
   return ok;
 }
 
 int plat_remove(const char *name)
 {
-  dos_regs r;
-  if (!name_copy(0, name)) return 0;
-  regs_clear(&r);
-  r.eax = 0x4100;
-  regs_buf(&r, plat_name[0]);
-  return int21(&r);
+  return name_call(0x4100UL, 0, name, NULL, NULL);
 }
 
-/* ** DOS rename (56h) refuses an existing target: remove it first. */
-int plat_rename(const char *from, const char *to)
+int plat_kind(const char *path)
+{
+  unsigned long attr;
+  if (!name_call(0x4300UL, 0, path, NULL, &attr)) return PLAT_NONE;
+  return (attr & 0x10) ? PLAT_DIR : PLAT_FILE;
+}
+
+/* ** DOS rename (56h): fails when 'to' exists. */
+static int dos_rename(const char *from, const char *to)
 {
   dos_regs r;
-  plat_remove(to);
   if (!name_copy(0, from) || !name_copy(1, to)) return 0;
   regs_clear(&r);
   r.eax = 0x5600;
@@ -265,6 +315,150 @@ int plat_rename(const char *from, const char *to)
   r.es = ptr_lin(plat_name[1]) >> 4;
   r.edi = ptr_lin(plat_name[1]) & 15;
   return int21(&r);
+}
+
+/* ---- output files: unique temporaries, renamed in place at the end ---- */
+
+static plat_pend *pend_head = NULL;   /* in the order created           */
+static plat_pend **pend_tail = &pend_head;
+static int pend_bad = 0;              /* a plat_create failed since the
+                                         last commit or discard         */
+static unsigned long pend_seq = 0;    /* name counter, seeded by ticks  */
+
+static void *mem_take(unsigned long n);
+
+/* ** A name in the folder of path (its text up to the last \ / or :):
+** ZBxxxxxx.ext, 8.3, xxxxxx a hex counter.  0 if it would not fit. */
+static int unique_name(const char *path, const char *ext, char *out)
+{
+  static const char hex[] = "0123456789ABCDEF";
+  int n = 0, d = 0, i;
+  unsigned long v;
+  while (path[n] != '\0') {
+    if (path[n] == '\\' || path[n] == '/' || path[n] == ':') d = n + 1;
+    n++;
+  }
+  if (d + 13 > PEND_NAME) return 0;
+  if (pend_seq == 0) pend_seq = (bios_ticks() * 2654435761UL) >> 8;
+  v = ++pend_seq & 0xFFFFFFUL;
+  memcpy(out, path, (size_t)d);
+  out[d] = 'Z'; out[d + 1] = 'B';
+  for (i = 0; i < 6; i++) out[d + 2 + i] = hex[(v >> (20 - 4 * i)) & 15];
+  out[d + 8] = '.';
+  memcpy(out + d + 9, ext, 4);
+  return 1;
+}
+
+/* ** Creates a new file under a fresh name for path (INT 21h 5Bh: fails
+** when the name exists; then the next name, 100 tried); its handle. */
+static int create_new(const char *path, char *name, unsigned long *h)
+{
+  int tries;
+  unsigned long code;
+  for (tries = 0; tries < 100; tries++) {
+    if (!unique_name(path, "$$$", name)) return 0;
+    if (name_call(0x5B00UL, 0, name, h, &code)) return 1;
+    if (code != 0x50) return 0;                  /* 50h: file exists */
+  }
+  return 0;
+}
+
+plat_file *plat_create(const char *target)
+{
+  plat_pend *p = NULL;
+  plat_file *f = NULL;
+  unsigned long h;
+  int n = 0;
+  while (target[n] != '\0') n++;
+  if (n < PEND_NAME) p = (plat_pend *)mem_take(sizeof *p);
+  if (p != NULL && create_new(target, p->tmp, &h)) {
+    f = file_slot((unsigned)h, 1);
+    if (f == NULL) { handle_close((unsigned)h); plat_remove(p->tmp); }
+  }
+  if (f == NULL) {
+    plat_free(p);
+    pend_bad = 1;
+    return NULL;
+  }
+  memcpy(p->target, target, (size_t)n + 1);
+  p->file = f;
+  p->failed = 0;
+  p->next = NULL;
+  f->pend = p;
+  *pend_tail = p;
+  pend_tail = &p->next;
+  return f;
+}
+
+/* ** Renames from onto to.  An existing to is first renamed to a backup
+** name ZBxxxxxx.BAK in its folder and back again should from fail to take
+** its place; the backup is removed at the end.  Between the two renames
+** (two directory writes) to's old file exists only as the backup. */
+int plat_rename(const char *from, const char *to)
+{
+  char bak[PEND_NAME];
+  int k = plat_kind(to), tries;
+  if (k == PLAT_DIR) return 0;
+  if (k == PLAT_NONE) return dos_rename(from, to);
+  for (tries = 0; tries < 100; tries++) {
+    if (!unique_name(to, "BAK", bak)) return 0;
+    if (plat_kind(bak) == PLAT_NONE) break;
+  }
+  if (tries == 100 || !dos_rename(to, bak)) return 0;
+  if (!dos_rename(from, to)) {
+    dos_rename(bak, to);
+    return 0;
+  }
+  plat_remove(bak);
+  return 1;
+}
+
+/* ** Takes every pending file off the list: renamed onto its target while
+** ok stays 1, else (closed first: DOS must not delete an open file)
+** removed. */
+static int pend_finish(int ok, char *bad, int n)
+{
+  plat_pend *p;
+  int i;
+  if (bad != NULL && n > 0) bad[0] = '\0';
+  while ((p = pend_head) != NULL) {
+    if (p->file != NULL) { plat_close(p->file); ok = 0; }
+    if (ok && !plat_rename(p->tmp, p->target)) {
+      ok = 0;
+      for (i = 0; i < n - 1 && p->target[i] != '\0'; i++) bad[i] = p->target[i];
+      if (bad != NULL && n > 0) bad[i] = '\0';
+    }
+    if (!ok) plat_remove(p->tmp);
+    pend_head = p->next;
+    plat_free(p);
+  }
+  pend_tail = &pend_head;
+  pend_bad = 0;
+  return ok;
+}
+
+int plat_commit(char *bad, int n)
+{
+  const plat_pend *p;
+  int ok = !pend_bad;
+  for (p = pend_head; p != NULL; p = p->next)
+    if (p->failed || p->file != NULL) ok = 0;
+  return pend_finish(ok, bad, n);
+}
+
+void plat_discard(void)
+{
+  pend_finish(0, NULL, 0);
+}
+
+int plat_can_create(const char *path)
+{
+  char name[PEND_NAME];
+  unsigned long h;
+  if (!create_new(path, name, &h)) return 0;
+  handle_close((unsigned)h);
+  plat_remove(name);
+  return 1;
 }
 
 /* ---- memory ---- */
@@ -288,15 +482,12 @@ static unsigned long mem_n_inuse = 0, mem_n_peak = 0, mem_n_fail = 0;
 static unsigned mem_xms = 0;          /* XMS handle, 0: none              */
 
 /* ** First fit; splits the block when the rest can hold a header and 16
-** bytes.  The plat_fail_after countdown fails a chosen allocation. */
-void *plat_alloc(unsigned long n)
+** bytes.  Off the books (req 0): plat_alloc keeps them, and the
+** platform's own blocks (pending files) stay out of them. */
+static void *mem_take(unsigned long n)
 {
   mem_blk *b, **pb;
   unsigned long need;
-  if (mem_n_fail != 0) {
-    mem_n_fail--;
-    if (mem_n_fail == 0) return NULL;
-  }
   if (n > mem_total) return NULL;
   need = MEM_HDR + ((n + 15UL) & ~15UL);
   if (n == 0) need += 16;
@@ -312,14 +503,29 @@ void *plat_alloc(unsigned long n)
     } else {
       *pb = b->next;
     }
-    b->req = n;
+    b->req = 0;
     b->magic = MEM_MAGIC;
     b->next = NULL;
-    mem_n_inuse += n;
-    if (mem_n_inuse > mem_n_peak) mem_n_peak = mem_n_inuse;
     return (unsigned char *)b + MEM_HDR;
   }
   return NULL;
+}
+
+/* ** mem_take on the books; the plat_fail_after countdown fails a chosen
+** allocation. */
+void *plat_alloc(unsigned long n)
+{
+  unsigned char *p;
+  if (mem_n_fail != 0) {
+    mem_n_fail--;
+    if (mem_n_fail == 0) return NULL;
+  }
+  p = (unsigned char *)mem_take(n);
+  if (p == NULL) return NULL;
+  ((mem_blk *)(void *)(p - MEM_HDR))->req = n;
+  mem_n_inuse += n;
+  if (mem_n_inuse > mem_n_peak) mem_n_peak = mem_n_inuse;
+  return p;
 }
 
 /* ** Returns the block to the address-ordered list and merges it with
@@ -642,6 +848,7 @@ void plat_dos_fatal(int vec, unsigned long w1, unsigned long w2)
   m[n] = '\0';
   clk_fini();
   plat_err(m);
+  plat_discard();                     /* closes and removes temporaries */
   mem_fini();
   if (vga_on) plat_show(NULL, 0, 0, NULL);
   dos_exit(255);
@@ -673,6 +880,7 @@ int plat_dos_start(void)
   }
   clk_init();
   rc = main(argc, argv);
+  plat_discard();                     /* pending files nobody committed */
   clk_fini();
   mem_fini();
   if (vga_on) {

@@ -22,6 +22,7 @@ run=$B/run
 rm -rf "$run"; mkdir -p "$run/home"
 run=$(cd "$run" && pwd)
 cp "$B/DOSTEST.COM" "$run/"
+mkdir "$run/DOSDIR.PCX"                # a folder where an output would go
 {
   echo "mount c \"$run\""
   echo "c:"
@@ -42,6 +43,11 @@ if [ -f src/main.c ] || [ -f ZBEM.COM ]; then
       cp "$s" "$run/S$i.NFF"
       echo "ZBEM.COM $OPTS -o S$i.PCX S$i.NFF > S$i.OUT" >> "$run/auto.txt"
     done
+    # over an existing file (DOS's rename cannot replace it: plat_rename
+    # goes through a backup name), and onto a folder (refused)
+    printf 'old image\n' > "$run/OLD.PCX"
+    echo "ZBEM.COM $OPTS -o OLD.PCX S1.NFF > OLD.OUT" >> "$run/auto.txt"
+    echo "ZBEM.COM $OPTS -o DOSDIR.PCX S1.NFF > DIR.OUT" >> "$run/auto.txt"
     # /v on the last scene: mode 13h pictures as it renders, then the
     # finished one; the key it waits for comes from KEY.TXT
     printf 'x' > "$run/KEY.TXT"
@@ -124,6 +130,15 @@ if [ $withzbem -eq 1 ]; then
     else fail "$name" "PCX differs from hosted ($(cmp "$d" "$run/h$i.pcx" | head -n 1))"
     fi
   done
+  d=$(dosfile OLD.PCX)
+  if [ -n "$d" ] && cmp -s "$d" "$run/h1.pcx"; then ok "ZBEM.COM over an existing file: replaced by the new image"
+  else fail "ZBEM.COM over an existing file" "OLD.PCX is not the new image"
+  fi
+  o=$(dosfile DIR.OUT)
+  if grep -q "is a folder" "${o:-/dev/null}" && [ -d "$run/DOSDIR.PCX" ]; then
+    ok "ZBEM.COM -o onto a folder: refused ($(tr -d '\r' < "$o" | head -n 1))"
+  else fail "ZBEM.COM -o onto a folder refused" "$(tr -d '\r' < "${o:-/dev/null}" | head -n 1)"
+  fi
   if [ $i -gt 0 ]; then
     name="ZBEM.COM /v $(basename "$s")"
     o=$(dosfile V.OUT); d=$(dosfile V.PCX)
@@ -136,4 +151,7 @@ if [ $withzbem -eq 1 ]; then
     fi
   fi
 fi
+left=$(find "$run" -maxdepth 1 \( -iname '*.$$$' -o -iname '*.BAK' \) | sed 's|.*/||' | tr '\n' ' ')
+[ -z "$left" ] && ok "no temporary or backup file left in the folder" \
+  || fail "no temporary or backup file left" "$left"
 finish dos
