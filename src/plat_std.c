@@ -23,7 +23,6 @@
 #include "zb_conf.h"
 
 #if ZB_POSIX
-#include <errno.h>
 #include <fcntl.h>
 #include <signal.h>
 #include <sys/types.h>
@@ -168,8 +167,10 @@ static FILE *create_new(const char *name, int *exists)
 {
 #if PLAT_POSIX
   FILE *fp;
+  struct stat st;              /* (no errno.h: gcc -m32 lacks asm/errno.h
+                                  on some Debian set-ups) */
   int fd = open(name, O_WRONLY | O_CREAT | O_EXCL, 0666);
-  *exists = fd < 0 && errno == EEXIST;
+  *exists = fd < 0 && lstat(name, &st) == 0;
   if (fd < 0) return NULL;
   fp = fdopen(fd, "wb");
   if (fp == NULL) { close(fd); remove(name); }
@@ -350,10 +351,14 @@ int plat_kind(const char *path)
   if (stat(path, &st) != 0) return PLAT_NONE;
   return S_ISDIR(st.st_mode) ? PLAT_DIR : PLAT_FILE;
 #else
+  /* (C has no folders: one that fopen opens -- glibc does -- fails its
+  ** first read, which no file does) */
   FILE *fp = fopen(path, "rb");
+  int k = PLAT_FILE;
   if (fp == NULL) return PLAT_NONE;
+  if (getc(fp) == EOF && ferror(fp)) k = PLAT_DIR;
   fclose(fp);
-  return PLAT_FILE;
+  return k;
 #endif
 }
 
@@ -374,22 +379,26 @@ int plat_can_create(const char *path)
 }
 
 #if PLAT_POSIX
-/* ** rename(2) across file systems (EXDEV: only when 'from' is in another
-** folder than 'to'): a copy into a new temporary in the folder of 'to',
-** renamed onto it, then 'from' removed. */
+/* ** rename(2) failed: if 'from' is on another file system than the folder
+** of 'to' (EXDEV; only when 'from' is in another folder), a copy into a
+** new temporary in that folder, renamed onto 'to', then 'from' removed. */
 static int rename_copy(const char *from, const char *to)
 {
   char buf[4096], *block, *tmp;
-  FILE *in = fopen(from, "rb"), *out;
+  struct stat a, b;
+  FILE *in, *out;
   size_t k;
-  int ok = 1;
-  if (in == NULL) return 0;
+  int ok;
+  if (stat(from, &a) != 0 || !S_ISREG(a.st_mode) || plat_kind(to) == PLAT_DIR)
+    return 0;
   out = create_tmp(to, 0, &block, &tmp);
-  if (out == NULL) { fclose(in); return 0; }
-  while ((k = fread(buf, 1, sizeof buf, in)) > 0)
-    if (fwrite(buf, 1, k, out) != k) { ok = 0; break; }
-  if (ferror(in)) ok = 0;
-  fclose(in);
+  if (out == NULL) return 0;
+  ok = fstat(fileno(out), &b) == 0 && a.st_dev != b.st_dev;
+  in = ok ? fopen(from, "rb") : NULL;
+  if (in == NULL) ok = 0;
+  while (ok && (k = fread(buf, 1, sizeof buf, in)) > 0)
+    if (fwrite(buf, 1, k, out) != k) ok = 0;
+  if (in != NULL) { if (ferror(in)) ok = 0; fclose(in); }
   if (fclose(out) != 0) ok = 0;
   if (ok && rename(tmp, to) != 0) ok = 0;
   if (!ok) remove(tmp); else remove(from);
@@ -399,8 +408,7 @@ static int rename_copy(const char *from, const char *to)
 
 int plat_rename(const char *from, const char *to)
 {
-  if (rename(from, to) == 0) return 1;
-  return errno == EXDEV && plat_kind(to) != PLAT_DIR && rename_copy(from, to);
+  return rename(from, to) == 0 || rename_copy(from, to);
 }
 #else
 /* ** C's rename need not replace: then 'to' goes to a backup name first

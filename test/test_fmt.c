@@ -14,6 +14,7 @@
 #include <string.h>
 #include <time.h>
 #include <unistd.h>
+#include <sys/stat.h>
 
 #include "fmt.h"
 #include "fx.h"
@@ -297,6 +298,25 @@ static void test_plat(void)
     plat_close(f);
   }
   g_ok(&g, plat_open(name, 0) == NULL, "old name is gone");
+  {
+    /* across file systems (rename(2) says EXDEV): /dev/shm to /tmp when
+    ** they are two; a copy in the target's folder, renamed onto it */
+    struct stat a, b;
+    char shm[64];
+    snprintf(shm, sizeof shm, "/dev/shm/zbem_plat_%ld", (long)getpid());
+    f = stat("/dev/shm", &a) == 0 && stat("/tmp", &b) == 0 && a.st_dev != b.st_dev
+        ? plat_open(shm, 1) : NULL;
+    if (f) {
+      plat_write(f, "moved", 5);
+      plat_close(f);
+      g_ok(&g, plat_rename(shm, name2) != 0, "rename across file systems");
+      f = plat_open(name2, 0);
+      n = f ? plat_read(f, buf, sizeof buf) : -1;
+      if (f) plat_close(f);
+      g_ok(&g, n == 5 && memcmp(buf, "moved", 5) == 0 && stat(shm, &a) != 0,
+           "... the target holds the file, the source is gone");
+    }
+  }
   g_ok(&g, plat_remove(name2) != 0, "remove");
   g_ok(&g, plat_remove(name2) == 0, "remove of a missing file fails");
   f = plat_open("/dev/full", 1);

@@ -15,6 +15,7 @@
 #include <stdint.h>
 #include <sys/stat.h>
 #include <sys/resource.h>
+#include <signal.h>
 #include <unistd.h>
 #include "img.h"
 #include "plat.h"
@@ -448,6 +449,7 @@ static void test_failures(const pal_image *im)
   int r1 = img_write_pfm(q, W, H, rgb, 0, err, sizeof err), r2;
   struct rlimit rl0, rl;
   getrlimit(RLIMIT_FSIZE, &rl0);
+  signal(SIGXFSZ, SIG_IGN);      /* (plat_std does so too, with ZB_POSIX) */
   rl = rl0; rl.rlim_cur = 100;
   setrlimit(RLIMIT_FSIZE, &rl);
   r2 = img_write_pal(p, IMG_PPM, im, err, sizeof err);
