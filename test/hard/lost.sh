@@ -48,7 +48,7 @@ if "$Z" -s 16x16 -o "$T/link.pcx" "$S" 2>"$T/err" && [ -f "$T/link.pcx" ] &&
 else
   fail "written under a temporary name and renamed" "link: $(ls -l "$T/link.pcx"), victim: $(cat "$T/victim")"
 fi
-n=$(ls -A "$T" | grep -c '~')
+n=$(ls -A "$T" | grep -c -e '~' -e '\.tmp$')
 [ "$n" -eq 0 ] && ok "no temporary file left after a good render" || fail "no temporary file left after a good render" "$(ls -A "$T")"
 
 # 2. a bad scene: exit 2 and FILE:LINE message
