@@ -17,6 +17,7 @@ enum { RND_P_TESS, RND_P_ZEM, RND_P_SHADOW, RND_P_LIGHT, RND_P_VIS,
        RND_P_SHADE, RND_P_NUM };
 
 struct rnd_ctx;
+struct pm_set;
 
 typedef struct rnd_opts {
   int w, h;               /* image size                                  */
@@ -67,6 +68,7 @@ typedef struct rnd_ctx {
   fx *kdpi;               /* per material: kd / pi (3 channels)        */
   zem_map *maps;          /* one per reflector (mesh.nrefl)            */
   rnd_mirror *mir;        /* mirror pixels                             */
+  struct pm_set *pm;      /* planar reflectors (pm.h), NULL: none       */
   long nmir;
   rnd_stats st;
   unsigned long t_start;  /* plat_us() at the start (progress line)     */

@@ -64,6 +64,7 @@ typedef struct scn_quality {
   int dither;          /* 1: ordered dithering (median-cut palette)       */
   int filter;          /* final-pass filter radius for reflected light    */
   int lpstep;          /* light pass samples every lpstep-th shadow texel  */
+  int planar;          /* 1: flat mirrors exact (pm.c), 0: by their map   */
 } scn_quality;
 
 typedef struct scn_scene {

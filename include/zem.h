@@ -51,6 +51,8 @@ typedef struct zem_map {
   int facemask;            /* faces built (bit f)                        */
   int finalized;           /* entries hold irradiance, not flux         */
   int oom;                 /* a face could not be built (out of memory) */
+  int planar;              /* 1: flat, handled exactly by pm.c: no map,  */
+                           /* no light pass (quality planar=exact)      */
   zb_u32 *head[6];         /* n*n list heads per face, NULL: not built  */
   zb_i32 *bmax[6];         /* per 8x8 block: largest q of its entries;  */
                            /* then per block: 1 if an entry holds light  */

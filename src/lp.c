@@ -293,6 +293,7 @@ int lp_run(const scn_scene *s, const tess_mesh *m, const scn_light *L,
     c.face = f;
     v = sc->face[f];
     for (r = 0; r < m->nrefl && !c.oom; r++) {
+      if (maps[r].planar) continue;       /* exact, by pm.c */
       if (hidden(&c, &maps[r], f)) { maps[r].hidden++; continue; }
       c.depth = sc->depth[f];
       for (i = 0; i < m->ntris && !c.oom; i++) {

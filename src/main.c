@@ -3,6 +3,7 @@
 ** status: 0 done, 1 failed (I/O, memory), 2 bad input or usage.
 */
 #include "rnd.h"
+#include "pm.h"
 #include "pal.h"
 #include "img.h"
 #include "plat.h"
@@ -16,6 +17,7 @@ static const char *const usage[] = {
 "  -q KEY=VALUE    quality knob, repeatable: shadow=N zem=N tess=N\n",
 "                  curv=on|off palette=ramps|median dither=on|off filter=N\n",
 "                  lpstep=N (light pass samples every Nth shadow texel)\n",
+"                  planar=exact|zem (flat mirrors: mirror images or maps)\n",
 "  --effects LIST  comma-separated: shadows,caustics,reflections,highlights\n",
 "                  (or all, none); replaces the scene's effects\n",
 "  --raw FILE.pfm  also write the linear radiance as PFM\n",
@@ -160,6 +162,11 @@ static void print_stats(const cli *c, const rnd_ctx *r, const pal_image *im,
     const zem_map *z = &r->maps[i];
     unsigned long texels = 0, used = 0;
     int f, k;
+    if (z->planar) {
+      fmt_err("  reflector %d (line %d): planar, exact (planar reflector %d "
+              "below)\n", i, r->s->prims[z->prim].line, r->pm->refl_group[i]);
+      continue;
+    }
     for (f = 0; f < 6; f++) {
       long t, nn = (long)z->n * z->n;
       if (!z->head[f]) continue;
@@ -179,6 +186,7 @@ static void print_stats(const cli *c, const rnd_ctx *r, const pal_image *im,
       fmt_err("    flux %c: deposited / reaching the mirror = %F\n",
               "rgb"[k], zem_acc_ratio(&z->flux_dep[k], &z->flux_in[k]));
   }
+  pm_report(r);
   if (st->previews)
     fmt_err("  preview: %lu pictures shown as it rendered, %lu us (not in "
             "the pass times)\n", st->previews, st->us_preview);

@@ -4,6 +4,7 @@
 #include "rnd.h"
 #include "shd.h"
 #include "lp.h"
+#include "pm.h"
 #include "pal.h"
 #include "img.h"
 #include "plat.h"
@@ -162,7 +163,7 @@ static void shade_pixels(rnd_ctx *r, const scn_light *L, shd_cube *sc,
                          int refl, const v3 *col, const v3 *row)
 {
   int x, y, hl = (r->o.effects & SCN_FX_HIGHLIGHTS) != 0;
-  int any = refl && any_reflected(r);
+  int any = refl && any_reflected(r), flat = L && r->pm && r->pm->any_on;
   for (y = 0; y < r->o.h; y++) {
     if (y > 0 && y % ((r->o.h + 7) / 8) == 0) preview(r);
     for (x = 0; x < r->o.w; x++) {
@@ -178,6 +179,7 @@ static void shade_pixels(rnd_ctx *r, const scn_light *L, shd_cube *sc,
       gath = any && (mt->kd[0] | mt->kd[1] | mt->kd[2]);
       spec = L && hl && mt->ks > 0 && mt->shine < SCN_NO_SHINE;
       if (!L && !gath) continue;
+      gath |= (flat && (mt->kd[0] | mt->kd[1] | mt->kd[2])) << 1;
       /* the view direction only where a highlight can be */
       pix_geom(r, col, row, x, y, &g, spec);
       e = L ? direct(r, L, sc, &g.P, &g.n, &l, &d, &cosi) : 0;
@@ -198,7 +200,8 @@ static void shade_pixels(rnd_ctx *r, const scn_light *L, shd_cube *sc,
       }
       if (!gath) continue;
       E[0] = E[1] = E[2] = 0;
-      gather_at(r, r->ztri[o], &g.P, E);
+      if (gath & 2) pm_irr(r, &g.P, &g.n, E);      /* flat mirrors' light */
+      if (gath & 1) gather_at(r, r->ztri[o], &g.P, E);
       if (!(E[0] | E[1] | E[2])) continue;      /* most pixels: none */
       for (c = 0; c < 3; c++)
         r->rgb[o * 3 + c] = fx_add(r->rgb[o * 3 + c], fx_mul(r->kdpi[mi * 3 + c], E[c]));
@@ -215,6 +218,7 @@ static void light_mirrors(rnd_ctx *r, const scn_light *L, shd_cube *sc)
     rnd_mirror *mp = &r->mir[k];
     fx e;
     if (mp->tri < 0) continue;
+    pm_irr(r, &mp->H, &mp->nh, mp->E);    /* flat mirrors' light */
     e = direct(r, L, sc, &mp->H, &mp->nh, 0, 0, 0);
     if (e == 0) continue;
     for (c = 0; c < 3; c++) mp->E[c] = fx_add(mp->E[c], fx_mul(L->I[c], e));
@@ -232,6 +236,7 @@ static int trace_mirrors(rnd_ctx *r, const v3 *col, const v3 *row)
   if (!n) return 1;
   r->mir = (rnd_mirror *)alloc_n((unsigned long)n, sizeof(rnd_mirror));
   if (!r->mir) return 0;
+  if (!pm_eye(r, col, row)) return 0;    /* flat mirrors: their own pass */
   for (y = 0; y < r->o.h; y++)
     for (x = 0; x < r->o.w; x++) {
       long o = (long)y * r->o.w + x;
@@ -242,6 +247,7 @@ static int trace_mirrors(rnd_ctx *r, const v3 *col, const v3 *row)
       fx th;
       if (r->ztri[o] < 0 || r->mesh.tris[r->ztri[o]].refl < 0) continue;
       t = &r->mesh.tris[r->ztri[o]];
+      if (r->maps[t->refl].planar) continue;
       pix_geom(r, col, row, x, y, &g, 1);
       mp = &r->mir[r->nmir++];
       mp->o = o;
@@ -421,7 +427,7 @@ int rnd_render(rnd_ctx *r, const scn_scene *s, const rnd_opts *o,
   r->s = s;
   r->o = *o;
   r->zq = 0; r->ztri = 0; r->rgb = 0; r->mat = 0; r->kdpi = 0;
-  r->maps = 0; r->mir = 0; r->nmir = 0;
+  r->maps = 0; r->mir = 0; r->nmir = 0; r->pm = 0;
   r->st.maps_built = 0; r->st.mirror_pixels = r->st.mirror_misses = 0;
   r->mesh.verts = 0; r->mesh.tris = 0; r->mesh.refl_prim = 0;
   for (i = 0; i < RND_P_NUM; i++) r->st.us[i] = 0;
@@ -461,6 +467,7 @@ int rnd_render(rnd_ctx *r, const scn_scene *s, const rnd_opts *o,
     r->maps = (zem_map *)alloc_n((unsigned long)r->mesh.nrefl, sizeof(zem_map));
     if (!r->maps) goto oom;
     for (i = 0; i < r->mesh.nrefl; i++) zem_init(&r->maps[i], &r->mesh, i, o->q.zem);
+    if (!pm_plan(r)) goto oom;
     if ((o->effects & SCN_FX_REFLECTIONS) && !trace_mirrors(r, col, row)) goto oom;
   }
   r->st.us[RND_P_ZEM] += lap(r, &t0);
@@ -484,8 +491,10 @@ int rnd_render(rnd_ctx *r, const scn_scene *s, const rnd_opts *o,
       if (last)
         for (m = 0; m < r->mesh.nrefl; m++)
           if (r->maps[m].deposits) zem_finalize(&r->maps[m], &r->mesh);
+      if (caustics) pm_light(r, &s->lights[i], shadows ? &sc : 0);
       shade_pixels(r, &s->lights[i], shadows ? &sc : 0, last, col, row);
       light_mirrors(r, &s->lights[i], shadows ? &sc : 0);
+      if (!pm_light_end(r)) ok = 0;
     }
     if (shadows || caustics) {
       int f;
@@ -518,6 +527,7 @@ oom:
 void rnd_free(rnd_ctx *r)
 {
   int i;
+  pm_free(r);
   if (r->maps) for (i = 0; i < r->mesh.nrefl; i++) zem_free(&r->maps[i]);
   plat_free(r->maps); plat_free(r->mir);
   r->maps = 0; r->mir = 0;

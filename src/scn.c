@@ -997,21 +997,22 @@ static int span_is(const char *s, long n, const char *w)
 
 /* ** A quality knob KEY (kn characters) = V (vn characters): 0 ok, 1 unknown
 ** key, 2 bad value.  Integer knobs have ranges; the others take on/off
-** (or 1/0), the palette ramps/median (or 0/1). */
+** (or 1/0), the palette ramps/median (or 0/1), planar exact/zem (1/0). */
 static int q_set(scn_quality *q, const char *k, long kn, const char *v, long vn)
 {
   /* the first NUMERIC keys take an integer in [lo, hi]; the others on/off
   ** (palette: ramps/median) */
-  enum { NUMERIC = 5, PALETTE = 7 };
+  enum { NUMERIC = 5, PALETTE = 7, PLANAR = 8 };
   static const char *const names[] = {
-    "shadow", "zem", "tess", "filter", "lpstep", "curv", "dither", "palette", 0
+    "shadow", "zem", "tess", "filter", "lpstep", "curv", "dither", "palette",
+    "planar", 0
   };
   static const long lo[] = { 1, 1, 3, 0, 1 }, hi[] = { 4096, 1024, 1024, 8, 8 };
-  int *field[8];
+  int *field[9];
   int i, which = -1, on = -1;
   field[0] = &q->shadow; field[1] = &q->zem; field[2] = &q->tess;
   field[3] = &q->filter; field[4] = &q->lpstep; field[5] = &q->curv;
-  field[6] = &q->dither; field[7] = &q->palette;
+  field[6] = &q->dither; field[7] = &q->palette; field[8] = &q->planar;
   for (i = 0; names[i]; i++)
     if (span_is(k, kn, names[i])) { which = i; break; }
   if (which < 0) return 1;
@@ -1026,6 +1027,9 @@ static int q_set(scn_quality *q, const char *k, long kn, const char *v, long vn)
   if (which == PALETTE) {
     if (span_is(v, vn, "ramps")) on = 0;
     if (span_is(v, vn, "median")) on = 1;
+  } else if (which == PLANAR) {
+    if (span_is(v, vn, "zem")) on = 0;
+    if (span_is(v, vn, "exact")) on = 1;
   } else {
     if (span_is(v, vn, "on")) on = 1;
     if (span_is(v, vn, "off")) on = 0;
@@ -1162,6 +1166,7 @@ static void scn_defaults(scn_scene *s)
   s->q.dither = 1;
   s->q.filter = ZB_DEF_FILTER;
   s->q.lpstep = ZB_DEF_LPSTEP;
+  s->q.planar = 1;
   s->geo_log2 = s->rad_log2 = 0;
   s->ntransparent = 0;
   s->nmats = s->nlights = s->nprims = s->nverts = 0;

@@ -74,6 +74,7 @@ void zem_init(zem_map *z, const tess_mesh *m, int refl, int n)
   z->facemask = 0;
   z->finalized = 0;
   z->oom = 0;
+  z->planar = 0;
   for (f = 0; f < 6; f++) {
     z->head[f] = 0;
     z->bmax[f] = 0;

@@ -12,12 +12,12 @@
 **                   +-2 environment-map texels (seen from the map's centre,
 **                   the mirror's bounding-box centre) is inside the lit
 **                   wedge, out of the ball's reflected shadow and on one
-**                   cube face (no seam).  Pass: median |err| <= 2% and
+**                   cube face (no seam).  Pass: median |err| <= 1% and
 **                   |mean err| <= 2%, at least 300 samples.
 **  mirror-image     flat.nff: the mirror pixels show Ks times the exact
 **                   radiance (direct + mirror-image light, ball shadows
 **                   ray-cast) of the floor point the reflected eye ray
-**                   meets; 90th percentile of |err| <= 10%.
+**                   meets; 90th percentile of |err| <= 2% (flat mirrors are exact: pm.c).
 **  paraboloid       test/mirror/wall.nff, the geometry of scenes/dish.nff
 **                   (light at the focus) seen by a camera facing the wall:
 **                   E = Ks I / (f + rho^2/4f)^2 for rho < 0.9 (rim 1.2).
@@ -26,7 +26,8 @@
 **  energy <scene>   --stats of every scene in scenes/ and test/mirror/:
 **                   each reflector's deposited / reaching ratio <= its Ks
 **                   (+1e-4, the printed precision) and > 0 when it has lit
-**                   texels.
+**                   texels (planar reflectors, exact by their mirror
+**                   image, have no map and no flux: listed only).
 **  no-reflectors    scenes/room.nff: 0 maps built, 0 mirror pixels, no
 **                   reflector lines (0 reflectors).
 **  shadows-only     scenes/paper.nff --effects shadows: 0 maps, 0 mirror
@@ -463,11 +464,11 @@ static void test_flat(void)
   R = malloc(sizeof(float) * 3 * w * h);
   for (k = 0; k < 3L * w * h; k++) R[k] = A[k] - B[k];
   check_flat("zbem", &c, R, A, &sf, &sm);
-  result("flat-mirror", sf.n >= 300 && sf.med <= 0.02 && fabs(sf.mean) <= 0.02,
-         "%d floor samples: median |err| %.2f%%, p90 |err| %.2f%%, mean err %+.2f%%, max |err| %.2f%% (limits: median 2%%, |mean| 2%%, n >= 300)",
+  result("flat-mirror", sf.n >= 300 && sf.med <= 0.01 && fabs(sf.mean) <= 0.01,
+         "%d floor samples: median |err| %.2f%%, p90 |err| %.2f%%, mean err %+.2f%%, max |err| %.2f%% (limits: median 1%%, |mean| 1%%, n >= 300)",
          sf.n, 100 * sf.med, 100 * sf.p90, 100 * sf.mean, 100 * sf.maxa);
-  result("mirror-image", sm.n >= 100 && sm.p90 <= 0.10,
-         "%d mirror pixels: median |err| %.2f%%, p90 |err| %.2f%%, mean err %+.2f%% (limits: p90 10%%, n >= 100)",
+  result("mirror-image", sm.n >= 100 && sm.p90 <= 0.02,
+         "%d mirror pixels: median |err| %.2f%%, p90 |err| %.2f%%, mean err %+.2f%% (limits: p90 2%%, n >= 100)",
          sm.n, 100 * sm.med, 100 * sm.p90, 100 * sm.mean);
   free(R); free(A); free(B);
 }
@@ -560,6 +561,7 @@ typedef struct {
   long lit[16], dep[16];
   double ratio[16][3];
   int nratio[16];
+  int planar[16];          /* handled exactly (pm.c): no map, no light pass */
 } zstats;
 
 static zstats parse_stats(const char *s)
@@ -586,7 +588,7 @@ static zstats parse_stats(const char *s)
     } else if (sscanf(line, " environment maps: %d built; mirror pixels %ld", &a, &x) == 2) {
       z.maps = a; z.mirror_pixels = x; z.ok = 1;
     } else if (sscanf(line, " reflector %d (line %d)", &a, &b) == 2) {
-      if (z.nrefl < 16) { z.line[z.nrefl] = b; z.nrefl++; }
+      if (z.nrefl < 16) { z.line[z.nrefl] = b; z.planar[z.nrefl] = strstr(line, "planar, exact") != 0; z.nrefl++; }
     } else if (k >= 0 && sscanf(line, " light pass: %ld lit mirror texels, %ld deposits", &x, &y) == 2) {
       z.lit[k] = x; z.dep[k] = y;
     } else if (k >= 0 && sscanf(line, " flux %c: deposited / reaching the mirror = %lf", &ch, &r) == 2) {
@@ -632,6 +634,11 @@ static void energy_one(const char *scene)
   msg[0] = 0;
   for (k = 0; k < z.nrefl; k++) {
     double ks = ks_at(scene, z.line[k]), mx = 0;
+    if (z.planar[k]) {   /* its light is Ks I cos / d^2 of the mirror image: no flux to keep */
+      m += snprintf(msg + m, sizeof msg - m, "reflector %d (line %d): planar, exact; ", k, z.line[k]);
+      if (m >= (int)sizeof msg) m = (int)sizeof msg - 1;
+      continue;
+    }
     if (ks < 0 || z.nratio[k] != 3) { ok = 0; m += snprintf(msg + m, sizeof msg - m, "reflector %d: no Ks or ratios; ", k); continue; }
     for (c = 0; c < 3; c++) if (z.ratio[k][c] > mx) mx = z.ratio[k][c];
     for (c = 0; c < 3; c++)

@@ -1,0 +1,36 @@
+#!/bin/sh
+# bench/planar.sh -- flat mirrors, exact (planar=exact) against the map path
+# (planar=zem): relative L1 of linear radiance against the exact reference
+# (test/ref zref) over its three masks, per scene and path.
+#   sh bench/planar.sh [-s WxH] [-e EFFECTS] [-o DIR] SCENE.nff ...
+# Needs ./zbem, build/zref, build/zbem-cmp.  References are cached in DIR
+# (default bench/results/planar).  One line per scene and path:
+#   SCENE PATH caustic=.. direct=.. mirror=..
+set -u
+SIZE=200x200; FX=; OUT=bench/results/planar; B=${B:-build}
+while [ $# -gt 0 ]; do
+  case "$1" in
+    -s) SIZE=$2; shift 2 ;;
+    -e) FX="--effects $2"; shift 2 ;;
+    -o) OUT=$2; shift 2 ;;
+    *) break ;;
+  esac
+done
+mkdir -p "$OUT"
+field() { printf '%s\n' "$1" | sed -n "s/.*$2=\([^ ]*\).*/\1/p"; }
+for S in "$@"; do
+  N=$(basename "$S" .nff)
+  R="$OUT/$N-$SIZE"
+  if [ ! -f "$R.pfm" ] || [ "$S" -nt "$R.pfm" ]; then
+    "$B/zref" -r "$SIZE" -o "$R.pfm" -c "$R" "$S" || { echo "$S: zref failed"; continue; }
+  fi
+  for P in exact zem; do
+    o="$OUT/$N-$SIZE-$P"
+    # shellcheck disable=SC2086
+    ./zbem --quiet -s "$SIZE" $FX -q planar=$P -o "$o.pcx" --raw "$o.pfm" "$S" || { echo "$S $P: zbem failed"; continue; }
+    c=$("$B/zbem-cmp" compare "$o.pfm" "$R.pfm" -m "${R}_mask.pfm" -mc 0)
+    d=$("$B/zbem-cmp" compare "$o.pfm" "$R.pfm" -m "${R}_mask.pfm" -mc 1)
+    m=$("$B/zbem-cmp" compare "$o.pfm" "$R.pfm" -m "${R}_mask.pfm" -mc 2)
+    echo "$N $P caustic=$(field "$c" rel_l1) direct=$(field "$d" rel_l1) mirror=$(field "$m" rel_l1)"
+  done
+done
