@@ -13,7 +13,7 @@
 **                   the mirror's bounding-box centre) is inside the lit
 **                   wedge, out of the ball's reflected shadow and on one
 **                   cube face (no seam).  Pass: median |err| <= 1% and
-**                   |mean err| <= 2%, at least 300 samples.
+**                   |mean err| <= 1%, at least 300 samples.
 **  mirror-image     flat.nff: the mirror pixels show Ks times the exact
 **                   radiance (direct + mirror-image light, ball shadows
 **                   ray-cast) of the floor point the reflected eye ray
