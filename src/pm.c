@@ -42,7 +42,7 @@ static v3 reflect_dir(const pm_group *g, v3 a)
 }
 
 /* ** Sign of the 2D cross (b-a) x (c-a), exact (64-bit products). */
-static int orient(fx ax, fx ay, fx bx, fx by, fx cx, fx cy)
+static int orient2(fx ax, fx ay, fx bx, fx by, fx cx, fx cy)
 {
   zb_u32 h1, l1, h2, l2;
   fx_mul64(bx - ax, cy - ay, &h1, &l1);
@@ -62,9 +62,9 @@ static int window_tri(const pm_set *pm, const pm_group *g, fx u, fx v)
     const pm_tri2 *t = &pm->t2[k];
     int o0, o1, o2;
     if (u < t->bb[0] || u > t->bb[1] || v < t->bb[2] || v > t->bb[3]) continue;
-    o0 = orient(t->u[0], t->v[0], t->u[1], t->v[1], u, v);
-    o1 = orient(t->u[1], t->v[1], t->u[2], t->v[2], u, v);
-    o2 = orient(t->u[2], t->v[2], t->u[0], t->v[0], u, v);
+    o0 = orient2(t->u[0], t->v[0], t->u[1], t->v[1], u, v);
+    o1 = orient2(t->u[1], t->v[1], t->u[2], t->v[2], u, v);
+    o2 = orient2(t->u[2], t->v[2], t->u[0], t->v[0], u, v);
     if ((o0 >= 0 && o1 >= 0 && o2 >= 0) || (o0 <= 0 && o1 <= 0 && o2 <= 0))
       return t->tri;
   }
@@ -470,12 +470,16 @@ int pm_irr(rnd_ctx *r, const v3 *P, const v3 *n, fx *E)
       if (!shd_lit(&g->vc, P, cosi)) continue;
     }
     {
-      /* Ks I cos / d^2, divided last: I cos / d^2 itself is small (1/d^2
-      ** of a far point has few bits), Ks I cos keeps them */
+      /* Ks I cos / d^2; cos / d^2 with 14 more bits past 4 units of
+      ** distance, where Ks I e 2^14 fits (rnd.c direct) */
       fx ks = r->s->mats[r->mesh.tris[tri].mat].ks;
-      for (c = 0; c < 3; c++) {
-        e = fx_mul(fx_mul(ks, pm->L->I[c]), cosi);
-        E[c] = fx_add(E[c], fx_div(fx_div(e, d), d));
+      if (d >= FX_INT(4)) {
+        e = fx_div(fx_div(cosi * 16384, d), d);
+        for (c = 0; c < 3; c++)
+          E[c] = fx_add(E[c], (fx)((zb_u32)fx_mul(fx_mul(ks, pm->L->I[c]), e) >> 14));
+      } else {
+        e = fx_div(fx_div(cosi, d), d);
+        for (c = 0; c < 3; c++) E[c] = fx_add(E[c], fx_mul(fx_mul(ks, pm->L->I[c]), e));
       }
     }
     g->lit++;

@@ -111,14 +111,6 @@ static fx fx_powi(fx c, long e)
   return r;
 }
 
-/* ** I cos / d^2 with the divisions last: cos / d^2 alone has few bits
-** where d is large (d = 28 canonical units, cos 1/2: 42 units of 2^-16,
-** steps of 2.4%), I cos keeps them. */
-static fx irr(fx I, fx cosi, fx d)
-{
-  return fx_div(fx_div(fx_mul(I, cosi), d), d);
-}
-
 /* ** Irradiance I cos / d^2 of light L at P with unit normal n (towards
 ** the side being lit), shadow-tested when sc is given; 0 when unlit.
 ** *lp, *dp and *cp return l, d and cos for highlights. */
@@ -194,7 +186,7 @@ static void shade_pixels(rnd_ctx *r, const scn_light *L, shd_cube *sc,
       if (e != 0) {
         for (c = 0; c < 3; c++)
           r->rgb[o * 3 + c] = fx_add(r->rgb[o * 3 + c],
-              fx_mul(r->kdpi[mi * 3 + c], irr(L->I[c], cosi, d)));
+              fx_mul(r->kdpi[mi * 3 + c], fx_mul(L->I[c], e)));
         if (spec) {
           v3 rr = v3_sub(v3_scale(g.n, 2 * cosi), v3_scale(l, fx_recip(d)));
           fx cr = v3_dot(rr, g.v), sp;
@@ -224,12 +216,12 @@ static void light_mirrors(rnd_ctx *r, const scn_light *L, shd_cube *sc)
   int c;
   for (k = 0; k < r->nmir; k++) {
     rnd_mirror *mp = &r->mir[k];
-    fx e, d = 0, cosi = 0;
+    fx e;
     if (mp->tri < 0) continue;
     pm_irr(r, &mp->H, &mp->nh, mp->E);    /* flat mirrors' light */
-    e = direct(r, L, sc, &mp->H, &mp->nh, 0, &d, &cosi);
+    e = direct(r, L, sc, &mp->H, &mp->nh, 0, 0, 0);
     if (e == 0) continue;
-    for (c = 0; c < 3; c++) mp->E[c] = fx_add(mp->E[c], irr(L->I[c], cosi, d));
+    for (c = 0; c < 3; c++) mp->E[c] = fx_add(mp->E[c], fx_mul(L->I[c], e));
   }
 }
 
