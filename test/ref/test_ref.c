@@ -11,6 +11,12 @@
 **              great circle through L and P (brute force, 200000 steps)
 **   flat       flat mirror: reflected irradiance = the mirror-image source
 **              formula, at points and in a rendered image (0.1%)
+**   planar     what exact flat mirrors in zbem (issue 13) are measured on,
+**              against a closed form with analytic visibility: a mirror
+**              floor under fine slats (both legs blocked by them), part
+**              of the mirror in an occluder's shadow, a light at grazing
+**              height over the plane, and receivers behind the plane (the
+**              mirror reflects on the light's side only) (0.1%)
 **   parabola   light at the focus: E = Ks I / (f + rho^2/(4f))^2 on a
 **              ceiling across the axis, points and image (0.1%)
 ** Usage: test_ref [DIR]  (DIR holds the scenes, default test/ref/scenes)
@@ -249,6 +255,85 @@ static void test_flat(void) {
   rref_image_free(&im); rref_free(&s);
 }
 
+/* ---- flat mirrors: the cases of issue 13 ---- */
+/* Mirror floor y = 0, |x|, |z| <= 2, Ks 0.8; slats y = 0.6, x in
+** [-1.5 + 0.25 k, -1.4 + 0.25 k] (k = 0..11), z in [-1, 1]; an occluder
+** y = 1.8 over x in [0.2, 1.2], z in [-2, 0.5] (shadows part of the
+** mirror); receivers: a ceiling y = 3 facing down, a floor y = -1 facing
+** up (the other side of the mirror plane) and a wall x = 2.5 facing -x
+** (between the plane and the receiver on the light's side). */
+static const char *planar_scene(double lx, double ly, double lz, char *buf, size_t n) {
+  int k, m = 0;
+  m += snprintf(buf + m, n - m, "v\nfrom 0 2 6\nat 0 0.5 0\nup 0 1 0\nangle 60\nhither 0.01\nresolution 40 30\n"
+                "light %.17g %.17g %.17g 2 2 2\nf 1 1 1 0 0.8 100000 0 1\np 4\n-2 0 -2\n-2 0 2\n2 0 2\n2 0 -2\n"
+                "f 0.8 0.8 0.8 0.8 0 100000 0 1\n", lx, ly, lz);
+  for (k = 0; k < 12; k++)
+    m += snprintf(buf + m, n - m, "p 4\n%.17g 0.6 -1\n%.17g 0.6 1\n%.17g 0.6 1\n%.17g 0.6 -1\n",
+                  -1.5 + 0.25 * k, -1.5 + 0.25 * k, -1.4 + 0.25 * k, -1.4 + 0.25 * k);
+  m += snprintf(buf + m, n - m, "p 4\n0.2 1.8 -2\n0.2 1.8 0.5\n1.2 1.8 0.5\n1.2 1.8 -2\n"
+                "p 4\n-4 3 -4\n4 3 -4\n4 3 4\n-4 3 4\np 4\n-4 -1 -4\n-4 -1 4\n4 -1 4\n4 -1 -4\n");
+  return buf;
+}
+
+/* Does the segment A-B cross the rectangle y = yc, x0..x1, z0..z1 (strictly
+** inside, with *near set when within 1e-6 of its border)? */
+static int seg_rect(d3 A, d3 B, double yc, double x0, double x1, double z0, double z1, int *near) {
+  double t, x, z;
+  if ((A.y - yc) * (B.y - yc) >= 0) return 0;
+  t = (yc - A.y) / (B.y - A.y);
+  x = A.x + t * (B.x - A.x); z = A.z + t * (B.z - A.z);
+  if (fabs(x - x0) < 1e-6 || fabs(x - x1) < 1e-6 || fabs(z - z0) < 1e-6 || fabs(z - z1) < 1e-6) *near = 1;
+  return x > x0 && x < x1 && z > z0 && z < z1;
+}
+
+static int blocked(d3 A, d3 B, int *near) {
+  int k;
+  for (k = 0; k < 12; k++)
+    if (seg_rect(A, B, 0.6, -1.5 + 0.25 * k, -1.4 + 0.25 * k, -1, 1, near)) return 1;
+  return seg_rect(A, B, 1.8, 0.2, 1.2, -2, 0.5, near);
+}
+
+/* Closed form: Ks I cos / |Li - P|^2 through the mirror, both legs clear. */
+static double planar_E(d3 L, d3 P, d3 m, int *near) {
+  d3 Li = d3v(L.x, -L.y, L.z), W, r;
+  double t, dd;
+  *near = 0;
+  if ((P.y > 0) != (L.y > 0)) return 0;      /* behind the plane: not lit by it */
+  t = P.y / (P.y - Li.y);
+  W = d3add(P, d3mul(d3sub(Li, P), t));
+  if (fabs(fabs(W.x) - 2) < 1e-6 || fabs(fabs(W.z) - 2) < 1e-6) *near = 1;
+  if (fabs(W.x) >= 2 || fabs(W.z) >= 2) return 0;
+  if (blocked(L, W, near) || blocked(W, P, near)) return 0;
+  r = d3unit(d3sub(P, Li)); dd = d3dot(d3sub(P, Li), d3sub(P, Li));
+  return fmax(0, -d3dot(r, m)) * 0.8 * 2 / dd;
+}
+
+static void test_planar(const char *name, d3 L) {
+  rscene s; ropts ro = {8, 16};
+  char buf[4096];
+  int i, j, side, bad = 0, n = 0, lit = 0, near;
+  double ww = 0, gw = 0;
+  if (!load_text(&s, planar_scene(L.x, L.y, L.z, buf, sizeof buf))) return;
+  for (side = 0; side < 3; side++)
+    for (i = 0; i <= 60; i++) for (j = 0; j <= 60; j++) {
+      d3 P = side == 2 ? d3v(2.5, (L.y > 0 ? 2.9 : -0.98) * (i + 0.5) / 61.0, -3 + 6 * j / 60.0)
+                       : d3v(-3 + 6 * i / 60.0, side ? -1 : 3, -3 + 6 * j / 60.0);
+      d3 m = side == 2 ? d3v(-1, 0, 0) : d3v(0, side ? 1 : -1, 0);
+      double E[3] = {0, 0, 0}, want = planar_E(L, P, m, &near);
+      if (near) continue;
+      rref_caustic(&s, &ro, P, m, -1, E);
+      n++;
+      lit += want > 0;
+      if (fabs(E[0] - want) > 1e-3 * want + 1e-12) { bad++; ww = want; gw = E[0]; }
+    }
+  {
+    char title[200];
+    snprintf(title, sizeof title, "planar: %s (%d points, %d lit, 0.1%%)", name, n, lit);
+    check(title, bad == 0 && n > 9000 && lit > 200, "expected %.9g got %.9g", ww, gw);
+  }
+  rref_free(&s);
+}
+
 /* ---- paraboloid with the light at its focus ---- */
 static void test_parabola(void) {
   rscene s; rimage im; rrender rr; ropts ro = {6, 16};
@@ -302,6 +387,9 @@ int main(int argc, char **argv) {
   test_alhazen(1);
   test_alhazen(0);
   test_flat();
+  test_planar("mirror floor under slats, part in shadow", d3v(0.3, 2.2, 0.2));
+  test_planar("light at grazing height over the plane", d3v(-2.6, 0.12, 0.3));
+  test_planar("light on the other side of the plane (receivers on the far side get nothing)", d3v(0.3, -0.5, 0.2));
   test_parabola();
   printf("%d passed, %d failed\n", npass, nfail);
   return nfail != 0;
