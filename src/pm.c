@@ -440,7 +440,7 @@ int pm_irr(rnd_ctx *r, const v3 *P, const v3 *n, fx *E)
   for (i = 0; i < pm->ng; i++) {
     pm_group *g = &pm->g[i];
     v3 l, W, cam;
-    fx b, cosl, t, u, v, d, cosi, e;
+    fx b, cosl, t, u, v, d, cosi;
     int tri;
     if (!g->on) continue;
     b = fx_sub(v3_dot(g->n, *P), g->d);
@@ -470,17 +470,11 @@ int pm_irr(rnd_ctx *r, const v3 *P, const v3 *n, fx *E)
       if (!shd_lit(&g->vc, P, cosi)) continue;
     }
     {
-      /* Ks I cos / d^2; cos / d^2 with 14 more bits past 4 units of
-      ** distance, where Ks I e 2^14 fits (rnd.c direct) */
+      /* Ks I cos / d / d: Ks I cos / d has every bit (rnd.c direct); d,
+      ** not d^2, as the virtual light may lie outside the canonical box */
       fx ks = r->s->mats[r->mesh.tris[tri].mat].ks;
-      if (d >= FX_INT(4)) {
-        e = fx_div(fx_div(cosi * 16384, d), d);
-        for (c = 0; c < 3; c++)
-          E[c] = fx_add(E[c], (fx)((zb_u32)fx_mul(fx_mul(ks, pm->L->I[c]), e) >> 14));
-      } else {
-        e = fx_div(fx_div(cosi, d), d);
-        for (c = 0; c < 3; c++) E[c] = fx_add(E[c], fx_mul(fx_mul(ks, pm->L->I[c]), e));
-      }
+      for (c = 0; c < 3; c++)
+        E[c] = fx_add(E[c], fx_div(fx_muldiv(fx_mul(ks, pm->L->I[c]), cosi, d), d));
     }
     g->lit++;
     any = 1;

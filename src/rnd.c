@@ -99,14 +99,19 @@ static void pix_geom(const rnd_ctx *r, const v3 *col, const v3 *row, int x,
   if (want_v) g->v = v3_unit(v3_neg(dir));
 }
 
-/* ** Irradiance I cos / d^2 of light L at P with unit normal n (towards
-** the side being lit), shadow-tested when sc is given; 0 when unlit.
-** *lp, *dp and *cp return l, d and cos for highlights. */
-static fx direct(rnd_ctx *r, const scn_light *L, shd_cube *sc, const v3 *P,
-                 const v3 *n, v3 *lp, fx *dp, fx *cp)
+/* ** Irradiance E = I cos / d^2 of light L at P with unit normal n
+** (towards the side being lit), shadow-tested when sc is given; 0 when
+** unlit.  Each channel is trunc(I cos / d^2) with one rounding
+** (fx_muldiv: the 64-bit I cos over d^2), so E has every bit 16.16 gives
+** it at any scene scale: cos / d^2 alone has few (d = 48 canonical units:
+** 28 units of 2^-16).  *lp, *dp and *cp return l, d and cos for
+** highlights. */
+static int direct(rnd_ctx *r, const scn_light *L, shd_cube *sc, const v3 *P,
+                  const v3 *n, fx *E, v3 *lp, fx *dp, fx *cp)
 {
   v3 l = v3_sub(L->pos, *P);
-  fx cosi = v3_dot(*n, l), d2, d;              /* |l| cos, sign first */
+  fx cosi = v3_dot(*n, l), d2, d, e;           /* |l| cos, sign first */
+  int c;
   if (cosi <= 0) return 0;
   d2 = v3_dot(l, l);
   if (d2 <= 0) return 0;
@@ -119,7 +124,18 @@ static fx direct(rnd_ctx *r, const scn_light *L, shd_cube *sc, const v3 *P,
   if (lp) *lp = l;
   if (dp) *dp = d;
   if (cp) *cp = cosi;
-  return fx_div(cosi, d2);
+  /* cos / d^2 in units of 2^-30 where it fits (d^2 >= 1; cos 2^14 <=
+  ** 2^30), else 2^-16; a grey light's channels once */
+  if (d2 >= FX_ONE) {
+    e = fx_div(cosi * 16384, d2);
+    E[0] = fx_mulshift(L->I[0], e, FX_Q_SHIFT);
+    if (L->I[1] == L->I[0] && L->I[2] == L->I[0]) { E[1] = E[2] = E[0]; return 1; }
+    for (c = 1; c < 3; c++) E[c] = fx_mulshift(L->I[c], e, FX_Q_SHIFT);
+  } else {
+    e = fx_div(cosi, d2);
+    for (c = 0; c < 3; c++) E[c] = fx_mul(L->I[c], e);
+  }
+  return 1;
 }
 
 /* ** Does any map hold deposited light (so lookups can find some)? */
@@ -158,7 +174,7 @@ static void shade_pixels(rnd_ctx *r, const scn_light *L, shd_cube *sc,
       long o = (long)y * r->o.w + x;
       pix g;
       v3 l;
-      fx d = 0, e, cosi = 0, E[3];
+      fx d = 0, cosi = 0, E[3];
       const scn_mat *mt;
       int c, gath, mi, spec;
       if (r->ztri[o] < 0) continue;
@@ -170,11 +186,9 @@ static void shade_pixels(rnd_ctx *r, const scn_light *L, shd_cube *sc,
       gath |= (flat && (mt->kd[0] | mt->kd[1] | mt->kd[2])) << 1;
       /* the view direction only where a highlight can be */
       pix_geom(r, col, row, x, y, &g, spec);
-      e = L ? direct(r, L, sc, &g.P, &g.n, &l, &d, &cosi) : 0;
-      if (e != 0) {
+      if (L && direct(r, L, sc, &g.P, &g.n, E, &l, &d, &cosi)) {
         for (c = 0; c < 3; c++)
-          r->rgb[o * 3 + c] = fx_add(r->rgb[o * 3 + c],
-              fx_mul(r->kdpi[mi * 3 + c], fx_mul(L->I[c], e)));
+          r->rgb[o * 3 + c] = fx_add(r->rgb[o * 3 + c], fx_mul(r->kdpi[mi * 3 + c], E[c]));
         if (spec) {
           v3 rr = v3_sub(v3_scale(g.n, 2 * cosi), v3_scale(l, fx_recip(d)));
           fx cr = v3_dot(rr, g.v), sp;
@@ -204,12 +218,11 @@ static void light_mirrors(rnd_ctx *r, const scn_light *L, shd_cube *sc)
   int c;
   for (k = 0; k < r->nmir; k++) {
     rnd_mirror *mp = &r->mir[k];
-    fx e;
+    fx E[3];
     if (mp->tri < 0) continue;
     pm_irr(r, &mp->H, &mp->nh, mp->E);    /* flat mirrors' light */
-    e = direct(r, L, sc, &mp->H, &mp->nh, 0, 0, 0);
-    if (e == 0) continue;
-    for (c = 0; c < 3; c++) mp->E[c] = fx_add(mp->E[c], fx_mul(L->I[c], e));
+    if (!direct(r, L, sc, &mp->H, &mp->nh, E, 0, 0, 0)) continue;
+    for (c = 0; c < 3; c++) mp->E[c] = fx_add(mp->E[c], E[c]);
   }
 }
 

@@ -450,7 +450,7 @@ static void test_spd(void)
     }
     /* NFF lights: I = pi c D^2 from the canonical positions, 2^(16 - r) */
     {
-      double worst = 0, mx = 0;
+      double worst = 0, mx = 0, mxe = 0;
       for (j = 0; j < s.nlights && j < 64; j++) {
         double dx = (s.lights[j].pos.x - s.at.x) / 65536.0, dy = (s.lights[j].pos.y - s.at.y) / 65536.0,
                dz = (s.lights[j].pos.z - s.at.z) / 65536.0;
@@ -458,6 +458,8 @@ static void test_spd(void)
         for (c = 0; c < 3; c++) {
           double col = r.lhas[j] ? r.lcol[j][c] : 1 / (2 * sqrt((double)r.nff));
           double want = 3.14159265358979323846 * col * d2 * ldexp(1, 16 - s.rad_log2);
+          double ea = 3.14159265358979323846 * col * ldexp(1, 16 - s.rad_log2);   /* E at 'at' */
+          if (ea > mxe) mxe = ea;
           double e = fabs(s.lights[j].I[c] - want) / fmax(1, want);
           if (e > worst) worst = e;
           if (s.lights[j].I[c] > mx) mx = s.lights[j].I[c];
@@ -465,9 +467,14 @@ static void test_spd(void)
       }
       snprintf(name, sizeof name, "spd %s NFF light intensities", files[i]);
       check(name, worst < 1e-6, "relative error %g", worst);
-      for (c = 0; c < 3; c++) if (s.bg[c] > mx) mx = s.bg[c];
-      snprintf(name, sizeof name, "spd %s rad_log2 puts the brightest in (8, 16]", files[i]);
-      check(name, mx > 8 * 65536.0 * 0.999 && mx <= 16 * 65536.0 * 1.0001, "max %g (r %d)", mx / 65536, s.rad_log2);
+      for (c = 0; c < 3; c++) if (s.bg[c] > mxe) mxe = s.bg[c];
+      /* scn.c SCN_E_LOG2 -2, SCN_I_LOG2 14: the largest irradiance at 'at'
+      ** (or background) in (1/8, 1/4], or, when intensities bound the
+      ** scale, the largest intensity in (2^13, 2^14] */
+      snprintf(name, sizeof name, "spd %s rad_log2 puts E at 'at' in (1/8, 1/4] or I in (2^13, 2^14]", files[i]);
+      check(name, mxe <= 0.25 * 65536.0 * 1.0001 && mx <= 16384 * 65536.0 * 1.0001 &&
+            (mxe > 0.125 * 65536.0 * 0.999 || mx > 8192 * 65536.0 * 0.999),
+            "E %g I %g (r %d)", mxe / 65536, mx / 65536, s.rad_log2);
     }
     scn_free(&s);
     free(text);
