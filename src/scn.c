@@ -11,7 +11,8 @@
 **          stores everything in arrays allocated once with pass 1's counts.
 ** Then the radiometric scale rad_log2 is chosen (the irradiance of each
 ** light at the view's 'at', the background and the ambient at most 1/4
-** internal unit, every intensity at most 2^14: see SCN_E_LOG2) and
+** internal unit, or every intensity at most 16 where that is finer,
+** never an intensity above 2^14: see SCN_E_LOG2) and
 ** intensities are converted, exactly from their decimal text.
 **
 ** Numbers are converted exactly from their decimal text (dec.c).
@@ -40,12 +41,15 @@
 #define SCN_RAD_MAX  100
 /* The radiometric scale (rad_log2): the irradiance each light gives at
 ** the view's 'at' (and the background, the ambient) at most 2^SCN_E_LOG2
-** internal units, every intensity at most 2^SCN_I_LOG2.  The irradiance
-** the picture is made of then has 16 + SCN_E_LOG2 bits below its typical
-** value at any scene scale (from the intensity alone, I at most 16, it had
-** 16 - log2 (D^2 / 16): 7 bits on gears_s1), and the reflected flux of
-** curved mirrors (zem.h: E zeta^2 / |n.d| an entry) and caustic foci keep
-** 2^(15 - SCN_E_LOG2) of headroom. */
+** internal units, or, where that is finer, every intensity at most 16
+** (the rule before, which near a light gives the finer scale); never an
+** intensity above 2^SCN_I_LOG2.  The irradiance the picture is made of
+** then has at least 16 + SCN_E_LOG2 bits below its typical value at any
+** scene scale (from I at most 16 alone it had 16 - log2 (D^2 / 16): 7
+** bits on gears_s1), and the reflected flux of curved mirrors (zem.h:
+** E zeta^2 / |n.d| an entry) and caustic foci keep 2^(15 - SCN_E_LOG2)
+** of headroom (with 2^0 instead of 2^-2, inside_cam overflows at -q
+** zem=256). */
 #define SCN_E_LOG2   (-2)
 #define SCN_I_LOG2   14
 #define SCN_PI30     3373259426UL /* round(pi * 2^30)                       */
@@ -828,9 +832,11 @@ static int rd_finish(rd *r)
       if (a.m && dec_est_log2up(a) > re) re = dec_est_log2up(a);
     }
   }
-  /* the irradiance at 'at' at most 2^SCN_E_LOG2, every intensity at most
-  ** 2^SCN_I_LOG2 */
+  /* the finer of: the irradiance at 'at' at most 2^SCN_E_LOG2, or every
+  ** intensity at most 16 (the two bounds of the values that matter:
+  ** either keeps them in range); never an intensity above 2^SCN_I_LOG2 */
   rr = re > SCN_RAD_MIN + SCN_E_LOG2 ? re - SCN_E_LOG2 : 0;
+  if (mx.m && dec_est_log2up(mx) - 4 < rr) rr = dec_est_log2up(mx) - 4;
   if (mx.m && dec_est_log2up(mx) - SCN_I_LOG2 > rr) rr = dec_est_log2up(mx) - SCN_I_LOG2;
   if (rr < SCN_RAD_MIN) rr = SCN_RAD_MIN;
   if (rr > SCN_RAD_MAX) return rd_fail_at(r, "light too bright", "", 0, r->prevline);

@@ -468,13 +468,18 @@ static void test_spd(void)
       snprintf(name, sizeof name, "spd %s NFF light intensities", files[i]);
       check(name, worst < 1e-6, "relative error %g", worst);
       for (c = 0; c < 3; c++) if (s.bg[c] > mxe) mxe = s.bg[c];
-      /* scn.c SCN_E_LOG2 -2, SCN_I_LOG2 14: the largest irradiance at 'at'
-      ** (or background) in (1/8, 1/4], or, when intensities bound the
-      ** scale, the largest intensity in (2^13, 2^14] */
-      snprintf(name, sizeof name, "spd %s rad_log2 puts E at 'at' in (1/8, 1/4] or I in (2^13, 2^14]", files[i]);
-      check(name, mxe <= 0.25 * 65536.0 * 1.0001 && mx <= 16384 * 65536.0 * 1.0001 &&
-            (mxe > 0.125 * 65536.0 * 0.999 || mx > 8192 * 65536.0 * 0.999),
-            "E %g I %g (r %d)", mxe / 65536, mx / 65536, s.rad_log2);
+      /* scn.c SCN_E_LOG2 -2, SCN_I_LOG2 14: the finer of the largest
+      ** irradiance at 'at' (or background) in (1/8, 1/4] and the largest
+      ** intensity in (8, 16]; intensities never above 2^14 */
+      {
+        int e_ok = mxe > 0.125 * 65536.0 * 0.999 && mxe <= 0.25 * 65536.0 * 1.0001;
+        int i_ok = mx > 8 * 65536.0 * 0.999 && mx <= 16 * 65536.0 * 1.0001;
+        int cap = mx > 8192 * 65536.0 * 0.999 && mx <= 16384 * 65536.0 * 1.0001;
+        int finer = (e_ok && mx >= 8 * 65536.0 * 0.999) || (i_ok && mxe >= 0.125 * 65536.0 * 0.999);
+        snprintf(name, sizeof name, "spd %s rad_log2: E at 'at' in (1/8, 1/4] or I in (8, 16], the finer", files[i]);
+        check(name, mx <= 16384 * 65536.0 * 1.0001 && (cap || finer),
+              "E %g I %g (r %d)", mxe / 65536, mx / 65536, s.rad_log2);
+      }
     }
     scn_free(&s);
     free(text);
