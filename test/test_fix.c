@@ -744,6 +744,5 @@ int main(int argc, char **argv)
   test_trig();
   test_vec_fixed();
   test_vec(count / 4);
-  printf("%d passed, %d failed\n", npass, nfail);
-  return nfail != 0;
+  return t_finish();
 }

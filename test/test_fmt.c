@@ -354,6 +354,5 @@ int main(int argc, char **argv)
   test_random_ints(count);
   test_streams();
   test_plat();
-  printf("%d passed, %d failed\n", npass, nfail);
-  return nfail != 0;
+  return t_finish();
 }

@@ -19,23 +19,9 @@
 #include <unistd.h>
 #include "img.h"
 #include "plat.h"
+#include "tgroup.h"
 
-static int npass, nfail;
 static char dir[256];
-
-static void check(const char *name, int ok, const char *fmt, ...)
-    __attribute__((format(printf, 3, 4)));
-static void check(const char *name, int ok, const char *fmt, ...)
-{
-  if (ok) { npass++; printf("%s... ok\n", name); return; }
-  nfail++;
-  printf("%s... FAILED: ", name);
-  va_list ap;
-  va_start(ap, fmt);
-  vprintf(fmt, ap);
-  va_end(ap);
-  printf("\n");
-}
 
 static uint32_t rng = 12345u;
 static uint32_t rnd(void)
@@ -147,7 +133,7 @@ static void test_pcx_image(const char *name, const pal_image *im)
   snprintf(path, sizeof path, "%s/%s.pcx", dir, name);
   int ok = put_pal(path, IMG_PCX, im, err, sizeof err);
   snprintf(tn, sizeof tn, "pcx %s written", name);
-  check(tn, ok, "1 got 0 (%s)", err);
+  t_check(tn, ok, "1 got 0 (%s)", err);
   long n;
   unsigned char *b = slurp(path, &n);
   snprintf(tn, sizeof tn, "pcx %s header", name);
@@ -156,7 +142,7 @@ static void test_pcx_image(const char *name, const pal_image *im)
             u16(b + 4) == 0 && u16(b + 6) == 0 && u16(b + 8) == (unsigned)im->w - 1 &&
             u16(b + 10) == (unsigned)im->h - 1 && b[65] == 1 &&
             u16(b + 66) == (unsigned)bpl && bpl % 2 == 0 && u16(b + 68) == 1;
-  check(tn, hok, "ZSoft 5/RLE/8bpp/%dx%d/1 plane/bpl %d, got %ld bytes, "
+  t_check(tn, hok, "ZSoft 5/RLE/8bpp/%dx%d/1 plane/bpl %d, got %ld bytes, "
         "ver %d enc %d bpp %d xmax %u ymax %u planes %d bpl %u", im->w, im->h, bpl,
         n, n > 3 ? b[1] : -1, n > 3 ? b[2] : -1, n > 3 ? b[3] : -1,
         n > 11 ? u16(b + 8) : 0, n > 11 ? u16(b + 10) : 0, n > 65 ? b[65] : -1,
@@ -165,7 +151,7 @@ static void test_pcx_image(const char *name, const pal_image *im)
   int zero = 1;
   for (int i = 74; i < 128; i++) zero &= b[i] == 0;
   snprintf(tn, sizeof tn, "pcx %s filler zero", name);
-  check(tn, zero, "bytes 74..127 zero");
+  t_check(tn, zero, "bytes 74..127 zero");
   unsigned char *dec = calloc(bpl, im->h);
   long pos = 128;
   int dok = pcx_decode(b, n, &pos, bpl, im->h, dec);
@@ -177,14 +163,14 @@ static void test_pcx_image(const char *name, const pal_image *im)
         if (dec[y * bpl + x] != want) { bad = y * bpl + x; break; }
       }
   snprintf(tn, sizeof tn, "pcx %s rle pixels", name);
-  check(tn, dok && bad < 0, "decoded rows equal to idx (pad 0), first bad at %d, "
+  t_check(tn, dok && bad < 0, "decoded rows equal to idx (pad 0), first bad at %d, "
         "decode %s", bad, dok ? "ok" : "FAILED");
   snprintf(tn, sizeof tn, "pcx %s palette", name);
   int pok = dok && pos + 769 == n && b[pos] == 0x0C;
   for (int i = 0; pok && i < 256; i++)
     for (int c = 0; c < 3; c++)
       if (b[pos + 1 + 3 * i + c] != exp6(im->dac[i][c])) pok = 0;
-  check(tn, pok, "0x0C + 768 expanded bytes ending the file at %ld, got end %ld "
+  t_check(tn, pok, "0x0C + 768 expanded bytes ending the file at %ld, got end %ld "
         "marker 0x%02x", dok ? pos + 769 : -1L, n, dok && pos < n ? b[pos] : 0);
   free(dec);
   free(b);
@@ -194,7 +180,7 @@ static void test_bmp(const pal_image *im)
 {
   char path[300], err[200];
   snprintf(path, sizeof path, "%s/t.bmp", dir);
-  check("bmp written", put_pal(path, IMG_BMP, im, err, sizeof err), "1 (%s)", err);
+  t_check("bmp written", put_pal(path, IMG_BMP, im, err, sizeof err), "1 (%s)", err);
   long n;
   unsigned char *b = slurp(path, &n);
   int row = (im->w + 3) / 4 * 4;
@@ -205,7 +191,7 @@ static void test_bmp(const pal_image *im)
             u16(b + 26) == 1 && u16(b + 28) == 8 && u32(b + 30) == 0 &&
             u32(b + 34) == (uint32_t)(row * im->h) &&
             (u32(b + 46) == 256 || u32(b + 46) == 0);
-  check("bmp header", hok, "size %ld, BM, offset 1078, 40, %dx%d, 1 plane, 8 bit, "
+  t_check("bmp header", hok, "size %ld, BM, offset 1078, 40, %dx%d, 1 plane, 8 bit, "
         "BI_RGB, got size %ld", want, im->w, im->h, n);
   if (!hok) { free(b); return; }
   int pok = 1;
@@ -214,7 +200,7 @@ static void test_bmp(const pal_image *im)
     if (e[0] != exp6(im->dac[i][2]) || e[1] != exp6(im->dac[i][1]) ||
         e[2] != exp6(im->dac[i][0]) || e[3] != 0) pok = 0;
   }
-  check("bmp palette BGRX", pok, "expanded 6-bit entries in B,G,R,0 order");
+  t_check("bmp palette BGRX", pok, "expanded 6-bit entries in B,G,R,0 order");
   int bad = -1;
   for (int r = 0; r < im->h && bad < 0; r++)
     for (int x = 0; x < row; x++) {
@@ -222,7 +208,7 @@ static void test_bmp(const pal_image *im)
       unsigned wantv = x < im->w ? im->idx[y * im->w + x] : 0;
       if (b[1078 + r * row + x] != wantv) { bad = r * row + x; break; }
     }
-  check("bmp rows bottom-up, padded", bad < 0, "file row r = image row h-1-r, "
+  t_check("bmp rows bottom-up, padded", bad < 0, "file row r = image row h-1-r, "
         "first bad byte %d", bad);
   free(b);
 }
@@ -231,7 +217,7 @@ static void test_ppm(const pal_image *im)
 {
   char path[300], err[200], hdr[64];
   snprintf(path, sizeof path, "%s/t.ppm", dir);
-  check("ppm written", put_pal(path, IMG_PPM, im, err, sizeof err), "1 (%s)", err);
+  t_check("ppm written", put_pal(path, IMG_PPM, im, err, sizeof err), "1 (%s)", err);
   long n;
   unsigned char *b = slurp(path, &n);
   int hl = snprintf(hdr, sizeof hdr, "P6\n%d %d\n255\n", im->w, im->h);
@@ -239,7 +225,7 @@ static void test_ppm(const pal_image *im)
   for (int i = 0; ok && i < im->w * im->h; i++)
     for (int c = 0; c < 3; c++)
       if (b[hl + 3 * i + c] != exp6(im->dac[im->idx[i]][c])) ok = 0;
-  check("ppm header and colours", ok, "P6 %dx%d with expanded palette colours, "
+  t_check("ppm header and colours", ok, "P6 %dx%d with expanded palette colours, "
         "got %ld bytes", im->w, im->h, n);
   free(b);
 }
@@ -259,13 +245,13 @@ static void test_pfm(void)
     int e = exps[k];
     snprintf(path, sizeof path, "%s/t%d.pfm", dir, k);
     snprintf(tn, sizeof tn, "pfm written (rad_log2 %d)", e);
-    check(tn, put_pfm(path, W, H, rgb, e, err, sizeof err), "1 (%s)", err);
+    t_check(tn, put_pfm(path, W, H, rgb, e, err, sizeof err), "1 (%s)", err);
     long n;
     unsigned char *b = slurp(path, &n);
     int hl = snprintf(hdr, sizeof hdr, "PF\n%d %d\n-1.0\n", W, H);
     snprintf(tn, sizeof tn, "pfm header and size (rad_log2 %d)", e);
     int hok = n == hl + 12L * W * H && memcmp(b, hdr, hl) == 0;
-    check(tn, hok, "\"PF\\n7 5\\n-1.0\\n\" + %d bytes, got %ld", 12 * W * H, n);
+    t_check(tn, hok, "\"PF\\n7 5\\n-1.0\\n\" + %d bytes, got %ld", 12 * W * H, n);
     if (!hok) { free(b); continue; }
     int bad = -1; float gotf = 0, wantf = 0;
     for (int r = 0; r < H && bad < 0; r++)
@@ -277,7 +263,7 @@ static void test_pfm(void)
         if (memcmp(&gotf, &wantf, 4) != 0) { bad = r * W * 3 + x; break; }
       }
     snprintf(tn, sizeof tn, "pfm floats little-endian, bottom-up (rad_log2 %d)", e);
-    check(tn, bad < 0, "%.9g got %.9g at float %d", wantf, gotf, bad);
+    t_check(tn, bad < 0, "%.9g got %.9g at float %d", wantf, gotf, bad);
     free(b);
   }
 }
@@ -322,7 +308,7 @@ static void test_float_bits(void)
                (long)edge[i].v, e, (unsigned long)want, (unsigned long)got);
     }
   }
-  check("img_float_bits edge cases (denormals, ties, FLT_MAX clamp)", bad == 0,
+  t_check("img_float_bits edge cases (denormals, ties, FLT_MAX clamp)", bad == 0,
         "%d mismatches", bad);
   printf("  random seed %lu\n", (unsigned long)rng);
   bad = 0;
@@ -339,7 +325,7 @@ static void test_float_bits(void)
       printf("  float v=%ld e=%d: expected 0x%08lx got 0x%08lx\n", (long)v, e,
              (unsigned long)want, (unsigned long)got);
   }
-  check("img_float_bits vs C float conversion, 2e6 random", bad == 0,
+  t_check("img_float_bits vs C float conversion, 2e6 random", bad == 0,
         "%d mismatches", bad);
 }
 
@@ -360,7 +346,7 @@ static void test_kind(void)
       printf("  img_kind(\"%s\"): expected %d got %d\n", t[i].p, t[i].k,
              img_kind(t[i].p));
     }
-  check("img_kind by extension, case-insensitive", bad == 0, "%d wrong", bad);
+  t_check("img_kind by extension, case-insensitive", bad == 0, "%d wrong", bad);
 }
 
 static void write_file(const char *p, const char *s)
@@ -401,7 +387,7 @@ static void test_failures(const pal_image *im)
   snprintf(p, sizeof p, "%s/nodir/x.pcx", d);
   err[0] = 0;
   int r = put_pal(p, IMG_PCX, im, err, sizeof err);
-  check("write into a missing directory fails with a message",
+  t_check("write into a missing directory fails with a message",
         r == 0 && err[0] != 0 && strstr(err, "nodir/x.pcx") != NULL,
         "0 and a message naming the file, got %d \"%s\"", r, err);
 
@@ -419,7 +405,7 @@ static void test_failures(const pal_image *im)
   snprintf(q, sizeof q, "%s/keep.pc~", d);
   int mine = same_file(q, "mine");
   snprintf(q, sizeof q, "%s/victim", d);
-  check("pcx: keep.pc~ and a symlink keep.~pc untouched, target replaced",
+  t_check("pcx: keep.pc~ and a symlink keep.~pc untouched, target replaced",
         r == 1 && mine && same_file(q, "victim") && !same_file(p, old),
         "1, both kept; got %d, keep.pc~ %s", r, mine ? "kept" : "changed");
   snprintf(q, sizeof q, "%s/keep.~pc", d); unlink(q);
@@ -434,7 +420,7 @@ static void test_failures(const pal_image *im)
   write_file(q, old);
   int before = dir_count(d);
   r = put_pal(p, IMG_BMP, im, err, sizeof err);
-  check("bmp: rename fails -> 0, temp removed, target kept",
+  t_check("bmp: rename fails -> 0, temp removed, target kept",
         r == 0 && dir_count(d) == before && same_file(q, old) && err[0],
         "0 and %d entries, got %d and %d entries", before, r, dir_count(d));
 
@@ -455,7 +441,7 @@ static void test_failures(const pal_image *im)
   r2 = img_write_pal(p, IMG_PPM, im, err, sizeof err);
   setrlimit(RLIMIT_FSIZE, &rl0);
   r = plat_commit(err, sizeof err);
-  check("a write over the size limit fails; the commit then writes nothing",
+  t_check("a write over the size limit fails; the commit then writes nothing",
         r1 == 1 && r2 == 0 && r == 0 && same_file(p, old) && same_file(q, old)
         && dir_count(d) == before,
         "1 0 0, old bytes, %d entries; got %d %d %d, %d entries", before, r1,
@@ -467,7 +453,7 @@ static void test_failures(const pal_image *im)
   r = put_pal(p, IMG_PCX, im, err, sizeof err);
   long n;
   unsigned char *b = slurp(p, &n);
-  check("pcx: success replaces the target, no temp left",
+  t_check("pcx: success replaces the target, no temp left",
         r == 1 && n > 128 && b[0] == 10 && dir_count(d) == before,
         "1, a PCX, %d entries; got %d, %ld bytes, %d entries", before, r, n,
         dir_count(d));
@@ -477,9 +463,9 @@ static void test_failures(const pal_image *im)
   pal_image empty = *im;
   empty.idx = NULL;
   r = put_pal(p, IMG_PCX, &empty, err, sizeof err);
-  check("no pixels -> 0, target kept", r == 0 && n > 128 && exists(p), "0, got %d", r);
+  t_check("no pixels -> 0, target kept", r == 0 && n > 128 && exists(p), "0, got %d", r);
   r = put_pal(p, IMG_PFM, im, err, sizeof err);
-  check("img_write_pal with IMG_PFM -> 0", r == 0, "0, got %d", r);
+  t_check("img_write_pal with IMG_PFM -> 0", r == 0, "0, got %d", r);
 }
 
 /* ------------------------------------------------------------ palettes */
@@ -501,7 +487,7 @@ static void test_curve(void)
       if (bad++ < 3) printf("  c=%d: uncurve %ld curve %d\n", c,
                             (long)pal_uncurve8(c), pal_curve8(pal_uncurve8(c)));
     }
-  check("pal_curve8(pal_uncurve8(c)) == c for all c", bad == 0, "%d bad", bad);
+  t_check("pal_curve8(pal_uncurve8(c)) == c for all c", bad == 0, "%d bad", bad);
   int mono = 1, far = 0, off = 0, prev = 0;
   for (long v = 0; v <= 65536; v++) {
     int c = pal_curve8((fx)v);
@@ -512,9 +498,9 @@ static void test_curve(void)
     if (c != r) off++;
     if (fabs(c - ex) > 0.5 + 0.08) far++;
   }
-  check("pal_curve8 monotonic", mono, "non-decreasing");
-  check("pal_curve8 within 0.58 of 255*sRGB(v) for all v", far == 0, "%d beyond", far);
-  check("pal_curve8 == round(255*sRGB(v)) for > 99.5% of v", off < 65537 / 200,
+  t_check("pal_curve8 monotonic", mono, "non-decreasing");
+  t_check("pal_curve8 within 0.58 of 255*sRGB(v) for all v", far == 0, "%d beyond", far);
+  t_check("pal_curve8 == round(255*sRGB(v)) for > 99.5% of v", off < 65537 / 200,
         "< 327 misrounded, got %d", off);
   int ubad = 0;
   for (int c = 1; c < 256; c++) {
@@ -523,8 +509,8 @@ static void test_curve(void)
     if (pal_uncurve8(c) <= pal_uncurve8(c - 1) || fabs(pal_uncurve8(c) - lin * 65536) > 40)
       ubad++;
   }
-  check("pal_uncurve8 increasing and near sRGB^-1(c/255)", ubad == 0, "%d bad", ubad);
-  check("pal_curve8 clips", pal_curve8(-5) == 0 && pal_curve8(FX_ONE * 3) == 255 &&
+  t_check("pal_uncurve8 increasing and near sRGB^-1(c/255)", ubad == 0, "%d bad", ubad);
+  t_check("pal_curve8 clips", pal_curve8(-5) == 0 && pal_curve8(FX_ONE * 3) == 255 &&
         pal_curve8(FX_MAX) == 255 && pal_curve8(FX_MIN) == 0, "0 and 255");
 }
 
@@ -570,9 +556,9 @@ static void test_median_exact(void)
   pal_input in = input_of(MW, MH, rgb);
   pal_image out;
   int r = pal_make(&in, PAL_MEDIAN, 0, &out);
-  check("median: made", r == 1, "1, got %d", r);
+  t_check("median: made", r == 1, "1, got %d", r);
   if (!r) { free(rgb); return; }
-  check("median: one entry per distinct colour", out.ncolors == NC, "%d got %d",
+  t_check("median: one entry per distinct colour", out.ncolors == NC, "%d got %d",
         NC, out.ncolors);
   int bad = 0, clash = 0;
   int idx_of[NC];
@@ -583,7 +569,7 @@ static void test_median_exact(void)
     if (idx_of[which[i]] < 0) idx_of[which[i]] = out.idx[i];
     else if (idx_of[which[i]] != out.idx[i]) clash++;
   }
-  check("median: <= 256 colours reproduced exactly (6-bit DAC)", bad == 0 && clash == 0,
+  t_check("median: <= 256 colours reproduced exactly (6-bit DAC)", bad == 0 && clash == 0,
         "0 wrong channels, got %d (and %d index clashes)", bad, clash);
   pal_free(&out);
 
@@ -604,7 +590,7 @@ static void test_median_exact(void)
   for (int i = 0; r1 && i < MW * MH; i++)
     for (int c = 0; c < 3; c++)
       if (o1.dac[o1.idx[i]][c] != dac6(c8[3 * i + c])) bad++;
-  check("dither: isolated exact palette colours are left alone", same && bad == 0,
+  t_check("dither: isolated exact palette colours are left alone", same && bad == 0,
         "no change, got %d wrong channels (same %d)", bad, same);
   if (r0) pal_free(&o0);
   if (r1) pal_free(&o1);
@@ -645,10 +631,10 @@ static void test_dither_gradient(void)
     }
   e0 /= NB * GH / 4; e1 /= NB * GH / 4;
   printf("  gradient block error: plain %.3f, dithered %.3f (8-bit codes)\n", e0, e1);
-  check("dither: off gives flat blocks", r0 && r1 && flat, "flat");
-  check("dither: on changes some pixels, none by more than 16 codes",
+  t_check("dither: off gives flat blocks", r0 && r1 && flat, "flat");
+  t_check("dither: on changes some pixels, none by more than 16 codes",
         changed > 0 && far == 0, "changes and 0 far, got %d changed %d far", changed, far);
-  check("dither: block means closer to the truth", e1 < 0.75 * e0,
+  t_check("dither: block means closer to the truth", e1 < 0.75 * e0,
         "dithered < 0.75 * %.3f, got %.3f", e0, e1);
   if (r0) pal_free(&o0);
   if (r1) pal_free(&o1);
@@ -672,7 +658,7 @@ static void test_median_many(void)
     for (int c = 0; c < 3; c++) e += fabs((double)exp6(o.dac[o.idx[i]][c]) - c8[3 * i + c]);
   e /= MW * MH * 3;
   printf("  random colours: mean error %.2f codes per channel\n", e);
-  check("median: 4096 random colours -> 256 entries, mean error < 12 codes",
+  t_check("median: 4096 random colours -> 256 entries, mean error < 12 codes",
         r && o.ncolors == 256 && e < 12, "256 and < 12, got %d and %.2f",
         r ? o.ncolors : -1, e);
   if (r) pal_free(&o);
@@ -703,7 +689,7 @@ static void test_ramps(void)
   in.exposure = FX_ONE; in.rad_log2 = 1;
   pal_image out;
   int r = pal_make(&in, PAL_RAMPS, 0, &out);
-  check("ramps: made", r == 1, "1 got %d", r);
+  t_check("ramps: made", r == 1, "1 got %d", r);
   if (!r) return;
   int R = 3, L = 255 / R > PAL_RAMP_MAX ? PAL_RAMP_MAX : 255 / R;
   int rank[NM] = { 0, 1, -1, 2 };
@@ -720,21 +706,21 @@ static void test_ramps(void)
       if (d > 6) far++;
     }
   }
-  check("ramps: background 0, material pixels inside their own ramp", bad == 0,
+  t_check("ramps: background 0, material pixels inside their own ramp", bad == 0,
         "0 outside, got %d", bad);
-  check("ramps: level shows the pixel's colour within 6 codes", far == 0,
+  t_check("ramps: level shows the pixel's colour within 6 codes", far == 0,
         "0 beyond, got %d (worst %.2f)", far, worst);
   int bgok = 1;
   for (int c = 0; c < 3; c++)
     bgok &= out.dac[0][c] == dac6((int)floor(255 * srgb(in.bgcol[c] * 2 / 65536.0) + 0.5));
-  check("ramps: entry 0 is the background colour", bgok, "dac6 of curve(bg)");
-  check("ramps: ncolors", out.ncolors == 1 + R * L, "%d got %d", 1 + R * L, out.ncolors);
+  t_check("ramps: entry 0 is the background colour", bgok, "dac6 of curve(bg)");
+  t_check("ramps: ncolors", out.ncolors == 1 + R * L, "%d got %d", 1 + R * L, out.ncolors);
   int mono = 1;
   for (int rr = 0; rr < R; rr++)
     for (int k = 1; k < L; k++)
       for (int c = 0; c < 3; c++)
         if (out.dac[1 + rr * L + k][c] < out.dac[rr * L + k][c]) mono = 0;
-  check("ramps: each ramp brightens monotonically", mono, "non-decreasing");
+  t_check("ramps: each ramp brightens monotonically", mono, "non-decreasing");
   pal_free(&out);
 
   /* More materials than ramps: material m used by m+1 pixels; the 15 most
@@ -754,7 +740,7 @@ static void test_ramps(void)
   in.w = NP2; in.h = 1; in.rgb = rgb2; in.mat = mat2; in.matcol = (const fx (*)[3])mc2;
   in.nmats = NM2;
   r = pal_make(&in, PAL_RAMPS, 0, &out);
-  check("ramps shared: made", r == 1, "1 got %d", r);
+  t_check("ramps shared: made", r == 1, "1 got %d", r);
   if (!r) return;
   int R2 = PAL_MAX_RAMPS, L2 = 255 / R2 > PAL_RAMP_MAX ? PAL_RAMP_MAX : 255 / R2;
   int first = NM2 - R2;                      /* reps: materials first.. */
@@ -772,7 +758,7 @@ static void test_ramps(void)
     int k = out.idx[i];
     if (k < 1 + want * L2 || k >= 1 + (want + 1) * L2) bad++;
   }
-  check("ramps shared: 15 ramps, others share the nearest", bad == 0 &&
+  t_check("ramps shared: 15 ramps, others share the nearest", bad == 0 &&
         out.ncolors == 1 + R2 * L2, "0 outside and %d colours, got %d and %d",
         1 + R2 * L2, bad, out.ncolors);
   pal_free(&out);
@@ -800,7 +786,7 @@ static void test_oom(void)
       if (!r) { fails++; if (o.idx || plat_inuse() != before) bad++; }
       else { pal_free(&o); if (plat_inuse() != before) bad++; }
     }
-  check("pal_make: out of memory at each allocation -> 0, nothing leaked",
+  t_check("pal_make: out of memory at each allocation -> 0, nothing leaked",
         bad == 0 && fails >= 4, "0 leaks and >= 4 failures, got %d and %d", bad, fails);
   free(rgb);
 }
@@ -813,13 +799,13 @@ static void test_grey(void)
   int ok = g.ncolors == 256;
   for (int i = 0; i < 256; i++)
     for (int c = 0; c < 3; c++) ok &= g.dac[i][c] == i / 4;
-  check("pal_grey: dac = i/4, 256 colours", ok, "grey");
+  t_check("pal_grey: dac = i/4, 256 colours", ok, "grey");
 }
 
 int main(void)
 {
   snprintf(dir, sizeof dir, "/tmp/zbem_img_XXXXXX");
-  if (!mkdtemp(dir)) { printf("cannot make a temp dir\n0 passed, 1 failed\n"); return 1; }
+  if (!mkdtemp(dir)) { t_check("temp dir", 0, "mkdtemp %s", dir); return t_finish(); }
   pal_image im;
   make_image(&im);
   test_pcx_image("t", &im);
@@ -845,11 +831,10 @@ int main(void)
   test_oom();
   test_grey();
   free(im.idx);
-  check("no engine memory left allocated", plat_inuse() == 0, "0 bytes, got %lu",
+  t_check("no engine memory left allocated", plat_inuse() == 0, "0 bytes, got %lu",
         plat_inuse());
   char cmd[300];
   snprintf(cmd, sizeof cmd, "rm -rf '%s'", dir);
   if (system(cmd) != 0) printf("  (could not remove %s)\n", dir);
-  printf("%d passed, %d failed\n", npass, nfail);
-  return nfail != 0;
+  return t_finish();
 }

@@ -674,6 +674,5 @@ int main(void)
   test_footprint_paraboloid();
   test_splat();
   free(smp);
-  printf("%d passed, %d failed\n", npass, nfail);
-  return nfail != 0;
+  return t_finish();
 }

@@ -51,26 +51,12 @@
 #include <math.h>
 #include <dirent.h>
 #include <unistd.h>
+#include "tgroup.h"
 
 #define PI 3.14159265358979323846
-static int npass, nfail;
 static const char *zbem = "./zbem";
 static char zref[512] = "build/zref";
 static char tmpdir[64];
-
-/* One case line: "name... ok (details)" or "name... FAILED: details". */
-static void result(const char *name, int ok, const char *fmt, ...)
-{
-  va_list ap;
-  printf("%s... %s", name, ok ? "ok" : "FAILED: ");
-  if (ok) printf(" (");
-  va_start(ap, fmt);
-  vprintf(fmt, ap);
-  va_end(ap);
-  printf("%s\n", ok ? ")" : "");
-  if (ok) npass++; else nfail++;
-  fflush(stdout);
-}
 
 /* ---- vectors ---- */
 typedef struct { double x, y, z; } V;
@@ -439,35 +425,35 @@ static void test_flat(void)
   float *A, *B, *R, *T;
   char *s1, *s2;
   stat sf, sm;
-  if (!read_view("scenes/flat.nff", &c)) { result("flat-mirror", 0, "cannot read the view of scenes/flat.nff"); return; }
+  if (!read_view("scenes/flat.nff", &c)) { t_report("flat-mirror", 0, "cannot read the view of scenes/flat.nff"); return; }
   /* the checker itself against the exact reference (its camera, its
   ** formula, its sample region) */
   if (run_zref("flat_ref", "scenes/flat.nff", &R, &T, &w, &h) && w == c.w && h == c.h) {
     check_flat("zref", &c, R, T, &sf, &sm);
-    result("flat-checker-vs-zref", sf.n >= 300 && sf.maxa <= 0.005 && sm.n >= 100 && sm.maxa <= 0.01,
+    t_report("flat-checker-vs-zref", sf.n >= 300 && sf.maxa <= 0.005 && sm.n >= 100 && sm.maxa <= 0.01,
            "zref's exact image through the same checker: floor %d samples max |err| %.3f%%; mirror %d pixels max |err| %.3f%% (limits 0.5%%, 1%%)",
            sf.n, 100 * sf.maxa, sm.n, 100 * sm.maxa);
     free(R); free(T);
   } else
-    printf("flat-checker-vs-zref... skipped (no %s)\n", zref);
+    t_skip("flat-checker-vs-zref", "no %s", zref);
   s1 = run_zbem("flat_all", "--effects all", "scenes/flat.nff", 1);
   s2 = run_zbem("flat_noc", "--effects shadows,reflections,highlights", "scenes/flat.nff", 1);
   free(s1); free(s2);
   A = read_pfm("flat_all", &w, &h);
   B = read_pfm("flat_noc", &i, &j);
   if (!A || !B || i != w || j != h || w != c.w || h != c.h) {
-    result("flat-mirror", 0, "zbem produced no usable PFM (%dx%d, scene %dx%d)", w, h, c.w, c.h);
-    result("mirror-image", 0, "no PFM");
+    t_report("flat-mirror", 0, "zbem produced no usable PFM (%dx%d, scene %dx%d)", w, h, c.w, c.h);
+    t_report("mirror-image", 0, "no PFM");
     free(A); free(B);
     return;
   }
   R = malloc(sizeof(float) * 3 * w * h);
   for (k = 0; k < 3L * w * h; k++) R[k] = A[k] - B[k];
   check_flat("zbem", &c, R, A, &sf, &sm);
-  result("flat-mirror", sf.n >= 300 && sf.med <= 0.01 && fabs(sf.mean) <= 0.01,
+  t_report("flat-mirror", sf.n >= 300 && sf.med <= 0.01 && fabs(sf.mean) <= 0.01,
          "%d floor samples: median |err| %.2f%%, p90 |err| %.2f%%, mean err %+.2f%%, max |err| %.2f%% (limits: median 1%%, |mean| 1%%, n >= 300)",
          sf.n, 100 * sf.med, 100 * sf.p90, 100 * sf.mean, 100 * sf.maxa);
-  result("mirror-image", sm.n >= 100 && sm.p90 <= 0.02,
+  t_report("mirror-image", sm.n >= 100 && sm.p90 <= 0.02,
          "%d mirror pixels: median |err| %.2f%%, p90 |err| %.2f%%, mean err %+.2f%% (limits: p90 2%%, n >= 100)",
          sm.n, 100 * sm.med, 100 * sm.p90, 100 * sm.mean);
   free(R); free(A); free(B);
@@ -518,19 +504,19 @@ static void test_dish(const char *name, const char *scene, const char *tag, int 
   float *A, *B, *R, *T;
   char tA[64], tB[64], *s1, *s2;
   stat st;
-  if (!read_view(scene, &c)) { result(name, 0, "cannot read the view of %s", scene); return; }
+  if (!read_view(scene, &c)) { t_report(name, 0, "cannot read the view of %s", scene); return; }
   if (selfcheck) {
     char nm[128];
     snprintf(nm, sizeof nm, "%s-checker-vs-zref", name);
     snprintf(tA, sizeof tA, "%s_ref", tag);
     if (run_zref(tA, scene, &R, &T, &w, &h) && w == c.w && h == c.h) {
       st = check_dish(nm, &c, R);
-      result(nm, st.n >= 100 && st.maxa <= 0.005,
+      t_report(nm, st.n >= 100 && st.maxa <= 0.005,
              "zref's exact image of %s through the same checker: %d samples, max |err| %.3f%% (limit 0.5%%)",
              scene, st.n, 100 * st.maxa);
       free(R); free(T);
     } else
-      printf("%s... skipped (no %s)\n", nm, zref);
+      t_skip(nm, "no %s", zref);
   }
   snprintf(tA, sizeof tA, "%s_all", tag);
   snprintf(tB, sizeof tB, "%s_noc", tag);
@@ -540,14 +526,14 @@ static void test_dish(const char *name, const char *scene, const char *tag, int 
   A = read_pfm(tA, &w, &h);
   B = read_pfm(tB, &i, &j);
   if (!A || !B || i != w || j != h || w != c.w || h != c.h) {
-    result(name, 0, "zbem produced no usable PFM for %s", scene);
+    t_report(name, 0, "zbem produced no usable PFM for %s", scene);
     free(A); free(B);
     return;
   }
   R = malloc(sizeof(float) * 3 * w * h);
   for (k = 0; k < 3L * w * h; k++) R[k] = A[k] - B[k];
   st = check_dish(name, &c, R);
-  result(name, st.n >= 100 && st.med <= 0.03 && fabs(st.mean) <= 0.03,
+  t_report(name, st.n >= 100 && st.med <= 0.03 && fabs(st.mean) <= 0.03,
          "%s: %d wall samples (rho < 0.9): median |err| %.2f%%, p90 |err| %.2f%%, mean err %+.2f%%, max |err| %.2f%% (limits: median 3%%, |mean| 3%%, n >= 100)",
          scene, st.n, 100 * st.med, 100 * st.p90, 100 * st.mean, 100 * st.maxa);
   free(R); free(A); free(B);
@@ -628,7 +614,7 @@ static void energy_one(const char *scene)
   z = parse_stats(s);
   free(s);
   if (!z.ok || z.hdr_refl != z.nrefl) {
-    result(name, 0, "no usable --stats (%d reflector lines, header says %d)", z.nrefl, z.hdr_refl);
+    t_report(name, 0, "no usable --stats (%d reflector lines, header says %d)", z.nrefl, z.hdr_refl);
     return;
   }
   msg[0] = 0;
@@ -652,7 +638,7 @@ static void energy_one(const char *scene)
   }
   if (!z.nrefl) snprintf(msg, sizeof msg, "no reflectors; ");
   if (m > 2) msg[strlen(msg) - 2] = 0;
-  result(name, ok, "%s", msg);
+  t_report(name, ok, "%s", msg);
 }
 
 static void test_energy(const char *dir)
@@ -661,7 +647,7 @@ static void test_energy(const char *dir)
   struct dirent *e;
   char *names[256];
   int n = 0, i;
-  if (!d) { result("energy", 0, "cannot list %s", dir); return; }
+  if (!d) { t_report("energy", 0, "cannot list %s", dir); return; }
   while ((e = readdir(d)) && n < 256) {
     size_t l = strlen(e->d_name);
     if (l > 4 && !strcmp(e->d_name + l - 4, ".nff")) {
@@ -689,14 +675,14 @@ static void test_plan(void)
   z = parse_stats(s);
   free(s);
   ok = z.ok && z.maps == 0 && z.mirror_pixels == 0 && z.nrefl == 0 && z.hdr_refl == 0;
-  result("no-reflectors", ok, "scenes/room.nff: %d reflectors, environment maps %d built, mirror pixels %ld, %d reflector lines (expected 0, 0, 0, 0)",
+  t_report("no-reflectors", ok, "scenes/room.nff: %d reflectors, environment maps %d built, mirror pixels %ld, %d reflector lines (expected 0, 0, 0, 0)",
          z.hdr_refl, z.maps, z.mirror_pixels, z.nrefl);
   s = run_zbem("paper_sh", "--effects shadows", "scenes/paper.nff", 0);
   z = parse_stats(s);
   free(s);
   for (k = 0; k < z.nrefl; k++) { tl += z.lit[k]; td += z.dep[k]; }
   ok = z.ok && z.nrefl > 0 && z.maps == 0 && z.mirror_pixels == 0 && tl == 0 && td == 0;
-  result("shadows-only", ok, "scenes/paper.nff --effects shadows: %d reflectors, %d maps built, %ld mirror pixels, %ld lit mirror texels, %ld deposits (expected >0, 0, 0, 0, 0)",
+  t_report("shadows-only", ok, "scenes/paper.nff --effects shadows: %d reflectors, %d maps built, %ld mirror pixels, %ld lit mirror texels, %ld deposits (expected >0, 0, 0, 0, 0)",
          z.nrefl, z.maps, z.mirror_pixels, tl, td);
   s = run_zbem("paper_all", "--effects all", "scenes/paper.nff", 0);
   z = parse_stats(s);
@@ -704,7 +690,7 @@ static void test_plan(void)
   tl = td = 0;
   for (k = 0; k < z.nrefl; k++) { tl += z.lit[k]; td += z.dep[k]; if (z.lit[k]) lit++; }
   ok = z.ok && z.maps > 0 && z.mirror_pixels > 0 && tl > 0 && td > 0;
-  result("all-effects-control", ok, "scenes/paper.nff --effects all: %d maps built, %ld mirror pixels, %ld lit mirror texels, %ld deposits (expected all > 0)",
+  t_report("all-effects-control", ok, "scenes/paper.nff --effects all: %d maps built, %ld mirror pixels, %ld lit mirror texels, %ld deposits (expected all > 0)",
          z.maps, z.mirror_pixels, tl, td);
 }
 
@@ -718,11 +704,11 @@ int main(int argc, char **argv)
       snprintf(zref, sizeof zref, "%.*s/zref", (int)(sl - argv[0]), argv[0]);
   }
   if (access(zbem, X_OK) != 0) {
-    printf("zbem... FAILED: expected an executable %s (make zbem) got none\n0 passed, 1 failed\n", zbem);
-    return 1;
+    t_check("zbem", 0, "expected an executable %s (make zbem) got none", zbem);
+    return t_finish();
   }
   strcpy(tmpdir, "/tmp/zbem_mirror_XXXXXX");
-  if (!mkdtemp(tmpdir)) { printf("tmpdir... FAILED: mkdtemp\n0 passed, 1 failed\n"); return 1; }
+  if (!mkdtemp(tmpdir)) { t_check("tmpdir", 0, "mkdtemp"); return t_finish(); }
   test_flat();
   test_dish("paraboloid", "test/mirror/wall.nff", "wall", 1);
   test_dish("paraboloid-dish.nff", "scenes/dish.nff", "dish", 0);
@@ -731,6 +717,5 @@ int main(int argc, char **argv)
   test_plan();
   snprintf(cmd, sizeof cmd, "rm -rf %s", tmpdir);
   if (system(cmd) != 0) printf("  (could not remove %s)\n", tmpdir);
-  printf("%d passed, %d failed\n", npass, nfail);
-  return nfail != 0;
+  return t_finish();
 }

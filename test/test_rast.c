@@ -7,17 +7,11 @@
 #define M_PI 3.14159265358979323846
 #endif
 #include "rast.h"
+#include "tgroup.h"
 
-static int npass, nfail;
 static int W = 61, H = 47;               /* odd, not square */
 static unsigned char *cov;
 static double *qgot;
-
-static void ok(int c, const char *name, const char *fmt, double e, double g)
-{
-  if (c) { npass++; printf("%s... ok\n", name); }
-  else { nfail++; printf("%s... FAILED: expected ", name); printf(fmt, e); printf(" got "); printf(fmt, g); printf("\n"); }
-}
 
 static void span(const rast_poly *p, int y, int x0, int x1)
 {
@@ -72,10 +66,10 @@ int main(int argc, char **argv)
   cov = calloc(W * H, 1);
   qgot = calloc(W * H, sizeof(double));
   if (!rast_setup(&V, v3_make(0,0,0), v3_make(0,0,F(1)), v3_make(0,F(-1),0), F(50), W, H, F(0.5))) {
-    printf("setup... FAILED\n"); return 1;
+    t_check("setup", 0, "rast_setup refused the view"); return t_finish();
   }
   /* our up = -y so that down = +y: camera space equals world space */
-  ok(fabs(D(V.down.y) - 1) < 1e-4 && fabs(D(V.right.x) - 1) < 1e-4, "camera frame right=+x down=+y", "%g", 1, D(V.down.y));
+  t_expect("camera frame right=+x down=+y", fabs(D(V.down.y) - 1) < 1e-4 && fabs(D(V.right.x) - 1) < 1e-4, 1, D(V.down.y));
 
   /* 1. a fan around an inner point whose rim lies outside the screen
   ** covers every pixel exactly once */
@@ -94,7 +88,7 @@ int main(int argc, char **argv)
     int bad = 0;
     for (int i = 0; i < W * H; i++) if (cov[i] != 1) bad++;
     char name[64]; snprintf(name, sizeof name, "full-screen fan %d (%d triangles) covers once", trial, n);
-    ok(bad == 0, name, "%g", 0, bad);
+    t_expect(name, bad == 0, 0, bad);
   }
 
   /* 2. random fans in 28.4 screen units straight into the scan converter:
@@ -131,8 +125,8 @@ int main(int argc, char **argv)
         if (cov[y * W + x] != want) mism++;
       }
   }
-  ok(twice == 0, "random fans: no pixel covered twice", "%g", 0, twice);
-  ok(mism == 0, "random fans: coverage equals the exact top-left model", "%g", 0, mism);
+  t_expect("random fans: no pixel covered twice", twice == 0, 0, twice);
+  t_expect("random fans: coverage equals the exact top-left model", mism == 0, 0, mism);
 
   /* 3. depth: q = near / z on a tilted plane, against the exact value */
   {
@@ -158,7 +152,7 @@ int main(int argc, char **argv)
       if (e > worst) worst = e;
       cnt++;
     }
-    ok(cnt > 50 && worst < 2e-4, "depth q = near/z within 2e-4 relative on a tilted plane", "%g", 2e-4, worst);
+    t_expect("depth q = near/z within 2e-4 relative on a tilted plane", cnt > 50 && worst < 2e-4, 2e-4, worst);
   }
   /* 4. back-face culling: the eye on the back side culls when asked */
   {
@@ -166,7 +160,7 @@ int main(int argc, char **argv)
     for (int i = 0; i < W * H; i++) cov[i] = 0;
     int s1 = rast_tri(&V, a, b, c, v3_make(0, 0, F(1)), F(5), 1, span, 0, 0);
     int s2 = rast_tri(&V, a, b, c, v3_make(0, 0, F(-1)), F(-5), 1, span, 0, 0);
-    ok(s1 == 0 && s2 > 0, "cull: back side skipped, front side drawn", "%g", 1, s2 > 0 && s1 == 0);
+    t_expect("cull: back side skipped, front side drawn", s1 == 0 && s2 > 0, 1, s2 > 0 && s1 == 0);
   }
   /* 5. near-plane clipping: a triangle crossing z = near draws only the
   ** part in front, and depths stay <= 1 (never nearer than near) */
@@ -182,8 +176,7 @@ int main(int argc, char **argv)
     rast_tri(&V, a, b, c, v3_make(F(nn[0]), F(nn[1]), F(nn[2])), F(d), 0, span, 0, 0);
     double qmax = 0; int cnt = 0;
     for (int i = 0; i < W * H; i++) if (cov[i]) { cnt++; if (qgot[i] > qmax) qmax = qgot[i]; }
-    ok(cnt > 0 && qmax <= 1.001, "near clip: drawn part lies beyond the near plane", "%g", 1.0, qmax);
+    t_expect("near clip: drawn part lies beyond the near plane", cnt > 0 && qmax <= 1.001, 1.0, qmax);
   }
-  printf("%d passed, %d failed\n", npass, nfail);
-  return nfail != 0;
+  return t_finish();
 }

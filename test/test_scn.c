@@ -29,22 +29,6 @@
 #include "plat.h"
 #include "tgroup.h"
 
-static void check(const char *name, int ok, const char *fmtx, ...)
-{
-  if (ok) {
-    npass++;
-    printf("%s... ok\n", name);
-  } else {
-    va_list ap;
-    nfail++;
-    printf("%s... FAILED: ", name);
-    va_start(ap, fmtx);
-    vprintf(fmtx, ap);
-    va_end(ap);
-    printf("\n");
-  }
-}
-
 /* ---- exact decimals: value = digits * 10^e, digits without leading 0 ---- */
 #define XD 4000
 typedef struct xdec { unsigned char d[XD]; int n; long e; } xdec; /* d[0] most significant */
@@ -415,20 +399,20 @@ static void test_spd(void)
     snprintf(path, sizeof path, "test/scn/spd/%s.nff", files[i]);
     text = slurp(path);
     snprintf(name, sizeof name, "spd %s loads", files[i]);
-    if (!text) { check(name, 0, "cannot read %s", path); continue; }
+    if (!text) { t_check(name, 0, "cannot read %s", path); continue; }
     ref_read(text, &r);
     ok = scn_load(&s, path, err, sizeof err);
-    check(name, ok, "%s", err);
+    t_check(name, ok, "%s", err);
     if (!ok) { scn_free(&s); free(text); continue; }
     snprintf(name, sizeof name, "spd %s counts", files[i]);
-    check(name, s.nprims == r.prims && s.nlights == r.lights && s.nmats == r.mats &&
+    t_check(name, s.nprims == r.prims && s.nlights == r.lights && s.nmats == r.mats &&
           s.nverts == r.verts && s.ntransparent == r.trans,
           "prims %d/%ld lights %d/%ld mats %d/%ld verts %d/%ld transparent %d/%ld",
           s.nprims, r.prims, s.nlights, r.lights, s.nmats, r.mats, s.nverts, r.verts,
           s.ntransparent, r.trans);
     g = ref_g(r.maxlen, &edge);
     snprintf(name, sizeof name, "spd %s geo_log2 (max length %g)", files[i], r.maxlen);
-    check(name, s.geo_log2 == g || (edge && abs(s.geo_log2 - g) <= 1), "expected %d got %d", g, s.geo_log2);
+    t_check(name, s.geo_log2 == g || (edge && abs(s.geo_log2 - g) <= 1), "expected %d got %d", g, s.geo_log2);
     /* canonical from/at exactly, as round(w * 2^(16-g)) in double (few digits: exact) */
     {
       double fw[3] = { s.from.x, s.from.y, s.from.z }, aw[3] = { s.at.x, s.at.y, s.at.z };
@@ -438,14 +422,14 @@ static void test_spd(void)
         good &= aw[j] == nearbyint(canon(r.at[j], s.geo_log2));
       }
       snprintf(name, sizeof name, "spd %s canonical from/at", files[i]);
-      check(name, good, "from %g %g %g at %g %g %g (g %d)", fw[0], fw[1], fw[2], aw[0], aw[1], aw[2], s.geo_log2);
+      t_check(name, good, "from %g %g %g at %g %g %g (g %d)", fw[0], fw[1], fw[2], aw[0], aw[1], aw[2], s.geo_log2);
     }
     /* materials: kd of the first */
     {
       int good = 1;
       for (c = 0; c < 3; c++) good &= s.mats[0].kd[c] == (fx)fmin(65536, nearbyint(r.f_kd[c] * 65536));
       snprintf(name, sizeof name, "spd %s first material kd", files[i]);
-      check(name, good, "kd %d %d %d want %g %g %g", s.mats[0].kd[0], s.mats[0].kd[1], s.mats[0].kd[2],
+      t_check(name, good, "kd %d %d %d want %g %g %g", s.mats[0].kd[0], s.mats[0].kd[1], s.mats[0].kd[2],
             r.f_kd[0] * 65536, r.f_kd[1] * 65536, r.f_kd[2] * 65536);
     }
     /* NFF lights: I = pi c D^2 from the canonical positions, 2^(16 - r) */
@@ -464,15 +448,15 @@ static void test_spd(void)
         }
       }
       snprintf(name, sizeof name, "spd %s NFF light intensities", files[i]);
-      check(name, worst < 1e-6, "relative error %g", worst);
+      t_check(name, worst < 1e-6, "relative error %g", worst);
       for (c = 0; c < 3; c++) if (s.bg[c] > mx) mx = s.bg[c];
       snprintf(name, sizeof name, "spd %s rad_log2 puts the brightest in (8, 16]", files[i]);
-      check(name, mx > 8 * 65536.0 * 0.999 && mx <= 16 * 65536.0 * 1.0001, "max %g (r %d)", mx / 65536, s.rad_log2);
+      t_check(name, mx > 8 * 65536.0 * 0.999 && mx <= 16 * 65536.0 * 1.0001, "max %g (r %d)", mx / 65536, s.rad_log2);
     }
     scn_free(&s);
     free(text);
     snprintf(name, sizeof name, "spd %s freed", files[i]);
-    check(name, plat_inuse() == 0, "%lu bytes still in use", plat_inuse());
+    t_check(name, plat_inuse() == 0, "%lu bytes still in use", plat_inuse());
   }
 }
 
@@ -524,18 +508,18 @@ static void test_scale(void)
   scale_text(t2, 1024);
   scale_text(t3, 1000);
   ok1 = scn_parse(&a, "base", t1, (long)strlen(t1), err, sizeof err);
-  check("scale: base scene parses", ok1, "%s", err);
+  t_check("scale: base scene parses", ok1, "%s", err);
   ok2 = scn_parse(&b, "x1024", t2, (long)strlen(t2), err, sizeof err);
-  check("scale: x1024 scene parses", ok2, "%s", err);
+  t_check("scale: x1024 scene parses", ok2, "%s", err);
   ok3 = scn_parse(&c, "x1000", t3, (long)strlen(t3), err, sizeof err);
-  check("scale: x1000 scene parses", ok3, "%s", err);
+  t_check("scale: x1000 scene parses", ok3, "%s", err);
   if (ok1 && ok2 && ok3) {
     int edge;
     double mx = 7.2 + 0.0; /* the largest length: |from.y| = 7.2 */
-    check("scale: base geo_log2 from the largest length", a.geo_log2 == ref_g(mx, &edge),
+    t_check("scale: base geo_log2 from the largest length", a.geo_log2 == ref_g(mx, &edge),
           "expected %d got %d", ref_g(mx, &edge), a.geo_log2);
-    check("scale: x1024 geo_log2 = base + 10", b.geo_log2 == a.geo_log2 + 10, "%d vs %d", b.geo_log2, a.geo_log2);
-    check("scale: x1000 geo_log2 = base + 9 or 10", c.geo_log2 - a.geo_log2 == 9 || c.geo_log2 - a.geo_log2 == 10,
+    t_check("scale: x1024 geo_log2 = base + 10", b.geo_log2 == a.geo_log2 + 10, "%d vs %d", b.geo_log2, a.geo_log2);
+    t_check("scale: x1000 geo_log2 = base + 9 or 10", c.geo_log2 - a.geo_log2 == 9 || c.geo_log2 - a.geo_log2 == 10,
           "%d vs %d", c.geo_log2, a.geo_log2);
     same = v3eq(a.from, b.from) && v3eq(a.at, b.at) && v3eq(a.up, b.up) && a.hither == b.hither &&
            a.nprims == b.nprims && a.nverts == b.nverts && a.nlights == b.nlights;
@@ -543,13 +527,13 @@ static void test_scale(void)
       same = v3eq(a.prims[i].a, b.prims[i].a) && v3eq(a.prims[i].b, b.prims[i].b) &&
              a.prims[i].ra == b.prims[i].ra && a.prims[i].rb == b.prims[i].rb;
     for (i = 0; same && i < a.nverts; i++) same = v3eq(a.verts[i].p, b.verts[i].p) && v3eq(a.verts[i].n, b.verts[i].n);
-    check("scale: x1024 canonical geometry identical", same, "differs");
+    t_check("scale: x1024 canonical geometry identical", same, "differs");
     same = a.rad_log2 == b.rad_log2;
     for (i = 0; same && i < a.nlights; i++)
       same = v3eq(a.lights[i].pos, b.lights[i].pos) && a.lights[i].I[0] == b.lights[i].I[0] &&
              a.lights[i].I[1] == b.lights[i].I[1] && a.lights[i].I[2] == b.lights[i].I[2];
     for (i = 0; same && i < 3; i++) same = a.bg[i] == b.bg[i] && a.ambient[i] == b.ambient[i];
-    check("scale: x1024 (intensity x2^20) radiometry identical", same, "differs (r %d %d)", a.rad_log2, b.rad_log2);
+    t_check("scale: x1024 (intensity x2^20) radiometry identical", same, "differs (r %d %d)", a.rad_log2, b.rad_log2);
     {
       double f = 1000.0 / ldexp(1, c.geo_log2 - a.geo_log2), worst = 0;
       for (i = 0; i < a.nverts; i++) {
@@ -561,39 +545,39 @@ static void test_scale(void)
         double e = fabs(c.prims[i].a.x - a.prims[i].a.x * f) + fabs(c.prims[i].ra - a.prims[i].ra * f);
         if (e > worst) worst = e;
       }
-      check("scale: x1000 canonical geometry within rounding", worst <= 3, "worst %g units", worst);
+      t_check("scale: x1000 canonical geometry within rounding", worst <= 3, "worst %g units", worst);
     }
     /* the values themselves */
     {
       int g = a.geo_log2;
       double want_light = 15.0 * ldexp(1, 16 - 2 * g - a.rad_log2);
-      check("scale: sphere centre = round(w 2^(16-g))", a.prims[0].a.z == (fx)nearbyint(canon(0.333, g)),
+      t_check("scale: sphere centre = round(w 2^(16-g))", a.prims[0].a.z == (fx)nearbyint(canon(0.333, g)),
             "%d vs %g", a.prims[0].a.z, canon(0.333, g));
-      check("scale: light intensity = I 2^(16-2g-r)", fabs(a.lights[0].I[0] - want_light) <= 0.5,
+      t_check("scale: light intensity = I 2^(16-2g-r)", fabs(a.lights[0].I[0] - want_light) <= 0.5,
             "%d vs %g", a.lights[0].I[0], want_light);
-      check("scale: background = b 2^(16-r)", fabs(a.bg[2] - 0.3 * ldexp(1, 16 - a.rad_log2)) <= 0.5,
+      t_check("scale: background = b 2^(16-r)", fabs(a.bg[2] - 0.3 * ldexp(1, 16 - a.rad_log2)) <= 0.5,
             "%d", a.bg[2]);
-      check("scale: ambient = a 2^(16-r)", fabs(a.ambient[1] - 0.02 * ldexp(1, 16 - a.rad_log2)) <= 0.5,
+      t_check("scale: ambient = a 2^(16-r)", fabs(a.ambient[1] - 0.02 * ldexp(1, 16 - a.rad_log2)) <= 0.5,
             "%d", a.ambient[1]);
-      check("scale: up is unit", fabs(sqrt((double)a.up.y * a.up.y + (double)a.up.z * a.up.z) - 65536) < 4 &&
+      t_check("scale: up is unit", fabs(sqrt((double)a.up.y * a.up.y + (double)a.up.z * a.up.z) - 65536) < 4 &&
             a.up.x == 0 && fabs(a.up.y / (double)a.up.z - 0.25 / 1.5) < 1e-4, "%d %d %d", a.up.x, a.up.y, a.up.z);
-      check("scale: dish axis, cap axis unit", a.prims[4].b.z == 65536 &&
+      t_check("scale: dish axis, cap axis unit", a.prims[4].b.z == 65536 &&
             abs(a.prims[5].b.x - 46341) <= 1 && a.prims[5].b.x == a.prims[5].b.y, "%d %d", a.prims[4].b.z, a.prims[5].b.x);
-      check("scale: view, quality, effects", a.angle == 50 * 65536 && a.resx == 320 && a.resy == 200 &&
+      t_check("scale: view, quality, effects", a.angle == 50 * 65536 && a.resx == 320 && a.resy == 200 &&
             a.q.shadow == 512 && a.q.zem == 32 && a.q.tess == 24 && a.q.curv == 0 && a.q.palette == 0 &&
             a.q.dither == 0 && a.q.filter == 2 && a.effects == (SCN_FX_SHADOWS | SCN_FX_CAUSTICS) &&
             a.effects_given == 1 && a.exposure == 65536, "angle %d res %dx%d q %d %d %d %d %d %d %d fx %d",
             a.angle, a.resx, a.resy, a.q.shadow, a.q.zem, a.q.tess, a.q.curv, a.q.palette, a.q.dither,
             a.q.filter, a.effects);
-      check("scale: material", a.mats[0].kd[0] == (fx)nearbyint(0.72 * 65536) && a.mats[0].ks == 32768 &&
+      t_check("scale: material", a.mats[0].kd[0] == (fx)nearbyint(0.72 * 65536) && a.mats[0].ks == 32768 &&
             a.mats[0].shine == 50 * 65536 && a.nmats == 1, "kd %d ks %d", a.mats[0].kd[0], a.mats[0].ks);
-      check("scale: kinds", a.prims[0].kind == SCN_SPHERE && a.prims[1].kind == SCN_CONE &&
+      t_check("scale: kinds", a.prims[0].kind == SCN_SPHERE && a.prims[1].kind == SCN_CONE &&
             a.prims[2].kind == SCN_POLY && a.prims[3].kind == SCN_PATCH && a.prims[4].kind == SCN_DISH &&
             a.prims[5].kind == SCN_CAP && a.prims[5].ra < 0 && a.prims[1].rb < 0, "kinds");
     }
   }
   scn_free(&a); scn_free(&b); scn_free(&c);
-  check("scale: no leaks", plat_inuse() == 0, "%lu bytes", plat_inuse());
+  t_check("scale: no leaks", plat_inuse() == 0, "%lu bytes", plat_inuse());
 }
 
 /* ---- defaults ---- */
@@ -603,9 +587,9 @@ static void test_defaults(void)
   scn_scene s;
   char err[256];
   int ok = scn_parse(&s, "defaults", t, (long)strlen(t), err, sizeof err);
-  check("defaults parse", ok, "%s", err);
+  t_check("defaults parse", ok, "%s", err);
   if (ok)
-    check("defaults: angle 45, 256x256, up z, exposure 1, effects all, hither > 0, quality",
+    t_check("defaults: angle 45, 256x256, up z, exposure 1, effects all, hither > 0, quality",
           s.angle == 45 * 65536 && s.resx == 256 && s.resy == 256 && s.up.z == 65536 && s.up.x == 0 &&
           s.exposure == 65536 && s.effects == SCN_FX_ALL && !s.effects_given && s.hither > 0 &&
           s.hither < 65536 && s.q.shadow == ZB_DEF_SHADOW && s.q.zem == ZB_DEF_ZEM &&
@@ -616,7 +600,7 @@ static void test_defaults(void)
   /* primitives before any 'f' get a default material; tokens across lines */
   t = "v\nfrom\n0 -4\n1 at 0 0 0 s 0 0 0 1 f 0.5 0.5 0.5 1 0 0 1 0 c 0 0 0 1\n0 0 1 1 # comment\n";
   ok = scn_parse(&s, "tokens", t, (long)strlen(t), err, sizeof err);
-  check("tokens not lines, default material, transparent counted", ok && s.nmats == 2 &&
+  t_check("tokens not lines, default material, transparent counted", ok && s.nmats == 2 &&
         s.prims[0].mat == 0 && s.prims[1].mat == 1 && s.ntransparent == 1 && s.mats[1].kd[0] == 32768,
         "%s nmats %d", err, s.nmats);
   scn_free(&s);
@@ -673,23 +657,23 @@ static void test_bad(void)
     {
       char near[100];
       snprintf(near, sizeof near, "near '%s'", cases[i].tok);
-      check(name, !ok && strncmp(err, want, strlen(want)) == 0 && strstr(err, cases[i].msg) &&
+      t_check(name, !ok && strncmp(err, want, strlen(want)) == 0 && strstr(err, cases[i].msg) &&
             strlen(err) >= strlen(near) && !strcmp(err + strlen(err) - strlen(near), near),
             "expected '%s... %s ... %s' got %s '%s'", want, cases[i].msg, near, ok ? "success" : "", err);
     }
     scn_free(&s);
     snprintf(name, sizeof name, "bad %s: nothing leaked", cases[i].file);
-    check(name, plat_inuse() == 0, "%lu bytes", plat_inuse());
+    t_check(name, plat_inuse() == 0, "%lu bytes", plat_inuse());
   }
   {
     char err[256];
     scn_scene s;
     int ok = scn_load(&s, "test/bad/no_such_file.nff", err, sizeof err);
-    check("bad: missing file", !ok && strstr(err, "test/bad/no_such_file.nff") && strstr(err, "cannot open"),
+    t_check("bad: missing file", !ok && strstr(err, "test/bad/no_such_file.nff") && strstr(err, "cannot open"),
           "got '%s'", err);
     scn_free(&s);
     scn_free(&s);
-    check("bad: scn_free twice is harmless", plat_inuse() == 0, "leak");
+    t_check("bad: scn_free twice is harmless", plat_inuse() == 0, "leak");
   }
   /* every prefix of a good scene fails cleanly or parses: no crash, no leak */
   {
@@ -705,7 +689,7 @@ static void test_bad(void)
       free(copy);
       if (plat_inuse() != 0) bad++;
     }
-    check("bad: every prefix of balls parses or fails without leaks", text && bad == 0, "%ld leaks", bad);
+    t_check("bad: every prefix of balls parses or fails without leaks", text && bad == 0, "%ld leaks", bad);
     free(text);
   }
   /* random garbage, and random byte flips of a good scene */
@@ -727,7 +711,7 @@ static void test_bad(void)
       free(b);
       if (plat_inuse() != 0) bad++;
     }
-    check("bad: 3000 corrupted scenes fail with a located message, no leaks", bad == 0,
+    t_check("bad: 3000 corrupted scenes fail with a located message, no leaks", bad == 0,
           "%ld bad (%ld parsed)", bad, okc);
     free(text);
   }
@@ -749,7 +733,7 @@ static void test_marks(void)
     char err[256], name[64];
     int ok = scn_parse(&s, "marks", texts[i], (long)strlen(texts[i]), err, sizeof err);
     snprintf(name, sizeof name, "BOM / ^Z accepted (case %d)", i);
-    check(name, ok && s.nprims == 1 && s.prims[0].line == 2, "%s", err);
+    t_check(name, ok && s.nprims == 1 && s.prims[0].line == 2, "%s", err);
     scn_free(&s);
   }
   {   /* a BOM is only a mark at the start; ^Z before a statement ends it */
@@ -757,12 +741,12 @@ static void test_marks(void)
     char err[256];
     const char *t = "v from 0 -4 1 at 0 0 0\n\xEF\xBB\xBFs 0 0 0 1\n";
     int ok = scn_parse(&s, "marks", t, (long)strlen(t), err, sizeof err);
-    check("BOM after the start is an unknown statement", !ok &&
+    t_check("BOM after the start is an unknown statement", !ok &&
           strstr(err, "marks:2: unknown statement near '???s'"), "%s", ok ? "accepted" : err);
     scn_free(&s);
     t = "\x1Av from 0 -4 1 at 0 0 0\n";
     ok = scn_parse(&s, "marks", t, (long)strlen(t), err, sizeof err);
-    check("^Z first: an empty scene", !ok && strstr(err, "marks:1: empty scene"), "%s", ok ? "accepted" : err);
+    t_check("^Z first: an empty scene", !ok && strstr(err, "marks:1: empty scene"), "%s", ok ? "accepted" : err);
     scn_free(&s);
   }
 }
@@ -783,7 +767,7 @@ static void test_alloc(void)
     scn_free(&s);
     if (plat_inuse() != 0) bad++;
   }
-  check("allocation failures: located 'out of memory', no leaks", bad == 0 && failed > 0,
+  t_check("allocation failures: located 'out of memory', no leaks", bad == 0 && failed > 0,
         "%d bad, %d failed", bad, failed);
 }
 
@@ -792,19 +776,19 @@ static void test_cli(void)
 {
   scn_quality q = { 1, 2, 3, 1, 1, 1, 1, 1 };
   char err[128];
-  check("scn_set_quality shadow=1024", scn_set_quality(&q, "shadow=1024", err, sizeof err) && q.shadow == 1024, "%s", err);
-  check("scn_set_quality lpstep=4", scn_set_quality(&q, "lpstep=4", err, sizeof err) && q.lpstep == 4, "%s", err);
-  check("scn_set_quality lpstep=0 is out of range", !scn_set_quality(&q, "lpstep=0", err, sizeof err), "accepted");
-  check("scn_set_quality curv=off palette=ramps dither=0 filter=3 zem=16 tess=8",
+  t_check("scn_set_quality shadow=1024", scn_set_quality(&q, "shadow=1024", err, sizeof err) && q.shadow == 1024, "%s", err);
+  t_check("scn_set_quality lpstep=4", scn_set_quality(&q, "lpstep=4", err, sizeof err) && q.lpstep == 4, "%s", err);
+  t_check("scn_set_quality lpstep=0 is out of range", !scn_set_quality(&q, "lpstep=0", err, sizeof err), "accepted");
+  t_check("scn_set_quality curv=off palette=ramps dither=0 filter=3 zem=16 tess=8",
         scn_set_quality(&q, "curv=off", err, sizeof err) && scn_set_quality(&q, "palette=ramps", err, sizeof err) &&
         scn_set_quality(&q, "dither=0", err, sizeof err) && scn_set_quality(&q, "filter=3", err, sizeof err) &&
         scn_set_quality(&q, "zem=16", err, sizeof err) && scn_set_quality(&q, "tess=8", err, sizeof err) &&
         q.curv == 0 && q.palette == 0 && q.dither == 0 && q.filter == 3 && q.zem == 16 && q.tess == 8, "%s", err);
-  check("scn_set_quality unknown key", !scn_set_quality(&q, "shade=3", err, sizeof err) && strstr(err, "shade"), "%s", err);
-  check("scn_set_quality bad value", !scn_set_quality(&q, "shadow=big", err, sizeof err) && strstr(err, "big") &&
+  t_check("scn_set_quality unknown key", !scn_set_quality(&q, "shade=3", err, sizeof err) && strstr(err, "shade"), "%s", err);
+  t_check("scn_set_quality bad value", !scn_set_quality(&q, "shadow=big", err, sizeof err) && strstr(err, "big") &&
         !scn_set_quality(&q, "shadow=0", err, sizeof err) && !scn_set_quality(&q, "shadow", err, sizeof err) &&
         !scn_set_quality(&q, "curv=maybe", err, sizeof err) && q.shadow == 1024 && q.curv == 0, "%s", err);
-  check("scn_parse_effects", scn_parse_effects("shadows,caustics") == 3 && scn_parse_effects("all") == 15 &&
+  t_check("scn_parse_effects", scn_parse_effects("shadows,caustics") == 3 && scn_parse_effects("all") == 15 &&
         scn_parse_effects("none") == 0 && scn_parse_effects("reflections,highlights") == 12 &&
         scn_parse_effects("shadows,glitter") == -1 && scn_parse_effects("") == -1 &&
         scn_parse_effects("shadows,") == -1, "wrong bits");
@@ -820,6 +804,5 @@ int main(void)
   test_marks();
   test_alloc();
   test_cli();
-  printf("%d passed, %d failed\n", npass, nfail);
-  return nfail != 0;
+  return t_finish();
 }

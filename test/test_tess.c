@@ -218,6 +218,5 @@ int main(void)
   test_same();
   test_oom();
   test_big();
-  printf("%d passed, %d failed\n", npass, nfail);
-  return nfail != 0;
+  return t_finish();
 }

@@ -20,14 +20,10 @@
 #include <math.h>
 #include "hcmp.h"
 #include "../ref/rimg.h"
+#include "../tgroup.h"
 
-static int npass, nfail;
 static char tmpdir[256];
 
-static void check(const char *name, int ok, double want, double got) {
-  if (ok) { printf("%s... ok\n", name); npass++; }
-  else { printf("%s... FAILED: expected %.10g got %.10g\n", name, want, got); nfail++; }
-}
 static int close_rel(double a, double b, double tol) { return fabs(a - b) <= tol * fabs(b); }
 
 static unsigned rs = 12345;
@@ -43,19 +39,19 @@ static void test_metrics(void) {
   for (i = 0; i < 3 * n; i++) { b[i] = (float)(0.1 + 0.5 * urand()); sum += b[i]; }
   memcpy(a, b, sizeof a);
   hcmp_compare(a, b, NULL, -1, W, H, 1, &st);
-  check("identical: rmse 0", st.rmse == 0, 0, st.rmse);
-  check("identical: rel_l1 0", st.rel_l1 == 0, 0, st.rel_l1);
-  check("identical: max 0", st.max == 0, 0, st.max);
-  check("identical: psnr inf", isinf(st.psnr), INFINITY, st.psnr);
-  check("identical: n = pixels", st.n == n, n, (double)st.n);
+  t_expect("identical: rmse 0", st.rmse == 0, 0, st.rmse);
+  t_expect("identical: rel_l1 0", st.rel_l1 == 0, 0, st.rel_l1);
+  t_expect("identical: max 0", st.max == 0, 0, st.max);
+  t_expect("identical: psnr inf", isinf(st.psnr), INFINITY, st.psnr);
+  t_expect("identical: n = pixels", st.n == n, n, (double)st.n);
   /* constant: exposure 10 puts every pixel of both images above white */
   for (i = 0; i < 3 * n; i++) a[i] = (float)(b[i] + c);
   hcmp_compare(a, b, NULL, -1, W, H, 10, &st);
-  check("add constant: rmse = c", close_rel(st.rmse, c, 1e-4), c, st.rmse);
-  check("add constant: max = c", close_rel(st.max, c, 1e-4), c, st.max);
+  t_expect("add constant: rmse = c", close_rel(st.rmse, c, 1e-4), c, st.rmse);
+  t_expect("add constant: max = c", close_rel(st.max, c, 1e-4), c, st.max);
   want = 3 * n * c / sum;
-  check("add constant: rel_l1 = 3nc / sum b", close_rel(st.rel_l1, want, 1e-4), want, st.rel_l1);
-  check("add constant: psnr inf when both clip to white", isinf(st.psnr), INFINITY, st.psnr);
+  t_expect("add constant: rel_l1 = 3nc / sum b", close_rel(st.rel_l1, want, 1e-4), want, st.rel_l1);
+  t_expect("add constant: psnr inf when both clip to white", isinf(st.psnr), INFINITY, st.psnr);
   /* scale: values in the linear toe of sRGB (v <= 0.0031308) */
   sum = 0;
   for (i = 0; i < 3 * n; i++) {
@@ -64,39 +60,39 @@ static void test_metrics(void) {
     dsq += pow(12.92 * 0.01 * b[i], 2);
   }
   hcmp_compare(a, b, NULL, -1, W, H, 1, &st);
-  check("scale 1.01: rel_l1 = 0.01", close_rel(st.rel_l1, 0.01, 1e-4), 0.01, st.rel_l1);
+  t_expect("scale 1.01: rel_l1 = 0.01", close_rel(st.rel_l1, 0.01, 1e-4), 0.01, st.rel_l1);
   want = 0.01 * sqrt(sq / (3 * n));
-  check("scale 1.01: rmse = 0.01 rms(b)", close_rel(st.rmse, want, 1e-4), want, st.rmse);
-  check("scale 1.01: max = 0.01 max(b)", close_rel(st.max, 0.01 * mx, 1e-3), 0.01 * mx, st.max);
+  t_expect("scale 1.01: rmse = 0.01 rms(b)", close_rel(st.rmse, want, 1e-4), want, st.rmse);
+  t_expect("scale 1.01: max = 0.01 max(b)", close_rel(st.max, 0.01 * mx, 1e-3), 0.01 * mx, st.max);
   want = -10 * log10(dsq / (3 * n));
-  check("scale 1.01: psnr from the sRGB toe slope 12.92", fabs(st.psnr - want) < 1e-3, want, st.psnr);
+  t_expect("scale 1.01: psnr from the sRGB toe slope 12.92", fabs(st.psnr - want) < 1e-3, want, st.psnr);
   /* spike */
   memcpy(a, b, sizeof a);
   a[3 * (7 * W + 11) + 1] += (float)s;
   s = (double)a[3 * (7 * W + 11) + 1] - b[3 * (7 * W + 11) + 1];
   hcmp_compare(a, b, NULL, -1, W, H, 1, &st);
   want = s / sqrt(3.0 * n);
-  check("spike: rmse = s / sqrt(3n)", close_rel(st.rmse, want, 1e-6), want, st.rmse);
-  check("spike: max = s", close_rel(st.max, s, 1e-6), s, st.max);
-  check("spike: rel_l1 = s / sum b", close_rel(st.rel_l1, s / sum, 1e-4), s / sum, st.rel_l1);
+  t_expect("spike: rmse = s / sqrt(3n)", close_rel(st.rmse, want, 1e-6), want, st.rmse);
+  t_expect("spike: max = s", close_rel(st.max, s, 1e-6), s, st.max);
+  t_expect("spike: rel_l1 = s / sum b", close_rel(st.rel_l1, s / sum, 1e-4), s / sum, st.rel_l1);
   /* mask: the left half's green channel; the spike at x = 11 is inside */
   memset(m, 0, sizeof m);
   for (i = 0; i < n; i++) if (i % W < W / 2) { m[3 * i + 1] = 1; nm++; }
   hcmp_compare(a, b, m, 1, W, H, 1, &st);
-  check("mask: n = mask pixels", st.n == nm, nm, (double)st.n);
+  t_expect("mask: n = mask pixels", st.n == nm, nm, (double)st.n);
   want = s / sqrt(3.0 * nm);
-  check("mask: spike inside, rmse = s / sqrt(3 n_mask)", close_rel(st.rmse, want, 1e-6), want, st.rmse);
+  t_expect("mask: spike inside, rmse = s / sqrt(3 n_mask)", close_rel(st.rmse, want, 1e-6), want, st.rmse);
   hcmp_compare(a, b, m, 0, W, H, 1, &st);
-  check("mask: empty channel compares nothing", st.n == 0 && st.rmse == 0, 0, (double)st.n);
+  t_expect("mask: empty channel compares nothing", st.n == 0 && st.rmse == 0, 0, (double)st.n);
   for (i = 0; i < n; i++) m[3 * i + 1] = i % W >= W / 2;
   hcmp_compare(a, b, m, -1, W, H, 1, &st);
-  check("mask: spike outside gives zero", st.rmse == 0 && st.max == 0 && isinf(st.psnr), 0, st.rmse);
+  t_expect("mask: spike outside gives zero", st.rmse == 0 && st.max == 0 && isinf(st.psnr), 0, st.rmse);
   /* diff image: the spike is the brightest red, masked-out pixels grey */
   {
     static float d[W * H * 3];
     hcmp_diff(a, b, NULL, -1, W, H, 0, 1, d);
-    check("diff: spike is full red", d[3 * (7 * W + 11)] == 1 && d[3 * (7 * W + 11) + 2] == 0, 1, d[3 * (7 * W + 11)]);
-    check("diff: elsewhere black", d[0] == 0 && d[1] == 0 && d[2] == 0, 0, d[0]);
+    t_expect("diff: spike is full red", d[3 * (7 * W + 11)] == 1 && d[3 * (7 * W + 11) + 2] == 0, 1, d[3 * (7 * W + 11)]);
+    t_expect("diff: elsewhere black", d[0] == 0 && d[1] == 0 && d[2] == 0, 0, d[0]);
   }
 }
 
@@ -112,7 +108,7 @@ static void test_files(void) {
   snprintf(path, sizeof path, "%s/t.pfm", tmpdir);
   same = rimg_write_pfm(path, W, H, a, err, sizeof err) && rimg_read(path, &w, &h, &b, err, sizeof err) &&
          w == W && h == H && !memcmp(a, b, sizeof a);
-  check("PFM round trip is bit-exact", same, 1, same);
+  t_expect("PFM round trip is bit-exact", same, 1, same);
   free(b); b = NULL;
   /* PFM stores the bottom row first: the top-left pixel is the first of the
      last row in the file */
@@ -122,16 +118,16 @@ static void test_files(void) {
     fseek(f, (long)14 + (long)(H - 1) * W * 12, SEEK_SET);
     if (fread(px, 1, 4, f) != 4) px[0] = px[1] = px[2] = px[3] = 0;
     v = 0; { unsigned u = px[0] | px[1] << 8 | px[2] << 16 | (unsigned)px[3] << 24; memcpy(&v, &u, 4); }
-    check("PFM rows bottom to top, little-endian, scale -1.0",
+    t_expect("PFM rows bottom to top, little-endian, scale -1.0",
           !memcmp(hdr, "PF\n37 23\n-1.0\n", 14) && v == 1.0f, 1, v);
-  } else check("PFM header readable", 0, 1, 0);
+  } else t_expect("PFM header readable", 0, 1, 0);
   if (f) fclose(f);
   if (rimg_have_exr()) {
     snprintf(path, sizeof path, "%s/t.exr", tmpdir);
     same = rimg_write_exr(path, W, H, a, err, sizeof err) && rimg_read(path, &w, &h, &b, err, sizeof err) &&
            w == W && h == H && !memcmp(a, b, sizeof a);
     if (!same) printf("  (%s)\n", err);
-    check("EXR round trip is bit-exact (float channels)", same, 1, same);
+    t_expect("EXR round trip is bit-exact (float channels)", same, 1, same);
     free(b); b = NULL;
   }
 }
@@ -193,7 +189,7 @@ static void test_8bit(void) {
   snprintf(path, sizeof path, "%s/t.pcx", tmpdir);
   f = fopen(path, "wb"); fwrite(buf, 1, (size_t)n, f); fclose(f);
   ok = read_8bit(path, pal, ex, &worst);
-  check("PCX: palette + inverse sRGB / exposure (rel err < 1e-6)", ok && worst < 1e-6, 0, worst);
+  t_expect("PCX: palette + inverse sRGB / exposure (rel err < 1e-6)", ok && worst < 1e-6, 0, worst);
   /* BMP 8-bit, bottom-up, rows padded to 4 bytes, BGRA palette */
   {
     long stride = (PW + 3) / 4 * 4, off = 14 + 40 + 1024;
@@ -206,21 +202,21 @@ static void test_8bit(void) {
     snprintf(path, sizeof path, "%s/t.bmp", tmpdir);
     f = fopen(path, "wb"); fwrite(buf, 1, (size_t)(off + stride * PH), f); fclose(f);
     ok = read_8bit(path, pal, ex, &worst);
-    check("BMP: bottom-up rows, palette, inverse sRGB / exposure", ok && worst < 1e-6, 0, worst);
+    t_expect("BMP: bottom-up rows, palette, inverse sRGB / exposure", ok && worst < 1e-6, 0, worst);
   }
   /* pal6: byte 252 = DAC 63 = white */
   {
     double c = rimg_unsrgb(1.0);
-    check("sRGB inverse of 1 is 1", c == 1, 1, c);
+    t_expect("sRGB inverse of 1 is 1", c == 1, 1, c);
     c = rimg_srgb(rimg_unsrgb(0.5));
-    check("sRGB curve inverts", fabs(c - 0.5) < 1e-12, 0.5, c);
+    t_expect("sRGB curve inverts", fabs(c - 0.5) < 1e-12, 0.5, c);
   }
 }
 
 int main(void) {
   const char *t = getenv("TMPDIR");
   snprintf(tmpdir, sizeof tmpdir, "%s/test_harnessXXXXXX", t ? t : "/tmp");
-  if (!mkdtemp(tmpdir)) { printf("mkdtemp... FAILED\n0 passed, 1 failed\n"); return 1; }
+  if (!mkdtemp(tmpdir)) { t_check("mkdtemp", 0, "%s", tmpdir); return t_finish(); }
   test_metrics();
   test_files();
   test_8bit();
@@ -229,6 +225,5 @@ int main(void) {
     snprintf(cmd, sizeof cmd, "rm -rf '%s'", tmpdir);
     if (system(cmd) != 0) printf("(could not remove %s)\n", tmpdir);
   }
-  printf("%d passed, %d failed\n", npass, nfail);
-  return nfail != 0;
+  return t_finish();
 }

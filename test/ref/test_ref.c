@@ -26,24 +26,15 @@
 #include <stdlib.h>
 #include <string.h>
 #include "rref.h"
+#include "../tgroup.h"
 
-static int npass, nfail;
 static const char *dir = "test/ref/scenes";
 
-static void check(const char *name, int ok, const char *fmt, double want, double got) {
-  if (ok) { printf("%s... ok\n", name); npass++; }
-  else {
-    printf("%s... FAILED: ", name);
-    printf(fmt, want, got);
-    printf("\n");
-    nfail++;
-  }
-}
 
 static int load(rscene *s, const char *name) {
   char path[512], err[512];
   snprintf(path, sizeof path, "%s/%s", dir, name);
-  if (!rref_load(s, path, err, sizeof err)) { printf("load %s... FAILED: %s\n", name, err); nfail++; return 0; }
+  if (!rref_load(s, path, err, sizeof err)) { t_check(name, 0, "load: %s", err); return 0; }
   return 1;
 }
 
@@ -55,7 +46,7 @@ static int load_text(rscene *s, const char *text) {
   f = fdopen(fd, "w"); fputs(text, f); fclose(f);
   ok = rref_load(s, path, err, sizeof err);
   remove(path);
-  if (!ok) { printf("load text... FAILED: %s\n", err); nfail++; }
+  if (!ok) t_check("load text", 0, "%s", err);
   return ok;
 }
 
@@ -90,11 +81,11 @@ static void test_orient(void) {
      x = w/2 + (X/5)/tan(fov/2) * h/2, y = h/2 - (Y/5)/tan(fov/2) * h/2 */
   th = tan(20 * M_PI / 180);
   ex = s.w / 2.0 + 0.2 / th * s.h / 2.0; ey = s.h / 2.0 - 0.2 / th * s.h / 2.0;
-  check("orient red sphere on the right (column)", sw[0] > 0 && fabs(sx[0] / sw[0] - ex) < 0.5,
+  t_check("orient red sphere on the right (column)", sw[0] > 0 && fabs(sx[0] / sw[0] - ex) < 0.5,
         "expected %.2f got %.2f", ex, sw[0] > 0 ? sx[0] / sw[0] : -1);
-  check("orient red sphere on the middle row", sw[0] > 0 && fabs(sy[0] / sw[0] - s.h / 2.0) < 0.5,
+  t_check("orient red sphere on the middle row", sw[0] > 0 && fabs(sy[0] / sw[0] - s.h / 2.0) < 0.5,
         "expected %.2f got %.2f", s.h / 2.0, sw[0] > 0 ? sy[0] / sw[0] : -1);
-  check("orient green sphere at the top (row)", sw[1] > 0 && fabs(sy[1] / sw[1] - ey) < 0.5,
+  t_check("orient green sphere at the top (row)", sw[1] > 0 && fabs(sy[1] / sw[1] - ey) < 0.5,
         "expected %.2f got %.2f", ey, sw[1] > 0 ? sy[1] / sw[1] : -1);
   rref_image_free(&im); rref_free(&s);
 }
@@ -158,9 +149,9 @@ static void test_coddington(const char *kind, const char *text) {
     done++;
   }
   snprintf(name, sizeof name, "coddington %s: %d configurations", kind, done);
-  check(name, done >= 40 && bad == 0, "expected E %.9g got %.9g", wantw, gotw);
+  t_check(name, done >= 40 && bad == 0, "expected E %.9g got %.9g", wantw, gotw);
   snprintf(name, sizeof name, "newton %s finds the traced path", kind);
-  check(name, done >= 40 && nbad == 0, "expected 0 misses got %.0f", 0, nbad);
+  t_check(name, done >= 40 && nbad == 0, "expected 0 misses got %d", nbad);
   rref_free(&s);
 }
 
@@ -191,7 +182,7 @@ static void test_alhazen(int inside) {
     if (c != roots) { bad++; wantw = roots; gotw = c; }
   }
   snprintf(name, sizeof name, "alhazen %s sphere: all specular points (60 cases)", inside ? "concave" : "convex");
-  check(name, bad == 0, "expected %.0f points got %.0f", wantw, gotw);
+  t_check(name, bad == 0, "expected %.0f points got %.0f", wantw, gotw);
   rref_free(&s);
 }
 
@@ -231,7 +222,7 @@ static void test_flat(void) {
       if (fabs(E[0] - want) > 1e-3 * want + 1e-12) { bad++; if (fabs(E[0] - want) >= worst) { worst = fabs(E[0] - want); ww = want; gw = E[0]; } }
     }
   }
-  check("flat mirror: mirror-image irradiance at 3362 points (0.1%)", bad == 0 && n > 3000,
+  t_check("flat mirror: mirror-image irradiance at 3362 points (0.1%)", bad == 0 && n > 3000,
         "expected %.9g got %.9g", ww, gw);
   /* image: refl component = albedo/pi * E_closed at the pixel's floor or wall point */
   memset(&rr, 0, sizeof rr); rr.bounces = 1; rr.aa = 1; rr.refl = rref_refl_exact; rr.ctx = &ro;
@@ -251,7 +242,7 @@ static void test_flat(void) {
     n += want > 0;
     if (fabs(got - want) > 1e-3 * want + 1e-9) { bad++; ww = want; gw = got; }
   }
-  check("flat mirror: image reflected component (0.1%)", bad == 0 && n > 200, "expected %.9g got %.9g", ww, gw);
+  t_check("flat mirror: image reflected component (0.1%)", bad == 0 && n > 200, "expected %.9g got %.9g", ww, gw);
   rref_image_free(&im); rref_free(&s);
 }
 
@@ -329,7 +320,7 @@ static void test_planar(const char *name, d3 L) {
   {
     char title[200];
     snprintf(title, sizeof title, "planar: %s (%d points, %d lit, 0.1%%)", name, n, lit);
-    check(title, bad == 0 && n > 9000 && lit > 200, "expected %.9g got %.9g", ww, gw);
+    t_check(title, bad == 0 && n > 9000 && lit > 200, "expected %.9g got %.9g", ww, gw);
   }
   rref_free(&s);
 }
@@ -351,7 +342,7 @@ static void test_parabola(void) {
       if (fabs(E[0] - want) > 1e-3 * want + 1e-12) { bad++; ww = want; gw = E[0]; }
     }
   }
-  check("paraboloid, light at focus: collimated beam at 1875 points (0.1%)", bad == 0 && n > 1800,
+  t_check("paraboloid, light at focus: collimated beam at 1875 points (0.1%)", bad == 0 && n > 1800,
         "expected %.9g got %.9g", ww, gw);
   memset(&rr, 0, sizeof rr); rr.bounces = 1; rr.aa = 1; rr.refl = rref_refl_exact; rr.ctx = &ro;
   rref_render(&s, &rr, 64, 48, &im);
@@ -368,7 +359,7 @@ static void test_parabola(void) {
     n += want > 0;
     if (fabs(got - want) > 1e-3 * want + 1e-9) { bad++; ww = want; gw = got; }
   }
-  check("paraboloid: image reflected component (0.1%)", bad == 0 && n > 50, "expected %.9g got %.9g", ww, gw);
+  t_check("paraboloid: image reflected component (0.1%)", bad == 0 && n > 50, "expected %.9g got %.9g", ww, gw);
   rref_image_free(&im); rref_free(&s);
 }
 
@@ -391,6 +382,5 @@ int main(int argc, char **argv) {
   test_planar("light at grazing height over the plane", d3v(-2.6, 0.12, 0.3));
   test_planar("light on the other side of the plane (receivers on the far side get nothing)", d3v(0.3, -0.5, 0.2));
   test_parabola();
-  printf("%d passed, %d failed\n", npass, nfail);
-  return nfail != 0;
+  return t_finish();
 }
