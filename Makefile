@@ -1,10 +1,27 @@
-# zbem -- Makefile.  GNU make.  See README.txt.
-#   make            build ./zbem (gcc by default; CC=clang, CC=tcc work too)
-#   make test       every test; closes with "N passed, N failed"
-#   make run        render the default scene to paper.pcx
-#   make golden     regenerate test/golden/ from scenes/
-#   make bench      accuracy-time table (bench/results/)
-#   make dos        ZBEM.COM for a 386/486 DOS machine
+# zbem -- Makefile.  GNU make.  See README.txt.  The targets (make help
+# prints these lines):
+#   make                  build ./zbem (gcc by default; CC=clang, CC=tcc work too)
+#   make test             every test (the list: test/tests.mk); closes with "N passed, N failed"
+#   make test-ubsan       test_fix and test_fmt under UBSan (make test runs them too)
+#   make test-dos         DOSTEST.COM and ZBEM.COM in DOSBox (make test runs it when dosbox is installed)
+#   make determinism      the whole determinism matrix: compilers, -O levels, -m32, s390x (minutes)
+#   make fuzz-long        libFuzzer on the scene reader for FUZZ_SECONDS (default 1800) seconds
+#   make asan             build/asan/zbem: zbem under ASan + UBSan
+#   make run              render the default scene to paper.pcx
+#   make golden           regenerate test/golden/ from scenes/
+#   make ref              the double-precision reference zref, ltrace and zbem-cmp (test/ref.mk)
+#   make accuracy         accuracy-time table of scenes/*.nff against zref (bench/results/)
+#   make bench            accuracy-time table and 486DLC figures (bench/results/; minutes)
+#   make bench-accuracy   the first half of make bench
+#   make bench-dlc        the second half of make bench (DOSBox, cycle model)
+#   make build/zbem_i386  the i386 build that bench/icount.sh counts instructions of
+#   make dos              ZBEM.COM for a 386/486 DOS machine (src/dos/dos.mk)
+#   make dostest          build/dos/DOSTEST.COM, the DOS platform layer's self-test
+#   make lib              build/libzbem.a: the engine and the hosted platform layer
+#   make print-engine     list the engine's sources
+#   make clean            remove build/, ./zbem, ZBEM.COM and rendered images
+#   make dos-clean        remove the DOS builds only
+#   make help             this list
 
 CC      ?= cc
 OPT     ?= -O2
@@ -31,14 +48,11 @@ ENGINE_OBJ = $(ENGINE_SRC:src/%.c=$(B)/%.o)
 HOSTED_OBJ = $(HOSTED_SRC:src/%.c=$(B)/%.o)
 MAIN_OBJ   = $(MAIN_SRC:src/%.c=$(B)/%.o)
 
-# Test programs: fragments test/*.mk append to TEST_PROGS (each prints
-# "N passed, N failed" last and exits non-zero on failure) and to
-# TEST_SCRIPTS (shell tests with the same contract).
-TEST_PROGS   =
-TEST_SCRIPTS =
+# Flags of the test and bench tools (C99 and libm allowed).  The test
+# list, TEST_PROGS and TEST_SCRIPTS, is test/tests.mk.
 TCFLAGS  = -std=c99 -O2 -Wall -Wextra -Iinclude -Itest $(CFLAGS)
 
-.PHONY: all test run golden bench clean print-engine
+.PHONY: all test run golden bench clean print-engine help lib
 
 all: zbem
 
@@ -49,8 +63,41 @@ $(B)/%.o: src/%.c
 	@mkdir -p $(dir $@)
 	$(CC) $(ALL_CFLAGS) $(DEPFLAGS) -c -o $@ $<
 
+# The engine library: the engine and the hosted platform layer.  Every C
+# test links it (test/tests.mk).
 $(B)/libzbem.a: $(ENGINE_OBJ) $(HOSTED_OBJ)
 	rm -f $@; ar rcs $@ $^
+lib: $(B)/libzbem.a
+
+# Its variants, each built the same way into its own directory:
+# $(call ZB_VARIANT,DIR,CC,FLAGS) compiles every source of src/ that is
+# asked for into $(B)/DIR/ with CC and FLAGS, and makes $(B)/DIR/libzbem.a
+# of ENGINE_SRC and HOSTED_SRC (a program links $(B)/DIR/main.o with it).
+define ZB_VARIANT
+$(B)/$(1)/%.o: src/%.c
+	@mkdir -p $$(dir $$@)
+	$(2) $(3) $(if $(filter tcc,$(2)),,-MMD -MP) -c -o $$@ $$<
+$(B)/$(1)/libzbem.a: $(ENGINE_SRC:src/%.c=$(B)/$(1)/%.o) $(HOSTED_SRC:src/%.c=$(B)/$(1)/%.o)
+	rm -f $$@; ar rcs $$@ $$^
+-include $(wildcard $(B)/$(1)/*.d)
+endef
+# The sanitizers are gcc's or clang's: CC=tcc falls back to gcc for them.
+SAN_CC      = $(if $(filter tcc,$(CC)),gcc,$(CC))
+# portable: the C of every fx.h/vec.h hot function, no x86 path
+# (ZB_USE_ASM=0); test_fix_c proves both give the same bits.
+$(eval $(call ZB_VARIANT,portable,$(CC),$(ALL_CFLAGS) -DZB_USE_ASM=0))
+# ubsan: C89, every undefined behaviour fatal (test-ubsan).
+UBSAN_FLAGS = -O1 -g -fsanitize=undefined -fno-sanitize-recover=all -DZB_USE_ASM=0
+$(eval $(call ZB_VARIANT,ubsan,$(SAN_CC),-std=c89 -pedantic-errors -Iinclude $(UBSAN_FLAGS)))
+# asan: C89, ASan + UBSan, every report fatal, the portable core so that
+# UBSan sees its C (build/asan/zbem, test/hard.mk).
+HARD_SAN    = -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer
+ASAN_FLAGS  = -O1 -g $(HARD_SAN) -DZB_USE_ASM=0
+$(eval $(call ZB_VARIANT,asan,$(SAN_CC),$(CSTD) $(WARN) $(ASAN_FLAGS) -Iinclude))
+# fuzz: clang's libFuzzer instrumentation, ASan + UBSan (test/hard.mk).
+FUZZ_CC    ?= clang
+FUZZ_FLAGS  = -g -O1 -fsanitize=address,undefined -fno-sanitize-recover=all -DZB_USE_ASM=0
+$(eval $(call ZB_VARIANT,fuzz,$(FUZZ_CC),-fsanitize=fuzzer-no-link $(FUZZ_FLAGS) -Iinclude))
 
 # The engine as one translation unit: every file of ENGINE_SRC #included
 # in order (SQLite's amalgamation), so the compiler inlines across
@@ -73,13 +120,14 @@ $(ONE_SRC): Makefile
 	@{ echo "/* generated by the Makefile: the engine as one translation unit */"; \
 	   for f in $(ENGINE_SRC); do echo "#include \"$$f\""; done; } > $@
 
-include $(wildcard test/*.mk)
+# The fragments: special builds and their targets (test/ref.mk, hard.mk,
+# bench.mk; src/dos/dos.mk), then the test list, which names their programs.
+include $(filter-out test/tests.mk,$(wildcard test/*.mk))
 include $(wildcard src/dos/*.mk)
+include test/tests.mk
 
-# (scripts first: the long ones -- fuzzing, DOSBox, the hard cases -- start
-# early and the unit tests fill the other CPU meanwhile)
-test: zbem $(TEST_PROGS)
-	@sh test/run.sh $(TEST_SCRIPTS) $(TEST_PROGS)
+help:
+	@sed -n 's/^#   make/  make/p' Makefile
 
 print-engine:
 	@echo $(ENGINE_SRC)

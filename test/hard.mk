@@ -1,6 +1,6 @@
 # test/hard.mk -- hard cases, sanitizers, fuzzing, nothing-lost and
 # determinism tests (issue 6).  See test/hard/README.txt.
-#   make test            runs test/hard/hard.sh (hard scenes under ASan+UBSan),
+#   make test            (test/tests.mk) runs test/hard/hard.sh (hard scenes under ASan+UBSan),
 #                        test/hard/lost.sh (temporary files, failed renders,
 #                        every failing allocation), test/hard/det_quick.sh
 #                        (gcc -O0 = -O2 = -m32, bit for bit) and
@@ -10,18 +10,16 @@
 #   make fuzz-long       libFuzzer for FUZZ_SECONDS (default 1800) seconds
 #   make asan            build/asan/zbem only
 
-# The ASan + UBSan zbem: the engine as C89, every sanitizer report fatal.
-# The portable fixed-point core (ZB_USE_ASM=0) so that UBSan sees its C;
-# test/test_fix proves the asm path gives the same bits.  tcc has no
-# sanitizers: CC=tcc falls back to gcc here.
-HARD_CC    = $(if $(filter tcc,$(CC)),gcc,$(CC))
-HARD_SAN   = -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer
-HARD_SRC   = $(ENGINE_SRC) $(HOSTED_SRC) $(MAIN_SRC)
+# The ASan + UBSan zbem: main.o and the engine library of that variant
+# ($(B)/asan/libzbem.a, the Makefile: C89, every sanitizer report fatal,
+# the portable fixed-point core so that UBSan sees its C; test/test_fix
+# proves the asm path gives the same bits).  tcc has no sanitizers:
+# CC=tcc falls back to gcc here (SAN_CC).
+HARD_CC    = $(SAN_CC)
 HARD_HDR   = $(wildcard include/*.h src/*.h)
 
-$(B)/asan/zbem: $(HARD_SRC) $(HARD_HDR)
-	@mkdir -p $(dir $@)
-	$(HARD_CC) $(CSTD) $(WARN) -O1 -g $(HARD_SAN) -DZB_USE_ASM=0 -Iinclude -o $@ $(HARD_SRC)
+$(B)/asan/zbem: $(MAIN_SRC:src/%.c=$(B)/asan/%.o) $(B)/asan/libzbem.a
+	$(HARD_CC) $(ASAN_FLAGS) -o $@ $^
 
 $(B)/pfmtool: test/hard/pfmtool.c
 	@mkdir -p $(dir $@)
@@ -30,22 +28,20 @@ $(B)/pfmtool: test/hard/pfmtool.c
 .PHONY: asan determinism fuzz-long
 asan: $(B)/asan/zbem
 
-TEST_SCRIPTS += test/hard/hard.sh test/hard/lost.sh test/hard/det_quick.sh test/fuzz/fuzz.sh
-test: $(B)/asan/zbem $(B)/pfmtool $(B)/zref
-
 determinism:
 	sh test/hard/det.sh --full
 
 # Fuzzing: libFuzzer (clang -fsanitize=fuzzer,address,undefined).  The
-# target is test/fuzz/fuzz_scene.c; its seeds test/fuzz/corpus/ and the
-# scene directories (test/fuzz/fuzz.sh; new finds of fuzz-long go to
-# $(B)/fuzz/corpus, never into the tree).
-FUZZ_CC      ?= clang
+# target is test/fuzz/fuzz_scene.c, linked with the fuzz variant of the
+# engine library ($(B)/fuzz/libzbem.a, the Makefile: FUZZ_CC, default
+# clang); its seeds test/fuzz/corpus/ and the scene directories
+# (test/fuzz/fuzz.sh; new finds of fuzz-long go to $(B)/fuzz/corpus, never
+# into the tree).  make test's short run builds it itself (fuzz.sh), and is
+# skipped without a clang that links -fsanitize=fuzzer.
 FUZZ_SECONDS ?= 1800
-$(B)/fuzz/fuzz_scene: test/fuzz/fuzz_scene.c $(ENGINE_SRC) $(HOSTED_SRC) $(HARD_HDR)
+$(B)/fuzz/fuzz_scene: test/fuzz/fuzz_scene.c $(B)/fuzz/libzbem.a $(HARD_HDR)
 	@mkdir -p $(dir $@)
-	$(FUZZ_CC) -g -O1 -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all \
-	  -DZB_USE_ASM=0 -Iinclude -o $@ test/fuzz/fuzz_scene.c $(ENGINE_SRC) $(HOSTED_SRC)
+	$(FUZZ_CC) -fsanitize=fuzzer $(FUZZ_FLAGS) -Iinclude -o $@ test/fuzz/fuzz_scene.c $(B)/fuzz/libzbem.a
 
 fuzz-long: $(B)/fuzz/fuzz_scene
 	B=$(B) sh test/fuzz/fuzz.sh $(FUZZ_SECONDS)

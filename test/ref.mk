@@ -10,30 +10,30 @@ EXR_CFLAGS := -DHAVE_EXR $(shell pkg-config --cflags OpenEXR)
 EXR_LIBS   := $(shell pkg-config --libs OpenEXR)
 endif
 
-REF_CFLAGS = $(TCFLAGS) -Itest/ref
-REF_CORE   = test/ref/rtrace.c test/ref/rscene.c
-REF_IMG    = test/ref/rimg.c test/harness/hexr.c
-REF_HDR    = test/ref/rref.h test/ref/rimg.h test/harness/hcmp.h
+REF_CFLAGS = $(TCFLAGS) -Itest/ref $(EXR_CFLAGS)
+# libzref.a: the reference tracer (rtrace, rscene), its image files (rimg,
+# hexr) and the comparison metrics (hcmp); each tool and test links it.
+REF_OBJ    = $(B)/ref/rtrace.o $(B)/ref/rscene.o $(B)/ref/rimg.o $(B)/ref/hexr.o $(B)/ref/hcmp.o
+REF_LIB    = $(B)/ref/libzref.a
+REF_LINK   = $(REF_LIB) $(EXR_LIBS) -lm
 
-$(B)/zref: test/ref/zref.c $(REF_CORE) $(REF_IMG) $(REF_HDR)
-	@mkdir -p $(B)
-	$(CC) $(REF_CFLAGS) $(EXR_CFLAGS) -o $@ test/ref/zref.c $(REF_CORE) $(REF_IMG) $(EXR_LIBS) -lm
+$(B)/ref/%.o: test/ref/%.c
+	@mkdir -p $(dir $@)
+	$(CC) $(REF_CFLAGS) $(DEPFLAGS) -c -o $@ $<
+$(B)/ref/%.o: test/harness/%.c
+	@mkdir -p $(dir $@)
+	$(CC) $(REF_CFLAGS) $(DEPFLAGS) -c -o $@ $<
+$(REF_LIB): $(REF_OBJ)
+	rm -f $@; ar rcs $@ $^
+-include $(wildcard $(B)/ref/*.d)
 
-$(B)/ltrace: test/ref/ltrace.c $(REF_CORE) $(REF_IMG) $(REF_HDR)
-	@mkdir -p $(B)
-	$(CC) $(REF_CFLAGS) $(EXR_CFLAGS) -o $@ test/ref/ltrace.c $(REF_CORE) $(REF_IMG) $(EXR_LIBS) -lm
-
-$(B)/zbem-cmp: test/harness/zbem-cmp.c test/harness/hcmp.c $(REF_IMG) $(REF_HDR)
-	@mkdir -p $(B)
-	$(CC) $(REF_CFLAGS) $(EXR_CFLAGS) -o $@ test/harness/zbem-cmp.c test/harness/hcmp.c $(REF_IMG) $(EXR_LIBS) -lm
-
-$(B)/test_ref: test/ref/test_ref.c $(REF_CORE) $(REF_HDR)
-	@mkdir -p $(B)
-	$(CC) $(REF_CFLAGS) -o $@ test/ref/test_ref.c $(REF_CORE) -lm
-
-$(B)/test_harness: test/harness/test_harness.c test/harness/hcmp.c $(REF_IMG) $(REF_HDR)
-	@mkdir -p $(B)
-	$(CC) $(REF_CFLAGS) $(EXR_CFLAGS) -o $@ test/harness/test_harness.c test/harness/hcmp.c $(REF_IMG) $(EXR_LIBS) -lm
+# the tools, and the two tests (test/tests.mk lists them)
+$(B)/zref $(B)/ltrace: $(B)/%: test/ref/%.c $(REF_LIB)
+	$(CC) $(REF_CFLAGS) $(DEPFLAGS) -o $@ $< $(REF_LINK)
+$(B)/zbem-cmp $(B)/test_harness: $(B)/%: test/harness/%.c $(REF_LIB)
+	$(CC) $(REF_CFLAGS) $(DEPFLAGS) -o $@ $< $(REF_LINK)
+$(B)/test_ref: test/ref/test_ref.c $(REF_LIB)
+	$(CC) $(REF_CFLAGS) $(DEPFLAGS) -o $@ $< $(REF_LINK)
 
 .PHONY: ref accuracy
 ref: $(B)/zref $(B)/ltrace $(B)/zbem-cmp
@@ -42,12 +42,3 @@ ref: $(B)/zref $(B)/ltrace $(B)/zbem-cmp
 # lead's 'make bench' can depend on this.  ACC_FLAGS: e.g. -Z zbem_i386.
 accuracy: zbem $(B)/zref $(B)/ltrace $(B)/zbem-cmp
 	sh test/harness/accuracy.sh -B $(B) -z ./zbem $(ACC_FLAGS) scenes/*.nff
-
-TEST_PROGS += $(B)/test_ref
-ifeq ($(HAVE_EXR),1)
-TEST_PROGS   += $(B)/test_harness
-TEST_SCRIPTS += test/harness/cmp.sh
-test: $(B)/zref $(B)/ltrace $(B)/zbem-cmp
-else
-TEST_SCRIPTS += test/harness/skipped.sh
-endif

@@ -111,11 +111,7 @@ export DOS_TEST_SCENES DOS_TEST_OPTS DOSBOX_CYCLES DOS_B
 test-dos: $(DOS_B)/DOSTEST.COM $(if $(wildcard $(MAIN_SRC)),ZBEM.COM zbem)
 	sh src/dos/test_dos.sh
 
-# make test runs the DOSBox test when dosbox is installed.
-ifneq ($(shell command -v dosbox 2>/dev/null),)
-TEST_SCRIPTS += src/dos/test_dos.sh
-test: $(DOS_B)/DOSTEST.COM $(if $(wildcard $(MAIN_SRC)),ZBEM.COM)
-endif
+# make test runs the DOSBox test when dosbox is installed (test/tests.mk).
 
 clean: dos-clean
 dos-clean:

@@ -1,0 +1,112 @@
+# test/tests.mk -- the test list: every test of make test and what it needs
+# built first.  Included last by the Makefile (after the fragments whose
+# programs it names: ref.mk, hard.mk, bench.mk, src/dos/dos.mk).
+#
+# A test is a program (TEST_PROGS) or a shell script (TEST_SCRIPTS) that
+# prints "N passed, N failed" last and exits non-zero on failure: the C
+# tests report through test/tgroup.h, the scripts through test/tlib.sh.
+# test/run.sh runs them two (TEST_JOBS) at a time, starting in the order
+# below: the scripts, then the programs, each the long ones first (times
+# of test/run.sh's progress lines), so that the short ones fill the other
+# CPU while the long ones run.  A new test: a line here, and for a C test
+# test/test_NAME.c, which the rule below builds against the engine library.
+
+# ---- the shell tests (each needs what TEST_TOOLS builds) ----
+#   test/hard/hard.sh       hard scenes under ASan + UBSan ($(B)/asan/zbem)
+#   test/hard/lost.sh       nothing lost: temporary files, failed renders,
+#                           every failing allocation ($(B)/asan/zbem)
+#   test/hard/det_quick.sh  gcc -O0 = -O2 = -m32, bit for bit
+#   test/fuzz/fuzz.sh       an 8 s libFuzzer run (builds $(B)/fuzz/fuzz_scene
+#                           itself; skipped without clang's libFuzzer)
+#   test/fs.sh              output safety, issue 11 cases A-J (G and I slow
+#                           writes with strace and are skipped without it; F
+#                           needs root and mount)
+#   test/golden.sh          the golden images test/golden/, bit for bit
+#   test/bigpoly.sh         a 100,000-vertex polygon renders
+#   test/nofloat.sh         the engine holds no floating point
+#   test/tables.sh          src/'s generated tables equal their generators'
+#   test/shape.sh           function and file lengths of src/, the comment
+#                           form, the build's shape (this list in one place)
+#   test/harness/cmp.sh     zbem-cmp, zref and ltrace end to end (OpenEXR;
+#                           test/harness/skipped.sh says so without it)
+#   src/dos/test_dos.sh     DOSTEST.COM and ZBEM.COM in DOSBox, ZBEM.COM's
+#                           images bit-identical to ./zbem's (with dosbox)
+HAVE_DOSBOX  := $(if $(shell command -v dosbox 2>/dev/null),1)
+TEST_DOS      = $(if $(HAVE_DOSBOX),src/dos/test_dos.sh)
+TEST_HARNESS  = $(if $(filter 1,$(HAVE_EXR)),test/harness/cmp.sh,test/harness/skipped.sh)
+TEST_SCRIPTS += test/fuzz/fuzz.sh $(TEST_DOS) test/hard/hard.sh test/nofloat.sh \
+                test/hard/det_quick.sh test/hard/lost.sh test/fs.sh test/bigpoly.sh \
+                $(TEST_HARNESS) test/tables.sh test/golden.sh test/shape.sh
+
+# test/shape.sh's comment check: count reports how many comments open with
+# "/* **", fail makes that check fail (once issue 12 has converted them).
+SHAPE_COMMENTS ?= count
+export SHAPE_COMMENTS
+
+# ---- the C tests ----
+#   test_scn        the scene reader and its decimal converter (test/scn/,
+#                   test/bad/)
+#   test_mirror     reflected light: flat mirror against its mirror-image
+#                   light, paraboloid beam against its closed form, energy
+#                   of every scene, planning counters (runs ./zbem, and
+#                   $(B)/zref to prove its own checker)
+#   test_img        image writers and palettes
+#   test_tess       the polygon triangulation (tess_ears against quadratic
+#                   ear clipping, the 100,000-vertex polygon's work)
+#   test_lp         the light pass's steps against their closed forms (it
+#                   includes src/lp.c: the steps are static)
+#   test_fix        fx.c and vec.c against 64-bit references (and the x86
+#                   hardware); test_fix_c the same on the portable core
+#                   (ZB_USE_ASM=0): both must give the same bits
+#   test_fmt        the formatter and the hosted platform layer
+#   test_rast       the rasterizer's fill rule and depth
+#   test_ref        the reference tracer zref against closed forms
+#                   (test/ref.mk)
+#   test_harness    zbem-cmp's metrics and image files (OpenEXR)
+#   ubsan/test_fix, ubsan/test_fmt   test_fix and test_fmt on the ubsan
+#                   variant of the engine library (every UB fatal)
+TEST_PROGS += $(B)/test_mirror $(B)/ubsan/test_fix $(B)/test_fix_c $(B)/test_fix \
+              $(B)/test_ref $(B)/test_tess $(B)/ubsan/test_fmt $(B)/test_fmt \
+              $(B)/test_scn $(B)/test_img $(B)/test_rast $(B)/test_lp
+ifeq ($(HAVE_EXR),1)
+TEST_PROGS += $(B)/test_harness
+endif
+
+# ---- what the tests run besides themselves ----
+TEST_TOOLS = zbem $(B)/asan/zbem $(B)/pfmtool $(B)/zref
+ifeq ($(HAVE_EXR),1)
+TEST_TOOLS += $(B)/ltrace $(B)/zbem-cmp
+endif
+ifeq ($(HAVE_DOSBOX),1)
+TEST_TOOLS += $(DOS_B)/DOSTEST.COM $(if $(wildcard $(MAIN_SRC)),ZBEM.COM)
+endif
+
+# scripts first (the long ones start early), then the programs
+test: $(TEST_TOOLS) $(TEST_PROGS)
+	@sh test/run.sh $(TEST_SCRIPTS) $(TEST_PROGS)
+
+# ---- how the C tests are built: each links one engine library ----
+# test/test_NAME.c -> $(B)/test_NAME, with $(B)/libzbem.a
+$(B)/test_%: test/test_%.c $(B)/libzbem.a
+	@mkdir -p $(dir $@)
+	$(CC) $(TCFLAGS) $(DEPFLAGS) -o $@ $< $(B)/libzbem.a -lm
+# test_lp #includes src/lp.c (so libzbem.a's lp.o is never pulled in)
+$(B)/test_lp: src/lp.c
+# test_mirror runs ./zbem and $(B)/zref
+$(B)/test_mirror: | zbem $(B)/zref
+
+# the portable variant: test_fix.c itself built with ZB_USE_ASM=0 too
+$(B)/test_fix_c: test/test_fix.c $(B)/portable/libzbem.a
+	$(CC) $(TCFLAGS) $(DEPFLAGS) -DZB_USE_ASM=0 -o $@ $< $(B)/portable/libzbem.a -lm
+
+# the ubsan variant (make test-ubsan runs just these two)
+$(B)/ubsan/test_%: test/test_%.c $(B)/ubsan/libzbem.a
+	$(SAN_CC) -std=c99 -Iinclude -Itest $(UBSAN_FLAGS) -MMD -MP -o $@ $< $(B)/ubsan/libzbem.a -lm
+
+.PHONY: test-ubsan golden
+test-ubsan: $(B)/ubsan/test_fix $(B)/ubsan/test_fmt
+	@sh test/run.sh $^
+
+# make golden rewrites test/golden/ (test/golden.sh --update)
+golden: zbem
+	sh test/golden.sh --update
