@@ -84,7 +84,16 @@ int rast_tri(rast_view *v, v3 a, v3 b, v3 c, v3 n, fx d, int cull,
 ** (any order), spans clipped to the view. */
 int rast_scan(rast_view *v, const rast_poly *p, const zb_i32 *X,
               const zb_i32 *Y, rast_span_fn fn);
-/* q (2.30) of the triangle at pixel (x, y). */
+/* q (2.30) of the triangle at pixel (x, y), clamped to [0, RAST_QMAX]
+** without counting: a pixel centre with q outside lies beyond the
+** triangle's true extent (in front of the near plane or past the plane's
+** horizon) and is covered only because vertices are snapped to 1/16 pixel
+** or clipped with rounding.  A span function that adds dq from there
+** (pixels x0 < x < x1) stays within [-RAST_QSLACK, RAST_QMAX + RAST_QSLACK]
+** (rast_tri draws a triangle whose snapped vertices lie farther out pixel
+** by pixel): no wrap. */
+#define RAST_QMAX ((zb_i32)1 << 30)
+#define RAST_QSLACK ((zb_i32)1 << 29)
 zb_i32 rast_q(const rast_poly *p, int x, int y);
 
 #endif

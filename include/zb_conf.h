@@ -56,4 +56,23 @@ typedef unsigned long zb_u32;
 #endif
 #endif
 
+/* ZB_CHECKS: debug invariants (as Lua's lua_assert or Doom's RANGECHECK).
+** ZB_CHECK(c) states what the code relies on -- span bounds, depths q in
+** range, list order, step counts -- and costs nothing when ZB_CHECKS is 0
+** (the default: c is not even evaluated).  The sanitizer builds (test/
+** hard.mk: the ASan + UBSan zbem, the fuzz targets) set ZB_CHECKS=1: a
+** false c then calls plat_check_fail, which the hosted platform layer
+** (src/plat_std.c) implements as a message "FILE:LINE: check failed: c"
+** and abort(), so every fuzzer and sanitizer test sees a broken invariant
+** as a crash.  c must have no side effects. */
+#ifndef ZB_CHECKS
+#define ZB_CHECKS 0
+#endif
+#if ZB_CHECKS
+void plat_check_fail(const char *file, int line, const char *what);
+#define ZB_CHECK(c) ((c) ? (void)0 : plat_check_fail(__FILE__, __LINE__, #c))
+#else
+#define ZB_CHECK(c) ((void)0)
+#endif
+
 #endif

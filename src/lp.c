@@ -195,6 +195,7 @@ static void deposit(lp_ctx *c, const rast_poly *p, int x, int y)
         wsum += ww[nfound++];
       }
   }
+  ZB_CHECK(nfound >= 0 && nfound <= LP_MAXSPLAT);
   if (!nfound || wsum <= 0) { z->lost++; return; }
   for (i = 0; i < nfound; i++) {
     zem_entry *en = zem_entry_at(z, ent[i]);

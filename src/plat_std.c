@@ -20,6 +20,7 @@
 #endif
 
 #include "plat.h"
+#include "zb_conf.h"
 
 /* Clock: CLOCK_MONOTONIC when POSIX says it exists, else clock(). */
 #if defined(PLAT_POSIX) && defined(_POSIX_TIMERS) && defined(CLOCK_MONOTONIC)
@@ -194,3 +195,15 @@ int plat_err_tty(void)
   return 0;
 #endif
 }
+
+#if ZB_CHECKS
+/* ** A broken invariant (ZB_CHECK, zb_conf.h; on only in the sanitizer
+** builds): say where, then abort, which every sanitizer test and fuzzer
+** reports as a crash. */
+void plat_check_fail(const char *file, int line, const char *what)
+{
+  fprintf(stderr, "%s:%d: check failed: %s\n", file, line, what);
+  fflush(stderr);
+  abort();
+}
+#endif

@@ -129,9 +129,38 @@ static int outcode(const rast_view *v, v3 p)
   return c;
 }
 
+/* ** floor(h:l / 2^s) of a 64-bit product h:l (two's complement), clamped
+** to [0, RAST_QMAX]; 10 <= s <= 56 (rast_tri's ksh). */
+static zb_i32 q_clamp(zb_u32 h, zb_u32 l, int s)
+{
+  ZB_CHECK(s >= 10 && s <= 56);
+  if (h & 0x80000000UL) return 0;                     /* behind: q < 0 */
+  if (s <= 32 && h >= (zb_u32)1 << (s - 2)) return RAST_QMAX;   /* >= 2^30 */
+  if (s > 32) return (zb_i32)(h >> (s - 32));         /* < 2^24 */
+  if (s == 32) return (zb_i32)h;
+  return (zb_i32)((((h << (32 - s)) & 0xFFFFFFFFUL) | (l >> s)) & 0xFFFFFFFFUL);
+}
+
 zb_i32 rast_q(const rast_poly *p, int x, int y)
 {
-  return fx_mulshift(p->L00 + x * p->Lx + y * p->Ly, p->kdm, p->ksh);
+  zb_u32 h, l;
+  /* |L| < 21 2^26 at every pixel of the view (the guard band's slopes) */
+  fx_mul64(p->L00 + x * p->Lx + y * p->Ly, p->kdm, &h, &l);
+  return q_clamp(h, l, p->ksh);
+}
+
+/* ** Whether q = floor(L kdm / 2^ksh) at the 28.4 screen point (X, Y) lies
+** outside [-2^27, 2^30 + 2^27): floor(q / 2^27) is floor(L kdm /
+** 2^(ksh+27)), the high word shifted by ksh - 5. */
+static int q_wild(const rast_poly *p, zb_i32 X, zb_i32 Y)
+{
+  zb_u32 h, l;
+  zb_i32 L = fx_add(fx_add(p->L00, fx_mulshift(X - SUB / 2, p->Lx, 4)),
+                    fx_mulshift(Y - SUB / 2, p->Ly, 4)), t;
+  fx_mul64(L, p->kdm, &h, &l);
+  t = fx_s32(h);
+  t = p->ksh - 5 <= 31 ? fx_sar(t, p->ksh - 5) : t < 0 ? -1 : 0;
+  return t < -1 || t > 8;
 }
 
 zb_u32 rast_cube_oc(const rast_view face[6], v3 p)
@@ -165,11 +194,17 @@ static int clip_near(const rast_view *v, v3 *p, int n)
 }
 
 /* ** 28.4 screen coordinate c + f a / z (z >= near > 0), the offset
-** truncated (towards the centre); points beyond +-2^26 pixels are clamped
+** truncated (towards the centre); points beyond +-2^25 pixels are clamped
 ** there, far outside any guard band. */
+#define PROJ_MAX ((zb_i32)1 << 29)
 static zb_i32 proj(fx c, fx f, fx a, fx z)
 {
-  return (c >> 12) + fx_proj(f, a, z);     /* c is a multiple of 1/2 pixel */
+  /* offsets clamped at +-2^25 pixels (fx_proj's own cap is 2^26): the
+  ** differences of two coordinates (clip2d) then fit in 32 bits */
+  zb_i32 o = fx_proj(f, a, z);
+  if (o > PROJ_MAX) o = PROJ_MAX;
+  if (o < -PROJ_MAX) o = -PROJ_MAX;
+  return (c >> 12) + o;                    /* c is a multiple of 1/2 pixel */
 }
 
 /* ** Sutherland-Hodgman of a screen polygon (28.4) against the guard band
@@ -267,6 +302,7 @@ int rast_scan(rast_view *v, const rast_poly *p, const zb_i32 *X,
     if (xl < 0) xl = 0;
     if (xr > v->w) xr = v->w;
     if (xl < xr) {
+      ZB_CHECK(j >= 0 && j < v->h && xl >= 0 && xr <= v->w);
       if (p->steep) { int x; for (x = xl; x < xr; x++) fn(p, j, x, x + 1); }
       else fn(p, j, xl, xr);
       spans++;
@@ -282,7 +318,7 @@ int rast_tri(rast_view *v, v3 a, v3 b, v3 c, v3 n, fx d, int cull,
   zb_i32 X[MAXV], Y[MAXV], tx[3], ty[3];
   rast_poly poly;
   fx dc = fx_sub(d, v3_dot(n, v->eye));
-  int m, i, bk, bd, kt, spans = 0;
+  int m, i, bk, bd, kt, spans = 0, oc, wild;
   v->ntris++;
   if (cull && dc >= 0) return 0;
   /* edge-on: near/|dc| >= 2^14 would lose the depth scale */
@@ -294,6 +330,7 @@ int rast_tri(rast_view *v, v3 a, v3 b, v3 c, v3 n, fx d, int cull,
   {
     int o0 = outcode(v, p[0]), o1 = outcode(v, p[1]), o2 = outcode(v, p[2]);
     if (o0 & o1 & o2) return 0;
+    oc = o0 | o1 | o2;
     /* the near plane clips only a triangle with a vertex in front of it */
     m = (o0 | o1 | o2) & 1 ? clip_near(v, p, 3) : 3;
   }
@@ -320,6 +357,16 @@ int rast_tri(rast_view *v, v3 a, v3 b, v3 c, v3 n, fx d, int cull,
                  (fx_s32(h) >= ((zb_i32)1 << (poly.ksh - 2)) ||
                   fx_s32(h) < -((zb_i32)1 << (poly.ksh - 2)));
     poly.dq = poly.steep ? 0 : fx_mulshift(poly.Lx, poly.kdm, poly.ksh);
+    /* q at the polygon's pixels: a triangle inside the near plane and the
+    ** guard band (outcodes 0), whose q changes by less than 2^30 a pixel
+    ** in x and in y, has them within 2^27 of its true q in (0, 2^30] (the
+    ** vertices move by less than 1/16 pixel when snapped); another is
+    ** checked at the vertices of what is drawn (q is linear: its extremes
+    ** over the polygon are at the vertices) */
+    fx_mul64(poly.Ly, poly.kdm, &h, &l);
+    wild = !poly.steep && (oc || (poly.ksh - 2 <= 30 &&
+                                  (fx_s32(h) >= ((zb_i32)1 << (poly.ksh - 2)) ||
+                                   fx_s32(h) < -((zb_i32)1 << (poly.ksh - 2)))));
   }
   poly.dc = dc;
   poly.tri = tri;
@@ -340,6 +387,11 @@ int rast_tri(rast_view *v, v3 a, v3 b, v3 c, v3 n, fx d, int cull,
       if (m >= 3) m = clip2d(X, Y, m, 1, -gy, (zb_i32)v->h * SUB + gy);
     }
     if (m < 3) return 0;
+  }
+  if (wild) {
+    /* a vertex far outside q's range: every pixel exact and clamped */
+    for (i = 0; i < m && !poly.steep; i++)
+      if (q_wild(&poly, X[i], Y[i])) { poly.steep = 1; poly.dq = 0; }
   }
   for (i = 1; i + 1 < m; i++) {
     tx[0] = X[0]; ty[0] = Y[0];

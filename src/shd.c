@@ -43,6 +43,7 @@ static void depth_span(const rast_poly *p, int y, int x0, int x1)
   if (x >= x1) return;
   for (;;) {
     unsigned old = row[x];
+    ZB_CHECK(q >= -RAST_QSLACK && q <= RAST_QMAX + RAST_QSLACK);
     if (old == 0 || q > shd_decode(old)) {   /* (code 0 is q 0) */
       unsigned code = encode(q);
       if (code > old) { row[x] = (unsigned short)code; w++; }

@@ -45,15 +45,17 @@ static int add_vert(tb *b, v3 p, v3 n, const fx *k)
   return m->nverts++;
 }
 
-/* ** K = k1 e1 e1^T + k2 e2 e2^T in TK_* order. */
+/* ** K = k1 e1 e1^T + k2 e2 e2^T in TK_* order.  A curvature may be as
+** large as 16.16 holds (a dish of focal length 2^-16: k = 32768): the
+** sums saturate and count. */
 static void tensor2(fx *k, fx k1, v3 e1, fx k2, v3 e2)
 {
-  k[TK_XX] = fx_mul(k1, fx_mul(e1.x, e1.x)) + fx_mul(k2, fx_mul(e2.x, e2.x));
-  k[TK_YY] = fx_mul(k1, fx_mul(e1.y, e1.y)) + fx_mul(k2, fx_mul(e2.y, e2.y));
-  k[TK_ZZ] = fx_mul(k1, fx_mul(e1.z, e1.z)) + fx_mul(k2, fx_mul(e2.z, e2.z));
-  k[TK_XY] = fx_mul(k1, fx_mul(e1.x, e1.y)) + fx_mul(k2, fx_mul(e2.x, e2.y));
-  k[TK_XZ] = fx_mul(k1, fx_mul(e1.x, e1.z)) + fx_mul(k2, fx_mul(e2.x, e2.z));
-  k[TK_YZ] = fx_mul(k1, fx_mul(e1.y, e1.z)) + fx_mul(k2, fx_mul(e2.y, e2.z));
+  k[TK_XX] = fx_add(fx_mul(k1, fx_mul(e1.x, e1.x)), fx_mul(k2, fx_mul(e2.x, e2.x)));
+  k[TK_YY] = fx_add(fx_mul(k1, fx_mul(e1.y, e1.y)), fx_mul(k2, fx_mul(e2.y, e2.y)));
+  k[TK_ZZ] = fx_add(fx_mul(k1, fx_mul(e1.z, e1.z)), fx_mul(k2, fx_mul(e2.z, e2.z)));
+  k[TK_XY] = fx_add(fx_mul(k1, fx_mul(e1.x, e1.y)), fx_mul(k2, fx_mul(e2.x, e2.y)));
+  k[TK_XZ] = fx_add(fx_mul(k1, fx_mul(e1.x, e1.z)), fx_mul(k2, fx_mul(e2.x, e2.z)));
+  k[TK_YZ] = fx_add(fx_mul(k1, fx_mul(e1.y, e1.z)), fx_mul(k2, fx_mul(e2.y, e2.z)));
 }
 
 /* ** Two unit vectors completing unit a to a right-handed frame. */
@@ -250,10 +252,23 @@ static int tess_dish(tb *b, const scn_prim *p, int n, int prim)
   v3 e1, e2;
   frame(p->b, &e1, &e2);
   for (j = 0; j <= rows; j++) {
-    fx rho = fx_muldiv(rim, j, rows);
-    fx u = fx_div(rho, 2 * f), q = FX_ONE + fx_mul(u, u), sq = fx_sqrt(q);
-    fx km = fx_div(k0, fx_mul(q, sq)), kc = fx_div(k0, sq);
+    /* f and rim are lengths of the canonical box (<= 32: 4 f fits); the
+    ** slope u = rho / 2f is unbounded (f -> 0: it saturates and counts) */
+    fx rho = fx_muldiv(rim, j, rows), u = fx_div(rho, 2 * f), q, sq, km, kc;
     fx h = fx_div(fx_mul(rho, rho), 4 * f);
+    if (u < FX_INT(181)) {                /* 1 + u^2 < 32768 */
+      q = FX_ONE + fx_mul(u, u);
+      sq = fx_sqrt(q);
+      km = fx_div(k0, fx_mul(q, sq));
+      kc = fx_div(k0, sq);
+    } else {
+      /* a rim steeper than 89.7 degrees: sqrt(1 + u^2) = u sqrt(1 + 1/u^2),
+      ** and km = kc / (1 + u^2) divided twice, so nothing overflows */
+      fx w = fx_recip(u);
+      sq = fx_mul(u, fx_sqrt(FX_ONE + fx_mul(w, w)));
+      kc = fx_div(k0, sq);
+      km = fx_div(fx_div(kc, sq), sq);
+    }
     for (i = 0; i < n; i++) {
       zb_u32 ph = seg_ang(i, n);
       v3 radial = v3_add(v3_scale(e1, fx_cos(ph)), v3_scale(e2, fx_sin(ph)));
@@ -400,6 +415,18 @@ static int tess_poly(tb *b, const scn_scene *s, const scn_prim *p, int prim)
   return triangulate(b, base, p->nv, un, p->mat, prim, TT_TWOSIDED);
 }
 
+/* ** -(a + b + c + d) / 2, floored as fx_sar: the sums of two halves are
+** exact when nothing saturates (each of a+b and c+d is then summed with
+** its own bit 0), and saturate and count when they do not fit. */
+static fx sym2(fx a, fx b, fx c, fx d)
+{
+  fx s1 = fx_add(a, b), s2 = fx_add(c, d);
+  fx h = fx_add(fx_sar(s1, 1), fx_sar(s2, 1));
+  /* floor((s1 + s2) / 2) = floor(s1/2) + floor(s2/2) + (both odd) */
+  if ((s1 & 1) && (s2 & 1)) h = fx_add(h, 1);
+  return fx_sub(0, h);
+}
+
 /* ** Shape operator of a pp mesh from its vertex normals: per triangle the
 ** normal field n0 + b1 dn1 + b2 dn2 has gradient dn/dP = dn1 g1^T +
 ** dn2 g2^T, and K = -sym(dn/dP); each vertex averages its triangles. */
@@ -416,12 +443,14 @@ static int patch_curvature(tess_mesh *m, int t0, int t1)
     v3 g1 = t->g1, g2 = t->g2;
     fx k[6];
     if (t->flags & TT_SLIVER) continue;
-    k[TK_XX] = -(fx_mul(d1.x, g1.x) + fx_mul(d2.x, g2.x));
-    k[TK_YY] = -(fx_mul(d1.y, g1.y) + fx_mul(d2.y, g2.y));
-    k[TK_ZZ] = -(fx_mul(d1.z, g1.z) + fx_mul(d2.z, g2.z));
-    k[TK_XY] = -fx_sar(fx_mul(d1.x, g1.y) + fx_mul(d1.y, g1.x) + fx_mul(d2.x, g2.y) + fx_mul(d2.y, g2.x), 1);
-    k[TK_XZ] = -fx_sar(fx_mul(d1.x, g1.z) + fx_mul(d1.z, g1.x) + fx_mul(d2.x, g2.z) + fx_mul(d2.z, g2.x), 1);
-    k[TK_YZ] = -fx_sar(fx_mul(d1.y, g1.z) + fx_mul(d1.z, g1.y) + fx_mul(d2.y, g2.z) + fx_mul(d2.z, g2.y), 1);
+    /* the gradients g of a tiny triangle are large (up to 2^14 / unit
+    ** per the sliver test): the products and sums saturate and count */
+    k[TK_XX] = fx_sub(0, fx_add(fx_mul(d1.x, g1.x), fx_mul(d2.x, g2.x)));
+    k[TK_YY] = fx_sub(0, fx_add(fx_mul(d1.y, g1.y), fx_mul(d2.y, g2.y)));
+    k[TK_ZZ] = fx_sub(0, fx_add(fx_mul(d1.z, g1.z), fx_mul(d2.z, g2.z)));
+    k[TK_XY] = sym2(fx_mul(d1.x, g1.y), fx_mul(d1.y, g1.x), fx_mul(d2.x, g2.y), fx_mul(d2.y, g2.x));
+    k[TK_XZ] = sym2(fx_mul(d1.x, g1.z), fx_mul(d1.z, g1.x), fx_mul(d2.x, g2.z), fx_mul(d2.z, g2.x));
+    k[TK_YZ] = sym2(fx_mul(d1.y, g1.z), fx_mul(d1.z, g1.y), fx_mul(d2.y, g2.z), fx_mul(d2.z, g2.y));
     for (j = 0; j < 3; j++) {
       tess_vert *v = &m->verts[t->v[j]];
       int c;
@@ -507,11 +536,14 @@ void tess_interp(const tess_mesh *m, const tess_tri *t, const v3 *P, int curv,
                                    v3_scale(v3_sub(c->n, a->n), b2))));
   if (v3_maxabs(*n) == 0) *n = t->n;
   if (!k) return;
+  /* vertex curvatures span all of 16.16 (tensor2, patch_curvature): the
+  ** differences and sums saturate and count */
   for (i = 0; i < 6; i++) {
     if (curv)
-      k[i] = a->k[i] + fx_mul(b->k[i] - a->k[i], b1) + fx_mul(c->k[i] - a->k[i], b2);
+      k[i] = fx_add(a->k[i], fx_add(fx_mul(fx_sub(b->k[i], a->k[i]), b1),
+                                    fx_mul(fx_sub(c->k[i], a->k[i]), b2)));
     else
-      k[i] = fx_div(a->k[i] + b->k[i] + c->k[i], FX_INT(3));
+      k[i] = fx_div(fx_add(fx_add(a->k[i], b->k[i]), c->k[i]), FX_INT(3));
   }
 }
 

@@ -112,20 +112,25 @@ static void zem_span(const rast_poly *p, int y, int x0, int x1)
   build_ctx *b = (build_ctx *)p->ctx;
   zem_map *z = b->z;
   zb_u32 *head = z->head[b->face] + (long)y * z->n;
-  zb_i32 q = rast_q(p, x0, y);
+  zb_i32 q = rast_q(p, x0, y), qc;
   int x;
   for (x = x0; x < x1; x++, q += x < x1 ? p->dq : 0) {
     zb_u32 prev = 0, cur = head[x], e = new_entry(z);
     zem_entry *ne;
     unsigned long len = 1;
     if (!e) { b->oom = 1; return; }
-    while (cur && zem_entry_at(z, cur)->q > q) {
+    /* q steps within rast_q's slack; entries keep q in [0, 2^30] */
+    ZB_CHECK(q >= -RAST_QSLACK && q <= RAST_QMAX + RAST_QSLACK);
+    qc = q < 0 ? 0 : q > RAST_QMAX ? RAST_QMAX : q;
+    while (cur && zem_entry_at(z, cur)->q > qc) {
       prev = cur;
       cur = zem_entry_at(z, cur)->next;
       len++;
     }
     ne = zem_entry_at(z, e);
-    ne->q = q; ne->tri = p->tri; ne->next = cur;
+    ZB_CHECK(!prev || zem_entry_at(z, prev)->q >= qc);
+    ZB_CHECK(!cur || zem_entry_at(z, cur)->q <= qc);
+    ne->q = qc; ne->tri = p->tri; ne->next = cur;
     ne->flux[0] = ne->flux[1] = ne->flux[2] = 0;
     if (prev) zem_entry_at(z, prev)->next = e;
     else head[x] = e;
@@ -292,6 +297,9 @@ void zem_finalize(zem_map *z, const tess_mesh *m)
         for (e = z->head[f][(long)j * z->n + i]; e; e = zem_entry_at(z, e)->next) {
           zem_entry *en = zem_entry_at(z, e);
           fx g;
+          /* every list sorted nearest first, q in [0, 2^30] */
+          ZB_CHECK(en->q >= 0 && en->q <= RAST_QMAX);
+          ZB_CHECK(!en->next || zem_entry_at(z, en->next)->q <= en->q);
           if (!(en->flux[0] | en->flux[1] | en->flux[2])) continue;
           if (!have) { texel_dir(z, &ff, &ii, &jj, &d); have = 1; }
           {
@@ -552,6 +560,7 @@ int zem_trace(zem_map *z, const tess_mesh *m, v3 W, v3 r, fx tmin, fx *tout)
     if (dmu > mex || dmu <= 0) dmu = mex > 0 ? mex : 1;
     K = (int)fx_floor(fx_div(mex, dmu)) + 1;
     if (K > 4 * z->n) K = 4 * z->n;
+    ZB_CHECK(K >= 1 && K <= 4 * n && dmu > 0 && mex >= 0);
     /* start nearer than the near plane (a light or eye inside the map's
     ** sphere): the depth scale saturates at the near plane */
     q0 = pc.z <= z->near ? (zb_i32)1 << 30 : fx_muldiv(z->near, (zb_i32)1 << 30, pc.z);
