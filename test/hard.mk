@@ -21,7 +21,7 @@ HARD_HDR   = $(wildcard include/*.h src/*.h)
 
 $(B)/asan/zbem: $(HARD_SRC) $(HARD_HDR)
 	@mkdir -p $(dir $@)
-	$(HARD_CC) $(CSTD) $(WARN) -O1 -g $(HARD_SAN) -DZB_USE_ASM=0 -Iinclude -o $@ $(HARD_SRC)
+	$(HARD_CC) $(CSTD) $(WARN) -O1 -g $(HARD_SAN) -DZB_USE_ASM=0 -DZB_CHECKS=1 -Iinclude -o $@ $(HARD_SRC)
 
 $(B)/pfmtool: test/hard/pfmtool.c
 	@mkdir -p $(dir $@)
@@ -45,7 +45,10 @@ FUZZ_SECONDS ?= 1800
 $(B)/fuzz/fuzz_scene: test/fuzz/fuzz_scene.c $(ENGINE_SRC) $(HOSTED_SRC) $(HARD_HDR)
 	@mkdir -p $(dir $@)
 	$(FUZZ_CC) -g -O1 -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all \
-	  -DZB_USE_ASM=0 -Iinclude -o $@ test/fuzz/fuzz_scene.c $(ENGINE_SRC) $(HOSTED_SRC)
+	  -DZB_USE_ASM=0 -DZB_CHECKS=1 -Iinclude -o $@ test/fuzz/fuzz_scene.c $(ENGINE_SRC) $(HOSTED_SRC)
 
 fuzz-long: $(B)/fuzz/fuzz_scene
 	B=$(B) sh test/fuzz/fuzz.sh $(FUZZ_SECONDS)
+
+# The reproducers of issue 11 (test/repro/README.txt).
+TEST_SCRIPTS += test/repro/repro.sh
