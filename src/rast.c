@@ -149,18 +149,21 @@ zb_i32 rast_q(const rast_poly *p, int x, int y)
   return q_clamp(h, l, p->ksh);
 }
 
-/* ** Whether q = floor(L kdm / 2^ksh) at the 28.4 screen point (X, Y) lies
-** outside [-2^27, 2^30 + 2^27): floor(q / 2^27) is floor(L kdm /
-** 2^(ksh+27)), the high word shifted by ksh - 5. */
+/* ** Whether q = floor(L kdm / 2^ksh) at the 28.4 screen point (X, Y) of
+** the guard band lies outside [-2^27, 2^30 + 2^27): floor(q / 2^27) =
+** floor(L kdm / 2^(ksh + 27)) = floor(t / 2^(ksh - 5)), t the high word. */
 static int q_wild(const rast_poly *p, zb_i32 X, zb_i32 Y)
 {
   zb_u32 h, l;
-  zb_i32 L = fx_add(fx_add(p->L00, fx_mulshift(X - SUB / 2, p->Lx, 4)),
-                    fx_mulshift(Y - SUB / 2, p->Ly, 4)), t;
+  int s = p->ksh - 5;
+  /* |L| < 21 2^26 in the guard band (its slopes): the sum fits */
+  zb_i32 L = p->L00 + fx_mulshift(X - SUB / 2, p->Lx, 4) +
+             fx_mulshift(Y - SUB / 2, p->Ly, 4), t;
   fx_mul64(L, p->kdm, &h, &l);
   t = fx_s32(h);
-  t = p->ksh - 5 <= 31 ? fx_sar(t, p->ksh - 5) : t < 0 ? -1 : 0;
-  return t < -1 || t > 8;
+  if (s >= 31) return 0;                  /* |q| < 2^26 */
+  if (t < 0) return t < -((zb_i32)1 << s);
+  return ((zb_u32)t >> s) >= 9;
 }
 
 zb_u32 rast_cube_oc(const rast_view face[6], v3 p)
@@ -318,7 +321,7 @@ int rast_tri(rast_view *v, v3 a, v3 b, v3 c, v3 n, fx d, int cull,
   zb_i32 X[MAXV], Y[MAXV], tx[3], ty[3];
   rast_poly poly;
   fx dc = fx_sub(d, v3_dot(n, v->eye));
-  int m, i, bk, bd, kt, spans = 0, oc, wild;
+  int m, i, bk, bd, kt, spans = 0;
   v->ntris++;
   if (cull && dc >= 0) return 0;
   /* edge-on: near/|dc| >= 2^14 would lose the depth scale */
@@ -330,7 +333,6 @@ int rast_tri(rast_view *v, v3 a, v3 b, v3 c, v3 n, fx d, int cull,
   {
     int o0 = outcode(v, p[0]), o1 = outcode(v, p[1]), o2 = outcode(v, p[2]);
     if (o0 & o1 & o2) return 0;
-    oc = o0 | o1 | o2;
     /* the near plane clips only a triangle with a vertex in front of it */
     m = (o0 | o1 | o2) & 1 ? clip_near(v, p, 3) : 3;
   }
@@ -357,16 +359,6 @@ int rast_tri(rast_view *v, v3 a, v3 b, v3 c, v3 n, fx d, int cull,
                  (fx_s32(h) >= ((zb_i32)1 << (poly.ksh - 2)) ||
                   fx_s32(h) < -((zb_i32)1 << (poly.ksh - 2)));
     poly.dq = poly.steep ? 0 : fx_mulshift(poly.Lx, poly.kdm, poly.ksh);
-    /* q at the polygon's pixels: a triangle inside the near plane and the
-    ** guard band (outcodes 0), whose q changes by less than 2^30 a pixel
-    ** in x and in y, has them within 2^27 of its true q in (0, 2^30] (the
-    ** vertices move by less than 1/16 pixel when snapped); another is
-    ** checked at the vertices of what is drawn (q is linear: its extremes
-    ** over the polygon are at the vertices) */
-    fx_mul64(poly.Ly, poly.kdm, &h, &l);
-    wild = !poly.steep && (oc || (poly.ksh - 2 <= 30 &&
-                                  (fx_s32(h) >= ((zb_i32)1 << (poly.ksh - 2)) ||
-                                   fx_s32(h) < -((zb_i32)1 << (poly.ksh - 2)))));
   }
   poly.dc = dc;
   poly.tri = tri;
@@ -388,11 +380,15 @@ int rast_tri(rast_view *v, v3 a, v3 b, v3 c, v3 n, fx d, int cull,
     }
     if (m < 3) return 0;
   }
-  if (wild) {
-    /* a vertex far outside q's range: every pixel exact and clamped */
-    for (i = 0; i < m && !poly.steep; i++)
-      if (q_wild(&poly, X[i], Y[i])) { poly.steep = 1; poly.dq = 0; }
-  }
+  /* q is linear: over the polygon drawn its extremes are at the vertices.
+  ** Their q lies in (0, 2^30] only as far as the triangle's plane passes
+  ** through its vertices (a sliver's normal, a plane a hair from the eye)
+  ** and the vertices are where the triangle's are (snapped, clipped):
+  ** one outside [-2^27, 2^30 + 2^27) and every pixel is drawn exact and
+  ** clamped (rast_q); within, q steps across a span within RAST_QSLACK
+  ** of [0, 2^30] (rast.h) */
+  for (i = 0; i < m && !poly.steep; i++)
+    if (q_wild(&poly, X[i], Y[i])) { poly.steep = 1; poly.dq = 0; }
   for (i = 1; i + 1 < m; i++) {
     tx[0] = X[0]; ty[0] = Y[0];
     tx[1] = X[i]; ty[1] = Y[i];

@@ -31,6 +31,17 @@ static int grow(void **p, int *cap, int need, unsigned long size)
   return 1;
 }
 
+/* ** A shape-operator entry capped at +-TESS_KMAX without counting: a
+** radius of curvature below 2^-9 canonical units (128 steps of 16.16) is
+** far below a pixel and a texel, and the light pass needs only "very
+** curved" there.  With every vertex entry within the cap, tess_interp's
+** sums and the light pass's products of them fit (tess_interp). */
+#define TESS_KMAX FX_INT(512)
+static fx kcap(fx k)
+{
+  return k > TESS_KMAX ? TESS_KMAX : k < -TESS_KMAX ? -TESS_KMAX : k;
+}
+
 static int add_vert(tb *b, v3 p, v3 n, const fx *k)
 {
   tess_mesh *m = b->m;
@@ -41,7 +52,7 @@ static int add_vert(tb *b, v3 p, v3 n, const fx *k)
   v = &m->verts[m->nverts];
   v->p = p;
   v->n = n;
-  for (i = 0; i < 6; i++) v->k[i] = k ? k[i] : 0;
+  for (i = 0; i < 6; i++) v->k[i] = k ? kcap(k[i]) : 0;
   return m->nverts++;
 }
 
@@ -463,6 +474,10 @@ static int patch_curvature(tess_mesh *m, int t0, int t1)
       int c;
       for (c = 0; c < 6; c++) m->verts[i].k[c] = fx_div(m->verts[i].k[c], FX_INT(cnt[i]));
     }
+  for (i = 0; i < nv0; i++) {
+    int c;
+    for (c = 0; c < 6; c++) m->verts[i].k[c] = kcap(m->verts[i].k[c]);
+  }
   plat_free(cnt);
   return 1;
 }
@@ -536,14 +551,25 @@ void tess_interp(const tess_mesh *m, const tess_tri *t, const v3 *P, int curv,
                                    v3_scale(v3_sub(c->n, a->n), b2))));
   if (v3_maxabs(*n) == 0) *n = t->n;
   if (!k) return;
-  /* vertex curvatures span all of 16.16 (tensor2, patch_curvature): the
-  ** differences and sums saturate and count */
+  /* vertex entries lie within +-TESS_KMAX = 512 (kcap) and the weights
+  ** are clamped to [-1/2, 3/2] (the light pass samples the centre of a
+  ** block of lpstep^2 texels: a point up to a texel outside a small
+  ** triangle keeps its own weights; one far outside gets those of a
+  ** point half a triangle beyond the edge): the differences stay below
+  ** 1024, each product below 1536, the sums below 3584, and k itself
+  ** (the combination (1 - b1 - b2) a + b1 b + b2 c) within 5 x 512 --
+  ** no overflow here, nor in the light pass's terms of t.K.t (lp.c:
+  ** each below 3 x 2560) */
+  if (curv) {
+    b1 = b1 < -FX_HALF ? -FX_HALF : b1 > FX_ONE + FX_HALF ? FX_ONE + FX_HALF : b1;
+    b2 = b2 < -FX_HALF ? -FX_HALF : b2 > FX_ONE + FX_HALF ? FX_ONE + FX_HALF : b2;
+  }
   for (i = 0; i < 6; i++) {
+    ZB_CHECK(a->k[i] >= -TESS_KMAX && a->k[i] <= TESS_KMAX);
     if (curv)
-      k[i] = fx_add(a->k[i], fx_add(fx_mul(fx_sub(b->k[i], a->k[i]), b1),
-                                    fx_mul(fx_sub(c->k[i], a->k[i]), b2)));
+      k[i] = a->k[i] + fx_mul(b->k[i] - a->k[i], b1) + fx_mul(c->k[i] - a->k[i], b2);
     else
-      k[i] = fx_div(fx_add(fx_add(a->k[i], b->k[i]), c->k[i]), FX_INT(3));
+      k[i] = fx_div(a->k[i] + b->k[i] + c->k[i], FX_INT(3));
   }
 }
 
