@@ -246,15 +246,15 @@ static int hidden(lp_ctx *c, const zem_map *z, int f)
   shd_cube *sc = c->sc;
   const rast_view *w = &sc->face[f];
   v3 cam = rast_face_vec(f, v3_sub(z->c, sc->pos));
-  fx R = z->radius, zn = cam.z - R, zf = cam.z + R, u0, u1, v0, v1;
+  fx R = z->radius, zn = fx_sub(cam.z, R), zf = fx_add(cam.z, R), u0, u1, v0, v1;
   zb_i32 qlim;
   int i, j, i0, i1, j0, j1;
   if (zf <= sc->near) return 1;                  /* all behind the face */
   if (zn <= sc->near) return 0;                  /* around the light    */
-  u0 = fx_div(cam.x - R, cam.x - R < 0 ? zn : zf);
-  u1 = fx_div(cam.x + R, cam.x + R > 0 ? zn : zf);
-  v0 = fx_div(cam.y - R, cam.y - R < 0 ? zn : zf);
-  v1 = fx_div(cam.y + R, cam.y + R > 0 ? zn : zf);
+  u0 = fx_sub(cam.x, R); u0 = fx_div(u0, u0 < 0 ? zn : zf);
+  u1 = fx_add(cam.x, R); u1 = fx_div(u1, u1 > 0 ? zn : zf);
+  v0 = fx_sub(cam.y, R); v0 = fx_div(v0, v0 < 0 ? zn : zf);
+  v1 = fx_add(cam.y, R); v1 = fx_div(v1, v1 > 0 ? zn : zf);
   if (u1 < -FX_ONE || u0 > FX_ONE || v1 < -FX_ONE || v0 > FX_ONE) return 1;
   i0 = (int)fx_floor(w->cx + fx_mul(w->f, u0 < -FX_ONE ? -FX_ONE : u0));
   i1 = (int)fx_floor(w->cx + fx_mul(w->f, u1 > FX_ONE ? FX_ONE : u1));
@@ -267,7 +267,7 @@ static int hidden(lp_ctx *c, const zem_map *z, int f)
   if (!shd_face(sc, f)) { c->oom = 1; return 1; }
   /* nearer than the sphere's nearest point, with the depth-test bias */
   qlim = fx_muldiv(sc->near, (zb_i32)1 << 30, zn);
-  qlim = qlim + fx_mulshift(qlim, c->rel, 30);
+  qlim = fx_add(qlim, fx_mulshift(qlim, c->rel, 30));  /* rel > 1 at shadow=1 */
   for (j = j0; j <= j1; j++)
     for (i = i0; i <= i1; i++)
       if (shd_decode(sc->depth[f][(long)j * sc->n + i]) <= qlim) return 0;

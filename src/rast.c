@@ -122,10 +122,14 @@ static int outcode(const rast_view *v, v3 p)
 {
   int c = 0;
   if (p.z < v->near) c |= 1;
-  if (p.x + fx_mul(v->ga[0], p.z) < 0) c |= 2;
-  if (fx_mul(v->ga[1], p.z) - p.x < 0) c |= 4;
-  if (p.y + fx_mul(v->ga[2], p.z) < 0) c |= 8;
-  if (fx_mul(v->ga[3], p.z) - p.y < 0) c |= 16;
+  fx m;
+  /* x + m < 0 as x < -m, m - x < 0 as m < x: exact for any coordinates */
+  m = fx_mul(v->ga[0], p.z);
+  if (m == FX_MIN || p.x < -m) c |= 2;
+  if (fx_mul(v->ga[1], p.z) < p.x) c |= 4;
+  m = fx_mul(v->ga[2], p.z);
+  if (m == FX_MIN || p.y < -m) c |= 8;
+  if (fx_mul(v->ga[3], p.z) < p.y) c |= 16;
   return c;
 }
 
@@ -183,13 +187,13 @@ static int clip_near(const rast_view *v, v3 *p, int n)
   int i, m = 0;
   for (i = 0; i < n; i++) {
     v3 a = p[i], b = p[(i + 1) % n];
-    fx da = a.z - v->near, db = b.z - v->near;   /* >= 0: in front */
+    fx da = fx_sub(a.z, v->near), db = fx_sub(b.z, v->near);   /* >= 0: in front */
     if (da >= 0) tmp[m++] = a;
     if ((da >= 0) != (db >= 0) && m < MAXV) {
       /* from the inside end, so that the two triangles sharing this
       ** edge compute the very same point (no cracks, no overlap) */
-      if (da >= 0) tmp[m++] = v3_add(a, v3_scale(v3_sub(b, a), fx_div(da, da - db)));
-      else tmp[m++] = v3_add(b, v3_scale(v3_sub(a, b), fx_div(db, db - da)));
+      if (da >= 0) tmp[m++] = v3_add(a, v3_scale(v3_sub(b, a), fx_div(da, fx_sub(da, db))));
+      else tmp[m++] = v3_add(b, v3_scale(v3_sub(a, b), fx_div(db, fx_sub(db, da))));
     }
   }
   for (i = 0; i < m; i++) p[i] = tmp[i];

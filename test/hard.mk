@@ -52,3 +52,20 @@ fuzz-long: $(B)/fuzz/fuzz_scene
 
 # The reproducers of issue 11 (test/repro/README.txt).
 TEST_SCRIPTS += test/repro/repro.sh
+
+# The structured scene generator (test/fuzz/gen_scene.c, issue 11): valid
+# scenes from the grammar, every statement and knob, rendered in-process
+# under ASan + UBSan with ZB_CHECK on.  make test runs GEN_SECONDS of it
+# (test/fuzz/gen.sh); make gen-long runs GEN_LONG scenes on two processes.
+GEN_SECONDS ?= 10
+GEN_LONG    ?= 1000000
+$(B)/fuzz/gen_scene: test/fuzz/gen_scene.c $(ENGINE_SRC) $(HOSTED_SRC) $(HARD_HDR)
+	@mkdir -p $(dir $@)
+	$(HARD_CC) -std=c99 -g -O1 $(HARD_SAN) -DZB_USE_ASM=0 -DZB_CHECKS=1 -Iinclude \
+	  -o $@ test/fuzz/gen_scene.c $(ENGINE_SRC) $(HOSTED_SRC)
+
+.PHONY: gen-long
+TEST_SCRIPTS += test/fuzz/gen.sh
+test: $(B)/fuzz/gen_scene
+gen-long: $(B)/fuzz/gen_scene
+	B=$(B) sh test/fuzz/gen.sh --long $(GEN_LONG)

@@ -30,7 +30,7 @@ if ! make -s --no-print-directory B="$B" "$FZ" >"$B/fuzz-build.log" 2>&1; then
   exit 1
 fi
 mkdir -p "$B/fuzz/corpus"
-"$FZ" -max_total_time="$SECS" -max_len=8192 -timeout=10 -malloc_limit_mb=512 \
+"$FZ" -max_total_time="$SECS" -max_len=65536 -timeout=10 -malloc_limit_mb=512 \
   -rss_limit_mb=2048 -print_final_stats=1 -artifact_prefix="$B/fuzz/" \
   "$B/fuzz/corpus" test/fuzz/corpus scenes test/hard test/scn/spd \
   >"$B/fuzz/last.log" 2>&1

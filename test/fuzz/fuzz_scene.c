@@ -6,12 +6,13 @@
 **   make build/fuzz/fuzz_scene; test/fuzz/fuzz.sh runs it).
 **
 ** Each input is a scene file.  scn_parse reads it (inputs over FUZZ_MAXLEN
-** bytes are skipped, the reader's own limits are far larger); a scene
+** = 64 KB are skipped, the reader's own limits are far larger); a scene
 ** that loads is rendered when it is small (at most FUZZ_MAXPRIMS
-** primitives, FUZZ_MAXVERTS vertices, FUZZ_MAXLIGHTS lights), at 8x8
-** pixels with 16-texel shadow faces, 8-texel environment maps and at
-** most 8 segments around curved primitives, whatever its 'resolution'
-** and 'quality' ask, then palettized the way its 'quality' says.  So
+** primitives, FUZZ_MAXVERTS vertices, FUZZ_MAXLIGHTS lights), at 1..12
+** pixels a side, with the scene's quality knobs capped (shadow 32, zem
+** 16, tess 10) or, for half the inputs, every knob (shadow, zem, tess,
+** filter, lpstep, curv, palette, dither) picked by the input's hash, then
+** palettized.  ZB_CHECK invariants are on (-DZB_CHECKS=1).  So
 ** every input's work is bounded: a crash, a sanitizer report, a hang
 ** (libFuzzer -timeout), an allocation above -malloc_limit_mb, or engine
 ** memory still allocated at the end (plat_inuse, a leak of the engine's
@@ -26,7 +27,7 @@
 #include "pal.h"
 #include "plat.h"
 
-#define FUZZ_MAXLEN    8192
+#define FUZZ_MAXLEN    65536
 #define FUZZ_MAXPRIMS  48
 #define FUZZ_MAXVERTS  400
 #define FUZZ_MAXLIGHTS 4
@@ -46,12 +47,25 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     unsigned h = 0;
     size_t i;
     for (i = 0; i < size; i++) h = h * 31u + data[i];
-    o.w = o.h = 8;
+    /* the input's hash picks the size and every quality knob (small
+    ** values, so each input stays quick), or keeps the scene's own */
+    o.w = 1 + (int)((h >> 5) % 12);
+    o.h = 1 + (int)((h >> 9) % 12);
     o.q = s.q;
-    o.q.shadow = 16;
-    o.q.zem = 8;
-    if (o.q.tess > 8) o.q.tess = 8;
-    if (o.q.filter > 2) o.q.filter = 2;
+    if (h & 32768) {
+      o.q.shadow = 1 + (int)((h >> 13) % 32);
+      o.q.zem = 1 + (int)((h >> 18) % 16);
+      o.q.tess = 3 + (int)((h >> 22) % 8);
+      o.q.filter = (int)((h >> 25) % 9);
+      o.q.lpstep = 1 + (int)((h >> 28) % 8);
+      o.q.curv = (int)((h >> 31) & 1);
+      o.q.palette = (int)((h >> 4) & 1);
+      o.q.dither = (int)((h >> 3) & 1);
+    } else {
+      if (o.q.shadow > 32) o.q.shadow = 32;
+      if (o.q.zem > 16) o.q.zem = 16;
+      if (o.q.tess > 10) o.q.tess = 10;
+    }
     o.effects = (h & 16) ? (int)(h & SCN_FX_ALL) : s.effects;
     o.progress = 0;
     o.dump = 0;
