@@ -121,8 +121,8 @@ v3 rast_to_cam(const rast_view *v, v3 p)
 static int outcode(const rast_view *v, v3 p)
 {
   int c = 0;
-  if (p.z < v->near) c |= 1;
   fx m;
+  if (p.z < v->near) c |= 1;
   /* x + m < 0 as x < -m, m - x < 0 as m < x: exact for any coordinates */
   m = fx_mul(v->ga[0], p.z);
   if (m == FX_MIN || p.x < -m) c |= 2;
