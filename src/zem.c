@@ -513,7 +513,7 @@ int zem_trace(zem_map *z, const tess_mesh *m, v3 W, v3 r, fx tmin, fx *tout)
   h.nc = 0;
   z->traces++;
   /* closest approach to the centre: t* = -a.r, at distance |a + t* r| */
-  tstar = -v3_dot(a, r);
+  tstar = fx_sub(0, v3_dot(a, r));             /* a.r may saturate to FX_MIN */
   pass = tstar > 0 && v3_len(v3_add(a, v3_scale(r, tstar))) < 4 * z->near;
   if (v3_maxabs(a) < z->near) {                /* start off the centre */
     tc = z->near;

@@ -26,6 +26,13 @@ if [ "$1" = "--long" ]; then
 fi
 S=${1:-10}
 d=$B/fuzz/gq; mkdir -p "$d"
+for k in $(sed -n 's/^\([0-9][0-9]*\) .*/\1/p' test/fuzz/gen_regress.txt); do
+  if ( cd "$d" && ../gen_scene -s "$k" -n 1 ) >"$B/fuzz/gen-$k.log" 2>&1; then
+    ok "gen: scene $k (test/fuzz/gen_regress.txt) renders with no report"
+  else
+    fail "gen: scene $k (test/fuzz/gen_regress.txt)" "$(grep -m1 -E 'runtime error|ERROR:|check failed' "$B/fuzz/gen-$k.log")"
+  fi
+done
 ( cd "$d" && ../gen_scene -s 0 -n 100000000 -t "$S" ) >"$B/fuzz/gen.log" 2>&1
 rc=$?
 last=$(tail -n 1 "$B/fuzz/gen.log")
