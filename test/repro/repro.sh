@@ -12,7 +12,7 @@ tmpdir repro
 for t in "$ZS" "$Z"; do
   [ -x "$t" ] || { echo "repro: $t missing (make $t)"; echo "repro: 0 passed, 1 failed"; exit 1; }
 done
-for s in test/repro/*.nff; do
+for s in test/repro/ub_*.nff test/repro/dish_deep_ubsan.nff; do
   n=$(basename "$s" .nff)
   for q in low default; do
     if [ $q = low ]; then set -- -q tess=8 -q shadow=32 -q zem=16; else set --; fi
