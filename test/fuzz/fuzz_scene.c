@@ -11,7 +11,7 @@
 ** primitives, FUZZ_MAXVERTS vertices, FUZZ_MAXLIGHTS lights), at 1..12
 ** pixels a side, with the scene's quality knobs capped (shadow 32, zem
 ** 16, tess 10) or, for half the inputs, every knob (shadow, zem, tess,
-** filter, lpstep, curv, palette, dither) picked by the input's hash, then
+** filter, lpstep, curv, palette, dither, planar) picked by the input's hash, then
 ** palettized.  ZB_CHECK invariants are on (-DZB_CHECKS=1).  So
 ** every input's work is bounded: a crash, a sanitizer report, a hang
 ** (libFuzzer -timeout), an allocation above -malloc_limit_mb, or engine
@@ -61,6 +61,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
       o.q.curv = (int)((h >> 31) & 1);
       o.q.palette = (int)((h >> 4) & 1);
       o.q.dither = (int)((h >> 3) & 1);
+      o.q.planar = (int)((h >> 2) & 1);
     } else {
       if (o.q.shadow > 32) o.q.shadow = 32;
       if (o.q.zem > 16) o.q.zem = 16;

@@ -7,7 +7,7 @@
 ** and repeated points) -- and renders each in-process with the engine,
 ** linked under ASan + UBSan with ZB_CHECK invariants on (test/hard.mk:
 ** make build/fuzz/gen_scene).  Each scene gets its own quality knobs
-** (shadow, zem, tess, filter, lpstep, curv, palette, dither: tiny most of
+** (shadow, zem, tess, filter, lpstep, curv, palette, dither, planar: tiny most of
 ** the time, any legal value now and then), size and effects.  Test code
 ** (C99, libc).
 **
@@ -335,11 +335,15 @@ int main(int argc, char **argv)
         o.q = s.q;
         knobs(&o.q, quality);
         o.effects = rn(4) ? s.effects : (int)(rnd32() & SCN_FX_ALL);
+        /* flat mirrors by either path: every 4th scene by its map (from
+        ** the scene number, so the random stream, and so each numbered
+        ** scene, stays what it was) */
+        o.q.planar = (k & 3) != 3;
         snprintf(opts, sizeof opts, "-s %dx%d -q shadow=%d -q zem=%d -q tess=%d -q filter=%d "
-                 "-q lpstep=%d -q curv=%s -q palette=%s -q dither=%s --effects-bits %d",
+                 "-q lpstep=%d -q curv=%s -q palette=%s -q dither=%s -q planar=%s --effects-bits %d",
                  o.w, o.h, o.q.shadow, o.q.zem, o.q.tess, o.q.filter, o.q.lpstep,
                  o.q.curv ? "on" : "off", o.q.palette ? "median" : "ramps",
-                 o.q.dither ? "on" : "off", o.effects);
+                 o.q.dither ? "on" : "off", o.q.planar ? "exact" : "zem", o.effects);
         fx_clear();
         if (rnd_render(&r, &s, &o, err, (int)sizeof err)) {
           pal_input in;
