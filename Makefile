@@ -6,6 +6,7 @@
 #   make test-dos         DOSTEST.COM and ZBEM.COM in DOSBox (make test runs it when dosbox is installed)
 #   make determinism      the whole determinism matrix: compilers, -O levels, -m32, s390x (minutes)
 #   make fuzz-long        libFuzzer on the scene reader for FUZZ_SECONDS (default 1800) seconds
+#   make gen-long         GEN_LONG (default 10^6) generated scenes under the sanitizers (two processes)
 #   make asan             build/asan/zbem: zbem under ASan + UBSan
 #   make run              render the default scene to paper.pcx
 #   make golden           regenerate test/golden/ from scenes/
@@ -90,13 +91,14 @@ $(eval $(call ZB_VARIANT,portable,$(CC),$(ALL_CFLAGS) -DZB_USE_ASM=0))
 UBSAN_FLAGS = -O1 -g -fsanitize=undefined -fno-sanitize-recover=all -DZB_USE_ASM=0
 $(eval $(call ZB_VARIANT,ubsan,$(SAN_CC),-std=c89 -pedantic-errors -Iinclude $(UBSAN_FLAGS)))
 # asan: C89, ASan + UBSan, every report fatal, the portable core so that
-# UBSan sees its C (build/asan/zbem, test/hard.mk).
+# UBSan sees its C, the ZB_CHECK invariants on (build/asan/zbem and
+# build/fuzz/gen_scene, test/hard.mk).
 HARD_SAN    = -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer
-ASAN_FLAGS  = -O1 -g $(HARD_SAN) -DZB_USE_ASM=0
+ASAN_FLAGS  = -O1 -g $(HARD_SAN) -DZB_USE_ASM=0 -DZB_CHECKS=1
 $(eval $(call ZB_VARIANT,asan,$(SAN_CC),$(CSTD) $(WARN) $(ASAN_FLAGS) -Iinclude))
 # fuzz: clang's libFuzzer instrumentation, ASan + UBSan (test/hard.mk).
 FUZZ_CC    ?= clang
-FUZZ_FLAGS  = -g -O1 -fsanitize=address,undefined -fno-sanitize-recover=all -DZB_USE_ASM=0
+FUZZ_FLAGS  = -g -O1 -fsanitize=address,undefined -fno-sanitize-recover=all -DZB_USE_ASM=0 -DZB_CHECKS=1
 $(eval $(call ZB_VARIANT,fuzz,$(FUZZ_CC),-fsanitize=fuzzer-no-link $(FUZZ_FLAGS) -Iinclude))
 
 # The engine as one translation unit: every file of ENGINE_SRC #included

@@ -45,3 +45,18 @@ $(B)/fuzz/fuzz_scene: test/fuzz/fuzz_scene.c $(B)/fuzz/libzbem.a $(HARD_HDR)
 
 fuzz-long: $(B)/fuzz/fuzz_scene
 	B=$(B) sh test/fuzz/fuzz.sh $(FUZZ_SECONDS)
+
+# The structured scene generator (test/fuzz/gen_scene.c, issue 11): valid
+# scenes from the grammar, every statement and knob, rendered in-process
+# under ASan + UBSan with ZB_CHECK on: gen_scene.c linked with the asan
+# variant of the engine library.  make test runs 10 s of it
+# (test/fuzz/gen.sh); make gen-long runs GEN_LONG scenes on two processes.
+GEN_SECONDS ?= 10
+GEN_LONG    ?= 1000000
+$(B)/fuzz/gen_scene: test/fuzz/gen_scene.c $(B)/asan/libzbem.a $(HARD_HDR)
+	@mkdir -p $(dir $@)
+	$(HARD_CC) -std=c99 $(ASAN_FLAGS) -Iinclude -o $@ test/fuzz/gen_scene.c $(B)/asan/libzbem.a
+
+.PHONY: gen-long
+gen-long: $(B)/fuzz/gen_scene
+	B=$(B) sh test/fuzz/gen.sh --long $(GEN_LONG)

@@ -18,6 +18,11 @@
 #   test/hard/det_quick.sh  gcc -O0 = -O2 = -m32, bit for bit
 #   test/fuzz/fuzz.sh       an 8 s libFuzzer run (builds $(B)/fuzz/fuzz_scene
 #                           itself; skipped without clang's libFuzzer)
+#   test/fuzz/gen.sh        10 s of generated scenes under ASan + UBSan with
+#                           ZB_CHECK on, and the scenes of gen_regress.txt
+#                           ($(B)/fuzz/gen_scene)
+#   test/repro/repro.sh     the overflow reproducers of issue 11 under ASan +
+#                           UBSan ($(B)/asan/zbem), overflow counts as ./zbem's
 #   test/fs.sh              output safety, issue 11 cases A-J (G and I slow
 #                           writes with strace and are skipped without it; F
 #                           needs root and mount)
@@ -34,8 +39,9 @@
 HAVE_DOSBOX  := $(if $(shell command -v dosbox 2>/dev/null),1)
 TEST_DOS      = $(if $(HAVE_DOSBOX),src/dos/test_dos.sh)
 TEST_HARNESS  = $(if $(filter 1,$(HAVE_EXR)),test/harness/cmp.sh,test/harness/skipped.sh)
-TEST_SCRIPTS += test/fuzz/fuzz.sh $(TEST_DOS) test/hard/hard.sh test/nofloat.sh \
-                test/hard/det_quick.sh test/hard/lost.sh test/fs.sh test/bigpoly.sh \
+TEST_SCRIPTS += test/fuzz/fuzz.sh $(TEST_DOS) test/hard/hard.sh test/fuzz/gen.sh \
+                test/nofloat.sh test/hard/det_quick.sh test/repro/repro.sh \
+                test/hard/lost.sh test/fs.sh test/bigpoly.sh \
                 $(TEST_HARNESS) test/tables.sh test/golden.sh test/shape.sh
 
 # test/shape.sh's comment check: count reports how many comments open with
@@ -73,7 +79,7 @@ TEST_PROGS += $(B)/test_harness
 endif
 
 # ---- what the tests run besides themselves ----
-TEST_TOOLS = zbem $(B)/asan/zbem $(B)/pfmtool $(B)/zref
+TEST_TOOLS = zbem $(B)/asan/zbem $(B)/fuzz/gen_scene $(B)/pfmtool $(B)/zref
 ifeq ($(HAVE_EXR),1)
 TEST_TOOLS += $(B)/ltrace $(B)/zbem-cmp
 endif
