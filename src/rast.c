@@ -318,14 +318,48 @@ int rast_scan(rast_view *v, const rast_poly *p, const zb_i32 *X,
   return spans;
 }
 
+/* The depth plane of a triangle of normal n at plane distance dc from the
+** eye: q = near/z as L00 + Lx x + Ly y scaled by kdm >> ksh, and its step
+** a pixel.  0: too edge-on for the depth scale (the bit lengths of near
+** and |dc| more than 15 apart). */
+static int plane_setup(const rast_view *v, rast_poly *poly, v3 n, fx dc)
+{
+  v3 nc;
+  int bk, bd, kt;
+  nc = v3_make(v3_dot(n, v->right), v3_dot(n, v->down), v3_dot(n, v->fwd));
+  poly->Lx = fx_muldiv(nc.x, (zb_i32)1 << 26, v->f);
+  poly->Ly = fx_muldiv(nc.y, (zb_i32)1 << 26, v->f);
+  poly->L00 = nc.z * 1024 + fx_mulshift(poly->Lx, FX_HALF - v->cx, 16)
+                         + fx_mulshift(poly->Ly, FX_HALF - v->cy, 16);
+  bk = fx_bitlen((zb_u32)v->near);
+  bd = fx_bitlen((zb_u32)fx_abs(dc));
+  kt = 29 - bk + bd;
+  if (kt < 14) return 0;
+  if (kt <= 30) poly->kdm = fx_muldiv(v->near, (zb_i32)1 << kt, dc);
+  else poly->kdm = fx_muldiv(v->near << (kt - 30), (zb_i32)1 << 30, dc);
+  poly->ksh = kt - 4;
+  {
+    /* q step a pixel; a plane so steep that it does not fit (q changes by
+    ** more than its range from one pixel to the next) is drawn pixel by
+    ** pixel, each pixel exact (rast_scan splits its spans) */
+    zb_u32 h, l;
+    fx_mul64(poly->Lx, poly->kdm, &h, &l);
+    poly->steep = poly->ksh - 2 <= 30 &&
+                 (fx_s32(h) >= ((zb_i32)1 << (poly->ksh - 2)) ||
+                  fx_s32(h) < -((zb_i32)1 << (poly->ksh - 2)));
+    poly->dq = poly->steep ? 0 : fx_mulshift(poly->Lx, poly->kdm, poly->ksh);
+  }
+  return 1;
+}
+
 int rast_tri(rast_view *v, v3 a, v3 b, v3 c, v3 n, fx d, int cull,
              rast_span_fn fn, int tri, void *ctx)
 {
-  v3 p[MAXV], nc;
+  v3 p[MAXV];
   zb_i32 X[MAXV], Y[MAXV], tx[3], ty[3];
   rast_poly poly;
   fx dc = fx_sub(d, v3_dot(n, v->eye));
-  int m, i, bk, bd, kt, spans = 0;
+  int m, i, spans = 0;
   v->ntris++;
   if (cull && dc >= 0) return 0;
   /* edge-on: near/|dc| >= 2^14 would lose the depth scale */
@@ -341,29 +375,7 @@ int rast_tri(rast_view *v, v3 a, v3 b, v3 c, v3 n, fx d, int cull,
     m = (o0 | o1 | o2) & 1 ? clip_near(v, p, 3) : 3;
   }
   if (m < 3) return 0;
-  nc = v3_make(v3_dot(n, v->right), v3_dot(n, v->down), v3_dot(n, v->fwd));
-  poly.Lx = fx_muldiv(nc.x, (zb_i32)1 << 26, v->f);
-  poly.Ly = fx_muldiv(nc.y, (zb_i32)1 << 26, v->f);
-  poly.L00 = nc.z * 1024 + fx_mulshift(poly.Lx, FX_HALF - v->cx, 16)
-                         + fx_mulshift(poly.Ly, FX_HALF - v->cy, 16);
-  bk = fx_bitlen((zb_u32)v->near);
-  bd = fx_bitlen((zb_u32)fx_abs(dc));
-  kt = 29 - bk + bd;
-  if (kt < 14) { v->nedgeon++; return 0; }
-  if (kt <= 30) poly.kdm = fx_muldiv(v->near, (zb_i32)1 << kt, dc);
-  else poly.kdm = fx_muldiv(v->near << (kt - 30), (zb_i32)1 << 30, dc);
-  poly.ksh = kt - 4;
-  {
-    /* q step a pixel; a plane so steep that it does not fit (q changes by
-    ** more than its range from one pixel to the next) is drawn pixel by
-    ** pixel, each pixel exact (rast_scan splits its spans) */
-    zb_u32 h, l;
-    fx_mul64(poly.Lx, poly.kdm, &h, &l);
-    poly.steep = poly.ksh - 2 <= 30 &&
-                 (fx_s32(h) >= ((zb_i32)1 << (poly.ksh - 2)) ||
-                  fx_s32(h) < -((zb_i32)1 << (poly.ksh - 2)));
-    poly.dq = poly.steep ? 0 : fx_mulshift(poly.Lx, poly.kdm, poly.ksh);
-  }
+  if (!plane_setup(v, &poly, n, dc)) { v->nedgeon++; return 0; }
   poly.dc = dc;
   poly.tri = tri;
   poly.ctx = ctx;
