@@ -774,7 +774,7 @@ static void test_alloc(void)
 /* ---- command-line parsers ---- */
 static void test_cli(void)
 {
-  scn_quality q = { 1, 2, 3, 1, 1, 1, 1, 1 };
+  scn_quality q = { 1, 2, 3, 1, 1, 1, 1, 1, 0 };
   char err[128];
   t_check("scn_set_quality shadow=1024", scn_set_quality(&q, "shadow=1024", err, sizeof err) && q.shadow == 1024, "%s", err);
   t_check("scn_set_quality lpstep=4", scn_set_quality(&q, "lpstep=4", err, sizeof err) && q.lpstep == 4, "%s", err);
