@@ -58,8 +58,14 @@ $(B)/libzbem.a: $(ENGINE_OBJ) $(HOSTED_OBJ)
 ONE_SRC = $(B)/zbem_one.c
 # ... at -O3 with room to inline the hot passes' helpers into their loops
 # (paper.nff: 4% fewer instructions than plain -O3, 20 KB more code).
+# large-function-insns: the light pass's steps (lp.c beam_*, each called
+# once) all inline into lp_span, whose growth limit gcc takes from its
+# largest part (6 x beam_footprint's ~415 insns), floored at this param
+# (gcc's default 2700); at 2700 the steps use it up and capmul, v3_cross
+# and fx_dot3 stay calls (dish.nff +2.6% instructions, paper +1.1%).
+# 6000 inlines them (what more allows changes nothing; 25 KB more code).
 ONE_OPT = -O3 --param max-inline-insns-single=1000 --param inline-unit-growth=300 \
-          --param large-function-growth=500
+          --param large-function-growth=500 --param large-function-insns=6000
 # The 486 code of both: the 386 instruction set, and gcc's k6 cost tables,
 # chosen by measurement (paper.nff, the timed region): of -mtune=i486,
 # i386, pentium, pentiumpro, k6, athlon, core2, intel and generic, k6 runs
