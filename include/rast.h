@@ -66,6 +66,10 @@ v3 rast_face_vec(int face, v3 d);
 ** point (x2/2, y2/2) of the face, in pixels: fwd + right (x2 - n)/n +
 ** down (y2 - n)/n.  x2 = 2i + 1 is pixel i's centre. */
 v3 rast_cube_ray(const rast_view *v, int x2, int y2);
+/* Texel coordinates (16.16, texel i spans [i, i+1)) on cube face view w
+** of cam, a point in that face's camera space with cam.z > 0:
+** cx + f x / z, cy + f y / z. */
+void rast_cube_uv(const rast_view *w, v3 cam, fx *u, fx *v);
 /* Camera-space coordinates of world point p. */
 v3 rast_to_cam(const rast_view *v, v3 p);
 /* Outcodes of world point p in the six faces of a cube (rast_cube_face

@@ -41,6 +41,11 @@ void shd_free(shd_cube *c);
 /* 1 when P (cos = n.l of its normal towards the light) is lit.  Out of
 ** memory for its face: counts as lit and sets c->oom. */
 int shd_lit(shd_cube *c, const v3 *P, fx cosi);
+/* Depth span of a face (rast_span_fn; ctx a shd_depth: the face's codes,
+** its side, and a count of texel writes): a texel keeps the nearest code.
+** pm.c's virtual lights build their faces with it too. */
+typedef struct shd_depth { unsigned short *buf; int n; unsigned long w; } shd_depth;
+void shd_span(const rast_poly *p, int y, int x0, int x1);
 /* The 16-bit depth code of q (2.30) and back (the code's lower bound). */
 unsigned shd_encode(zb_i32 q);
 zb_i32 shd_decode(unsigned code);

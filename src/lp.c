@@ -2,6 +2,7 @@
 ** lp.c -- the light pass (see lp.h).
 */
 #include "lp.h"
+#include "cube.h"
 
 /* Splat: an ellipse at least a texel wide, at most LP_MAXSIDE texels
 ** across its bounding box (cost). */
@@ -14,7 +15,7 @@ typedef struct lp_ctx {
   const scn_light *L;
   shd_cube *sc;
   zem_map *maps;
-  int curv, face, oom, step;    /* step: every step-th texel, flux x step^2 */
+  int curv, face, refl, oom, step;  /* step: every step-th texel, flux x step^2 */
   const unsigned short *depth;   /* this face of the shadow buffer */
   zb_i32 rel;                    /* depth-test bias, 2.30 relative   */
   fx side;                       /* a sample's side at unit depth: 2 step / n */
@@ -341,11 +342,18 @@ static int hidden(lp_ctx *c, const zem_map *z, int f)
   return 1;
 }
 
+/* ** A mirror triangle of the reflector in force (cube_scan's take). */
+static int of_refl(const void *ctx, const tess_tri *t)
+{
+  const lp_ctx *c = (const lp_ctx *)ctx;
+  return t->refl == c->refl && c->s->mats[t->mat].ks > 0;
+}
+
 int lp_run(const scn_scene *s, const tess_mesh *m, const scn_light *L,
            shd_cube *sc, zem_map *maps, int curv, int step)
 {
   lp_ctx c;
-  int f, i, r;
+  int f, r;
   rast_view v;
   c.s = s; c.m = m; c.L = L; c.sc = sc; c.maps = maps; c.curv = curv;
   c.oom = 0;
@@ -365,14 +373,8 @@ int lp_run(const scn_scene *s, const tess_mesh *m, const scn_light *L,
       if (maps[r].planar) continue;       /* exact, by pm.c */
       if (hidden(&c, &maps[r], f)) { maps[r].hidden++; continue; }
       c.depth = sc->depth[f];
-      for (i = 0; i < m->ntris && !c.oom; i++) {
-        const tess_tri *t = &m->tris[i];
-        if (t->refl != r || s->mats[t->mat].ks <= 0) continue;
-        if (sc->oc && RAST_OC_OUT(sc->oc[t->v[0]], sc->oc[t->v[1]], sc->oc[t->v[2]], f))
-          continue;                     /* rast_tri would reject it */
-        rast_tri(&v, m->verts[t->v[0]].p, m->verts[t->v[1]].p,
-                 m->verts[t->v[2]].p, t->n, t->d, 0, lp_span, i, &c);
-      }
+      c.refl = r;
+      cube_scan(&v, sc->oc, f, m, 0, of_refl, lp_span, &c, &c.oom);
     }
   }
   return !c.oom;

@@ -359,24 +359,6 @@ void pm_light(rnd_ctx *r, const scn_light *L, shd_cube *sc)
   }
 }
 
-typedef struct vd_ctx { unsigned short *buf; int n; unsigned long w; } vd_ctx;
-
-/* ** Depth span of the virtual light's cube (shd.c's, coded alike). */
-static void vd_span(const rast_poly *p, int y, int x0, int x1)
-{
-  vd_ctx *c = (vd_ctx *)p->ctx;
-  unsigned short *row = c->buf + (long)y * c->n;
-  zb_i32 q = rast_q(p, x0, y);
-  int x;
-  for (x = x0; x < x1; x++, q += x < x1 ? p->dq : 0) {
-    unsigned old = row[x];
-    if (old == 0 || q > shd_decode(old)) {
-      unsigned code = shd_encode(q);
-      if (code > old) { row[x] = (unsigned short)code; c->w++; }
-    }
-  }
-}
-
 /* ** Face f of g's virtual cube: every triangle but the mirror's, clipped
 ** to the front half-space (the side of the real light: what lies behind
 ** the plane is on the segment L'W, which the real light's leg covers),
@@ -386,7 +368,7 @@ static int vface(rnd_ctx *r, pm_group *g, int f)
   const tess_mesh *m = &r->mesh;
   shd_cube *vc = &g->vc;
   unsigned long t0;
-  vd_ctx dc;
+  shd_depth dc;
   int i, side = g->a > 0 ? -1 : 1;        /* front: the sign opposite Lv's */
   if (vc->depth[f]) return 1;
   if (vc->oom) return 0;
@@ -413,7 +395,7 @@ static int vface(rnd_ctx *r, pm_group *g, int f)
     }
     if (!front || oc) continue;
     if (s[0] >= 0 && s[1] >= 0 && s[2] >= 0) {
-      rast_tri(&vc->face[f], p[0], p[1], p[2], t->n, t->d, 0, vd_span, i, &dc);
+      rast_tri(&vc->face[f], p[0], p[1], p[2], t->n, t->d, 0, shd_span, i, &dc);
       continue;
     }
     /* straddles the plane: the front part (Sutherland-Hodgman) */
@@ -424,7 +406,7 @@ static int vface(rnd_ctx *r, pm_group *g, int f)
         q[nq++] = v3_add(p[j], v3_scale(v3_sub(p[k2], p[j]), fx_div(s[j], fx_sub(s[j], s[k2]))));
     }
     for (j = 1; j + 1 < nq; j++)
-      rast_tri(&vc->face[f], q[0], q[j], q[j + 1], t->n, t->d, 0, vd_span, i, &dc);
+      rast_tri(&vc->face[f], q[0], q[j], q[j + 1], t->n, t->d, 0, shd_span, i, &dc);
   }
   g->vfaces++;
   g->vwrites += dc.w;

@@ -109,6 +109,12 @@ int rast_cube_dir(v3 d, v3 *cam)
   return face;
 }
 
+void rast_cube_uv(const rast_view *w, v3 cam, fx *u, fx *v)
+{
+  *u = w->cx + fx_muldiv(w->f, cam.x, cam.z);
+  *v = w->cy + fx_muldiv(w->f, cam.y, cam.z);
+}
+
 v3 rast_to_cam(const rast_view *v, v3 p)
 {
   v3 d = v3_sub(p, v->eye);

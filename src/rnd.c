@@ -5,6 +5,7 @@
 #include "shd.h"
 #include "lp.h"
 #include "pm.h"
+#include "cube.h"
 #include "pal.h"
 #include "img.h"
 #include "plat.h"
@@ -53,16 +54,9 @@ static void vis_span(const rast_poly *p, int y, int x0, int x1)
 
 static int pass_vis(rnd_ctx *r)
 {
-  const tess_mesh *m = &r->mesh;
   long k, np = (long)r->o.w * r->o.h;
-  int i;
   for (k = 0; k < np; k++) { r->zq[k] = 0; r->ztri[k] = -1; }
-  for (i = 0; i < m->ntris; i++) {
-    const tess_tri *t = &m->tris[i];
-    rast_tri(&r->cam, m->verts[t->v[0]].p, m->verts[t->v[1]].p,
-             m->verts[t->v[2]].p, t->n, t->d, (t->flags & TT_CULL) != 0,
-             vis_span, i, r);
-  }
+  cube_scan(&r->cam, 0, 0, &r->mesh, 1, 0, vis_span, r, 0);
   r->st.spans = r->cam.nspans;
   r->st.edgeon = r->cam.nedgeon;
   return 1;

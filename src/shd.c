@@ -3,6 +3,7 @@
 */
 #include <string.h>
 #include "shd.h"
+#include "cube.h"
 #include "plat.h"
 
 /* ** (static so that the depth span inlines it) */
@@ -29,7 +30,7 @@ zb_i32 shd_decode(unsigned code)
   return (zb_i32)(((zb_u32)0x800U | (code & 0x7FFU)) << (ex - 1));
 }
 
-typedef struct depth_ctx { unsigned short *buf; int n; unsigned long w; } depth_ctx;
+typedef shd_depth depth_ctx;
 
 /* ** Depth span: q starts exact and steps by dq (one add a pixel); a
 ** texel is coded only when q passes the lower bound of what is there. */
@@ -51,6 +52,11 @@ static void depth_span(const rast_poly *p, int y, int x0, int x1)
     q += dq;                          /* not past the span's last pixel */
   }
   c->w += w;
+}
+
+void shd_span(const rast_poly *p, int y, int x0, int x1)
+{
+  depth_span(p, y, x0, x1);
 }
 
 /* ** Depth-test limit of shd_lit for tn = 1/cos (0 <= tn <= 8): non-
@@ -82,24 +88,14 @@ int shd_face(shd_cube *c, int f)
 {
   const tess_mesh *m = c->m;
   depth_ctx dc;
-  int i;
   if (c->depth[f]) return 1;
   if (c->oom) return 0;
-  if (!c->oc) {                       /* once a cube: which faces a vertex is out of */
-    c->oc = (zb_u32 *)plat_alloc((unsigned long)(m->nverts + 1) * sizeof(zb_u32));
-    if (!c->oc) { c->oom = 1; return 0; }
-    for (i = 0; i < m->nverts; i++) c->oc[i] = rast_cube_oc(c->face, m->verts[i].p);
-  }
+  if (!c->oc && !(c->oc = cube_oc(c->face, m))) { c->oom = 1; return 0; }
   c->depth[f] = (unsigned short *)plat_alloc((unsigned long)c->n * c->n * 2);
   if (!c->depth[f]) { c->oom = 1; return 0; }
   memset(c->depth[f], 0, (size_t)c->n * c->n * 2);
   dc.buf = c->depth[f]; dc.n = c->n; dc.w = 0;
-  for (i = 0; i < m->ntris; i++) {
-    const tess_tri *t = &m->tris[i];
-    if (RAST_OC_OUT(c->oc[t->v[0]], c->oc[t->v[1]], c->oc[t->v[2]], f)) continue;
-    rast_tri(&c->face[f], m->verts[t->v[0]].p, m->verts[t->v[1]].p,
-             m->verts[t->v[2]].p, t->n, t->d, 0, depth_span, i, &dc);
-  }
+  cube_scan(&c->face[f], c->oc, f, m, 0, 0, depth_span, &dc, 0);
   c->written += dc.w;
   return 1;
 }
@@ -116,11 +112,12 @@ int shd_lit(shd_cube *c, const v3 *P, fx cosi)
 {
   v3 cam;
   int f = rast_cube_dir(v3_sub(*P, c->pos), &cam), i, j;
-  const rast_view *v = &c->face[f];
   zb_i32 qs, qz;
+  fx u, v;
   if (cam.z <= 0 || !shd_face(c, f)) return 1;
-  i = (int)fx_floor(v->cx + fx_muldiv(v->f, cam.x, cam.z));
-  j = (int)fx_floor(v->cy + fx_muldiv(v->f, cam.y, cam.z));
+  rast_cube_uv(&c->face[f], cam, &u, &v);
+  i = (int)fx_floor(u);
+  j = (int)fx_floor(v);
   if (i < 0) i = 0;
   if (i >= c->n) i = c->n - 1;
   if (j < 0) j = 0;

@@ -3,6 +3,7 @@
 */
 #include <string.h>
 #include "zem.h"
+#include "cube.h"
 #include "plat.h"
 
 #define CH_MASK (((zb_u32)1 << ZEM_CHUNK_LOG2) - 1)
@@ -106,6 +107,12 @@ static zb_u32 new_entry(zem_map *z)
 
 typedef struct build_ctx { zem_map *z; int face; int oom; } build_ctx;
 
+/* ** Not the map's own reflector (cube_scan's take). */
+static int not_own(const void *ctx, const tess_tri *t)
+{
+  return t->refl != ((const build_ctx *)ctx)->z->refl;
+}
+
 /* ** Every fragment enters its texel's list, kept sorted nearest first
 ** (largest q).  Lists are short (a few surfaces a direction). */
 static void zem_span(const rast_poly *p, int y, int x0, int x1)
@@ -137,17 +144,13 @@ static void zem_span(const rast_poly *p, int y, int x0, int x1)
 
 int zem_build(zem_map *z, const tess_mesh *m, int facemask)
 {
-  int f, i;
+  int f;
   long nn = (long)z->n * z->n;
   if (z->nent == 0) {                          /* entry 0: the null one */
     new_entry(z);
     if (!z->chunk[0]) return 0;
   }
-  if (!z->oc) {                     /* once a map: which faces a vertex is out of */
-    z->oc = (zb_u32 *)plat_alloc((unsigned long)(m->nverts + 1) * sizeof(zb_u32));
-    if (!z->oc) return 0;
-    for (i = 0; i < m->nverts; i++) z->oc[i] = rast_cube_oc(z->face, m->verts[i].p);
-  }
+  if (!z->oc && !(z->oc = cube_oc(z->face, m))) return 0;
   for (f = 0; f < 6; f++) {
     build_ctx b;
     if (!(facemask & (1 << f)) || z->head[f]) continue;
@@ -155,13 +158,7 @@ int zem_build(zem_map *z, const tess_mesh *m, int facemask)
     if (!z->head[f]) return 0;
     memset(z->head[f], 0, (size_t)nn * sizeof(zb_u32));
     b.z = z; b.face = f; b.oom = 0;
-    for (i = 0; i < m->ntris && !b.oom; i++) {
-      const tess_tri *t = &m->tris[i];
-      if (t->refl == z->refl) continue;          /* not in its own map */
-      if (RAST_OC_OUT(z->oc[t->v[0]], z->oc[t->v[1]], z->oc[t->v[2]], f)) continue;
-      rast_tri(&z->face[f], m->verts[t->v[0]].p, m->verts[t->v[1]].p,
-               m->verts[t->v[2]].p, t->n, t->d, 0, zem_span, i, &b);
-    }
+    cube_scan(&z->face[f], z->oc, f, m, 0, not_own, zem_span, &b, &b.oom);
     if (b.oom) return 0;
     /* per 8x8 block the nearest depth (largest q) of any entry: the DDA
     ** skips the lists of blocks that hold nothing as near as the ray */
@@ -204,8 +201,7 @@ int zem_texel(const zem_map *z, v3 P, fx *u, fx *v)
   int f = rast_cube_dir(v3_sub(P, z->c), &cam);
   const rast_view *w = &z->face[f];
   if (cam.z <= 0) { *u = w->cx; *v = w->cy; return f; }
-  *u = w->cx + fx_muldiv(w->f, cam.x, cam.z);
-  *v = w->cy + fx_muldiv(w->f, cam.y, cam.z);
+  rast_cube_uv(w, cam, u, v);
   return f;
 }
 
@@ -218,12 +214,12 @@ static int texel_dir(const zem_map *z, int *f, int *i, int *j, v3 *d)
   *d = rast_cube_ray(&z->face[*f], 2 * *i + 1, 2 * *j + 1);
   if (*i < 0 || *j < 0 || *i >= z->n || *j >= z->n) {
     v3 cam;
-    const rast_view *w;
+    fx u, v;
     *f = rast_cube_dir(*d, &cam);
-    w = &z->face[*f];
     if (cam.z <= 0) return 0;
-    *i = (int)fx_floor(w->cx + fx_muldiv(w->f, cam.x, cam.z));
-    *j = (int)fx_floor(w->cy + fx_muldiv(w->f, cam.y, cam.z));
+    rast_cube_uv(&z->face[*f], cam, &u, &v);
+    *i = (int)fx_floor(u);
+    *j = (int)fx_floor(v);
     if (*i < 0 || *j < 0 || *i >= z->n || *j >= z->n) return 0;
     *d = rast_cube_ray(&z->face[*f], 2 * *i + 1, 2 * *j + 1);
   }

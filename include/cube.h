@@ -1,0 +1,38 @@
+/*
+** cube.h -- a mesh scan-converted into one view, a face of a cube map or
+** the camera (cube_*): the loop the shadow faces (shd.c), the
+** environment maps (zem.c), the light pass (lp.c) and the camera's
+** visibility pass (rnd.c) share.
+**
+** A cube's faces (rast_cube_face views) reject a triangle whose three
+** vertices share an outcode bit of the face (rast_tri's own test); each
+** vertex's outcodes in all six faces are computed once a cube
+** (cube_oc) and a scan into face f looks them up (RAST_OC_OUT) before it
+** calls rast_tri, which would otherwise clip and reject the triangle.
+*/
+#ifndef CUBE_H
+#define CUBE_H
+
+#include "tess.h"
+#include "rast.h"
+
+/* Outcodes (rast_cube_oc) of every vertex of m in the six faces of a
+** cube, in a new table of m->nverts + 1 entries (plat_free it); NULL
+** when out of memory. */
+zb_u32 *cube_oc(const rast_view face[6], const tess_mesh *m);
+
+/* Which triangles a scan takes: nonzero for triangle i, t = &m->tris[i];
+** ctx is the scan's (the span function's). */
+typedef int (*cube_take_fn)(const void *ctx, const tess_tri *t);
+
+/* Scan-converts into view v, in mesh order, every triangle i of m that
+** take accepts (NULL: every one) and the outcode table oc (cube_oc of the
+** cube whose face f v is; NULL: no look-up) does not put outside face f:
+** rast_tri(v, ..., t->n, t->d, cull && (t->flags & TT_CULL), fn, i, ctx).
+** Stops before the next triangle once *stop is nonzero (stop NULL:
+** never).  Returns the number of triangles given to rast_tri. */
+unsigned long cube_scan(rast_view *v, const zb_u32 *oc, int f,
+                        const tess_mesh *m, int cull, cube_take_fn take,
+                        rast_span_fn fn, void *ctx, const int *stop);
+
+#endif
