@@ -32,6 +32,17 @@ static int grow(void **p, int *cap, int need, unsigned long size)
   return 1;
 }
 
+/* ** A shape-operator entry capped at +-TESS_KMAX without counting: a
+** radius of curvature below 2^-9 canonical units (128 steps of 16.16) is
+** far below a pixel and a texel, and the light pass needs only "very
+** curved" there.  With every vertex entry within the cap, tess_interp's
+** sums and the light pass's products of them fit (tess_interp). */
+#define TESS_KMAX FX_INT(512)
+static fx kcap(fx k)
+{
+  return k > TESS_KMAX ? TESS_KMAX : k < -TESS_KMAX ? -TESS_KMAX : k;
+}
+
 static int add_vert(tb *b, v3 p, v3 n, const fx *k)
 {
   tess_mesh *m = b->m;
@@ -42,19 +53,21 @@ static int add_vert(tb *b, v3 p, v3 n, const fx *k)
   v = &m->verts[m->nverts];
   v->p = p;
   v->n = n;
-  for (i = 0; i < 6; i++) v->k[i] = k ? k[i] : 0;
+  for (i = 0; i < 6; i++) v->k[i] = k ? kcap(k[i]) : 0;
   return m->nverts++;
 }
 
-/* ** K = k1 e1 e1^T + k2 e2 e2^T in TK_* order. */
+/* ** K = k1 e1 e1^T + k2 e2 e2^T in TK_* order.  A curvature may be as
+** large as 16.16 holds (a dish of focal length 2^-16: k = 32768): the
+** sums saturate and count. */
 static void tensor2(fx *k, fx k1, v3 e1, fx k2, v3 e2)
 {
-  k[TK_XX] = fx_mul(k1, fx_mul(e1.x, e1.x)) + fx_mul(k2, fx_mul(e2.x, e2.x));
-  k[TK_YY] = fx_mul(k1, fx_mul(e1.y, e1.y)) + fx_mul(k2, fx_mul(e2.y, e2.y));
-  k[TK_ZZ] = fx_mul(k1, fx_mul(e1.z, e1.z)) + fx_mul(k2, fx_mul(e2.z, e2.z));
-  k[TK_XY] = fx_mul(k1, fx_mul(e1.x, e1.y)) + fx_mul(k2, fx_mul(e2.x, e2.y));
-  k[TK_XZ] = fx_mul(k1, fx_mul(e1.x, e1.z)) + fx_mul(k2, fx_mul(e2.x, e2.z));
-  k[TK_YZ] = fx_mul(k1, fx_mul(e1.y, e1.z)) + fx_mul(k2, fx_mul(e2.y, e2.z));
+  k[TK_XX] = fx_add(fx_mul(k1, fx_mul(e1.x, e1.x)), fx_mul(k2, fx_mul(e2.x, e2.x)));
+  k[TK_YY] = fx_add(fx_mul(k1, fx_mul(e1.y, e1.y)), fx_mul(k2, fx_mul(e2.y, e2.y)));
+  k[TK_ZZ] = fx_add(fx_mul(k1, fx_mul(e1.z, e1.z)), fx_mul(k2, fx_mul(e2.z, e2.z)));
+  k[TK_XY] = fx_add(fx_mul(k1, fx_mul(e1.x, e1.y)), fx_mul(k2, fx_mul(e2.x, e2.y)));
+  k[TK_XZ] = fx_add(fx_mul(k1, fx_mul(e1.x, e1.z)), fx_mul(k2, fx_mul(e2.x, e2.z)));
+  k[TK_YZ] = fx_add(fx_mul(k1, fx_mul(e1.y, e1.z)), fx_mul(k2, fx_mul(e2.y, e2.z)));
 }
 
 /* ** Two unit vectors completing unit a to a right-handed frame. */
@@ -251,10 +264,23 @@ static int tess_dish(tb *b, const scn_prim *p, int n, int prim)
   v3 e1, e2;
   frame(p->b, &e1, &e2);
   for (j = 0; j <= rows; j++) {
-    fx rho = fx_muldiv(rim, j, rows);
-    fx u = fx_div(rho, 2 * f), q = FX_ONE + fx_mul(u, u), sq = fx_sqrt(q);
-    fx km = fx_div(k0, fx_mul(q, sq)), kc = fx_div(k0, sq);
+    /* f and rim are lengths of the canonical box (<= 32: 4 f fits); the
+    ** slope u = rho / 2f is unbounded (f -> 0: it saturates and counts) */
+    fx rho = fx_muldiv(rim, j, rows), u = fx_div(rho, 2 * f), q, sq, km, kc;
     fx h = fx_div(fx_mul(rho, rho), 4 * f);
+    if (u < FX_INT(181)) {                /* 1 + u^2 < 32768 */
+      q = FX_ONE + fx_mul(u, u);
+      sq = fx_sqrt(q);
+      km = fx_div(k0, fx_mul(q, sq));
+      kc = fx_div(k0, sq);
+    } else {
+      /* a rim steeper than 89.7 degrees: sqrt(1 + u^2) = u sqrt(1 + 1/u^2),
+      ** and km = kc / (1 + u^2) divided twice, so nothing overflows */
+      fx w = fx_recip(u);
+      sq = fx_mul(u, fx_sqrt(FX_ONE + fx_mul(w, w)));
+      kc = fx_div(k0, sq);
+      km = fx_div(fx_div(kc, sq), sq);
+    }
     for (i = 0; i < n; i++) {
       zb_u32 ph = seg_ang(i, n);
       v3 radial = v3_add(v3_scale(e1, fx_cos(ph)), v3_scale(e2, fx_sin(ph)));
@@ -648,6 +674,18 @@ static int tess_poly(tb *b, const scn_scene *s, const scn_prim *p, int prim)
   return triangulate(b, base, p->nv, un, p->mat, prim, TT_TWOSIDED);
 }
 
+/* ** -(a + b + c + d) / 2, floored as fx_sar: the sums of two halves are
+** exact when nothing saturates (each of a+b and c+d is then summed with
+** its own bit 0), and saturate and count when they do not fit. */
+static fx sym2(fx a, fx b, fx c, fx d)
+{
+  fx s1 = fx_add(a, b), s2 = fx_add(c, d);
+  fx h = fx_add(fx_sar(s1, 1), fx_sar(s2, 1));
+  /* floor((s1 + s2) / 2) = floor(s1/2) + floor(s2/2) + (both odd) */
+  if ((s1 & 1) && (s2 & 1)) h = fx_add(h, 1);
+  return fx_sub(0, h);
+}
+
 /* ** Shape operator of a pp mesh from its vertex normals: per triangle the
 ** normal field n0 + b1 dn1 + b2 dn2 has gradient dn/dP = dn1 g1^T +
 ** dn2 g2^T, and K = -sym(dn/dP); each vertex averages its triangles. */
@@ -664,12 +702,14 @@ static int patch_curvature(tess_mesh *m, int t0, int t1)
     v3 g1 = t->g1, g2 = t->g2;
     fx k[6];
     if (t->flags & TT_SLIVER) continue;
-    k[TK_XX] = -(fx_mul(d1.x, g1.x) + fx_mul(d2.x, g2.x));
-    k[TK_YY] = -(fx_mul(d1.y, g1.y) + fx_mul(d2.y, g2.y));
-    k[TK_ZZ] = -(fx_mul(d1.z, g1.z) + fx_mul(d2.z, g2.z));
-    k[TK_XY] = -fx_sar(fx_mul(d1.x, g1.y) + fx_mul(d1.y, g1.x) + fx_mul(d2.x, g2.y) + fx_mul(d2.y, g2.x), 1);
-    k[TK_XZ] = -fx_sar(fx_mul(d1.x, g1.z) + fx_mul(d1.z, g1.x) + fx_mul(d2.x, g2.z) + fx_mul(d2.z, g2.x), 1);
-    k[TK_YZ] = -fx_sar(fx_mul(d1.y, g1.z) + fx_mul(d1.z, g1.y) + fx_mul(d2.y, g2.z) + fx_mul(d2.z, g2.y), 1);
+    /* the gradients g of a tiny triangle are large (up to 2^14 / unit
+    ** per the sliver test): the products and sums saturate and count */
+    k[TK_XX] = fx_sub(0, fx_add(fx_mul(d1.x, g1.x), fx_mul(d2.x, g2.x)));
+    k[TK_YY] = fx_sub(0, fx_add(fx_mul(d1.y, g1.y), fx_mul(d2.y, g2.y)));
+    k[TK_ZZ] = fx_sub(0, fx_add(fx_mul(d1.z, g1.z), fx_mul(d2.z, g2.z)));
+    k[TK_XY] = sym2(fx_mul(d1.x, g1.y), fx_mul(d1.y, g1.x), fx_mul(d2.x, g2.y), fx_mul(d2.y, g2.x));
+    k[TK_XZ] = sym2(fx_mul(d1.x, g1.z), fx_mul(d1.z, g1.x), fx_mul(d2.x, g2.z), fx_mul(d2.z, g2.x));
+    k[TK_YZ] = sym2(fx_mul(d1.y, g1.z), fx_mul(d1.z, g1.y), fx_mul(d2.y, g2.z), fx_mul(d2.z, g2.y));
     for (j = 0; j < 3; j++) {
       tess_vert *v = &m->verts[t->v[j]];
       int c;
@@ -682,6 +722,10 @@ static int patch_curvature(tess_mesh *m, int t0, int t1)
       int c;
       for (c = 0; c < 6; c++) m->verts[i].k[c] = fx_div(m->verts[i].k[c], FX_INT(cnt[i]));
     }
+  for (i = 0; i < nv0; i++) {
+    int c;
+    for (c = 0; c < 6; c++) m->verts[i].k[c] = kcap(m->verts[i].k[c]);
+  }
   plat_free(cnt);
   return 1;
 }
@@ -755,7 +799,21 @@ void tess_interp(const tess_mesh *m, const tess_tri *t, const v3 *P, int curv,
                                    v3_scale(v3_sub(c->n, a->n), b2))));
   if (v3_maxabs(*n) == 0) *n = t->n;
   if (!k) return;
+  /* vertex entries lie within +-TESS_KMAX = 512 (kcap) and the weights
+  ** are clamped to [-1/2, 3/2] (the light pass samples the centre of a
+  ** block of lpstep^2 texels: a point up to a texel outside a small
+  ** triangle keeps its own weights; one far outside gets those of a
+  ** point half a triangle beyond the edge): the differences stay below
+  ** 1024, each product below 1536, the sums below 3584, and k itself
+  ** (the combination (1 - b1 - b2) a + b1 b + b2 c) within 5 x 512 --
+  ** no overflow here, nor in the light pass's terms of t.K.t (lp.c:
+  ** each below 3 x 2560) */
+  if (curv) {
+    b1 = b1 < -FX_HALF ? -FX_HALF : b1 > FX_ONE + FX_HALF ? FX_ONE + FX_HALF : b1;
+    b2 = b2 < -FX_HALF ? -FX_HALF : b2 > FX_ONE + FX_HALF ? FX_ONE + FX_HALF : b2;
+  }
   for (i = 0; i < 6; i++) {
+    ZB_CHECK(a->k[i] >= -TESS_KMAX && a->k[i] <= TESS_KMAX);
     if (curv)
       k[i] = a->k[i] + fx_mul(b->k[i] - a->k[i], b1) + fx_mul(c->k[i] - a->k[i], b2);
     else

@@ -21,7 +21,7 @@ HARD_HDR   = $(wildcard include/*.h src/*.h)
 
 $(B)/asan/zbem: $(HARD_SRC) $(HARD_HDR)
 	@mkdir -p $(dir $@)
-	$(HARD_CC) $(CSTD) $(WARN) -O1 -g $(HARD_SAN) -DZB_USE_ASM=0 -Iinclude -o $@ $(HARD_SRC)
+	$(HARD_CC) $(CSTD) $(WARN) -O1 -g $(HARD_SAN) -DZB_USE_ASM=0 -DZB_CHECKS=1 -Iinclude -o $@ $(HARD_SRC)
 
 $(B)/pfmtool: test/hard/pfmtool.c
 	@mkdir -p $(dir $@)
@@ -45,7 +45,27 @@ FUZZ_SECONDS ?= 1800
 $(B)/fuzz/fuzz_scene: test/fuzz/fuzz_scene.c $(ENGINE_SRC) $(HOSTED_SRC) $(HARD_HDR)
 	@mkdir -p $(dir $@)
 	$(FUZZ_CC) -g -O1 -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all \
-	  -DZB_USE_ASM=0 -Iinclude -o $@ test/fuzz/fuzz_scene.c $(ENGINE_SRC) $(HOSTED_SRC)
+	  -DZB_USE_ASM=0 -DZB_CHECKS=1 -Iinclude -o $@ test/fuzz/fuzz_scene.c $(ENGINE_SRC) $(HOSTED_SRC)
 
 fuzz-long: $(B)/fuzz/fuzz_scene
 	B=$(B) sh test/fuzz/fuzz.sh $(FUZZ_SECONDS)
+
+# The reproducers of issue 11 (test/repro/README.txt).
+TEST_SCRIPTS += test/repro/repro.sh
+
+# The structured scene generator (test/fuzz/gen_scene.c, issue 11): valid
+# scenes from the grammar, every statement and knob, rendered in-process
+# under ASan + UBSan with ZB_CHECK on.  make test runs GEN_SECONDS of it
+# (test/fuzz/gen.sh); make gen-long runs GEN_LONG scenes on two processes.
+GEN_SECONDS ?= 10
+GEN_LONG    ?= 1000000
+$(B)/fuzz/gen_scene: test/fuzz/gen_scene.c $(ENGINE_SRC) $(HOSTED_SRC) $(HARD_HDR)
+	@mkdir -p $(dir $@)
+	$(HARD_CC) -std=c99 -g -O1 $(HARD_SAN) -DZB_USE_ASM=0 -DZB_CHECKS=1 -Iinclude \
+	  -o $@ test/fuzz/gen_scene.c $(ENGINE_SRC) $(HOSTED_SRC)
+
+.PHONY: gen-long
+TEST_SCRIPTS += test/fuzz/gen.sh
+test: $(B)/fuzz/gen_scene
+gen-long: $(B)/fuzz/gen_scene
+	B=$(B) sh test/fuzz/gen.sh --long $(GEN_LONG)
