@@ -99,5 +99,13 @@ int rast_scan(rast_view *v, const rast_poly *p, const zb_i32 *X,
 #define RAST_QMAX ((zb_i32)1 << 30)
 #define RAST_QSLACK ((zb_i32)1 << 29)
 zb_i32 rast_q(const rast_poly *p, int x, int y);
+/* The one idiom of a span function for "never step past the last pixel"
+** (the guarantee above is for pixels x0 < x < x1 only; x0 < x1):
+**   for (x = x0, q = rast_q(p, x0, y);; q += p->dq) {
+**     ... pixel x (no continue) ...
+**     if (++x >= x1) break;
+**   }
+** one compare a pixel, the loop's own (a "q += x < x1 ? dq : 0" in the
+** for's step is a second: 1% to 4% more i386 instructions). */
 
 #endif

@@ -199,9 +199,10 @@ static void eye_span(const rast_poly *p, int y, int xa, int xb)
   zq = c->r->zq + (long)y * c->r->o.w;
   bq = c->bq + (long)(y - c->y0) * bw - c->x0;
   bt = c->bt + (long)(y - c->y0) * bw - c->x0;
-  q = rast_q(p, xa, y);
-  for (x = xa; x < xb; x++, q += x < xb ? p->dq : 0)
+  for (x = xa, q = rast_q(p, xa, y);; q += p->dq) {
     if (q > bq[x] && q < zq[x]) { bq[x] = q; bt[x] = p->tri; }
+    if (++x >= xb) break;
+  }
 }
 
 /* ** Unit normal of the plane through the eye and the screen line

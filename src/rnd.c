@@ -46,11 +46,12 @@ static void vis_span(const rast_poly *p, int y, int x0, int x1)
 {
   rnd_ctx *r = (rnd_ctx *)p->ctx;
   long o = (long)y * r->o.w;
-  zb_i32 q = rast_q(p, x0, y);
+  zb_i32 q;
   int x;
-  for (x = x0; x < x1; x++, q += x < x1 ? p->dq : 0) {
+  for (x = x0, q = rast_q(p, x0, y);; q += p->dq) {
     ZB_CHECK(q >= -RAST_QSLACK && q <= RAST_QMAX + RAST_QSLACK);
     if (q > r->zq[o + x]) { r->zq[o + x] = q; r->ztri[o + x] = p->tri; }
+    if (++x >= x1) break;
   }
 }
 

@@ -38,11 +38,10 @@ static void depth_span(const rast_poly *p, int y, int x0, int x1)
 {
   depth_ctx *c = (depth_ctx *)p->ctx;
   unsigned short *row = c->buf + (long)y * c->n;
-  zb_i32 q = rast_q(p, x0, y), dq = p->dq;
+  zb_i32 q;
   unsigned long w = 0;
-  int x = x0;
-  if (x >= x1) return;
-  for (;;) {
+  int x;
+  for (x = x0, q = rast_q(p, x0, y);; q += p->dq) {
     unsigned old = row[x];
     ZB_CHECK(q >= -RAST_QSLACK && q <= RAST_QMAX + RAST_QSLACK);
     if (old == 0 || q > shd_decode(old)) {   /* (code 0 is q 0) */
@@ -50,7 +49,6 @@ static void depth_span(const rast_poly *p, int y, int x0, int x1)
       if (code > old) { row[x] = (unsigned short)code; w++; }
     }
     if (++x >= x1) break;
-    q += dq;                          /* not past the span's last pixel */
   }
   c->w += w;
 }

@@ -120,9 +120,9 @@ static void zem_span(const rast_poly *p, int y, int x0, int x1)
   build_ctx *b = (build_ctx *)p->ctx;
   zem_map *z = b->z;
   zb_u32 *head = z->head[b->face] + (long)y * z->n;
-  zb_i32 q = rast_q(p, x0, y), qc;
+  zb_i32 q, qc;
   int x;
-  for (x = x0; x < x1; x++, q += x < x1 ? p->dq : 0) {
+  for (x = x0, q = rast_q(p, x0, y);; q += p->dq) {
     zb_u32 prev = 0, cur = head[x], e = new_entry(z);
     zem_entry *ne;
     unsigned long len = 1;
@@ -144,6 +144,7 @@ static void zem_span(const rast_poly *p, int y, int x0, int x1)
     else head[x] = e;
     while (cur) { len++; cur = zem_entry_at(z, cur)->next; }
     if (len > z->maxlist) z->maxlist = len;
+    if (++x >= x1) break;
   }
 }
 
