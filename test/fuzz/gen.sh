@@ -14,8 +14,9 @@ mkdir -p "$B/fuzz"
 export ASAN_OPTIONS=detect_leaks=1:malloc_limit_mb=1024:abort_on_error=1 UBSAN_OPTIONS=abort_on_error=1:print_stacktrace=1
 if [ "$1" = "--long" ]; then
   N=${2:-1000000}; H=$((N / 2))
-  ( cd "$B/fuzz" && mkdir -p g0 g1 && cd g0 && ../gen_scene -s 0 -n $H >../gen0.log 2>&1; echo $? >../gen0.rc ) &
-  ( cd "$B/fuzz" && cd g1 && ../gen_scene -s $H -n $((N - H)) >../gen1.log 2>&1; echo $? >../gen1.rc ) &
+  mkdir -p "$B/fuzz/g0" "$B/fuzz/g1"     # both, before either process starts
+  ( cd "$B/fuzz/g0" && ../gen_scene -s 0 -n $H >../gen0.log 2>&1; echo $? >../gen0.rc ) &
+  ( cd "$B/fuzz/g1" && ../gen_scene -s $H -n $((N - H)) >../gen1.log 2>&1; echo $? >../gen1.rc ) &
   wait
   for i in 0 1; do
     rc=$(cat "$B/fuzz/gen$i.rc"); last=$(tail -n 1 "$B/fuzz/gen$i.log")
