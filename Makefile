@@ -40,7 +40,7 @@ ALL_CFLAGS = $(CSTD) $(WARN) $(OPT) -Iinclude $(CFLAGS)
 B       ?= build
 
 # The engine: every file here is C89, includes no stdio.h and uses no float.
-ENGINE_SRC = src/fx.c src/vec.c src/fmt.c src/dec.c src/scn.c src/tess.c src/rast.c \
+ENGINE_SRC = src/fx.c src/vec.c src/fmt.c src/dec.c src/scn.c src/tess.c src/rast.c src/cube.c \
              src/shd.c src/zem.c src/lp.c src/pm.c src/rnd.c src/pal.c src/img.c
 HOSTED_SRC = src/plat_std.c
 MAIN_SRC   = src/main.c
@@ -107,8 +107,14 @@ $(eval $(call ZB_VARIANT,fuzz,$(FUZZ_CC),-fsanitize=fuzzer-no-link $(FUZZ_FLAGS)
 ONE_SRC = $(B)/zbem_one.c
 # ... at -O3 with room to inline the hot passes' helpers into their loops
 # (paper.nff: 4% fewer instructions than plain -O3, 20 KB more code).
+# large-function-insns: the light pass's steps (lp.c beam_*, each called
+# once) all inline into lp_span, whose growth limit gcc takes from its
+# largest part (6 x beam_footprint's ~415 insns), floored at this param
+# (gcc's default 2700); at 2700 the steps use it up and capmul, v3_cross
+# and fx_dot3 stay calls (dish.nff +2.6% instructions, paper +1.1%).
+# 6000 inlines them (what more allows changes nothing; 25 KB more code).
 ONE_OPT = -O3 --param max-inline-insns-single=1000 --param inline-unit-growth=300 \
-          --param large-function-growth=500
+          --param large-function-growth=500 --param large-function-insns=6000
 # The 486 code of both: the 386 instruction set, and gcc's k6 cost tables,
 # chosen by measurement (paper.nff, the timed region): of -mtune=i486,
 # i386, pentium, pentiumpro, k6, athlon, core2, intel and generic, k6 runs

@@ -66,6 +66,10 @@ v3 rast_face_vec(int face, v3 d);
 ** point (x2/2, y2/2) of the face, in pixels: fwd + right (x2 - n)/n +
 ** down (y2 - n)/n.  x2 = 2i + 1 is pixel i's centre. */
 v3 rast_cube_ray(const rast_view *v, int x2, int y2);
+/* Texel coordinates (16.16, texel i spans [i, i+1)) on cube face view w
+** of cam, a point in that face's camera space with cam.z > 0:
+** cx + f x / z, cy + f y / z. */
+void rast_cube_uv(const rast_view *w, v3 cam, fx *u, fx *v);
 /* Camera-space coordinates of world point p. */
 v3 rast_to_cam(const rast_view *v, v3 p);
 /* Outcodes of world point p in the six faces of a cube (rast_cube_face
@@ -95,5 +99,13 @@ int rast_scan(rast_view *v, const rast_poly *p, const zb_i32 *X,
 #define RAST_QMAX ((zb_i32)1 << 30)
 #define RAST_QSLACK ((zb_i32)1 << 29)
 zb_i32 rast_q(const rast_poly *p, int x, int y);
+/* The one idiom of a span function for "never step past the last pixel"
+** (the guarantee above is for pixels x0 < x < x1 only; x0 < x1):
+**   for (x = x0, q = rast_q(p, x0, y);; q += p->dq) {
+**     ... pixel x (no continue) ...
+**     if (++x >= x1) break;
+**   }
+** one compare a pixel, the loop's own (a "q += x < x1 ? dq : 0" in the
+** for's step is a second: 1% to 4% more i386 instructions). */
 
 #endif
