@@ -66,6 +66,10 @@ v3 rast_face_vec(int face, v3 d);
 ** point (x2/2, y2/2) of the face, in pixels: fwd + right (x2 - n)/n +
 ** down (y2 - n)/n.  x2 = 2i + 1 is pixel i's centre. */
 v3 rast_cube_ray(const rast_view *v, int x2, int y2);
+/* Texel coordinates (16.16, texel i spans [i, i+1)) on cube face view w
+** of cam, a point in that face's camera space with cam.z > 0:
+** cx + f x / z, cy + f y / z. */
+void rast_cube_uv(const rast_view *w, v3 cam, fx *u, fx *v);
 /* Camera-space coordinates of world point p. */
 v3 rast_to_cam(const rast_view *v, v3 p);
 /* Outcodes of world point p in the six faces of a cube (rast_cube_face
@@ -84,7 +88,24 @@ int rast_tri(rast_view *v, v3 a, v3 b, v3 c, v3 n, fx d, int cull,
 ** (any order), spans clipped to the view. */
 int rast_scan(rast_view *v, const rast_poly *p, const zb_i32 *X,
               const zb_i32 *Y, rast_span_fn fn);
-/* q (2.30) of the triangle at pixel (x, y). */
+/* q (2.30) of the triangle at pixel (x, y), clamped to [0, RAST_QMAX]
+** without counting: a pixel centre with q outside lies beyond the
+** triangle's true extent (in front of the near plane or past the plane's
+** horizon) and is covered only because vertices are snapped to 1/16 pixel
+** or clipped with rounding.  A span function that adds dq from there
+** (pixels x0 < x < x1) stays within [-RAST_QSLACK, RAST_QMAX + RAST_QSLACK]
+** (rast_tri draws a triangle whose snapped vertices lie farther out pixel
+** by pixel): no wrap. */
+#define RAST_QMAX ((zb_i32)1 << 30)
+#define RAST_QSLACK ((zb_i32)1 << 29)
 zb_i32 rast_q(const rast_poly *p, int x, int y);
+/* The one idiom of a span function for "never step past the last pixel"
+** (the guarantee above is for pixels x0 < x < x1 only; x0 < x1):
+**   for (x = x0, q = rast_q(p, x0, y);; q += p->dq) {
+**     ... pixel x (no continue) ...
+**     if (++x >= x1) break;
+**   }
+** one compare a pixel, the loop's own (a "q += x < x1 ? dq : 0" in the
+** for's step is a second: 1% to 4% more i386 instructions). */
 
 #endif

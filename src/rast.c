@@ -109,6 +109,12 @@ int rast_cube_dir(v3 d, v3 *cam)
   return face;
 }
 
+void rast_cube_uv(const rast_view *w, v3 cam, fx *u, fx *v)
+{
+  *u = w->cx + fx_muldiv(w->f, cam.x, cam.z);
+  *v = w->cy + fx_muldiv(w->f, cam.y, cam.z);
+}
+
 v3 rast_to_cam(const rast_view *v, v3 p)
 {
   v3 d = v3_sub(p, v->eye);
@@ -121,17 +127,53 @@ v3 rast_to_cam(const rast_view *v, v3 p)
 static int outcode(const rast_view *v, v3 p)
 {
   int c = 0;
+  fx m;
   if (p.z < v->near) c |= 1;
-  if (p.x + fx_mul(v->ga[0], p.z) < 0) c |= 2;
-  if (fx_mul(v->ga[1], p.z) - p.x < 0) c |= 4;
-  if (p.y + fx_mul(v->ga[2], p.z) < 0) c |= 8;
-  if (fx_mul(v->ga[3], p.z) - p.y < 0) c |= 16;
+  /* x + m < 0 as x < -m, m - x < 0 as m < x: exact for any coordinates */
+  m = fx_mul(v->ga[0], p.z);
+  if (m == FX_MIN || p.x < -m) c |= 2;
+  if (fx_mul(v->ga[1], p.z) < p.x) c |= 4;
+  m = fx_mul(v->ga[2], p.z);
+  if (m == FX_MIN || p.y < -m) c |= 8;
+  if (fx_mul(v->ga[3], p.z) < p.y) c |= 16;
   return c;
+}
+
+/* ** floor(h:l / 2^s) of a 64-bit product h:l (two's complement), clamped
+** to [0, RAST_QMAX]; 10 <= s <= 56 (rast_tri's ksh). */
+static zb_i32 q_clamp(zb_u32 h, zb_u32 l, int s)
+{
+  ZB_CHECK(s >= 10 && s <= 56);
+  if (h & 0x80000000UL) return 0;                     /* behind: q < 0 */
+  if (s <= 32 && h >= (zb_u32)1 << (s - 2)) return RAST_QMAX;   /* >= 2^30 */
+  if (s > 32) return (zb_i32)(h >> (s - 32));         /* < 2^24 */
+  if (s == 32) return (zb_i32)h;
+  return (zb_i32)((((h << (32 - s)) & 0xFFFFFFFFUL) | (l >> s)) & 0xFFFFFFFFUL);
 }
 
 zb_i32 rast_q(const rast_poly *p, int x, int y)
 {
-  return fx_mulshift(p->L00 + x * p->Lx + y * p->Ly, p->kdm, p->ksh);
+  zb_u32 h, l;
+  /* |L| < 21 2^26 at every pixel of the view (the guard band's slopes) */
+  fx_mul64(p->L00 + x * p->Lx + y * p->Ly, p->kdm, &h, &l);
+  return q_clamp(h, l, p->ksh);
+}
+
+/* ** Whether q = floor(L kdm / 2^ksh) at the 28.4 screen point (X, Y) of
+** the guard band lies outside [-2^27, 2^30 + 2^27): floor(q / 2^27) =
+** floor(L kdm / 2^(ksh + 27)) = floor(t / 2^(ksh - 5)), t the high word. */
+static int q_wild(const rast_poly *p, zb_i32 X, zb_i32 Y)
+{
+  zb_u32 h, l;
+  int s = p->ksh - 5;
+  /* |L| < 21 2^26 in the guard band (its slopes): the sum fits */
+  zb_i32 L = p->L00 + fx_mulshift(X - SUB / 2, p->Lx, 4) +
+             fx_mulshift(Y - SUB / 2, p->Ly, 4), t;
+  fx_mul64(L, p->kdm, &h, &l);
+  t = fx_s32(h);
+  if (s >= 31) return 0;                  /* |q| < 2^26 */
+  if (t < 0) return t < -((zb_i32)1 << s);
+  return ((zb_u32)t >> s) >= 9;
 }
 
 zb_u32 rast_cube_oc(const rast_view face[6], v3 p)
@@ -151,13 +193,13 @@ static int clip_near(const rast_view *v, v3 *p, int n)
   int i, m = 0;
   for (i = 0; i < n; i++) {
     v3 a = p[i], b = p[(i + 1) % n];
-    fx da = a.z - v->near, db = b.z - v->near;   /* >= 0: in front */
+    fx da = fx_sub(a.z, v->near), db = fx_sub(b.z, v->near);   /* >= 0: in front */
     if (da >= 0) tmp[m++] = a;
     if ((da >= 0) != (db >= 0) && m < MAXV) {
       /* from the inside end, so that the two triangles sharing this
       ** edge compute the very same point (no cracks, no overlap) */
-      if (da >= 0) tmp[m++] = v3_add(a, v3_scale(v3_sub(b, a), fx_div(da, da - db)));
-      else tmp[m++] = v3_add(b, v3_scale(v3_sub(a, b), fx_div(db, db - da)));
+      if (da >= 0) tmp[m++] = v3_add(a, v3_scale(v3_sub(b, a), fx_div(da, fx_sub(da, db))));
+      else tmp[m++] = v3_add(b, v3_scale(v3_sub(a, b), fx_div(db, fx_sub(db, da))));
     }
   }
   for (i = 0; i < m; i++) p[i] = tmp[i];
@@ -165,11 +207,17 @@ static int clip_near(const rast_view *v, v3 *p, int n)
 }
 
 /* ** 28.4 screen coordinate c + f a / z (z >= near > 0), the offset
-** truncated (towards the centre); points beyond +-2^26 pixels are clamped
+** truncated (towards the centre); points beyond +-2^25 pixels are clamped
 ** there, far outside any guard band. */
+#define PROJ_MAX ((zb_i32)1 << 29)
 static zb_i32 proj(fx c, fx f, fx a, fx z)
 {
-  return (c >> 12) + fx_proj(f, a, z);     /* c is a multiple of 1/2 pixel */
+  /* offsets clamped at +-2^25 pixels (fx_proj's own cap is 2^26): the
+  ** differences of two coordinates (clip2d) then fit in 32 bits */
+  zb_i32 o = fx_proj(f, a, z);
+  if (o > PROJ_MAX) o = PROJ_MAX;
+  if (o < -PROJ_MAX) o = -PROJ_MAX;
+  return (c >> 12) + o;                    /* c is a multiple of 1/2 pixel */
 }
 
 /* ** Sutherland-Hodgman of a screen polygon (28.4) against the guard band
@@ -267,6 +315,7 @@ int rast_scan(rast_view *v, const rast_poly *p, const zb_i32 *X,
     if (xl < 0) xl = 0;
     if (xr > v->w) xr = v->w;
     if (xl < xr) {
+      ZB_CHECK(j >= 0 && j < v->h && xl >= 0 && xr <= v->w);
       if (p->steep) { int x; for (x = xl; x < xr; x++) fn(p, j, x, x + 1); }
       else fn(p, j, xl, xr);
       spans++;
@@ -275,14 +324,48 @@ int rast_scan(rast_view *v, const rast_poly *p, const zb_i32 *X,
   return spans;
 }
 
+/* The depth plane of a triangle of normal n at plane distance dc from the
+** eye: q = near/z as L00 + Lx x + Ly y scaled by kdm >> ksh, and its step
+** a pixel.  0: too edge-on for the depth scale (the bit lengths of near
+** and |dc| more than 15 apart). */
+static int plane_setup(const rast_view *v, rast_poly *poly, v3 n, fx dc)
+{
+  v3 nc;
+  int bk, bd, kt;
+  nc = v3_make(v3_dot(n, v->right), v3_dot(n, v->down), v3_dot(n, v->fwd));
+  poly->Lx = fx_muldiv(nc.x, (zb_i32)1 << 26, v->f);
+  poly->Ly = fx_muldiv(nc.y, (zb_i32)1 << 26, v->f);
+  poly->L00 = nc.z * 1024 + fx_mulshift(poly->Lx, FX_HALF - v->cx, 16)
+                         + fx_mulshift(poly->Ly, FX_HALF - v->cy, 16);
+  bk = fx_bitlen((zb_u32)v->near);
+  bd = fx_bitlen((zb_u32)fx_abs(dc));
+  kt = 29 - bk + bd;
+  if (kt < 14) return 0;
+  if (kt <= 30) poly->kdm = fx_muldiv(v->near, (zb_i32)1 << kt, dc);
+  else poly->kdm = fx_muldiv(v->near << (kt - 30), (zb_i32)1 << 30, dc);
+  poly->ksh = kt - 4;
+  {
+    /* q step a pixel; a plane so steep that it does not fit (q changes by
+    ** more than its range from one pixel to the next) is drawn pixel by
+    ** pixel, each pixel exact (rast_scan splits its spans) */
+    zb_u32 h, l;
+    fx_mul64(poly->Lx, poly->kdm, &h, &l);
+    poly->steep = poly->ksh - 2 <= 30 &&
+                 (fx_s32(h) >= ((zb_i32)1 << (poly->ksh - 2)) ||
+                  fx_s32(h) < -((zb_i32)1 << (poly->ksh - 2)));
+    poly->dq = poly->steep ? 0 : fx_mulshift(poly->Lx, poly->kdm, poly->ksh);
+  }
+  return 1;
+}
+
 int rast_tri(rast_view *v, v3 a, v3 b, v3 c, v3 n, fx d, int cull,
              rast_span_fn fn, int tri, void *ctx)
 {
-  v3 p[MAXV], nc;
+  v3 p[MAXV];
   zb_i32 X[MAXV], Y[MAXV], tx[3], ty[3];
   rast_poly poly;
   fx dc = fx_sub(d, v3_dot(n, v->eye));
-  int m, i, bk, bd, kt, spans = 0;
+  int m, i, spans = 0;
   v->ntris++;
   if (cull && dc >= 0) return 0;
   /* edge-on: near/|dc| >= 2^14 would lose the depth scale */
@@ -298,29 +381,7 @@ int rast_tri(rast_view *v, v3 a, v3 b, v3 c, v3 n, fx d, int cull,
     m = (o0 | o1 | o2) & 1 ? clip_near(v, p, 3) : 3;
   }
   if (m < 3) return 0;
-  nc = v3_make(v3_dot(n, v->right), v3_dot(n, v->down), v3_dot(n, v->fwd));
-  poly.Lx = fx_muldiv(nc.x, (zb_i32)1 << 26, v->f);
-  poly.Ly = fx_muldiv(nc.y, (zb_i32)1 << 26, v->f);
-  poly.L00 = nc.z * 1024 + fx_mulshift(poly.Lx, FX_HALF - v->cx, 16)
-                         + fx_mulshift(poly.Ly, FX_HALF - v->cy, 16);
-  bk = fx_bitlen((zb_u32)v->near);
-  bd = fx_bitlen((zb_u32)fx_abs(dc));
-  kt = 29 - bk + bd;
-  if (kt < 14) { v->nedgeon++; return 0; }
-  if (kt <= 30) poly.kdm = fx_muldiv(v->near, (zb_i32)1 << kt, dc);
-  else poly.kdm = fx_muldiv(v->near << (kt - 30), (zb_i32)1 << 30, dc);
-  poly.ksh = kt - 4;
-  {
-    /* q step a pixel; a plane so steep that it does not fit (q changes by
-    ** more than its range from one pixel to the next) is drawn pixel by
-    ** pixel, each pixel exact (rast_scan splits its spans) */
-    zb_u32 h, l;
-    fx_mul64(poly.Lx, poly.kdm, &h, &l);
-    poly.steep = poly.ksh - 2 <= 30 &&
-                 (fx_s32(h) >= ((zb_i32)1 << (poly.ksh - 2)) ||
-                  fx_s32(h) < -((zb_i32)1 << (poly.ksh - 2)));
-    poly.dq = poly.steep ? 0 : fx_mulshift(poly.Lx, poly.kdm, poly.ksh);
-  }
+  if (!plane_setup(v, &poly, n, dc)) { v->nedgeon++; return 0; }
   poly.dc = dc;
   poly.tri = tri;
   poly.ctx = ctx;
@@ -341,6 +402,15 @@ int rast_tri(rast_view *v, v3 a, v3 b, v3 c, v3 n, fx d, int cull,
     }
     if (m < 3) return 0;
   }
+  /* q is linear: over the polygon drawn its extremes are at the vertices.
+  ** Their q lies in (0, 2^30] only as far as the triangle's plane passes
+  ** through its vertices (a sliver's normal, a plane a hair from the eye)
+  ** and the vertices are where the triangle's are (snapped, clipped):
+  ** one outside [-2^27, 2^30 + 2^27) and every pixel is drawn exact and
+  ** clamped (rast_q); within, q steps across a span within RAST_QSLACK
+  ** of [0, 2^30] (rast.h) */
+  for (i = 0; i < m && !poly.steep; i++)
+    if (q_wild(&poly, X[i], Y[i])) { poly.steep = 1; poly.dq = 0; }
   for (i = 1; i + 1 < m; i++) {
     tx[0] = X[0]; ty[0] = Y[0];
     tx[1] = X[i]; ty[1] = Y[i];

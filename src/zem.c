@@ -3,6 +3,7 @@
 */
 #include <string.h>
 #include "zem.h"
+#include "cube.h"
 #include "plat.h"
 
 #define CH_MASK (((zb_u32)1 << ZEM_CHUNK_LOG2) - 1)
@@ -106,6 +107,12 @@ static zb_u32 new_entry(zem_map *z)
 
 typedef struct build_ctx { zem_map *z; int face; int oom; } build_ctx;
 
+/* ** Not the map's own reflector (cube_scan's take). */
+static int not_own(const void *ctx, const tess_tri *t)
+{
+  return t->refl != ((const build_ctx *)ctx)->z->refl;
+}
+
 /* ** Every fragment enters its texel's list, kept sorted nearest first
 ** (largest q).  Lists are short (a few surfaces a direction). */
 static void zem_span(const rast_poly *p, int y, int x0, int x1)
@@ -113,41 +120,43 @@ static void zem_span(const rast_poly *p, int y, int x0, int x1)
   build_ctx *b = (build_ctx *)p->ctx;
   zem_map *z = b->z;
   zb_u32 *head = z->head[b->face] + (long)y * z->n;
-  zb_i32 q = rast_q(p, x0, y);
+  zb_i32 q, qc;
   int x;
-  for (x = x0; x < x1; x++, q += x < x1 ? p->dq : 0) {
+  for (x = x0, q = rast_q(p, x0, y);; q += p->dq) {
     zb_u32 prev = 0, cur = head[x], e = new_entry(z);
     zem_entry *ne;
     unsigned long len = 1;
     if (!e) { b->oom = 1; return; }
-    while (cur && zem_entry_at(z, cur)->q > q) {
+    /* q steps within rast_q's slack; entries keep q in [0, 2^30] */
+    ZB_CHECK(q >= -RAST_QSLACK && q <= RAST_QMAX + RAST_QSLACK);
+    qc = q < 0 ? 0 : q > RAST_QMAX ? RAST_QMAX : q;
+    while (cur && zem_entry_at(z, cur)->q > qc) {
       prev = cur;
       cur = zem_entry_at(z, cur)->next;
       len++;
     }
     ne = zem_entry_at(z, e);
-    ne->q = q; ne->tri = p->tri; ne->next = cur;
+    ZB_CHECK(!prev || zem_entry_at(z, prev)->q >= qc);
+    ZB_CHECK(!cur || zem_entry_at(z, cur)->q <= qc);
+    ne->q = qc; ne->tri = p->tri; ne->next = cur;
     ne->flux[0] = ne->flux[1] = ne->flux[2] = 0;
     if (prev) zem_entry_at(z, prev)->next = e;
     else head[x] = e;
     while (cur) { len++; cur = zem_entry_at(z, cur)->next; }
     if (len > z->maxlist) z->maxlist = len;
+    if (++x >= x1) break;
   }
 }
 
 int zem_build(zem_map *z, const tess_mesh *m, int facemask)
 {
-  int f, i;
+  int f;
   long nn = (long)z->n * z->n;
   if (z->nent == 0) {                          /* entry 0: the null one */
     new_entry(z);
     if (!z->chunk[0]) return 0;
   }
-  if (!z->oc) {                     /* once a map: which faces a vertex is out of */
-    z->oc = (zb_u32 *)plat_alloc((unsigned long)(m->nverts + 1) * sizeof(zb_u32));
-    if (!z->oc) return 0;
-    for (i = 0; i < m->nverts; i++) z->oc[i] = rast_cube_oc(z->face, m->verts[i].p);
-  }
+  if (!z->oc && !(z->oc = cube_oc(z->face, m))) return 0;
   for (f = 0; f < 6; f++) {
     build_ctx b;
     if (!(facemask & (1 << f)) || z->head[f]) continue;
@@ -155,13 +164,7 @@ int zem_build(zem_map *z, const tess_mesh *m, int facemask)
     if (!z->head[f]) return 0;
     memset(z->head[f], 0, (size_t)nn * sizeof(zb_u32));
     b.z = z; b.face = f; b.oom = 0;
-    for (i = 0; i < m->ntris && !b.oom; i++) {
-      const tess_tri *t = &m->tris[i];
-      if (t->refl == z->refl) continue;          /* not in its own map */
-      if (RAST_OC_OUT(z->oc[t->v[0]], z->oc[t->v[1]], z->oc[t->v[2]], f)) continue;
-      rast_tri(&z->face[f], m->verts[t->v[0]].p, m->verts[t->v[1]].p,
-               m->verts[t->v[2]].p, t->n, t->d, 0, zem_span, i, &b);
-    }
+    cube_scan(&z->face[f], z->oc, f, m, 0, not_own, zem_span, &b, &b.oom);
     if (b.oom) return 0;
     /* per 8x8 block the nearest depth (largest q) of any entry: the DDA
     ** skips the lists of blocks that hold nothing as near as the ray */
@@ -204,8 +207,7 @@ int zem_texel(const zem_map *z, v3 P, fx *u, fx *v)
   int f = rast_cube_dir(v3_sub(P, z->c), &cam);
   const rast_view *w = &z->face[f];
   if (cam.z <= 0) { *u = w->cx; *v = w->cy; return f; }
-  *u = w->cx + fx_muldiv(w->f, cam.x, cam.z);
-  *v = w->cy + fx_muldiv(w->f, cam.y, cam.z);
+  rast_cube_uv(w, cam, u, v);
   return f;
 }
 
@@ -218,12 +220,12 @@ static int texel_dir(const zem_map *z, int *f, int *i, int *j, v3 *d)
   *d = rast_cube_ray(&z->face[*f], 2 * *i + 1, 2 * *j + 1);
   if (*i < 0 || *j < 0 || *i >= z->n || *j >= z->n) {
     v3 cam;
-    const rast_view *w;
+    fx u, v;
     *f = rast_cube_dir(*d, &cam);
-    w = &z->face[*f];
     if (cam.z <= 0) return 0;
-    *i = (int)fx_floor(w->cx + fx_muldiv(w->f, cam.x, cam.z));
-    *j = (int)fx_floor(w->cy + fx_muldiv(w->f, cam.y, cam.z));
+    rast_cube_uv(&z->face[*f], cam, &u, &v);
+    *i = (int)fx_floor(u);
+    *j = (int)fx_floor(v);
     if (*i < 0 || *j < 0 || *i >= z->n || *j >= z->n) return 0;
     *d = rast_cube_ray(&z->face[*f], 2 * *i + 1, 2 * *j + 1);
   }
@@ -293,6 +295,9 @@ void zem_finalize(zem_map *z, const tess_mesh *m)
         for (e = z->head[f][(long)j * z->n + i]; e; e = zem_entry_at(z, e)->next) {
           zem_entry *en = zem_entry_at(z, e);
           fx g;
+          /* every list sorted nearest first, q in [0, 2^30] */
+          ZB_CHECK(en->q >= 0 && en->q <= RAST_QMAX);
+          ZB_CHECK(!en->next || zem_entry_at(z, en->next)->q <= en->q);
           if (!(en->flux[0] | en->flux[1] | en->flux[2])) continue;
           if (!have) { texel_dir(z, &ff, &ii, &jj, &d); have = 1; }
           {
@@ -552,6 +557,7 @@ static int dda_setup(hit_state *h, zem_map *z, v3 a, fx tc, int pass,
   if (dmu > mex || dmu <= 0) dmu = mex > 0 ? mex : 1;
   d->K = (int)fx_floor(fx_div(mex, dmu)) + 1;
   if (d->K > 4 * z->n) d->K = 4 * z->n;
+  ZB_CHECK(d->K >= 1 && d->K <= 4 * z->n && dmu > 0 && mex >= 0);
   /* start nearer than the near plane (a light or eye inside the map's
   ** sphere): the depth scale saturates at the near plane */
   d->q0 = pc.z <= z->near ? FX_Q_ONE : fx_qinv(z->near, pc.z);
@@ -648,7 +654,7 @@ int zem_trace(zem_map *z, const tess_mesh *m, v3 W, v3 r, fx tmin, fx *tout)
   h.nc = 0;
   z->traces++;
   /* closest approach to the centre: t* = -a.r, at distance |a + t* r| */
-  tstar = -v3_dot(a, r);
+  tstar = fx_sub(0, v3_dot(a, r));             /* a.r may saturate to FX_MIN */
   pass = tstar > 0 && v3_len(v3_add(a, v3_scale(r, tstar))) < 4 * z->near;
   if (v3_maxabs(a) < z->near) {                /* start off the centre */
     tc = z->near;
