@@ -8,11 +8,24 @@
 ** 2^rad_log2 (real = internal * 2^rad_log2).  A light intensity I in W/sr
 ** at world scale becomes I * 2^-(2*geo_log2) * 2^-rad_log2 internally, so
 ** a scene scaled by s with intensities scaled by s^2 renders the same.
+** rad_log2 is the finer of: the irradiance each light gives at the view's
+** 'at' (pi c for NFF lights, I / D^2 for 'light'), the background and the
+** ambient at most 2^SCN_E_LOG2 internal units; or every intensity at most
+** 16 (which near a light is the finer); never an intensity above
+** 2^SCN_I_LOG2.  The light the picture is made of then keeps 16 +
+** SCN_E_LOG2 bits or more below its typical value at any scene scale (I
+** <= 16 alone: 16 - log2 (D^2 / 16), 7 bits on gears_s1), and caustic
+** foci and curved mirrors' deposited flux (zem.h: E zeta^2 / |n.d| an
+** entry) 2^(15 - SCN_E_LOG2) of headroom (2^0 instead of 2^-2: inside_cam
+** overflows at -q zem=256).
 */
 #ifndef SCN_H
 #define SCN_H
 
 #include "vec.h"
+
+#define SCN_E_LOG2 (-2)         /* rad_log2: E at 'at' at most 2^this ...  */
+#define SCN_I_LOG2 14           /* ... and I never above 2^this           */
 
 enum { SCN_SPHERE, SCN_CONE, SCN_POLY, SCN_PATCH, SCN_DISH, SCN_CAP };
 

@@ -9,11 +9,7 @@
 **          max * 2^-g <= 32.
 **   pass 2 converts every length exactly as round(value * 2^(16 - g)) and
 **          stores everything in arrays allocated once with pass 1's counts.
-** Then the radiometric scale rad_log2 is chosen (the irradiance of each
-** light at the view's 'at', the background and the ambient at most 1/4
-** internal unit, or every intensity at most 16 where that is finer,
-** never an intensity above 2^14: see SCN_E_LOG2) and
-** intensities are converted, exactly from their decimal text.
+** Then rad_log2 is chosen (scn.h) and intensities converted, exactly.
 **
 ** Numbers are converted exactly from their decimal text (dec.c).
 **
@@ -39,19 +35,6 @@
 #define SCN_GEO_MAX  40
 #define SCN_RAD_MIN  (-100)      /* rad_log2 range                          */
 #define SCN_RAD_MAX  100
-/* The radiometric scale (rad_log2): the irradiance each light gives at
-** the view's 'at' (and the background, the ambient) at most 2^SCN_E_LOG2
-** internal units, or, where that is finer, every intensity at most 16
-** (the rule before, which near a light gives the finer scale); never an
-** intensity above 2^SCN_I_LOG2.  The irradiance the picture is made of
-** then has at least 16 + SCN_E_LOG2 bits below its typical value at any
-** scene scale (from I at most 16 alone it had 16 - log2 (D^2 / 16): 7
-** bits on gears_s1), and the reflected flux of curved mirrors (zem.h:
-** E zeta^2 / |n.d| an entry) and caustic foci keep 2^(15 - SCN_E_LOG2)
-** of headroom (with 2^0 instead of 2^-2, inside_cam overflows at -q
-** zem=256). */
-#define SCN_E_LOG2   (-2)
-#define SCN_I_LOG2   14
 #define SCN_PI30     3373259426UL /* round(pi * 2^30)                       */
 
 typedef struct scn_lst {    /* a light's intensity text, kept for the end */
@@ -785,63 +768,53 @@ static int d2_big(v3 a, v3 b, dec_big *D2)
   return dec_big_sumsq(D2, d, 3);
 }
 
+/* ** rad_log2 (scn.h: SCN_E_LOG2), also into *rr; g30 as in rd_finish. */
+static int rd_rad(rd *r, long *rr, zb_u32 g30)
+{
+  scn_scene *s = r->s;
+  dec_est a, e, mx = dec_est_make(0, 0), pi = dec_est_make(SCN_PI30, -30);
+  long i, re = SCN_RAD_MIN + SCN_E_LOG2;       /* log2 bound of E */
+  int c;
+  for (i = 0; i < s->nlights; i++) {
+    dec_big t;
+    if (!d2_big(s->lights[i].pos, s->at, &t)) return 0;
+    for (c = 0; c < 3; c++) {
+      if (!r->ls[i].nff) {        /* I; E <= I / 2^floor(log2 D^2), or I */
+        dec_estimate(&r->ls[i].c[c], &a); if (a.m) a.e -= 2L * r->g;
+        e = a; e.e -= t.n ? dec_est_log2up(dec_est_big(&t)) - 33 : 0;
+      } else {                                    /* E = pi c, I = E D^2 */
+        if (r->ls[i].has) dec_estimate(&r->ls[i].c[c], &e); else e = dec_est_make(g30, -30);
+        e = dec_est_mul(pi, e); a = dec_est_mul(e, dec_est_big(&t)); a.e -= 32;
+      }
+      mx = dec_est_max(mx, a);
+      if (e.m && dec_est_log2up(e) > re) re = dec_est_log2up(e);
+    }
+  }
+  for (c = 0; c < 6; c++)                         /* background, ambient */
+    if ((c < 3 ? r->bg_given : r->am_given) && dec_estimate(c < 3 ? &r->bgd[c] :
+        &r->amd[c - 3], &e) && e.m && dec_est_log2up(e) > re) re = dec_est_log2up(e);
+  *rr = re > SCN_RAD_MIN + SCN_E_LOG2 ? re - SCN_E_LOG2 : 0;
+  if (mx.m && dec_est_log2up(mx) - 4 < *rr) *rr = dec_est_log2up(mx) - 4;
+  if (mx.m && dec_est_log2up(mx) - SCN_I_LOG2 > *rr) *rr = dec_est_log2up(mx) - SCN_I_LOG2;
+  if (*rr < SCN_RAD_MIN) *rr = SCN_RAD_MIN;
+  if (*rr > SCN_RAD_MAX) return rd_fail_at(r, "light too bright", "", 0, r->prevline);
+  s->rad_log2 = r->r = (int)*rr;
+  return 1;
+}
+
 /* ** After pass 2: hither default, rad_log2 and every radiometric value.
 ** Internal value = real * 2^(16 - rad_log2) in 16.16, real intensities of
 ** 'light' at canonical scale being I * 2^(-2 geo_log2). */
 static int rd_finish(rd *r)
 {
   scn_scene *s = r->s;
-  dec_est mx = dec_est_make(0, 0), a, e, pi = dec_est_make(SCN_PI30, -30);
   zb_u32 g30 = r->nnff > 0 ? dec_rsqrt(r->nnff, 58)   /* 2^30 / (2 sqrt(n)) */ : 0;
   dec_big M, D;
-  long i, rr, re = SCN_RAD_MIN + SCN_E_LOG2;   /* log2 bound of irradiances */
+  long i, rr;
   int c;
   if (!r->hither_given) s->hither = FX_ONE / 32;   /* 1/1024 of the box */
   if (s->hither == 0) s->hither = 1;
-  for (i = 0; i < s->nlights; i++) {
-    scn_lst *l = &r->ls[i];
-    dec_big t;
-    long dl;
-    if (!d2_big(s->lights[i].pos, s->at, &t)) return 0;
-    dl = t.n ? dec_est_log2up(dec_est_big(&t)) - 33 : 0;   /* <= log2 D^2 */
-    for (c = 0; c < 3; c++) {
-      if (!l->nff) {
-        /* I, and E at 'at' <= I / 2^dl */
-        dec_estimate(&l->c[c], &a);
-        if (a.m) a.e -= 2L * r->g;
-        if (a.m && t.n && dec_est_log2up(a) - dl > re) re = dec_est_log2up(a) - dl;
-      } else {
-        /* E at 'at' = pi c, I = pi c D^2 */
-        e = pi;
-        if (l->has) { dec_est b; dec_estimate(&l->c[c], &b); e = dec_est_mul(e, b); }
-        else e = dec_est_mul(e, dec_est_make(g30, -30));
-        if (e.m && dec_est_log2up(e) > re) re = dec_est_log2up(e);
-        a = dec_est_mul(e, dec_est_big(&t));
-        a.e -= 32;
-      }
-      mx = dec_est_max(mx, a);
-    }
-  }
-  for (c = 0; c < 3; c++) {
-    if (r->bg_given) {
-      dec_estimate(&r->bgd[c], &a);
-      if (a.m && dec_est_log2up(a) > re) re = dec_est_log2up(a);
-    }
-    if (r->am_given) {
-      dec_estimate(&r->amd[c], &a);
-      if (a.m && dec_est_log2up(a) > re) re = dec_est_log2up(a);
-    }
-  }
-  /* the finer of: the irradiance at 'at' at most 2^SCN_E_LOG2, or every
-  ** intensity at most 16 (the two bounds of the values that matter:
-  ** either keeps them in range); never an intensity above 2^SCN_I_LOG2 */
-  rr = re > SCN_RAD_MIN + SCN_E_LOG2 ? re - SCN_E_LOG2 : 0;
-  if (mx.m && dec_est_log2up(mx) - 4 < rr) rr = dec_est_log2up(mx) - 4;
-  if (mx.m && dec_est_log2up(mx) - SCN_I_LOG2 > rr) rr = dec_est_log2up(mx) - SCN_I_LOG2;
-  if (rr < SCN_RAD_MIN) rr = SCN_RAD_MIN;
-  if (rr > SCN_RAD_MAX) return rd_fail_at(r, "light too bright", "", 0, r->prevline);
-  r->r = (int)rr;
-  s->rad_log2 = (int)rr;
+  if (!rd_rad(r, &rr, g30)) return 0;
   for (i = 0; i < s->nlights; i++) {
     scn_lst *l = &r->ls[i];
     scn_light *L = &s->lights[i];
