@@ -93,7 +93,7 @@ fx fx_acc_fx(const fx_acc *s);  /* floor(s / 2^16), saturated             */
 #define FX_INL static   /* C89 has no inline: a static copy per file */
 #endif
 
-/* ** Two's complement reinterpretation of an unsigned 32-bit value. */
+/* Two's complement reinterpretation of an unsigned 32-bit value. */
 FX_INL zb_i32 fx_s32(zb_u32 u)
 {
   u &= 0xFFFFFFFFUL;
@@ -101,7 +101,7 @@ FX_INL zb_i32 fx_s32(zb_u32 u)
   return -(zb_i32)(~u & 0xFFFFFFFFUL) - 1;
 }
 
-/* ** hi:lo = a*b, the 64-bit product in two's complement.  C: four 16x16
+/* hi:lo = a*b, the 64-bit product in two's complement.  C: four 16x16
 ** partial products of the magnitudes, then the sign. */
 FX_INL void fx_mul64(zb_i32 a, zb_i32 b, zb_u32 *hi, zb_u32 *lo)
 {
@@ -128,7 +128,7 @@ FX_INL void fx_mul64(zb_i32 a, zb_i32 b, zb_u32 *hi, zb_u32 *lo)
 #endif
 }
 
-/* ** floor(a*b / 2^s), 0 <= s <= 62, saturating: for 0 < s < 32 the
+/* floor(a*b / 2^s), 0 <= s <= 62, saturating: for 0 < s < 32 the
 ** result fits iff the high word (signed) is in [-2^(s-1), 2^(s-1)). */
 FX_INL zb_i32 fx_mulshift(zb_i32 a, zb_i32 b, int s)
 {
@@ -139,7 +139,7 @@ FX_INL zb_i32 fx_mulshift(zb_i32 a, zb_i32 b, int s)
   return fx_shr64(hi, lo, s);
 }
 
-/* ** floor(a*b / 2^16), saturating */
+/* floor(a*b / 2^16), saturating */
 FX_INL fx fx_mul(fx a, fx b)
 {
 #if FX_ASM
@@ -155,7 +155,7 @@ FX_INL fx fx_mul(fx a, fx b)
 #endif
 }
 
-/* ** trunc(a 2^16 / b), saturating; b = 0: by the sign of a (0/0 is 0).
+/* trunc(a 2^16 / b), saturating; b = 0: by the sign of a (0/0 is 0).
 ** DIV when the quotient surely fits (high word below |b|/2), as
 ** fx_muldiv(a, FX_ONE, b) with the multiply a shift (measured: the
 ** shared form costs 0.7% more instructions on paper.nff). */
@@ -173,7 +173,7 @@ FX_INL fx fx_div(fx a, fx b)
   return fx_div_exact(a, b);
 }
 
-/* ** trunc(a*b/c) with a 64-bit middle, saturating: MUL and DIV of the
+/* trunc(a*b/c) with a 64-bit middle, saturating: MUL and DIV of the
 ** magnitudes when the quotient surely fits (high word below |c|/2, so
 ** DIV cannot fault and |q| < 2^31). */
 FX_INL zb_i32 fx_muldiv(zb_i32 a, zb_i32 b, zb_i32 c)
@@ -191,7 +191,7 @@ FX_INL zb_i32 fx_muldiv(zb_i32 a, zb_i32 b, zb_i32 c)
   return fx_muldiv_exact(a, b, c);
 }
 
-/* ** floor((a0 b0 + a1 b1 + a2 b2) / 2^16), the sum exact, saturated.
+/* floor((a0 b0 + a1 b1 + a2 b2) / 2^16), the sum exact, saturated.
 ** IMUL each, summed with ADD/ADC; a signed overflow of the 64-bit sum
 ** (OF) or a result that does not fit takes the exact path. */
 FX_INL fx fx_dot3(fx a0, fx b0, fx a1, fx b1, fx a2, fx b2)
@@ -227,7 +227,7 @@ FX_INL fx fx_dot3(fx a0, fx b0, fx a1, fx b1, fx a2, fx b2)
 #endif
 }
 
-/* ** a+b and a-b, saturating to the side of b (add) or of -b (sub) */
+/* a+b and a-b, saturating to the side of b (add) or of -b (sub) */
 FX_INL fx fx_add(fx a, fx b)
 {
 #if FX_ASM

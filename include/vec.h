@@ -49,13 +49,13 @@ FX_INL v3 v3_neg(v3 a)
   return v3_make(fx_sub(0, a.x), fx_sub(0, a.y), fx_sub(0, a.z));
 }
 
-/* ** floor((ax*bx + ay*by + az*bz) / 2^16), the sum formed exactly. */
+/* floor((ax*bx + ay*by + az*bz) / 2^16), the sum formed exactly. */
 FX_INL fx v3_dot(v3 a, v3 b)
 {
   return fx_dot3(a.x, b.x, a.y, b.y, a.z, b.z);
 }
 
-/* ** a x b, each component floor((p q - r t) / 2^16) by fx_dot3 (-t cannot
+/* a x b, each component floor((p q - r t) / 2^16) by fx_dot3 (-t cannot
 ** overflow unless a component is FX_MIN: then the exact function). */
 FX_INL v3 v3_cross(v3 a, v3 b)
 {

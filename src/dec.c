@@ -12,7 +12,7 @@
 /* ------------------------------------------------------------------ */
 /* Bignums: little-endian 16-bit limbs held in zb_u32 (room for carries). */
 
-/* ** a = v (any 32-bit value). */
+/* a = v (any 32-bit value). */
 void dec_big_set(dec_big *a, zb_u32 v)
 {
   a->d[0] = v & 0xFFFFU;
@@ -20,7 +20,7 @@ void dec_big_set(dec_big *a, zb_u32 v)
   a->n = a->d[1] ? 2 : (a->d[0] ? 1 : 0);
 }
 
-/* ** a = b, copying only the limbs in use. */
+/* a = b, copying only the limbs in use. */
 static void big_copy(dec_big *a, const dec_big *b)
 {
   int i;
@@ -28,7 +28,7 @@ static void big_copy(dec_big *a, const dec_big *b)
   a->n = b->n;
 }
 
-/* ** a = a * m + c for m, c < 2^16; 0 when the result needs more limbs. */
+/* a = a * m + c for m, c < 2^16; 0 when the result needs more limbs. */
 int dec_big_muladd(dec_big *a, zb_u32 m, zb_u32 c)
 {
   int i;
@@ -44,7 +44,7 @@ int dec_big_muladd(dec_big *a, zb_u32 m, zb_u32 c)
   return 1;
 }
 
-/* ** r = a * b (r distinct from a and b); 0 on capacity overflow. */
+/* r = a * b (r distinct from a and b); 0 on capacity overflow. */
 int dec_big_mul(dec_big *r, const dec_big *a, const dec_big *b)
 {
   int i, j, n = a->n + b->n;
@@ -65,7 +65,7 @@ int dec_big_mul(dec_big *r, const dec_big *a, const dec_big *b)
   return 1;
 }
 
-/* ** a = a + b; 0 on capacity overflow. */
+/* a = a + b; 0 on capacity overflow. */
 int dec_big_add(dec_big *a, const dec_big *b)
 {
   int i, n = a->n > b->n ? a->n : b->n;
@@ -83,7 +83,7 @@ int dec_big_add(dec_big *a, const dec_big *b)
   return 1;
 }
 
-/* ** a = a * 2^s, s >= 0; 0 on capacity overflow. */
+/* a = a * 2^s, s >= 0; 0 on capacity overflow. */
 int dec_big_shl(dec_big *a, long s)
 {
   int w, b, i, n;
@@ -107,7 +107,7 @@ int dec_big_shl(dec_big *a, long s)
   return 1;
 }
 
-/* ** a = floor(a / 2). */
+/* a = floor(a / 2). */
 static void big_shr1(dec_big *a)
 {
   int i;
@@ -116,7 +116,7 @@ static void big_shr1(dec_big *a)
   while (a->n > 0 && a->d[a->n - 1] == 0) a->n--;
 }
 
-/* ** Sign of a - b. */
+/* Sign of a - b. */
 int dec_big_cmp(const dec_big *a, const dec_big *b)
 {
   int i;
@@ -126,7 +126,7 @@ int dec_big_cmp(const dec_big *a, const dec_big *b)
   return 0;
 }
 
-/* ** a = a - b, where a >= b. */
+/* a = a - b, where a >= b. */
 static void big_sub(dec_big *a, const dec_big *b)
 {
   int i;
@@ -139,7 +139,7 @@ static void big_sub(dec_big *a, const dec_big *b)
   while (a->n > 0 && a->d[a->n - 1] == 0) a->n--;
 }
 
-/* ** Number of significant bits (0 for 0). */
+/* Number of significant bits (0 for 0). */
 static long big_bits(const dec_big *a)
 {
   long b;
@@ -150,7 +150,7 @@ static long big_bits(const dec_big *a)
   return b;
 }
 
-/* ** a = a * 5^e, e >= 0, six factors of 5 (15625 < 2^16) at a time. */
+/* a = a * 5^e, e >= 0, six factors of 5 (15625 < 2^16) at a time. */
 static int big_mul5(dec_big *a, long e)
 {
   static const zb_u32 p5[6] = { 1, 5, 25, 125, 625, 3125 };
@@ -159,7 +159,7 @@ static int big_mul5(dec_big *a, long e)
   return dec_big_muladd(a, p5[e], 0);
 }
 
-/* ** *q = round(N / Q), ties to even; 0 if the quotient is >= 2^32.  N is
+/* *q = round(N / Q), ties to even; 0 if the quotient is >= 2^32.  N is
 ** destroyed.  A divisor of one limb takes the short path (digit by digit);
 ** otherwise binary long division of the 32 quotient bits. */
 static int big_div(dec_big *N, const dec_big *Q, zb_u32 *q)
@@ -203,7 +203,7 @@ static int big_div(dec_big *N, const dec_big *Q, zb_u32 *q)
   return 1;
 }
 
-/* ** *q = round(D * M * 10^e10 * 2^k) (M may be NULL: 1); 0 if >= 2^32 or
+/* *q = round(D * M * 10^e10 * 2^k) (M may be NULL: 1); 0 if >= 2^32 or
 ** past the bignum capacity.  10^e = 5^e 2^e: the twos join k. */
 int dec_core(const dec_big *D, const dec_big *M, long e10, long k, zb_u32 *q)
 {
@@ -227,7 +227,7 @@ int dec_core(const dec_big *D, const dec_big *M, long e10, long k, zb_u32 *q)
 
 static int is_digit(int c) { return c >= '0' && c <= '9'; }
 
-/* ** Parses the N characters at S as a decimal number into d; 0 if they are
+/* Parses the N characters at S as a decimal number into d; 0 if they are
 ** not one ([+-] digits [. digits] [e|E [+-] digits], a digit somewhere in
 ** the mantissa). */
 int dec_parse(const char *s, long n, dec_num *d)
@@ -273,7 +273,7 @@ int dec_parse(const char *s, long n, dec_num *d)
   return 1;
 }
 
-/* ** Whether a and b have the same value (digits compared, not text). */
+/* Whether a and b have the same value (digits compared, not text). */
 int dec_eq(const dec_num *a, const dec_num *b)
 {
   long i = a->m0, j = b->m0;
@@ -292,7 +292,7 @@ int dec_eq(const dec_num *a, const dec_num *b)
   return 1;
 }
 
-/* ** Whether the value of d is an integer (no nonzero digit below 10^0). */
+/* Whether the value of d is an integer (no nonzero digit below 10^0). */
 int dec_is_int(const dec_num *d)
 {
   long i, j = 0;
@@ -304,7 +304,7 @@ int dec_is_int(const dec_num *d)
   return 1;
 }
 
-/* ** Digits of d (times 10^esh) as D * 10^*e10: every digit at a position
+/* Digits of d (times 10^esh) as D * 10^*e10: every digit at a position
 ** >= cut exactly; the digits below, if any is nonzero, become one sticky
 ** digit 1 at position cut - 1.  Exact for rounding when cut is below
 ** every place where a rounding boundary can have a nonzero digit. */
@@ -337,7 +337,7 @@ int dec_digits(const dec_num *d, long esh, long cut, dec_big *D, long *e10)
   return 1;
 }
 
-/* ** Lower and upper bounds of x log2(10) for |x| <= 2000000 (integers). */
+/* Lower and upper bounds of x log2(10) for |x| <= 2000000 (integers). */
 static long lg_lo(long x)
 {
   return x >= 0 ? x / 1000 * 3321 + x % 1000 * 3321 / 1000
@@ -349,7 +349,7 @@ static long lg_hi(long x)
                 : -((-x) / 1000 * 3321 + (-x) % 1000 * 3321 / 1000);
 }
 
-/* ** *q = round(|d| * 10^esh * M * 2^k), M NULL for 1; 0 if >= 2^32.
+/* *q = round(|d| * 10^esh * M * 2^k), M NULL for 1; 0 if >= 2^32.
 ** Magnitudes far outside the range are decided from the decimal exponent
 ** alone, which bounds the bignum sizes. */
 static int dec_mag(const dec_num *d, long esh, const dec_big *M, long k,
@@ -369,7 +369,7 @@ static int dec_mag(const dec_num *d, long esh, const dec_big *M, long k,
   return dec_core(&D, M, e10, k, q);
 }
 
-/* ** Signed: *out = round(d * 10^esh * M * 2^k) within +-(2^31 - 1). */
+/* Signed: *out = round(d * 10^esh * M * 2^k) within +-(2^31 - 1). */
 int dec_conv(const dec_num *d, long esh, const dec_big *M, long k, fx *out)
 {
   zb_u32 q;
@@ -423,7 +423,7 @@ dec_est dec_est_mul(dec_est a, dec_est b)
   return dec_est_make((a.m >> 15) * (b.m >> 15), a.e + b.e + 30);
 }
 
-/* ** |d| as an estimate; 0 if it is beyond 10^DEC_EST_L. */
+/* |d| as an estimate; 0 if it is beyond 10^DEC_EST_L. */
 int dec_estimate(const dec_num *d, dec_est *a)
 {
   long k;
@@ -438,13 +438,13 @@ int dec_estimate(const dec_num *d, dec_est *a)
   return 0;
 }
 
-/* ** The least n with a <= 2^n (a > 0). */
+/* The least n with a <= 2^n (a > 0). */
 long dec_est_log2up(dec_est a)
 {
   return a.m == 0x40000000UL ? a.e + 30 : a.e + 31;
 }
 
-/* ** The top 31 bits of a bignum as an estimate. */
+/* The top 31 bits of a bignum as an estimate. */
 dec_est dec_est_big(const dec_big *a)
 {
   long b = big_bits(a), i, lo = b > 31 ? b - 31 : 0;
@@ -454,7 +454,7 @@ dec_est dec_est_big(const dec_big *a)
   return dec_est_make(m, lo);
 }
 
-/* ** s = d[0]^2 + ... + d[n-1]^2 exactly; 0 on capacity overflow. */
+/* s = d[0]^2 + ... + d[n-1]^2 exactly; 0 on capacity overflow. */
 int dec_big_sumsq(dec_big *s, const fx *d, int n)
 {
   int i;
@@ -468,7 +468,7 @@ int dec_big_sumsq(dec_big *s, const fx *d, int n)
   return 1;
 }
 
-/* ** The largest c <= 2^(e/2) with c^2 n <= 2^e (bisection on exact
+/* The largest c <= 2^(e/2) with c^2 n <= 2^e (bisection on exact
 ** products). */
 zb_u32 dec_rsqrt(long n, int e)
 {

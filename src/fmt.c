@@ -43,7 +43,7 @@ static void pad(fmt_sink *k, char c, int count)
   while (count-- > 0) put(k, c);
 }
 
-/* ** One field: sign (may be empty), then digits, padded to the width. Zero
+/* One field: sign (may be empty), then digits, padded to the width. Zero
 ** padding goes between the sign and the digits, as printf does. */
 static void field(fmt_sink *k, const fmt_spec *sp, const char *sign,
                   const char *s, int slen)
@@ -58,7 +58,7 @@ static void field(fmt_sink *k, const fmt_spec *sp, const char *sign,
   if (sp->left) pad(k, ' ', fill);
 }
 
-/* ** Digits of an unsigned long in base 10 or 16, at least prec of them,
+/* Digits of an unsigned long in base 10 or 16, at least prec of them,
 ** written backwards from the end of tmp; returns the start. */
 static char *udigits(char *end, unsigned long v, unsigned base, int upper,
                      int prec)
@@ -74,7 +74,7 @@ static char *udigits(char *end, unsigned long v, unsigned base, int upper,
   return p;
 }
 
-/* ** %F: a 16.16 value to [-]int.frac with nd fraction digits, rounded to
+/* %F: a 16.16 value to [-]int.frac with nd fraction digits, rounded to
 ** nearest with ties to even.  The fraction is exact in 16 decimal digits:
 ** each step multiplies the remaining fraction (< 2^16) by 10.  Returns the
 ** length written into out (which must hold 6 + 1 + FMT_MAXFRAC chars). */
@@ -106,7 +106,7 @@ static int fxdigits(char *out, unsigned long m, int nd)
   return len;
 }
 
-/* ** Flags, width, precision and 'l' of a conversion, f just after its
+/* Flags, width, precision and 'l' of a conversion, f just after its
 ** '%'.  A '*' width or precision is only noted (*wstar, *pstar; the
 ** caller takes them from the arguments, in that order).  Returns f at the
 ** conversion letter. */
@@ -148,7 +148,7 @@ static void conv_s(fmt_sink *k, fmt_spec *sp, const char *s)
   field(k, sp, "", s, sl);
 }
 
-/* ** %d (neg: v is minus the magnitude m), %u, %x and %X (upper), at least
+/* %d (neg: v is minus the magnitude m), %u, %x and %X (upper), at least
 ** ipr digits. */
 static void conv_int(fmt_sink *k, fmt_spec *sp, int neg, unsigned long m,
                      unsigned base, int upper, int ipr)
@@ -169,7 +169,7 @@ static void conv_fx(fmt_sink *k, const fmt_spec *sp, fx v)
   field(k, sp, v < 0 ? "-" : "", tmp, len);
 }
 
-/* ** Formats f with the arguments ap into buf (n bytes, always NUL-ended
+/* Formats f with the arguments ap into buf (n bytes, always NUL-ended
 ** when n > 0).  Returns the untruncated length. */
 int fmt_vstr(char *buf, int n, const char *f, va_list ap)
 {
@@ -241,7 +241,7 @@ int fmt_str(char *buf, int n, const char *f, ...)
   return r;
 }
 
-/* ** A formatted line (truncated at FMT_LINE - 1) to a console stream. */
+/* A formatted line (truncated at FMT_LINE - 1) to a console stream. */
 static void fmt_line(void (*sink)(const char *), const char *f, va_list ap)
 {
   char line[FMT_LINE];

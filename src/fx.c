@@ -28,14 +28,14 @@ static void neg64(zb_u32 *hi, zb_u32 *lo)
   *hi = (~*hi + (*lo == 0 ? 1 : 0)) & U32_ALL;
 }
 
-/* ** hi:lo = |a b| (at most 2^62) */
+/* hi:lo = |a b| (at most 2^62) */
 static void umul64(zb_i32 a, zb_i32 b, zb_u32 *hi, zb_u32 *lo)
 {
   fx_mul64(a, b, hi, lo);
   if (*hi & U32_TOP) neg64(hi, lo);
 }
 
-/* ** floor(P / 2^s) of the signed 64-bit P = hi:lo, saturated to 32 bits. */
+/* floor(P / 2^s) of the signed 64-bit P = hi:lo, saturated to 32 bits. */
 zb_i32 fx_shr64(zb_u32 hi, zb_u32 lo, int s)
 {
   int neg = (hi & U32_TOP) != 0;
@@ -54,7 +54,7 @@ zb_i32 fx_shr64(zb_u32 hi, zb_u32 lo, int s)
   return fx_s32(rlo);
 }
 
-/* ** Magnitude quotient of hi:lo by d (unsigned, d != 0); 0 when it does not
+/* Magnitude quotient of hi:lo by d (unsigned, d != 0); 0 when it does not
 ** fit 32 bits (*ok cleared).  DIV on FX_ASM builds (measured: the C costs
 ** 6% to 26% more i386 instructions, through fx_isqrt64); the C shifts and
 ** subtracts over the low word, the remainder below d <= 2^31 so r << 1
@@ -123,7 +123,7 @@ zb_i32 fx_muldiv_exact(zb_i32 a, zb_i32 b, zb_i32 c)
 
 #include "fx_sqrt.h"
 
-/* ** Start of Newton's method: an x >= sqrt(v) 2^e (v >= 1, e = 0 or 8),
+/* Start of Newton's method: an x >= sqrt(v) 2^e (v >= 1, e = 0 or 8),
 ** above it by at most 0.055% plus the rounding up to an integer (none for
 ** e = 8 and v >= 2^12; one step then leaves an error below 2e-7 of the
 ** root, and one more division sees the floor is reached).
@@ -141,7 +141,7 @@ static zb_u32 isqrt_start(zb_u32 v, int e)
   return (r + ((zb_u32)1 << -k) - 1) >> -k;
 }
 
-/* ** floor(sqrt(hi:lo)) for hi < 2^30: Newton from above (from isqrt_start,
+/* floor(sqrt(hi:lo)) for hi < 2^30: Newton from above (from isqrt_start,
 ** >= the root and <= 2^31: x >= root keeps (hi:lo)/x below 2^32, and the
 ** iterates fall monotonically to the floor); values below 2^31 go to
 ** fx_sqrt. */
@@ -177,7 +177,7 @@ void fx_acc_zero(fx_acc *s)
   s->hi = s->lo = 0;
 }
 
-/* ** s += a*b (neg = 0) or s -= a*b (neg != 0).  |a*b| <= 2^62, so the
+/* s += a*b (neg = 0) or s -= a*b (neg != 0).  |a*b| <= 2^62, so the
 ** negated product still fits 64-bit two's complement. */
 void fx_acc_mul(fx_acc *s, zb_i32 a, zb_i32 b, int neg)
 {
@@ -194,7 +194,7 @@ void fx_acc_mul(fx_acc *s, zb_i32 a, zb_i32 b, int neg)
   s->hi = l;
 }
 
-/* ** floor(s / 2^16) saturated to 32 bits: fits iff the value is in
+/* floor(s / 2^16) saturated to 32 bits: fits iff the value is in
 ** [-2^47, 2^47); the result is then bits 16..47, read as two's complement. */
 fx fx_acc_fx(const fx_acc *s)
 {
@@ -227,7 +227,7 @@ zb_i32 fx_proj(zb_i32 a, zb_i32 b, zb_i32 c)
   return neg ? -(zb_i32)q : (zb_i32)q;
 }
 
-/* ** c^e for c in [0,1] and an integer exponent, by squaring (specular
+/* c^e for c in [0,1] and an integer exponent, by squaring (specular
 ** highlights). */
 fx fx_powi(fx c, long e)
 {
@@ -268,7 +268,7 @@ zb_i32 fx_round(fx a)
   return fx_sar(a + FX_HALF, FX_SHIFT);
 }
 
-/* ** floor(sqrt(a * 2^16)) of the 48-bit value N = a:0000: Newton from
+/* floor(sqrt(a * 2^16)) of the 48-bit value N = a:0000: Newton from
 ** above, x0 >= sqrt(N) (isqrt_start); the iterates fall monotonically to
 ** the floor.  N / x < 2^32 since x >= sqrt(N). */
 fx fx_sqrt(fx a)
@@ -292,7 +292,7 @@ fx fx_sqrt(fx a)
 
 #include "fx_sin.h"
 
-/* ** sin of a binary angle (65536 = full turn): quarter-wave table in 2.30,
+/* sin of a binary angle (65536 = full turn): quarter-wave table in 2.30,
 ** linear interpolation over 64 steps, rounded to 16.16.  Error < 2^-16. */
 fx fx_sin(zb_u32 ang)
 {

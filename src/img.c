@@ -55,7 +55,7 @@ static void out_zeros(img_out *o, int n)
   while (n-- > 0) out_byte(o, 0);
 }
 
-/* ** 6-bit DAC value to 8 bits, the top bits repeated (63 -> 255). */
+/* 6-bit DAC value to 8 bits, the top bits repeated (63 -> 255). */
 static unsigned dac8(unsigned char d)
 {
   unsigned v = d & 63U;
@@ -72,7 +72,7 @@ static int lower(int c)
   return c >= 'A' && c <= 'Z' ? c - 'A' + 'a' : c;
 }
 
-/* ** Start of the extension (after the last '.' of the last path
+/* Start of the extension (after the last '.' of the last path
 ** component), or NULL. */
 static const char *ext_of(const char *path)
 {
@@ -97,7 +97,7 @@ int img_kind(const char *path)
   return IMG_UNKNOWN;
 }
 
-/* ** Creates path's pending file; 0 with a message on failure. */
+/* Creates path's pending file; 0 with a message on failure. */
 static int out_begin(img_out *o, const char *path, char *err, int n)
 {
   o->ok = 1;
@@ -110,7 +110,7 @@ static int out_begin(img_out *o, const char *path, char *err, int n)
   return 1;
 }
 
-/* ** Flushes and closes; 0 with a message when a write failed (the file
+/* Flushes and closes; 0 with a message when a write failed (the file
 ** stays pending, marked failed: plat_commit will not use it). */
 static int out_end(img_out *o, const char *path, char *err, int n)
 {
@@ -122,7 +122,7 @@ static int out_end(img_out *o, const char *path, char *err, int n)
   return ok;
 }
 
-/* ** PCX body: ZSoft version 5 header, RLE lines (runs of at most 63, never
+/* PCX body: ZSoft version 5 header, RLE lines (runs of at most 63, never
 ** across a line; bytes per line even, padded with 0), then 0x0C and the
 ** 256-colour palette in 8-bit values. */
 static void pcx_body(img_out *o, const pal_image *im)
@@ -164,7 +164,7 @@ static void pcx_body(img_out *o, const pal_image *im)
   }
 }
 
-/* ** BMP body: BITMAPFILEHEADER + BITMAPINFOHEADER (8 bits, BI_RGB),
+/* BMP body: BITMAPFILEHEADER + BITMAPINFOHEADER (8 bits, BI_RGB),
 ** 256 BGRX entries, rows bottom-up padded to 4 bytes. */
 static void bmp_body(img_out *o, const pal_image *im)
 {
@@ -197,7 +197,7 @@ static void bmp_body(img_out *o, const pal_image *im)
   }
 }
 
-/* ** PPM body: binary P6, maxval 255, the palette colours of the pixels. */
+/* PPM body: binary P6, maxval 255, the palette colours of the pixels. */
 static void ppm_body(img_out *o, const pal_image *im)
 {
   char hdr[40];
@@ -232,7 +232,7 @@ int img_write_pal(const char *path, int kind, const pal_image *im,
   return out_end(&o, path, err, n);
 }
 
-/* ** IEEE 754 single of v * 2^e / 65536, round to nearest even, built from
+/* IEEE 754 single of v * 2^e / 65536, round to nearest even, built from
 ** integers: |v| is normalised to 24 significant bits; values past the
 ** largest float give FLT_MAX (a PFM with infinities helps nobody), values
 ** below the smallest normal are rounded at the fixed denormal step 2^-149

@@ -21,7 +21,7 @@ typedef struct lp_ctx {
   fx side;                       /* a sample's side at unit depth: 2 step / n */
 } lp_ctx;
 
-/* ** K v for the symmetric tensor K (TK_* order). */
+/* K v for the symmetric tensor K (TK_* order). */
 static v3 kmul(const fx *k, v3 v)
 {
   return v3_make(fx_dot3(k[TK_XX], v.x, k[TK_XY], v.y, k[TK_XZ], v.z),
@@ -36,7 +36,7 @@ static fx clampf(fx v, fx lo, fx hi)
 
 #define CAP FX_INT(8192)     /* sums and differences of two capped values fit */
 
-/* ** a*b and a/b capped at +-8192 without touching the overflow count:
+/* a*b and a/b capped at +-8192 without touching the overflow count:
 ** the footprint only needs to know "very large", and grazing incidence
 ** and caustics are where the exact values are unbounded. */
 static fx capmul(fx a, fx b)
@@ -88,7 +88,7 @@ typedef struct lp_splat {
   fx cxx, cxy, cyy;       /* C / det C: x^T C^-1 x = cyy x^2 - 2 cxy x y + cxx y^2 */
 } lp_splat;
 
-/* ** The incident ray of shadow texel (x, y) of face c->face: the ray
+/* The incident ray of shadow texel (x, y) of face c->face: the ray
 ** through the centre of the step x step block at (x, y), met with the
 ** plane of mirror triangle T, and its reflection.  0 when it does not
 ** reflect: parallel to the plane, behind the light, or on the back of a
@@ -125,7 +125,7 @@ static int beam_incident(const lp_ctx *c, const tess_tri *T, int x, int y,
   return 1;
 }
 
-/* ** The reflected wavefront Q_r at W (DESIGN.md section 4): tangent frame
+/* The reflected wavefront Q_r at W (DESIGN.md section 4): tangent frame
 ** s across the plane of incidence, t = s x n; Coddington's equations. */
 static void beam_wavefront(lp_beam *b)
 {
@@ -145,7 +145,7 @@ static void beam_wavefront(lp_beam *b)
   b->Q12 = -2 * Sts;
 }
 
-/* ** The footprint of the beam at its hit H, as a splat of map z.
+/* The footprint of the beam at its hit H, as a splat of map z.
 ** The beam of the sample, a disc of radius a = d1 sqrt(dw) across the ray
 ** at W (side: the sample's side on its face at unit depth, so that dw =
 ** side^2 / |dir|^3), reaches distance d as the ellipse with conjugate
@@ -201,7 +201,7 @@ static int beam_footprint(const lp_beam *b, const zem_map *z, fx side,
   return 1;
 }
 
-/* ** The splat into map z: flux val[] of the beam spread over the entries
+/* The splat into map z: flux val[] of the beam spread over the entries
 ** of the receiver (triangle tri's surface) in the texels of the ellipse,
 ** by weights normalised to sum 1.  0 when no entry takes any. */
 static int beam_splat(zem_map *z, const tess_mesh *m, int tri,
@@ -244,7 +244,7 @@ static int beam_splat(zem_map *z, const tess_mesh *m, int tri,
   return 1;
 }
 
-/* ** Reflected flux of shadow texel (x, y) of mirror triangle p->tri: the
+/* Reflected flux of shadow texel (x, y) of mirror triangle p->tri: the
 ** incident ray, its hit, the reflected wavefront, the footprint, the
 ** splat. */
 static void deposit(lp_ctx *c, const rast_poly *p, int x, int y)
@@ -278,7 +278,7 @@ static void deposit(lp_ctx *c, const rast_poly *p, int x, int y)
   z->deposits++;
 }
 
-/* ** Mirror span in the shadow buffer: a texel is lit when the mirror is
+/* Mirror span in the shadow buffer: a texel is lit when the mirror is
 ** not behind what the light sees there by more than the bias. */
 static void lp_span(const rast_poly *p, int y, int x0, int x1)
 {
@@ -303,7 +303,7 @@ static void lp_span(const rast_poly *p, int y, int x0, int x1)
   }
 }
 
-/* ** Is reflector z hidden from the light on face f?  The texels of the
+/* Is reflector z hidden from the light on face f?  The texels of the
 ** bounding box of its bounding sphere's projection all hold a surface
 ** nearer than the sphere's nearest point (by more than the bias): then no
 ** texel of it can pass the depth test, and it is not scan-converted at
@@ -343,7 +343,7 @@ static int hidden(lp_ctx *c, const zem_map *z, int f)
   return 1;
 }
 
-/* ** A mirror triangle of the reflector in force (cube_scan's take). */
+/* A mirror triangle of the reflector in force (cube_scan's take). */
 static int of_refl(const void *ctx, const tess_tri *t)
 {
   const lp_ctx *c = (const lp_ctx *)ctx;

@@ -112,7 +112,7 @@ static int parse_args(cli *c, int argc, char **argv)
   return 0;
 }
 
-/* ** SCENE path -> its file name with .pcx, in the current folder
+/* SCENE path -> its file name with .pcx, in the current folder
 ** (plat_alloc'ed, never cut short); NULL: out of memory. */
 static char *default_out(const char *scene)
 {
@@ -130,7 +130,7 @@ static char *default_out(const char *scene)
   return buf;
 }
 
-/* ** An output that cannot be written is refused before any work: a
+/* An output that cannot be written is refused before any work: a
 ** folder in its place, or a folder that takes no new file (missing,
 ** read-only, full of names).  what: "" or the option's name. */
 static int out_refused(const char *path, const char *what)
@@ -143,7 +143,7 @@ static int out_refused(const char *path, const char *what)
   return 1;
 }
 
-/* ** Output names: formats by extension (2: bad usage), then each one
+/* Output names: formats by extension (2: bad usage), then each one
 ** writable (1: not).  c->out gets the default name if none was given. */
 static int check_outputs(cli *c, char **outbuf)
 {
@@ -166,7 +166,7 @@ static int check_outputs(cli *c, char **outbuf)
   return 0;
 }
 
-/* ** The view fits the renderer (rast_setup: field of view below 179
+/* The view fits the renderer (rast_setup: field of view below 179
 ** degrees, the guard band's slopes below 10) for a w x h picture? */
 static int view_fits(fx angle, int w, int h)
 {
@@ -175,7 +175,7 @@ static int view_fits(fx angle, int w, int h)
                     v3_make(0, FX_ONE, 0), angle, w, h, FX_ONE);
 }
 
-/* ** A view the renderer cannot take is bad input (2), said before any
+/* A view the renderer cannot take is bad input (2), said before any
 ** work: the widest picture of that height if there is one (then the
 ** width is to blame: -s or 'resolution'), else the angle. */
 static int check_view(const cli *c, const scn_scene *s, int w, int h)
@@ -270,7 +270,7 @@ static void print_stats(const cli *c, const rnd_ctx *r, const pal_image *im,
   fmt_err("  overflows: %lu\n", st->overflows);
 }
 
-/* ** --show, /v: the picture as it renders (rnd_opts.preview), through the
+/* --show, /v: the picture as it renders (rnd_opts.preview), through the
 ** fixed ramps palette (no fitting, no dither: fast); off for good when
 ** there is no screen or no memory for it. */
 typedef struct show_ctx { pal_input *pin; int off; } show_ctx;
@@ -288,7 +288,7 @@ static int show_preview(void *ctx, const rnd_ctx *r)
   return !v->off;
 }
 
-/* ** Scene, -q knobs and view: 0, or the exit status (the message said). */
+/* Scene, -q knobs and view: 0, or the exit status (the message said). */
 static int load(const cli *c, scn_scene *s, rnd_opts *o)
 {
   char err[512];
@@ -314,7 +314,7 @@ static int load(const cli *c, scn_scene *s, rnd_opts *o)
   return check_view(c, s, o->w, o->h);
 }
 
-/* ** The palette's input: materials' display colours (kd, or ks for a
+/* The palette's input: materials' display colours (kd, or ks for a
 ** pure mirror), background, exposure.  0: out of memory. */
 static int palette_input(const scn_scene *s, const rnd_opts *o,
                          pal_input *pin, fx (**matcol)[3])
@@ -333,7 +333,7 @@ static int palette_input(const scn_scene *s, const rnd_opts *o,
   return 1;
 }
 
-/* ** Every output of the run (the --dump files are pending already) as
+/* Every output of the run (the --dump files are pending already) as
 ** new files, then all put in place together (plat_commit); any failure
 ** removes them all and leaves every existing file as it was. */
 static int write_outputs(const cli *c, const rnd_ctx *r, const pal_image *im)
@@ -358,7 +358,7 @@ static int write_outputs(const cli *c, const rnd_ctx *r, const pal_image *im)
   return 0;
 }
 
-/* ** Render, palette, files: the exit status. */
+/* Render, palette, files: the exit status. */
 static int run(const cli *c, const scn_scene *s, rnd_opts *o)
 {
   rnd_ctx r;

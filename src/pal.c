@@ -48,7 +48,7 @@
 #define HSIZE (1L << (3 * HBITS))       /* 32768 bins                 */
 #define DITHER_MAX 32                   /* largest dither span, codes */
 
-/* ** 8.8 displayed value of a linear display value v (clipped to [0,1]). */
+/* 8.8 displayed value of a linear display value v (clipped to [0,1]). */
 static zb_u32 curve88(fx v)
 {
   zb_u32 u, i, f, a, b;
@@ -62,13 +62,13 @@ static zb_u32 curve88(fx v)
   return a + (((b - a) * f) >> 6);      /* b >= a: table is monotonic */
 }
 
-/* ** Display curve to 8 bits: the 8.8 value rounded. */
+/* Display curve to 8 bits: the 8.8 value rounded. */
 int pal_curve8(fx v)
 {
   return (int)((curve88(v) + 128U) >> 8);
 }
 
-/* ** Inverse of pal_curve8: a linear value that displays as c (table made
+/* Inverse of pal_curve8: a linear value that displays as c (table made
 ** so that pal_curve8(pal_uncurve8(c)) == c). */
 fx pal_uncurve8(int c)
 {
@@ -77,7 +77,7 @@ fx pal_uncurve8(int c)
   return pal_uncurvetab[c];
 }
 
-/* ** floor(x * ex / 2^s) clipped to [0, FX_ONE], from the exact 64-bit
+/* floor(x * ex / 2^s) clipped to [0, FX_ONE], from the exact 64-bit
 ** product, so that clipping a bright pixel is not counted as an
 ** arithmetic overflow in fx_overflows (it is the display's job). */
 static fx lin_disp(fx x, fx ex, int s)
@@ -99,7 +99,7 @@ static fx lin_disp(fx x, fx ex, int s)
   return r >= (zb_u32)FX_ONE ? FX_ONE : (fx)r;
 }
 
-/* ** Shift that turns internal radiance times exposure into a 16.16 linear
+/* Shift that turns internal radiance times exposure into a 16.16 linear
 ** display value: real = internal * 2^rad_log2 / 2^16, times exposure/2^16. */
 static int disp_shift(int rad_log2)
 {
@@ -154,7 +154,7 @@ typedef struct pal_conv {
   pal_cent cache[CCACHE];               /* recent conversions          */
 } pal_conv;
 
-/* ** c8 of internal radiance x (see pal_conv). */
+/* c8 of internal radiance x (see pal_conv). */
 static int conv_c8(const pal_conv *cv, fx x)
 {
   zb_u32 u = ((zb_u32)x - 1U) & 0xFFFFFFFFUL;
@@ -165,7 +165,7 @@ static int conv_c8(const pal_conv *cv, fx x)
   return c;
 }
 
-/* ** Least x in [1, FX_MAX] with lin_disp(x) >= v (v >= 1, reachable at
+/* Least x in [1, FX_MAX] with lin_disp(x) >= v (v >= 1, reachable at
 ** FX_MAX), searched outward from the guess g by doubling steps, then by
 ** bisection: a few steps when the guess is good, 62 at worst. */
 static zb_u32 conv_least(fx v, fx ex, int s, zb_u32 g)
@@ -199,7 +199,7 @@ static zb_u32 conv_least(fx v, fx ex, int s, zb_u32 g)
   return hi;
 }
 
-/* ** Least linear display value shown as c (1..255) or more: between
+/* Least linear display value shown as c (1..255) or more: between
 ** the representatives of c - 1 and c. */
 static fx conv_lin(int c)
 {
@@ -211,7 +211,7 @@ static fx conv_lin(int c)
   return hi;
 }
 
-/* ** Fills the lookup for exposure ex and display shift s.  thr[255] is
+/* Fills the lookup for exposure ex and display shift s.  thr[255] is
 ** found first (guessed from 1); the others are guessed by scaling it by
 ** their linear display value, which is exact up to rounding. */
 static void conv_init(pal_conv *cv, fx ex, int s)
@@ -245,14 +245,14 @@ static void conv_init(pal_conv *cv, fx ex, int s)
   }
 }
 
-/* ** Bin of a packed colour. */
+/* Bin of a packed colour. */
 static long bin_pk(zb_u32 v)
 {
   return (long)(((v >> 9) & 0x7C00U) | ((v >> 6) & 0x3E0U) |
                 ((v >> 3) & 0x1FU));
 }
 
-/* ** Fills a cache entry with the 8-bit conversion of radiance x. */
+/* Fills a cache entry with the 8-bit conversion of radiance x. */
 static void conv_fill(const pal_conv *cv, pal_cent *e, const fx x[3])
 {
   e->x[0] = x[0]; e->x[1] = x[1]; e->x[2] = x[2];
@@ -261,14 +261,14 @@ static void conv_fill(const pal_conv *cv, pal_cent *e, const fx x[3])
   e->bin = bin_pk(e->v);
 }
 
-/* ** The cache slot of radiance x (a pixel's three channels). */
+/* The cache slot of radiance x (a pixel's three channels). */
 static pal_cent *conv_slot(pal_conv *cv, const fx x[3])
 {
   zb_u32 h = (zb_u32)x[0] ^ (zb_u32)x[1] << 1 ^ (zb_u32)x[2] << 2;
   return &cv->cache[(h ^ h >> CCACHE_BITS) & (CCACHE - 1)];
 }
 
-/* ** Allocates and fills the lookup. */
+/* Allocates and fills the lookup. */
 static pal_conv *conv_make(const pal_input *in, int s)
 {
   static const fx zero[3] = { 0, 0, 0 };
@@ -288,7 +288,7 @@ static pal_conv *conv_make(const pal_input *in, int s)
 #define LUMA_G 46871
 #define LUMA_B 4732
 
-/* ** Linear luminance of [0,1] values. */
+/* Linear luminance of [0,1] values. */
 static fx lum(const fx v[3])
 {
   return fx_mul(LUMA_R, v[0]) + fx_mul(LUMA_G, v[1]) + fx_mul(LUMA_B, v[2]);
@@ -306,7 +306,7 @@ static fx clip01(fx v)
 
 /* ---------------------------------------------------------------- ramps */
 
-/* ** Fills the ramp of base colour col (clipped to [0,1]) at entries
+/* Fills the ramp of base colour col (clipped to [0,1]) at entries
 ** first..first+L-1: brightest channel normalised to 1, level k shown at
 ** k/(L-1) of full display.  Returns the luminance of the normalised colour
 ** (> 0), which the pixel levels are measured against. */
@@ -329,7 +329,7 @@ static fx ramp_fill(pal_image *out, const fx col[3], int first, int L)
   return lum(n);
 }
 
-/* ** Squared distance of two [0,1] colours, in 16.16 (each term <= 1). */
+/* Squared distance of two [0,1] colours, in 16.16 (each term <= 1). */
 static fx col_dist(const fx a[3], const fx b[3])
 {
   fx d, s = 0;
@@ -353,7 +353,7 @@ typedef struct pal_rtab {
                                 ** FX_MAX (never); [0] unused         */
 } pal_rtab;
 
-/* ** ceil(a * b / 2^16) for 0 <= a, b <= FX_ONE. */
+/* ceil(a * b / 2^16) for 0 <= a, b <= FX_ONE. */
 static fx mul_ceil(fx a, fx b)
 {
   zb_u32 hi, lo;
@@ -362,7 +362,7 @@ static fx mul_ceil(fx a, fx b)
               ((lo & 0xFFFFUL) != 0));
 }
 
-/* ** Thresholds of ramp r (L levels, normalised luminance ylum): level k
+/* Thresholds of ramp r (L levels, normalised luminance ylum): level k
 ** is shown when curve(y / ylum) rounds to a code whose level is >= k,
 ** i.e. y / ylum >= the least linear value of the least such code. */
 static void rtab_ramp(pal_rtab *rt, const pal_conv *cv, int r, int L, fx ylum)
@@ -377,7 +377,7 @@ static void rtab_ramp(pal_rtab *rt, const pal_conv *cv, int r, int L, fx ylum)
   rt->lev[r][0] = 0;
 }
 
-/* ** Counts each material's pixels (cnt), gives the R most used ones a
+/* Counts each material's pixels (cnt), gives the R most used ones a
 ** ramp each (rep[r] the material, base[m] = r, in material order) and
 ** every other used material the ramp of the nearest colour; returns R. */
 static int ramps_assign(const pal_input *in, int nm, unsigned long *cnt, int *base,
@@ -418,7 +418,7 @@ static int ramps_assign(const pal_input *in, int nm, unsigned long *cnt, int *ba
   return R;
 }
 
-/* ** Per pixel: material -> ramp; then, unless cached: 3 conversions and
+/* Per pixel: material -> ramp; then, unless cached: 3 conversions and
 ** lookups -> luminance, 6 compares -> level.  The level bisection relies
 ** on lev[r][] rising with k. */
 static void ramps_index(const pal_input *in, int nm, const int *base, const int *first,
@@ -534,7 +534,7 @@ typedef struct pal_mwork {
                                         ** place in a bin for channel k */
 } pal_mwork;
 
-/* ** Sets a box's bounds and pixel count from its run of cells. */
+/* Sets a box's bounds and pixel count from its run of cells. */
 static void box_shrink(pal_box *bx, const pal_cell *cell)
 {
   long j;
@@ -550,7 +550,7 @@ static void box_shrink(pal_box *bx, const pal_cell *cell)
   }
 }
 
-/* ** Splits box a at the median of its longest side into a and b (both
+/* Splits box a at the median of its longest side into a and b (both
 ** keep pixels: the cut lies between the first and last occupied slab). */
 static void box_split(pal_box *a, pal_box *b, pal_cell *cell)
 {
@@ -583,7 +583,7 @@ static void box_split(pal_box *a, pal_box *b, pal_cell *cell)
   box_shrink(b, cell);
 }
 
-/* ** Cuts the cells into at most 256 boxes (Heckbert: split the most
+/* Cuts the cells into at most 256 boxes (Heckbert: split the most
 ** populous box that holds more than one bin); returns how many. */
 static int median_cut(pal_box *box, pal_cell *cell, long ncell)
 {
@@ -603,7 +603,7 @@ static int median_cut(pal_box *box, pal_cell *cell, long ncell)
   return nbox;
 }
 
-/* ** Orders the n palette entries by green (counting sort) for near_find. */
+/* Orders the n palette entries by green (counting sort) for near_find. */
 static void near_init(pal_mwork *w, int n)
 {
   int g, i;
@@ -618,7 +618,7 @@ static void near_init(pal_mwork *w, int n)
   w->from[0] = 0;
 }
 
-/* ** Squared 8-bit RGB distance of entry i to c, kept in (*bd, *best) if
+/* Squared 8-bit RGB distance of entry i to c, kept in (*bd, *best) if
 ** nearer, or as near with a lower index (what a scan in index order
 ** finds). */
 static void near_try(const pal_mwork *w, int i, const int c[3], long *bd,
@@ -629,7 +629,7 @@ static void near_try(const pal_mwork *w, int i, const int c[3], long *bd,
   if (*bd < 0 || d < *bd || (d == *bd && i < *best)) { *bd = d; *best = i; }
 }
 
-/* ** Index of the palette entry nearest (8-bit RGB) to colour c, lowest
+/* Index of the palette entry nearest (8-bit RGB) to colour c, lowest
 ** index among equals: the scan starts at c's green in the green order
 ** and walks both ways until the green difference alone exceeds the best
 ** distance. */
@@ -652,7 +652,7 @@ static int near_find(const pal_mwork *w, int n, const int c[3])
   return best;
 }
 
-/* ** Palette entry + 1 of a bin no pixel occupies: the entry nearest the
+/* Palette entry + 1 of a bin no pixel occupies: the entry nearest the
 ** bin's centre, stored in the inverse table so it is searched once. */
 static int bin_miss(unsigned short *inv, long bin, const pal_mwork *w, int n)
 {
@@ -666,7 +666,7 @@ static int bin_miss(unsigned short *inv, long bin, const pal_mwork *w, int n)
   return inv[bin];
 }
 
-/* ** Adds the pixels counted in cache entry e to the cell of its bin
+/* Adds the pixels counted in cache entry e to the cell of its bin
 ** (inv[bin] = cell index, from 1, while gathering; cell[0] is unused),
 ** making the cell if new.  The cell array grows by doubling; 0 on out of
 ** memory. */
@@ -702,7 +702,7 @@ static int cell_add(pal_cent *e, unsigned short *inv, pal_cell **cellp,
   return 1;
 }
 
-/* ** Conversion pass: each pixel's bin into bins and (when pk is not 0:
+/* Conversion pass: each pixel's bin into bins and (when pk is not 0:
 ** dithering needs it) its 8-bit display colour, packed as r << 16 |
 ** g << 8 | b, into pk; the pixels are counted in the conversion cache
 ** and moved to the cells when an entry is replaced, and at the end.  0
@@ -736,7 +736,7 @@ static int median_gather(const pal_input *in, pal_conv *cv,
   return 1;
 }
 
-/* ** From the boxes: the palette (mean colour of each box's pixels), the
+/* From the boxes: the palette (mean colour of each box's pixels), the
 ** inverse table (box + 1 at every occupied bin, 0 elsewhere: looked up
 ** on demand) and each box's dither offsets. */
 static void median_palette(pal_mwork *w, int nbox, const pal_cell *cell,
@@ -852,7 +852,7 @@ static int median_make(const pal_input *in, int s, int dither, pal_image *out)
 
 /* ------------------------------------------------------------- public */
 
-/* ** Builds the palettized image: validates the input, allocates the
+/* Builds the palettized image: validates the input, allocates the
 ** indices and runs the chosen palette. */
 int pal_make(const pal_input *in, int mode, int dither, pal_image *out)
 {
@@ -885,7 +885,7 @@ void pal_free(pal_image *img)
   img->idx = 0;
 }
 
-/* ** Grey DAC palette for debug images whose idx holds values 0..255. */
+/* Grey DAC palette for debug images whose idx holds values 0..255. */
 void pal_grey(pal_image *img)
 {
   int i;

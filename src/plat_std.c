@@ -66,7 +66,7 @@ static unsigned long plat_n_inuse = 0;   /* bytes handed out, not freed */
 static unsigned long plat_n_peak = 0;    /* high-water mark of the above */
 static unsigned long plat_n_fail = 0;    /* allocations left before a forced failure; 0: off */
 
-/* ** Opens a file in binary mode for reading or (write != 0) writing. */
+/* Opens a file in binary mode for reading or (write != 0) writing. */
 plat_file *plat_open(const char *name, int write)
 {
   plat_file *f;
@@ -81,7 +81,7 @@ plat_file *plat_open(const char *name, int write)
   return f;
 }
 
-/* ** Reads up to n bytes; returns the count (less at end of file), -1 on a
+/* Reads up to n bytes; returns the count (less at end of file), -1 on a
 ** read error before anything was read. */
 long plat_read(plat_file *f, void *buf, long n)
 {
@@ -93,7 +93,7 @@ long plat_read(plat_file *f, void *buf, long n)
   return (long)got;
 }
 
-/* ** Writes n bytes; returns the count written (short: the disk failed). */
+/* Writes n bytes; returns the count written (short: the disk failed). */
 long plat_write(plat_file *f, const void *buf, long n)
 {
   size_t put;
@@ -104,7 +104,7 @@ long plat_write(plat_file *f, const void *buf, long n)
   return (long)put;
 }
 
-/* ** Closes the file; 0 when any write (or the final flush) failed. */
+/* Closes the file; 0 when any write (or the final flush) failed. */
 int plat_close(plat_file *f)
 {
   int ok;
@@ -133,7 +133,7 @@ static int pend_bad = 0;         /* a plat_create failed since the last
                                     commit or discard                   */
 static unsigned long pend_seq = 0;           /* temporary-name counter   */
 
-/* ** A name in the folder of target (its text up to the last separator)
+/* A name in the folder of target (its text up to the last separator)
 ** that nobody uses now: the target's own name (its first 40 characters:
 ** the temporary's name stays short), the process id (hosted C89: a
 ** clock value) and a counter: "paper.pcx.zb4711-3.tmp".  malloc'ed with
@@ -162,7 +162,7 @@ static char *tmp_name(const char *target, size_t extra, char **block)
   return t;
 }
 
-/* ** Creates the file name exclusively; NULL with *exists set when the
+/* Creates the file name exclusively; NULL with *exists set when the
 ** name was taken. */
 static FILE *create_new(const char *name, int *exists)
 {
@@ -184,7 +184,7 @@ static FILE *create_new(const char *name, int *exists)
 #endif
 }
 
-/* ** A new file under a fresh temporary name for target (100 names tried);
+/* A new file under a fresh temporary name for target (100 names tried);
 ** the name in *tmp, its malloc'ed block (extra bytes first) in *block. */
 static FILE *create_tmp(const char *target, size_t extra, char **block,
                         char **tmp)
@@ -206,7 +206,7 @@ static FILE *create_tmp(const char *target, size_t extra, char **block,
 #if PLAT_POSIX
 static sigset_t sig_set;          /* the signals that remove temporaries */
 
-/* ** SIGINT, SIGTERM, SIGHUP: unlink every pending temporary (the list is
+/* SIGINT, SIGTERM, SIGHUP: unlink every pending temporary (the list is
 ** only changed with these signals blocked), then die of the signal. */
 static void on_signal(int sig)
 {
@@ -243,7 +243,7 @@ static void pend_atexit(void)
   plat_discard();
 }
 
-/* ** Once: removal at exit, and (POSIX) the signal handlers -- not for a
+/* Once: removal at exit, and (POSIX) the signal handlers -- not for a
 ** signal the program was started with ignored -- and SIGXFSZ ignored, so
 ** that a file over the size limit fails its write instead of killing. */
 static void pend_init(void)
@@ -304,7 +304,7 @@ plat_file *plat_create(const char *target)
   return f;
 }
 
-/* ** Takes every pending file off the list: renamed onto its target while
+/* Takes every pending file off the list: renamed onto its target while
 ** ok stays 1, else removed. */
 static int pend_finish(int ok, char *bad, int n)
 {
@@ -380,7 +380,7 @@ int plat_can_create(const char *path)
 }
 
 #if PLAT_POSIX
-/* ** rename(2) failed: if 'from' is on another file system than the folder
+/* rename(2) failed: if 'from' is on another file system than the folder
 ** of 'to' (EXDEV; only when 'from' is in another folder), a copy into a
 ** new temporary in that folder, renamed onto 'to', then 'from' removed. */
 static int rename_copy(const char *from, const char *to)
@@ -412,7 +412,7 @@ int plat_rename(const char *from, const char *to)
   return rename(from, to) == 0 || rename_copy(from, to);
 }
 #else
-/* ** C's rename need not replace: then 'to' goes to a backup name first
+/* C's rename need not replace: then 'to' goes to a backup name first
 ** and comes back if 'from' cannot take its place. */
 int plat_rename(const char *from, const char *to)
 {
@@ -435,7 +435,7 @@ int plat_rename(const char *from, const char *to)
   return ok;
 }
 #endif
-/* ** malloc with a size header in front; counts bytes in use and the peak.
+/* malloc with a size header in front; counts bytes in use and the peak.
 ** plat_fail_after's countdown makes a chosen allocation return NULL. */
 void *plat_alloc(unsigned long n)
 {
@@ -472,14 +472,14 @@ unsigned long plat_inuse(void)
   return plat_n_inuse;
 }
 
-/* ** Test hook: the nth allocation from now returns NULL (n = 1: the next
+/* Test hook: the nth allocation from now returns NULL (n = 1: the next
 ** one); once, then allocation works again.  0 turns the hook off. */
 void plat_fail_after(unsigned long n)
 {
   plat_n_fail = n;
 }
 
-/* ** Monotonic microseconds, wrapping modulo 2^32 or 2^64 (unsigned). */
+/* Monotonic microseconds, wrapping modulo 2^32 or 2^64 (unsigned). */
 unsigned long plat_us(void)
 {
 #ifdef PLAT_MONO
@@ -526,7 +526,7 @@ int plat_err_tty(void)
 }
 
 #if ZB_CHECKS
-/* ** A broken invariant (ZB_CHECK, zb_conf.h; on only in the sanitizer
+/* A broken invariant (ZB_CHECK, zb_conf.h; on only in the sanitizer
 ** builds): say where, then abort, which every sanitizer test and fuzzer
 ** reports as a crash. */
 void plat_check_fail(const char *file, int line, const char *what)

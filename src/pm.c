@@ -21,14 +21,14 @@ static fx comp(v3 a, int k)
   return k == 0 ? a.x : k == 1 ? a.y : a.z;
 }
 
-/* ** The plane's 2D frame: the two axes other than ax, in cyclic order. */
+/* The plane's 2D frame: the two axes other than ax, in cyclic order. */
 static void uv_of(const pm_group *g, v3 p, fx *u, fx *v)
 {
   *u = comp(p, (g->ax + 1) % 3);
   *v = comp(p, (g->ax + 2) % 3);
 }
 
-/* ** p reflected in the plane of g. */
+/* p reflected in the plane of g. */
 static v3 reflect_pt(const pm_group *g, v3 p)
 {
   fx s = fx_sub(v3_dot(g->n, p), g->d);
@@ -41,7 +41,7 @@ static v3 reflect_dir(const pm_group *g, v3 a)
   return v3_sub(a, v3_scale(g->n, fx_add(s, s)));
 }
 
-/* ** Sign of the 2D cross (b-a) x (c-a), exact (64-bit products). */
+/* Sign of the 2D cross (b-a) x (c-a), exact (64-bit products). */
 static int orient2(fx ax, fx ay, fx bx, fx by, fx cx, fx cy)
 {
   zb_u32 h1, l1, h2, l2;
@@ -52,7 +52,7 @@ static int orient2(fx ax, fx ay, fx bx, fx by, fx cx, fx cy)
   return l1 > l2 ? 1 : -1;
 }
 
-/* ** The reflector triangle of g that holds (u, v) (edges included), or
+/* The reflector triangle of g that holds (u, v) (edges included), or
 ** -1: the window test, exact. */
 static int window_tri(const pm_set *pm, const pm_group *g, fx u, fx v)
 {
@@ -73,7 +73,7 @@ static int window_tri(const pm_set *pm, const pm_group *g, fx u, fx v)
 
 /* ---- plan ---- */
 
-/* ** Is reflector i planar (every triangle in the first one's plane)?
+/* Is reflector i planar (every triangle in the first one's plane)?
 ** Its triangles are t0 .. t1-1 of the mesh (tess_build keeps them
 ** consecutive). */
 static int is_planar(const tess_mesh *m, int t0, int t1)
@@ -183,7 +183,7 @@ typedef struct eye_ctx {
   int x0, y0, x1, y1;
 } eye_ctx;
 
-/* ** A span of a reflected triangle: inside the window, on this mirror's
+/* A span of a reflected triangle: inside the window, on this mirror's
 ** pixels, farther than the mirror (so its true point is in front of the
 ** plane), nearest such wins. */
 static void eye_span(const rast_poly *p, int y, int xa, int xb)
@@ -205,7 +205,7 @@ static void eye_span(const rast_poly *p, int y, int xa, int xb)
   }
 }
 
-/* ** Unit normal of the plane through the eye and the screen line
+/* Unit normal of the plane through the eye and the screen line
 ** f X + (c - e) Z = 0 (axis a of the camera: right or down), sign s. */
 static v3 eye_side(const rast_view *cam, v3 axis, fx c, fx e, int s)
 {
@@ -360,7 +360,7 @@ void pm_light(rnd_ctx *r, const scn_light *L, shd_cube *sc)
   }
 }
 
-/* ** Face f of g's virtual cube: every triangle but the mirror's, clipped
+/* Face f of g's virtual cube: every triangle but the mirror's, clipped
 ** to the front half-space (the side of the real light: what lies behind
 ** the plane is on the segment L'W, which the real light's leg covers),
 ** and only those inside the window's frustum. */

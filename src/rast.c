@@ -15,7 +15,7 @@ static void zero_counts(rast_view *v)
 ** may reach unclipped (outcodes, clip2d). */
 #define GUARD(n) ((n) / 8 + 2)
 
-/* ** The guard band's slopes: they keep projected coordinates and the
+/* The guard band's slopes: they keep projected coordinates and the
 ** 6.26 depth numerator bounded (|L| < 32 needs every slope < 16). */
 static int guard(rast_view *v)
 {
@@ -97,7 +97,7 @@ v3 rast_face_vec(int face, v3 d)
   }
 }
 
-/* ** The face of the largest component (ties: x before y before z). */
+/* The face of the largest component (ties: x before y before z). */
 int rast_cube_dir(v3 d, v3 *cam)
 {
   fx ax = fx_abs(d.x), ay = fx_abs(d.y), az = fx_abs(d.z);
@@ -122,7 +122,7 @@ v3 rast_to_cam(const rast_view *v, v3 p)
   return v3_make(v3_dot(d, v->right), v3_dot(d, v->down), v3_dot(d, v->fwd));
 }
 
-/* ** Outcode of camera-space p: bit k set when p is outside the near plane
+/* Outcode of camera-space p: bit k set when p is outside the near plane
 ** (k = 0) or a side of the guard band (1..4). */
 static int outcode(const rast_view *v, v3 p)
 {
@@ -139,7 +139,7 @@ static int outcode(const rast_view *v, v3 p)
   return c;
 }
 
-/* ** floor(h:l / 2^s) of a 64-bit product h:l (two's complement), clamped
+/* floor(h:l / 2^s) of a 64-bit product h:l (two's complement), clamped
 ** to [0, RAST_QMAX]; 10 <= s <= 56 (rast_tri's ksh). */
 static zb_i32 q_clamp(zb_u32 h, zb_u32 l, int s)
 {
@@ -159,7 +159,7 @@ zb_i32 rast_q(const rast_poly *p, int x, int y)
   return q_clamp(h, l, p->ksh);
 }
 
-/* ** Whether q = floor(L kdm / 2^ksh) at the 28.4 screen point (X, Y) of
+/* Whether q = floor(L kdm / 2^ksh) at the 28.4 screen point (X, Y) of
 ** the guard band lies outside [-2^27, 2^30 + 2^27): floor(q / 2^27) =
 ** floor(L kdm / 2^(ksh + 27)) = floor(t / 2^(ksh - 5)), t the high word. */
 static int q_wild(const rast_poly *p, zb_i32 X, zb_i32 Y)
@@ -185,7 +185,7 @@ zb_u32 rast_cube_oc(const rast_view face[6], v3 p)
   return oc;
 }
 
-/* ** Sutherland-Hodgman against the near plane, in camera space (the
+/* Sutherland-Hodgman against the near plane, in camera space (the
 ** guard band is clipped exactly in screen space: clip2d). */
 static int clip_near(const rast_view *v, v3 *p, int n)
 {
@@ -206,7 +206,7 @@ static int clip_near(const rast_view *v, v3 *p, int n)
   return m;
 }
 
-/* ** 28.4 screen coordinate c + f a / z (z >= near > 0), the offset
+/* 28.4 screen coordinate c + f a / z (z >= near > 0), the offset
 ** truncated (towards the centre); points beyond +-2^25 pixels are clamped
 ** there, far outside any guard band. */
 #define PROJ_MAX ((zb_i32)1 << 29)
@@ -220,7 +220,7 @@ static zb_i32 proj(fx c, fx f, fx a, fx z)
   return (c >> 12) + o;                    /* c is a multiple of 1/2 pixel */
 }
 
-/* ** Sutherland-Hodgman of a screen polygon (28.4) against the guard band
+/* Sutherland-Hodgman of a screen polygon (28.4) against the guard band
 ** [lo, hi] on axis k (0: x, 1: y); intersections are exact to rounding
 ** (64-bit middle) and computed from the inside end, so two triangles that
 ** share an edge get the same points. */
@@ -252,13 +252,13 @@ static int clip2d(zb_i32 *X, zb_i32 *Y, int n, int k, zb_i32 lo, zb_i32 hi)
   return n;
 }
 
-/* ** ceil(N / D) for D > 0, |N| < 2^30. */
+/* ceil(N / D) for D > 0, |N| < 2^30. */
 static int ceildiv(zb_i32 N, zb_i32 D)
 {
   return (int)-fx_floordiv(-N, D);
 }
 
-/* ** An edge A->B (YB > YA) walked row by row: x is the first pixel column
+/* An edge A->B (YB > YA) walked row by row: x is the first pixel column
 ** whose centre is at or right of the edge on the current row j, ceil(N /
 ** D) exactly, N = (XA - 8) dy + (16 j + 8 - YA)(XB - XA), D = 16 dy;
 ** r = x D - N in [0, D).  A row adds S = 16 (XB - XA) = a D + b to N

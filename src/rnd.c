@@ -18,7 +18,7 @@ static void *alloc_n(unsigned long n, unsigned long size)
   return plat_alloc(n * size);
 }
 
-/* ** Microseconds since *t0, less the previews shown meanwhile. */
+/* Microseconds since *t0, less the previews shown meanwhile. */
 static unsigned long lap(rnd_ctx *r, unsigned long *t0)
 {
   unsigned long t = plat_us(), d = (t - *t0) & 0xFFFFFFFFUL;
@@ -28,7 +28,7 @@ static unsigned long lap(rnd_ctx *r, unsigned long *t0)
   return d;
 }
 
-/* ** The picture so far to o.preview, timed apart. */
+/* The picture so far to o.preview, timed apart. */
 static void preview(rnd_ctx *r)
 {
   unsigned long t;
@@ -40,7 +40,7 @@ static void preview(rnd_ctx *r)
   r->st.us_preview += t;
 }
 
-/* ** Camera visibility span: nearest q wins, the triangle id is kept;
+/* Camera visibility span: nearest q wins, the triangle id is kept;
 ** q starts exact at the span and steps by dq. */
 static void vis_span(const rast_poly *p, int y, int x0, int x1)
 {
@@ -73,7 +73,7 @@ typedef struct pix {
   v3 v;                 /* unit direction to the eye               */
 } pix;
 
-/* ** The eye ray dir through the centre of pixel (x, y) and its point P
+/* The eye ray dir through the centre of pixel (x, y) and its point P
 ** on the visible surface. */
 static void pix_ray(const rnd_ctx *r, const v3 *col, const v3 *row, int x,
                     int y, v3 *dir, v3 *P)
@@ -96,7 +96,7 @@ static void pix_geom(const rnd_ctx *r, const v3 *col, const v3 *row, int x,
   if (want_v) g->v = v3_unit(v3_neg(dir));
 }
 
-/* ** Irradiance E = I cos / d^2 of light L at P with unit normal n
+/* Irradiance E = I cos / d^2 of light L at P with unit normal n
 ** (towards the side being lit), shadow-tested when sc is given; 0 when
 ** unlit.  Each channel is trunc(I cos / d^2) with one rounding
 ** (fx_muldiv: the 64-bit I cos over d^2), so E has every bit 16.16 gives
@@ -135,7 +135,7 @@ static int direct(rnd_ctx *r, const scn_light *L, shd_cube *sc, const v3 *P,
   return 1;
 }
 
-/* ** Does any map hold deposited light (so lookups can find some)? */
+/* Does any map hold deposited light (so lookups can find some)? */
 static int any_reflected(const rnd_ctx *r)
 {
   int i;
@@ -143,7 +143,7 @@ static int any_reflected(const rnd_ctx *r)
   return 0;
 }
 
-/* ** Adds every lit map's reflected-light irradiance at P on triangle tri
+/* Adds every lit map's reflected-light irradiance at P on triangle tri
 ** into E. */
 static void gather_at(const rnd_ctx *r, int tri, const v3 *P, fx *E)
 {
@@ -153,7 +153,7 @@ static void gather_at(const rnd_ctx *r, int tri, const v3 *P, fx *E)
       zem_irradiance(&r->maps[i], &r->mesh, tri, P, r->o.q.filter, E);
 }
 
-/* ** On every visible pixel: the direct light of light L (sc: its shadow
+/* On every visible pixel: the direct light of light L (sc: its shadow
 ** buffer; L NULL: none) -- Lambert (albedo/pi times I cos / d^2,
 ** shadow-tested) and, when asked, a Phong highlight ks I/d^2
 ** cos^shine(r, v) on mirror materials (not physical: not part of the
@@ -208,7 +208,7 @@ static void shade_pixels(rnd_ctx *r, const scn_light *L, shd_cube *sc,
   }
 }
 
-/* ** Direct light on what the mirror pixels show. */
+/* Direct light on what the mirror pixels show. */
 static void light_mirrors(rnd_ctx *r, const scn_light *L, shd_cube *sc)
 {
   long k;
@@ -223,7 +223,7 @@ static void light_mirrors(rnd_ctx *r, const scn_light *L, shd_cube *sc)
   }
 }
 
-/* ** Mirror pixels: reflect the eye ray and find what it hits in the
+/* Mirror pixels: reflect the eye ray and find what it hits in the
 ** mirror's own environment map. */
 static int trace_mirrors(rnd_ctx *r, const v3 *col, const v3 *row)
 {
@@ -263,7 +263,7 @@ static int trace_mirrors(rnd_ctx *r, const v3 *col, const v3 *row)
   return 1;
 }
 
-/* ** The mirror pixels' radiance: what each shows, lit directly (E, from
+/* The mirror pixels' radiance: what each shows, lit directly (E, from
 ** light_mirrors) and by every map's reflected light. */
 static void shade_mirrors(rnd_ctx *r)
 {
@@ -303,7 +303,7 @@ static void start_shade(rnd_ctx *r)
   }
 }
 
-/* ** The progress line: once a render has taken a second, each pass says
+/* The progress line: once a render has taken a second, each pass says
 ** on the console (a terminal: o.progress) where it is. */
 static void progress(rnd_ctx *r, const char *what, int k, int n)
 {
@@ -315,7 +315,7 @@ static void progress(rnd_ctx *r, const char *what, int k, int n)
   r->shown = 1;
 }
 
-/* ** Pixel-centre rays, once per column and row: col[x] = right (x + 0.5 -
+/* Pixel-centre rays, once per column and row: col[x] = right (x + 0.5 -
 ** cx) / f, row[y] = fwd + down (y + 0.5 - cy) / f; the ray through pixel
 ** (x, y) is row[y] + col[x]. */
 static int centres(rnd_ctx *r, v3 **col, v3 **row)
@@ -332,7 +332,7 @@ static int centres(rnd_ctx *r, v3 **col, v3 **row)
   return 1;
 }
 
-/* ** --dump could not write a file (or had no memory for one): said once;
+/* --dump could not write a file (or had no memory for one): said once;
 ** the run fails (main) and writes nothing. */
 static void dump_fail(rnd_ctx *r, const char *why)
 {
@@ -340,7 +340,7 @@ static void dump_fail(rnd_ctx *r, const char *why)
   r->dump_failed = 1;
 }
 
-/* ** Makes the invisible visible (--dump PREFIX): one grey PCX per buffer.
+/* Makes the invisible visible (--dump PREFIX): one grey PCX per buffer.
 ** v[] holds n*n values; they are scaled so the largest is white.  The
 ** name is never cut short: a long PREFIX gets a buffer of its size. */
 static void dump_grey(rnd_ctx *r, const char *what, int a, int f,
@@ -379,7 +379,7 @@ static void dump_grey(rnd_ctx *r, const char *what, int a, int f,
   if (path != name) plat_free(path);
 }
 
-/* ** Shadow faces: depth (nearer is brighter, nothing is black). */
+/* Shadow faces: depth (nearer is brighter, nothing is black). */
 static void dump_shadow(rnd_ctx *r, const shd_cube *sc, int light)
 {
   int f;
@@ -394,7 +394,7 @@ static void dump_shadow(rnd_ctx *r, const shd_cube *sc, int light)
   plat_free(v);
 }
 
-/* ** Environment-map faces: list length, and the reflected light stored
+/* Environment-map faces: list length, and the reflected light stored
 ** (the brightest entry of each texel, square-root tone scale). */
 static void dump_maps(rnd_ctx *r)
 {
@@ -429,14 +429,14 @@ static void dump_maps(rnd_ctx *r)
   }
 }
 
-/* ** Shadow-buffer near plane: small against the scene, never zero. */
+/* Shadow-buffer near plane: small against the scene, never zero. */
 static fx shadow_near(const rnd_ctx *r)
 {
   (void)r;
   return FX_ONE / 64;     /* 1/2048 of the canonical box: q keeps >= 2^-13 */
 }
 
-/* ** A render's state before its first pass: nothing allocated, every
+/* A render's state before its first pass: nothing allocated, every
 ** counter 0. */
 static void start_render(rnd_ctx *r, const scn_scene *s, const rnd_opts *o,
                          unsigned long t0)
@@ -460,7 +460,7 @@ static void start_render(rnd_ctx *r, const scn_scene *s, const rnd_opts *o,
   r->dump_failed = 0;
 }
 
-/* ** The per-pixel buffers, kd/pi per material and the pixel-centre rays.
+/* The per-pixel buffers, kd/pi per material and the pixel-centre rays.
 ** 0 on out of memory. */
 static int alloc_pixels(rnd_ctx *r, v3 **col, v3 **row)
 {
@@ -478,7 +478,7 @@ static int alloc_pixels(rnd_ctx *r, v3 **col, v3 **row)
   return 1;
 }
 
-/* ** After light i: its shadow buffer's counters (and --dump), then it
+/* After light i: its shadow buffer's counters (and --dump), then it
 ** is freed.  0 when a face of it ran out of memory. */
 static int end_light(rnd_ctx *r, shd_cube *sc, int i)
 {

@@ -72,7 +72,7 @@ static int is_ws(int c)
          c == '\v';
 }
 
-/* ** Finds the next token from pos: skips blanks and '#' comments. */
+/* Finds the next token from pos: skips blanks and '#' comments. */
 static void rd_scan(rd *r)
 {
   const unsigned char *t = (const unsigned char *)r->t;
@@ -99,7 +99,7 @@ static void rd_next(rd *r)
   rd_scan(r);
 }
 
-/* ** Whether the n characters at s are the word w. */
+/* Whether the n characters at s are the word w. */
 static int span_is(const char *s, long n, const char *w)
 {
   long i;
@@ -108,12 +108,12 @@ static int span_is(const char *s, long n, const char *w)
   return w[i] == '\0';
 }
 
-/* ** Whether the lookahead token is the word w. */
+/* Whether the lookahead token is the word w. */
 static int tok_is(const rd *r, const char *w) { return span_is(r->t + r->tk, r->tn, w); }
 
 static int tok_kw(const rd *r);    /* a statement's keyword (scn_stmts) */
 
-/* ** A token made printable and short for a message. */
+/* A token made printable and short for a message. */
 static void tok_show(char *b, const char *s, long n)
 {
   long i, m;
@@ -133,7 +133,7 @@ static void tok_show(char *b, const char *s, long n)
   b[m] = '\0';
 }
 
-/* ** Records the first error: "FILE:LINE: msg near 'token'". */
+/* Records the first error: "FILE:LINE: msg near 'token'". */
 static int rd_fail_at(rd *r, const char *msg, const char *s, long n,
                       long line)
 {
@@ -163,7 +163,7 @@ static int rd_fail_dec(rd *r, const char *msg, const dec_num *d)
   return rd_fail_at(r, msg, d->s, d->n, d->line);
 }
 
-/* ** The lookahead must be a number: parse it into d and consume it. */
+/* The lookahead must be a number: parse it into d and consume it. */
 static int rd_dec(rd *r, dec_num *d)
 {
   if (r->tn == 0 || !dec_parse(r->t + r->tk, r->tn, d))
@@ -173,7 +173,7 @@ static int rd_dec(rd *r, dec_num *d)
   return 1;
 }
 
-/* ** A plain number as 16.16. */
+/* A plain number as 16.16. */
 static int rd_fx(rd *r, dec_num *d, fx *v)
 {
   if (!rd_dec(r, d)) return 0;
@@ -181,7 +181,7 @@ static int rd_fx(rd *r, dec_num *d, fx *v)
   return 1;
 }
 
-/* ** A non-negative plain number as 16.16. */
+/* A non-negative plain number as 16.16. */
 static int rd_fxpos(rd *r, dec_num *d, fx *v, const char *msg)
 {
   if (!rd_fx(r, d, v)) return 0;
@@ -189,7 +189,7 @@ static int rd_fxpos(rd *r, dec_num *d, fx *v, const char *msg)
   return 1;
 }
 
-/* ** An integer in [lo, hi]; msg when outside. */
+/* An integer in [lo, hi]; msg when outside. */
 static int rd_int(rd *r, long lo, long hi, long *v, const char *msg)
 {
   dec_num d;
@@ -201,7 +201,7 @@ static int rd_int(rd *r, long lo, long hi, long *v, const char *msg)
   return 1;
 }
 
-/* ** A length: pass 1 its magnitude estimate into *a, pass 2 canonical. */
+/* A length: pass 1 its magnitude estimate into *a, pass 2 canonical. */
 static int rd_len(rd *r, dec_num *d, fx *v, dec_est *a)
 {
   if (!rd_dec(r, d)) return 0;
@@ -216,7 +216,7 @@ static int rd_len(rd *r, dec_num *d, fx *v, dec_est *a)
   return 1;
 }
 
-/* ** A point: *a = the largest |component| (pass 1); its text in r->pd. */
+/* A point: *a = the largest |component| (pass 1); its text in r->pd. */
 static int rd_point(rd *r, v3 *p, dec_est *a)
 {
   dec_est ax, ay, az;
@@ -226,7 +226,7 @@ static int rd_point(rd *r, v3 *p, dec_est *a)
   return 1;
 }
 
-/* ** A direction, normalised: the components are converted exactly at the
+/* A direction, normalised: the components are converted exactly at the
 ** common scale that puts the largest near 2^12 (so tiny and huge vectors
 ** keep their precision), then v3_unit.  All zero: msg, near the keyword
 ** or (atnum) near the first component. */
@@ -256,7 +256,7 @@ static void rd_extent(rd *r, dec_est a)
   r->maxlen = dec_est_max(r->maxlen, a);
 }
 
-/* ** The material for a primitive: the last 'f', or a default white one
+/* The material for a primitive: the last 'f', or a default white one
 ** (created once) when the file has none before it. */
 static int rd_mat(rd *r)
 {
@@ -277,7 +277,7 @@ static int rd_mat(rd *r)
   return s->nmats - 1;
 }
 
-/* ** Counts one primitive in pass 1; in pass 2 returns a fresh slot. */
+/* Counts one primitive in pass 1; in pass 2 returns a fresh slot. */
 static scn_prim *rd_prim(rd *r, int kind)
 {
   scn_prim *p;
@@ -297,7 +297,7 @@ static scn_prim *rd_prim(rd *r, int kind)
   return p;
 }
 
-/* ** Pass 2: the view (keyword at vk, vn, vl) must have a direction.
+/* Pass 2: the view (keyword at vk, vn, vl) must have a direction.
 ** 'from' and 'at' whose texts fd, ad differ but which round to one
 ** canonical point are the scene's size: reported at its largest number. */
 static int rd_view_ok(rd *r, const dec_num *fd, const dec_num *ad, long vk,
@@ -316,7 +316,7 @@ static int rd_view_ok(rd *r, const dec_num *fd, const dec_num *ad, long vk,
   return 1;
 }
 
-/* ** v: from, at, up, angle, hither, resolution in any order. */
+/* v: from, at, up, angle, hither, resolution in any order. */
 static int st_view(rd *r)
 {
   scn_scene *s = r->s;
@@ -374,7 +374,7 @@ static int st_view(rd *r)
   return r->pass == 1 || rd_view_ok(r, fd, ad, vk, vn, vl);
 }
 
-/* ** Three radiometric numbers kept as text until rad_log2 is known. */
+/* Three radiometric numbers kept as text until rad_log2 is known. */
 static int rd_rad3(rd *r, dec_num *d)
 {
   int i;
@@ -387,7 +387,7 @@ static int rd_rad3(rd *r, dec_num *d)
   return 1;
 }
 
-/* ** l x y z [r g b] (nff) and light x y z r g b. */
+/* l x y z [r g b] (nff) and light x y z r g b. */
 static int rd_light(rd *r, int nff)
 {
   scn_lst st;
@@ -411,7 +411,7 @@ static int rd_light(rd *r, int nff)
   return 1;
 }
 
-/* ** kd = Kd * c exactly rounded (the product of two decimals), in [0,1]. */
+/* kd = Kd * c exactly rounded (the product of two decimals), in [0,1]. */
 static int rd_kd(rd *r, const dec_num *kd, const dec_num *c, fx *out)
 {
   dec_big M;
@@ -425,7 +425,7 @@ static int rd_kd(rd *r, const dec_num *kd, const dec_num *c, fx *out)
   return 1;
 }
 
-/* ** f r g b Kd Ks Shine T ior. */
+/* f r g b Kd Ks Shine T ior. */
 static int st_mat(rd *r)
 {
   dec_num c[3], kd, ks, sh, t, ior;
@@ -457,7 +457,7 @@ static int st_mat(rd *r)
   return 1;
 }
 
-/* ** s x y z r. */
+/* s x y z r. */
 static int st_sphere(rd *r)
 {
   dec_num d;
@@ -473,7 +473,7 @@ static int st_sphere(rd *r)
   return !r->failed;
 }
 
-/* ** c bx by bz br ax ay az ar. */
+/* c bx by bz br ax ay az ar. */
 static int st_cone(rd *r)
 {
   dec_num d;
@@ -491,7 +491,7 @@ static int st_cone(rd *r)
   return !r->failed;
 }
 
-/* ** p n + n points, pp n + n (point, normal). */
+/* p n + n points, pp n + n (point, normal). */
 static int rd_poly(rd *r, int patch)
 {
   dec_num cnt;
@@ -524,7 +524,7 @@ static int rd_poly(rd *r, int patch)
   return 1;
 }
 
-/* ** dish vx vy vz ax ay az f r, cap vx vy vz ax ay az R r. */
+/* dish vx vy vz ax ay az f r, cap vx vy vz ax ay az R r. */
 static int rd_mirror(rd *r, int cap)
 {
   dec_num df, dr;
@@ -548,7 +548,7 @@ static int rd_mirror(rd *r, int cap)
   return !r->failed;
 }
 
-/* ** A quality knob KEY (kn characters) = V (vn characters): 0 ok, 1 unknown
+/* A quality knob KEY (kn characters) = V (vn characters): 0 ok, 1 unknown
 ** key, 2 bad value.  Integer knobs have ranges; the others take on/off
 ** (or 1/0), the palette ramps/median (or 0/1), planar exact/zem (1/0). */
 static int q_set(scn_quality *q, const char *k, long kn, const char *v, long vn)
@@ -594,7 +594,7 @@ static int q_set(scn_quality *q, const char *k, long kn, const char *v, long vn)
   return 0;
 }
 
-/* ** quality key value ...: pairs until the next statement. */
+/* quality key value ...: pairs until the next statement. */
 static int st_quality(rd *r)
 {
   int got = 0;
@@ -613,7 +613,7 @@ static int st_quality(rd *r)
   return 1;
 }
 
-/* ** One effect word: its bits, or -1. */
+/* One effect word: its bits, or -1. */
 static int scn_effect_bits(const char *w, long n)
 {
   static const char *const names[] = {
@@ -629,7 +629,7 @@ static int scn_effect_bits(const char *w, long n)
   return -1;
 }
 
-/* ** effects word ...: words until the next statement. */
+/* effects word ...: words until the next statement. */
 static int st_effects(rd *r)
 {
   int got = 0, e = 0;
@@ -674,7 +674,7 @@ static const struct scn_stmt {
   { "effects", st_effects }, { "quality", st_quality }, { 0, 0 }
 };
 
-/* ** The row of the lookahead's keyword, or -1. */
+/* The row of the lookahead's keyword, or -1. */
 static int tok_stmt(const rd *r)
 {
   int i;
@@ -688,7 +688,7 @@ static int tok_kw(const rd *r)
   return tok_stmt(r) >= 0;
 }
 
-/* ** One statement at the lookahead. */
+/* One statement at the lookahead. */
 static int rd_stmt(rd *r)
 {
   dec_num d;
@@ -704,7 +704,7 @@ static int rd_stmt(rd *r)
   return rd_fail(r, "unknown statement");
 }
 
-/* ** One pass over the whole text. */
+/* One pass over the whole text. */
 static int rd_run(rd *r, int pass)
 {
   r->pass = pass;
@@ -715,7 +715,7 @@ static int rd_run(rd *r, int pass)
   return !r->failed;
 }
 
-/* ** Scene defaults (everything not in the file). */
+/* Scene defaults (everything not in the file). */
 static void scn_defaults(scn_scene *s)
 {
   int i;
@@ -750,7 +750,7 @@ static void scn_init(scn_scene *s)
   scn_defaults(s);
 }
 
-/* ** An array of n elements of size sz (NULL for n = 0 is fine). */
+/* An array of n elements of size sz (NULL for n = 0 is fine). */
 static void *scn_array(long n, unsigned long sz, int *ok)
 {
   void *p;
@@ -760,7 +760,7 @@ static void *scn_array(long n, unsigned long sz, int *ok)
   return p;
 }
 
-/* ** D2 = |a - b|^2 exactly, in units of 2^-32 (coordinates 16.16). */
+/* D2 = |a - b|^2 exactly, in units of 2^-32 (coordinates 16.16). */
 static int d2_big(v3 a, v3 b, dec_big *D2)
 {
   fx d[3];
@@ -768,7 +768,7 @@ static int d2_big(v3 a, v3 b, dec_big *D2)
   return dec_big_sumsq(D2, d, 3);
 }
 
-/* ** rad_log2 (scn.h: SCN_E_LOG2), also into *rr; g30 as in rd_finish. */
+/* rad_log2 (scn.h: SCN_E_LOG2), also into *rr; g30 as in rd_finish. */
 static int rd_rad(rd *r, long *rr, zb_u32 g30)
 {
   scn_scene *s = r->s;
@@ -802,7 +802,7 @@ static int rd_rad(rd *r, long *rr, zb_u32 g30)
   return 1;
 }
 
-/* ** After pass 2: hither default, rad_log2 and every radiometric value.
+/* After pass 2: hither default, rad_log2 and every radiometric value.
 ** Internal value = real * 2^(16 - rad_log2) in 16.16, real intensities of
 ** 'light' at canonical scale being I * 2^(-2 geo_log2). */
 static int rd_finish(rd *r)
@@ -852,7 +852,7 @@ static int rd_finish(rd *r)
   return 1;
 }
 
-/* ** A UTF-8 byte-order mark before the text, and the DOS end of file ^Z
+/* A UTF-8 byte-order mark before the text, and the DOS end of file ^Z
 ** (the first one ends the text: CP/M and DOS editors pad with them), are
 ** not part of the scene. */
 static void scn_trim(rd *r)

@@ -6,7 +6,7 @@
 #include "cube.h"
 #include "plat.h"
 
-/* ** (static so that the depth span inlines it) */
+/* (static so that the depth span inlines it) */
 static unsigned encode(zb_i32 q)
 {
   zb_u32 u;
@@ -32,7 +32,7 @@ zb_i32 shd_decode(unsigned code)
 
 typedef shd_depth depth_ctx;
 
-/* ** Depth span: q starts exact and steps by dq (one add a pixel); a
+/* Depth span: q starts exact and steps by dq (one add a pixel); a
 ** texel is coded only when q passes the lower bound of what is there. */
 static void depth_span(const rast_poly *p, int y, int x0, int x1)
 {
@@ -58,7 +58,7 @@ void shd_span(const rast_poly *p, int y, int x0, int x1)
   depth_span(p, y, x0, x1);
 }
 
-/* ** Depth-test limit of shd_lit for tn = 1/cos (0 <= tn <= 8): non-
+/* Depth-test limit of shd_lit for tn = 1/cos (0 <= tn <= 8): non-
 ** decreasing in tn. */
 static fx bias_limit(const shd_cube *c, fx tn)
 {

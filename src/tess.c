@@ -32,7 +32,7 @@ static int grow(void **p, int *cap, int need, unsigned long size)
   return 1;
 }
 
-/* ** A shape-operator entry capped at +-TESS_KMAX without counting: a
+/* A shape-operator entry capped at +-TESS_KMAX without counting: a
 ** radius of curvature below 2^-9 canonical units (128 steps of 16.16) is
 ** far below a pixel and a texel, and the light pass needs only "very
 ** curved" there.  With every vertex entry within the cap, tess_interp's
@@ -57,7 +57,7 @@ static int add_vert(tb *b, v3 p, v3 n, const fx *k)
   return m->nverts++;
 }
 
-/* ** K = k1 e1 e1^T + k2 e2 e2^T in TK_* order.  A curvature may be as
+/* K = k1 e1 e1^T + k2 e2 e2^T in TK_* order.  A curvature may be as
 ** large as 16.16 holds (a dish of focal length 2^-16: k = 32768): the
 ** sums saturate and count. */
 static void tensor2(fx *k, fx k1, v3 e1, fx k2, v3 e2)
@@ -70,14 +70,14 @@ static void tensor2(fx *k, fx k1, v3 e1, fx k2, v3 e2)
   k[TK_YZ] = fx_add(fx_mul(k1, fx_mul(e1.y, e1.z)), fx_mul(k2, fx_mul(e2.y, e2.z)));
 }
 
-/* ** Two unit vectors completing unit a to a right-handed frame. */
+/* Two unit vectors completing unit a to a right-handed frame. */
 static void frame(v3 a, v3 *e1, v3 *e2)
 {
   *e1 = v3_perp(a);
   *e2 = v3_cross(a, *e1);
 }
 
-/* ** Triangle setup: facet normal on the side of the vertex normals, plane,
+/* Triangle setup: facet normal on the side of the vertex normals, plane,
 ** barycentric gradients.  Edges are scaled by a power of two into [4, 8)
 ** first, so that small triangles keep their precision.  Returns 0 when
 ** the triangle has no area (it is then dropped). */
@@ -162,7 +162,7 @@ static int add_tri(tb *b, int a, int c, int d, int mat, int prim, int flags)
   return 1;
 }
 
-/* ** A grid of (rows+1) x cols vertices, wrapping around in the column
+/* A grid of (rows+1) x cols vertices, wrapping around in the column
 ** direction; quads split into two triangles.  Triangles with two
 ** coincident vertices (poles, apexes) are skipped by tri_setup. */
 static int grid(tb *b, int base, int rows, int cols, int mat, int prim, int fl)
@@ -184,7 +184,7 @@ static zb_u32 seg_ang(int i, int n)
   return (zb_u32)(((unsigned long)i * 65536UL) / (unsigned long)n);
 }
 
-/* ** Sphere: latitude rings x n longitudes.  Outside (r > 0): normal out,
+/* Sphere: latitude rings x n longitudes.  Outside (r > 0): normal out,
 ** convex, k = -1/r.  Inside (r < 0): normal in, concave, k = +1/|r|. */
 static int tess_sphere(tb *b, const scn_prim *p, int n, int prim)
 {
@@ -213,7 +213,7 @@ static int tess_sphere(tb *b, const scn_prim *p, int n, int prim)
   return grid(b, base, rows, n, p->mat, prim, inside ? TT_CULL : 0);
 }
 
-/* ** Cone or cylinder from base a (radius ra) to apex b (radius rb), one
+/* Cone or cylinder from base a (radius ra) to apex b (radius rb), one
 ** band of quads (the surface is ruled).  Around the axis the normal
 ** curvature is cos(slope)/rho (negative seen from outside), along the
 ** generator 0.  As NFF says, objects are one-sided: the outside is seen
@@ -254,7 +254,7 @@ static int tess_cone(tb *b, const scn_prim *p, int n, int prim)
   return grid(b, base, 1, n, p->mat, prim, TT_CULL);   /* one-sided, as NFF */
 }
 
-/* ** Paraboloid dish: z = rho^2/(4f) along the axis, normal into the bowl;
+/* Paraboloid dish: z = rho^2/(4f) along the axis, normal into the bowl;
 ** meridional curvature (1/2f)/(1+u^2)^(3/2), circumferential
 ** (1/2f)/(1+u^2)^(1/2), u = rho/(2f) (DESIGN.md section 4). */
 static int tess_dish(tb *b, const scn_prim *p, int n, int prim)
@@ -297,7 +297,7 @@ static int tess_dish(tb *b, const scn_prim *p, int n, int prim)
   return grid(b, base, rows, n, p->mat, prim, 0);
 }
 
-/* ** Spherical cap through vertex a, centre a + R*axis, rim radius rb.  The
+/* Spherical cap through vertex a, centre a + R*axis, rim radius rb.  The
 ** face towards +axis reflects: concave (k = 1/|R|) for R > 0, convex
 ** (k = -1/|R|) for R < 0. */
 static int tess_cap(tb *b, const scn_prim *p, int n, int prim)
@@ -330,7 +330,7 @@ static int tess_cap(tb *b, const scn_prim *p, int n, int prim)
   return grid(b, base, rows, n, p->mat, prim, 0);
 }
 
-/* ** Newell normal of a polygon (unnormalised, scaled to stay in range). */
+/* Newell normal of a polygon (unnormalised, scaled to stay in range). */
 static v3 newell(const scn_vert *v, int nv)
 {
   v3 s = v3_make(0, 0, 0);
@@ -344,7 +344,7 @@ static v3 newell(const scn_vert *v, int nv)
   return s;
 }
 
-/* ** Sign of the 2D cross (b-a) x (c-a), exact (64-bit products). */
+/* Sign of the 2D cross (b-a) x (c-a), exact (64-bit products). */
 static int orient(fx ax, fx ay, fx bx, fx by, fx cx, fx cy)
 {
   zb_u32 h1, l1, h2, l2;
@@ -402,7 +402,7 @@ static void ear_flag(ears *e, int v, int on)
   }
 }
 
-/* ** The first vertex whose ear flag is set, or -1. */
+/* The first vertex whose ear flag is set, or -1. */
 static int ear_first(const ears *e)
 {
   int i = 1;
@@ -411,7 +411,7 @@ static int ear_first(const ears *e)
   return i - e->P;
 }
 
-/* ** Whether node (L, x, y), grown by one unit, may meet the searched
+/* Whether node (L, x, y), grown by one unit, may meet the searched
 ** triangle: in its box and not wholly outside one of its edges. */
 static int ear_meets(const ears *e, int L, int x, int y)
 {
@@ -430,7 +430,7 @@ static int ear_meets(const ears *e, int L, int x, int y)
   return 1;
 }
 
-/* ** A remaining vertex other than a, b, c in the closed triangle a b c
+/* A remaining vertex other than a, b, c in the closed triangle a b c
 ** under node (L, x, y), or -1.  Grid coordinates are the positions'
 ** floors at 2^-rs: a vertex in the triangle is within one unit of the
 ** triangle there, so nodes grown by one unit hold every candidate. */
@@ -477,7 +477,7 @@ static int ear_inside(ears *e, int a, int b, int c)
   return ear_node(e, a, b, c, e->top, 0, 0);
 }
 
-/* ** Sets v's ear flag for its current neighbours; a blocked convex v
+/* Sets v's ear flag for its current neighbours; a blocked convex v
 ** joins the list of the vertex found in its triangle. */
 static void ear_test(ears *e, int v)
 {
@@ -499,7 +499,7 @@ static void ear_test(ears *e, int v)
   ear_flag(e, v, convex && q < 0);
 }
 
-/* ** v leaves the counts of the pyramid. */
+/* v leaves the counts of the pyramid. */
 static void ear_gone(ears *e, int v)
 {
   int L, x = (int)(e->rx[v] >> e->k), y = (int)(e->ry[v] >> e->k);
@@ -507,7 +507,7 @@ static void ear_gone(ears *e, int v)
   for (L = 0; L <= e->top; L++, x >>= 1, y >>= 1) e->cnt[e->lo[L] + y * e->lw[L] + x]--;
 }
 
-/* ** The grid's size: cells of 2^k units, at most about 8n of them, and
+/* The grid's size: cells of 2^k units, at most about 8n of them, and
 ** the levels of the pyramid above it. */
 static void ear_size(ears *e, zb_u32 sx, zb_u32 sy)
 {
@@ -529,7 +529,7 @@ static void ear_size(ears *e, zb_u32 sx, zb_u32 sy)
   e->nodes = (long)e->lo[L] + 1;
 }
 
-/* ** The grid coordinates, the cells' vertex lists and the counts. */
+/* The grid coordinates, the cells' vertex lists and the counts. */
 static void ear_fill(ears *e, fx x0, fx y0)
 {
   int i, L, nc = e->lw[0] * e->lh[0], k = e->k;
@@ -551,7 +551,7 @@ static void ear_fill(ears *e, fx x0, fx y0)
   }
 }
 
-/* ** Carves e's arrays out of one block of plat_alloc (NULL: no memory):
+/* Carves e's arrays out of one block of plat_alloc (NULL: no memory):
 ** the zb_i32 first, then the ints, then the bytes (alignment). */
 static void *ear_alloc(ears *e, int n)
 {
@@ -631,7 +631,7 @@ int tess_ears(const fx *X, const fx *Y, int n, int sgn, int *tri, long *work)
   return nt;
 }
 
-/* ** A polygon's triangles: tess_ears in the plane of the dominant axis of
+/* A polygon's triangles: tess_ears in the plane of the dominant axis of
 ** its normal. */
 static int triangulate(tb *b, int base, int nv, v3 nrm, int mat, int prim, int fl)
 {
@@ -658,7 +658,7 @@ static int triangulate(tb *b, int base, int nv, v3 nrm, int mat, int prim, int f
   return ok;
 }
 
-/* ** Polygon or patch: copy the vertices (a polygon's normal is its Newell
+/* Polygon or patch: copy the vertices (a polygon's normal is its Newell
 ** normal: counter-clockwise is the front), triangulate. */
 static int tess_poly(tb *b, const scn_scene *s, const scn_prim *p, int prim)
 {
@@ -674,7 +674,7 @@ static int tess_poly(tb *b, const scn_scene *s, const scn_prim *p, int prim)
   return triangulate(b, base, p->nv, un, p->mat, prim, TT_TWOSIDED);
 }
 
-/* ** -(a + b + c + d) / 2, floored as fx_sar: the sums of two halves are
+/* -(a + b + c + d) / 2, floored as fx_sar: the sums of two halves are
 ** exact when nothing saturates (each of a+b and c+d is then summed with
 ** its own bit 0), and saturate and count when they do not fit. */
 static fx sym2(fx a, fx b, fx c, fx d)
@@ -686,7 +686,7 @@ static fx sym2(fx a, fx b, fx c, fx d)
   return fx_sub(0, h);
 }
 
-/* ** Shape operator of a pp mesh from its vertex normals: per triangle the
+/* Shape operator of a pp mesh from its vertex normals: per triangle the
 ** normal field n0 + b1 dn1 + b2 dn2 has gradient dn/dP = dn1 g1^T +
 ** dn2 g2^T, and K = -sym(dn/dP); each vertex averages its triangles. */
 static int patch_curvature(tess_mesh *m, int t0, int t1)

@@ -9,7 +9,7 @@
 #define U32_ALL ((zb_u32)0xFFFFFFFFUL)
 #define U32_TOP ((zb_u32)0x80000000UL)
 
-/* ** One cross-product component: floor((p*q - r*t) / 2^16), exact. */
+/* One cross-product component: floor((p*q - r*t) / 2^16), exact. */
 static fx cross1(fx p, fx q, fx r, fx t)
 {
   fx_acc s;
@@ -26,7 +26,7 @@ v3 v3_cross_exact(v3 a, v3 b)
                  cross1(a.x, b.y, a.y, b.x));
 }
 
-/* ** a + (b - a) * t as floor((a*2^16 + b*t - a*t) / 2^16), exact: t = 0
+/* a + (b - a) * t as floor((a*2^16 + b*t - a*t) / 2^16), exact: t = 0
 ** gives a and t = FX_ONE gives b, bit for bit, with no intermediate
 ** overflow even when b - a would not fit. */
 static fx lerp1(fx a, fx b, fx t)
@@ -44,7 +44,7 @@ v3 v3_lerp(v3 a, v3 b, fx t)
   return v3_make(lerp1(a.x, b.x, t), lerp1(a.y, b.y, t), lerp1(a.z, b.z, t));
 }
 
-/* ** The largest |component| of a, unsigned (exact for FX_MIN). */
+/* The largest |component| of a, unsigned (exact for FX_MIN). */
 static zb_u32 maxmag(v3 a)
 {
   zb_u32 m = FX_MAG(a.x);
@@ -53,7 +53,7 @@ static zb_u32 maxmag(v3 a)
   return m;
 }
 
-/* ** Largest |component|; a component of FX_MIN saturates (and counts). */
+/* Largest |component|; a component of FX_MIN saturates (and counts). */
 fx v3_maxabs(v3 a)
 {
   zb_u32 m = maxmag(a);
@@ -64,7 +64,7 @@ fx v3_maxabs(v3 a)
   return (fx)m;
 }
 
-/* ** hi:lo = the exact sum of the squares of a's components (< 3 2^62). */
+/* hi:lo = the exact sum of the squares of a's components (< 3 2^62). */
 static void sumsq(v3 a, zb_u32 *hi, zb_u32 *lo)
 {
   fx_acc s;
@@ -76,7 +76,7 @@ static void sumsq(v3 a, zb_u32 *hi, zb_u32 *lo)
   *lo = s.lo;
 }
 
-/* ** Length from the exact 64-bit sum of squares S (raw units), so no square
+/* Length from the exact 64-bit sum of squares S (raw units), so no square
 ** can overflow: S is scaled down by the least power of four 4^k that brings
 ** it below 2^31, then fx_sqrt(S / 4^k) = sqrt(S / 4^k * 2^16) and the
 ** result is rescaled by 2^(k-8).  For k <= 8 (S < 2^47, |a| < 181) this
@@ -107,7 +107,7 @@ fx v3_len(v3 a)
   return len_raw(a);
 }
 
-/* ** Unit vector: scale a by a power of two so its largest component lies
+/* Unit vector: scale a by a power of two so its largest component lies
 ** in [2^28, 2^29) (tiny vectors gain their bits back, huge ones cannot
 ** overflow), take the exact 64-bit root, divide.  Zero gives zero. */
 v3 v3_unit(v3 a)
@@ -135,7 +135,7 @@ v3 v3_unit(v3 a)
   }
 }
 
-/* ** unit(t x a) with t the x axis, or the y axis when a is within 60
+/* unit(t x a) with t the x axis, or the y axis when a is within 60
 ** degrees of x: never nearly parallel to a. */
 v3 v3_perp(v3 a)
 {

@@ -107,13 +107,13 @@ static zb_u32 new_entry(zem_map *z)
 
 typedef struct build_ctx { zem_map *z; int face; int oom; } build_ctx;
 
-/* ** Not the map's own reflector (cube_scan's take). */
+/* Not the map's own reflector (cube_scan's take). */
 static int not_own(const void *ctx, const tess_tri *t)
 {
   return t->refl != ((const build_ctx *)ctx)->z->refl;
 }
 
-/* ** Every fragment enters its texel's list, kept sorted nearest first
+/* Every fragment enters its texel's list, kept sorted nearest first
 ** (largest q).  Lists are short (a few surfaces a direction). */
 static void zem_span(const rast_poly *p, int y, int x0, int x1)
 {
@@ -211,7 +211,7 @@ int zem_texel(const zem_map *z, v3 P, fx *u, fx *v)
   return f;
 }
 
-/* ** Texel centre direction (face-axis component 1) of texel (i, j) of face
+/* Texel centre direction (face-axis component 1) of texel (i, j) of face
 ** f; a texel beyond the face's edge becomes the texel of the neighbouring
 ** face that the same direction falls in (splats and filters cross the
 ** seams).  0 if it falls nowhere. */
@@ -232,7 +232,7 @@ static int texel_dir(const zem_map *z, int *f, int *i, int *j, v3 *d)
   return z->head[*f] != 0;
 }
 
-/* ** Depth q (2.30) and irradiance factor g = |n.d| / zeta^2 of the plane of
+/* Depth q (2.30) and irradiance factor g = |n.d| / zeta^2 of the plane of
 ** triangle t along direction d from C; 0 if the plane is not ahead. */
 static int plane_at(const zem_map *z, const tess_tri *t, v3 d, zb_i32 *q, fx *g)
 {
@@ -245,7 +245,7 @@ static int plane_at(const zem_map *z, const tess_tri *t, v3 d, zb_i32 *q, fx *g)
   return 1;
 }
 
-/* ** The last entry of primitive prim in texel (i, j) (inside built face
+/* The last entry of primitive prim in texel (i, j) (inside built face
 ** f), 0 if none; *cnt: how many it holds. */
 static zb_u32 prim_entry(const zem_map *z, const tess_mesh *m, int f, int i,
                          int j, int prim, int *cnt)
@@ -257,7 +257,7 @@ static zb_u32 prim_entry(const zem_map *z, const tess_mesh *m, int f, int i,
   return one;
 }
 
-/* ** The entry of triangle tri's surface (its primitive) in texel (i, j) of
+/* The entry of triangle tri's surface (its primitive) in texel (i, j) of
 ** face f.  Most texels hold one fragment of a primitive: that one is it;
 ** when there are several (the far side of a sphere), the one nearest to
 ** the depth of tri's plane along the texel's centre ray. */
@@ -278,7 +278,7 @@ zb_u32 zem_find_plane(const zem_map *z, const tess_mesh *m, int f, int i,
   return zem_find(z, m, f, i, j, prim, q);
 }
 
-/* ** After the light passes: every entry's flux becomes the irradiance of its
+/* After the light passes: every entry's flux becomes the irradiance of its
 ** own patch, E = flux |n.d| / zeta^2 (zem.h), so lookups only filter. */
 void zem_finalize(zem_map *z, const tess_mesh *m)
 {
@@ -330,7 +330,7 @@ zb_u32 zem_find(const zem_map *z, const tess_mesh *m, int f, int i, int j,
 
 #define Q_LIM FX_Q_ONE       /* 2^30: q, steps and windows stay within */
 
-/* ** a + b and a / b capped at +-2^30 without touching the overflow
+/* a + b and a / b capped at +-2^30 without touching the overflow
 ** count: in the DDA, "beyond the face" and "radial ray" are where these
 ** are unbounded, and only their order matters. */
 static zb_i32 sadd(zb_i32 a, zb_i32 b)
@@ -359,7 +359,7 @@ static fx cdiv(fx a, fx b)
   return fx_div(a, b);
 }
 
-/* ** Ray parameter at line parameter mu of a face segment that starts at
+/* Ray parameter at line parameter mu of a face segment that starts at
 ** t0 with face-camera start depth z0 and direction depth component rz:
 ** t = t0 + mu z0 / (1 - mu rz). */
 static fx seg_t(fx t0, fx z0, fx rz, fx mu)
@@ -392,7 +392,7 @@ typedef struct hit_state {
 } hit_state;
 
 
-/* ** Depth window of a step at q: two steps of q (tdq) either side, plus
+/* Depth window of a step at q: two steps of q (tdq) either side, plus
 ** 8/n of the depth for slanted surfaces whose depth changes across the
 ** texel (n = 2^nsh, or nsh < 0).  Non-decreasing in q; <= 2^30. */
 static zb_i32 window(zb_i32 q, zb_i32 tdq, int n, int nsh)
@@ -410,7 +410,7 @@ static zb_i32 window(zb_i32 q, zb_i32 tdq, int n, int nsh)
 #define ZEM_RUN 8
 #define ZEM_BACKOFF 16
 
-/* ** Would the next ZEM_RUN steps (from X, Y, q; the previous texel
+/* Would the next ZEM_RUN steps (from X, Y, q; the previous texel
 ** (pi, pj), pi < 0: none) look at no texel?  Every texel they look at
 ** (samples and corners) lies in the box of their first and last samples
 ** and the previous texel; every window's low edge q - tol is at least
@@ -451,7 +451,7 @@ static int dark_run(const zb_i32 *bm, int n, int nsh, fx X, fx Y, fx ddX,
   return 1;
 }
 
-/* ** Candidates of texel (i, j) (inside face f): entries whose depth lies
+/* Candidates of texel (i, j) (inside face f): entries whose depth lies
 ** in the window q +- tol are refined on their triangle's plane; the
 ** nearest accepted hit is kept. */
 static void visit(hit_state *h, int f, int i, int j, zb_i32 q, zb_i32 tol)
@@ -510,7 +510,7 @@ typedef struct dda {
   zb_i32 q0, dq, tdq;       /* q at mu = 0, a step of it, two (capped)   */
 } dda;
 
-/* ** The segment of the ray that starts at ray distance tc (from a, the
+/* The segment of the ray that starts at ray distance tc (from a, the
 ** start relative to C) on the face it is in; fills d and the segment
 ** fields of h.  0: no segment (far outside the box, or out of memory for
 ** the face, z->oom). */
@@ -573,7 +573,7 @@ static int dda_setup(hit_state *h, zem_map *z, v3 a, fx tc, int pass,
   return 1;
 }
 
-/* ** The walk of segment d: at most d->K + 1 steps, or to mu > mex.  A
+/* The walk of segment d: at most d->K + 1 steps, or to mu > mex.  A
 ** step visits the texel at its sample and, when both coordinates changed,
 ** the two corner texels; a texel is looked at when it is inside the face
 ** and its 8x8 block holds something as near as the window.  Returns 1 on

@@ -6,9 +6,8 @@
 #     column 0 after a line ending in ")", its length the lines from that
 #     "{" to the next "}" in column 0, both counted;
 #   - no file longer than SHAPE_FILE (1000) lines;
-#   - comments open with "/* ", not "/* **": their count is reported and
-#     fails only with SHAPE_COMMENTS=fail (test/tests.mk sets the default,
-#     count; make test SHAPE_COMMENTS=fail to try it).
+#   - comments open with "/* ", not "/* **" (Lua's "** " stays the form of a
+#     comment's further lines).
 # And the build:
 #   - the test list is in one place: only test/tests.mk appends to
 #     TEST_PROGS or TEST_SCRIPTS or gives test: prerequisites;
@@ -19,7 +18,6 @@
 . test/tlib.sh
 FUNC=${SHAPE_FUNC:-80}
 FILE=${SHAPE_FILE:-1000}
-COMMENTS=${SHAPE_COMMENTS:-count}
 
 for f in src/*.c src/*.h src/dos/*.c include/*.h; do
   [ -f "$f" ] || continue
@@ -56,10 +54,8 @@ where=$(grep -c '/\* \*\*' src/*.c src/*.h src/dos/*.c include/*.h 2>/dev/null |
         sed 's/:/ /' | sort -k2 -rn | head -n 3 | awk '{ printf "%s%s %s", (NR > 1 ? ", " : ""), $1, $2 }')
 if [ "$n" -eq 0 ]; then
   ok "comments open with '/* ' (none with '/* **')"
-elif [ "$COMMENTS" = fail ]; then
-  fail "comments open with '/* '" "$n open with '/* **' (most: $where)"
 else
-  echo "comments open with '/* '... $n open with '/* **' (most: $where; counted, not failed: SHAPE_COMMENTS=$COMMENTS)"
+  fail "comments open with '/* '" "$n open with '/* **' (most: $where)"
 fi
 
 # the test list in one place

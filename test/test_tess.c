@@ -76,7 +76,7 @@ static long rr(long lo, long hi)    /* uniform in [lo, hi] */
   return lo + (long)(rng % (unsigned long long)(hi - lo + 1));
 }
 
-/* ** One random polygon of n vertices, kind 0..5, coordinates up to amp. */
+/* One random polygon of n vertices, kind 0..5, coordinates up to amp. */
 static void make_poly(int kind, int n, long amp, fx *X, fx *Y)
 {
   int i;

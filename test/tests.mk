@@ -44,11 +44,6 @@ TEST_SCRIPTS += test/fuzz/fuzz.sh $(TEST_DOS) test/hard/hard.sh test/fuzz/gen.sh
                 test/hard/lost.sh test/fs.sh test/bigpoly.sh \
                 $(TEST_HARNESS) test/tables.sh test/golden.sh test/shape.sh
 
-# test/shape.sh's comment check: count reports how many comments open with
-# "/* **", fail makes that check fail (once issue 12 has converted them).
-SHAPE_COMMENTS ?= count
-export SHAPE_COMMENTS
-
 # ---- the C tests ----
 #   test_scn        the scene reader and its decimal converter (test/scn/,
 #                   test/bad/)

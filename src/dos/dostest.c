@@ -36,7 +36,7 @@ static void check(tally *t, const char *name, int ok, long want, long got)
   }
 }
 
-/* ** Writes 3000 patterned bytes, reads them back, renames, removes. */
+/* Writes 3000 patterned bytes, reads them back, renames, removes. */
 static void test_files(tally *t)
 {
   static unsigned char a[3000], b[3100];
@@ -67,7 +67,7 @@ static void test_files(tally *t)
   check(t, "file gone", f == NULL, 0, 1);
 }
 
-/* ** 1 when name holds exactly the n bytes want. */
+/* 1 when name holds exactly the n bytes want. */
 static int holds(const char *name, const char *want, long n)
 {
   char b[16];
@@ -81,7 +81,7 @@ static int holds(const char *name, const char *want, long n)
   return 1;
 }
 
-/* ** A pending file for name holding s; 1 if written and closed. */
+/* A pending file for name holding s; 1 if written and closed. */
 static int pending(const char *name, const char *s, long n)
 {
   plat_file *f = plat_create(name);
@@ -90,7 +90,7 @@ static int pending(const char *name, const char *s, long n)
   return plat_close(f);
 }
 
-/* ** Output files: new temporaries, put in place only by plat_commit (over
+/* Output files: new temporaries, put in place only by plat_commit (over
 ** an existing file: DOS's rename cannot replace, plat_rename goes through
 ** a backup name), never onto a folder; test_dos.sh checks that no
 ** temporary or backup file is left in the folder. */
@@ -126,7 +126,7 @@ static void test_outputs(tally *t)
   plat_remove("DOSOUT.DAT");
 }
 
-/* ** 2 MB block: a position-dependent pattern written and verified word by
+/* 2 MB block: a position-dependent pattern written and verified word by
 ** word, then a copy across it with memcpy (REP MOVSD above 1 MB). */
 static void test_memory(tally *t)
 {
@@ -182,7 +182,7 @@ static void test_memory(tally *t)
   check(t, "huge alloc fails", p == NULL, 0, 1);
 }
 
-/* ** Fixed point on the 386: compare with products computed here from
+/* Fixed point on the 386: compare with products computed here from
 ** exact small integers (no 64-bit type needed). */
 static void test_fx(tally *t)
 {
@@ -203,7 +203,7 @@ static void test_fx(tally *t)
         && fx_overflows == 1, 1, (long)fx_overflows);
 }
 
-/* ** The clock moves forward and agrees with the BIOS tick (~55 ms). */
+/* The clock moves forward and agrees with the BIOS tick (~55 ms). */
 static void test_clock(tally *t)
 {
   unsigned long t0 = plat_us(), t1, prev = t0, back = 0, n = 0;
@@ -219,7 +219,7 @@ static void test_clock(tally *t)
   fmt_out("clock: %lu reads in %lu us\n", n, t1 - t0);
 }
 
-/* ** Mode 13h: a 100x50 pattern shown centred must be in video memory at
+/* Mode 13h: a 100x50 pattern shown centred must be in video memory at
 ** (110, 75), the DAC must read back, and text mode must come back. */
 static void test_vga(tally *t)
 {

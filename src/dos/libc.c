@@ -54,7 +54,7 @@ void *memcpy(void *d, const void *s, size_t n)
   return r;
 }
 
-/* ** Overlap-safe: forward when the target is below, else backward (STD). */
+/* Overlap-safe: forward when the target is below, else backward (STD). */
 void *memmove(void *d, const void *s, size_t n)
 {
   unsigned char *dp = (unsigned char *)d;

@@ -81,7 +81,7 @@ static unsigned long bios_ticks(void)
   return t;
 }
 
-/* ** The C pointer to a linear address (PSP fields, video memory, XMS):
+/* The C pointer to a linear address (PSP fields, video memory, XMS):
 ** linear - base, wrapping below the base; laundered through asm so that
 ** gcc does not treat a small constant as a null-pointer offset. */
 static void *lin_ptr(unsigned long lin)
@@ -103,7 +103,7 @@ static void regs_clear(dos_regs *r)
   r->es = r->ds = dos_base >> 4;
 }
 
-/* ** DS:DX for DOS: a buffer below 1 MB (statics and the stack are). */
+/* DS:DX for DOS: a buffer below 1 MB (statics and the stack are). */
 static void regs_buf(dos_regs *r, const void *p)
 {
   unsigned long l = ptr_lin(p);
@@ -111,7 +111,7 @@ static void regs_buf(dos_regs *r, const void *p)
   r->edx = l & 15;
 }
 
-/* ** INT 21h; returns 0 when DOS sets the carry flag (error). */
+/* INT 21h; returns 0 when DOS sets the carry flag (error). */
 static int int21(dos_regs *r)
 {
   dos_int21(r);
@@ -148,7 +148,7 @@ typedef struct plat_pend {            /* a pending output (plat_create) */
 
 static char plat_name[2][PEND_NAME];  /* file names for DOS (bounce)    */
 
-/* ** Copies a C string into a name bounce buffer; 0 if it is too long. */
+/* Copies a C string into a name bounce buffer; 0 if it is too long. */
 static int name_copy(int k, const char *s)
 {
   int i;
@@ -158,7 +158,7 @@ static int name_copy(int k, const char *s)
   return 1;
 }
 
-/* ** A free file slot for an open DOS handle. */
+/* A free file slot for an open DOS handle. */
 static plat_file *file_slot(unsigned handle, int write)
 {
   plat_file *f = NULL;
@@ -176,7 +176,7 @@ static plat_file *file_slot(unsigned handle, int write)
   return f;
 }
 
-/* ** INT 21h on a name: ax, the name in DS:DX; 0: DOS said no (its error
+/* INT 21h on a name: ax, the name in DS:DX; 0: DOS said no (its error
 ** code in *code when code is not NULL). */
 static int name_call(unsigned long ax, unsigned long cx, const char *name,
                      unsigned long *ret, unsigned long *code)
@@ -212,7 +212,7 @@ plat_file *plat_open(const char *name, int write)
   return f;
 }
 
-/* ** Sends the write buffer to DOS; marks the file failed when short. */
+/* Sends the write buffer to DOS; marks the file failed when short. */
 static void file_flush(plat_file *f)
 {
   dos_regs r;
@@ -304,7 +304,7 @@ int plat_kind(const char *path)
   return (attr & 0x10) ? PLAT_DIR : PLAT_FILE;
 }
 
-/* ** DOS rename (56h): fails when 'to' exists. */
+/* DOS rename (56h): fails when 'to' exists. */
 static int dos_rename(const char *from, const char *to)
 {
   dos_regs r;
@@ -327,7 +327,7 @@ static unsigned long pend_seq = 0;    /* name counter, seeded by ticks  */
 
 static void *mem_take(unsigned long n);
 
-/* ** A name in the folder of path (its text up to the last \ / or :):
+/* A name in the folder of path (its text up to the last \ / or :):
 ** ZBxxxxxx.ext, 8.3, xxxxxx a hex counter.  0 if it would not fit. */
 static int unique_name(const char *path, const char *ext, char *out)
 {
@@ -349,7 +349,7 @@ static int unique_name(const char *path, const char *ext, char *out)
   return 1;
 }
 
-/* ** Creates a new file under a fresh name for path (INT 21h 5Bh: fails
+/* Creates a new file under a fresh name for path (INT 21h 5Bh: fails
 ** when the name exists; then the next name, 100 tried); its handle. */
 static int create_new(const char *path, char *name, unsigned long *h)
 {
@@ -390,7 +390,7 @@ plat_file *plat_create(const char *target)
   return f;
 }
 
-/* ** Renames from onto to.  An existing to is first renamed to a backup
+/* Renames from onto to.  An existing to is first renamed to a backup
 ** name ZBxxxxxx.BAK in its folder and back again should from fail to take
 ** its place; the backup is removed at the end.  Between the two renames
 ** (two directory writes) to's old file exists only as the backup. */
@@ -413,7 +413,7 @@ int plat_rename(const char *from, const char *to)
   return 1;
 }
 
-/* ** Takes every pending file off the list: renamed onto its target while
+/* Takes every pending file off the list: renamed onto its target while
 ** ok stays 1, else (closed first: DOS must not delete an open file)
 ** removed. */
 static int pend_finish(int ok, char *bad, int n)
@@ -481,7 +481,7 @@ static unsigned long mem_total = 0;   /* bytes of the arena               */
 static unsigned long mem_n_inuse = 0, mem_n_peak = 0, mem_n_fail = 0;
 static unsigned mem_xms = 0;          /* XMS handle, 0: none              */
 
-/* ** First fit; splits the block when the rest can hold a header and 16
+/* First fit; splits the block when the rest can hold a header and 16
 ** bytes.  Off the books (req 0): plat_alloc keeps them, and the
 ** platform's own blocks (pending files) stay out of them. */
 static void *mem_take(unsigned long n)
@@ -511,7 +511,7 @@ static void *mem_take(unsigned long n)
   return NULL;
 }
 
-/* ** mem_take on the books; the plat_fail_after countdown fails a chosen
+/* mem_take on the books; the plat_fail_after countdown fails a chosen
 ** allocation. */
 void *plat_alloc(unsigned long n)
 {
@@ -528,7 +528,7 @@ void *plat_alloc(unsigned long n)
   return p;
 }
 
-/* ** Returns the block to the address-ordered list and merges it with
+/* Returns the block to the address-ordered list and merges it with
 ** free neighbours.  A pointer without the magic is ignored. */
 void plat_free(void *p)
 {
@@ -561,7 +561,7 @@ unsigned long plat_peak(void) { return mem_n_peak; }
 unsigned long plat_inuse(void) { return mem_n_inuse; }
 void plat_fail_after(unsigned long n) { mem_n_fail = n; }
 
-/* ** The arena: the largest free XMS block (locked, A20 on), else the
+/* The arena: the largest free XMS block (locked, A20 on), else the
 ** conventional memory between our segment's end and the top of memory
 ** (PSP word 2).  Returns bytes available, 0: none. */
 static unsigned long mem_init(void)
@@ -648,7 +648,7 @@ static void mem_fini(void)
 static unsigned long clk_t0 = 0;      /* BIOS ticks at start              */
 static unsigned long clk_last = 0;    /* last value returned              */
 
-/* ** All timer ticks: the BIOS count (real mode) plus those taken in
+/* All timer ticks: the BIOS count (real mode) plus those taken in
 ** protected mode (pm32 build; 0 in the tiny build). */
 static unsigned long clk_ticks(void)
 {
@@ -665,7 +665,7 @@ static void clk_init(void)
   clk_t0 = clk_ticks();
 }
 
-/* ** PIT back to mode 3; the ticks counted in protected mode are given
+/* PIT back to mode 3; the ticks counted in protected mode are given
 ** to the BIOS count so that the DOS clock does not lose the run. */
 static void clk_fini(void)
 {
@@ -680,7 +680,7 @@ static void clk_fini(void)
   __asm__ __volatile__("sti");
 }
 
-/* ** Microseconds since start: ticks * 65536 + PIT counts elapsed, at
+/* Microseconds since start: ticks * 65536 + PIT counts elapsed, at
 ** 1193182 Hz (54925.493 us per tick, 0.838096 us per count), computed in
 ** 32 bits.  The tick count is read before and after the latch so that a
 ** tick in between is not mixed in; non-decreasing by construction. */
@@ -706,7 +706,7 @@ unsigned long plat_us(void)
 
 static int con_both = 0;              /* stdout is a file: errors there too */
 
-/* ** Device information word of a handle (IOCTL 4400h), -1 on error. */
+/* Device information word of a handle (IOCTL 4400h), -1 on error. */
 static long con_info(unsigned handle)
 {
   dos_regs r;
@@ -717,7 +717,7 @@ static long con_info(unsigned handle)
   return (long)(r.edx & 0xFFFF);
 }
 
-/* ** Writes a string to a DOS handle through a bounce buffer, '\n' as
+/* Writes a string to a DOS handle through a bounce buffer, '\n' as
 ** CR LF. */
 static void con_write(unsigned handle, const char *s)
 {
@@ -767,7 +767,7 @@ static void vga_mode(unsigned m)
   dos_int10(&r);
 }
 
-/* ** Shows a w x h image of palette indices in VGA mode 13h (320x200,
+/* Shows a w x h image of palette indices in VGA mode 13h (320x200,
 ** centred, cropped when larger), with dac: 256 x (r, g, b), 6-bit.  The
 ** first call sets the mode; idx == NULL returns to text mode. */
 int plat_show(const unsigned char *idx, int w, int h,
@@ -801,7 +801,7 @@ int plat_show(const unsigned char *idx, int w, int h,
 
 #define ARG_MAX 32
 
-/* ** Splits the PSP command tail (length at 80h, text from 81h, CR ends
+/* Splits the PSP command tail (length at 80h, text from 81h, CR ends
 ** it) into words; double quotes group a word with spaces. */
 static int args_parse(char *tail, char **argv)
 {
@@ -830,7 +830,7 @@ static int args_parse(char *tail, char **argv)
   return argc;
 }
 
-/* ** A CPU exception in protected mode (crt0_pm.S): says which, puts the
+/* A CPU exception in protected mode (crt0_pm.S): says which, puts the
 ** machine back (PIT, XMS, video) and leaves with exit code 255. */
 void plat_dos_fatal(int vec, unsigned long w1, unsigned long w2)
 {
@@ -854,7 +854,7 @@ void plat_dos_fatal(int vec, unsigned long w1, unsigned long w2)
   dos_exit(255);
 }
 
-/* ** Called by crt0.S: sets up unreal mode, memory, clock, Ctrl-C; runs
+/* Called by crt0.S: sets up unreal mode, memory, clock, Ctrl-C; runs
 ** main; restores PIT, XMS, video.  Returns the exit code. */
 int plat_dos_start(void)
 {
