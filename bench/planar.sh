@@ -3,9 +3,12 @@
 # (planar=zem): relative L1 of linear radiance against the exact reference
 # (test/ref zref) over its three masks, per scene and path.
 #   sh bench/planar.sh [-s WxH] [-e EFFECTS] [-o DIR] SCENE.nff ...
-# Needs ./zbem, build/zref, build/zbem-cmp.  References are cached in DIR
-# (default bench/results/planar).  One line per scene and path:
-#   SCENE PATH caustic=.. direct=.. mirror=..
+# Needs ./zbem, build/zref, build/zbem-cmp; with valgrind and
+# build/zbem_i386 (make build/zbem_i386) also the timed region's i386
+# instructions (bench/icount.sh).  References are cached in DIR (default
+# bench/results/planar, not tracked).  One line per scene and path:
+#   SCENE PATH caustic=.. direct=.. mirror=.. instr=.. peak=..
+# (instr: i386 instructions, "-" without valgrind; peak: bytes, --stats)
 set -u
 SIZE=200x200; FX=; OUT=bench/results/planar; B=${B:-build}
 while [ $# -gt 0 ]; do
@@ -27,10 +30,17 @@ for S in "$@"; do
   for P in exact zem; do
     o="$OUT/$N-$SIZE-$P"
     # shellcheck disable=SC2086
-    ./zbem --quiet -s "$SIZE" $FX -q planar=$P -o "$o.pcx" --raw "$o.pfm" "$S" || { echo "$S $P: zbem failed"; continue; }
+    ./zbem --quiet --stats -s "$SIZE" $FX -q planar=$P -o "$o.pcx" --raw "$o.pfm" "$S" \
+      > "$o.stats" 2>&1 || { echo "$S $P: zbem failed"; continue; }
+    peak=$(sed -n 's/.*memory: peak \([0-9]*\) bytes.*/\1/p' "$o.stats")
+    ins=-
+    if command -v valgrind >/dev/null 2>&1 && [ -x "$B/zbem_i386" ]; then
+      # shellcheck disable=SC2086
+      ins=$(ZBEM32=$B/zbem_i386 sh bench/icount.sh -o "-s $SIZE $FX -q planar=$P" "$S" | sed 's/.* //')
+    fi
     c=$("$B/zbem-cmp" compare "$o.pfm" "$R.pfm" -m "${R}_mask.pfm" -mc 0)
     d=$("$B/zbem-cmp" compare "$o.pfm" "$R.pfm" -m "${R}_mask.pfm" -mc 1)
     m=$("$B/zbem-cmp" compare "$o.pfm" "$R.pfm" -m "${R}_mask.pfm" -mc 2)
-    echo "$N $P caustic=$(field "$c" rel_l1) direct=$(field "$d" rel_l1) mirror=$(field "$m" rel_l1)"
+    echo "$N $P caustic=$(field "$c" rel_l1) direct=$(field "$d" rel_l1) mirror=$(field "$m" rel_l1) instr=$ins peak=$peak"
   done
 done

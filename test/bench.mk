@@ -38,8 +38,21 @@ $(B)/zbem_i386: $(ONE_SRC) $(ENGINE_SRC) $(HOSTED_SRC) $(MAIN_SRC) src/dos/libc.
 	gcc $(I386_FLAGS) -std=c89 -Iinclude -I. -static -no-pie -o $@ \
 	  $(ONE_SRC) $(HOSTED_SRC) $(MAIN_SRC) -x c -DZB_DOS_PM32=1 src/dos/libc.c
 
-.PHONY: bench-accuracy bench-dlc
-bench: bench-accuracy bench-dlc
+.PHONY: bench-accuracy bench-dlc bench-planar
+bench: bench-accuracy bench-dlc bench-planar
+
+# Flat mirrors by both paths (issue 13): planar=exact against planar=zem,
+# error per mask against zref, i386 instructions and peak memory, on the
+# scenes with a flat mirror (flat.nff with every effect; the SPD gears and
+# teapot without highlights, which zref does not have).
+bench-planar: zbem $(B)/zref $(B)/zbem-cmp $(B)/zbem_i386
+	@mkdir -p bench/results
+	{ echo "engine: $(BENCH_REV)"; \
+	  B=$(B) sh bench/planar.sh scenes/flat.nff; \
+	  B=$(B) sh bench/planar.sh -e shadows,caustics,reflections \
+	    bench/scenes/gears_s1.nff bench/scenes/teapot_s2.nff; } > bench/results/planar.txt.new
+	mv bench/results/planar.txt.new bench/results/planar.txt
+	cat bench/results/planar.txt
 
 bench-accuracy: zbem $(B)/zref $(B)/ltrace $(B)/zbem-cmp $(B)/zbem_i386
 	@mkdir -p bench/results
