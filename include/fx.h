@@ -46,6 +46,9 @@ zb_i32 fx_muldiv_exact(zb_i32 a, zb_i32 b, zb_i32 c);   /* any operands */
 fx fx_sqrt(fx a);               /* floor(sqrt(a)) in 16.16; a<0: 0 + flag */
 fx fx_recip(fx a);              /* fx_div(FX_ONE, a)                       */
 fx fx_powi(fx c, long e);       /* c^e, c in [0,1], e >= 0, by squaring    */
+/* Sign (1, 0, -1) of the 2D cross (b-a) x (c-a), exact; coordinates
+** within +-2^30, so that each difference fits. */
+int fx_orient(fx ax, fx ay, fx bx, fx by, fx cx, fx cy);
 /* trunc(a*b / (c 2^12)), clamped to +-2^30 without counting: projected
 ** 28.4 screen offsets of points far outside the view. */
 zb_i32 fx_proj(zb_i32 a, zb_i32 b, zb_i32 c);

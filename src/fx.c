@@ -227,6 +227,16 @@ zb_i32 fx_proj(zb_i32 a, zb_i32 b, zb_i32 c)
   return neg ? -(zb_i32)q : (zb_i32)q;
 }
 
+int fx_orient(fx ax, fx ay, fx bx, fx by, fx cx, fx cy)
+{
+  zb_u32 h1, l1, h2, l2;
+  fx_mul64(bx - ax, cy - ay, &h1, &l1);
+  fx_mul64(by - ay, cx - ax, &h2, &l2);
+  if (h1 == h2 && l1 == l2) return 0;
+  if (fx_s32(h1) != fx_s32(h2)) return fx_s32(h1) > fx_s32(h2) ? 1 : -1;
+  return l1 > l2 ? 1 : -1;
+}
+
 /* c^e for c in [0,1] and an integer exponent, by squaring (specular
 ** highlights). */
 fx fx_powi(fx c, long e)

@@ -41,17 +41,6 @@ static v3 reflect_dir(const pm_group *g, v3 a)
   return v3_sub(a, v3_scale(g->n, fx_add(s, s)));
 }
 
-/* Sign of the 2D cross (b-a) x (c-a), exact (64-bit products). */
-static int orient2(fx ax, fx ay, fx bx, fx by, fx cx, fx cy)
-{
-  zb_u32 h1, l1, h2, l2;
-  fx_mul64(bx - ax, cy - ay, &h1, &l1);
-  fx_mul64(by - ay, cx - ax, &h2, &l2);
-  if (h1 == h2 && l1 == l2) return 0;
-  if (fx_s32(h1) != fx_s32(h2)) return fx_s32(h1) > fx_s32(h2) ? 1 : -1;
-  return l1 > l2 ? 1 : -1;
-}
-
 /* The reflector triangle of g that holds (u, v) (edges included), or
 ** -1: the window test, exact. */
 static int window_tri(const pm_set *pm, const pm_group *g, fx u, fx v)
@@ -62,9 +51,9 @@ static int window_tri(const pm_set *pm, const pm_group *g, fx u, fx v)
     const pm_tri2 *t = &pm->t2[k];
     int o0, o1, o2;
     if (u < t->bb[0] || u > t->bb[1] || v < t->bb[2] || v > t->bb[3]) continue;
-    o0 = orient2(t->u[0], t->v[0], t->u[1], t->v[1], u, v);
-    o1 = orient2(t->u[1], t->v[1], t->u[2], t->v[2], u, v);
-    o2 = orient2(t->u[2], t->v[2], t->u[0], t->v[0], u, v);
+    o0 = fx_orient(t->u[0], t->v[0], t->u[1], t->v[1], u, v);
+    o1 = fx_orient(t->u[1], t->v[1], t->u[2], t->v[2], u, v);
+    o2 = fx_orient(t->u[2], t->v[2], t->u[0], t->v[0], u, v);
     if ((o0 >= 0 && o1 >= 0 && o2 >= 0) || (o0 <= 0 && o1 <= 0 && o2 <= 0))
       return t->tri;
   }

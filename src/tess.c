@@ -344,17 +344,6 @@ static v3 newell(const scn_vert *v, int nv)
   return s;
 }
 
-/* Sign of the 2D cross (b-a) x (c-a), exact (64-bit products). */
-static int orient(fx ax, fx ay, fx bx, fx by, fx cx, fx cy)
-{
-  zb_u32 h1, l1, h2, l2;
-  fx_mul64(bx - ax, cy - ay, &h1, &l1);
-  fx_mul64(by - ay, cx - ax, &h2, &l2);
-  if (h1 == h2 && l1 == l2) return 0;
-  if (fx_s32(h1) != fx_s32(h2)) return fx_s32(h1) > fx_s32(h2) ? 1 : -1;
-  return l1 > l2 ? 1 : -1;
-}
-
 /* ---- Polygon triangulation: ear clipping (tess_ears) ----
 ** The rule: while more than 3 vertices remain, clip the first ear in
 ** vertex order (v, its neighbours p and n: strictly convex, and no other
@@ -424,7 +413,7 @@ static int ear_meets(const ears *e, int L, int x, int y)
   for (i = 0; i < 3 && e->to; i++) {
     const zb_i32 *p = e->t + 2 * i, *q = e->t + (i < 2 ? 2 * i + 2 : 0);
     for (j = 0; j < 4; j++)
-      if (orient(p[0], p[1], q[0], q[1], b[j & 1], b[2 + (j >> 1)]) * e->to >= 0) break;
+      if (fx_orient(p[0], p[1], q[0], q[1], b[j & 1], b[2 + (j >> 1)]) * e->to >= 0) break;
     if (j == 4) return 0;
   }
   return 1;
@@ -453,9 +442,9 @@ static int ear_node(ears *e, int a, int b, int c, int L, int x, int y)
     int q = e->ci[i];
     e->work++;
     if (e->gone[q] || q == a || q == b || q == c) continue;
-    if (orient(X[a], Y[a], X[b], Y[b], X[q], Y[q]) * s >= 0 &&
-        orient(X[b], Y[b], X[c], Y[c], X[q], Y[q]) * s >= 0 &&
-        orient(X[c], Y[c], X[a], Y[a], X[q], Y[q]) * s >= 0)
+    if (fx_orient(X[a], Y[a], X[b], Y[b], X[q], Y[q]) * s >= 0 &&
+        fx_orient(X[b], Y[b], X[c], Y[c], X[q], Y[q]) * s >= 0 &&
+        fx_orient(X[c], Y[c], X[a], Y[a], X[q], Y[q]) * s >= 0)
       return q;
   }
   return -1;
@@ -473,7 +462,7 @@ static int ear_inside(ears *e, int a, int b, int c)
     if (e->t[i + 1] < e->tb[2]) e->tb[2] = e->t[i + 1];
     if (e->t[i + 1] > e->tb[3]) e->tb[3] = e->t[i + 1];
   }
-  e->to = orient(e->t[0], e->t[1], e->t[2], e->t[3], e->t[4], e->t[5]);
+  e->to = fx_orient(e->t[0], e->t[1], e->t[2], e->t[3], e->t[4], e->t[5]);
   return ear_node(e, a, b, c, e->top, 0, 0);
 }
 
@@ -487,7 +476,7 @@ static void ear_test(ears *e, int v)
     if (e->wn[v] >= 0) e->wp[e->wn[v]] = e->wp[v];
     e->wit[v] = -1;
   }
-  convex = orient(e->X[a], e->Y[a], e->X[v], e->Y[v], e->X[c], e->Y[c]) * e->sgn > 0;
+  convex = fx_orient(e->X[a], e->Y[a], e->X[v], e->Y[v], e->X[c], e->Y[c]) * e->sgn > 0;
   if (convex) q = ear_inside(e, a, v, c);
   if (q >= 0) {                                   /* join q's list */
     e->wit[v] = q;
