@@ -114,6 +114,10 @@ static int direct(rnd_ctx *r, const scn_light *L, shd_cube *sc, const v3 *P,
   if (d2 <= 0) return 0;
   d = fx_sqrt(d2);
   cosi = fx_div(cosi, d);
+  /* a cosine: at most 1, though rounding (or a d^2 that saturated, and
+  ** was counted) can make the quotient larger; cosi * 16384 below needs
+  ** it */
+  if (cosi > FX_ONE) cosi = FX_ONE;
   if (sc) {
     r->st.shadow_tests++;
     if (!shd_lit(sc, P, cosi)) return 0;
