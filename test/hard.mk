@@ -39,7 +39,7 @@ determinism:
 # into the tree).  make test's short run builds it itself (fuzz.sh), and is
 # skipped without a clang that links -fsanitize=fuzzer.
 FUZZ_SECONDS ?= 1800
-$(B)/fuzz/fuzz_scene: test/fuzz/fuzz_scene.c $(B)/fuzz/libzbem.a $(HARD_HDR)
+$(B)/fuzz/fuzz_scene: test/fuzz/fuzz_scene.c test/fuzz/render1.h $(B)/fuzz/libzbem.a $(HARD_HDR)
 	@mkdir -p $(dir $@)
 	$(FUZZ_CC) -fsanitize=fuzzer $(FUZZ_FLAGS) -Iinclude -o $@ test/fuzz/fuzz_scene.c $(B)/fuzz/libzbem.a
 
@@ -53,7 +53,7 @@ fuzz-long: $(B)/fuzz/fuzz_scene
 # (test/fuzz/gen.sh); make gen-long runs GEN_LONG scenes on two processes.
 GEN_SECONDS ?= 10
 GEN_LONG    ?= 1000000
-$(B)/fuzz/gen_scene: test/fuzz/gen_scene.c $(B)/asan/libzbem.a $(HARD_HDR)
+$(B)/fuzz/gen_scene: test/fuzz/gen_scene.c test/fuzz/render1.h $(B)/asan/libzbem.a $(HARD_HDR)
 	@mkdir -p $(dir $@)
 	$(HARD_CC) -std=c99 $(ASAN_FLAGS) -Iinclude -o $@ test/fuzz/gen_scene.c $(B)/asan/libzbem.a
 

@@ -26,6 +26,7 @@
 #include "rnd.h"
 #include "pal.h"
 #include "plat.h"
+#include "render1.h"
 
 #define FUZZ_MAXLEN    65536
 #define FUZZ_MAXPRIMS  48
@@ -37,7 +38,6 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 {
   scn_scene s;
-  rnd_ctx r;
   rnd_opts o;
   char err[512];
   unsigned long before = plat_inuse();
@@ -72,24 +72,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     o.dump = 0;
     o.preview = 0;
     o.preview_ctx = 0;
-    fx_clear();
-    if (rnd_render(&r, &s, &o, err, (int)sizeof err)) {
-      pal_input in;
-      pal_image im;
-      fx (*mc)[3] = plat_alloc((unsigned long)(s.nmats + 1) * sizeof *mc);
-      int k, c;
-      if (mc) {
-        for (k = 0; k < s.nmats; k++)
-          for (c = 0; c < 3; c++) mc[k][c] = s.mats[k].kd[c];
-        in.w = o.w; in.h = o.h; in.rgb = r.rgb; in.mat = r.mat;
-        in.matcol = (const fx (*)[3])mc; in.nmats = s.nmats;
-        for (c = 0; c < 3; c++) in.bgcol[c] = s.bg[c];
-        in.exposure = s.exposure; in.rad_log2 = s.rad_log2;
-        if (pal_make(&in, o.q.palette, o.q.dither, &im)) pal_free(&im);
-        plat_free(mc);
-      }
-    }
-    rnd_free(&r);
+    render1(&s, &o);
   }
   scn_free(&s);
   if (plat_inuse() != before) {

@@ -35,6 +35,7 @@
 #include "rnd.h"
 #include "pal.h"
 #include "plat.h"
+#include "render1.h"
 
 #define MAXTEXT (64 * 1024)
 
@@ -313,7 +314,6 @@ int main(int argc, char **argv)
   signal(SIGALRM, on_signal);
   for (k = first; k < first + count; k++) {
     scn_scene s;
-    rnd_ctx r;
     rnd_opts o;
     char err[512];
     int quality = 0;
@@ -344,24 +344,7 @@ int main(int argc, char **argv)
                  o.w, o.h, o.q.shadow, o.q.zem, o.q.tess, o.q.filter, o.q.lpstep,
                  o.q.curv ? "on" : "off", o.q.palette ? "median" : "ramps",
                  o.q.dither ? "on" : "off", o.q.planar ? "exact" : "zem", o.effects);
-        fx_clear();
-        if (rnd_render(&r, &s, &o, err, (int)sizeof err)) {
-          pal_input in;
-          pal_image im;
-          fx (*mc)[3] = plat_alloc((unsigned long)(s.nmats + 1) * sizeof *mc);
-          int m, c;
-          if (mc) {
-            for (m = 0; m < s.nmats; m++)
-              for (c = 0; c < 3; c++) mc[m][c] = s.mats[m].kd[c];
-            in.w = o.w; in.h = o.h; in.rgb = r.rgb; in.mat = r.mat;
-            in.matcol = (const fx (*)[3])mc; in.nmats = s.nmats;
-            for (c = 0; c < 3; c++) in.bgcol[c] = s.bg[c];
-            in.exposure = s.exposure; in.rad_log2 = s.rad_log2;
-            if (pal_make(&in, o.q.palette, o.q.dither, &im)) pal_free(&im);
-            plat_free(mc);
-          }
-        }
-        rnd_free(&r);
+        render1(&s, &o);
         rendered++;
       }
       scn_free(&s);
