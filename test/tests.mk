@@ -28,6 +28,8 @@
 #                           needs root and mount)
 #   test/golden.sh          the golden images test/golden/, bit for bit
 #   test/bigpoly.sh         a 100,000-vertex polygon renders
+#   test/planar.sh          flat mirrors against zref where the map path fails
+#                           (a mirror seen at grazing angles: $(B)/zref)
 #   test/nofloat.sh         the engine holds no floating point
 #   test/tables.sh          src/'s generated tables equal their generators'
 #   test/shape.sh           function and file lengths of src/, the comment
@@ -41,7 +43,7 @@ TEST_DOS      = $(if $(HAVE_DOSBOX),src/dos/test_dos.sh)
 TEST_HARNESS  = $(if $(filter 1,$(HAVE_EXR)),test/harness/cmp.sh,test/harness/skipped.sh)
 TEST_SCRIPTS += test/fuzz/fuzz.sh $(TEST_DOS) test/hard/hard.sh test/fuzz/gen.sh \
                 test/nofloat.sh test/hard/det_quick.sh test/repro/repro.sh \
-                test/hard/lost.sh test/fs.sh test/bigpoly.sh \
+                test/hard/lost.sh test/fs.sh test/bigpoly.sh test/planar.sh \
                 $(TEST_HARNESS) test/tables.sh test/golden.sh test/shape.sh
 
 # ---- the C tests ----
