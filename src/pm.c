@@ -430,7 +430,7 @@ int pm_irr(rnd_ctx *r, const v3 *P, const v3 *n, fx *E)
     d = v3_len(l);
     if (d <= 0) continue;
     cosi = fx_div(cosl, d);
-    if (cosi > FX_ONE) cosi = FX_ONE;
+    if (cosi > FX_ONE) cosi = FX_ONE;           /* a cosine: rounding only */
     if (pm->sc) {
       /* leg 1: W lit by the real light (|L - W| = |Lv - W| = d (1 - t)) */
       fx dw = fx_mul(d, FX_ONE - t), cw = FX_ONE;
