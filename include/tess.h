@@ -46,8 +46,9 @@ typedef struct tess_tri {
 typedef struct tess_mesh {
   tess_vert *verts; int nverts;
   tess_tri *tris;   int ntris;
-  int nrefl;           /* reflectors: primitives with ks > 0 that kept triangles */
-  int *refl_prim;      /* reflector -> primitive                      */
+  int nrefl;           /* reflectors: mirror surfaces (srf.h)         */
+  int *refl_prim;      /* reflector -> its first primitive             */
+  int *refl_nprims;    /* reflector -> primitives it joins (refl_prim's block) */
   int ndropped;        /* degenerate triangles dropped                */
 } tess_mesh;
 

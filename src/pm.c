@@ -62,15 +62,16 @@ static int window_tri(const pm_set *pm, const pm_group *g, fx u, fx v)
 
 /* ---- plan ---- */
 
-/* Is reflector i planar (every triangle in the first one's plane)?
-** Its triangles are t0 .. t1-1 of the mesh (tess_build keeps them
-** consecutive). */
-static int is_planar(const tess_mesh *m, int t0, int t1)
+/* Is reflector refl planar (every triangle in the first one's plane)?
+** Its triangles lie in t0 .. t1-1 of the mesh (a surface of several
+** primitives, srf.h, may have others' between them). */
+static int is_planar(const tess_mesh *m, int refl, int t0, int t1)
 {
   const tess_tri *a = &m->tris[t0];
   int i, k;
   for (i = t0; i < t1; i++) {
     const tess_tri *t = &m->tris[i];
+    if (t->refl != refl) continue;
     if (!(t->flags & TT_FLAT) || !(t->flags & TT_TWOSIDED)) return 0;
     if (fx_abs(v3_dot(t->n, a->n)) < PM_PAR) return 0;
     for (k = 0; k < 3; k++)
@@ -104,7 +105,7 @@ int pm_plan(rnd_ctx *r)
     last[k] = i + 1;
   }
   for (i = 0; i < m->nrefl; i++)
-    if (first[i] >= 0 && is_planar(m, first[i], last[i])) { np++; nt += last[i] - first[i]; }
+    if (first[i] >= 0 && is_planar(m, i, first[i], last[i])) { np++; nt += last[i] - first[i]; }
   if (!np) { plat_free(first); return 1; }
   pm = (pm_set *)plat_alloc(sizeof(pm_set));
   if (!pm) { plat_free(first); return 0; }
@@ -118,7 +119,7 @@ int pm_plan(rnd_ctx *r)
     const tess_tri *a;
     pm_group *g = 0;
     pm->refl_group[i] = -1;
-    if (first[i] < 0 || !is_planar(m, first[i], last[i])) continue;
+    if (first[i] < 0 || !is_planar(m, i, first[i], last[i])) continue;
     a = &m->tris[first[i]];
     for (j = 0; j < pm->ng; j++) if (same_plane(&pm->g[j], a)) { g = &pm->g[j]; break; }
     if (!g) {

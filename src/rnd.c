@@ -454,6 +454,7 @@ static void start_render(rnd_ctx *r, const scn_scene *s, const rnd_opts *o,
   r->maps = 0; r->mir = 0; r->nmir = 0; r->pm = 0;
   r->st.maps_built = 0; r->st.mirror_pixels = r->st.mirror_misses = 0;
   r->mesh.verts = 0; r->mesh.tris = 0; r->mesh.refl_prim = 0;
+  r->mesh.refl_nprims = 0;
   for (i = 0; i < RND_P_NUM; i++) r->st.us[i] = 0;
   r->st.tris = r->st.dropped = r->st.spans = r->st.edgeon = r->st.pixels = 0;
   r->st.shadow_faces = r->st.shadow_faces_skipped = r->st.shadow_writes = 0;

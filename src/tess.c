@@ -7,6 +7,7 @@
 */
 #include <string.h>
 #include "tess.h"
+#include "srf.h"
 #include "plat.h"
 
 #define ANG_PI 32768UL               /* binary angle of half a turn */
@@ -724,7 +725,7 @@ int tess_build(const scn_scene *s, int n, tess_mesh *m)
   tb b;
   int i, ok = 1;
   m->verts = 0; m->tris = 0; m->nverts = m->ntris = 0;
-  m->nrefl = 0; m->refl_prim = 0; m->ndropped = 0;
+  m->nrefl = 0; m->refl_prim = 0; m->refl_nprims = 0; m->ndropped = 0;
   b.m = m; b.capv = b.capt = 0;
   if (n < 3) n = 3;
   if (n > 256) n = 256;
@@ -742,18 +743,8 @@ int tess_build(const scn_scene *s, int n, tess_mesh *m)
       break;
     }
   }
-  if (!ok) return 0;
-  m->refl_prim = (int *)plat_alloc((unsigned long)(s->nprims + 1) * sizeof(int));
-  if (!m->refl_prim) return 0;
-  for (i = 0; i < m->ntris; i++) {
-    tess_tri *t = &m->tris[i];
-    if (s->mats[t->mat].ks <= 0) continue;
-    t->flags |= TT_MIRROR;
-    if (m->nrefl == 0 || m->refl_prim[m->nrefl - 1] != t->prim)
-      m->refl_prim[m->nrefl++] = t->prim;
-    t->refl = m->nrefl - 1;
-  }
-  return 1;
+  /* reflectors: the mirror surfaces (srf.h) */
+  return ok && srf_group(s, m);
 }
 
 void tess_free(tess_mesh *m)
@@ -761,7 +752,7 @@ void tess_free(tess_mesh *m)
   plat_free(m->verts);
   plat_free(m->tris);
   plat_free(m->refl_prim);
-  m->verts = 0; m->tris = 0; m->refl_prim = 0;
+  m->verts = 0; m->tris = 0; m->refl_prim = 0; m->refl_nprims = 0;
   m->nverts = m->ntris = m->nrefl = 0;
 }
 
