@@ -42,6 +42,12 @@ typedef struct dec_est { zb_u32 m; long e; } dec_est;
 ** +-(2^31 - 1).  Exact for any number of digits. */
 int dec_fx(const char *s, long n, int k, fx *out);
 
+/* A memory size: the N characters at S are decimal digits, then
+** optionally K, M or G (either case: times 2^10, 2^20, 2^30) -- "16M",
+** "512k", "16777216" -- into *OUT bytes.  0 if S is not such a size, is
+** 0, or is 4 GB or more (*OUT is then untouched). */
+int dec_size(const char *s, long n, unsigned long *out);
+
 /* Parses the N characters at S into d; 0 if they are not a number
 ** ([+-] digits [. digits] [e|E [+-] digits], a digit in the mantissa). */
 int dec_parse(const char *s, long n, dec_num *d);

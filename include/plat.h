@@ -48,6 +48,14 @@ void *plat_alloc(unsigned long n);                   /* NULL: out of memory  */
 void plat_free(void *p);
 unsigned long plat_peak(void);                       /* peak bytes allocated */
 unsigned long plat_inuse(void);                      /* bytes allocated now  */
+/* The memory budget (issue 16): plat_alloc refuses an allocation that
+** would take the bytes in use above limit (0: no limit but the system's;
+** DOS: the arena, the XMS block it found, is one anyway) and notes it;
+** plat_budget_hit says whether one was refused for the budget (or the
+** arena) since the last plat_budget, which also restarts the peak at the
+** bytes in use. */
+void plat_budget(unsigned long limit);
+int plat_budget_hit(void);
 /* Test hook: make the Nth allocation from now fail (0: never). */
 void plat_fail_after(unsigned long n);
 

@@ -25,6 +25,9 @@ typedef struct rnd_opts {
   int effects;            /* SCN_FX_* in force                           */
   int progress;           /* 1: progress line on the console             */
   const char *dump;       /* non-NULL: write every buffer as PREFIX-*.pcx  */
+  unsigned long mem;      /* memory budget, bytes (plat_budget); 0: none but
+                             the platform's.  When a render does not fit,
+                             it is done again coarser (rnd_render)       */
   /* non-NULL: shown the picture so far (r->rgb, r->mat) as it renders:
   ** after the visibility pass, every eighth of the rows while a light is
   ** shaded, after each light and after the reflected light (DOS /v).
@@ -45,6 +48,9 @@ typedef struct rnd_stats {
   unsigned long mirror_pixels, mirror_misses;
   unsigned long overflows;       /* fx_overflows at the end              */
   unsigned long previews, us_preview;  /* pictures o.preview showed, time */
+  int reduced;                   /* budget: times the render was made coarser */
+  int zem_asked, shadow_asked;   /* face sizes asked for (o.q) ...          */
+  unsigned long peak_tries;      /* bytes the attempts that did not fit held */
 } rnd_stats;
 
 typedef struct rnd_mirror {  /* a camera pixel that shows a reflection      */
@@ -79,7 +85,11 @@ typedef struct rnd_ctx {
 } rnd_ctx;
 
 /* Renders s with options o into r (buffers allocated; rnd_free frees).
-** 0 on failure with a message in err. */
+** 0 on failure with a message in err.  Under a memory budget (o.mem, or
+** the platform's memory) a render that does not fit is started again with
+** coarser environment maps and shadow buffers (RND_LEVELS steps; r->o.q
+** holds what was used, r->st.reduced how many steps); it fails for memory
+** only when the coarsest does not fit either. */
 int rnd_render(rnd_ctx *r, const scn_scene *s, const rnd_opts *o,
                char *err, int n);
 void rnd_free(rnd_ctx *r);

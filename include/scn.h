@@ -78,6 +78,8 @@ typedef struct scn_quality {
   int filter;          /* final-pass filter radius for reflected light    */
   int lpstep;          /* light pass samples every lpstep-th shadow texel  */
   int planar;          /* 1: flat mirrors exact (pm.c), 0: by their map   */
+  unsigned long mem;   /* memory budget, bytes ('memory', mem=SIZE; rnd.h); */
+                       /* 0: not given                                    */
 } scn_quality;
 
 typedef struct scn_scene {

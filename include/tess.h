@@ -28,8 +28,10 @@ enum {                 /* tess_tri.flags */
   TT_SLIVER = 2,       /* too thin for barycentrics: flat attributes  */
   TT_MIRROR = 4,       /* material has ks > 0                         */
   TT_CULL = 8,         /* the camera sees only the normal side        */
-  TT_FLAT = 16         /* equal vertex normals and no curvature: the  */
+  TT_FLAT = 16,        /* equal vertex normals and no curvature: the  */
                        /* facet normal serves (no interpolation)      */
+  TT_CLOSED = 32       /* of a closed convex surface seen from outside */
+                       /* (a sphere): from outside, its back is hidden */
 };
 
 typedef struct tess_tri {

@@ -41,6 +41,13 @@ typedef unsigned long zb_u32;
 #ifndef ZB_DEF_FILTER
 #define ZB_DEF_FILTER 1      /* reflected-light filter radius, texels */
 #endif
+#ifndef ZB_DEF_MEM           /* memory budget, bytes (--mem, 'memory') */
+#ifdef ZB_DOS
+#define ZB_DEF_MEM 0UL       /* ZBEM.COM: the XMS block it found (plat_dos.c) */
+#else
+#define ZB_DEF_MEM 16777216UL  /* hosted: 16 MB, a 486DLC PC's */
+#endif
+#endif
 #ifndef ZB_DEF_LPSTEP
 #define ZB_DEF_LPSTEP 2      /* light pass samples every 2nd shadow texel */
 #endif

@@ -4,7 +4,11 @@
 ** One cube map per reflector, centred at the centre C of the reflector's
 ** bounding box, n x n texels a face.  Each texel holds a list of every
 ** surface fragment seen through it from C (not only the nearest), sorted
-** nearest first; the reflector itself is left out.  Entries come from a
+** nearest first; the reflector itself is left out, and so are fragments
+** that no reflected ray can reach (issue 16 item 3): the triangles of
+** one-sided surfaces (TT_CULL) and of closed ones (TT_CLOSED, unless the
+** reflector is inside) whose plane has the reflector's whole bounding
+** sphere behind it.  No reflected light reaches those either.  Entries come from a
 ** pool of fixed-size chunks (no allocation per entry).
 **
 ** Formats:
@@ -23,8 +27,8 @@
 #include "tess.h"
 #include "rast.h"
 
-#define ZEM_CHUNK_LOG2 12                 /* entries per pool chunk: 4096 */
-#define ZEM_MAX_CHUNKS 4096
+#define ZEM_CHUNK_LOG2 10                 /* entries per pool chunk: 1024 */
+#define ZEM_MAX_CHUNKS 16384
 /* A reflected ray ignores hits nearer than this to its start point: the
 ** start lies on the mirror to within rounding (about 2^-16), and its own
 ** mirror is not in the map; 2^-10 is that with a wide margin. */
@@ -64,12 +68,16 @@ typedef struct zem_map {
                            /* (zem_finalize sets it; lookups skip dark  */
                            /* blocks)                                    */
   zb_u32 *oc;              /* per mesh vertex rast_cube_oc; NULL: not yet */
+  unsigned char *cull;     /* bit t: triangle t faces away from the whole */
+                           /* reflector (zem_build; NULL: not yet)       */
   unsigned char prim_lit[ZEM_PRIM_LIT / 8]; /* bit p: an entry of primitive */
                            /* p holds light (zem_finalize); p beyond: assumed */
-  zem_entry *chunk[ZEM_MAX_CHUNKS];
+  zem_entry **chunk;       /* nchunk chunks (grown as needed)            */
+  zb_u32 nchunk, capchunk;
   zb_u32 nent;             /* entries in use (entry 0 is the null one)  */
   rast_view face[6];
   /* statistics */
+  unsigned long texels, used;  /* texels built, and holding a list (zem_release) */
   unsigned long maxlist, traces, steps, hits;
   unsigned long lit, deposits, lost;       /* light pass               */
   unsigned long hidden;    /* light-pass faces skipped: the light cannot see it */
@@ -83,6 +91,9 @@ void zem_init(zem_map *z, const tess_mesh *m, int refl, int n);
 ** faces of facemask not yet built.  0 on out of memory. */
 int zem_build(zem_map *z, const tess_mesh *m, int facemask);
 void zem_free(zem_map *z);
+/* After the last lookup: counts the texels built and used (texels, used)
+** and frees the faces and entries; the counters stay. */
+void zem_release(zem_map *z);
 zem_entry *zem_entry_at(const zem_map *z, zb_u32 i);
 /* Face and continuous texel coordinates (16.16, texel i spans [i, i+1))
 ** of world point P. */

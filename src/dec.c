@@ -486,3 +486,26 @@ zb_u32 dec_rsqrt(long n, int e)
   }
   return lo;
 }
+
+int dec_size(const char *s, long n, unsigned long *out)
+{
+  unsigned long v = 0, lim = 0xFFFFFFFFUL;
+  int sh = 0;
+  long i;
+  if (n > 0) {
+    char c = s[n - 1];
+    sh = c == 'k' || c == 'K' ? 10 : c == 'm' || c == 'M' ? 20 :
+         c == 'g' || c == 'G' ? 30 : 0;
+    if (sh) n--;
+  }
+  if (n <= 0) return 0;
+  lim >>= sh;
+  for (i = 0; i < n; i++) {
+    if (s[i] < '0' || s[i] > '9') return 0;
+    v = v * 10 + (unsigned long)(s[i] - '0');
+    if (v > lim) return 0;                 /* 4 GB or more */
+  }
+  if (v == 0 || (sh && v == lim + 1)) return 0;
+  *out = v << sh;
+  return 1;
+}

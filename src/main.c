@@ -8,6 +8,7 @@
 #include "img.h"
 #include "plat.h"
 #include "fmt.h"
+#include "dec.h"
 
 static const char *const usage[] = {
 "usage: zbem [options] SCENE.nff\n",
@@ -21,6 +22,9 @@ static const char *const usage[] = {
 "  --effects LIST  comma-separated: shadows,caustics,reflections,highlights\n",
 "                  (or all, none); replaces the scene's effects\n",
 "  --raw FILE.pfm  also write the linear radiance as PFM\n",
+"  --mem SIZE      memory budget (16M, 512K, bytes; default 16M hosted, the\n",
+"                  XMS found on DOS); a render that does not fit is made\n",
+"                  coarser, with a warning (scene: memory SIZE)\n",
 "  --stats         per-pass times, counts, peak memory, overflows on stderr\n",
 "  --dump PREFIX   write every buffer as a grey PCX: PREFIX-shadowL-F.pcx\n",
 "                  (depth), PREFIX-zemlistR-F.pcx (list length) and\n",
@@ -43,6 +47,7 @@ typedef struct cli {
   int w, h, stats, quiet, effects, show;
   int kind;                      /* IMG_* of out                      */
   unsigned long fail_alloc;      /* test hook: fail the Nth allocation */
+  unsigned long mem;             /* --mem SIZE, 0: not given          */
   const char *qkv[32];
   int nq;
 } cli;
@@ -80,7 +85,7 @@ static int parse_args(cli *c, int argc, char **argv)
   int i;
   c->scene = c->out = c->raw = c->dump = 0;
   c->w = c->h = 0; c->stats = c->quiet = 0; c->effects = -1; c->nq = 0;
-  c->fail_alloc = 0;
+  c->fail_alloc = 0; c->mem = 0;
   c->show = 0;
   for (i = 1; i < argc; i++) {
     const char *a = argv[i];
@@ -97,6 +102,12 @@ static int parse_args(cli *c, int argc, char **argv)
     } else if (streq(a, "--effects") && more) {
       c->effects = scn_parse_effects(argv[++i]);
       if (c->effects < 0) return bad("bad effects list", argv[i]);
+    } else if (streq(a, "--mem") && more) {
+      const char *p = argv[++i];
+      long len = 0;
+      while (p[len]) len++;
+      if (!dec_size(p, len, &c->mem))
+        return bad("--mem takes a size below 4G: bytes, or with K, M or G (16M), not", p);
     } else if (streq(a, "--stats")) c->stats = 1;
     else if (streq(a, "--quiet")) c->quiet = 1;
     else if (streq(a, "--show") || streq(a, "/v") || streq(a, "/V")) c->show = 1;
@@ -235,22 +246,18 @@ static void print_stats(const cli *c, const rnd_ctx *r, const pal_image *im,
           "scene)\n", st->maps_built, st->mirror_pixels, st->mirror_misses);
   for (i = 0; i < r->mesh.nrefl; i++) {
     const zem_map *z = &r->maps[i];
-    unsigned long texels = 0, used = 0;
-    int f, k;
+    unsigned long texels = z->texels, used = z->used;
+    int k;
     if (z->planar) {
       fmt_err("  reflector %d (line %d): planar, exact (planar reflector %d "
               "below)\n", i, r->s->prims[z->prim].line, r->pm->refl_group[i]);
       continue;
     }
-    for (f = 0; f < 6; f++) {
-      long t, nn = (long)z->n * z->n;
-      if (!z->head[f]) continue;
-      texels += (unsigned long)nn;
-      for (t = 0; t < nn; t++) if (z->head[f][t]) used++;
-    }
-    fmt_err("  reflector %d (line %d): map %dx%dx6, %lu texels built, %lu "
-            "entries, list mean %lu.%02lu max %lu\n", i,
-            r->s->prims[z->prim].line, z->n, z->n, texels,
+    fmt_err("  reflector %d (line %d): ", i, r->s->prims[z->prim].line);
+    if (r->mesh.refl_nprims[i] > 1)
+      fmt_err("a surface of %d primitives, ", r->mesh.refl_nprims[i]);
+    fmt_err("map %dx%dx6, %lu texels built, %lu "
+            "entries, list mean %lu.%02lu max %lu\n", z->n, z->n, texels,
             z->nent ? (unsigned long)z->nent - 1 : 0UL,
             used ? (z->nent - 1) / used : 0UL,
             used ? ((z->nent - 1) % used) * 100 / used : 0UL, z->maxlist);
@@ -266,7 +273,17 @@ static void print_stats(const cli *c, const rnd_ctx *r, const pal_image *im,
     fmt_err("  preview: %lu pictures shown as it rendered, %lu us (not in "
             "the pass times)\n", st->previews, st->us_preview);
   fmt_err("  palette: %d colours\n", im->ncolors);
-  fmt_err("  memory: peak %lu bytes\n", plat_peak());
+  fmt_err("  memory: peak %lu bytes", plat_peak());
+  if (r->o.mem) fmt_err(" of a budget of %lu", r->o.mem);
+  fmt_err("\n");
+  if (st->reduced)
+    fmt_err("  memory: reduced %d times to fit (the attempts held up to %lu "
+            "bytes): environment maps %d -> %d texels a face (%lu%% of the "
+            "texels), shadow buffers %d -> %d\n", st->reduced, st->peak_tries,
+            st->zem_asked, r->o.q.zem,
+            100UL * (unsigned long)r->o.q.zem * (unsigned long)r->o.q.zem /
+            ((unsigned long)st->zem_asked * (unsigned long)st->zem_asked),
+            st->shadow_asked, r->o.q.shadow);
   fmt_err("  overflows: %lu\n", st->overflows);
 }
 
@@ -308,6 +325,7 @@ static int load(const cli *c, scn_scene *s, rnd_opts *o)
   o->h = c->h ? c->h : s->resy;
   o->progress = !c->quiet && plat_err_tty();
   o->dump = c->dump;
+  o->mem = c->mem ? c->mem : o->q.mem ? o->q.mem : ZB_DEF_MEM;
   if (s->ntransparent && !c->quiet)
     fmt_err("zbem: warning: %d surfaces with T > 0: transmission is not "
             "simulated, treated as opaque\n", s->ntransparent);
@@ -382,6 +400,12 @@ static int run(const cli *c, const scn_scene *s, rnd_opts *o)
     plat_free(matcol); rnd_free(&r);
     return 1;
   }
+  if (r.st.reduced && !c->quiet)
+    fmt_err("zbem: warning: %s does not fit in %lu bytes of memory as asked: "
+            "rendered with environment maps of %d texels a face (not %d) and "
+            "shadow buffers of %d (not %d); --mem SIZE for more\n", c->scene,
+            o->mem ? o->mem : r.st.peak_tries, r.o.q.zem, r.st.zem_asked,
+            r.o.q.shadow, r.st.shadow_asked);
   t0 = plat_us();
   pin.rgb = r.rgb; pin.mat = r.mat;
   if (!pal_make(&pin, o->q.palette, o->q.dither, &im)) {

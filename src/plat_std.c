@@ -64,6 +64,8 @@ struct plat_file {
 
 static unsigned long plat_n_inuse = 0;   /* bytes handed out, not freed */
 static unsigned long plat_n_peak = 0;    /* high-water mark of the above */
+static unsigned long plat_n_limit = 0;   /* plat_budget's, 0: none */
+static int plat_n_hit = 0;               /* an allocation was over it */
 static unsigned long plat_n_fail = 0;    /* allocations left before a forced failure; 0: off */
 
 /* Opens a file in binary mode for reading or (write != 0) writing. */
@@ -445,6 +447,10 @@ void *plat_alloc(unsigned long n)
     if (plat_n_fail == 0) return NULL;
   }
   if (n > (unsigned long)((size_t)-1) - PLAT_HDR) return NULL;
+  if (plat_n_limit != 0 && n > plat_n_limit - plat_n_inuse) {
+    plat_n_hit = 1;
+    return NULL;
+  }
   p = (unsigned char *)malloc((size_t)n + PLAT_HDR);
   if (p == NULL) return NULL;
   *(unsigned long *)(void *)p = n;
@@ -470,6 +476,18 @@ unsigned long plat_peak(void)
 unsigned long plat_inuse(void)
 {
   return plat_n_inuse;
+}
+
+void plat_budget(unsigned long limit)
+{
+  plat_n_limit = limit != 0 && limit < plat_n_inuse ? plat_n_inuse : limit;
+  plat_n_hit = 0;
+  plat_n_peak = plat_n_inuse;
+}
+
+int plat_budget_hit(void)
+{
+  return plat_n_hit;
 }
 
 /* Test hook: the nth allocation from now returns NULL (n = 1: the next

@@ -496,8 +496,8 @@ static int end_light(rnd_ctx *r, shd_cube *sc, int i)
   return ok;
 }
 
-int rnd_render(rnd_ctx *r, const scn_scene *s, const rnd_opts *o,
-               char *err, int n)
+static int render_once(rnd_ctx *r, const scn_scene *s, const rnd_opts *o,
+                       char *err, int n)
 {
   unsigned long t0 = plat_us();
   v3 *col = 0, *row = 0;
@@ -563,7 +563,14 @@ int rnd_render(rnd_ctx *r, const scn_scene *s, const rnd_opts *o,
   shade_mirrors(r);
   preview(r);
   if (o->dump && r->maps) dump_maps(r);
-  for (i = 0; i < r->mesh.nrefl; i++) if (r->maps[i].facemask) r->st.maps_built++;
+  /* no later pass needs the maps, the mirror pixels or the depths: freed
+  ** now, before the palette (the maps keep their counters) */
+  for (i = 0; i < r->mesh.nrefl; i++) {
+    if (r->maps[i].facemask) r->st.maps_built++;
+    zem_release(&r->maps[i]);
+  }
+  plat_free(r->mir); r->mir = 0;
+  plat_free(r->zq); r->zq = 0;
   r->st.us[RND_P_SHADE] += lap(r, &t0);
   plat_free(col);
   r->st.overflows = fx_overflows;
@@ -585,4 +592,50 @@ void rnd_free(rnd_ctx *r)
   plat_free(r->zq); plat_free(r->ztri); plat_free(r->rgb); plat_free(r->mat);
   plat_free(r->kdpi);
   r->zq = 0; r->ztri = 0; r->rgb = 0; r->mat = 0; r->kdpi = 0;
+}
+
+/* Level k of the budget's ladder: environment maps of half the face size
+** a step (at least 4 texels), shadow buffers half a step from the third
+** on (at least 32): the maps hold most of a render's memory.  0 when level k is no coarser than level k - 1. */
+static int coarser(rnd_opts *t, const rnd_opts *o, int k)
+{
+  int z = o->q.zem >> k, sh = o->q.shadow >> (k > 2 ? k - 2 : 0);
+  int z0 = o->q.zem < 4 ? o->q.zem : 4, s0 = o->q.shadow < 32 ? o->q.shadow : 32;
+  if (z < z0) z = z0;
+  if (sh < s0) sh = s0;
+  if (z == t->q.zem && sh == t->q.shadow) return 0;
+  t->q.zem = z;
+  t->q.shadow = sh;
+  return 1;
+}
+
+int rnd_render(rnd_ctx *r, const scn_scene *s, const rnd_opts *o,
+               char *err, int n)
+{
+  rnd_opts t = *o;
+  unsigned long ov = fx_overflows, held = 0;
+  int k = 0, ok;
+  for (;;) {
+    plat_budget(o->mem);
+    ok = render_once(r, s, &t, err, n);
+    if (ok || !plat_budget_hit()) break;
+    /* it did not fit: free it all, coarser (the --dump files it wrote
+    ** are written again) */
+    if (plat_peak() > held) held = plat_peak();
+    rnd_free(r);
+    plat_discard();
+    fx_overflows = ov;
+    if (!coarser(&t, o, ++k)) {
+      fmt_str(err, n, "out of memory: %lu bytes (--mem or 'memory') do not "
+              "hold this render, not even with maps of %d and shadow buffers "
+              "of %d texels a face", o->mem ? o->mem : held, t.q.zem,
+              t.q.shadow);
+      return 0;
+    }
+  }
+  r->st.reduced = k;
+  r->st.zem_asked = o->q.zem;
+  r->st.shadow_asked = o->q.shadow;
+  r->st.peak_tries = held;
+  return ok;
 }

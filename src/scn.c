@@ -568,6 +568,7 @@ static int q_set(scn_quality *q, const char *k, long kn, const char *v, long vn)
   field[6] = &q->dither; field[7] = &q->palette; field[8] = &q->planar;
   for (i = 0; names[i]; i++)
     if (span_is(k, kn, names[i])) { which = i; break; }
+  if (span_is(k, kn, "mem")) return dec_size(v, vn, &q->mem) ? 0 : 2;
   if (which < 0) return 1;
   if (which < NUMERIC) {
     dec_num d;
@@ -652,13 +653,17 @@ static int st_p(rd *r) { return rd_poly(r, 0); }
 static int st_pp(rd *r) { return rd_poly(r, 1); }
 static int st_dish(rd *r) { return rd_mirror(r, 0); }
 static int st_cap(rd *r) { return rd_mirror(r, 1); }
-
 static int st_bg(rd *r) { r->bg_given = 1; return rd_rad3(r, r->bgd); }
 static int st_ambient(rd *r) { r->am_given = 1; return rd_rad3(r, r->amd); }
 static int st_exposure(rd *r)
 {
-  dec_num d;
-  return rd_fxpos(r, &d, &r->s->exposure, "negative exposure");
+  dec_num d; return rd_fxpos(r, &d, &r->s->exposure, "negative exposure");
+}
+static int st_memory(rd *r)             /* memory SIZE: quality mem=SIZE */
+{
+  if (r->tn == 0 || tok_kw(r) || q_set(&r->s->q, "mem", 3, r->t + r->tk, r->tn))
+    return rd_fail(r, "memory wants a size: bytes, or with K, M or G (16M)");
+  rd_next(r); return 1;
 }
 
 /* The statements: a keyword and its reader, which starts after the
@@ -671,7 +676,8 @@ static const struct scn_stmt {
   { "c", st_cone }, { "s", st_sphere }, { "p", st_p }, { "pp", st_pp },
   { "light", st_light }, { "ambient", st_ambient },
   { "exposure", st_exposure }, { "dish", st_dish }, { "cap", st_cap },
-  { "effects", st_effects }, { "quality", st_quality }, { 0, 0 }
+  { "effects", st_effects }, { "quality", st_quality }, { "memory", st_memory },
+  { 0, 0 }
 };
 
 /* The row of the lookahead's keyword, or -1. */
@@ -729,15 +735,9 @@ static void scn_defaults(scn_scene *s)
   s->exposure = FX_ONE;
   s->effects = SCN_FX_ALL;
   s->effects_given = 0;
-  s->q.shadow = ZB_DEF_SHADOW;
-  s->q.zem = ZB_DEF_ZEM;
-  s->q.tess = ZB_DEF_TESS;
-  s->q.curv = 1;
-  s->q.palette = 1;
-  s->q.dither = 1;
-  s->q.filter = ZB_DEF_FILTER;
-  s->q.lpstep = ZB_DEF_LPSTEP;
-  s->q.planar = 1;
+  s->q.shadow = ZB_DEF_SHADOW; s->q.zem = ZB_DEF_ZEM; s->q.tess = ZB_DEF_TESS;
+  s->q.curv = s->q.palette = s->q.dither = s->q.planar = 1;
+  s->q.filter = ZB_DEF_FILTER; s->q.lpstep = ZB_DEF_LPSTEP; s->q.mem = 0;
   s->geo_log2 = s->rad_log2 = 0;
   s->ntransparent = 0;
   s->nmats = s->nlights = s->nprims = s->nverts = 0;

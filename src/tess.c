@@ -211,7 +211,7 @@ static int tess_sphere(tb *b, const scn_prim *p, int n, int prim)
       if (add_vert(b, v3_add(p->a, v3_scale(u, r)), nn, kk) < 0) return 0;
     }
   }
-  return grid(b, base, rows, n, p->mat, prim, inside ? TT_CULL : 0);
+  return grid(b, base, rows, n, p->mat, prim, inside ? TT_CULL : TT_CLOSED);
 }
 
 /* Cone or cylinder from base a (radius ra) to apex b (radius rb), one

@@ -81,11 +81,12 @@ void zem_init(zem_map *z, const tess_mesh *m, int refl, int n)
     z->bmax[f] = 0;
     rast_cube_face(&z->face[f], z->c, f, n, z->near);
   }
-  for (k = 0; k < ZEM_MAX_CHUNKS; k++) z->chunk[k] = 0;
-  z->oc = 0;
+  z->chunk = 0; z->nchunk = z->capchunk = 0;
+  z->oc = 0; z->cull = 0;
   for (k = 0; k < ZEM_PRIM_LIT / 8; k++) z->prim_lit[k] = 0;
   z->nent = 0;
   z->maxlist = z->traces = z->steps = z->hits = 0;
+  z->texels = z->used = 0;
   z->lit = z->deposits = z->lost = z->hidden = 0;
   for (k = 0; k < 3; k++) {
     z->flux_in[k].hi = z->flux_in[k].lo = 0;
@@ -97,20 +98,68 @@ static zb_u32 new_entry(zem_map *z)
 {
   zb_u32 i = z->nent, c = i >> ZEM_CHUNK_LOG2;
   if (c >= ZEM_MAX_CHUNKS) return 0;
-  if (!z->chunk[c]) {
+  if (c >= z->nchunk) {
+    if (c >= z->capchunk) {                  /* the chunk table doubles */
+      zb_u32 nc = z->capchunk ? 2 * z->capchunk : 16, k;
+      zem_entry **t = (zem_entry **)plat_alloc((unsigned long)nc * sizeof(zem_entry *));
+      if (!t) return 0;
+      for (k = 0; k < z->nchunk; k++) t[k] = z->chunk[k];
+      plat_free(z->chunk);
+      z->chunk = t;
+      z->capchunk = nc;
+    }
     z->chunk[c] = (zem_entry *)plat_alloc(((unsigned long)CH_MASK + 1) * sizeof(zem_entry));
     if (!z->chunk[c]) return 0;
+    z->nchunk = c + 1;
   }
   z->nent++;
   return i;
 }
 
-typedef struct build_ctx { zem_map *z; int face; int oom; } build_ctx;
+/* The triangles no reflected ray of the map's reflector can reach: those
+** of one-sided surfaces whose plane has the reflector's bounding sphere
+** (with a margin for rounding) wholly behind it, and of closed convex
+** ones (spheres) the same unless every triangle of that primitive is so
+** (then the reflector is inside it, where every triangle is seen). */
+static int cull_set(zem_map *z, const tess_mesh *m)
+{
+  int i, j, p0;
+  fx lim = fx_add(z->radius, FX_ONE / 256);
+  z->cull = (unsigned char *)plat_alloc((unsigned long)m->ntris / 8 + 1);
+  if (!z->cull) return 0;
+  for (i = 0; i <= m->ntris / 8; i++) z->cull[i] = 0;
+  for (i = 0, p0 = 0; i < m->ntris; i++) {
+    const tess_tri *t = &m->tris[i];
+    int away = (t->flags & (TT_CULL | TT_CLOSED)) && t->refl != z->refl &&
+               fx_add(fx_sub(v3_dot(t->n, z->c), t->d), lim) < 0;
+    if (away) z->cull[i >> 3] |= (unsigned char)(1U << (i & 7));
+    if (i > 0 && t->prim != m->tris[i - 1].prim) p0 = i;
+    if (!(t->flags & TT_CLOSED) || (i + 1 < m->ntris && m->tris[i + 1].prim == t->prim))
+      continue;
+    /* the last triangle of a closed primitive (p0 .. i): all away? */
+    for (j = p0; j <= i && (z->cull[j >> 3] >> (j & 7) & 1); j++) {}
+    if (j > i)
+      for (j = p0; j <= i; j++) z->cull[j >> 3] &= (unsigned char)~(1U << (j & 7));
+  }
+  return 1;
+}
+
+static int culled(const zem_map *z, int t)
+{
+  return z->cull && (z->cull[t >> 3] >> (t & 7) & 1);
+}
+
+typedef struct build_ctx {
+  zem_map *z;
+  const tess_mesh *m;
+  int face, oom;
+} build_ctx;
 
 /* Not the map's own reflector (cube_scan's take). */
 static int not_own(const void *ctx, const tess_tri *t)
 {
-  return t->refl != ((const build_ctx *)ctx)->z->refl;
+  const zem_map *z = ((const build_ctx *)ctx)->z;
+  return t->refl != z->refl && !culled(z, (int)(t - ((const build_ctx *)ctx)->m->tris));
 }
 
 /* Every fragment enters its texel's list, kept sorted nearest first
@@ -154,16 +203,17 @@ int zem_build(zem_map *z, const tess_mesh *m, int facemask)
   long nn = (long)z->n * z->n;
   if (z->nent == 0) {                          /* entry 0: the null one */
     new_entry(z);
-    if (!z->chunk[0]) return 0;
+    if (!z->nchunk) return 0;
   }
   if (!z->oc && !(z->oc = cube_oc(z->face, m))) return 0;
+  if (!z->cull && !cull_set(z, m)) return 0;
   for (f = 0; f < 6; f++) {
     build_ctx b;
     if (!(facemask & (1 << f)) || z->head[f]) continue;
     z->head[f] = (zb_u32 *)plat_alloc((unsigned long)nn * sizeof(zb_u32));
     if (!z->head[f]) return 0;
     memset(z->head[f], 0, (size_t)nn * sizeof(zb_u32));
-    b.z = z; b.face = f; b.oom = 0;
+    b.z = z; b.m = m; b.face = f; b.oom = 0;
     cube_scan(&z->face[f], z->oc, f, m, 0, not_own, zem_span, &b, &b.oom);
     if (b.oom) return 0;
     /* per 8x8 block the nearest depth (largest q) of any entry: the DDA
@@ -193,12 +243,30 @@ void zem_free(zem_map *z)
     plat_free(z->head[f]); z->head[f] = 0;
     plat_free(z->bmax[f]); z->bmax[f] = 0;
   }
-  for (k = 0; k < ZEM_MAX_CHUNKS; k++) { plat_free(z->chunk[k]); z->chunk[k] = 0; }
-  plat_free(z->oc);
-  z->oc = 0;
+  for (k = 0; k < (int)z->nchunk; k++) plat_free(z->chunk[k]);
+  plat_free(z->chunk);
+  z->chunk = 0; z->nchunk = z->capchunk = 0;
+  plat_free(z->oc); plat_free(z->cull);
+  z->oc = 0; z->cull = 0;
   for (k = 0; k < ZEM_PRIM_LIT / 8; k++) z->prim_lit[k] = 0;
   z->nent = 0;
   z->facemask = 0;
+}
+
+void zem_release(zem_map *z)
+{
+  zb_u32 ne;
+  int f;
+  long t, nn = (long)z->n * z->n;
+  z->texels = z->used = 0;
+  for (f = 0; f < 6; f++) {
+    if (!z->head[f]) continue;
+    z->texels += (unsigned long)nn;
+    for (t = 0; t < nn; t++) if (z->head[f][t]) z->used++;
+  }
+  ne = z->nent;
+  zem_free(z);
+  z->nent = ne;                 /* a counter now: no entry is left */
 }
 
 int zem_texel(const zem_map *z, v3 P, fx *u, fx *v)
@@ -686,6 +754,8 @@ void zem_irradiance(const zem_map *z, const tess_mesh *m, int tri,
   fx u, v, wsum = 0, acc[3], wx[16], wy[16];
   int f, i, j, c, prim = m->tris[tri].prim;
   int i0, j0, ni, nj, inside;
+  /* a triangle that faces away from the reflector gets none of its light */
+  if (culled(z, tri)) return;
   /* only entries of the same primitive count: none of them lit, nothing */
   if (prim < ZEM_PRIM_LIT && !(z->prim_lit[prim >> 3] & (1U << (prim & 7)))) return;
   f = zem_texel(z, *P, &u, &v);

@@ -480,6 +480,8 @@ static mem_blk *mem_list = NULL;      /* free blocks, address order       */
 static unsigned long mem_total = 0;   /* bytes of the arena               */
 static unsigned long mem_n_inuse = 0, mem_n_peak = 0, mem_n_fail = 0;
 static unsigned mem_xms = 0;          /* XMS handle, 0: none              */
+static unsigned long mem_n_limit = 0; /* plat_budget's, 0: the arena's     */
+static int mem_n_hit = 0;             /* an allocation did not fit          */
 
 /* First fit; splits the block when the rest can hold a header and 16
 ** bytes.  Off the books (req 0): plat_alloc keeps them, and the
@@ -520,8 +522,9 @@ void *plat_alloc(unsigned long n)
     mem_n_fail--;
     if (mem_n_fail == 0) return NULL;
   }
-  p = (unsigned char *)mem_take(n);
-  if (p == NULL) return NULL;
+  if (mem_n_limit != 0 && n > mem_n_limit - mem_n_inuse) p = NULL;
+  else p = (unsigned char *)mem_take(n);
+  if (p == NULL) { mem_n_hit = 1; return NULL; }  /* budget or arena: both */
   ((mem_blk *)(void *)(p - MEM_HDR))->req = n;
   mem_n_inuse += n;
   if (mem_n_inuse > mem_n_peak) mem_n_peak = mem_n_inuse;
@@ -560,6 +563,13 @@ void plat_free(void *p)
 unsigned long plat_peak(void) { return mem_n_peak; }
 unsigned long plat_inuse(void) { return mem_n_inuse; }
 void plat_fail_after(unsigned long n) { mem_n_fail = n; }
+void plat_budget(unsigned long limit)
+{
+  mem_n_limit = limit != 0 && limit < mem_n_inuse ? mem_n_inuse : limit;
+  mem_n_hit = 0;
+  mem_n_peak = mem_n_inuse;
+}
+int plat_budget_hit(void) { return mem_n_hit; }
 
 /* The arena: the largest free XMS block (locked, A20 on), else the
 ** conventional memory between our segment's end and the top of memory
