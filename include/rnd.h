@@ -28,6 +28,8 @@ typedef struct rnd_opts {
   unsigned long mem;      /* memory budget, bytes (plat_budget); 0: none but
                              the platform's.  When a render does not fit,
                              it is done again coarser (rnd_render)       */
+  int lean;               /* set by rnd_render (callers need not): free
+                             what a map can make again (zem.h lean)    */
   /* non-NULL: shown the picture so far (r->rgb, r->mat) as it renders:
   ** after the visibility pass, every eighth of the rows while a light is
   ** shaded, after each light and after the reflected light (DOS /v).
@@ -87,7 +89,7 @@ typedef struct rnd_ctx {
 /* Renders s with options o into r (buffers allocated; rnd_free frees).
 ** 0 on failure with a message in err.  Under a memory budget (o.mem, or
 ** the platform's memory) a render that does not fit is started again with
-** coarser environment maps and shadow buffers (RND_LEVELS steps; r->o.q
+** lean maps, then coarser environment maps and shadow buffers (r->o.q
 ** holds what was used, r->st.reduced how many steps); it fails for memory
 ** only when the coarsest does not fit either. */
 int rnd_render(rnd_ctx *r, const scn_scene *s, const rnd_opts *o,

@@ -46,7 +46,10 @@ typedef struct zem_entry {
   zb_i32 q;                /* 2.30 reciprocal depth                    */
   int tri;                 /* triangle of the fragment                 */
   zb_u32 next;             /* next farther entry, 0: end of the list    */
-  fx flux[3];              /* deposited flux, nominal texel units       */
+  zb_u32 lit;              /* its deposited flux (nominal texel units)  */
+                           /* in the map's flux pool (zem_flux), 0: none: */
+                           /* most entries never get light, so only those */
+                           /* that do pay for it                          */
 } zem_entry;
 
 typedef struct zem_acc { zb_u32 hi, lo; } zem_acc;  /* 64-bit fx sum */
@@ -60,6 +63,7 @@ typedef struct zem_map {
   int facemask;            /* faces built (bit f)                        */
   int finalized;           /* entries hold irradiance, not flux         */
   int oom;                 /* a face could not be built (out of memory) */
+  int lean;                /* 1: oc freed after each build (memory budget) */
   int planar;              /* 1: flat, handled exactly by pm.c: no map,  */
                            /* no light pass (quality planar=exact)      */
   zb_u32 *head[6];         /* n*n list heads per face, NULL: not built  */
@@ -75,6 +79,8 @@ typedef struct zem_map {
   zem_entry **chunk;       /* nchunk chunks (grown as needed)            */
   zb_u32 nchunk, capchunk;
   zb_u32 nent;             /* entries in use (entry 0 is the null one)  */
+  fx **fchunk;             /* flux pool: chunks of 3 x 2^ZEM_CHUNK_LOG2 fx */
+  zb_u32 nflux, nfchunk, capfchunk;  /* flux triples in use (0: none) */
   rast_view face[6];
   /* statistics */
   unsigned long texels, used;  /* texels built, and holding a list (zem_release) */
@@ -95,6 +101,11 @@ void zem_free(zem_map *z);
 ** and frees the faces and entries; the counters stay. */
 void zem_release(zem_map *z);
 zem_entry *zem_entry_at(const zem_map *z, zb_u32 i);
+/* The flux triple of entry en, NULL when it holds none. */
+const fx *zem_flux(const zem_map *z, const zem_entry *en);
+/* The same, made (zeroed) when en holds none; NULL on out of memory
+** (z->oom is set). */
+fx *zem_flux_add(zem_map *z, zem_entry *en);
 /* Face and continuous texel coordinates (16.16, texel i spans [i, i+1))
 ** of world point P. */
 int zem_texel(const zem_map *z, v3 P, fx *u, fx *v);

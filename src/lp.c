@@ -233,11 +233,11 @@ static int beam_splat(zem_map *z, const tess_mesh *m, int tri,
   ZB_CHECK(nfound >= 0 && nfound <= LP_MAXSPLAT);
   if (!nfound || wsum <= 0) return 0;
   for (i = 0; i < nfound; i++) {
-    zem_entry *en = zem_entry_at(z, ent[i]);
-    fx share = fx_div(ww[i], wsum);
+    fx share = fx_div(ww[i], wsum), *fl = zem_flux_add(z, zem_entry_at(z, ent[i]));
+    if (!fl) return 0;                             /* out of memory: z->oom */
     for (ch = 0; ch < 3; ch++) {
       fx dv = fx_mul(val[ch], share);
-      en->flux[ch] = fx_add(en->flux[ch], dv);
+      fl[ch] = fx_add(fl[ch], dv);
       zem_acc_add(&z->flux_dep[ch], dv);
     }
   }
@@ -272,6 +272,7 @@ static void deposit(lp_ctx *c, const rast_poly *p, int x, int y)
   tess_interp(c->m, &c->m->tris[b.tri], &b.H, 1, &b.mh, 0);
   beam_wavefront(&b);
   if (!beam_footprint(&b, z, c->side, &sp) || !beam_splat(z, c->m, b.tri, &sp, val)) {
+    if (z->oom) { c->oom = 1; return; }
     z->lost++;
     return;
   }

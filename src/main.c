@@ -278,8 +278,8 @@ static void print_stats(const cli *c, const rnd_ctx *r, const pal_image *im,
   fmt_err("\n");
   if (st->reduced)
     fmt_err("  memory: reduced %d times to fit (the attempts held up to %lu "
-            "bytes): environment maps %d -> %d texels a face (%lu%% of the "
-            "texels), shadow buffers %d -> %d\n", st->reduced, st->peak_tries,
+            "bytes): lean maps, environment maps %d -> %d texels a face (%lu%% "
+            "of the texels), shadow buffers %d -> %d\n", st->reduced, st->peak_tries,
             st->zem_asked, r->o.q.zem,
             100UL * (unsigned long)r->o.q.zem * (unsigned long)r->o.q.zem /
             ((unsigned long)st->zem_asked * (unsigned long)st->zem_asked),
@@ -400,7 +400,8 @@ static int run(const cli *c, const scn_scene *s, rnd_opts *o)
     plat_free(matcol); rnd_free(&r);
     return 1;
   }
-  if (r.st.reduced && !c->quiet)
+  if (r.st.reduced && (r.o.q.zem != r.st.zem_asked || r.o.q.shadow != r.st.shadow_asked)
+      && !c->quiet)
     fmt_err("zbem: warning: %s does not fit in %lu bytes of memory as asked: "
             "rendered with environment maps of %d texels a face (not %d) and "
             "shadow buffers of %d (not %d); --mem SIZE for more\n", c->scene,

@@ -420,8 +420,8 @@ static void dump_maps(rnd_ctx *r)
         zb_u32 e;
         fx best = 0;
         for (e = z->head[f][k]; e; e = zem_entry_at(z, e)->next) {
-          const zem_entry *en = zem_entry_at(z, e);
-          fx y = en->flux[0] / 4 + en->flux[1] / 2 + en->flux[2] / 4;   /* ~luma:
+          const fx *fl = zem_flux(z, zem_entry_at(z, e));
+          fx y = fl ? fl[0] / 4 + fl[1] / 2 + fl[2] / 4 : 0;   /* ~luma:
           ** a debug view, for which shifts do; pal.c's weights are the picture's */
           if (y > best) best = y;
         }
@@ -496,6 +496,36 @@ static int end_light(rnd_ctx *r, shd_cube *sc, int i)
   return ok;
 }
 
+/* The plan: a map per reflector, built only when a pass needs it; the
+** flat ones planned by pm.c; the mirror pixels traced.  0 on out of
+** memory. */
+static int plan_maps(rnd_ctx *r, const v3 *col, const v3 *row)
+{
+  int i;
+  if (!r->mesh.nrefl) return 1;
+  r->maps = (zem_map *)alloc_n((unsigned long)r->mesh.nrefl, sizeof(zem_map));
+  if (!r->maps) return 0;
+  for (i = 0; i < r->mesh.nrefl; i++) {
+    zem_init(&r->maps[i], &r->mesh, i, r->o.q.zem);
+    r->maps[i].lean = r->o.lean;
+  }
+  if (!pm_plan(r)) return 0;
+  return !(r->o.effects & SCN_FX_REFLECTIONS) || trace_mirrors(r, col, row);
+}
+
+/* No later pass needs the maps, the mirror pixels or the depths: freed
+** before the palette (the maps keep their counters). */
+static void release_maps(rnd_ctx *r)
+{
+  int i;
+  for (i = 0; i < r->mesh.nrefl; i++) {
+    if (r->maps[i].facemask) r->st.maps_built++;
+    zem_release(&r->maps[i]);
+  }
+  plat_free(r->mir); r->mir = 0;
+  plat_free(r->zq); r->zq = 0;
+}
+
 static int render_once(rnd_ctx *r, const scn_scene *s, const rnd_opts *o,
                        char *err, int n)
 {
@@ -520,14 +550,7 @@ static int render_once(rnd_ctx *r, const scn_scene *s, const rnd_opts *o,
   start_shade(r);
   r->st.us[RND_P_SHADE] += lap(r, &t0);
   preview(r);
-  /* plan: a map per reflector, built only when a pass needs it */
-  if (r->mesh.nrefl) {
-    r->maps = (zem_map *)alloc_n((unsigned long)r->mesh.nrefl, sizeof(zem_map));
-    if (!r->maps) goto oom;
-    for (i = 0; i < r->mesh.nrefl; i++) zem_init(&r->maps[i], &r->mesh, i, o->q.zem);
-    if (!pm_plan(r)) goto oom;
-    if ((o->effects & SCN_FX_REFLECTIONS) && !trace_mirrors(r, col, row)) goto oom;
-  }
+  if (!plan_maps(r, col, row)) goto oom;
   r->st.us[RND_P_ZEM] += lap(r, &t0);
   progress(r, "mirror pixels traced", 0, 0);
   for (i = 0; i < s->nlights; i++) {
@@ -563,14 +586,7 @@ static int render_once(rnd_ctx *r, const scn_scene *s, const rnd_opts *o,
   shade_mirrors(r);
   preview(r);
   if (o->dump && r->maps) dump_maps(r);
-  /* no later pass needs the maps, the mirror pixels or the depths: freed
-  ** now, before the palette (the maps keep their counters) */
-  for (i = 0; i < r->mesh.nrefl; i++) {
-    if (r->maps[i].facemask) r->st.maps_built++;
-    zem_release(&r->maps[i]);
-  }
-  plat_free(r->mir); r->mir = 0;
-  plat_free(r->zq); r->zq = 0;
+  release_maps(r);
   r->st.us[RND_P_SHADE] += lap(r, &t0);
   plat_free(col);
   r->st.overflows = fx_overflows;
@@ -594,16 +610,20 @@ void rnd_free(rnd_ctx *r)
   r->zq = 0; r->ztri = 0; r->rgb = 0; r->mat = 0; r->kdpi = 0;
 }
 
-/* Level k of the budget's ladder: environment maps of half the face size
-** a step (at least 4 texels), shadow buffers half a step from the third
-** on (at least 32): the maps hold most of a render's memory.  0 when level k is no coarser than level k - 1. */
+/* Level k of the budget's ladder: 1, lean maps (each map's vertex
+** outcodes made again for each face it builds: time, not quality); from
+** 2 on also environment maps of half the face size a step (at least 4
+** texels), and from 4 on shadow buffers of half the size a step (at
+** least 32): the maps hold most of a render's memory.  0 when level k is
+** no coarser than level k - 1. */
 static int coarser(rnd_opts *t, const rnd_opts *o, int k)
 {
-  int z = o->q.zem >> k, sh = o->q.shadow >> (k > 2 ? k - 2 : 0);
+  int z = o->q.zem >> (k - 1), sh = o->q.shadow >> (k > 3 ? k - 3 : 0);
   int z0 = o->q.zem < 4 ? o->q.zem : 4, s0 = o->q.shadow < 32 ? o->q.shadow : 32;
   if (z < z0) z = z0;
   if (sh < s0) sh = s0;
-  if (z == t->q.zem && sh == t->q.shadow) return 0;
+  if (z == t->q.zem && sh == t->q.shadow && t->lean) return 0;
+  t->lean = 1;
   t->q.zem = z;
   t->q.shadow = sh;
   return 1;
@@ -615,6 +635,7 @@ int rnd_render(rnd_ctx *r, const scn_scene *s, const rnd_opts *o,
   rnd_opts t = *o;
   unsigned long ov = fx_overflows, held = 0;
   int k = 0, ok;
+  t.lean = 0;
   for (;;) {
     plat_budget(o->mem);
     ok = render_once(r, s, &t, err, n);

@@ -24,12 +24,28 @@ static int grow(void **p, int *cap, int need, unsigned long size)
   if (need <= *cap) return 1;
   ncap = *cap ? *cap : 64;
   while (ncap < need) ncap *= 2;
+  /* a jump (a polygon of many vertices, reserved at once): no slack */
+  if (need > 2 * *cap && need > 64) ncap = need;
   q = plat_alloc((unsigned long)ncap * size);
   if (!q) return 0;
   if (*cap) memcpy(q, *p, (size_t)*cap * size);
   plat_free(*p);
   *p = q;
   *cap = ncap;
+  return 1;
+}
+
+/* *p (cap elements) cut to its n elements. */
+static int fit(void **p, int *cap, int n, unsigned long size)
+{
+  void *q;
+  if (n <= 0 || n >= *cap) return 1;
+  q = plat_alloc((unsigned long)n * size);
+  if (!q) return 0;
+  memcpy(q, *p, (size_t)n * size);
+  plat_free(*p);
+  *p = q;
+  *cap = n;
   return 1;
 }
 
@@ -639,7 +655,9 @@ static int triangulate(tb *b, int base, int nv, v3 nrm, int mat, int prim, int f
     X[nv + i] = ax == 0 ? p.z : ax == 1 ? p.x : p.y;
   }
   nt = tess_ears(X, X + nv, nv, sgn, tri, 0);
-  ok = nt >= 0;
+  plat_free(X);
+  X = 0;
+  ok = nt >= 0 && grow((void **)&b->m->tris, &b->capt, b->m->ntris + nt, sizeof(tess_tri));
   for (i = 0; i < nt && ok; i++)
     ok = add_tri(b, base + tri[3 * i], base + tri[3 * i + 1], base + tri[3 * i + 2],
                  mat, prim, fl);
@@ -655,6 +673,7 @@ static int tess_poly(tb *b, const scn_scene *s, const scn_prim *p, int prim)
   const scn_vert *sv = s->verts + p->v0;
   v3 nrm = newell(sv, p->nv), un = v3_unit(nrm);
   int base = b->m->nverts, i;
+  if (!grow((void **)&b->m->verts, &b->capv, base + p->nv, sizeof(tess_vert))) return 0;
   for (i = 0; i < p->nv; i++) {
     v3 n = un;
     if (p->kind == SCN_PATCH && v3_maxabs(sv[i].n)) n = sv[i].n;
@@ -743,6 +762,10 @@ int tess_build(const scn_scene *s, int n, tess_mesh *m)
       break;
     }
   }
+  /* the arrays cut to their size: doubling's slack (up to half of each)
+  ** would be held all through the render */
+  ok = ok && fit((void **)&m->verts, &b.capv, m->nverts, sizeof(tess_vert)) &&
+       fit((void **)&m->tris, &b.capt, m->ntris, sizeof(tess_tri));
   /* reflectors: the mirror surfaces (srf.h) */
   return ok && srf_group(s, m);
 }

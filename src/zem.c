@@ -15,6 +15,52 @@ zem_entry *zem_entry_at(const zem_map *z, zb_u32 i)
   return &z->chunk[i >> ZEM_CHUNK_LOG2][i & CH_MASK];
 }
 
+const fx *zem_flux(const zem_map *z, const zem_entry *en)
+{
+  zb_u32 i = en->lit;
+  return i ? z->fchunk[i >> ZEM_CHUNK_LOG2] + 3 * (i & CH_MASK) : 0;
+}
+
+/* A pointer table of *cap entries, *n in use, grown to hold one more;
+** 0 on out of memory. */
+static int table_room(void ***t, zb_u32 n, zb_u32 *cap)
+{
+  zb_u32 nc, k;
+  void **u;
+  if (n < *cap) return 1;
+  nc = *cap ? 2 * *cap : 16;
+  u = (void **)plat_alloc((unsigned long)nc * sizeof(void *));
+  if (!u) return 0;
+  for (k = 0; k < n; k++) u[k] = (*t)[k];
+  plat_free(*t);
+  *t = u;
+  *cap = nc;
+  return 1;
+}
+
+fx *zem_flux_add(zem_map *z, zem_entry *en)
+{
+  zb_u32 i = z->nflux ? z->nflux : 1, c = i >> ZEM_CHUNK_LOG2;  /* 0: none */
+  fx *f;
+  if (en->lit) return z->fchunk[en->lit >> ZEM_CHUNK_LOG2] + 3 * (en->lit & CH_MASK);
+  if (c >= ZEM_MAX_CHUNKS) { z->oom = 1; return 0; }
+  if (c >= z->nfchunk) {
+    void **t = (void **)z->fchunk;
+    int ok = table_room(&t, z->nfchunk, &z->capfchunk);
+    z->fchunk = (fx **)t;
+    if (!ok || !(z->fchunk[c] = (fx *)plat_alloc(((unsigned long)CH_MASK + 1) * 3 * sizeof(fx)))) {
+      z->oom = 1;
+      return 0;
+    }
+    z->nfchunk = c + 1;
+  }
+  z->nflux = i + 1;
+  en->lit = i;
+  f = z->fchunk[c] + 3 * (i & CH_MASK);
+  f[0] = f[1] = f[2] = 0;
+  return f;
+}
+
 void zem_acc_add(zem_acc *a, fx v)
 {
   zb_u32 l;
@@ -76,12 +122,14 @@ void zem_init(zem_map *z, const tess_mesh *m, int refl, int n)
   z->finalized = 0;
   z->oom = 0;
   z->planar = 0;
+  z->lean = 0;
   for (f = 0; f < 6; f++) {
     z->head[f] = 0;
     z->bmax[f] = 0;
     rast_cube_face(&z->face[f], z->c, f, n, z->near);
   }
   z->chunk = 0; z->nchunk = z->capchunk = 0;
+  z->fchunk = 0; z->nflux = z->nfchunk = z->capfchunk = 0;
   z->oc = 0; z->cull = 0;
   for (k = 0; k < ZEM_PRIM_LIT / 8; k++) z->prim_lit[k] = 0;
   z->nent = 0;
@@ -99,15 +147,10 @@ static zb_u32 new_entry(zem_map *z)
   zb_u32 i = z->nent, c = i >> ZEM_CHUNK_LOG2;
   if (c >= ZEM_MAX_CHUNKS) return 0;
   if (c >= z->nchunk) {
-    if (c >= z->capchunk) {                  /* the chunk table doubles */
-      zb_u32 nc = z->capchunk ? 2 * z->capchunk : 16, k;
-      zem_entry **t = (zem_entry **)plat_alloc((unsigned long)nc * sizeof(zem_entry *));
-      if (!t) return 0;
-      for (k = 0; k < z->nchunk; k++) t[k] = z->chunk[k];
-      plat_free(z->chunk);
-      z->chunk = t;
-      z->capchunk = nc;
-    }
+    void **t = (void **)z->chunk;            /* the chunk table doubles */
+    int ok = table_room(&t, z->nchunk, &z->capchunk);
+    z->chunk = (zem_entry **)t;
+    if (!ok) return 0;
     z->chunk[c] = (zem_entry *)plat_alloc(((unsigned long)CH_MASK + 1) * sizeof(zem_entry));
     if (!z->chunk[c]) return 0;
     z->nchunk = c + 1;
@@ -188,7 +231,7 @@ static void zem_span(const rast_poly *p, int y, int x0, int x1)
     ZB_CHECK(!prev || zem_entry_at(z, prev)->q >= qc);
     ZB_CHECK(!cur || zem_entry_at(z, cur)->q <= qc);
     ne->q = qc; ne->tri = p->tri; ne->next = cur;
-    ne->flux[0] = ne->flux[1] = ne->flux[2] = 0;
+    ne->lit = 0;
     if (prev) zem_entry_at(z, prev)->next = e;
     else head[x] = e;
     while (cur) { len++; cur = zem_entry_at(z, cur)->next; }
@@ -233,6 +276,8 @@ int zem_build(zem_map *z, const tess_mesh *m, int facemask)
     }
     z->facemask |= 1 << f;
   }
+  /* the outcodes serve later builds only: none left, or kept lean */
+  if (z->facemask == 63 || z->lean) { plat_free(z->oc); z->oc = 0; }
   return 1;
 }
 
@@ -246,6 +291,9 @@ void zem_free(zem_map *z)
   for (k = 0; k < (int)z->nchunk; k++) plat_free(z->chunk[k]);
   plat_free(z->chunk);
   z->chunk = 0; z->nchunk = z->capchunk = 0;
+  for (k = 0; k < (int)z->nfchunk; k++) plat_free(z->fchunk[k]);
+  plat_free(z->fchunk);
+  z->fchunk = 0; z->nflux = z->nfchunk = z->capfchunk = 0;
   plat_free(z->oc); plat_free(z->cull);
   z->oc = 0; z->cull = 0;
   for (k = 0; k < ZEM_PRIM_LIT / 8; k++) z->prim_lit[k] = 0;
@@ -362,11 +410,13 @@ void zem_finalize(zem_map *z, const tess_mesh *m)
         v3 d;
         for (e = z->head[f][(long)j * z->n + i]; e; e = zem_entry_at(z, e)->next) {
           zem_entry *en = zem_entry_at(z, e);
-          fx g;
+          fx g, *fl;
           /* every list sorted nearest first, q in [0, 2^30] */
           ZB_CHECK(en->q >= 0 && en->q <= RAST_QMAX);
           ZB_CHECK(!en->next || zem_entry_at(z, en->next)->q <= en->q);
-          if (!(en->flux[0] | en->flux[1] | en->flux[2])) continue;
+          if (!en->lit) continue;
+          fl = z->fchunk[en->lit >> ZEM_CHUNK_LOG2] + 3 * (en->lit & CH_MASK);
+          if (!(fl[0] | fl[1] | fl[2])) continue;
           if (!have) { texel_dir(z, &ff, &ii, &jj, &d); have = 1; }
           {
             int p = m->tris[en->tri].prim;
@@ -374,7 +424,7 @@ void zem_finalize(zem_map *z, const tess_mesh *m)
           }
           z->bmax[f][(long)nb * nb + (long)(j >> ZEM_BLK_LOG2) * nb + (i >> ZEM_BLK_LOG2)] = 1;
           if (!plane_at(z, &m->tris[en->tri], d, 0, &g)) g = 0;
-          for (c = 0; c < 3; c++) en->flux[c] = fx_mul(en->flux[c], g);
+          for (c = 0; c < 3; c++) fl[c] = fx_mul(fl[c], g);
         }
       }
   }
@@ -785,6 +835,7 @@ void zem_irradiance(const zem_map *z, const tess_mesh *m, int tri,
     if (wy[j] <= 0) continue;
     for (i = 0; i < ni; i++) {
       fx w;
+      const fx *fl;
       zb_u32 e;
       const zem_entry *en;
       if (wx[i] <= 0) continue;
@@ -798,8 +849,10 @@ void zem_irradiance(const zem_map *z, const tess_mesh *m, int tri,
       w = fx_mul(wx[i], wy[j]);
       wsum += w;
       en = zem_entry_at(z, e);
-      if (!(en->flux[0] | en->flux[1] | en->flux[2])) continue;
-      for (c = 0; c < 3; c++) acc[c] = fx_add(acc[c], fx_mul(en->flux[c], w));
+      if (!en->lit) continue;
+      fl = zem_flux(z, en);
+      if (!(fl[0] | fl[1] | fl[2])) continue;
+      for (c = 0; c < 3; c++) acc[c] = fx_add(acc[c], fx_mul(fl[c], w));
     }
   }
   if (wsum <= 0) return;

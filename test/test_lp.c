@@ -69,6 +69,12 @@ typedef struct d3 { double x, y, z; } d3;
 static d3 dv(double x, double y, double z) { d3 a = { x, y, z }; return a; }
 static d3 D(v3 a) { return dv(a.x * ULP, a.y * ULP, a.z * ULP); }
 static double F(fx a) { return a * ULP; }
+/* Channel ch of entry e's flux (0 when it holds none). */
+static fx zflux(const zem_map *z, zb_u32 e, int ch)
+{
+  const fx *f = zem_flux(z, zem_entry_at(z, e));
+  return f ? f[ch] : 0;
+}
 static fx X(double a) { return (fx)lround(a * 65536.0); }
 static v3 V(d3 a) { return v3_make(X(a.x), X(a.y), X(a.z)); }
 static d3 add(d3 a, d3 b) { return dv(a.x + b.x, a.y + b.y, a.z + b.z); }
@@ -607,7 +613,7 @@ static void test_splat(void)
     nent = (int)z->nent;
     snap = realloc(snap, (size_t)nent * sizeof *snap);
     for (e = 1; e < (zb_u32)nent; e++)
-      for (ch = 0; ch < 3; ch++) snap[e][ch] = zem_entry_at(z, e)->flux[ch];
+      for (ch = 0; ch < 3; ch++) snap[e][ch] = zflux(z, e, ch);
     /* the expected weights, over the texels whose entry takes any */
     for (jj = j0; jj <= j1; jj++)
       for (ii = i0; ii <= i1; ii++) {
@@ -621,11 +627,10 @@ static void test_splat(void)
     if (!ok) { nlost++; continue; }
     tot++;
     for (e = 1; e < (zb_u32)nent; e++) {
-      const zem_entry *en = zem_entry_at(z, e);
-      if (en->flux[0] == snap[e][0] && en->flux[1] == snap[e][1] && en->flux[2] == snap[e][2])
+      if (zflux(z, e, 0) == snap[e][0] && zflux(z, e, 1) == snap[e][1] && zflux(z, e, 2) == snap[e][2])
         continue;
       nch++;
-      for (ch = 0; ch < 3; ch++) got[ch] += F(en->flux[ch] - snap[e][ch]);
+      for (ch = 0; ch < 3; ch++) got[ch] += F(zflux(z, e, ch) - snap[e][ch]);
     }
     for (jj = j0; jj <= j1; jj++)
       for (ii = i0; ii <= i1; ii++) {
@@ -633,10 +638,10 @@ static void test_splat(void)
         double r2 = F(sp.cyy) * ox * ox - 2 * F(sp.cxy) * ox * oy + F(sp.cxx) * oy * oy;
         zb_u32 en = zem_find_plane(z, &w->m, sp.fh, ii, jj, b.tri), e2;
         for (e2 = z->head[sp.fh][(long)jj * z->n + ii]; e2; e2 = zem_entry_at(z, e2)->next)
-          for (ch = 0; ch < 3; ch++) inbox[ch] += F(zem_entry_at(z, e2)->flux[ch] - snap[e2][ch]);
+          for (ch = 0; ch < 3; ch++) inbox[ch] += F(zflux(z, e2, ch) - snap[e2][ch]);
         if (!en) continue;
         want = r2 < 1 ? (1 - fmax(r2, 0)) / wsum : 0;
-        share = F(zem_entry_at(z, en)->flux[0] - snap[en][0]) / F(val[0]);
+        share = F(zflux(z, en, 0) - snap[en][0]) / F(val[0]);
         ws = fmax(ws, fabs(share - want));
         if (want > 0) { wmin = fmin(wmin, want); wmax = fmax(wmax, want); }
         g_ok(&g, fabs(share - want) <= 1.0 / 4096, "sample %d texel (%d, %d): share %.5f want %.5f",

@@ -28,6 +28,10 @@
 #                           needs root and mount)
 #   test/golden.sh          the golden images test/golden/, bit for bit
 #   test/bigpoly.sh         a 100,000-vertex polygon renders
+#   test/surf.sh            a reflector is a surface (srf.c: a tessellated
+#                           sphere is one reflector) and the memory budget
+#                           (a tight --mem warns and renders, one nothing
+#                           fits fails with exit 1)
 #   test/planar.sh          flat mirrors against zref where the map path fails
 #                           (a mirror seen at grazing angles: $(B)/zref)
 #   test/nofloat.sh         the engine holds no floating point
@@ -43,7 +47,7 @@ TEST_DOS      = $(if $(HAVE_DOSBOX),src/dos/test_dos.sh)
 TEST_HARNESS  = $(if $(filter 1,$(HAVE_EXR)),test/harness/cmp.sh,test/harness/skipped.sh)
 TEST_SCRIPTS += test/fuzz/fuzz.sh $(TEST_DOS) test/hard/hard.sh test/fuzz/gen.sh \
                 test/nofloat.sh test/hard/det_quick.sh test/repro/repro.sh \
-                test/hard/lost.sh test/fs.sh test/bigpoly.sh test/planar.sh \
+                test/hard/lost.sh test/fs.sh test/bigpoly.sh test/planar.sh test/surf.sh \
                 $(TEST_HARNESS) test/tables.sh test/golden.sh test/shape.sh
 
 # ---- the C tests ----
