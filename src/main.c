@@ -401,12 +401,16 @@ static int run(const cli *c, const scn_scene *s, rnd_opts *o)
     return 1;
   }
   if (r.st.reduced && (r.o.q.zem != r.st.zem_asked || r.o.q.shadow != r.st.shadow_asked)
-      && !c->quiet)
+      && !c->quiet) {
     fmt_err("zbem: warning: %s does not fit in %lu bytes of memory as asked: "
-            "rendered with environment maps of %d texels a face (not %d) and "
-            "shadow buffers of %d (not %d); --mem SIZE for more\n", c->scene,
-            o->mem ? o->mem : r.st.peak_tries, r.o.q.zem, r.st.zem_asked,
-            r.o.q.shadow, r.st.shadow_asked);
+            "rendered with", c->scene, o->mem ? o->mem : r.st.peak_tries);
+    if (r.o.q.zem != r.st.zem_asked)
+      fmt_err(" environment maps of %d texels a face (not %d)%s", r.o.q.zem,
+              r.st.zem_asked, r.o.q.shadow != r.st.shadow_asked ? " and" : "");
+    if (r.o.q.shadow != r.st.shadow_asked)
+      fmt_err(" shadow buffers of %d (not %d)", r.o.q.shadow, r.st.shadow_asked);
+    fmt_err("; --mem SIZE for more\n");
+  }
   t0 = plat_us();
   pin.rgb = r.rgb; pin.mat = r.mat;
   if (!pal_make(&pin, o->q.palette, o->q.dither, &im)) {

@@ -81,14 +81,14 @@ static void weld(const tess_mesh *m, srf_work *w, const int *grp)
 static int smooth(const tess_mesh *m, const srf_work *w, int a, int b, int p,
                   int q)
 {
-  const tess_tri *ta = &m->tris[a], *tb = &m->tris[b];
+  const tess_tri *t1 = &m->tris[a], *t2 = &m->tris[b];
   int k, l, ends = 0;
-  if (ta->mat != tb->mat) return 0;
+  if (t1->mat != t2->mat) return 0;
   for (k = 0; k < 3; k++) {
-    int va = ta->v[k];
+    int va = t1->v[k];
     if (w->wid[va] != p && w->wid[va] != q) continue;
     for (l = 0; l < 3; l++) {
-      int vb = tb->v[l];
+      int vb = t2->v[l];
       if (w->wid[vb] != w->wid[va]) continue;
       if (v3_dot(m->verts[va].n, m->verts[vb].n) < SRF_COS) return 0;
       ends++;
