@@ -74,6 +74,7 @@ typedef struct zem_map {
   zb_u32 *oc;              /* per mesh vertex rast_cube_oc; NULL: not yet */
   unsigned char *cull;     /* bit t: triangle t faces away from the whole */
                            /* reflector (zem_build; NULL: not yet)       */
+  long ncull;              /* bits set in cull                           */
   unsigned char prim_lit[ZEM_PRIM_LIT / 8]; /* bit p: an entry of primitive */
                            /* p holds light (zem_finalize); p beyond: assumed */
   zem_entry **chunk;       /* nchunk chunks (grown as needed)            */
@@ -83,7 +84,7 @@ typedef struct zem_map {
   zb_u32 nflux, nfchunk, capfchunk;  /* flux triples in use (0: none) */
   rast_view face[6];
   /* statistics */
-  unsigned long texels, used;  /* texels built, and holding a list (zem_release) */
+  unsigned long texels, used;  /* texels built, and holding a list        */
   unsigned long maxlist, traces, steps, hits;
   unsigned long lit, deposits, lost;       /* light pass               */
   unsigned long hidden;    /* light-pass faces skipped: the light cannot see it */
@@ -97,15 +98,10 @@ void zem_init(zem_map *z, const tess_mesh *m, int refl, int n);
 ** faces of facemask not yet built.  0 on out of memory. */
 int zem_build(zem_map *z, const tess_mesh *m, int facemask);
 void zem_free(zem_map *z);
-/* After the last lookup: counts the texels built and used (texels, used)
-** and frees the faces and entries; the counters stay. */
+/* After the last lookup: frees the faces and entries; the counters stay. */
 void zem_release(zem_map *z);
 zem_entry *zem_entry_at(const zem_map *z, zb_u32 i);
-/* The flux triple of entry en, NULL when it holds none. */
-const fx *zem_flux(const zem_map *z, const zem_entry *en);
-/* The same, made (zeroed) when en holds none; NULL on out of memory
-** (z->oom is set). */
-fx *zem_flux_add(zem_map *z, zem_entry *en);
+
 /* Face and continuous texel coordinates (16.16, texel i spans [i, i+1))
 ** of world point P. */
 int zem_texel(const zem_map *z, v3 P, fx *u, fx *v);
@@ -134,5 +130,24 @@ void zem_irradiance(const zem_map *z, const tess_mesh *m, int tri,
 void zem_acc_add(zem_acc *a, fx v);
 /* a / b as 16.16 (both sums of non-negative values). */
 fx zem_acc_ratio(const zem_acc *a, const zem_acc *b);
+
+/* Entry en's new flux triple (zeroed); NULL on out of memory (z->oom is
+** set).  en holds none yet. */
+fx *zem_flux_new(zem_map *z, zem_entry *en);
+/* Triple i (> 0) of the flux pool. */
+FX_INL fx *zem_flux_at(const zem_map *z, zb_u32 i)
+{
+  return z->fchunk[i >> ZEM_CHUNK_LOG2] + 3 * (i & (((zb_u32)1 << ZEM_CHUNK_LOG2) - 1));
+}
+/* The flux triple of entry en, NULL when it holds none. */
+FX_INL const fx *zem_flux(const zem_map *z, const zem_entry *en)
+{
+  return en->lit ? zem_flux_at(z, en->lit) : 0;
+}
+/* The same, made (zeroed) when en holds none; NULL on out of memory. */
+FX_INL fx *zem_flux_add(zem_map *z, zem_entry *en)
+{
+  return en->lit ? zem_flux_at(z, en->lit) : zem_flux_new(z, en);
+}
 
 #endif

@@ -9,6 +9,7 @@ typedef struct srf_work {
   int *wid;             /* nverts: the first vertex at the same spot   */
   int *tab;             /* hash table, 0: free, else index + 1         */
   zb_u32 mask;          /* table size - 1 (a power of two)             */
+  unsigned char *mesh;  /* ntris: 1 for mirror polygons and pp patches  */
 } srf_work;
 
 static int root(int *up, int i)
@@ -50,7 +51,8 @@ static zb_u32 table_mask(long n)
 
 /* wid[v] = the first vertex of a mirror triangle whose position is v's
 ** (key also grp[v] when grp is given), for every vertex of a mirror
-** triangle; -1 for the others. */
+** polygon or pp triangle (mesh[t]: only they join others); -1 for the
+** others. */
 static void weld(const tess_mesh *m, srf_work *w, const int *grp)
 {
   int i, k;
@@ -58,7 +60,7 @@ static void weld(const tess_mesh *m, srf_work *w, const int *grp)
   for (j = 0; j <= w->mask; j++) w->tab[j] = 0;
   for (i = 0; i < m->nverts; i++) w->wid[i] = -1;
   for (i = 0; i < m->ntris; i++) {
-    if (w->up[i] < 0) continue;
+    if (w->up[i] < 0 || !w->mesh[i]) continue;
     for (k = 0; k < 3; k++) {
       int v = m->tris[i].v[k];
       v3 p = m->verts[v].p;
@@ -106,11 +108,9 @@ static void join_edges(const scn_scene *s, const tess_mesh *m, srf_work *w,
   int i, k;
   zb_u32 j;
   for (j = 0; j <= w->mask; j++) w->tab[j] = 0;
+  (void)s;
   for (i = 0; i < m->ntris; i++) {
-    int kind;
-    if (w->up[i] < 0) continue;
-    kind = s->prims[m->tris[i].prim].kind;
-    if (kind != SCN_POLY && kind != SCN_PATCH) continue;
+    if (w->up[i] < 0 || !w->mesh[i]) continue;
     for (k = 0; k < 3; k++) {
       int p = w->wid[m->tris[i].v[k]], q = w->wid[m->tris[i].v[(k + 1) % 3]], t;
       zb_u32 h;
@@ -216,18 +216,27 @@ int srf_group(const scn_scene *s, tess_mesh *m)
   w.tab = (int *)plat_alloc(((unsigned long)w.mask + 1) * sizeof(int));
   ea = (int *)plat_alloc(((unsigned long)w.mask + 1) * 3 * sizeof(int));
   many = (int *)plat_alloc((unsigned long)(s->nprims + 1) * sizeof(int));
-  if (w.up && w.wid && w.tab && ea && many) {
+  w.mesh = (unsigned char *)plat_alloc((unsigned long)m->ntris);
+  if (w.up && w.wid && w.tab && ea && many && w.mesh) {
+    int nmesh = 0, k = 0;
     for (i = 0; i < m->ntris; i++) {
+      int kind = s->prims[m->tris[i].prim].kind;
       w.up[i] = s->mats[m->tris[i].mat].ks > 0 ? i : -1;
+      w.mesh[i] = (unsigned char)(w.up[i] >= 0 && (kind == SCN_POLY || kind == SCN_PATCH));
+      nmesh += w.mesh[i];
       /* a primitive's triangles (consecutive) are one surface */
       if (w.up[i] >= 0 && i > 0 && w.up[i - 1] >= 0 && m->tris[i - 1].prim == m->tris[i].prim)
         join(w.up, i - 1, i);
     }
-    weld(m, &w, 0);
-    join_edges(s, m, &w, ea, ea + w.mask + 1, ea + 2 * (w.mask + 1));
+    if (nmesh > 1) {             /* only polygons and patches join others */
+      weld(m, &w, 0);
+      join_edges(s, m, &w, ea, ea + w.mask + 1, ea + 2 * (w.mask + 1));
+    }
     number(m, &w, many);
-    ok = average_k(m, &w, many);
+    for (i = 0; i < m->nrefl; i++) k |= many[i];
+    ok = !k || average_k(m, &w, many);
   }
   plat_free(w.up); plat_free(w.wid); plat_free(w.tab); plat_free(ea); plat_free(many);
+  plat_free(w.mesh);
   return ok;
 }

@@ -15,12 +15,6 @@ zem_entry *zem_entry_at(const zem_map *z, zb_u32 i)
   return &z->chunk[i >> ZEM_CHUNK_LOG2][i & CH_MASK];
 }
 
-const fx *zem_flux(const zem_map *z, const zem_entry *en)
-{
-  zb_u32 i = en->lit;
-  return i ? z->fchunk[i >> ZEM_CHUNK_LOG2] + 3 * (i & CH_MASK) : 0;
-}
-
 /* A pointer table of *cap entries, *n in use, grown to hold one more;
 ** 0 on out of memory. */
 static int table_room(void ***t, zb_u32 n, zb_u32 *cap)
@@ -38,11 +32,10 @@ static int table_room(void ***t, zb_u32 n, zb_u32 *cap)
   return 1;
 }
 
-fx *zem_flux_add(zem_map *z, zem_entry *en)
+fx *zem_flux_new(zem_map *z, zem_entry *en)
 {
   zb_u32 i = z->nflux ? z->nflux : 1, c = i >> ZEM_CHUNK_LOG2;  /* 0: none */
   fx *f;
-  if (en->lit) return z->fchunk[en->lit >> ZEM_CHUNK_LOG2] + 3 * (en->lit & CH_MASK);
   if (c >= ZEM_MAX_CHUNKS) { z->oom = 1; return 0; }
   if (c >= z->nfchunk) {
     void **t = (void **)z->fchunk;
@@ -130,7 +123,7 @@ void zem_init(zem_map *z, const tess_mesh *m, int refl, int n)
   }
   z->chunk = 0; z->nchunk = z->capchunk = 0;
   z->fchunk = 0; z->nflux = z->nfchunk = z->capfchunk = 0;
-  z->oc = 0; z->cull = 0;
+  z->oc = 0; z->cull = 0; z->ncull = 0;
   for (k = 0; k < ZEM_PRIM_LIT / 8; k++) z->prim_lit[k] = 0;
   z->nent = 0;
   z->maxlist = z->traces = z->steps = z->hits = 0;
@@ -175,21 +168,24 @@ static int cull_set(zem_map *z, const tess_mesh *m)
     const tess_tri *t = &m->tris[i];
     int away = (t->flags & (TT_CULL | TT_CLOSED)) && t->refl != z->refl &&
                fx_add(fx_sub(v3_dot(t->n, z->c), t->d), lim) < 0;
-    if (away) z->cull[i >> 3] |= (unsigned char)(1U << (i & 7));
+    if (away) { z->cull[i >> 3] |= (unsigned char)(1U << (i & 7)); z->ncull++; }
     if (i > 0 && t->prim != m->tris[i - 1].prim) p0 = i;
     if (!(t->flags & TT_CLOSED) || (i + 1 < m->ntris && m->tris[i + 1].prim == t->prim))
       continue;
     /* the last triangle of a closed primitive (p0 .. i): all away? */
     for (j = p0; j <= i && (z->cull[j >> 3] >> (j & 7) & 1); j++) {}
     if (j > i)
-      for (j = p0; j <= i; j++) z->cull[j >> 3] &= (unsigned char)~(1U << (j & 7));
+      for (j = p0; j <= i; j++) {
+        z->cull[j >> 3] &= (unsigned char)~(1U << (j & 7));
+        z->ncull--;
+      }
   }
   return 1;
 }
 
 static int culled(const zem_map *z, int t)
 {
-  return z->cull && (z->cull[t >> 3] >> (t & 7) & 1);
+  return z->ncull && (z->cull[t >> 3] >> (t & 7) & 1);
 }
 
 typedef struct build_ctx {
@@ -271,10 +267,12 @@ int zem_build(zem_map *z, const tess_mesh *m, int facemask)
           zb_u32 e = z->head[f][(long)bj * z->n + bi];
           zb_i32 *t = &bm[(long)(bj >> ZEM_BLK_LOG2) * nb + (bi >> ZEM_BLK_LOG2)];
           if (e && zem_entry_at(z, e)->q > *t) *t = zem_entry_at(z, e)->q;
+          if (e) z->used++;
         }
       z->bmax[f] = bm;
     }
     z->facemask |= 1 << f;
+    z->texels += (unsigned long)nn;
   }
   /* the outcodes serve later builds only: none left, or kept lean */
   if (z->facemask == 63 || z->lean) { plat_free(z->oc); z->oc = 0; }
@@ -295,7 +293,7 @@ void zem_free(zem_map *z)
   plat_free(z->fchunk);
   z->fchunk = 0; z->nflux = z->nfchunk = z->capfchunk = 0;
   plat_free(z->oc); plat_free(z->cull);
-  z->oc = 0; z->cull = 0;
+  z->oc = 0; z->cull = 0; z->ncull = 0; z->ncull = 0;
   for (k = 0; k < ZEM_PRIM_LIT / 8; k++) z->prim_lit[k] = 0;
   z->nent = 0;
   z->facemask = 0;
@@ -303,16 +301,7 @@ void zem_free(zem_map *z)
 
 void zem_release(zem_map *z)
 {
-  zb_u32 ne;
-  int f;
-  long t, nn = (long)z->n * z->n;
-  z->texels = z->used = 0;
-  for (f = 0; f < 6; f++) {
-    if (!z->head[f]) continue;
-    z->texels += (unsigned long)nn;
-    for (t = 0; t < nn; t++) if (z->head[f][t]) z->used++;
-  }
-  ne = z->nent;
+  zb_u32 ne = z->nent;
   zem_free(z);
   z->nent = ne;                 /* a counter now: no entry is left */
 }
@@ -415,7 +404,7 @@ void zem_finalize(zem_map *z, const tess_mesh *m)
           ZB_CHECK(en->q >= 0 && en->q <= RAST_QMAX);
           ZB_CHECK(!en->next || zem_entry_at(z, en->next)->q <= en->q);
           if (!en->lit) continue;
-          fl = z->fchunk[en->lit >> ZEM_CHUNK_LOG2] + 3 * (en->lit & CH_MASK);
+          fl = zem_flux_at(z, en->lit);
           if (!(fl[0] | fl[1] | fl[2])) continue;
           if (!have) { texel_dir(z, &ff, &ii, &jj, &d); have = 1; }
           {
@@ -849,9 +838,8 @@ void zem_irradiance(const zem_map *z, const tess_mesh *m, int tri,
       w = fx_mul(wx[i], wy[j]);
       wsum += w;
       en = zem_entry_at(z, e);
-      if (!en->lit) continue;
-      fl = zem_flux(z, en);
-      if (!(fl[0] | fl[1] | fl[2])) continue;
+      if (!en->lit) continue;                  /* most entries: no light */
+      fl = zem_flux_at(z, en->lit);
       for (c = 0; c < 3; c++) acc[c] = fx_add(acc[c], fx_mul(fl[c], w));
     }
   }
