@@ -8,7 +8,7 @@
 #   make fuzz-long        libFuzzer on the scene reader for FUZZ_SECONDS (default 1800) seconds
 #   make gen-long         GEN_LONG (default 10^6) generated scenes under the sanitizers (two processes)
 #   make asan             build/asan/zbem: zbem under ASan + UBSan
-#   make run              render the default scene to paper.pcx
+#   make run              render the default scene to paper.png
 #   make golden           regenerate test/golden/ from scenes/
 #   make ref              the double-precision reference zref, ltrace and zbem-cmp (test/ref.mk)
 #   make accuracy         accuracy-time table of scenes/*.nff against zref (bench/results/)
@@ -41,7 +41,7 @@ ALL_CFLAGS = $(CSTD) $(WARN) $(OPT) -Iinclude $(CFLAGS)
 B       ?= build
 
 # The engine: every file here is C89, includes no stdio.h and uses no float.
-ENGINE_SRC = src/fx.c src/vec.c src/fmt.c src/dec.c src/scn.c src/tess.c src/rast.c src/cube.c \
+ENGINE_SRC = src/fx.c src/vec.c src/fmt.c src/dec.c src/knob.c src/scn.c src/tess.c src/rast.c src/cube.c \
              src/shd.c src/zem.c src/lp.c src/pm.c src/rnd.c src/pal.c src/img.c
 HOSTED_SRC = src/plat_std.c
 MAIN_SRC   = src/main.c
@@ -142,9 +142,9 @@ print-engine:
 	@echo $(ENGINE_SRC)
 
 run: zbem
-	./zbem -o paper.pcx scenes/paper.nff
+	./zbem -o paper.png scenes/paper.nff
 
 clean:
-	rm -rf $(B) zbem *.pcx *.bmp *.ppm *.pfm
+	rm -rf $(B) zbem *.png *.pcx *.bmp *.ppm *.pfm
 
 -include $(wildcard $(B)/*.d)

@@ -7,6 +7,8 @@
 **   PCX  ZSoft version 5, 8 bits, RLE, 256-colour palette at the end.
 **   BMP  8-bit uncompressed, bottom-up rows, 256-entry palette.
 **   PPM  binary P6 of the palettized colours.
+**   PNG  8-bit palettized (colour type 3), 256-entry PLTE, one IDAT of
+**        stored (uncompressed) deflate blocks: CRC-32 and Adler-32 kept.
 **   PFM  little-endian colour PFM (scale -1.0), rows bottom to top, linear
 **        radiance; the floats are built with integer code (no FPU).
 ** Each function returns 1 on success, 0 on failure with a message in err.
@@ -16,11 +18,11 @@
 
 #include "pal.h"
 
-enum { IMG_PCX, IMG_BMP, IMG_PPM, IMG_PFM, IMG_UNKNOWN };
+enum { IMG_PCX, IMG_BMP, IMG_PPM, IMG_PFM, IMG_PNG, IMG_UNKNOWN };
 
 int img_kind(const char *path);          /* by extension, case-insensitive */
 int img_write_pal(const char *path, int kind, const pal_image *im,
-                  char *err, int n);     /* PCX, BMP or PPM */
+                  char *err, int n);     /* PCX, BMP, PPM or PNG */
 /* rgb: w*h*3 internal radiance; real = rgb / 65536 * 2^rad_log2. */
 int img_write_pfm(const char *path, int w, int h, const fx *rgb,
                   int rad_log2, char *err, int n);

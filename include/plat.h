@@ -43,6 +43,10 @@ int plat_kind(const char *path);     /* what is there: PLAT_NONE/FILE/DIR    */
 /* 1 when a new file can be made in path's folder (one is created there
 ** exclusively and removed at once). */
 int plat_can_create(const char *path);
+/* The system's reason the last plat_create or plat_can_create failed
+** ("No such file or directory"; hosted: strerror, DOS: its error code's
+** meaning), "" when not known. */
+const char *plat_why(void);
 
 void *plat_alloc(unsigned long n);                   /* NULL: out of memory  */
 void plat_free(void *p);
@@ -55,6 +59,10 @@ unsigned long plat_us(void);      /* monotonic microseconds, wraps          */
 void plat_err(const char *s);     /* to the console's error stream          */
 void plat_out(const char *s);     /* to standard output                     */
 int plat_err_tty(void);           /* error stream is a terminal?            */
+/* A progress line, to the screen only: nothing unless the error stream
+** is a terminal, and never copied into a file (DOS: not into a
+** redirected standard output, where plat_err copies its messages). */
+void plat_progress(const char *s);
 /* Shows a w x h image of palette indices on the screen (DOS: VGA mode
 ** 13h, dac = 256 x (r, g, b) 6-bit); idx NULL: back to text.  0 where
 ** there is no screen (hosted). */

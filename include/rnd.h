@@ -23,7 +23,8 @@ typedef struct rnd_opts {
   int w, h;               /* image size                                  */
   scn_quality q;          /* quality knobs in force                      */
   int effects;            /* SCN_FX_* in force                           */
-  int progress;           /* 1: progress line on the console             */
+  int progress;           /* 1: progress line on the screen (pass, per
+                             cent, time left; plat_progress)             */
   const char *dump;       /* non-NULL: write every buffer as PREFIX-*.pcx  */
   /* non-NULL: shown the picture so far (r->rgb, r->mat) as it renders:
   ** after the visibility pass, every eighth of the rows while a light is
@@ -72,7 +73,8 @@ typedef struct rnd_ctx {
   long nmir;
   rnd_stats st;
   unsigned long t_start;  /* plat_us() at the start (progress line)     */
-  int shown;              /* the progress line was printed             */
+  int shown;              /* the progress line was printed: its pass and
+                             per cent (rnd.c progress), 0: never       */
   unsigned long pv_lap;   /* preview time since the last pass lap, us  */
   int dump_failed;        /* a --dump file could not be written: the run
                              fails (said once, on the console)         */

@@ -96,6 +96,8 @@ typedef struct scn_scene {
   int geo_log2;        /* canonical = world * 2^-geo_log2                 */
   int rad_log2;        /* real radiometric = internal * 2^rad_log2        */
   int ntransparent;    /* surfaces with T > 0 (treated as opaque)         */
+  int t_line;          /* source line of the first of them; 0: none        */
+  int q_line;          /* source line of the last 'quality'; 0: none       */
   int oom;             /* a failed load ran out of memory (not bad input) */
 
   scn_mat *mats;   int nmats;
@@ -112,10 +114,6 @@ int scn_load(scn_scene *s, const char *path, char *err, int n);
 int scn_parse(scn_scene *s, const char *name, const char *text, long len,
               char *err, int n);
 void scn_free(scn_scene *s);
-/* Sets quality knob KEY=VALUE ("shadow=256"); 0 and a message if unknown. */
-int scn_set_quality(scn_quality *q, const char *kv, char *err, int n);
-/* Parses "shadows,caustics" into SCN_FX_* bits ("all", "none" too); -1 if
-** a word is unknown or the list is empty. */
-int scn_parse_effects(const char *list);
+/* The quality knobs and effect words: knob.h. */
 
 #endif

@@ -3,6 +3,10 @@
 ** a small buffer (little-endian fields written low byte first), so the
 ** files do not depend on the host's byte order or struct layout.
 **
+** PNG: the zlib stream holds stored (uncompressed) deflate blocks, so no
+** compressor is needed: CRC-32 (a 16-entry nibble table) and Adler-32 are
+** kept as the bytes go out.
+**
 ** Safe replacement: each file is a pending output of the platform layer
 ** (plat_create: a new file under a unique temporary name in the target's
 ** folder); it is put in place by the caller's plat_commit, with the other
@@ -86,11 +90,11 @@ static const char *ext_of(const char *path)
 
 int img_kind(const char *path)
 {
-  static const char *const names[4] = { "pcx", "bmp", "ppm", "pfm" };
+  static const char *const names[5] = { "pcx", "bmp", "ppm", "pfm", "png" };
   const char *e = path ? ext_of(path) : 0;
   int k, i;
   if (!e) return IMG_UNKNOWN;
-  for (k = 0; k < 4; k++) {
+  for (k = 0; k < 5; k++) {
     for (i = 0; i < 3 && lower((unsigned char)e[i]) == names[k][i]; i++) {}
     if (i == 3 && e[3] == 0) return k;
   }
@@ -212,6 +216,129 @@ static void ppm_body(img_out *o, const pal_image *im)
   }
 }
 
+/* ---- PNG: 8-bit palettized, zlib stream of stored deflate blocks ---- */
+
+#define PNG_BLOCK 65535UL               /* most bytes in a stored block */
+
+typedef struct png_out {
+  img_out *o;
+  zb_u32 crc;                           /* CRC-32 of the chunk so far   */
+  zb_u32 s1, s2;                        /* Adler-32 of the zlib data    */
+} png_out;
+
+/* CRC-32 (polynomial 0xEDB88320, reflected), four bits at a time. */
+static zb_u32 crc_byte(zb_u32 c, unsigned v)
+{
+  static const zb_u32 t[16] = {
+    0x00000000UL, 0x1DB71064UL, 0x3B6E20C8UL, 0x26D930ACUL,
+    0x76DC4190UL, 0x6B6B51F4UL, 0x4DB26158UL, 0x5005713CUL,
+    0xEDB88320UL, 0xF00F9344UL, 0xD6D6A3E8UL, 0xCB61B38CUL,
+    0x9B64C2B0UL, 0x86D3D2D4UL, 0xA00AE278UL, 0xBDBDF21CUL
+  };
+  c ^= (zb_u32)(v & 0xFFU);
+  c = (c >> 4) ^ t[c & 15U];
+  c = (c >> 4) ^ t[c & 15U];
+  return c & 0xFFFFFFFFUL;
+}
+
+/* A byte of a chunk's type or data: into the file and the CRC. */
+static void png_byte(png_out *p, unsigned v)
+{
+  out_byte(p->o, v);
+  p->crc = crc_byte(p->crc, v);
+}
+
+static void png_be32(png_out *p, zb_u32 v)
+{
+  int s;
+  for (s = 24; s >= 0; s -= 8) png_byte(p, (unsigned)((v >> s) & 0xFFU));
+}
+
+/* A byte of the zlib data (inside a stored block): Adler-32 too. */
+static void png_zbyte(png_out *p, unsigned v)
+{
+  png_byte(p, v);
+  p->s1 += v & 0xFFU;
+  if (p->s1 >= 65521UL) p->s1 -= 65521UL;
+  p->s2 += p->s1;
+  if (p->s2 >= 65521UL) p->s2 -= 65521UL;
+}
+
+/* A chunk's length and type; its CRC starts over the type. */
+static void png_chunk(png_out *p, zb_u32 len, const char *type)
+{
+  int i, s;
+  for (s = 24; s >= 0; s -= 8) out_byte(p->o, (unsigned)((len >> s) & 0xFFU));
+  p->crc = 0xFFFFFFFFUL;
+  for (i = 0; i < 4; i++) png_byte(p, (unsigned char)type[i]);
+}
+
+static void png_end_chunk(png_out *p)
+{
+  zb_u32 c = p->crc ^ 0xFFFFFFFFUL;
+  int s;
+  for (s = 24; s >= 0; s -= 8) out_byte(p->o, (unsigned)((c >> s) & 0xFFU));
+}
+
+/* IDAT: zlib header (deflate, 32K window, no dictionary, check bits),
+** the rows (filter byte 0, then w indices) cut into stored blocks of at
+** most 65535 bytes, Adler-32 big-endian. */
+static void png_idat(png_out *p, const pal_image *im)
+{
+  zb_u32 w = (zb_u32)im->w, raw = ((zb_u32)im->w + 1UL) * (zb_u32)im->h;
+  zb_u32 nblk = (raw + PNG_BLOCK - 1UL) / PNG_BLOCK, left = 0, done = 0, x;
+  const unsigned char *row;
+  int y;
+  png_chunk(p, 2UL + raw + 5UL * nblk + 4UL, "IDAT");
+  png_byte(p, 0x78); png_byte(p, 0x01);
+  p->s1 = 1; p->s2 = 0;
+  for (y = 0; y < im->h; y++) {
+    row = im->idx + (zb_u32)y * w;
+    for (x = 0; x <= w; x++, done++, left--) {
+      if (left == 0) {                  /* a stored block's header */
+        zb_u32 len = raw - done < PNG_BLOCK ? raw - done : PNG_BLOCK;
+        png_byte(p, done + len == raw ? 1U : 0U);     /* BFINAL, stored */
+        png_byte(p, (unsigned)(len & 0xFFU));
+        png_byte(p, (unsigned)(len >> 8));
+        png_byte(p, (unsigned)(~len & 0xFFU));
+        png_byte(p, (unsigned)((~len >> 8) & 0xFFU));
+        left = len;
+      }
+      png_zbyte(p, x == 0 ? 0U : row[x - 1UL]);   /* filter 0: none */
+    }
+  }
+  png_be32(p, (p->s2 << 16) | p->s1);
+  png_end_chunk(p);
+}
+
+/* PNG body: signature, IHDR (8 bits, colour type 3: palette), PLTE of
+** 256 colours, IDAT, IEND. */
+static void png_body(img_out *o, const pal_image *im)
+{
+  static const unsigned char sig[8] = { 137, 80, 78, 71, 13, 10, 26, 10 };
+  png_out p;
+  int i;
+  p.o = o;
+  for (i = 0; i < 8; i++) out_byte(o, sig[i]);
+  png_chunk(&p, 13, "IHDR");
+  png_be32(&p, (zb_u32)im->w);
+  png_be32(&p, (zb_u32)im->h);
+  png_byte(&p, 8); png_byte(&p, 3);     /* bit depth, palette        */
+  png_byte(&p, 0); png_byte(&p, 0); png_byte(&p, 0);  /* deflate, no
+                                        ** filter choice, not interlaced */
+  png_end_chunk(&p);
+  png_chunk(&p, 768, "PLTE");
+  for (i = 0; i < 256; i++) {
+    png_byte(&p, dac8(im->dac[i][0]));
+    png_byte(&p, dac8(im->dac[i][1]));
+    png_byte(&p, dac8(im->dac[i][2]));
+  }
+  png_end_chunk(&p);
+  png_idat(&p, im);
+  png_chunk(&p, 0, "IEND");
+  png_end_chunk(&p);
+}
+
 int img_write_pal(const char *path, int kind, const pal_image *im,
                   char *err, int n)
 {
@@ -221,13 +348,15 @@ int img_write_pal(const char *path, int kind, const pal_image *im,
     set_err(err, n, "no image to write", path ? path : "?");
     return 0;
   }
-  if (!path || (kind != IMG_PCX && kind != IMG_BMP && kind != IMG_PPM)) {
+  if (!path || (kind != IMG_PCX && kind != IMG_BMP && kind != IMG_PPM &&
+                kind != IMG_PNG)) {
     set_err(err, n, "not a palettized image format", path ? path : "?");
     return 0;
   }
   if (!out_begin(&o, path, err, n)) return 0;
   if (kind == IMG_PCX) pcx_body(&o, im);
   else if (kind == IMG_BMP) bmp_body(&o, im);
+  else if (kind == IMG_PNG) png_body(&o, im);
   else ppm_body(&o, im);
   return out_end(&o, path, err, n);
 }

@@ -6,17 +6,22 @@
 #include "pm.h"
 #include "pal.h"
 #include "img.h"
+#include "knob.h"
 #include "plat.h"
 #include "fmt.h"
 
 static const char *const usage[] = {
 "usage: zbem [options] SCENE.nff\n",
-"  -o FILE         output image, format by extension: .pcx .bmp .ppm\n",
-"                  (default: SCENE with .pcx, in the current folder)\n",
-"  -s WxH          image size (default: the scene's resolution)\n",
-"  -q KEY=VALUE    quality knob, repeatable: shadow=N zem=N tess=N\n",
-"                  curv=on|off palette=ramps|median dither=on|off filter=N\n",
-"                  lpstep=N (light pass samples every Nth shadow texel)\n",
+"  -o FILE         output image, format by extension: .png .pcx .bmp .ppm\n",
+"                  (default: SCENE's name with .png, in the current folder)\n",
+"  -s WxH          image size (default: the scene's resolution); at most\n",
+"                  1024 a side, and within what the view's angle allows\n",
+"  -q KEY=VALUE    quality knob, repeatable: shadow=N (1..4096; under 16 the\n",
+"                  shadows are lost: warned) zem=N (1..1024; under 16 the\n",
+"                  mirror's image and caustic: warned) tess=N (3..1024)\n",
+"                  filter=N (0..8) curv=on|off\n",
+"                  palette=ramps|median dither=on|off\n",
+"                  lpstep=N (1..8: light pass samples every Nth shadow texel)\n",
 "                  planar=exact|zem (flat mirrors: mirror images or maps)\n",
 "  --effects LIST  comma-separated: shadows,caustics,reflections,highlights\n",
 "                  (or all, none); replaces the scene's effects\n",
@@ -27,8 +32,10 @@ static const char *const usage[] = {
 "                  PREFIX-zemlightR-F.pcx (reflected light) per face F\n",
 "  --show, /v      show the picture on the screen as it renders, then the\n",
 "                  finished one (DOS: VGA mode 13h; a key returns to text)\n",
-"  --quiet         no warnings or progress\n",
+"  --quiet         no warnings, no progress, no 'wrote' line\n",
 "  --help          this text\n",
+"exit status: 0 written; 1 out of memory or a file not written (every\n",
+"  existing file left as it was); 2 bad input (scene, option or size)\n",
   0
 };
 
@@ -95,8 +102,14 @@ static int parse_args(cli *c, int argc, char **argv)
       if (c->nq >= 32) return bad("too many -q", argv[i + 1]);
       c->qkv[c->nq++] = argv[++i];
     } else if (streq(a, "--effects") && more) {
-      c->effects = scn_parse_effects(argv[++i]);
-      if (c->effects < 0) return bad("bad effects list", argv[i]);
+      char w[40];
+      c->effects = knob_parse_effects(argv[++i], w, (int)sizeof w);
+      if (c->effects < 0) {
+        fmt_err("zbem: --effects %s: %s%s%s; accepted, comma-separated: %s\n",
+                argv[i], w[0] ? "unknown effect '" : "an empty word", w,
+                w[0] ? "'" : "", KNOB_WORDS);
+        return 2;
+      }
     } else if (streq(a, "--stats")) c->stats = 1;
     else if (streq(a, "--quiet")) c->quiet = 1;
     else if (streq(a, "--show") || streq(a, "/v") || streq(a, "/V")) c->show = 1;
@@ -112,7 +125,7 @@ static int parse_args(cli *c, int argc, char **argv)
   return 0;
 }
 
-/* SCENE path -> its file name with .pcx, in the current folder
+/* SCENE path -> its file name with .png, in the current folder
 ** (plat_alloc'ed, never cut short); NULL: out of memory. */
 static char *default_out(const char *scene)
 {
@@ -126,7 +139,7 @@ static char *default_out(const char *scene)
   if (!buf) return 0;
   for (p = b; *p; p++, k++) { buf[k] = *p; if (*p == '.') dot = k; }
   if (dot > 0) k = dot;
-  buf[k++] = '.'; buf[k++] = 'p'; buf[k++] = 'c'; buf[k++] = 'x'; buf[k] = 0;
+  buf[k++] = '.'; buf[k++] = 'p'; buf[k++] = 'n'; buf[k++] = 'g'; buf[k] = 0;
   return buf;
 }
 
@@ -138,7 +151,8 @@ static int out_refused(const char *path, const char *what)
   if (plat_kind(path) == PLAT_DIR)
     fmt_err("zbem: %s%s: is a folder, not a file\n", what, path);
   else if (!plat_can_create(path))
-    fmt_err("zbem: %s%s: cannot create a file in its folder\n", what, path);
+    fmt_err("zbem: %s%s: cannot create a file in its folder%s%s\n", what,
+            path, plat_why()[0] ? ": " : "", plat_why());
   else return 0;
   return 1;
 }
@@ -153,14 +167,21 @@ static int check_outputs(cli *c, char **outbuf)
     if (!c->out) { fmt_err("zbem: out of memory\n"); return 1; }
   }
   c->kind = img_kind(c->out);
-  if (c->kind == IMG_UNKNOWN || c->kind == IMG_PFM)
-    return bad("output must end in .pcx, .bmp or .ppm:", c->out);
-  if (c->raw && img_kind(c->raw) != IMG_PFM)
-    return bad("--raw takes a .pfm file:", c->raw);
+  if (c->kind == IMG_UNKNOWN || c->kind == IMG_PFM) {
+    fmt_err("zbem: -o %s: unknown image format; the name must end in .png, "
+            ".pcx, .bmp or .ppm\n", c->out);
+    return 2;
+  }
+  if (c->raw && img_kind(c->raw) != IMG_PFM) {
+    fmt_err("zbem: --raw %s: the radiance is written as PFM only; the name "
+            "must end in .pfm\n", c->raw);
+    return 2;
+  }
   if (out_refused(c->out, "") || (c->raw && out_refused(c->raw, "--raw ")))
     return 1;
   if (c->dump && !plat_can_create(c->dump)) {
-    fmt_err("zbem: --dump %s: cannot create a file in its folder\n", c->dump);
+    fmt_err("zbem: --dump %s: cannot create a file in its folder%s%s\n",
+            c->dump, plat_why()[0] ? ": " : "", plat_why());
     return 1;
   }
   return 0;
@@ -288,6 +309,42 @@ static int show_preview(void *ctx, const rnd_ctx *r)
   return !v->off;
 }
 
+/* Where knob key got its value: the last -q that set it, else the
+** scene's last 'quality' statement (buf: n bytes). */
+static const char *knob_from(const cli *c, const scn_scene *s,
+                             const char *key, char *buf, int n)
+{
+  int i, k;
+  for (i = c->nq - 1; i >= 0; i--) {
+    for (k = 0; key[k] && c->qkv[i][k] == key[k]; k++) {}
+    if (!key[k] && c->qkv[i][k] == '=') {
+      fmt_str(buf, n, "zbem: -q %s", c->qkv[i]);
+      return buf;
+    }
+  }
+  fmt_str(buf, n, "%s:%d", c->scene, s->q_line);
+  return buf;
+}
+
+/* Face sizes that lose the light they are for: a warning (the knob is
+** still obeyed: tests and experiments use tiny maps). */
+static void warn_small(const cli *c, const scn_scene *s, const rnd_opts *o)
+{
+  char at[300];
+  if (o->q.shadow < KNOB_SHADOW_MIN &&
+      (o->effects & (SCN_FX_SHADOWS | SCN_FX_CAUSTICS)))
+    fmt_err("%s: warning: shadow %d: a shadow buffer under %d texels a face "
+            "cannot resolve the shadows or the caustics (default %d)\n",
+            knob_from(c, s, "shadow", at, (int)sizeof at), o->q.shadow,
+            KNOB_SHADOW_MIN, ZB_DEF_SHADOW);
+  if (o->q.zem < KNOB_ZEM_MIN &&
+      (o->effects & (SCN_FX_REFLECTIONS | SCN_FX_CAUSTICS)))
+    fmt_err("%s: warning: zem %d: an environment map under %d texels a face "
+            "loses the mirror's image and its caustic (default %d)\n",
+            knob_from(c, s, "zem", at, (int)sizeof at), o->q.zem,
+            KNOB_ZEM_MIN, ZB_DEF_ZEM);
+}
+
 /* Scene, -q knobs and view: 0, or the exit status (the message said). */
 static int load(const cli *c, scn_scene *s, rnd_opts *o)
 {
@@ -299,7 +356,7 @@ static int load(const cli *c, scn_scene *s, rnd_opts *o)
   }
   o->q = s->q;
   for (i = 0; i < c->nq; i++)
-    if (!scn_set_quality(&o->q, c->qkv[i], err, (int)sizeof err)) {
+    if (!knob_set_quality(&o->q, c->qkv[i], err, (int)sizeof err)) {
       fmt_err("zbem: -q %s: %s\n", c->qkv[i], err);
       return 2;
     }
@@ -309,8 +366,10 @@ static int load(const cli *c, scn_scene *s, rnd_opts *o)
   o->progress = !c->quiet && plat_err_tty();
   o->dump = c->dump;
   if (s->ntransparent && !c->quiet)
-    fmt_err("zbem: warning: %d surfaces with T > 0: transmission is not "
-            "simulated, treated as opaque\n", s->ntransparent);
+    fmt_err("%s:%d: warning: %d surface%s with T > 0 (the first here): "
+            "transmission is not simulated, treated as opaque\n", c->scene,
+            s->t_line, s->ntransparent, s->ntransparent > 1 ? "s" : "");
+  if (!c->quiet) warn_small(c, s, o);
   return check_view(c, s, o->w, o->h);
 }
 
@@ -358,6 +417,17 @@ static int write_outputs(const cli *c, const rnd_ctx *r, const pal_image *im)
   return 0;
 }
 
+/* The one line of a successful run: where the picture went. */
+static void said_where(const cli *c, const pal_image *im)
+{
+  static const char *const what[4] = {
+    "8-bit palettized PCX", "8-bit palettized BMP", "24-bit PPM of the "
+    "palette's colours", "" };
+  fmt_err("zbem: wrote %s (%dx%d, %s)%s%s\n", c->out, im->w, im->h,
+          c->kind == IMG_PNG ? "8-bit palettized PNG" : what[c->kind & 3],
+          c->raw ? "; radiance: " : "", c->raw ? c->raw : "");
+}
+
 /* Render, palette, files: the exit status. */
 static int run(const cli *c, const scn_scene *s, rnd_opts *o)
 {
@@ -377,7 +447,11 @@ static int run(const cli *c, const scn_scene *s, rnd_opts *o)
   o->preview = c->show ? show_preview : 0;
   o->preview_ctx = &sv;
   fx_clear();
-  if (!rnd_render(&r, s, o, err, (int)sizeof err)) {
+  rc = rnd_render(&r, s, o, err, (int)sizeof err);
+  if (r.shown)                          /* the progress line goes away */
+    plat_progress("\r                                                      "
+                  "           \r");
+  if (!rc) {
     fmt_err("zbem: %s: %s\n", c->scene, err);
     plat_free(matcol); rnd_free(&r);
     return 1;
@@ -395,6 +469,7 @@ static int run(const cli *c, const scn_scene *s, rnd_opts *o)
   t0 = plat_us();
   rc = write_outputs(c, &r, &im);
   us_write = (plat_us() - t0) & 0xFFFFFFFFUL;
+  if (rc == 0 && !c->quiet) said_where(c, &im);
   if (c->stats) print_stats(c, &r, &im, us_pal, us_write);
   pal_free(&im);
   plat_free(matcol);

@@ -36,6 +36,20 @@
 #include "plat.h"
 #include "zb_conf.h"
 
+/* errno.h where it can be included: gcc -m32 on some Debian set-ups has
+** an errno.h whose asm/errno.h is missing; there plat_why is told by
+** looking at the folder instead (why_probe). */
+#if defined(__linux__) && defined(__has_include)
+#if __has_include(<asm/errno.h>)
+#define PLAT_ERRNO 1
+#endif
+#elif !defined(__linux__)
+#define PLAT_ERRNO 1
+#endif
+#ifdef PLAT_ERRNO
+#include <errno.h>
+#endif
+
 /* Clock: CLOCK_MONOTONIC when POSIX says it exists, else clock(). */
 #if PLAT_POSIX && defined(_POSIX_TIMERS) && defined(CLOCK_MONOTONIC)
 #if _POSIX_TIMERS > 0
@@ -162,6 +176,37 @@ static char *tmp_name(const char *target, size_t extra, char **block)
   return t;
 }
 
+static char plat_reason[128];      /* plat_why: the last failure's reason */
+
+/* The reason creating name failed, from errno, else from its folder. */
+static void why_set(const char *name)
+{
+#ifdef PLAT_ERRNO
+  (void)name;
+  strncpy(plat_reason, strerror(errno), sizeof plat_reason - 1);
+#elif PLAT_POSIX
+  char dir[512];
+  size_t d = strlen(name);
+  struct stat st;
+  while (d > 0 && name[d - 1] != '/') d--;
+  if (d >= sizeof dir) d = 0;
+  memcpy(dir, name, d);
+  strcpy(dir + d, ".");
+  if (stat(dir, &st) != 0) strcpy(plat_reason, "No such file or directory");
+  else if (!S_ISDIR(st.st_mode)) strcpy(plat_reason, "Not a directory");
+  else if (access(dir, W_OK) != 0) strcpy(plat_reason, "Permission denied");
+  else plat_reason[0] = '\0';
+#else
+  (void)name;
+  plat_reason[0] = '\0';
+#endif
+}
+
+const char *plat_why(void)
+{
+  return plat_reason;
+}
+
 /* Creates the file name exclusively; NULL with *exists set when the
 ** name was taken. */
 static FILE *create_new(const char *name, int *exists)
@@ -171,6 +216,7 @@ static FILE *create_new(const char *name, int *exists)
   struct stat st;              /* (no errno.h: gcc -m32 lacks asm/errno.h
                                   on some Debian set-ups) */
   int fd = open(name, O_WRONLY | O_CREAT | O_EXCL, 0666);
+  if (fd < 0) why_set(name);
   *exists = fd < 0 && lstat(name, &st) == 0;
   if (fd < 0) return NULL;
   fp = fdopen(fd, "wb");
@@ -180,7 +226,9 @@ static FILE *create_new(const char *name, int *exists)
   FILE *fp = fopen(name, "rb");
   *exists = fp != NULL;
   if (fp != NULL) { fclose(fp); return NULL; }
-  return fopen(name, "wb");
+  fp = fopen(name, "wb");
+  if (fp == NULL) why_set(name);
+  return fp;
 #endif
 }
 
@@ -190,6 +238,7 @@ static FILE *create_tmp(const char *target, size_t extra, char **block,
                         char **tmp)
 {
   int tries, exists = 0;
+  plat_reason[0] = '\0';
   for (tries = 0; tries < 100; tries++) {
     FILE *fp;
     *tmp = tmp_name(target, extra, block);
@@ -523,6 +572,11 @@ int plat_err_tty(void)
 #else
   return 0;
 #endif
+}
+
+void plat_progress(const char *s)
+{
+  if (plat_err_tty()) plat_err(s);
 }
 
 #if ZB_CHECKS

@@ -13,6 +13,8 @@
 
 #define INV_PI ((fx)20861L)            /* 1/pi in 16.16 */
 
+static void progress(rnd_ctx *r, int stage, long y, long h);
+
 static void *alloc_n(unsigned long n, unsigned long size)
 {
   return plat_alloc(n * size);
@@ -171,6 +173,7 @@ static void shade_pixels(rnd_ctx *r, const scn_light *L, shd_cube *sc,
   int any = refl && any_reflected(r), flat = L && r->pm && r->pm->any_on;
   for (y = 0; y < r->o.h; y++) {
     if (y > 0 && y % ((r->o.h + 7) / 8) == 0) preview(r);
+    if (L) progress(r, 3, y, r->o.h);
     for (x = 0; x < r->o.w; x++) {
       long o = (long)y * r->o.w + x;
       pix g;
@@ -307,16 +310,42 @@ static void start_shade(rnd_ctx *r)
   }
 }
 
-/* The progress line: once a render has taken a second, each pass says
-** on the console (a terminal: o.progress) where it is. */
-static void progress(rnd_ctx *r, const char *what, int k, int n)
+/* The progress line: once a render has taken a second, where it is (the
+** pass, the light), how far in per cent and the time left at the pace so
+** far, in place on the screen (o.progress; plat_progress: never into a
+** file), again when the per cent or the pass changes.  stage: 0
+** visibility, 1 mirror pixels, 2 light pass and 3 shading of light
+** st.lights_used; y of h: how far in the stage.  The shares (5%, 10%,
+** then 85% shared by the lights, half each to their two stages) are a
+** plan, not a measure; the light pass itself reports nothing. */
+static void progress(rnd_ctx *r, int stage, long y, long h)
 {
-  unsigned long t = (plat_us() - r->t_start) & 0xFFFFFFFFUL;
-  if (!r->o.progress || t < 1000000UL) return;
-  if (n > 1) fmt_err("\rzbem: %lu.%lu s, %s %d/%d   ", t / 1000000UL,
-                     t / 100000UL % 10, what, k, n);
-  else fmt_err("\rzbem: %lu.%lu s, %s        ", t / 1000000UL, t / 100000UL % 10, what);
-  r->shown = 1;
+  static const char *const names[4] = {
+    "visibility", "mirror pixels", "light pass", "shading" };
+  unsigned long t, d, left;
+  long n = r->s->nlights > 0 ? r->s->nlights : 1, l = r->st.lights_used - 1;
+  char line[96];
+  if (!r->o.progress) return;
+  t = (plat_us() - r->t_start) & 0xFFFFFFFFUL;
+  if (t < 1000000UL) return;
+  if (l < 0) l = 0;
+  if (y > h) y = h;
+  if (stage < 2) d = stage == 0 ? (unsigned long)(50 * y / h)
+                                : 50UL + (unsigned long)(100 * y / h);
+  else d = 150UL + (unsigned long)((850 * l + 425 * (stage - 2)) / n +
+                                   425 * y / (h * n));
+  if (d < 1) d = 1;
+  if (d > 999) d = 999;
+  if (r->shown == stage * 1000 + (int)(d / 10) + 1) return;
+  r->shown = stage * 1000 + (int)(d / 10) + 1;
+  left = (t / 1000UL) * (1000UL - d) / d / 1000UL;
+  if (stage < 2) fmt_str(line, (int)sizeof line, "\rzbem: %s", names[stage]);
+  else fmt_str(line, (int)sizeof line, "\rzbem: light %ld/%ld, %s", l + 1, n,
+               names[stage]);
+  plat_progress(line);
+  fmt_str(line, (int)sizeof line, ": %2lu%%, about %lu:%02lu left    ",
+          d / 10, left / 60, left % 60);
+  plat_progress(line);
 }
 
 /* Pixel-centre rays, once per column and row: col[x] = right (x + 0.5 -
@@ -515,7 +544,7 @@ int rnd_render(rnd_ctx *r, const scn_scene *s, const rnd_opts *o,
   if (!alloc_pixels(r, &col, &row)) goto oom;
   pass_vis(r);
   r->st.us[RND_P_VIS] = lap(r, &t0);
-  progress(r, "visibility done", 0, 0);
+  progress(r, 0, 1, 1);
   start_shade(r);
   r->st.us[RND_P_SHADE] += lap(r, &t0);
   preview(r);
@@ -528,12 +557,13 @@ int rnd_render(rnd_ctx *r, const scn_scene *s, const rnd_opts *o,
     if ((o->effects & SCN_FX_REFLECTIONS) && !trace_mirrors(r, col, row)) goto oom;
   }
   r->st.us[RND_P_ZEM] += lap(r, &t0);
-  progress(r, "mirror pixels traced", 0, 0);
+  progress(r, 1, 1, 1);
   for (i = 0; i < s->nlights; i++) {
     shd_cube sc;
     int shadows = (o->effects & SCN_FX_SHADOWS) != 0, ok = 1;
     int caustics = (o->effects & SCN_FX_CAUSTICS) && r->mesh.nrefl;
     r->st.lights_used++;
+    progress(r, 2, 0, 1);
     if (shadows || caustics)
       shd_init(&sc, &r->mesh, s->lights[i].pos, o->q.shadow, shadow_near(r));
     r->st.us[RND_P_SHADOW] += lap(r, &t0);
@@ -541,6 +571,7 @@ int rnd_render(rnd_ctx *r, const scn_scene *s, const rnd_opts *o,
       ok = lp_run(s, &r->mesh, &s->lights[i], &sc, r->maps, o->q.curv,
                   o->q.lpstep);
     r->st.us[RND_P_LIGHT] += lap(r, &t0);
+    progress(r, 3, 0, 1);
     if (ok) {
       /* the last light's pixels also take the reflected light: every
       ** light pass is done, the maps' flux becomes irradiance */
@@ -556,7 +587,7 @@ int rnd_render(rnd_ctx *r, const scn_scene *s, const rnd_opts *o,
     if ((shadows || caustics) && !end_light(r, &sc, i)) ok = 0;
     preview(r);
     r->st.us[RND_P_SHADE] += lap(r, &t0);
-    progress(r, "light", i + 1, s->nlights);
+    progress(r, 3, 1, 1);
     if (!ok) goto oom;
   }
   shade_mirrors(r);

@@ -21,6 +21,7 @@
 ** 'light x y z r g b' gives I in W/sr directly.
 */
 #include "scn.h"
+#include "knob.h"
 #include "dec.h"
 #include "plat.h"
 #include "fmt.h"
@@ -452,7 +453,7 @@ static int st_mat(rd *r)
     m->shine = shine;
     m->line = (int)r->kl;
     r->s->nmats++;
-    if (!t.zero && !t.neg) r->s->ntransparent++;
+    if (!t.zero && !t.neg && r->s->ntransparent++ == 0) r->s->t_line = m->line;
   }
   return 1;
 }
@@ -548,85 +549,35 @@ static int rd_mirror(rd *r, int cap)
   return !r->failed;
 }
 
-/* A quality knob KEY (kn characters) = V (vn characters): 0 ok, 1 unknown
-** key, 2 bad value.  Integer knobs have ranges; the others take on/off
-** (or 1/0), the palette ramps/median (or 0/1), planar exact/zem (1/0). */
-static int q_set(scn_quality *q, const char *k, long kn, const char *v, long vn)
-{
-  /* the first NUMERIC keys take an integer in [lo, hi]; the others on/off
-  ** (palette: ramps/median) */
-  enum { NUMERIC = 5, PALETTE = 7, PLANAR = 8 };
-  static const char *const names[] = {
-    "shadow", "zem", "tess", "filter", "lpstep", "curv", "dither", "palette",
-    "planar", 0
-  };
-  static const long lo[] = { 1, 1, 3, 0, 1 }, hi[] = { 4096, 1024, 1024, 8, 8 };
-  int *field[9];
-  int i, which = -1, on = -1;
-  field[0] = &q->shadow; field[1] = &q->zem; field[2] = &q->tess;
-  field[3] = &q->filter; field[4] = &q->lpstep; field[5] = &q->curv;
-  field[6] = &q->dither; field[7] = &q->palette; field[8] = &q->planar;
-  for (i = 0; names[i]; i++)
-    if (span_is(k, kn, names[i])) { which = i; break; }
-  if (which < 0) return 1;
-  if (which < NUMERIC) {
-    dec_num d;
-    fx x;
-    if (vn <= 0 || !dec_parse(v, vn, &d) || !dec_is_int(&d) ||
-        !dec_conv(&d, 0, 0, 0, &x) || x < lo[which] || x > hi[which]) return 2;
-    *field[which] = (int)x;
-    return 0;
-  }
-  if (which == PALETTE) {
-    if (span_is(v, vn, "ramps")) on = 0;
-    if (span_is(v, vn, "median")) on = 1;
-  } else if (which == PLANAR) {
-    if (span_is(v, vn, "zem")) on = 0;
-    if (span_is(v, vn, "exact")) on = 1;
-  } else {
-    if (span_is(v, vn, "on")) on = 1;
-    if (span_is(v, vn, "off")) on = 0;
-  }
-  if (span_is(v, vn, "0")) on = 0;
-  if (span_is(v, vn, "1")) on = 1;
-  if (on < 0) return 2;
-  *field[which] = on;
-  return 0;
-}
-
-/* quality key value ...: pairs until the next statement. */
+/* quality key value ... (or key=value, the form of -q): pairs until the
+** next statement. */
 static int st_quality(rd *r)
 {
   int got = 0;
+  char why[80], msg[100];
   while (r->tn > 0 && !tok_kw(r)) {
-    long kk = r->tk, kn = r->tn, kl = r->tl;
+    long kk = r->tk, kn = r->tn, kl = r->tl, e = 0, vk, vn;
     int c;
-    rd_next(r);
-    if (r->tn == 0) return rd_fail(r, "missing quality value");
-    c = q_set(&r->s->q, r->t + kk, kn, r->t + r->tk, r->tn);
-    if (c == 1) return rd_fail_at(r, "unknown quality key", r->t + kk, kn, kl);
-    if (c == 2) return rd_fail(r, "bad quality value");
+    while (e < kn && r->t[kk + e] != '=') e++;
+    if (e < kn) { vk = kk + e + 1; vn = kn - e - 1; kn = e; }
+    else {
+      rd_next(r);
+      if (r->tn == 0) return rd_fail(r, "missing quality value");
+      vk = r->tk; vn = r->tn;
+    }
+    c = knob_set(&r->s->q, r->t + kk, kn, r->t + vk, vn, why, (int)sizeof why);
+    if (c == 1) return rd_fail_at(r, "unknown quality key (accepted: "
+                                  KNOB_KEYS ")", r->t + kk, kn, kl);
+    if (c == 2) {
+      fmt_str(msg, (int)sizeof msg, "bad quality value: %s", why);
+      return rd_fail(r, msg);
+    }
     rd_next(r);
     got = 1;
   }
   if (!got) return rd_fail(r, "missing quality key");
+  r->s->q_line = (int)r->kl;
   return 1;
-}
-
-/* One effect word: its bits, or -1. */
-static int scn_effect_bits(const char *w, long n)
-{
-  static const char *const names[] = {
-    "shadows", "caustics", "reflections", "highlights", "all", "none", 0
-  };
-  static const int bits[] = {
-    SCN_FX_SHADOWS, SCN_FX_CAUSTICS, SCN_FX_REFLECTIONS, SCN_FX_HIGHLIGHTS,
-    SCN_FX_ALL, 0
-  };
-  int i;
-  for (i = 0; names[i]; i++)
-    if (span_is(w, n, names[i])) return bits[i];
-  return -1;
 }
 
 /* effects word ...: words until the next statement. */
@@ -634,8 +585,8 @@ static int st_effects(rd *r)
 {
   int got = 0, e = 0;
   while (r->tn > 0 && !tok_kw(r)) {
-    int b = scn_effect_bits(r->t + r->tk, r->tn);
-    if (b < 0) return rd_fail(r, "unknown effect");
+    int b = knob_effect(r->t + r->tk, r->tn);
+    if (b < 0) return rd_fail(r, "unknown effect (accepted: " KNOB_WORDS ")");
     e |= b;
     got = 1;
     rd_next(r);
@@ -727,19 +678,13 @@ static void scn_defaults(scn_scene *s)
   s->angle_line = s->res_line = 0;
   for (i = 0; i < 3; i++) s->bg[i] = s->ambient[i] = 0;
   s->exposure = FX_ONE;
-  s->effects = SCN_FX_ALL;
-  s->effects_given = 0;
-  s->q.shadow = ZB_DEF_SHADOW;
-  s->q.zem = ZB_DEF_ZEM;
-  s->q.tess = ZB_DEF_TESS;
-  s->q.curv = 1;
-  s->q.palette = 1;
-  s->q.dither = 1;
-  s->q.filter = ZB_DEF_FILTER;
-  s->q.lpstep = ZB_DEF_LPSTEP;
-  s->q.planar = 1;
+  s->effects = SCN_FX_ALL; s->effects_given = 0;
+  s->q.shadow = ZB_DEF_SHADOW; s->q.zem = ZB_DEF_ZEM; s->q.tess = ZB_DEF_TESS;
+  s->q.curv = s->q.palette = s->q.dither = s->q.planar = 1;
+  s->q.filter = ZB_DEF_FILTER; s->q.lpstep = ZB_DEF_LPSTEP;
+  s->q_line = 0;
   s->geo_log2 = s->rad_log2 = 0;
-  s->ntransparent = 0;
+  s->ntransparent = s->t_line = 0;
   s->nmats = s->nlights = s->nprims = s->nverts = 0;
 }
 
@@ -964,37 +909,4 @@ void scn_free(scn_scene *s)
   if (s->prims) plat_free(s->prims);
   if (s->verts) plat_free(s->verts);
   scn_init(s);
-}
-
-int scn_set_quality(scn_quality *q, const char *kv, char *err, int n)
-{
-  long i = 0, j;
-  int c = 3;                      /* 1 unknown key, 2 bad value, 3 no '=' */
-  char show[32];
-  if (err && n > 0) err[0] = '\0';
-  while (kv[i] && kv[i] != '=') i++;
-  for (j = i; kv[j]; j++) ;
-  if (kv[i] == '=' && (c = q_set(q, kv, i, kv + i + 1, j - i - 1)) == 0) return 1;
-  if (c == 2) tok_show(show, kv + i + 1, j - i - 1);
-  else tok_show(show, kv, c == 1 ? i : j);
-  if (err && n > 0)
-    fmt_str(err, n, c == 1 ? "unknown quality key '%s'" : c == 2 ?
-            "bad quality value '%s'" : "quality setting '%s' is not KEY=VALUE", show);
-  return 0;
-}
-
-int scn_parse_effects(const char *list)
-{
-  long i = 0, j;
-  int e = 0, b;
-  if (!list || !list[0]) return -1;
-  for (;;) {
-    for (j = i; list[j] && list[j] != ','; j++) ;
-    b = scn_effect_bits(list + i, j - i);
-    if (b < 0) return -1;
-    e |= b;
-    if (!list[j]) break;
-    i = j + 1;
-  }
-  return e;
 }

@@ -25,6 +25,7 @@
 #include <math.h>
 #include <stdint.h>
 #include "scn.h"
+#include "knob.h"
 #include "dec.h"
 #include "plat.h"
 #include "tgroup.h"
@@ -788,22 +789,22 @@ static void test_cli(void)
 {
   scn_quality q = { 1, 2, 3, 1, 1, 1, 1, 1, 0 };
   char err[128];
-  t_check("scn_set_quality shadow=1024", scn_set_quality(&q, "shadow=1024", err, sizeof err) && q.shadow == 1024, "%s", err);
-  t_check("scn_set_quality lpstep=4", scn_set_quality(&q, "lpstep=4", err, sizeof err) && q.lpstep == 4, "%s", err);
-  t_check("scn_set_quality lpstep=0 is out of range", !scn_set_quality(&q, "lpstep=0", err, sizeof err), "accepted");
+  t_check("scn_set_quality shadow=1024", knob_set_quality(&q, "shadow=1024", err, sizeof err) && q.shadow == 1024, "%s", err);
+  t_check("scn_set_quality lpstep=4", knob_set_quality(&q, "lpstep=4", err, sizeof err) && q.lpstep == 4, "%s", err);
+  t_check("scn_set_quality lpstep=0 is out of range", !knob_set_quality(&q, "lpstep=0", err, sizeof err), "accepted");
   t_check("scn_set_quality curv=off palette=ramps dither=0 filter=3 zem=16 tess=8",
-        scn_set_quality(&q, "curv=off", err, sizeof err) && scn_set_quality(&q, "palette=ramps", err, sizeof err) &&
-        scn_set_quality(&q, "dither=0", err, sizeof err) && scn_set_quality(&q, "filter=3", err, sizeof err) &&
-        scn_set_quality(&q, "zem=16", err, sizeof err) && scn_set_quality(&q, "tess=8", err, sizeof err) &&
+        knob_set_quality(&q, "curv=off", err, sizeof err) && knob_set_quality(&q, "palette=ramps", err, sizeof err) &&
+        knob_set_quality(&q, "dither=0", err, sizeof err) && knob_set_quality(&q, "filter=3", err, sizeof err) &&
+        knob_set_quality(&q, "zem=16", err, sizeof err) && knob_set_quality(&q, "tess=8", err, sizeof err) &&
         q.curv == 0 && q.palette == 0 && q.dither == 0 && q.filter == 3 && q.zem == 16 && q.tess == 8, "%s", err);
-  t_check("scn_set_quality unknown key", !scn_set_quality(&q, "shade=3", err, sizeof err) && strstr(err, "shade"), "%s", err);
-  t_check("scn_set_quality bad value", !scn_set_quality(&q, "shadow=big", err, sizeof err) && strstr(err, "big") &&
-        !scn_set_quality(&q, "shadow=0", err, sizeof err) && !scn_set_quality(&q, "shadow", err, sizeof err) &&
-        !scn_set_quality(&q, "curv=maybe", err, sizeof err) && q.shadow == 1024 && q.curv == 0, "%s", err);
-  t_check("scn_parse_effects", scn_parse_effects("shadows,caustics") == 3 && scn_parse_effects("all") == 15 &&
-        scn_parse_effects("none") == 0 && scn_parse_effects("reflections,highlights") == 12 &&
-        scn_parse_effects("shadows,glitter") == -1 && scn_parse_effects("") == -1 &&
-        scn_parse_effects("shadows,") == -1, "wrong bits");
+  t_check("scn_set_quality unknown key", !knob_set_quality(&q, "shade=3", err, sizeof err) && strstr(err, "shade"), "%s", err);
+  t_check("scn_set_quality bad value", !knob_set_quality(&q, "shadow=big", err, sizeof err) && strstr(err, "big") &&
+        !knob_set_quality(&q, "shadow=0", err, sizeof err) && !knob_set_quality(&q, "shadow", err, sizeof err) &&
+        !knob_set_quality(&q, "curv=maybe", err, sizeof err) && q.shadow == 1024 && q.curv == 0, "%s", err);
+  t_check("knob_parse_effects", knob_parse_effects("shadows,caustics", 0, 0) == 3 && knob_parse_effects("all", 0, 0) == 15 &&
+        knob_parse_effects("none", 0, 0) == 0 && knob_parse_effects("reflections,highlights", 0, 0) == 12 &&
+        knob_parse_effects("shadows,glitter", 0, 0) == -1 && knob_parse_effects("", 0, 0) == -1 &&
+        knob_parse_effects("shadows,", 0, 0) == -1, "wrong bits");
 }
 
 int main(void)

@@ -349,15 +349,32 @@ static int unique_name(const char *path, const char *ext, char *out)
   return 1;
 }
 
+static unsigned long create_code = 0;  /* DOS error of the last failure */
+
+const char *plat_why(void)
+{
+  switch (create_code) {
+  case 0x02: return "file not found";
+  case 0x03: return "path not found";
+  case 0x04: return "too many open files";
+  case 0x05: return "access denied";
+  case 0x13: return "disk write-protected";
+  case 0x50: return "file exists";
+  default: return "";
+  }
+}
+
 /* Creates a new file under a fresh name for path (INT 21h 5Bh: fails
 ** when the name exists; then the next name, 100 tried); its handle. */
 static int create_new(const char *path, char *name, unsigned long *h)
 {
   int tries;
   unsigned long code;
+  create_code = 0;
   for (tries = 0; tries < 100; tries++) {
     if (!unique_name(path, "$$$", name)) return 0;
     if (name_call(0x5B00UL, 0, name, h, &code)) return 1;
+    create_code = code;
     if (code != 0x50) return 0;                  /* 50h: file exists */
   }
   return 0;
@@ -753,6 +770,13 @@ int plat_err_tty(void)
 {
   long i = con_info(2);
   return i >= 0 && (i & 0x80) != 0 && (i & 0x03) != 0;
+}
+
+/* To the console only: never into the file that standard output was
+** redirected to (plat_err copies its messages there: con_both). */
+void plat_progress(const char *s)
+{
+  if (plat_err_tty()) con_write(2, s);
 }
 
 /* ---- display ---- */

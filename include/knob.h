@@ -1,0 +1,31 @@
+/*
+** knob.h -- the quality knobs and the effect words (knob_*): what a
+** scene's 'quality' and 'effects' statements and the -q and --effects
+** options accept, with the messages that say so.
+*/
+#ifndef KNOB_H
+#define KNOB_H
+
+#include "scn.h"
+
+#define KNOB_KEYS "shadow zem tess filter lpstep curv dither palette planar"
+#define KNOB_WORDS "shadows caustics reflections highlights all none"
+/* Below these face sizes the light is lost: a warning says so. */
+#define KNOB_SHADOW_MIN 16
+#define KNOB_ZEM_MIN    16
+
+/* Knob KEY (kn characters) = V (vn characters): 0 set, 1 unknown key,
+** 2 bad value (what the key takes in why, nw bytes: "filter takes an
+** integer from 0 to 8"). */
+int knob_set(scn_quality *q, const char *k, long kn, const char *v, long vn,
+             char *why, int nw);
+/* One effect word (n characters): its SCN_FX_* bits, or -1. */
+int knob_effect(const char *w, long n);
+/* KEY=VALUE ("shadow=256"): 1, or 0 and a message in err (n bytes). */
+int knob_set_quality(scn_quality *q, const char *kv, char *err, int n);
+/* "shadows,caustics" (also "all", "none") into SCN_FX_* bits; -1 when a
+** word is unknown or empty, that word (shown short, printable) in bad
+** (nb bytes). */
+int knob_parse_effects(const char *list, char *bad, int nb);
+
+#endif

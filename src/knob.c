@@ -1,0 +1,145 @@
+/*
+** knob.c -- the quality knobs and the effect words (see knob.h).
+*/
+#include "knob.h"
+#include "dec.h"
+#include "fmt.h"
+
+/* Whether the n characters at s are the word w. */
+static int knob_is(const char *s, long n, const char *w)
+{
+  long i;
+  for (i = 0; i < n; i++)
+    if (w[i] == '\0' || w[i] != s[i]) return 0;
+  return w[i] == '\0';
+}
+
+/* The n characters at s, printable and at most 24, into b (32 bytes). */
+static void knob_show(char *b, const char *s, long n)
+{
+  long i;
+  for (i = 0; i < n && i < 24; i++) {
+    unsigned char c = (unsigned char)s[i];
+    b[i] = (c < 32 || c > 126 || c == '\'') ? '?' : (char)c;
+  }
+  if (n > 24) { b[i++] = '.'; b[i++] = '.'; b[i++] = '.'; }
+  b[i] = '\0';
+}
+
+/* Integer knobs have ranges; the others take on/off (or 1/0), the
+** palette ramps/median (or 0/1), planar exact/zem (1/0). */
+int knob_set(scn_quality *q, const char *k, long kn, const char *v, long vn,
+             char *why, int nw)
+{
+  /* the first NUMERIC keys take an integer in [lo, hi]; the others on/off
+  ** (palette: ramps/median) */
+  enum { NUMERIC = 5, PALETTE = 7, PLANAR = 8 };
+  static const char *const names[] = {
+    "shadow", "zem", "tess", "filter", "lpstep", "curv", "dither", "palette",
+    "planar", 0
+  };
+  static const long lo[] = { 1, 1, 3, 0, 1 }, hi[] = { 4096, 1024, 1024, 8, 8 };
+  int *field[9];
+  int i, which = -1, on = -1;
+  field[0] = &q->shadow; field[1] = &q->zem; field[2] = &q->tess;
+  field[3] = &q->filter; field[4] = &q->lpstep; field[5] = &q->curv;
+  field[6] = &q->dither; field[7] = &q->palette; field[8] = &q->planar;
+  for (i = 0; names[i]; i++)
+    if (knob_is(k, kn, names[i])) { which = i; break; }
+  if (which < 0) return 1;
+  if (which < NUMERIC) {
+    dec_num d;
+    fx x;
+    if (vn <= 0 || !dec_parse(v, vn, &d) || !dec_is_int(&d) ||
+        !dec_conv(&d, 0, 0, 0, &x) || x < lo[which] || x > hi[which]) {
+      fmt_str(why, nw, "%s takes an integer from %ld to %ld", names[which],
+              lo[which], hi[which]);
+      return 2;
+    }
+    *field[which] = (int)x;
+    return 0;
+  }
+  if (which == PALETTE) {
+    if (knob_is(v, vn, "ramps")) on = 0;
+    if (knob_is(v, vn, "median")) on = 1;
+  } else if (which == PLANAR) {
+    if (knob_is(v, vn, "zem")) on = 0;
+    if (knob_is(v, vn, "exact")) on = 1;
+  } else {
+    if (knob_is(v, vn, "on")) on = 1;
+    if (knob_is(v, vn, "off")) on = 0;
+  }
+  if (knob_is(v, vn, "0")) on = 0;
+  if (knob_is(v, vn, "1")) on = 1;
+  if (on < 0) {
+    fmt_str(why, nw, "%s takes %s", names[which], which == PALETTE ?
+            "ramps or median (0 or 1)" : which == PLANAR ?
+            "exact or zem (1 or 0)" : "on or off (1 or 0)");
+    return 2;
+  }
+  *field[which] = on;
+  return 0;
+}
+
+int knob_effect(const char *w, long n)
+{
+  static const char *const names[] = {
+    "shadows", "caustics", "reflections", "highlights", "all", "none", 0
+  };
+  static const int bits[] = {
+    SCN_FX_SHADOWS, SCN_FX_CAUSTICS, SCN_FX_REFLECTIONS, SCN_FX_HIGHLIGHTS,
+    SCN_FX_ALL, 0
+  };
+  int i;
+  for (i = 0; names[i]; i++)
+    if (knob_is(w, n, names[i])) return bits[i];
+  return -1;
+}
+
+int knob_set_quality(scn_quality *q, const char *kv, char *err, int n)
+{
+  long i = 0, j;
+  int c = 3;                      /* 1 unknown key, 2 bad value, 3 no '=' */
+  char show[32], why[80];
+  if (err && n > 0) err[0] = '\0';
+  while (kv[i] && kv[i] != '=') i++;
+  for (j = i; kv[j]; j++) ;
+  if (kv[i] == '=' &&
+      (c = knob_set(q, kv, i, kv + i + 1, j - i - 1, why, (int)sizeof why)) == 0)
+    return 1;
+  if (c == 2) knob_show(show, kv + i + 1, j - i - 1);
+  else knob_show(show, kv, c == 1 ? i : j);
+  if (err && n > 0) {
+    if (c == 1)
+      fmt_str(err, n, "unknown quality key '%s' (accepted: " KNOB_KEYS ")",
+              show);
+    else if (c == 2)
+      fmt_str(err, n, "bad quality value '%s': %s", show, why);
+    else
+      fmt_str(err, n, "quality setting '%s' is not KEY=VALUE (e.g. zem=64)",
+              show);
+  }
+  return 0;
+}
+
+int knob_parse_effects(const char *list, char *bad, int nb)
+{
+  long i = 0, j;
+  int e = 0, b;
+  char show[32];
+  if (bad && nb > 0) bad[0] = '\0';
+  if (!list) return -1;
+  for (;;) {
+    for (j = i; list[j] && list[j] != ','; j++) ;
+    b = knob_effect(list + i, j - i);
+    if (b < 0) {
+      knob_show(show, list + i, j - i);
+      if (bad && nb > 0) fmt_str(bad, nb, "%s", show);
+      return -1;
+    }
+    e |= b;
+    if (!list[j]) break;
+    i = j + 1;
+  }
+  return e;
+}
