@@ -97,7 +97,11 @@ static int parse_args(cli *c, int argc, char **argv)
     else if (streq(a, "--raw") && more) c->raw = argv[++i];
     else if (streq(a, "--dump") && more) c->dump = argv[++i];
     else if (streq(a, "-s") && more) {
-      if (!parse_size(argv[++i], &c->w, &c->h)) return bad("bad size", argv[i]);
+      if (!parse_size(argv[++i], &c->w, &c->h)) {
+        fmt_err("zbem: -s %s: bad size; accepted: WxH, each from 1 to %d "
+                "(e.g. -s 320x200)\n", argv[i], ZB_MAX_RES);
+        return 2;
+      }
     } else if (streq(a, "-q") && more) {
       if (c->nq >= 32) return bad("too many -q", argv[i + 1]);
       c->qkv[c->nq++] = argv[++i];
@@ -177,7 +181,8 @@ static int check_outputs(cli *c, char **outbuf)
             "must end in .pfm\n", c->raw);
     return 2;
   }
-  if (out_refused(c->out, "") || (c->raw && out_refused(c->raw, "--raw ")))
+  if (out_refused(c->out, *outbuf ? "" : "-o ") ||
+      (c->raw && out_refused(c->raw, "--raw ")))
     return 1;
   if (c->dump && !plat_can_create(c->dump)) {
     fmt_err("zbem: --dump %s: cannot create a file in its folder%s%s\n",

@@ -173,7 +173,7 @@ static void shade_pixels(rnd_ctx *r, const scn_light *L, shd_cube *sc,
   int any = refl && any_reflected(r), flat = L && r->pm && r->pm->any_on;
   for (y = 0; y < r->o.h; y++) {
     if (y > 0 && y % ((r->o.h + 7) / 8) == 0) preview(r);
-    if (L) progress(r, 3, y, r->o.h);
+    if (L && r->o.progress) progress(r, 3, y, r->o.h);
     for (x = 0; x < r->o.w; x++) {
       long o = (long)y * r->o.w + x;
       pix g;

@@ -10,7 +10,9 @@
 #                                against zref, projected 486DLC-33 seconds
 #   dlc486.txt                   bench/dlc486/run.sh over DLC_BENCH_SCENES
 #                                (DOSBox-style, cycle model, ZBEM.COM in
-#                                DOSBox, per-pass split)
+#                                DOSBox, per-pass split); only a run over
+#                                every scenes/*.nff at -s 200x200 writes it,
+#                                a partial one $(B)/bench/dlc486-partial.txt
 #   make bench BENCH_SCENES=scenes/paper.nff   one scene
 #   make bench-accuracy / make bench-dlc       one half
 #
@@ -60,9 +62,20 @@ bench-accuracy: zbem $(B)/zref $(B)/ltrace $(B)/zbem-cmp $(B)/zbem_i386
 	  $(BENCH_OPTS) $(BENCH_SCENES)
 	sh bench/summary.sh bench/results
 
+# The tracked bench/results/dlc486.txt is the table of the whole set
+# (every scenes/*.nff, -s 200x200); a run over other scenes or options
+# (make bench-dlc BENCH_SCENES=scenes/paper.nff) writes $(DLC_PART)
+# instead and says so.
+DLC_FULL = $(strip $(sort $(wildcard scenes/*.nff)) -s 200x200)
+DLC_THIS = $(strip $(sort $(DLC_BENCH_SCENES)) $(DLC_BENCH_OPTS))
+DLC_PART = $(B)/bench/dlc486-partial.txt
+DLC_OUT  = $(if $(subst $(DLC_FULL),,$(DLC_THIS))$(subst $(DLC_THIS),,$(DLC_FULL)),$(DLC_PART),bench/results/dlc486.txt)
+
 bench-dlc: ZBEM.COM $(B)/zbem_i386
-	@mkdir -p bench/results
+	@mkdir -p $(dir $(DLC_OUT))
 	B="$(B)" ZBEM32="$(B)/zbem_i386" ZBOPTS="$(DLC_BENCH_OPTS)" \
-	  sh bench/dlc486/run.sh $(DLC_BENCH_SCENES) > bench/results/dlc486.txt.new
-	mv bench/results/dlc486.txt.new bench/results/dlc486.txt
-	cat bench/results/dlc486.txt
+	  DLC_PARTIAL="$(if $(filter $(DLC_PART),$(DLC_OUT)),1)" \
+	  sh bench/dlc486/run.sh $(DLC_BENCH_SCENES) > $(DLC_OUT).new
+	mv $(DLC_OUT).new $(DLC_OUT)
+	cat $(DLC_OUT)
+	@$(if $(filter $(DLC_PART),$(DLC_OUT)),echo "bench-dlc: a partial run (not every scenes/*.nff at -s 200x200): written to $(DLC_OUT); bench/results/dlc486.txt is untouched",echo "bench-dlc: written to $(DLC_OUT)")

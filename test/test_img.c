@@ -1,8 +1,8 @@
 /*
 ** test_img.c -- image writers (img.c) and palettes (pal.c).
 ** Every file is parsed back here independently of img.c (header fields,
-** PCX RLE, BMP row order and padding, PFM floats against C's own float
-** conversion); palettes are checked against values computed here in
+** PCX RLE, BMP row order and padding, PNG chunks, CRCs and stored
+** deflate blocks, PFM floats against C's own float conversion); palettes are checked against values computed here in
 ** double precision.  C99 + POSIX (mkdtemp, mkdir).
 */
 #define _POSIX_C_SOURCE 200809L
@@ -125,6 +125,131 @@ static int pcx_decode(const unsigned char *b, long n, long *pos, int bpl,
   }
   *pos = p;
   return 1;
+}
+
+/* ---------------------------------------------------------------- PNG */
+/* Read back here without img.c's code: CRC-32 bit by bit, Adler-32 by
+** its definition, the zlib stream inflated by hand (stored blocks only:
+** any other block type fails), then the rows and palette compared with
+** the image and with the PCX of the same image decoded. */
+
+static uint32_t be32(const unsigned char *b)
+{
+  return ((uint32_t)b[0] << 24) | ((uint32_t)b[1] << 16) | ((uint32_t)b[2] << 8) | b[3];
+}
+
+static uint32_t crc32_bits(const unsigned char *b, long n)
+{
+  uint32_t c = 0xFFFFFFFFu;
+  for (long i = 0; i < n; i++) {
+    c ^= b[i];
+    for (int k = 0; k < 8; k++) c = (c >> 1) ^ (0xEDB88320u & (0u - (c & 1u)));
+  }
+  return c ^ 0xFFFFFFFFu;
+}
+
+/* The PNG at path decoded: *w, *h, pal (768 bytes), idx (malloc'ed); the
+** first thing wrong into why (NULL: it is a valid stored-block PNG). */
+static const char *png_read(const char *path, int *w, int *h, unsigned char *pal,
+                            unsigned char **idx, int *nblocks)
+{
+  static const unsigned char sig[8] = { 137, 80, 78, 71, 13, 10, 26, 10 };
+  long n, p = 8, zn = 0;
+  unsigned char *b = slurp(path, &n), *z = NULL;
+  const char *why = NULL;
+  int seen = 0;                           /* 1 IHDR, 2 PLTE, 4 IDAT, 8 IEND */
+  *idx = NULL; *nblocks = 0;
+  if (!b || n < 8 || memcmp(b, sig, 8)) { free(b); return "no PNG signature"; }
+  while (!why && p + 12 <= n && !(seen & 8)) {
+    uint32_t len = be32(b + p);
+    const unsigned char *t = b + p + 4, *d = t + 4;
+    if (p + 12 + (long)len > n) { why = "chunk runs past the end"; break; }
+    if (crc32_bits(t, 4 + (long)len) != be32(d + len)) { why = "bad chunk CRC"; break; }
+    if (!memcmp(t, "IHDR", 4)) {
+      if (len != 13 || seen) why = "bad IHDR";
+      else if (d[8] != 8 || d[9] != 3 || d[10] || d[11] || d[12]) why = "IHDR not 8-bit palette, deflate, no interlace";
+      *w = (int)be32(d); *h = (int)be32(d + 4); seen |= 1;
+    } else if (!memcmp(t, "PLTE", 4)) {
+      if (len != 768 || !(seen & 1)) why = "PLTE not 256 colours after IHDR";
+      else memcpy(pal, d, 768);
+      seen |= 2;
+    } else if (!memcmp(t, "IDAT", 4)) {
+      if (!(seen & 2)) why = "IDAT before PLTE";
+      z = realloc(z, zn + len + 1); memcpy(z + zn, d, len); zn += len; seen |= 4;
+    } else if (!memcmp(t, "IEND", 4)) {
+      if (len) why = "IEND not empty";
+      seen |= 8;
+    } else if (!(t[0] & 32)) why = "unknown critical chunk";
+    p += 12 + (long)len;
+  }
+  if (!why && seen != 15) why = "a chunk is missing";
+  if (!why && p != n) why = "bytes after IEND";
+  if (!why) {                             /* zlib: header, stored blocks, Adler */
+    long q = 2, rn = 0, want = (long)(*w + 1) * *h;
+    unsigned char *raw = malloc(want + 1);
+    int final = 0;
+    if (zn < 6 || (z[0] & 15) != 8 || ((z[0] << 8) | z[1]) % 31 || (z[1] & 32)) why = "bad zlib header";
+    while (!why && !final) {
+      if (q + 5 > zn) { why = "zlib data ends in a block header"; break; }
+      final = z[q] & 1;
+      if ((z[q] >> 1) & 3) { why = "not a stored block"; break; }
+      unsigned len = z[q + 1] | (z[q + 2] << 8), nlen = z[q + 3] | (z[q + 4] << 8);
+      if ((len ^ 0xFFFFu) != nlen) { why = "stored block NLEN != ~LEN"; break; }
+      q += 5;
+      if (q + (long)len > zn || rn + (long)len > want) { why = "stored block too long"; break; }
+      memcpy(raw + rn, z + q, len); q += len; rn += len; ++*nblocks;
+    }
+    if (!why && rn != want) why = "wrong amount of pixel data";
+    if (!why) {
+      uint32_t s1 = 1, s2 = 0;
+      for (long i = 0; i < rn; i++) { s1 = (s1 + raw[i]) % 65521; s2 = (s2 + s1) % 65521; }
+      if (q + 4 != zn) why = "zlib stream length";
+      else if (be32(z + q) != ((s2 << 16) | s1)) why = "bad Adler-32";
+    }
+    if (!why) {
+      *idx = malloc((size_t)*w * *h + 1);
+      for (int y = 0; y < *h && !why; y++) {
+        if (raw[(long)y * (*w + 1)] != 0) why = "a row's filter is not 0";
+        memcpy(*idx + (long)y * *w, raw + (long)y * (*w + 1) + 1, *w);
+      }
+    }
+    free(raw);
+  }
+  free(b); free(z);
+  return why;
+}
+
+/* im as PNG and PCX: both decode to im's pixels and palette. */
+static void test_png(const char *name, const pal_image *im)
+{
+  char path[300], pcx[300], err[200], tn[120];
+  unsigned char pal[768], *idx = NULL;
+  int w = 0, h = 0, nb = 0, bad = 0;
+  snprintf(path, sizeof path, "%s/%s.png", dir, name);
+  snprintf(pcx, sizeof pcx, "%s/%s.pcx", dir, name);
+  int ok = put_pal(path, IMG_PNG, im, err, sizeof err) && put_pal(pcx, IMG_PCX, im, err, sizeof err);
+  snprintf(tn, sizeof tn, "png %s (%dx%d) written", name, im->w, im->h);
+  t_check(tn, ok, "%s", err);
+  if (!ok) return;
+  const char *why = png_read(path, &w, &h, pal, &idx, &nb);
+  snprintf(tn, sizeof tn, "png %s: signature, chunk CRCs, stored blocks, Adler-32 (%d blocks)", name, nb);
+  t_check(tn, !why, "%s", why);
+  if (why) { free(idx); return; }
+  for (int i = 0; i < 256; i++)
+    for (int c = 0; c < 3; c++) bad += pal[i * 3 + c] != exp6(im->dac[i][c]);
+  snprintf(tn, sizeof tn, "png %s: size and palette", name);
+  t_check(tn, w == im->w && h == im->h && bad == 0, "%dx%d, %d palette bytes wrong", w, h, bad);
+  long n, pos = 128;
+  unsigned char *b = slurp(pcx, &n);
+  int bpl = im->w + (im->w & 1);
+  unsigned char *px = malloc((size_t)bpl * im->h);
+  bad = !b || !pcx_decode(b, n, &pos, bpl, im->h, px);
+  for (int y = 0; y < im->h && !bad; y++)
+    for (int x = 0; x < im->w; x++)
+      bad += idx[y * im->w + x] != im->idx[y * im->w + x] || idx[y * im->w + x] != px[y * bpl + x];
+  snprintf(tn, sizeof tn, "png %s: pixels equal the image's and its PCX's", name);
+  t_check(tn, bad == 0, "%d pixels differ", bad);
+  free(b); free(px); free(idx);
 }
 
 static void test_pcx_image(const char *name, const pal_image *im)
@@ -335,7 +460,7 @@ static void test_kind(void)
 {
   static const struct { const char *p; int k; } t[] = {
     { "a.pcx", IMG_PCX }, { "A.PCX", IMG_PCX }, { "dir/x.Bmp", IMG_BMP },
-    { "x.ppm", IMG_PPM }, { "x.PfM", IMG_PFM }, { "x.pcxx", IMG_UNKNOWN },
+    { "x.ppm", IMG_PPM }, { "x.PNG", IMG_PNG }, { "x.png.pcx", IMG_PCX }, { "x.PfM", IMG_PFM }, { "x.pcxx", IMG_UNKNOWN },
     { "x.pc", IMG_UNKNOWN }, { "x", IMG_UNKNOWN }, { "x.", IMG_UNKNOWN },
     { "d.pfm/x", IMG_UNKNOWN }, { "d.pfm\\x", IMG_UNKNOWN }, { "a.b.bmp", IMG_BMP },
     { ".pcx", IMG_PCX }, { "", IMG_UNKNOWN } };
@@ -815,6 +940,17 @@ int main(void)
     big.idx = malloc(450);
     for (int i = 0; i < 450; i++) big.idx[i] = i < 150 ? 0xC5 : i < 300 ? (i / 7) & 0xFF : 9;
     test_pcx_image("long", &big);
+    free(big.idx);
+  }
+  test_png("t", &im);
+  {                       /* more than one stored block: 300 x 250 + rows */
+    pal_image big = im;
+    big.w = 300; big.h = 250;
+    big.idx = malloc(300 * 250);
+    for (int i = 0; i < 300 * 250; i++) big.idx[i] = (unsigned char)(rnd() >> 7);
+    test_png("big", &big);
+    big.w = 1; big.h = 1;
+    test_png("one", &big);
     free(big.idx);
   }
   test_bmp(&im);

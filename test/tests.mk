@@ -27,6 +27,10 @@
 #                           writes with strace and are skipped without it; F
 #                           needs root and mount)
 #   test/golden.sh          the golden images test/golden/, bit for bit
+#   test/cli.sh             what zbem says: --help, every bad option and
+#                           value, warnings, the 'wrote' line, the default
+#                           name, PNG = PCX (ImageMagick), progress on a
+#                           terminal only (script(1))
 #   test/bigpoly.sh         a 100,000-vertex polygon renders
 #   test/planar.sh          flat mirrors against zref where the map path fails
 #                           (a mirror seen at grazing angles: $(B)/zref)
@@ -44,7 +48,7 @@ TEST_HARNESS  = $(if $(filter 1,$(HAVE_EXR)),test/harness/cmp.sh,test/harness/sk
 TEST_SCRIPTS += test/fuzz/fuzz.sh $(TEST_DOS) test/hard/hard.sh test/fuzz/gen.sh \
                 test/nofloat.sh test/hard/det_quick.sh test/repro/repro.sh \
                 test/hard/lost.sh test/fs.sh test/bigpoly.sh test/planar.sh \
-                $(TEST_HARNESS) test/tables.sh test/golden.sh test/shape.sh
+                $(TEST_HARNESS) test/cli.sh test/tables.sh test/golden.sh test/shape.sh
 
 # ---- the C tests ----
 #   test_scn        the scene reader and its decimal converter (test/scn/,

@@ -58,6 +58,9 @@ dosbox_run() {
 FUNCS=${DLC_FUNCS:-"rnd_render tess_build zem_build zem_finalize zem_trace shd_face lp_run rast_scan pal_make"}
 SCENES="$*"
 [ -n "${BENCH_REV:-}" ] && echo "engine: $BENCH_REV"
+# DLC_PARTIAL=1 (make bench-dlc over a subset): said at the top, so the
+# table is never taken for the whole set's
+[ -n "${DLC_PARTIAL:-}" ] && echo "partial run: scenes $*; options $OPTS (not the tracked bench/results/dlc486.txt)"
 dosbox_run 100000
 dosbox_run 50000
 # DLC_DIRECT (default scenes/paper.nff when measured): also run at cycles

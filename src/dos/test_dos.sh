@@ -151,6 +151,15 @@ if [ $withzbem -eq 1 ]; then
     fi
   fi
 fi
+if [ $withzbem -eq 1 ]; then
+  # progress goes to the screen only: never into a redirected log
+  prog=$(find "$run" -maxdepth 1 -iname '*.OUT' -exec grep -l '%, about' {} + | sed 's|.*/||' | tr '\n' ' ')
+  [ -z "$prog" ] && ok "no progress line in the redirected logs" \
+    || fail "no progress line in the redirected logs" "in $prog"
+  o=$(dosfile S1.OUT)
+  grep -q "zbem: wrote S1.PCX" "${o:-/dev/null}" && ok "ZBEM.COM says where the image went" \
+    || fail "ZBEM.COM says where the image went" "$(tr -d '\r' < "${o:-/dev/null}" | head -n 1)"
+fi
 left=$(find "$run" -maxdepth 1 \( -iname '*.$$$' -o -iname '*.BAK' \) | sed 's|.*/||' | tr '\n' ' ')
 [ -z "$left" ] && ok "no temporary or backup file left in the folder" \
   || fail "no temporary or backup file left" "$left"

@@ -1,7 +1,10 @@
 #!/bin/sh
 # test/hard/det.sh -- determinism (issue 6, item 4): zbem built by different
 # compilers, optimisation levels, word sizes and byte orders renders every
-# scene of scenes/ (at -s 96x96) to bit-identical PCX and PFM files.
+# scene of scenes/ (at -s 96x96) to bit-identical PCX and PFM files, and
+# the first scene also to bit-identical PNG, BMP and PPM files (each
+# writer's byte order: PNG's big-endian fields and CRCs, BMP's
+# little-endian ones).
 #   sh test/hard/det.sh --quick   gcc -O0, gcc -O2, gcc -m32 (make test,
 #                                 through test/hard/det_quick.sh)
 #   sh test/hard/det.sh --full    also gcc -O3, gcc -O2 portable C
@@ -80,11 +83,20 @@ while IFS='|' read -r name run cc flags; do
       fi
     fi
   done
+  s=$(echo $SCENES | sed 's/ .*//'); b=$(basename "$s" .nff)
+  for k in png bmp ppm; do
+    r=; [ "$run" = - ] || r=$run
+    $r "$B/det-$name/zbem" --quiet -s 96x96 -o "$T/$name/$b.$k" "$s" 2>"$T/$name/$b.$k.err" ||
+      { nbad=$((nbad + 1)); what="$what $b.$k: exit $?;"; continue; }
+    if [ -n "$REF" ] && ! cmp -s "$T/$name/$b.$k" "$T/$REF/$b.$k"; then
+      nbad=$((nbad + 1)); what="$what $b.$k differs ($(cmp "$T/$name/$b.$k" "$T/$REF/$b.$k" | sed 's/.*differ: //'));"
+    fi
+  done
   if [ -z "$REF" ]; then
     if [ $nbad -eq 0 ]; then ok "det: $name (reference) renders the $nsc scenes"; REF=$name
     else fail "det: $name (reference) renders the $nsc scenes" "$what"; break; fi
   elif [ $nbad -eq 0 ]; then
-    ok "det: $name: $nsc scenes, PCX and PFM bit-identical to $REF"
+    ok "det: $name: $nsc scenes, PCX and PFM (and $b's PNG, BMP, PPM) bit-identical to $REF"
   else
     fail "det: $name: $nsc scenes bit-identical to $REF" "$nbad differ:$what"
   fi
