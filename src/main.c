@@ -425,11 +425,11 @@ static int write_outputs(const cli *c, const rnd_ctx *r, const pal_image *im)
 /* The one line of a successful run: where the picture went. */
 static void said_where(const cli *c, const pal_image *im)
 {
-  static const char *const what[4] = {
-    "8-bit palettized PCX", "8-bit palettized BMP", "24-bit PPM of the "
-    "palette's colours", "" };
+  static const char *const what[5] = {
+    "8-bit palettized PCX", "8-bit palettized BMP",
+    "24-bit PPM of the palette's colours", "", "8-bit palettized PNG" };
   fmt_err("zbem: wrote %s (%dx%d, %s)%s%s\n", c->out, im->w, im->h,
-          c->kind == IMG_PNG ? "8-bit palettized PNG" : what[c->kind & 3],
+          what[c->kind >= 0 && c->kind < 5 ? c->kind : 3],
           c->raw ? "; radiance: " : "", c->raw ? c->raw : "");
 }
 
