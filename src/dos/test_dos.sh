@@ -152,8 +152,10 @@ if [ $withzbem -eq 1 ]; then
   fi
 fi
 if [ $withzbem -eq 1 ]; then
-  # progress goes to the screen only: never into a redirected log
-  prog=$(find "$run" -maxdepth 1 -iname '*.OUT' -exec grep -l '%, about' {} + | sed 's|.*/||' | tr '\n' ' ')
+  # progress goes to the screen only: never into a redirected log (a
+  # progress line starts with a bare CR; DOS ends lines with CR LF)
+  cr=$(printf '\r')
+  prog=$(find "$run" -maxdepth 1 -iname '*.OUT' -exec grep -l -e "${cr}zbem" -e '%, about' {} + | sed 's|.*/||' | tr '\n' ' ')
   [ -z "$prog" ] && ok "no progress line in the redirected logs" \
     || fail "no progress line in the redirected logs" "in $prog"
   o=$(dosfile S1.OUT)
