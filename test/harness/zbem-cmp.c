@@ -18,6 +18,11 @@
 **       -noclip leaves out pixels whose reference displays at or above
 **       white (K * radiance >= 1 in a channel): an 8-bit image cannot
 **       tell their radiance.
+**   zbem-cmp black TEST REF [-v]
+**       Seam specks: counts the pixels of TEST that are black (every
+**       channel exactly 0) where REF is not black at that pixel nor at
+**       any of its 4 neighbours (so a silhouette or shadow edge one pixel
+**       off does not count); prints "black=N" (-v: also each pixel "x y").
 ** Exit status 0, or 2 on a usage or file error.
 */
 #include <stdio.h>
@@ -29,14 +34,34 @@
 
 static int usage(void) {
   fprintf(stderr, "usage: zbem-cmp convert IN OUT [-e K] [-pal6]\n"
-                  "       zbem-cmp compare TEST REF [-m MASK [-mc CH]] [-e K] [-pal6] [-noclip] [-d DIFF] [-ds SCALE]\n");
+                  "       zbem-cmp compare TEST REF [-m MASK [-mc CH]] [-e K] [-pal6] [-noclip] [-d DIFF] [-ds SCALE]\n"
+                  "       zbem-cmp black TEST REF [-v]\n");
   return 2;
+}
+
+static int isblack(const float *p) { return p[0] == 0 && p[1] == 0 && p[2] == 0; }
+
+/* zbem-cmp black: TEST black where REF and its 4 neighbours are not. */
+static long count_black(const float *a, const float *b, int w, int h, int verbose) {
+  long n = 0;
+  int x, y;
+  for (y = 0; y < h; y++) for (x = 0; x < w; x++) {
+    size_t q = (size_t)y * w + x;
+    if (!isblack(a + 3 * q) || isblack(b + 3 * q)) continue;
+    if (x > 0 && isblack(b + 3 * (q - 1))) continue;
+    if (x < w - 1 && isblack(b + 3 * (q + 1))) continue;
+    if (y > 0 && isblack(b + 3 * (q - w))) continue;
+    if (y < h - 1 && isblack(b + 3 * (q + w))) continue;
+    if (verbose) printf("%d %d\n", x, y);
+    n++;
+  }
+  return n;
 }
 
 int main(int argc, char **argv) {
   const char *f1 = NULL, *f2 = NULL, *maskp = NULL, *diffp = NULL;
   double ex = 1, ds = 0;
-  int pal6 = 0, ch = -1, i, w1, h1, w2, h2, noclip = 0;
+  int pal6 = 0, ch = -1, i, w1, h1, w2, h2, noclip = 0, verbose = 0;
   float *a, *b, *m = NULL;
   char err[512];
   if (argc < 4) return usage();
@@ -44,6 +69,7 @@ int main(int argc, char **argv) {
     if (!strcmp(argv[i], "-e") && i + 1 < argc) ex = atof(argv[++i]);
     else if (!strcmp(argv[i], "-pal6")) pal6 = 1;
     else if (!strcmp(argv[i], "-noclip")) noclip = 1;
+    else if (!strcmp(argv[i], "-v")) verbose = 1;
     else if (!strcmp(argv[i], "-m") && i + 1 < argc) maskp = argv[++i];
     else if (!strcmp(argv[i], "-mc") && i + 1 < argc) ch = atoi(argv[++i]);
     else if (!strcmp(argv[i], "-d") && i + 1 < argc) diffp = argv[++i];
@@ -59,9 +85,14 @@ int main(int argc, char **argv) {
     if (!rimg_write(f2, w1, h1, a, ex, err, sizeof err)) { fprintf(stderr, "zbem-cmp: %s\n", err); return 2; }
     return 0;
   }
-  if (strcmp(argv[1], "compare")) return usage();
+  if (strcmp(argv[1], "compare") && strcmp(argv[1], "black")) return usage();
   if (!hcmp_read(f2, ex, pal6, &w2, &h2, &b, err, sizeof err)) { fprintf(stderr, "zbem-cmp: %s\n", err); return 2; }
   if (w1 != w2 || h1 != h2) { fprintf(stderr, "zbem-cmp: sizes differ: %dx%d and %dx%d\n", w1, h1, w2, h2); return 2; }
+  if (!strcmp(argv[1], "black")) {
+    long n = count_black(a, b, w1, h1, verbose);
+    printf("black=%ld\n", n);
+    return 0;
+  }
   if (maskp) {
     int wm, hm;
     if (!hcmp_read(maskp, 1, 0, &wm, &hm, &m, err, sizeof err)) { fprintf(stderr, "zbem-cmp: %s\n", err); return 2; }

@@ -158,6 +158,13 @@ typedef struct {
 } rrender;
 
 int rref_render(const rscene *s, const rrender *r, int w, int h, rimage *im);
+/* One pixel (i, j) of a w x h image: the box filter of aa x aa samples on
+** a regular grid at the centres of its aa x aa sub-squares (aa 1: the
+** pixel centre).  mirror: some sample showed a mirror; prim: the
+** primary primitive of every sample, -1 background, -3 mixed. */
+void rref_pixel(const rscene *s, const rrender *r, int w, int h, int i, int j,
+                int aa, double rgb[3], double dir[3], double refl[3], int *mirror,
+                int *prim);
 
 /* The command line zref and ltrace share (rscene.c): outputs, size,
 ** exposure, masks, and the -aa -b -v of rr. */

@@ -548,9 +548,34 @@ static void trace(const rscene *s, const rrender *r, d3 o, d3 d, double tmin,
   }
 }
 
-int rref_render(const rscene *s, const rrender *r, int w, int h, rimage *im) {
-  int i, j, a, b, c, aa = r->aa > 0 ? r->aa : 1;
+void rref_pixel(const rscene *s, const rrender *r, int w, int h, int i, int j,
+                int aa, double rgb[3], double dir[3], double refl[3], int *mirror,
+                int *prim) {
+  int a, b, c, mir = 0, pr = -2, mixed = 0;
+  double acc[3][3] = {{0}};
   d3 fw = d3unit(d3sub(s->at, s->from));
+  if (aa < 1) aa = 1;
+  for (a = 0; a < aa; a++) for (b = 0; b < aa; b++) {
+    d3 o, d; sample sm;
+    rref_camray(s, w, h, i + (a + 0.5) / aa, j + (b + 0.5) / aa, &o, &d);
+    trace(s, r, o, d, s->hither / d3dot(d, fw), 0, &sm);
+    for (c = 0; c < 3; c++) {
+      acc[0][c] += sm.rad[c]; acc[1][c] += sm.dir[c]; acc[2][c] += sm.refl[c];
+    }
+    mir |= sm.mirror;
+    if (pr == -2) pr = sm.prim; else if (pr != sm.prim) mixed = 1;
+  }
+  for (c = 0; c < 3; c++) {
+    rgb[c] = acc[0][c] / (aa * aa);
+    dir[c] = mir ? 0 : acc[1][c] / (aa * aa);
+    refl[c] = mir ? 0 : acc[2][c] / (aa * aa);
+  }
+  *mirror = mir;
+  *prim = mixed ? -3 : pr;
+}
+
+int rref_render(const rscene *s, const rrender *r, int w, int h, rimage *im) {
+  int i, j, c;
   im->w = w; im->h = h;
   im->rgb = calloc((size_t)w * h * 3, sizeof(float));
   im->dir = calloc((size_t)w * h * 3, sizeof(float));
@@ -560,25 +585,17 @@ int rref_render(const rscene *s, const rrender *r, int w, int h, rimage *im) {
   if (!im->rgb || !im->dir || !im->refl || !im->mask || !im->prim) return 0;
   for (j = 0; j < h; j++) {
     for (i = 0; i < w; i++) {
-      double acc[3][3] = {{0}}; int mir = 0, prim = -2, mixed = 0;
-      for (a = 0; a < aa; a++) for (b = 0; b < aa; b++) {
-        d3 o, d; sample sm;
-        rref_camray(s, w, h, i + (a + 0.5) / aa, j + (b + 0.5) / aa, &o, &d);
-        trace(s, r, o, d, s->hither / d3dot(d, fw), 0, &sm);
-        for (c = 0; c < 3; c++) {
-          acc[0][c] += sm.rad[c]; acc[1][c] += sm.dir[c]; acc[2][c] += sm.refl[c];
-        }
-        mir |= sm.mirror;
-        if (prim == -2) prim = sm.prim; else if (prim != sm.prim) mixed = 1;
-      }
+      double rgb[3], dir[3], refl[3];
+      int mir, prim;
+      size_t q = (size_t)j * w + i;
+      rref_pixel(s, r, w, h, i, j, r->aa, rgb, dir, refl, &mir, &prim);
       for (c = 0; c < 3; c++) {
-        size_t q = ((size_t)j * w + i) * 3 + c;
-        im->rgb[q] = (float)(acc[0][c] / (aa * aa));
-        im->dir[q] = mir ? 0.0f : (float)(acc[1][c] / (aa * aa));
-        im->refl[q] = mir ? 0.0f : (float)(acc[2][c] / (aa * aa));
+        im->rgb[3 * q + c] = (float)rgb[c];
+        im->dir[3 * q + c] = (float)dir[c];
+        im->refl[3 * q + c] = (float)refl[c];
       }
-      im->prim[(size_t)j * w + i] = mixed ? -3 : prim;
-      im->mask[((size_t)j * w + i) * 3 + 2] = mir ? 1.0f : 0.0f;
+      im->prim[q] = prim;
+      im->mask[3 * q + 2] = mir ? 1.0f : 0.0f;
     }
     if (r->verbose && (j % 16 == 15)) { fprintf(stderr, "\r%d/%d", j + 1, h); }
   }
