@@ -275,7 +275,7 @@ static int eye_group(rnd_ctx *r, int gi, const v3 *col, const v3 *row)
       P = v3_add(cam->eye, v3_scale(dir, fx_muldiv(cam->near, (zb_i32)1 << 30, c.bq[k])));
       mp->H = reflect_pt(g, P);
       tess_interp(m, &m->tris[mp->tri], &mp->H, 1, &mp->nh, 0);
-      if (v3_dot(mp->nh, reflect_dir(g, dir)) > 0) mp->nh = v3_neg(mp->nh);
+      if (v3_dot(m->tris[mp->tri].n, reflect_dir(g, dir)) > 0) mp->nh = v3_neg(mp->nh);
     }
   plat_free(c.bq);
   g->us_eye += (plat_us() - t0) & 0xFFFFFFFFUL;

@@ -92,7 +92,11 @@ static void pix_geom(const rnd_ctx *r, const v3 *col, const v3 *row, int x,
   pix_ray(r, col, row, x, y, &dir, &g->P);
   g->t = &r->mesh.tris[r->ztri[o]];
   tess_interp(&r->mesh, g->t, &g->P, 1, &g->n, 0);
-  if (v3_dot(g->n, dir) > 0) g->n = v3_neg(g->n);    /* face the eye */
+  /* face the eye: the side is the triangle's, not the interpolated
+  ** normal's, which near a silhouette can point a little away from the
+  ** eye on a front face (flipping it there lit the pixel from behind:
+  ** issue 14's black specks at the ball's edge) */
+  if (v3_dot(g->t->n, dir) > 0) g->n = v3_neg(g->n);
   if (want_v) g->v = v3_unit(v3_neg(dir));
 }
 
@@ -262,7 +266,7 @@ static int trace_mirrors(rnd_ctx *r, const v3 *col, const v3 *row)
       if (mp->tri < 0) { r->st.mirror_misses++; continue; }
       mp->H = v3_add(g.P, v3_scale(rv, th));
       tess_interp(&r->mesh, &r->mesh.tris[mp->tri], &mp->H, 1, &mp->nh, 0);
-      if (v3_dot(mp->nh, rv) > 0) mp->nh = v3_neg(mp->nh);
+      if (v3_dot(r->mesh.tris[mp->tri].n, rv) > 0) mp->nh = v3_neg(mp->nh);
     }
   return 1;
 }

@@ -210,7 +210,11 @@ static int tess_sphere(tb *b, const scn_prim *p, int n, int prim)
       if (add_vert(b, v3_add(p->a, v3_scale(u, r)), nn, kk) < 0) return 0;
     }
   }
-  return grid(b, base, rows, n, p->mat, prim, inside ? TT_CULL : 0);
+  /* one-sided both ways, as zref and NFF: the camera sees only the
+  ** normal side, so a slightly back-facing facet at the silhouette (its
+  ** plane rounded, its depth a tie with the front facet's) cannot win
+  ** a pixel and be shaded as the back */
+  return grid(b, base, rows, n, p->mat, prim, TT_CULL);
 }
 
 /* Cone or cylinder from base a (radius ra) to apex b (radius rb), one
