@@ -1,16 +1,21 @@
 #!/bin/sh
 # bench/planar.sh -- flat mirrors, exact (planar=exact) against the map path
 # (planar=zem): relative L1 of linear radiance against the exact reference
-# (test/ref zref) over its three masks, per scene and path.
+# (test/ref zref) over its three masks, per scene and path.  The caustic
+# region's reference is converged (zref -conv $REF_CONV, default 0.003: its
+# pixels supersampled until N/2 and N agree to 0.3%); the direct and mirror
+# regions are compared at pixel centres, zbem's own sample points.
 #   sh bench/planar.sh [-s WxH] [-e EFFECTS] [-o DIR] SCENE.nff ...
 # Needs ./zbem, build/zref, build/zbem-cmp; with valgrind and
 # build/zbem_i386 (make build/zbem_i386) also the timed region's i386
 # instructions (bench/icount.sh).  References are cached in DIR (default
 # bench/results/planar, not tracked).  One line per scene and path:
-#   SCENE PATH caustic=.. direct=.. mirror=.. instr=.. peak=..
+#   SCENE PATH caustic=.. direct=.. mirror=.. instr=.. peak=.. ref_aa=.. ref_agree=..
+# (ref_aa, ref_agree: the largest N x N and the N/2-vs-N agreement of the
+# caustic region's reference, zref's PREFIX_conv.txt)
 # (instr: i386 instructions, "-" without valgrind; peak: bytes, --stats)
 set -u
-SIZE=200x200; FX=; OUT=bench/results/planar; B=${B:-build}
+SIZE=200x200; FX=; OUT=bench/results/planar; B=${B:-build}; CONV=${REF_CONV:-0.003}
 while [ $# -gt 0 ]; do
   case "$1" in
     -s) SIZE=$2; shift 2 ;;
@@ -23,10 +28,11 @@ mkdir -p "$OUT"
 field() { printf '%s\n' "$1" | sed -n "s/.*$2=\([^ ]*\).*/\1/p"; }
 for S in "$@"; do
   N=$(basename "$S" .nff)
-  R="$OUT/$N-$SIZE"
-  if [ ! -f "$R.pfm" ] || [ "$S" -nt "$R.pfm" ]; then
-    "$B/zref" -r "$SIZE" -o "$R.pfm" -c "$R" "$S" || { echo "$S: zref failed"; continue; }
+  R="$OUT/$N-$SIZE-conv$CONV"
+  if [ ! -f "$R.pfm" ] || [ "$S" -nt "$R.pfm" ] || [ "$B/zref" -nt "$R.pfm" ]; then
+    "$B/zref" -r "$SIZE" -conv "$CONV" -o "$R.pfm" -c "$R" "$S" 2>/dev/null || { echo "$S: zref failed"; continue; }
   fi
+  cv=$(cat "${R}_conv.txt")
   for P in exact zem; do
     o="$OUT/$N-$SIZE-$P"
     # shellcheck disable=SC2086
@@ -41,6 +47,6 @@ for S in "$@"; do
     c=$("$B/zbem-cmp" compare "$o.pfm" "$R.pfm" -m "${R}_mask.pfm" -mc 0)
     d=$("$B/zbem-cmp" compare "$o.pfm" "$R.pfm" -m "${R}_mask.pfm" -mc 1)
     m=$("$B/zbem-cmp" compare "$o.pfm" "$R.pfm" -m "${R}_mask.pfm" -mc 2)
-    echo "$N $P caustic=$(field "$c" rel_l1) direct=$(field "$d" rel_l1) mirror=$(field "$m" rel_l1) instr=$ins peak=$peak"
+    echo "$N $P caustic=$(field "$c" rel_l1) direct=$(field "$d" rel_l1) mirror=$(field "$m" rel_l1) instr=$ins peak=$peak ref_aa=$(field "$cv" aa_max) ref_agree=$(field "$cv" agree)"
   done
 done

@@ -5,7 +5,10 @@
 #                               [-n RUNS] [-s WxH] [-quick] SCENE.nff ...
 #
 # For each scene: the exact reference by zref (cached in DIR/ref/, redone
-# when the scene or zref is newer), then zbem at its defaults, one quality
+# when the scene or zref is newer; its caustic region converged, zref -conv
+# $REF_CONV, default 0.003: those pixels supersampled until N/2 and N agree
+# to 0.3%, the other pixels at their centres, zbem's own sample points; a
+# "# reference" line per scene gives its N and agreement), then zbem at its defaults, one quality
 # knob at a time (zem, shadow, tess, curv, palette, dither) and a "best"
 # setting, and the light tracer ltrace over a photon-count sweep.  Each run:
 # native wall time (median of RUNS, default 5), the executed instruction
@@ -25,7 +28,7 @@
 # (log-log interpolation of its curve; "extrapolated" when outside it) and
 # the speed-up.
 set -u
-B=build; Z=./zbem; Z32=; OUT=bench/results; RUNS=5; SIZE=; QUICK=0
+B=build; Z=./zbem; Z32=; OUT=bench/results; RUNS=5; SIZE=; QUICK=0; CONV=${REF_CONV:-0.003}
 NPAR=$(nproc 2>/dev/null || echo 1)
 while [ $# -gt 0 ]; do
   case "$1" in
@@ -86,8 +89,12 @@ for S in "$@"; do
   R="$OUT/ref/$N"
   if [ ! -f "$R.pfm" ] || [ "$S" -nt "$R.pfm" ] || [ "$B/zref" -nt "$R.pfm" ]; then
     echo "accuracy.sh: reference for $N ..." >&2
-    "$B/zref" $SZ -o "$R.pfm" -c "$R" "$S" || { echo "accuracy.sh: zref failed on $S" >&2; continue; }
+    t0=$(now)
+    "$B/zref" $SZ -conv "$CONV" -o "$R.pfm" -c "$R" "$S" || { echo "accuracy.sh: zref failed on $S" >&2; continue; }
+    t1=$(now)
+    awk -v a="$t0" -v b="$t1" 'BEGIN { printf "zref_s=%.2f\n", b - a }' > "${R}_time.txt"
   fi
+  printf '# reference %s: %s %s\n' "$N" "$(cat "${R}_conv.txt")" "$(cat "${R}_time.txt" 2>/dev/null)" >> "$TXT"
   # zbem settings: label and -q arguments
   if [ $QUICK = 1 ]; then
     SETS="default:
