@@ -1,5 +1,5 @@
 /*
-** lp.h -- the light pass (lp_*), DESIGN.md sections 3 and 4.
+** lp.h -- the light pass (lp_*), doc/DESIGN.txt sections 3 and 4.
 **
 ** While a light's shadow buffer exists, every reflector is scan-converted
 ** into its faces once more.  Each mirror texel that passes the depth test
@@ -10,7 +10,7 @@
 ** on the receiver: dw d1^2 |A(d)| / cos_r, A(d) = det(Id + d Q_r) from the
 ** wavefront curvature.  Flux is never divided by A: a caustic (A = 0)
 ** only makes the footprint small, grazing incidence only makes it large,
-** and every deposit is conserved (DESIGN.md: the flux form).
+** and every deposit is conserved (doc/DESIGN.txt: the flux form).
 */
 #ifndef LP_H
 #define LP_H

@@ -1,7 +1,7 @@
 /*
 ** rnd.h -- the renderer: plan, passes and final image (rnd_*).
 **
-** Passes (DESIGN.md section 3): 0 plan, 1 environment maps, 2 per light
+** Passes (doc/DESIGN.txt section 3): 0 plan, 1 environment maps, 2 per light
 ** shadow buffer (+ light pass), 3 camera visibility and shading,
 ** 4 display.  All state travels in one rnd_ctx.
 */

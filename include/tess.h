@@ -4,7 +4,7 @@
 ** Every primitive becomes triangles whose vertices carry the analytic (or,
 ** for pp meshes, given) unit normal and the shape operator of the surface
 ** as a symmetric 3x3 world-space tensor K = sum k_i e_i e_i^T over the
-** principal directions e_i (DESIGN.md section 4): k > 0 where the surface
+** principal directions e_i (doc/DESIGN.txt section 4): k > 0 where the surface
 ** is concave on the side its normal points to.  Storing the tensor in
 ** world space lets it be interpolated across a triangle without aligning
 ** tangent frames; it is projected into the (t, s) frame per pixel.

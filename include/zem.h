@@ -1,5 +1,5 @@
 /*
-** zem.h -- Z-buffered environment maps (zem_*), DESIGN.md section 2.
+** zem.h -- Z-buffered environment maps (zem_*), doc/DESIGN.txt section 2.
 **
 ** One cube map per reflector, centred at the centre C of the reflector's
 ** bounding box, n x n texels a face.  Each texel holds a list of every

@@ -125,7 +125,7 @@ static int beam_incident(const lp_ctx *c, const tess_tri *T, int x, int y,
   return 1;
 }
 
-/* The reflected wavefront Q_r at W (DESIGN.md section 4): tangent frame
+/* The reflected wavefront Q_r at W (doc/DESIGN.txt section 4): tangent frame
 ** s across the plane of incidence, t = s x n; Coddington's equations. */
 static void beam_wavefront(lp_beam *b)
 {

@@ -256,7 +256,7 @@ static int tess_cone(tb *b, const scn_prim *p, int n, int prim)
 
 /* Paraboloid dish: z = rho^2/(4f) along the axis, normal into the bowl;
 ** meridional curvature (1/2f)/(1+u^2)^(3/2), circumferential
-** (1/2f)/(1+u^2)^(1/2), u = rho/(2f) (DESIGN.md section 4). */
+** (1/2f)/(1+u^2)^(1/2), u = rho/(2f) (doc/DESIGN.txt section 4). */
 static int tess_dish(tb *b, const scn_prim *p, int n, int prim)
 {
   int rows = n / 2 < 2 ? 2 : n / 2, i, j, base = b->m->nverts;

@@ -50,7 +50,7 @@ bench-planar: zbem $(B)/zref $(B)/zbem-cmp $(B)/zbem_i386
 	{ echo "engine: $(BENCH_REV)"; \
 	  B=$(B) sh bench/planar.sh scenes/flat.nff; \
 	  B=$(B) sh bench/planar.sh -e shadows,caustics,reflections \
-	    bench/scenes/gears_s1.nff bench/scenes/teapot_s2.nff; } > bench/results/planar.txt.new
+	    bench/scenes/spd/gears_s1.nff bench/scenes/spd/teapot_s2.nff; } > bench/results/planar.txt.new
 	mv bench/results/planar.txt.new bench/results/planar.txt
 	cat bench/results/planar.txt
 

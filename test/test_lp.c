@@ -1,7 +1,7 @@
 /*
 ** test_lp.c -- the light pass's steps (src/lp.c: beam_incident,
 ** beam_wavefront, beam_footprint, beam_splat), each against the closed
-** forms of DESIGN.md section 4 (C99 + libm; run from the repository root).
+** forms of doc/DESIGN.txt section 4 (C99 + libm; run from the repository root).
 ** lp.c is included whole: its steps are static, so that the one-unit
 ** DOS build inlines them as before.
 **

@@ -6,7 +6,7 @@
 **      arithmetic independent of scn.c's binary bignums) and compared
 **      digit by digit with the input.  Random strings (short and long,
 **      exponents, signs), exact ties, ties +- a tiny amount.
-**   2. every SPD scene in test/scn/spd loads with the primitive, light,
+**   2. every SPD scene in bench/scenes/spd loads with the primitive, light,
 **      material and vertex counts of an independent token counter, the
 **      geo_log2 of an independent double computation, canonical values
 **      and NFF light intensities as computed in double.
@@ -387,8 +387,10 @@ static double canon(double w, int g) { return w * ldexp(1, 16 - g); }
 
 static void test_spd(void)
 {
-  static const char *files[] = { "balls_s1", "gears_s1", "jacks_s1", "rings_s1",
-                                 "sombrero_s1", "teapot_s2", "tetra_s2", 0 };
+  static const char *files[] = { "balls_s1", "balls_s1_tess", "balls_s3", "gears_s1",
+                                 "jacks_s1", "jacks_s1_tess", "lattice_s1", "mount_s1",
+                                 "rings_s1", "rings_s1_tess2", "sombrero_s1", "teapot_s2",
+                                 "teapot_s4", "tetra_s2", "tree_s1", 0 };
   int i;
   for (i = 0; files[i]; i++) {
     char path[256], name[256], err[256];
@@ -396,7 +398,7 @@ static void test_spd(void)
     ref r;
     scn_scene s;
     int ok, edge, g, j, c;
-    snprintf(path, sizeof path, "test/scn/spd/%s.nff", files[i]);
+    snprintf(path, sizeof path, "bench/scenes/spd/%s.nff", files[i]);
     text = slurp(path);
     snprintf(name, sizeof name, "spd %s loads", files[i]);
     if (!text) { t_check(name, 0, "cannot read %s", path); continue; }
@@ -689,7 +691,7 @@ static void test_bad(void)
   }
   /* every prefix of a good scene fails cleanly or parses: no crash, no leak */
   {
-    char *text = slurp("test/scn/spd/balls_s1.nff");
+    char *text = slurp("bench/scenes/spd/balls_s1.nff");
     long n = text ? (long)strlen(text) : 0, cut, bad = 0;
     for (cut = 0; cut < n; cut += 7) {
       scn_scene s;
@@ -706,7 +708,7 @@ static void test_bad(void)
   }
   /* random garbage, and random byte flips of a good scene */
   {
-    char *text = slurp("test/scn/spd/tetra_s2.nff");
+    char *text = slurp("bench/scenes/spd/tetra_s2.nff");
     long n = (long)strlen(text), it, bad = 0, okc = 0;
     for (it = 0; it < 3000; it++) {
       scn_scene s;
@@ -773,7 +775,7 @@ static void test_alloc(void)
     char err[256];
     int ok;
     plat_fail_after(i);
-    ok = scn_load(&s, "test/scn/spd/rings_s1.nff", err, sizeof err);
+    ok = scn_load(&s, "bench/scenes/spd/rings_s1.nff", err, sizeof err);
     plat_fail_after(0);
     if (!ok) { failed++; if (!strstr(err, "out of memory")) bad++; }
     scn_free(&s);

@@ -47,7 +47,7 @@ TEST_SCRIPTS += test/fuzz/fuzz.sh $(TEST_DOS) test/hard/hard.sh test/fuzz/gen.sh
                 $(TEST_HARNESS) test/tables.sh test/golden.sh test/shape.sh
 
 # ---- the C tests ----
-#   test_scn        the scene reader and its decimal converter (test/scn/,
+#   test_scn        the scene reader and its decimal converter (bench/scenes/spd,
 #                   test/bad/)
 #   test_mirror     reflected light: flat mirror against its mirror-image
 #                   light, paraboloid beam against its closed form, energy

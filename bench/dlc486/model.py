@@ -7,11 +7,11 @@ Joins callgrind's per-instruction execution counts (--dump-instr=yes
 --collect-jumps=yes: every instruction address, taken counts of conditional
 jumps, REP iterations counted one per iteration) with `objdump -d` of the
 same binary, classifies each instruction into a row of TSV
-(timing/dlc486_cycles.tsv), sums the Cx486DLC clocks and adds a memory
+(bench/dlc486/dlc486_cycles.tsv), sums the Cx486DLC clocks and adds a memory
 penalty.  Prints key=value lines (read by run.sh) and a table by class.
 
 Memory assumption (stated in the output): the DLC's 1 KB unified
-write-through cache hits ~65% (Cyrix data sheet figure quoted in TIMING.md);
+write-through cache hits ~65% (Cyrix data sheet figure quoted in doc/TIMING.txt);
 a miss costs one bus cycle of 2 clocks + 1 wait state = 3 clocks.  Loads
 pay 0.35 * 3 clocks; stores are write-through, each a 3-clock bus cycle, of
 which 1 clock is assumed hidden behind execution (2 extra); code fetch is

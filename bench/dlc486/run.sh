@@ -1,5 +1,5 @@
 #!/bin/sh
-# bench/dlc486/run.sh -- zbem against a Cyrix 486DLC-33 (../shared/TIMING.md).
+# bench/dlc486/run.sh -- zbem against a Cyrix 486DLC-33 (doc/TIMING.txt).
 # usage: ZBEM32=build/zbem_i386 sh bench/dlc486/run.sh SCENE...
 #        (make bench-dlc sets it; ZBOPTS: zbem options, default -s 200x200)
 # For each scene, the timed region of zbem (rnd_render + pal_make: the
@@ -8,14 +8,13 @@
 #      (REP iterations one each), seconds = instructions / (N * 1000),
 #      N = 8500 (range 6000-10000).
 #  (b) cycle model: the same instruction stream, clocks per instruction form
-#      from timing/dlc486_cycles.tsv (bench/dlc486/model.py) at 33.33 MHz,
+#      from bench/dlc486/dlc486_cycles.tsv (bench/dlc486/model.py) at 33.33 MHz,
 #      with and without the memory penalty stated by model.py.
 #  (c) ZBEM.COM in DOSBox (cputype 486_slow, cycles fixed 100000 and 50000):
 #      its own emulated time of the same region, as instructions
 #      (= us * N / 1000) and rescaled to N = 8500; plus the per-pass split.
 set -e
-TSV=${DLC_TSV:-../shared/timing/dlc486_cycles.tsv}
-[ -f "$TSV" ] || TSV=/work/shared/timing/dlc486_cycles.tsv
+TSV=${DLC_TSV:-bench/dlc486/dlc486_cycles.tsv}
 OPTS=${ZBOPTS--s 200x200}
 B=${B:-build}
 W=$B/dlc486
@@ -67,7 +66,7 @@ DSCENES=$SCENES; SCENES=; for s in $DSCENES; do [ "$s" = "$DIRECT" ] && SCENES=$
 [ -n "$SCENES" ] && dosbox_run 8500
 SCENES=$DSCENES
 
-echo "zbem against a Cyrix Cx486DLC-33 (TIMING.md); options: $OPTS"
+echo "zbem against a Cyrix Cx486DLC-33 (doc/TIMING.txt); options: $OPTS"
 echo "timed region: rnd_render + pal_make (render and palette; no scene"
 echo "reading, no file writing), the region ZBEM.COM times itself."
 i=0

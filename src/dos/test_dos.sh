@@ -1,5 +1,5 @@
 #!/bin/sh
-# test_dos.sh -- runs the DOS build headless in DOSBox (DOS.md): the
+# test_dos.sh -- runs the DOS build headless in DOSBox (doc/DOS.txt): the
 # platform self-test DOSTEST.COM, then ZBEM.COM on each scene, and checks
 # that every PCX it writes is bit-identical to the hosted ./zbem's render of
 # the same scene with the same options.  One DOSBox session for everything

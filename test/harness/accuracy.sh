@@ -1,5 +1,5 @@
 #!/bin/sh
-# test/harness/accuracy.sh -- what accuracy costs in time (DESIGN.md s. 8).
+# test/harness/accuracy.sh -- what accuracy costs in time (doc/DESIGN.txt s. 8).
 #
 #   sh test/harness/accuracy.sh [-B build] [-z ZBEM] [-Z ZBEM_I386] [-o DIR]
 #                               [-n RUNS] [-s WxH] [-quick] SCENE.nff ...
@@ -14,7 +14,7 @@
 # after the timings) of the whole run: the region ZBEM.COM times
 # (rnd_render + pal_make, bench/dlc486) is ~99.5% of it, scene reading and
 # image writing the rest) and the 486DLC-33 seconds it projects to,
-# instructions / (8500 * 1000) (../shared/TIMING.md, DOSBox-style), and
+# instructions / (8500 * 1000) (doc/TIMING.txt, DOSBox-style), and
 # the harness's error against the reference per mask: caustic region
 # (rel_l1, rmse), direct region (rel_l1), mirror pixels (rel_l1), and PSNR of
 # the displayed image (zbem: its PCX through the palette; ltrace: its

@@ -4,12 +4,12 @@
 ** ltrace (the light-tracing baseline) and their tests.
 **
 **   rref_load    reads a scene: NFF + zbem statements, same meanings as
-**                ../shared/SCENES.md (no fixed point, no rescaling).
+**                doc/SCENES.txt (no fixed point, no rescaling).
 **   rref_hit     nearest ray hit (eye rays cull the invisible side of the
 **                one-sided 's' and 'c'; light rays are blocked by both).
 **   rref_caustic every specular path light -> analytic mirror -> point
 **                (law of reflection, Newton from many seeds, deduped) and
-**                E(P) of DESIGN.md section 4 summed over them.
+**                E(P) of doc/DESIGN.txt section 4 summed over them.
 **   rref_render  the image: direct light with exact shadows, ambient,
 **                reflected light, mirrors by exact reflection.
 **

@@ -1,7 +1,7 @@
 /*
 ** rscene.c -- scene reading for the double-precision reference (rref_load).
 ** Token based (not line based), '#' comments, the statements and meanings of
-** ../shared/SCENES.md.  Lengths stay in world units (no canonical box).
+** doc/SCENES.txt.  Lengths stay in world units (no canonical box).
 */
 #define _POSIX_C_SOURCE 200809L     /* clock_gettime (rtool_now) */
 #include <stdio.h>

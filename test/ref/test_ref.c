@@ -2,7 +2,7 @@
 ** test_ref.c -- tests of the double-precision reference (test/ref/).
 **   orient     camera convention: +x right, up at the top, pixel position
 **              of a sphere centre computed from the pinhole model
-**   coddington E(P) of DESIGN.md section 4 against the area of a traced
+**   coddington E(P) of doc/DESIGN.txt section 4 against the area of a traced
 **              ray bundle (finite differences of the reflection map), every
 **              curved mirror kind, random configurations
 **   newton     the specular solver finds the path the bundle test traced

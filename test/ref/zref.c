@@ -15,7 +15,7 @@
 **     -noerode     keep silhouette pixels in the masks
 **     -e K         exposure for -p
 **     -v           progress
-** What it computes: DESIGN.md sections 3-4 exactly for the analytic
+** What it computes: doc/DESIGN.txt sections 3-4 exactly for the analytic
 ** mirrors: direct light with ray-cast shadows, ambient, reflected light
 ** summed over every specular path light -> mirror -> point (one mirror
 ** bounce), mirrors shown by ray-traced reflection.  Not included: Phong
