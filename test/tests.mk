@@ -34,6 +34,9 @@
 #   test/tables.sh          src/'s generated tables equal their generators'
 #   test/shape.sh           function and file lengths of src/, the comment
 #                           form, the build's shape (this list in one place)
+#   test/docs.sh            the project documents itself: no outside paths,
+#                           every scene statement in doc/SCENES.txt, the
+#                           tutorial's scene renders (./zbem)
 #   test/harness/cmp.sh     zbem-cmp, zref and ltrace end to end (OpenEXR;
 #                           test/harness/skipped.sh says so without it)
 #   src/dos/test_dos.sh     DOSTEST.COM and ZBEM.COM in DOSBox, ZBEM.COM's
@@ -44,7 +47,8 @@ TEST_HARNESS  = $(if $(filter 1,$(HAVE_EXR)),test/harness/cmp.sh,test/harness/sk
 TEST_SCRIPTS += test/fuzz/fuzz.sh $(TEST_DOS) test/hard/hard.sh test/fuzz/gen.sh \
                 test/nofloat.sh test/hard/det_quick.sh test/repro/repro.sh \
                 test/hard/lost.sh test/fs.sh test/bigpoly.sh test/planar.sh \
-                $(TEST_HARNESS) test/tables.sh test/golden.sh test/shape.sh
+                $(TEST_HARNESS) test/tables.sh test/golden.sh test/shape.sh \
+                test/docs.sh
 
 # ---- the C tests ----
 #   test_scn        the scene reader and its decimal converter (bench/scenes/spd,
