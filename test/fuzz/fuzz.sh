@@ -6,7 +6,7 @@
 # Run from the top directory (B = build directory, default build).
 # The seeds are read, never written: test/fuzz/corpus/ (small inputs for
 # the reader's corners) and, as they are, the scenes of scenes/, test/hard/
-# and test/scn/spd/ (no copies to drift from them).  New inputs go
+# and bench/scenes/spd/ (no copies to drift from them).  New inputs go
 # to $B/fuzz/corpus (kept between runs), findings to $B/fuzz/crash-*,
 # timeout-*, oom-*, leak-* (printed below).  Limits: -timeout=10 (a hang),
 # -malloc_limit_mb=512 and -rss_limit_mb=2048 (unbounded allocation).
@@ -32,7 +32,7 @@ fi
 mkdir -p "$B/fuzz/corpus"
 "$FZ" -max_total_time="$SECS" -max_len=65536 -timeout=10 -malloc_limit_mb=512 \
   -rss_limit_mb=2048 -print_final_stats=1 -artifact_prefix="$B/fuzz/" \
-  "$B/fuzz/corpus" test/fuzz/corpus scenes test/hard test/scn/spd \
+  "$B/fuzz/corpus" test/fuzz/corpus scenes test/hard bench/scenes/spd \
   >"$B/fuzz/last.log" 2>&1
 rc=$?
 runs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$B/fuzz/last.log")
