@@ -1,7 +1,7 @@
 /*
 ** rnd.h -- the renderer: plan, passes and final image (rnd_*).
 **
-** Passes (DESIGN.md section 3): 0 plan, 1 environment maps, 2 per light
+** Passes (doc/DESIGN.txt section 3): 0 plan, 1 environment maps, 2 per light
 ** shadow buffer (+ light pass), 3 camera visibility and shading,
 ** 4 display.  All state travels in one rnd_ctx.
 */
@@ -23,7 +23,8 @@ typedef struct rnd_opts {
   int w, h;               /* image size                                  */
   scn_quality q;          /* quality knobs in force                      */
   int effects;            /* SCN_FX_* in force                           */
-  int progress;           /* 1: progress line on the console             */
+  int progress;           /* 1: progress line on the screen (pass, per
+                             cent, time left; plat_progress)             */
   const char *dump;       /* non-NULL: write every buffer as PREFIX-*.pcx  */
   unsigned long mem;      /* memory budget, bytes (plat_budget); 0: none but
                              the platform's.  When a render does not fit,
@@ -80,7 +81,8 @@ typedef struct rnd_ctx {
   long nmir;
   rnd_stats st;
   unsigned long t_start;  /* plat_us() at the start (progress line)     */
-  int shown;              /* the progress line was printed             */
+  int shown;              /* the progress line was printed: its pass and
+                             per cent (rnd.c progress), 0: never       */
   unsigned long pv_lap;   /* preview time since the last pass lap, us  */
   int dump_failed;        /* a --dump file could not be written: the run
                              fails (said once, on the console)         */

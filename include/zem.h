@@ -1,14 +1,13 @@
 /*
-** zem.h -- Z-buffered environment maps (zem_*), DESIGN.md section 2.
+** zem.h -- Z-buffered environment maps (zem_*), doc/DESIGN.txt section 2.
 **
 ** One cube map per reflector, centred at the centre C of the reflector's
 ** bounding box, n x n texels a face.  Each texel holds a list of every
 ** surface fragment seen through it from C (not only the nearest), sorted
 ** nearest first; the reflector itself is left out, and so are fragments
 ** that no reflected ray can reach (issue 16 item 3): the triangles of
-** one-sided surfaces (TT_CULL) and of closed ones (TT_CLOSED, unless the
-** reflector is inside) whose plane has the reflector's whole bounding
-** sphere behind it.  No reflected light reaches those either.  Entries come from a
+** one-sided surfaces (TT_CULL) whose plane has the reflector's whole
+** bounding sphere behind it.  No reflected light reaches those either.  Entries come from a
 ** pool of fixed-size chunks (no allocation per entry).
 **
 ** Formats:

@@ -227,7 +227,11 @@ static int tess_sphere(tb *b, const scn_prim *p, int n, int prim)
       if (add_vert(b, v3_add(p->a, v3_scale(u, r)), nn, kk) < 0) return 0;
     }
   }
-  return grid(b, base, rows, n, p->mat, prim, inside ? TT_CULL : TT_CLOSED);
+  /* one-sided both ways, as zref and NFF: the camera sees only the
+  ** normal side, so a slightly back-facing facet at the silhouette (its
+  ** plane rounded, its depth a tie with the front facet's) cannot win
+  ** a pixel and be shaded as the back */
+  return grid(b, base, rows, n, p->mat, prim, TT_CULL);
 }
 
 /* Cone or cylinder from base a (radius ra) to apex b (radius rb), one
@@ -273,7 +277,7 @@ static int tess_cone(tb *b, const scn_prim *p, int n, int prim)
 
 /* Paraboloid dish: z = rho^2/(4f) along the axis, normal into the bowl;
 ** meridional curvature (1/2f)/(1+u^2)^(3/2), circumferential
-** (1/2f)/(1+u^2)^(1/2), u = rho/(2f) (DESIGN.md section 4). */
+** (1/2f)/(1+u^2)^(1/2), u = rho/(2f) (doc/DESIGN.txt section 4). */
 static int tess_dish(tb *b, const scn_prim *p, int n, int prim)
 {
   int rows = n / 2 < 2 ? 2 : n / 2, i, j, base = b->m->nverts;

@@ -153,32 +153,23 @@ static zb_u32 new_entry(zem_map *z)
 }
 
 /* The triangles no reflected ray of the map's reflector can reach: those
-** of one-sided surfaces whose plane has the reflector's bounding sphere
-** (with a margin for rounding) wholly behind it, and of closed convex
-** ones (spheres) the same unless every triangle of that primitive is so
-** (then the reflector is inside it, where every triangle is seen). */
+** of one-sided surfaces (TT_CULL: spheres, cones; the camera does not
+** see their backs either) whose plane has the reflector's bounding
+** sphere (with a margin for rounding) wholly behind it. */
 static int cull_set(zem_map *z, const tess_mesh *m)
 {
-  int i, j, p0;
+  int i;
   fx lim = fx_add(z->radius, FX_ONE / 256);
   z->cull = (unsigned char *)plat_alloc((unsigned long)m->ntris / 8 + 1);
   if (!z->cull) return 0;
   for (i = 0; i <= m->ntris / 8; i++) z->cull[i] = 0;
-  for (i = 0, p0 = 0; i < m->ntris; i++) {
+  for (i = 0; i < m->ntris; i++) {
     const tess_tri *t = &m->tris[i];
-    int away = (t->flags & (TT_CULL | TT_CLOSED)) && t->refl != z->refl &&
-               fx_add(fx_sub(v3_dot(t->n, z->c), t->d), lim) < 0;
-    if (away) { z->cull[i >> 3] |= (unsigned char)(1U << (i & 7)); z->ncull++; }
-    if (i > 0 && t->prim != m->tris[i - 1].prim) p0 = i;
-    if (!(t->flags & TT_CLOSED) || (i + 1 < m->ntris && m->tris[i + 1].prim == t->prim))
-      continue;
-    /* the last triangle of a closed primitive (p0 .. i): all away? */
-    for (j = p0; j <= i && (z->cull[j >> 3] >> (j & 7) & 1); j++) {}
-    if (j > i)
-      for (j = p0; j <= i; j++) {
-        z->cull[j >> 3] &= (unsigned char)~(1U << (j & 7));
-        z->ncull--;
-      }
+    if ((t->flags & TT_CULL) && t->refl != z->refl &&
+        fx_add(fx_sub(v3_dot(t->n, z->c), t->d), lim) < 0) {
+      z->cull[i >> 3] |= (unsigned char)(1U << (i & 7));
+      z->ncull++;
+    }
   }
   return 1;
 }

@@ -73,7 +73,7 @@ fi
 # --mem overrides the scene's statement
 "$Z" -s 100x100 --mem 64M -o "$T/big.pcx" "$T/m.nff" 2>"$T/err"; rc=$?
 "$Z" -s 100x100 -o "$T/def.pcx" "$B1" 2>/dev/null
-if [ $rc -eq 0 ] && [ ! -s "$T/err" ] && cmp -s "$T/big.pcx" "$T/def.pcx"; then
+if [ $rc -eq 0 ] && ! grep -q warning "$T/err" && cmp -s "$T/big.pcx" "$T/def.pcx"; then
   ok "--mem 64M overrides 'memory 3M': no warning, the image as asked"
 else
   fail "--mem overrides 'memory'" "rc $rc '$(cat "$T/err")'"
@@ -89,7 +89,7 @@ fi
 # bad sizes: exit 2 naming the option or FILE:LINE
 for m in 0 16Q -5 4G 99999999999; do
   out=$("$Z" --mem "$m" -o "$T/bad.pcx" "$B1" 2>&1); rc=$?
-  if [ $rc -eq 2 ] && [ ! -e "$T/bad.pcx" ] && printf '%s\n' "$out" | grep -q "^zbem: --mem takes a size.*'$m'"; then
+  if [ $rc -eq 2 ] && [ ! -e "$T/bad.pcx" ] && printf '%s\n' "$out" | grep -q "^zbem: --mem $m: not a size; accepted: bytes, or with K, M or G"; then
     ok "--mem $m: exit 2"
   else
     fail "--mem $m: exit 2" "rc $rc '$(printf '%s\n' "$out" | head -n 1)'"

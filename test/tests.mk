@@ -27,6 +27,10 @@
 #                           writes with strace and are skipped without it; F
 #                           needs root and mount)
 #   test/golden.sh          the golden images test/golden/, bit for bit
+#   test/cli.sh             what zbem says: --help, every bad option and
+#                           value, warnings, the 'wrote' line, the default
+#                           name, PNG = PCX (ImageMagick), progress on a
+#                           terminal only (script(1))
 #   test/bigpoly.sh         a 100,000-vertex polygon renders
 #   test/surf.sh            a reflector is a surface (srf.c: a tessellated
 #                           sphere is one reflector) and the memory budget
@@ -38,20 +42,27 @@
 #   test/tables.sh          src/'s generated tables equal their generators'
 #   test/shape.sh           function and file lengths of src/, the comment
 #                           form, the build's shape (this list in one place)
+#   test/docs.sh            the project documents itself: no outside paths,
+#                           every scene statement in doc/SCENES.txt, the
+#                           tutorial's scene renders (./zbem)
 #   test/harness/cmp.sh     zbem-cmp, zref and ltrace end to end (OpenEXR;
 #                           test/harness/skipped.sh says so without it)
+#   test/harness/seams.sh   no dark seam pixels against zref at several
+#                           sizes (issue 14 item 6; OpenEXR like cmp.sh)
+#   test/harness/conv.sh    zref -conv reports its convergence honestly
 #   src/dos/test_dos.sh     DOSTEST.COM and ZBEM.COM in DOSBox, ZBEM.COM's
 #                           images bit-identical to ./zbem's (with dosbox)
 HAVE_DOSBOX  := $(if $(shell command -v dosbox 2>/dev/null),1)
 TEST_DOS      = $(if $(HAVE_DOSBOX),src/dos/test_dos.sh)
-TEST_HARNESS  = $(if $(filter 1,$(HAVE_EXR)),test/harness/cmp.sh,test/harness/skipped.sh)
+TEST_HARNESS  = $(if $(filter 1,$(HAVE_EXR)),test/harness/cmp.sh test/harness/seams.sh test/harness/conv.sh,test/harness/skipped.sh)
 TEST_SCRIPTS += test/fuzz/fuzz.sh $(TEST_DOS) test/hard/hard.sh test/fuzz/gen.sh \
                 test/nofloat.sh test/hard/det_quick.sh test/repro/repro.sh \
                 test/hard/lost.sh test/fs.sh test/bigpoly.sh test/planar.sh test/surf.sh \
-                $(TEST_HARNESS) test/tables.sh test/golden.sh test/shape.sh
+                $(TEST_HARNESS) test/cli.sh test/tables.sh test/golden.sh test/shape.sh \
+                test/docs.sh
 
 # ---- the C tests ----
-#   test_scn        the scene reader and its decimal converter (test/scn/,
+#   test_scn        the scene reader and its decimal converter (bench/scenes/spd,
 #                   test/bad/)
 #   test_mirror     reflected light: flat mirror against its mirror-image
 #                   light, paraboloid beam against its closed form, energy

@@ -1,5 +1,5 @@
 #!/bin/sh
-# test_dos.sh -- runs the DOS build headless in DOSBox (DOS.md): the
+# test_dos.sh -- runs the DOS build headless in DOSBox (doc/DOS.txt): the
 # platform self-test DOSTEST.COM, then ZBEM.COM on each scene, and checks
 # that every PCX it writes is bit-identical to the hosted ./zbem's render of
 # the same scene with the same options.  One DOSBox session for everything
@@ -150,6 +150,17 @@ if [ $withzbem -eq 1 ]; then
     else ok "$name: $pv pictures while rendering, then back to text; PCX unchanged"
     fi
   fi
+fi
+if [ $withzbem -eq 1 ]; then
+  # progress goes to the screen only: never into a redirected log (a
+  # progress line starts with a bare CR; DOS ends lines with CR LF)
+  cr=$(printf '\r')
+  prog=$(find "$run" -maxdepth 1 -iname '*.OUT' -exec grep -l -e "${cr}zbem" -e '%, about' {} + | sed 's|.*/||' | tr '\n' ' ')
+  [ -z "$prog" ] && ok "no progress line in the redirected logs" \
+    || fail "no progress line in the redirected logs" "in $prog"
+  o=$(dosfile S1.OUT)
+  grep -q "zbem: wrote S1.PCX" "${o:-/dev/null}" && ok "ZBEM.COM says where the image went" \
+    || fail "ZBEM.COM says where the image went" "$(tr -d '\r' < "${o:-/dev/null}" | head -n 1)"
 fi
 left=$(find "$run" -maxdepth 1 \( -iname '*.$$$' -o -iname '*.BAK' \) | sed 's|.*/||' | tr '\n' ' ')
 [ -z "$left" ] && ok "no temporary or backup file left in the folder" \
