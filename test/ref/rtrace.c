@@ -256,29 +256,55 @@ double rref_path_E(const rscene *s, int k, d3 L, d3 w, d3 n, d3 P, d3 m) {
 
 /* ---- specular paths: law of reflection by Newton ------------------------- */
 
-/* Point of the chart of curved mirror p around base point b, offset (u,v). */
-static d3 chart(const rprim *p, d3 b, double u, double v) {
+/* The chart of curved mirror p around base point b: what the point at
+** offset (u, v) needs of b, computed once per base point (chart_at). */
+typedef struct { d3 b, g, t1, t2; double h, ph, x, y; } cbase;
+
+static void chart_base(const rprim *p, d3 b, cbase *cb) {
+  cb->b = b;
+  switch (p->kind) {
+  case R_SPHERE: case R_CAP: {
+    d3 C = p->kind == R_SPHERE ? p->c : p->p;
+    cb->g = d3unit(d3sub(b, C)); cb->t1 = d3perp(cb->g); cb->t2 = d3cross(cb->g, cb->t1);
+    break; }
+  case R_CONE: {
+    d3 q = d3sub(b, p->c);
+    cb->h = d3dot(q, p->a); cb->ph = atan2(d3dot(q, p->e2), d3dot(q, p->e1));
+    break; }
+  case R_DISH: {
+    d3 q = d3sub(b, p->c);
+    cb->x = d3dot(q, p->e1); cb->y = d3dot(q, p->e2);
+    break; }
+  }
+}
+
+/* Point of the chart of curved mirror p around base point cb->b, offset (u,v). */
+static d3 chart_at(const rprim *p, const cbase *cb, double u, double v) {
   switch (p->kind) {
   case R_SPHERE: case R_CAP: {
     d3 C = p->kind == R_SPHERE ? p->c : p->p;
     double R = p->kind == R_SPHERE ? p->r : fabs(p->R);
-    d3 g = d3unit(d3sub(b, C)), t1 = d3perp(g), t2 = d3cross(g, t1);
-    d3 q = d3add(d3mul(g, R), d3add(d3mul(t1, u), d3mul(t2, v)));
+    d3 q = d3add(d3mul(cb->g, R), d3add(d3mul(cb->t1, u), d3mul(cb->t2, v)));
     return d3add(C, d3mul(d3unit(q), R)); }
   case R_CONE: {
-    d3 q = d3sub(b, p->c);
-    double h = d3dot(q, p->a), ph = atan2(d3dot(q, p->e2), d3dot(q, p->e1));
     double rs = fmax(p->r0, p->r1), k = (p->r1 - p->r0) / p->len, rho;
-    h += u; ph += v / rs; rho = p->r0 + k * h;
+    double h = cb->h + u, ph = cb->ph + v / rs;
+    rho = p->r0 + k * h;
     return d3add(d3add(p->c, d3mul(p->a, h)),
                  d3mul(d3add(d3mul(p->e1, cos(ph)), d3mul(p->e2, sin(ph))), rho)); }
   case R_DISH: {
-    d3 q = d3sub(b, p->c);
-    double x = d3dot(q, p->e1) + u, y = d3dot(q, p->e2) + v;
+    double x = cb->x + u, y = cb->y + v;
     return d3add(d3add(p->c, d3mul(p->a, (x * x + y * y) / (4 * p->f))),
                  d3add(d3mul(p->e1, x), d3mul(p->e2, y))); }
   }
-  return b;
+  return cb->b;
+}
+
+/* Point of the chart of curved mirror p around base point b, offset (u,v). */
+static d3 chart(const rprim *p, d3 b, double u, double v) {
+  cbase cb;
+  chart_base(p, b, &cb);
+  return chart_at(p, &cb, u, v);
 }
 
 static int in_domain(const rprim *p, d3 w) {
@@ -318,29 +344,35 @@ static int far_out(const rprim *p, d3 w) {
   return 0;
 }
 
-/* Residual of the law of reflection at chart point (u,v) around b: the
-** tangential part of unit(L-w)+unit(P-w), in the basis e1,e2 at b. */
-static void resid(const rprim *p, d3 b, double u, double v, d3 L, d3 P,
+/* Residual of the law of reflection at chart point (u,v) around cb->b:
+** the tangential part of unit(L-w)+unit(P-w), in the basis e1,e2 at b. */
+static void resid(const rprim *p, const cbase *cb, double u, double v, d3 L, d3 P,
                   d3 e1, d3 e2, double F[2]) {
-  d3 w = chart(p, b, u, v), n = mnormal(p, w);
+  d3 w = chart_at(p, cb, u, v), n = mnormal(p, w);
   d3 h = d3add(d3unit(d3sub(L, w)), d3unit(d3sub(P, w)));
   d3 ht = d3sub(h, d3mul(n, d3dot(h, n)));
   F[0] = d3dot(ht, e1); F[1] = d3dot(ht, e2);
 }
 
-/* Newton from seed b; 1 and the point in *out when it converged. */
+/* Newton from seed b; 1 and the point in *out when it converged.  The
+** chart base and the residual at the point a step accepted are what the
+** next iteration starts from (the same numbers: computed once). */
 static int newton(const rprim *p, d3 b, d3 L, d3 P, d3 *out) {
-  double size = p->br, hstep = 1e-6 * p->br;
+  double size = p->br, hstep = 1e-6 * p->br, F[2];
   int it;
+  cbase cb;
+  d3 n = mnormal(p, b), e1 = d3perp(n), e2 = d3cross(n, e1);
+  chart_base(p, b, &cb);
+  resid(p, &cb, 0, 0, L, P, e1, e2, F);
   for (it = 0; it < 40; it++) {
-    d3 n = mnormal(p, b), e1 = d3perp(n), e2 = d3cross(n, e1);
-    double F[2], Fu1[2], Fv1[2], J[2][2], det, du, dv, f0, st, lam;
-    resid(p, b, 0, 0, L, P, e1, e2, F);
+    double Fu1[2], Fv1[2], J[2][2], det, du, dv, f0, st, lam, G[2];
+    cbase nc;
+    d3 nb = b, nn = n, g1 = e1, g2 = e2;
     f0 = hypot(F[0], F[1]);
     if (f0 < 1e-13) { *out = b; return 1; }
     /* forward differences: the Jacobian only steers, the residual is exact */
-    resid(p, b, hstep, 0, L, P, e1, e2, Fu1);
-    resid(p, b, 0, hstep, L, P, e1, e2, Fv1);
+    resid(p, &cb, hstep, 0, L, P, e1, e2, Fu1);
+    resid(p, &cb, 0, hstep, L, P, e1, e2, Fv1);
     J[0][0] = (Fu1[0] - F[0]) / hstep; J[1][0] = (Fu1[1] - F[1]) / hstep;
     J[0][1] = (Fv1[0] - F[0]) / hstep; J[1][1] = (Fv1[1] - F[1]) / hstep;
     det = J[0][0] * J[1][1] - J[0][1] * J[1][0];
@@ -352,19 +384,21 @@ static int newton(const rprim *p, d3 b, d3 L, d3 P, d3 *out) {
     if (st > 0.3 * size) { du *= 0.3 * size / st; dv *= 0.3 * size / st; st = 0.3 * size; }
     /* damped step: accept the first of 1, 1/2, 1/4, ... that reduces |F| */
     for (lam = 1; lam > 1e-3; lam *= 0.5) {
-      double G[2];
-      d3 nb = chart(p, b, lam * du, lam * dv);
-      d3 nn = mnormal(p, nb), g1 = d3perp(nn), g2 = d3cross(nn, g1);
-      resid(p, nb, 0, 0, L, P, g1, g2, G);
-      if (hypot(G[0], G[1]) < f0 || lam * st < 1e-12 * size) { b = nb; break; }
+      nb = chart_at(p, &cb, lam * du, lam * dv);
+      nn = mnormal(p, nb); g1 = d3perp(nn); g2 = d3cross(nn, g1);
+      chart_base(p, nb, &nc);
+      resid(p, &nc, 0, 0, L, P, g1, g2, G);
+      if (hypot(G[0], G[1]) < f0 || lam * st < 1e-12 * size) break;
     }
     if (lam <= 1e-3) return 0;
+    b = nb; cb = nc;
     if (far_out(p, b)) return 0;
     if (lam * st < 1e-14 * size) {
-      resid(p, b, 0, 0, L, P, e1, e2, F);
+      resid(p, &cb, 0, 0, L, P, e1, e2, F);
       if (hypot(F[0], F[1]) < 1e-9) { *out = b; return 1; }
       return 0;
     }
+    n = nn; e1 = g1; e2 = g2; F[0] = G[0]; F[1] = G[1];
   }
   return 0;
 }
