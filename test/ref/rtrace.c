@@ -458,6 +458,14 @@ int rref_specular(const rscene *s, const ropts *o, int k, d3 L, d3 P, int vis,
     if (max > 0) { w[0] = q; nrm[0] = n; }
     return 1;
   }
+  if (p->kind == R_CONE && !p->inside) {
+    /* the outside of a cone is convex: from a point P inside the infinite
+       cone that carries it, every tangent plane has P behind it, so no
+       point passes the side test below (n . (P - q) > 0); the margin keeps
+       that exact against rounding */
+    double hP = d3dot(d3sub(P, p->c), p->a), rad = p->r0 + (p->r1 - p->r0) / p->len * hP;
+    if (rad > 0 && d3len(d3sub(d3sub(P, p->c), d3mul(p->a, hP))) < rad * (1 - 1e-6)) return 0;
+  }
   ns = o && o->nseed > 0 ? o->nseed : 8;
   if (ns > 22) ns = 22;
   if ((p->kind == R_SPHERE && !p->inside) || (p->kind == R_CAP && p->R < 0)) {
