@@ -11,9 +11,9 @@ EXR_LIBS   := $(shell pkg-config --libs OpenEXR)
 endif
 
 REF_CFLAGS = $(TCFLAGS) -Itest/ref $(EXR_CFLAGS)
-# libzref.a: the reference tracer (rtrace, rscene), its image files (rimg,
+# libzref.a: the reference tracer (rtrace, rflux, rscene), its image files (rimg,
 # hexr) and the comparison metrics (hcmp); each tool and test links it.
-REF_OBJ    = $(B)/ref/rtrace.o $(B)/ref/rscene.o $(B)/ref/rimg.o $(B)/ref/hexr.o $(B)/ref/hcmp.o
+REF_OBJ    = $(B)/ref/rtrace.o $(B)/ref/rflux.o $(B)/ref/rscene.o $(B)/ref/rimg.o $(B)/ref/hexr.o $(B)/ref/hcmp.o
 REF_LIB    = $(B)/ref/libzref.a
 REF_LINK   = $(REF_LIB) $(EXR_LIBS) -lm
 

@@ -166,6 +166,14 @@ void rref_pixel(const rscene *s, const rrender *r, int w, int h, int i, int j,
                 int aa, double rgb[3], double dir[3], double refl[3], int *mirror,
                 int *prim);
 
+/* Reflected-light part of the pixels flagged in sel (w x h, row 0 at the
+** top) in flux form (rflux.c): M x M rays per light and mirror, binned
+** where they land seen by the eye; refl[3 * (y w + x) + c] (zeroed first)
+** converges to the pixel's box filter of the reflected part rref_pixel
+** samples (kd/pi E of rref_caustic), like 1/M, caustics included. */
+void rref_flux(const rscene *s, int w, int h, int M, const unsigned char *sel,
+               double *refl);
+
 /* The command line zref and ltrace share (rscene.c): outputs, size,
 ** exposure, masks, and the -aa -b -v of rr. */
 typedef struct rtool {

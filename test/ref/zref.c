@@ -22,6 +22,19 @@
 **                  hist=N:count,...", A = sum |v_N/2 - v_N| / sum v_N
 **                  over the region at each pixel's final N
 **     -aamax N     largest N for -conv (default 64)
+**     -flux        with -conv: the pixels still apart at -aamax (a
+**                  caustic's fold, where E ~ 1/sqrt(distance) and the
+**                  sample grid converges like N^-1/2) get their reflected
+**                  part in flux form instead (rflux.c: light traced via
+**                  the mirrors on an M x M grid of rays per light and
+**                  mirror and binned per pixel, converging like 1/M), M =
+**                  64, 128, ... until each of them agrees to T between M/2
+**                  and M (same test, on the total); direct part at -aamax.
+**                  The report adds "flux_pixels=F flux_m=M"; unconverged
+**                  counts the pixels apart at the end (flux pixels at M);
+**                  a flux pixel's previous value is direct at -aamax/2 +
+**                  reflected at M/2
+**     -fluxmax M   largest M for -flux (default 4096, 128..65536)
 **     -b N         mirror bounces followed for eye rays (default 1; the
 **                  surface found after the last bounce is shaded diffuse)
 **     -s N         Newton seeds per mirror: N x N (default 8)
@@ -45,13 +58,53 @@
 #include "rimg.h"
 
 /* -conv: the caustic region's pixels re-rendered at N x N samples, N
-** doubled per pixel until N/2 and N agree (see the top). */
+** doubled per pixel until N/2 and N agree (see the top); with -flux the
+** pixels still apart at -aamax get their reflected part in flux form. */
 typedef struct { double tol; int aamax; double agree; long pixels, unconv;
-                 long hist[16]; int nmax; } rconv;
+                 long hist[16]; int nmax;
+                 int flux, fluxmax, fluxm; long fluxpix; } rconv;
 
-static void conv_region(const rscene *s, const rrender *rr, rimage *im, rconv *cv) {
+/* The pixels flagged in sel: direct part dir (N x N, at N/2 in dprev)
+** plus the reflected part by rref_flux at M = 64, 128, ... until each
+** pixel's total agrees to tol between M/2 and M, M at most -fluxmax.
+** Adds their |v_prev - v| and |v| to *sd, *sv (v_prev = direct at N/2 +
+** reflected at M/2) and returns the count still apart, or -1 (memory). */
+static long conv_flux(const rscene *s, rimage *im, rconv *cv, const unsigned char *sel,
+                      const double *dir, const double *dprev, double mean,
+                      double *sd, double *sv) {
   size_t np = (size_t)im->w * im->h, q;
-  double mean = 0, sd = 0, sv = 0;
+  double *f0 = calloc(np * 3, sizeof(double)), *f1 = calloc(np * 3, sizeof(double)), *tmp;
+  long bad = 0;
+  int c, M, k = 0;
+  if (!f0 || !f1) { free(f0); free(f1); return -1; }
+  for (M = 64; M <= cv->fluxmax; M *= 2) {
+    tmp = f0; f0 = f1; f1 = tmp;
+    rref_flux(s, im->w, im->h, M, sel, f1);
+    for (bad = 0, q = 0; q < np; q++) if (sel[q]) {
+      double d = 0, tot = 0;
+      for (c = 0; c < 3; c++) {
+        d += fabs(f1[3 * q + c] - f0[3 * q + c]); tot += fabs(dir[3 * q + c] + f1[3 * q + c]);
+      }
+      if (!k || d > 0.5 * cv->tol * (tot + mean)) bad++;
+    }
+    k++; cv->fluxm = M;
+    if (!bad) break;
+  }
+  for (q = 0; q < np; q++) if (sel[q]) for (c = 0; c < 3; c++) {
+    double v = dir[3 * q + c] + f1[3 * q + c];
+    *sd += fabs(dprev[3 * q + c] + f0[3 * q + c] - v); *sv += fabs(v);
+    im->rgb[3 * q + c] = (float)v;
+    im->dir[3 * q + c] = (float)dir[3 * q + c];
+    im->refl[3 * q + c] = (float)f1[3 * q + c];
+  }
+  free(f0); free(f1);
+  return bad;
+}
+
+static int conv_region(const rscene *s, const rrender *rr, rimage *im, rconv *cv) {
+  size_t np = (size_t)im->w * im->h, q;
+  double mean = 0, sd = 0, sv = 0, *dir = NULL, *dprev = NULL;
+  unsigned char *sel = NULL;
   long n = 0;
   int c;
   for (q = 0; q < np; q++) if (im->mask[3 * q] > 0) {
@@ -59,38 +112,48 @@ static void conv_region(const rscene *s, const rrender *rr, rimage *im, rconv *c
     for (c = 0; c < 3; c++) mean += fabs(im->rgb[3 * q + c]);
   }
   cv->pixels = n; cv->unconv = 0; cv->nmax = 1; memset(cv->hist, 0, sizeof cv->hist);
-  if (!n) { cv->agree = 0; return; }
+  cv->fluxm = 0; cv->fluxpix = 0;
+  if (!n) { cv->agree = 0; return 1; }
   mean /= n;
+  if (cv->flux && (!(sel = calloc(np, 1)) || !(dir = calloc(np * 3, sizeof(double))) ||
+                   !(dprev = calloc(np * 3, sizeof(double))))) return 0;
   for (q = 0; q < np; q++) {
-    double v[3], d = 0, tot = 0;
+    double v[3], vd[3], d = 0, tot = 0;
     int N, k = 0, i = (int)(q % im->w), j = (int)(q / im->w);
     if (im->mask[3 * q] <= 0) continue;
-    for (c = 0; c < 3; c++) v[c] = im->rgb[3 * q + c];
+    for (c = 0; c < 3; c++) { v[c] = im->rgb[3 * q + c]; vd[c] = im->dir[3 * q + c]; }
     for (N = 2; N <= cv->aamax; N *= 2) {
-      double rgb[3], dir[3], refl[3];
+      double rgb[3], dr[3], refl[3];
       int mir, prim;
-      rref_pixel(s, rr, im->w, im->h, i, j, N, rgb, dir, refl, &mir, &prim);
+      rref_pixel(s, rr, im->w, im->h, i, j, N, rgb, dr, refl, &mir, &prim);
       for (d = 0, tot = 0, c = 0; c < 3; c++) {
         d += fabs(rgb[c] - v[c]); tot += fabs(rgb[c]);
         v[c] = rgb[c];
+        if (dprev) { dprev[3 * q + c] = vd[c]; dir[3 * q + c] = vd[c] = dr[c]; }
         im->rgb[3 * q + c] = (float)rgb[c];
-        im->dir[3 * q + c] = (float)dir[c];
+        im->dir[3 * q + c] = (float)dr[c];
         im->refl[3 * q + c] = (float)refl[c];
       }
       k++;
       if (d <= 0.5 * cv->tol * (tot + mean)) break;
     }
-    if (N > cv->aamax) { cv->unconv++; N /= 2; }
+    if (N > cv->aamax) { cv->unconv++; N /= 2; if (sel) sel[q] = 1; }
     if (N > cv->nmax) cv->nmax = N;
     cv->hist[k < 16 ? k : 15]++;
-    sd += d; sv += tot;
+    if (!sel || !sel[q]) { sd += d; sv += tot; }   /* flux pixels: conv_flux */
+  }
+  if (sel && cv->unconv) {
+    cv->fluxpix = cv->unconv;
+    cv->unconv = conv_flux(s, im, cv, sel, dir, dprev, mean, &sd, &sv);
   }
   cv->agree = sv > 0 ? sd / sv : 0;
+  free(sel); free(dir); free(dprev);
+  return cv->unconv >= 0;
 }
 
 static int usage(void) {
   fprintf(stderr, "usage: zref [-o out.pfm|out.exr] [-c prefix] [-p preview.ppm] [-r WxH] "
-                  "[-aa N | -conv T [-aamax N]] [-b N] [-s N] [-e K] [-noerode] [-v] scene.nff\n");
+                  "[-aa N | -conv T [-aamax N] [-flux [-fluxmax M]]] [-b N] [-s N] [-e K] [-noerode] [-v] scene.nff\n");
   return 2;
 }
 
@@ -99,7 +162,7 @@ int main(int argc, char **argv) {
   double t0, t1;
   char err[512];
   rscene s; rimage im; ropts ro = {8, 16}; rrender rr; rtool t;
-  rconv cv = {-1, 64, 0, 0, 0, {0}, 0};
+  rconv cv = {-1, 64, 0, 0, 0, {0}, 0, 0, 4096, 0, 0};
   memset(&rr, 0, sizeof rr);
   rr.bounces = 1; rr.aa = 1; rr.refl = rref_refl_exact; rr.ctx = &ro;
   rtool_init(&t, "zref.pfm");
@@ -110,16 +173,21 @@ int main(int argc, char **argv) {
     if (!strcmp(argv[i], "-s") && i + 1 < argc) ro.nseed = atoi(argv[++i]);
     else if (!strcmp(argv[i], "-conv") && i + 1 < argc) cv.tol = atof(argv[++i]);
     else if (!strcmp(argv[i], "-aamax") && i + 1 < argc) cv.aamax = atoi(argv[++i]);
+    else if (!strcmp(argv[i], "-flux")) cv.flux = 1;
+    else if (!strcmp(argv[i], "-fluxmax") && i + 1 < argc) cv.fluxmax = atoi(argv[++i]);
     else return usage();
   }
-  if (!t.scene || (cv.tol >= 0 && rr.aa != 1) || cv.aamax < 2 || cv.aamax > 1024) return usage();
+  if (!t.scene || (cv.tol >= 0 && rr.aa != 1) || cv.aamax < 2 || cv.aamax > 1024 ||
+      (cv.flux && cv.tol < 0) || cv.fluxmax < 128 || cv.fluxmax > 65536) return usage();
   if (!rref_load(&s, t.scene, err, sizeof err)) { fprintf(stderr, "zref: %s\n", err); return 1; }
   if (t.w <= 0 || t.h <= 0) { t.w = s.w; t.h = s.h; }
   if (t.expo < 0) t.expo = s.exposure;
   t0 = rtool_now();
   if (!rref_render(&s, &rr, t.w, t.h, &im)) { fprintf(stderr, "zref: out of memory\n"); return 1; }
   rref_masks(&im, t.erode);
-  if (cv.tol >= 0) conv_region(&s, &rr, &im, &cv);
+  if (cv.tol >= 0 && !conv_region(&s, &rr, &im, &cv)) {
+    fprintf(stderr, "zref: out of memory\n"); return 1;
+  }
   t1 = rtool_now();
   fprintf(stderr, "zref: %s %dx%d in %.3f s\n", t.scene, t.w, t.h, t1 - t0);
   if (cv.tol >= 0) {
@@ -130,6 +198,7 @@ int main(int argc, char **argv) {
                  cv.tol, cv.pixels, cv.agree, cv.nmax, cv.unconv);
     for (k = 1; k < 16; k++)
       if (cv.hist[k]) e += sprintf(e, "%s%d:%ld", e[-1] == '=' ? "" : ",", 1 << k, cv.hist[k]);
+    if (cv.flux) e += sprintf(e, " flux_pixels=%ld flux_m=%d", cv.fluxpix, cv.fluxm);
     fprintf(stderr, "zref: %s\n", line);
     if (t.pre) {
       char path[1024];
