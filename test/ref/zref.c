@@ -30,6 +30,9 @@
 **                  mirror and binned per pixel, converging like 1/M), M =
 **                  64, 128, ... until each of them agrees to T between M/2
 **                  and M (same test, on the total); direct part at -aamax.
+**                  A pixel the grid passed takes its flux form too when
+**                  that agrees between M/2 and M (a grid stopped at small
+**                  N can miss a fold on both levels: cap.nff 48x48, 12%).
 **                  The report adds "flux_pixels=F flux_m=M"; unconverged
 **                  counts the pixels apart at the end (flux pixels at M);
 **                  a flux pixel's previous value is direct at -aamax/2 +
@@ -64,14 +67,18 @@ typedef struct { double tol; int aamax; double agree; long pixels, unconv;
                  long hist[16]; int nmax;
                  int flux, fluxmax, fluxm; long fluxpix; } rconv;
 
-/* The pixels flagged in sel: direct part dir (N x N, at N/2 in dprev)
-** plus the reflected part by rref_flux at M = 64, 128, ... until each
-** pixel's total agrees to tol between M/2 and M, M at most -fluxmax.
-** Adds their |v_prev - v| and |v| to *sd, *sv (v_prev = direct at N/2 +
-** reflected at M/2) and returns the count still apart, or -1 (memory). */
+/* Flux form for the region pixels (sel): reflected part by rref_flux at M
+** = 64, 128, ... until every pixel the grid left apart (sel 2) agrees to
+** tol between M/2 and M (the test on the total dir + reflected), M at
+** most -fluxmax.  A pixel then takes its flux form (dir + reflected) when
+** it is one of those or its flux form agrees too (a grid that stopped at
+** small N can have missed a fold: both N/2 and N on one side of it);
+** else it keeps the grid's value.  Its |v_prev - v| and |v| (v_prev =
+** direct at N/2 + reflected at M/2) replace the grid's in gd, gt.
+** Returns the count of sel-2 pixels still apart, or -1 (memory). */
 static long conv_flux(const rscene *s, rimage *im, rconv *cv, const unsigned char *sel,
                       const double *dir, const double *dprev, double mean,
-                      double *sd, double *sv) {
+                      double *gd, double *gt) {
   size_t np = (size_t)im->w * im->h, q;
   double *f0 = calloc(np * 3, sizeof(double)), *f1 = calloc(np * 3, sizeof(double)), *tmp;
   long bad = 0;
@@ -80,7 +87,7 @@ static long conv_flux(const rscene *s, rimage *im, rconv *cv, const unsigned cha
   for (M = 64; M <= cv->fluxmax; M *= 2) {
     tmp = f0; f0 = f1; f1 = tmp;
     rref_flux(s, im->w, im->h, M, sel, f1);
-    for (bad = 0, q = 0; q < np; q++) if (sel[q]) {
+    for (bad = 0, q = 0; q < np; q++) if (sel[q] == 2) {
       double d = 0, tot = 0;
       for (c = 0; c < 3; c++) {
         d += fabs(f1[3 * q + c] - f0[3 * q + c]); tot += fabs(dir[3 * q + c] + f1[3 * q + c]);
@@ -90,12 +97,21 @@ static long conv_flux(const rscene *s, rimage *im, rconv *cv, const unsigned cha
     k++; cv->fluxm = M;
     if (!bad) break;
   }
-  for (q = 0; q < np; q++) if (sel[q]) for (c = 0; c < 3; c++) {
-    double v = dir[3 * q + c] + f1[3 * q + c];
-    *sd += fabs(dprev[3 * q + c] + f0[3 * q + c] - v); *sv += fabs(v);
-    im->rgb[3 * q + c] = (float)v;
-    im->dir[3 * q + c] = (float)dir[3 * q + c];
-    im->refl[3 * q + c] = (float)f1[3 * q + c];
+  for (q = 0; q < np; q++) if (sel[q]) {
+    double d = 0, tot = 0, e = 0;
+    for (c = 0; c < 3; c++) {
+      double v = dir[3 * q + c] + f1[3 * q + c];
+      d += fabs(dprev[3 * q + c] + f0[3 * q + c] - v); tot += fabs(v);
+      e += fabs(f1[3 * q + c] - f0[3 * q + c]);
+    }
+    if (sel[q] != 2 && (k < 2 || e > 0.5 * cv->tol * (tot + mean))) continue;
+    cv->fluxpix++;
+    gd[q] = d; gt[q] = tot;
+    for (c = 0; c < 3; c++) {
+      im->rgb[3 * q + c] = (float)(dir[3 * q + c] + f1[3 * q + c]);
+      im->dir[3 * q + c] = (float)dir[3 * q + c];
+      im->refl[3 * q + c] = (float)f1[3 * q + c];
+    }
   }
   free(f0); free(f1);
   return bad;
@@ -103,7 +119,7 @@ static long conv_flux(const rscene *s, rimage *im, rconv *cv, const unsigned cha
 
 static int conv_region(const rscene *s, const rrender *rr, rimage *im, rconv *cv) {
   size_t np = (size_t)im->w * im->h, q;
-  double mean = 0, sd = 0, sv = 0, *dir = NULL, *dprev = NULL;
+  double mean = 0, sd = 0, sv = 0, *dir = NULL, *dprev = NULL, *gd = NULL, *gt = NULL;
   unsigned char *sel = NULL;
   long n = 0;
   int c;
@@ -116,7 +132,9 @@ static int conv_region(const rscene *s, const rrender *rr, rimage *im, rconv *cv
   if (!n) { cv->agree = 0; return 1; }
   mean /= n;
   if (cv->flux && (!(sel = calloc(np, 1)) || !(dir = calloc(np * 3, sizeof(double))) ||
-                   !(dprev = calloc(np * 3, sizeof(double))))) return 0;
+                   !(dprev = calloc(np * 3, sizeof(double))) ||
+                   !(gd = calloc(np, sizeof(double))) || !(gt = calloc(np, sizeof(double)))))
+    return 0;
   for (q = 0; q < np; q++) {
     double v[3], vd[3], d = 0, tot = 0;
     int N, k = 0, i = (int)(q % im->w), j = (int)(q / im->w);
@@ -137,17 +155,18 @@ static int conv_region(const rscene *s, const rrender *rr, rimage *im, rconv *cv
       k++;
       if (d <= 0.5 * cv->tol * (tot + mean)) break;
     }
-    if (N > cv->aamax) { cv->unconv++; N /= 2; if (sel) sel[q] = 1; }
+    if (sel) sel[q] = 1;
+    if (N > cv->aamax) { cv->unconv++; N /= 2; if (sel) sel[q] = 2; }
     if (N > cv->nmax) cv->nmax = N;
     cv->hist[k < 16 ? k : 15]++;
-    if (!sel || !sel[q]) { sd += d; sv += tot; }   /* flux pixels: conv_flux */
+    if (gd) { gd[q] = d; gt[q] = tot; } else { sd += d; sv += tot; }
   }
-  if (sel && cv->unconv) {
-    cv->fluxpix = cv->unconv;
-    cv->unconv = conv_flux(s, im, cv, sel, dir, dprev, mean, &sd, &sv);
+  if (sel) {
+    cv->unconv = conv_flux(s, im, cv, sel, dir, dprev, mean, gd, gt);
+    for (q = 0; q < np; q++) if (sel[q]) { sd += gd[q]; sv += gt[q]; }
   }
   cv->agree = sv > 0 ? sd / sv : 0;
-  free(sel); free(dir); free(dprev);
+  free(sel); free(dir); free(dprev); free(gd); free(gt);
   return cv->unconv >= 0;
 }
 
