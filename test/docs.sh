@@ -4,7 +4,7 @@
 #     once came from (a user's clone has none of it): the pattern is built
 #     from two halves so that this file does not match itself
 #   - every statement of src/scn.c's table scn_stmts, every quality key of
-#     q_set and every effect word has its entry in doc/SCENES.txt
+#     knob_set (src/knob.c) and every effect word has its entry in doc/SCENES.txt
 #   - the scene of doc/TUTORIAL.txt (its "cat > spot.nff" block, run as
 #     written) renders with ./zbem, its mirror deposits light and nothing
 #     overflows; the whole scene of doc/SCENES.txt renders too
@@ -44,19 +44,19 @@ for k in $kws; do
 done
 if [ -z "$miss" ]; then ok "every statement of scn_stmts has its entry in doc/SCENES.txt"
 else fail "every statement of scn_stmts has its entry in doc/SCENES.txt" "missing:$miss"; fi
-# quality keys (q_set's names) and effect words (scn_effect_bits' names):
+# quality keys (knob_set's names) and effect words (knob_effect's names):
 # each must appear as a word in doc/SCENES.txt's quality or effects entry
 body() { sed -n "/^$1 /,/Example:/p" doc/SCENES.txt; }
-names() { sed -n "/$1/,/^}/p" src/scn.c | sed -n '/names\[\] = {/,/};/p' | grep -o '"[a-z]*"' | tr -d '"'; }
-qk=$(names '^static int q_set'); ew=$(names '^static int scn_effect_bits')
+names() { sed -n "/$1/,/^}/p" src/knob.c | sed -n '/names\[\] = {/,/};/p' | grep -o '"[a-z]*"' | tr -d '"'; }
+qk=$(names '^int knob_set('); ew=$(names '^int knob_effect(')
 miss=
 for k in $qk; do body quality | grep -q -w "$k" || miss="$miss $k"; done
-if [ -z "$qk" ]; then fail "quality keys documented" "q_set's names not found in src/scn.c"
+if [ -z "$qk" ]; then fail "quality keys documented" "knob_set's names not found in src/knob.c"
 elif [ -z "$miss" ]; then ok "every quality key ($(echo $qk | tr ' ' ,)) documented"
 else fail "every quality key documented" "missing in doc/SCENES.txt's quality entry:$miss"; fi
 miss=
 for k in $ew; do body effects | grep -q -w "$k" || miss="$miss $k"; done
-if [ -z "$ew" ]; then fail "effect words documented" "scn_effect_bits' names not found"
+if [ -z "$ew" ]; then fail "effect words documented" "knob_effect's names not found in src/knob.c"
 elif [ -z "$miss" ]; then ok "every effect word ($(echo $ew | tr ' ' ,)) documented"
 else fail "every effect word documented" "missing in doc/SCENES.txt's effects entry:$miss"; fi
 
@@ -69,10 +69,10 @@ elif ! (cd "$T" && sh mk.sh) || [ ! -s "$T/spot.nff" ]; then
   fail "the tutorial's block writes spot.nff" "it did not"
 else
   ok "the tutorial's block writes spot.nff ($(grep -v '^#' "$T/spot.nff" | grep -c .) lines of scene)"
-  out=$(cd "$T" && "$top/$ZBEM" spot.nff -o spot.pcx --stats 2>&1); rc=$?
+  out=$(cd "$T" && "$top/$ZBEM" spot.nff -o spot.png --stats 2>&1); rc=$?
   dep=$(printf '%s\n' "$out" | sed -n 's/.*lit mirror texels, \([0-9]*\) deposits.*/\1/p' | head -n 1)
   ovf=$(printf '%s\n' "$out" | sed -n 's/^ *overflows: \([0-9]*\).*/\1/p')
-  if [ "$rc" -ne 0 ] || [ ! -s "$T/spot.pcx" ]; then
+  if [ "$rc" -ne 0 ] || [ ! -s "$T/spot.png" ]; then
     fail "the tutorial's scene renders" "exit $rc: $(printf '%s' "$out" | head -n 3)"
   elif [ -z "$dep" ] || [ "$dep" -lt 1000 ] || [ "$ovf" != 0 ]; then
     fail "the tutorial's mirror throws its light" "deposits '$dep', overflows '$ovf'"
