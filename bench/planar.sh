@@ -3,7 +3,8 @@
 # (planar=zem): relative L1 of linear radiance against the exact reference
 # (test/ref zref) over its three masks, per scene and path.  The caustic
 # region's reference is converged (zref -conv $REF_CONV, default 0.003: its
-# pixels supersampled until N/2 and N agree to 0.3%); the direct and mirror
+# pixels supersampled until N/2 and N agree to 0.3%, and with -flux those the
+# grid leaves unconverged at a fold in flux form: test/ref/rflux.c); the direct and mirror
 # regions are compared at pixel centres, zbem's own sample points.
 #   sh bench/planar.sh [-s WxH] [-e EFFECTS] [-o DIR] SCENE.nff ...
 # Needs ./zbem, build/zref, build/zbem-cmp; with valgrind and
@@ -28,9 +29,9 @@ mkdir -p "$OUT"
 field() { printf '%s\n' "$1" | sed -n "s/.*$2=\([^ ]*\).*/\1/p"; }
 for S in "$@"; do
   N=$(basename "$S" .nff)
-  R="$OUT/$N-$SIZE-conv$CONV"
+  R="$OUT/$N-$SIZE-conv$CONV-flux"
   if [ ! -f "$R.pfm" ] || [ "$S" -nt "$R.pfm" ] || [ "$B/zref" -nt "$R.pfm" ]; then
-    "$B/zref" -r "$SIZE" -conv "$CONV" -o "$R.pfm" -c "$R" "$S" 2>/dev/null || { echo "$S: zref failed"; continue; }
+    "$B/zref" -r "$SIZE" -conv "$CONV" -flux -o "$R.pfm" -c "$R" "$S" 2>/dev/null || { echo "$S: zref failed"; continue; }
   fi
   cv=$(cat "${R}_conv.txt")
   for P in exact zem; do

@@ -7,7 +7,7 @@
 # For each scene: the exact reference by zref (cached in DIR/ref/, redone
 # when the scene or zref is newer; its caustic region converged, zref -conv
 # $REF_CONV, default 0.003: those pixels supersampled until N/2 and N agree
-# to 0.3%, the other pixels at their centres, zbem's own sample points; a
+# to 0.3%, -flux: a fold's pixels in flux form, the other pixels at their centres, zbem's own sample points; a
 # "# reference" line per scene gives its N and agreement), then zbem at its defaults, one quality
 # knob at a time (zem, shadow, tess, curv, palette, dither) and a "best"
 # setting, and the light tracer ltrace over a photon-count sweep.  Each run:
@@ -90,7 +90,7 @@ for S in "$@"; do
   if [ ! -f "$R.pfm" ] || [ "$S" -nt "$R.pfm" ] || [ "$B/zref" -nt "$R.pfm" ]; then
     echo "accuracy.sh: reference for $N ..." >&2
     t0=$(now)
-    "$B/zref" $SZ -conv "$CONV" -o "$R.pfm" -c "$R" "$S" || { echo "accuracy.sh: zref failed on $S" >&2; continue; }
+    "$B/zref" $SZ -conv "$CONV" -flux -o "$R.pfm" -c "$R" "$S" || { echo "accuracy.sh: zref failed on $S" >&2; continue; }
     t1=$(now)
     awk -v a="$t0" -v b="$t1" 'BEGIN { printf "zref_s=%.2f\n", b - a }' > "${R}_time.txt"
   fi
