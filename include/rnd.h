@@ -53,6 +53,7 @@ typedef struct rnd_stats {
   unsigned long previews, us_preview;  /* pictures o.preview showed, time */
   int reduced;                   /* budget: times the render was made coarser */
   int zem_asked, shadow_asked;   /* face sizes asked for (o.q) ...          */
+  int tess_asked;                /* ... and segments                       */
   unsigned long peak_tries;      /* bytes the attempts that did not fit held */
 } rnd_stats;
 

@@ -62,7 +62,8 @@ typedef struct zem_map {
   int facemask;            /* faces built (bit f)                        */
   int finalized;           /* entries hold irradiance, not flux         */
   int oom;                 /* a face could not be built (out of memory) */
-  int lean;                /* 1: oc freed after each build (memory budget) */
+  int lean;                /* 1 (memory budget): oc freed after each build, */
+                           /* no cull bits (asked again each time)       */
   int planar;              /* 1: flat, handled exactly by pm.c: no map,  */
                            /* no light pass (quality planar=exact)      */
   zb_u32 *head[6];         /* n*n list heads per face, NULL: not built  */
@@ -72,8 +73,8 @@ typedef struct zem_map {
                            /* blocks)                                    */
   zb_u32 *oc;              /* per mesh vertex rast_cube_oc; NULL: not yet */
   unsigned char *cull;     /* bit t: triangle t faces away from the whole */
-                           /* reflector (zem_build; NULL: not yet)       */
-  long ncull;              /* bits set in cull                           */
+                           /* reflector (zem_build; NULL: not yet, or lean) */
+  long ncull;              /* triangles culled, -1: not yet known        */
   unsigned char prim_lit[ZEM_PRIM_LIT / 8]; /* bit p: an entry of primitive */
                            /* p holds light (zem_finalize); p beyond: assumed */
   zem_entry **chunk;       /* nchunk chunks (grown as needed)            */

@@ -308,11 +308,12 @@ static void print_stats(const cli *c, const rnd_ctx *r, const pal_image *im,
   if (st->reduced)
     fmt_err("  memory: reduced %d times to fit (the attempts held up to %lu "
             "bytes): lean maps, environment maps %d -> %d texels a face (%lu%% "
-            "of the texels), shadow buffers %d -> %d\n", st->reduced, st->peak_tries,
+            "of the texels), shadow buffers %d -> %d, segments %d -> %d\n",
+            st->reduced, st->peak_tries,
             st->zem_asked, r->o.q.zem,
             100UL * (unsigned long)r->o.q.zem * (unsigned long)r->o.q.zem /
             ((unsigned long)st->zem_asked * (unsigned long)st->zem_asked),
-            st->shadow_asked, r->o.q.shadow);
+            st->shadow_asked, r->o.q.shadow, st->tess_asked, r->o.q.tess);
   fmt_err("  overflows: %lu\n", st->overflows);
 }
 
@@ -482,15 +483,23 @@ static int run(const cli *c, const scn_scene *s, rnd_opts *o)
     plat_free(matcol); rnd_free(&r);
     return 1;
   }
-  if (r.st.reduced && (r.o.q.zem != r.st.zem_asked || r.o.q.shadow != r.st.shadow_asked)
-      && !c->quiet) {
+  if (r.st.reduced && (r.o.q.zem != r.st.zem_asked || r.o.q.shadow != r.st.shadow_asked ||
+                       r.o.q.tess != r.st.tess_asked) && !c->quiet) {
+    const char *sep = " ";
     fmt_err("zbem: warning: %s does not fit in %lu bytes of memory as asked: "
             "rendered with", c->scene, o->mem ? o->mem : r.st.peak_tries);
-    if (r.o.q.zem != r.st.zem_asked)
-      fmt_err(" environment maps of %d texels a face (not %d)%s", r.o.q.zem,
-              r.st.zem_asked, r.o.q.shadow != r.st.shadow_asked ? " and" : "");
-    if (r.o.q.shadow != r.st.shadow_asked)
-      fmt_err(" shadow buffers of %d (not %d)", r.o.q.shadow, r.st.shadow_asked);
+    if (r.o.q.zem != r.st.zem_asked) {
+      fmt_err("%senvironment maps of %d texels a face (not %d)", sep, r.o.q.zem,
+              r.st.zem_asked);
+      sep = ", ";
+    }
+    if (r.o.q.shadow != r.st.shadow_asked) {
+      fmt_err("%sshadow buffers of %d (not %d)", sep, r.o.q.shadow, r.st.shadow_asked);
+      sep = ", ";
+    }
+    if (r.o.q.tess != r.st.tess_asked)
+      fmt_err("%s%d segments around curved primitives (not %d)", sep, r.o.q.tess,
+              r.st.tess_asked);
     fmt_err("; --mem SIZE for more\n");
   }
   t0 = plat_us();

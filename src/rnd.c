@@ -645,22 +645,27 @@ void rnd_free(rnd_ctx *r)
   r->zq = 0; r->ztri = 0; r->rgb = 0; r->mat = 0; r->kdpi = 0;
 }
 
-/* Level k of the budget's ladder: 1, lean maps (each map's vertex
-** outcodes made again for each face it builds: time, not quality); from
-** 2 on also environment maps of half the face size a step (at least 4
-** texels), and from 4 on shadow buffers of half the size a step (at
-** least 32): the maps hold most of a render's memory.  0 when level k is
-** no coarser than level k - 1. */
+/* Level k of the budget's ladder: 1, lean maps (made again or asked
+** again where they would be kept: time, not quality); from 2 on also
+** environment maps of half the face size a step (at least 4 texels),
+** from 4 on shadow buffers of half the size a step (at least 32), and
+** from 7 on curved primitives of half the segments a step (at least 8):
+** the maps hold most of a render's memory, the mesh the rest.  0 when
+** level k is no coarser than level k - 1. */
 static int coarser(rnd_opts *t, const rnd_opts *o, int k)
 {
   int z = o->q.zem >> (k - 1), sh = o->q.shadow >> (k > 3 ? k - 3 : 0);
+  int ts = o->q.tess >> (k > 6 ? k - 6 : 0);
   int z0 = o->q.zem < 4 ? o->q.zem : 4, s0 = o->q.shadow < 32 ? o->q.shadow : 32;
+  int t0 = o->q.tess < 8 ? o->q.tess : 8;
   if (z < z0) z = z0;
   if (sh < s0) sh = s0;
-  if (z == t->q.zem && sh == t->q.shadow && t->lean) return 0;
+  if (ts < t0) ts = t0;
+  if (z == t->q.zem && sh == t->q.shadow && ts == t->q.tess && t->lean) return 0;
   t->lean = 1;
   t->q.zem = z;
   t->q.shadow = sh;
+  t->q.tess = ts;
   return 1;
 }
 
@@ -684,14 +689,16 @@ int rnd_render(rnd_ctx *r, const scn_scene *s, const rnd_opts *o,
     if (!coarser(&t, o, ++k)) {
       fmt_str(err, n, "out of memory: %lu bytes (--mem or 'memory') do not "
               "hold this render, not even with maps of %d and shadow buffers "
-              "of %d texels a face", o->mem ? o->mem : held, t.q.zem,
-              t.q.shadow);
+              "of %d texels a face and %d segments around curved "
+              "primitives", o->mem ? o->mem : held, t.q.zem, t.q.shadow,
+              t.q.tess);
       return 0;
     }
   }
   r->st.reduced = k;
   r->st.zem_asked = o->q.zem;
   r->st.shadow_asked = o->q.shadow;
+  r->st.tess_asked = o->q.tess;
   r->st.peak_tries = held;
   return ok;
 }

@@ -123,7 +123,7 @@ void zem_init(zem_map *z, const tess_mesh *m, int refl, int n)
   }
   z->chunk = 0; z->nchunk = z->capchunk = 0;
   z->fchunk = 0; z->nflux = z->nfchunk = z->capfchunk = 0;
-  z->oc = 0; z->cull = 0; z->ncull = 0;
+  z->oc = 0; z->cull = 0; z->ncull = -1;
   for (k = 0; k < ZEM_PRIM_LIT / 8; k++) z->prim_lit[k] = 0;
   z->nent = 0;
   z->maxlist = z->traces = z->steps = z->hits = 0;
@@ -152,31 +152,39 @@ static zb_u32 new_entry(zem_map *z)
   return i;
 }
 
-/* The triangles no reflected ray of the map's reflector can reach: those
-** of one-sided surfaces (TT_CULL: spheres, cones; the camera does not
-** see their backs either) whose plane has the reflector's bounding
-** sphere (with a margin for rounding) wholly behind it. */
+/* Triangle t faces away from the whole reflector of map z: a one-sided
+** surface's (TT_CULL: spheres, cones; the camera does not see their
+** backs either) whose plane has the reflector's bounding sphere (with a
+** margin for rounding) wholly behind it.  No reflected ray reaches it. */
+static int away(const zem_map *z, const tess_tri *t)
+{
+  return (t->flags & TT_CULL) && t->refl != z->refl &&
+         fx_add(fx_sub(v3_dot(t->n, z->c), t->d), fx_add(z->radius, FX_ONE / 256)) < 0;
+}
+
+/* The triangles that face away (z->ncull of them), as a bit per triangle
+** (z->cull); a lean map keeps no bits and asks away() each time. */
 static int cull_set(zem_map *z, const tess_mesh *m)
 {
   int i;
-  fx lim = fx_add(z->radius, FX_ONE / 256);
-  z->cull = (unsigned char *)plat_alloc((unsigned long)m->ntris / 8 + 1);
-  if (!z->cull) return 0;
-  for (i = 0; i <= m->ntris / 8; i++) z->cull[i] = 0;
-  for (i = 0; i < m->ntris; i++) {
-    const tess_tri *t = &m->tris[i];
-    if ((t->flags & TT_CULL) && t->refl != z->refl &&
-        fx_add(fx_sub(v3_dot(t->n, z->c), t->d), lim) < 0) {
-      z->cull[i >> 3] |= (unsigned char)(1U << (i & 7));
+  z->ncull = 0;
+  if (!z->lean) {
+    z->cull = (unsigned char *)plat_alloc((unsigned long)m->ntris / 8 + 1);
+    if (!z->cull) return 0;
+    for (i = 0; i <= m->ntris / 8; i++) z->cull[i] = 0;
+  }
+  for (i = 0; i < m->ntris; i++)
+    if (away(z, &m->tris[i])) {
+      if (z->cull) z->cull[i >> 3] |= (unsigned char)(1U << (i & 7));
       z->ncull++;
     }
-  }
   return 1;
 }
 
-static int culled(const zem_map *z, int t)
+static int culled(const zem_map *z, const tess_mesh *m, int t)
 {
-  return z->ncull && (z->cull[t >> 3] >> (t & 7) & 1);
+  if (z->ncull <= 0) return 0;
+  return z->cull ? z->cull[t >> 3] >> (t & 7) & 1 : away(z, &m->tris[t]);
 }
 
 typedef struct build_ctx {
@@ -189,7 +197,8 @@ typedef struct build_ctx {
 static int not_own(const void *ctx, const tess_tri *t)
 {
   const zem_map *z = ((const build_ctx *)ctx)->z;
-  return t->refl != z->refl && !culled(z, (int)(t - ((const build_ctx *)ctx)->m->tris));
+  const tess_mesh *m = ((const build_ctx *)ctx)->m;
+  return t->refl != z->refl && !culled(z, m, (int)(t - m->tris));
 }
 
 /* Every fragment enters its texel's list, kept sorted nearest first
@@ -236,7 +245,7 @@ int zem_build(zem_map *z, const tess_mesh *m, int facemask)
     if (!z->nchunk) return 0;
   }
   if (!z->oc && !(z->oc = cube_oc(z->face, m))) return 0;
-  if (!z->cull && !cull_set(z, m)) return 0;
+  if (z->ncull < 0 && !cull_set(z, m)) return 0;
   for (f = 0; f < 6; f++) {
     build_ctx b;
     if (!(facemask & (1 << f)) || z->head[f]) continue;
@@ -284,7 +293,7 @@ void zem_free(zem_map *z)
   plat_free(z->fchunk);
   z->fchunk = 0; z->nflux = z->nfchunk = z->capfchunk = 0;
   plat_free(z->oc); plat_free(z->cull);
-  z->oc = 0; z->cull = 0; z->ncull = 0; z->ncull = 0;
+  z->oc = 0; z->cull = 0; z->ncull = -1;
   for (k = 0; k < ZEM_PRIM_LIT / 8; k++) z->prim_lit[k] = 0;
   z->nent = 0;
   z->facemask = 0;
@@ -785,7 +794,7 @@ void zem_irradiance(const zem_map *z, const tess_mesh *m, int tri,
   int f, i, j, c, prim = m->tris[tri].prim;
   int i0, j0, ni, nj, inside;
   /* a triangle that faces away from the reflector gets none of its light */
-  if (culled(z, tri)) return;
+  if (culled(z, m, tri)) return;
   /* only entries of the same primitive count: none of them lit, nothing */
   if (prim < ZEM_PRIM_LIT && !(z->prim_lit[prim >> 3] & (1U << (prim & 7)))) return;
   f = zem_texel(z, *P, &u, &v);
