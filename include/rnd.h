@@ -12,6 +12,7 @@
 #include "tess.h"
 #include "rast.h"
 #include "zem.h"
+#include "lp.h"
 
 enum { RND_P_TESS, RND_P_ZEM, RND_P_SHADOW, RND_P_LIGHT, RND_P_VIS,
        RND_P_SHADE, RND_P_NUM };
@@ -45,6 +46,7 @@ typedef struct rnd_stats {
   unsigned long mirror_pixels, mirror_misses;
   unsigned long overflows;       /* fx_overflows at the end              */
   unsigned long previews, us_preview;  /* pictures o.preview showed, time */
+  lp_stats lp;                   /* the light pass's adaptive sampling   */
 } rnd_stats;
 
 typedef struct rnd_mirror {  /* a camera pixel that shows a reflection      */

@@ -76,7 +76,9 @@ typedef struct scn_quality {
   int palette;         /* 0: fixed ramps (colormap), 1: median cut        */
   int dither;          /* 1: ordered dithering (median-cut palette)       */
   int filter;          /* final-pass filter radius for reflected light    */
-  int lpstep;          /* light pass samples every lpstep-th shadow texel  */
+  int lpstep;          /* light pass: finest block side (lpadapt), else
+                          samples every lpstep-th shadow texel             */
+  int lpadapt;         /* 1: light-pass blocks refined to the beam (lp.h) */
   int planar;          /* 1: flat mirrors exact (pm.c), 0: by their map   */
 } scn_quality;
 

@@ -3,11 +3,18 @@
 */
 #include "lp.h"
 #include "cube.h"
+#include "plat.h"
 
 /* Splat: an ellipse at least a texel wide, at most LP_MAXSIDE texels
 ** across its bounding box (cost). */
 #define LP_MAXSIDE 12
 #define LP_MAXSPLAT ((LP_MAXSIDE + 2) * (LP_MAXSIDE + 2))
+
+/* Adaptive: a sample's footprint is fine when its beam's semi-axes reach
+** at most this many map texels. */
+#ifndef LP_FOOT
+#define LP_FOOT FX_HALF
+#endif
 
 typedef struct lp_ctx {
   const scn_scene *s;
@@ -19,6 +26,19 @@ typedef struct lp_ctx {
   const unsigned short *depth;   /* this face of the shadow buffer */
   zb_i32 rel;                    /* depth-test bias, 2.30 relative   */
   fx side;                       /* a sample's side at unit depth: 2 step / n */
+  /* adaptive (lp_adapt): the box of the reflector in force on face face */
+  int adapt;
+  int top;                       /* top block side: step 2^k <= LP_TOP       */
+  int ax, ay, aw, ah;            /* box: origin and size, multiples of top   */
+  int *id;                       /* its cells: mirror triangle lit, or -1
+                                    (all -1 between boxes)                   */
+  int lx0, lx1, ly0, ly1;        /* the lit cells' bounds (texels, inclusive) */
+  int rx, ry, rw, rh;            /* the region: those, to top's grid         */
+  unsigned short *pc;            /* the region's pyramid: lit cells          */
+  zb_u32 *pw;                    /* and their solid angle                    */
+  long cap;                      /* cells id has room for                    */
+  int hint;                      /* the side the last footprint asked for    */
+  lp_stats *st;
 } lp_ctx;
 
 /* K v for the symmetric tensor K (TK_* order). */
@@ -85,6 +105,9 @@ typedef struct lp_splat {
   int fh;                 /* map face of H                                 */
   fx u, v;                /* H in its texels                               */
   fx hx, hy;              /* half-sides of the bounding box, texels         */
+  fx ext;                 /* the beam's largest semi-axis component, texels
+                             (before the clamps: the refinement's measure) */
+  int fold;               /* sign of A(d) = det(Id + d Q_r): -1, 0, 1       */
   fx cxx, cxy, cyy;       /* C / det C: x^T C^-1 x = cyy x^2 - 2 cxy x y + cxx y^2 */
 } lp_splat;
 
@@ -93,13 +116,13 @@ typedef struct lp_splat {
 ** plane of mirror triangle T, and its reflection.  0 when it does not
 ** reflect: parallel to the plane, behind the light, or on the back of a
 ** one-sided mirror. */
-static int beam_incident(const lp_ctx *c, const tess_tri *T, int x, int y,
-                         lp_beam *b)
+static int beam_incident_at(const lp_ctx *c, const tess_tri *T, int x2,
+                            int y2, lp_beam *b)
 {
   v3 dir, dc;
   fx zt, dl2, dl;
   int i;
-  dir = rast_cube_ray(&c->sc->face[c->face], 2 * x + c->step, 2 * y + c->step);
+  dir = rast_cube_ray(&c->sc->face[c->face], x2, y2);
   dc = rast_face_vec(c->face, dir);            /* (sx, sy, 1), exactly */
   zt = v3_dot(T->n, dir);
   if (zt == 0) return 0;
@@ -123,6 +146,13 @@ static int beam_incident(const lp_ctx *c, const tess_tri *T, int x, int y,
   b->cosi = clampf(b->cosi, FX_ONE / 4096, FX_ONE);
   b->r = v3_unit(v3_add(b->iv, v3_scale(b->nrm, 2 * b->cosi)));
   return 1;
+}
+
+/* The same, through (x2/2, y2/2) of the face (half-texel units). */
+static int beam_incident(const lp_ctx *c, const tess_tri *T, int x, int y,
+                         lp_beam *b)
+{
+  return beam_incident_at(c, T, 2 * x + c->step, 2 * y + c->step, b);
 }
 
 /* The reflected wavefront Q_r at W (DESIGN.md section 4): tangent frame
@@ -157,14 +187,27 @@ static void beam_wavefront(lp_beam *b)
 ** normalised, so the flux is kept whatever the shape; a caustic (A = 0)
 ** only makes the ellipse thin.  0 when H is not in front of the map's
 ** near plane. */
-static int beam_footprint(const lp_beam *b, const zem_map *z, fx side,
-                          lp_splat *sp)
+/* sign(a d - b^2), exact */
+static int det_sign(fx a, fx d, fx b)
+{
+  fx_acc s;
+  fx_acc_zero(&s);
+  fx_acc_mul(&s, a, d, 0);
+  fx_acc_mul(&s, b, b, 1);
+  return s.top < 0 ? -1 : (s.top | s.hi | s.lo) ? 1 : 0;
+}
+
+/* beam_footprint for a beam of solid angle sdw^2 */
+static int beam_footprint_dw(const lp_beam *b, const zem_map *z, fx sdw,
+                             lp_splat *sp)
 {
   v3 tr = v3_cross(b->s, b->r), e3[2], cam, dc;
   fx M11 = FX_ONE + capmul(b->th, b->Q11), M22 = FX_ONE + capmul(b->th, b->Q22);
   fx M12 = capmul(b->th, b->Q12), aa, E[2][2], Cxx, Cxy, Cyy, det, rm, sc2, zz;
   int q2;
-  aa = capmul(b->d1, fx_div(side, fx_sqrt(b->dir3)));
+  aa = capmul(b->d1, sdw);
+  sp->fold = det_sign(M11, M22, M12);
+  sp->ext = 0;
   e3[0] = v3_add(v3_scale(tr, capmul(aa, M11)), v3_scale(b->s, capmul(aa, M12)));
   e3[1] = v3_add(v3_scale(tr, capmul(aa, M12)), v3_scale(b->s, capmul(aa, M22)));
   rm = v3_dot(b->r, b->mh);
@@ -182,6 +225,8 @@ static int beam_footprint(const lp_beam *b, const zem_map *z, fx side,
     dc = rast_face_vec(sp->fh, pe);
     ex = capdiv(capmul(f, capmul(dc.x, cam.z) - capmul(cam.x, dc.z)), zz);
     ey = capdiv(capmul(f, capmul(dc.y, cam.z) - capmul(cam.y, dc.z)), zz);
+    if (fx_abs(ex) > sp->ext) sp->ext = fx_abs(ex);
+    if (fx_abs(ey) > sp->ext) sp->ext = fx_abs(ey);
     E[q2][0] = clampf(ex, -FX_INT(LP_MAXSIDE), FX_INT(LP_MAXSIDE));
     E[q2][1] = clampf(ey, -FX_INT(LP_MAXSIDE), FX_INT(LP_MAXSIDE));
   }
@@ -199,6 +244,13 @@ static int beam_footprint(const lp_beam *b, const zem_map *z, fx side,
   det = fx_mul(det, sc2);
   sp->cxx = fx_div(Cxx, det); sp->cyy = fx_div(Cyy, det); sp->cxy = fx_div(Cxy, det);
   return 1;
+}
+
+/* The beam of a sample side wide (at unit depth) on the face. */
+static int beam_footprint(const lp_beam *b, const zem_map *z, fx side,
+                          lp_splat *sp)
+{
+  return beam_footprint_dw(b, z, fx_div(side, fx_sqrt(b->dir3)), sp);
 }
 
 /* The splat into map z: flux val[] of the beam spread over the entries
@@ -310,29 +362,47 @@ static void lp_span(const rast_poly *p, int y, int x0, int x1)
 ** all (a mirror no light sees costs this look and nothing more).  The
 ** face must be built (it is, if anything visible falls in it; else the
 ** look builds it, as the scan conversion would). */
+/* The texels b[0..3] = i0, i1, j0, j1 (inclusive, within the face) of
+** the bounding box of z's bounding sphere's projection into face f, and
+** its nearest depth *zn: 0 when it is all behind the face or outside it;
+** the whole face, *zn 0, when the sphere holds the light. */
+static int face_box(const lp_ctx *c, const zem_map *z, int f, int b[4], fx *zn)
+{
+  const shd_cube *sc = c->sc;
+  const rast_view *w = &sc->face[f];
+  v3 cam = rast_face_vec(f, v3_sub(z->c, sc->pos));
+  fx R = z->radius, zf = fx_add(cam.z, R), u0, u1, v0, v1;
+  *zn = fx_sub(cam.z, R);
+  if (zf <= sc->near) return 0;                  /* all behind the face */
+  if (*zn <= sc->near) {                         /* around the light    */
+    b[0] = b[2] = 0; b[1] = b[3] = sc->n - 1; *zn = 0;
+    return 1;
+  }
+  u0 = fx_sub(cam.x, R); u0 = fx_div(u0, u0 < 0 ? *zn : zf);
+  u1 = fx_add(cam.x, R); u1 = fx_div(u1, u1 > 0 ? *zn : zf);
+  v0 = fx_sub(cam.y, R); v0 = fx_div(v0, v0 < 0 ? *zn : zf);
+  v1 = fx_add(cam.y, R); v1 = fx_div(v1, v1 > 0 ? *zn : zf);
+  if (u1 < -FX_ONE || u0 > FX_ONE || v1 < -FX_ONE || v0 > FX_ONE) return 0;
+  b[0] = (int)fx_floor(w->cx + fx_mul(w->f, u0 < -FX_ONE ? -FX_ONE : u0));
+  b[1] = (int)fx_floor(w->cx + fx_mul(w->f, u1 > FX_ONE ? FX_ONE : u1));
+  b[2] = (int)fx_floor(w->cy + fx_mul(w->f, v0 < -FX_ONE ? -FX_ONE : v0));
+  b[3] = (int)fx_floor(w->cy + fx_mul(w->f, v1 > FX_ONE ? FX_ONE : v1));
+  if (b[0] < 0) b[0] = 0;
+  if (b[2] < 0) b[2] = 0;
+  if (b[1] >= sc->n) b[1] = sc->n - 1;
+  if (b[3] >= sc->n) b[3] = sc->n - 1;
+  return 1;
+}
+
 static int hidden(lp_ctx *c, const zem_map *z, int f)
 {
   shd_cube *sc = c->sc;
-  const rast_view *w = &sc->face[f];
-  v3 cam = rast_face_vec(f, v3_sub(z->c, sc->pos));
-  fx R = z->radius, zn = fx_sub(cam.z, R), zf = fx_add(cam.z, R), u0, u1, v0, v1;
+  fx zn;
   zb_i32 qlim;
-  int i, j, i0, i1, j0, j1;
-  if (zf <= sc->near) return 1;                  /* all behind the face */
-  if (zn <= sc->near) return 0;                  /* around the light    */
-  u0 = fx_sub(cam.x, R); u0 = fx_div(u0, u0 < 0 ? zn : zf);
-  u1 = fx_add(cam.x, R); u1 = fx_div(u1, u1 > 0 ? zn : zf);
-  v0 = fx_sub(cam.y, R); v0 = fx_div(v0, v0 < 0 ? zn : zf);
-  v1 = fx_add(cam.y, R); v1 = fx_div(v1, v1 > 0 ? zn : zf);
-  if (u1 < -FX_ONE || u0 > FX_ONE || v1 < -FX_ONE || v0 > FX_ONE) return 1;
-  i0 = (int)fx_floor(w->cx + fx_mul(w->f, u0 < -FX_ONE ? -FX_ONE : u0));
-  i1 = (int)fx_floor(w->cx + fx_mul(w->f, u1 > FX_ONE ? FX_ONE : u1));
-  j0 = (int)fx_floor(w->cy + fx_mul(w->f, v0 < -FX_ONE ? -FX_ONE : v0));
-  j1 = (int)fx_floor(w->cy + fx_mul(w->f, v1 > FX_ONE ? FX_ONE : v1));
-  if (i0 < 0) i0 = 0;
-  if (j0 < 0) j0 = 0;
-  if (i1 >= sc->n) i1 = sc->n - 1;
-  if (j1 >= sc->n) j1 = sc->n - 1;
+  int i, j, b[4], i0, i1, j0, j1;
+  if (!face_box(c, z, f, b, &zn)) return 1;
+  if (zn == 0) return 0;                         /* around the light    */
+  i0 = b[0]; i1 = b[1]; j0 = b[2]; j1 = b[3];
   if (!shd_face(sc, f)) { c->oom = 1; return 1; }
   /* nearer than the sphere's nearest point, with the depth-test bias */
   qlim = fx_qinv(sc->near, zn);
@@ -350,8 +420,345 @@ static int of_refl(const void *ctx, const tess_tri *t)
   return t->refl == c->refl && c->s->mats[t->mat].ks > 0;
 }
 
+/* ---- adaptive sampling (lp.h) ----
+** The cells: step x step texels each, lit when its sample texel (the
+** top-left one, lp_span's) passes the depth test, carrying then step^2
+** times its centre's solid angle, as a uniform sample does.  A block is
+** made of whole cells and its solid angle is the sum of theirs: exactly
+** the sum of its quarters'.  The sums of each level of blocks are kept in
+** a pyramid (level k: blocks of step 2^k texels). */
+
+/* A block's sample: its ray's beam as far as the splat, not yet
+** deposited. */
+typedef struct lp_smp {
+  int ok;                 /* 1 footprint found, -1 lost, 0 no reflection */
+  int mtri, rtri;         /* mirror and receiver triangles               */
+  zb_u32 w;               /* solid angle of its lit cells, 2^16 (2/n)^2  */
+  lp_splat sp;
+} lp_smp;
+
+/* A block: its corner (x0, y0) and side in texels, its lit cells, its
+** cells inside the face, its solid angle. */
+typedef struct lp_blk { int x0, y0, side; long cnt, area; zb_u32 w; } lp_blk;
+
+/* The cell of texel (x, y) in the box. */
+#define LP_CELL(c, x, y) ((long)(((y) - (c)->ay) / (c)->step) * ((c)->aw / (c)->step) \
+                          + ((x) - (c)->ax) / (c)->step)
+
+/* Mirror span into the box: the triangle id of every cell whose sample
+** texel passes lp_span's depth test.  Where two mirror triangles pass,
+** the one that faces the light is kept. */
+static void lp_mark(const rast_poly *p, int y, int x0, int x1)
+{
+  lp_ctx *c = (lp_ctx *)p->ctx;
+  const unsigned short *row;
+  int x;
+  if (y % c->step || y < c->ay || y >= c->ay + c->ah) return;
+  x = x0 + (c->step - x0 % c->step) % c->step;
+  if (x < c->ax) x = c->ax;
+  if (x1 > c->ax + c->aw) x1 = c->ax + c->aw;
+  if (x >= x1) return;
+  if (!c->depth) {
+    if (!shd_face(c->sc, c->face)) { c->oom = 1; return; }
+    c->depth = c->sc->depth[c->face];
+  }
+  row = c->depth + (long)y * c->sc->n;
+  for (; x < x1; x += c->step) {
+    zb_i32 qs = shd_decode(row[x]);
+    int *id = &c->id[LP_CELL(c, x, y)];
+    if (qs == 0 || qs - fx_mulshift(qs, c->rel, 30) > rast_q(p, x, y)) continue;
+    if (x < c->lx0) c->lx0 = x;
+    if (x > c->lx1) c->lx1 = x;
+    if (y < c->ly0) c->ly0 = y;
+    if (y > c->ly1) c->ly1 = y;
+    if (*id >= 0) {
+      const tess_tri *a = &c->m->tris[*id], *t = &c->m->tris[p->tri];
+      if (v3_dot(a->n, c->L->pos) > a->d || v3_dot(t->n, c->L->pos) <= t->d)
+        continue;
+    }
+    *id = p->tri;
+  }
+}
+
+/* 2^16 |dir|^-3 at (x2/2, y2/2) of the face: a texel's solid angle in
+** units of (2/n)^2. */
+static fx lp_dw(const lp_ctx *c, int x2, int y2)
+{
+  fx sx = fx_div(FX_INT(x2 - c->sc->n), FX_INT(c->sc->n));
+  fx sy = fx_div(FX_INT(y2 - c->sc->n), FX_INT(c->sc->n));
+  fx dl2 = FX_ONE + fx_mul(sx, sx) + fx_mul(sy, sy);
+  return fx_recip(fx_mul(dl2, fx_sqrt(dl2)));
+}
+
+/* Level k of the pyramid: its first entry; its width is rw / (step 2^k). */
+static long lp_lev(const lp_ctx *c, int k)
+{
+  long o = 0, nx = c->rw / c->step, ny = c->rh / c->step;
+  while (k-- > 0) { o += nx * ny; nx /= 2; ny /= 2; }
+  return o;
+}
+
+/* The pyramid over the region: level 0 the cells, each level up the sums
+** of four. */
+static void lp_cells(lp_ctx *c)
+{
+  int st = c->step, nx = c->rw / st, ny = c->rh / st, i, j, k;
+  long o = 0, o2;
+  for (j = 0; j < ny; j++)
+    for (i = 0; i < nx; i++) {
+      int x = c->rx + i * st, y = c->ry + j * st;
+      long e = (long)j * nx + i;
+      c->pc[e] = c->id[LP_CELL(c, x, y)] >= 0;
+      c->pw[e] = c->pc[e] ? (zb_u32)st * st * (zb_u32)lp_dw(c, 2 * x + st, 2 * y + st) : 0;
+      if (c->pc[e] && c->st) c->st->cells++;
+    }
+  for (k = 1; (st << k) <= c->top; k++) {
+    o2 = o + (long)nx * ny;
+    for (j = 0; j < ny / 2; j++)
+      for (i = 0; i < nx / 2; i++) {
+        long a = o + (long)2 * j * nx + 2 * i, e = o2 + (long)j * (nx / 2) + i;
+        c->pc[e] = (unsigned short)(c->pc[a] + c->pc[a + 1] + c->pc[a + nx] + c->pc[a + nx + 1]);
+        c->pw[e] = c->pw[a] + c->pw[a + 1] + c->pw[a + nx] + c->pw[a + nx + 1];
+      }
+    o = o2; nx /= 2; ny /= 2;
+  }
+}
+
+/* Block (x0, y0) of side (step 2^k, on its grid): its sums. */
+static void lp_block(const lp_ctx *c, int x0, int y0, int side, lp_blk *bk)
+{
+  int k = 0, n = c->sc->n, st = c->step;
+  long e, cx, cy;
+  while ((st << k) < side) k++;
+  e = lp_lev(c, k) + (long)(y0 - c->ry) / side * (c->rw / side) + (x0 - c->rx) / side;
+  bk->x0 = x0; bk->y0 = y0; bk->side = side;
+  bk->cnt = c->pc[e]; bk->w = c->pw[e];
+  cx = x0 + side < n ? side / st : x0 < n ? (n - x0 + st - 1) / st : 0;
+  cy = y0 + side < n ? side / st : y0 < n ? (n - y0 + st - 1) / st : 0;
+  bk->area = cx * cy;
+}
+
+/* The ray of block bk: through the centre of its cells in the face when
+** all are lit, else through the centroid of the lit cells' centres (a
+** block at an occlusion edge); its mirror triangle is the one of the
+** cell there, or else of the first lit cell. */
+static int lp_aim(const lp_ctx *c, const lp_blk *bk, int *x2, int *y2)
+{
+  int n = c->sc->n, st = c->step, x, y, t;
+  int xe = bk->x0 + bk->side < n ? bk->x0 + bk->side : n;
+  int ye = bk->y0 + bk->side < n ? bk->y0 + bk->side : n;
+  long sx = 0, sy = 0;
+  if (bk->cnt == bk->area) {
+    *x2 = 2 * bk->x0 + (xe - bk->x0 + st - 1) / st * st;
+    *y2 = 2 * bk->y0 + (ye - bk->y0 + st - 1) / st * st;
+  } else {
+    for (y = bk->y0; y < ye; y += st)
+      for (x = bk->x0; x < xe; x += st)
+        if (c->id[LP_CELL(c, x, y)] >= 0) { sx += 2 * x + st; sy += 2 * y + st; }
+    *x2 = (int)((sx + bk->cnt / 2) / bk->cnt);
+    *y2 = (int)((sy + bk->cnt / 2) / bk->cnt);
+  }
+  x = *x2 / 2 - (*x2 / 2 - bk->x0) % st; y = *y2 / 2 - (*y2 / 2 - bk->y0) % st;
+  t = x < xe && y < ye ? c->id[LP_CELL(c, x, y)] : -1;
+  for (y = bk->y0; t < 0 && y < ye; y += st)
+    for (x = bk->x0; t < 0 && x < xe; x += st)
+      t = c->id[LP_CELL(c, x, y)];
+  return t;
+}
+
+/* The sample of block bk (lit texels > 0): incident ray, receiver,
+** wavefront and footprint, as deposit() finds them. */
+static void lp_eval(lp_ctx *c, const lp_blk *bk, lp_smp *q)
+{
+  lp_beam b;
+  int x2, y2;
+  const tess_tri *T;
+  zem_map *z;
+  q->ok = 0; q->rtri = -1; q->w = bk->w;
+  q->mtri = lp_aim(c, bk, &x2, &y2);
+  T = &c->m->tris[q->mtri];
+  z = &c->maps[T->refl];
+  if (c->st) c->st->evals++;
+  if (!beam_incident_at(c, T, x2, y2, &b)) return;
+  q->ok = -1;
+  b.tri = zem_trace(z, c->m, b.W, b.r, ZEM_TMIN, &b.th);
+  if (z->oom) { c->oom = 1; return; }
+  if (b.tri < 0) return;
+  q->rtri = b.tri;
+  b.H = v3_add(b.W, v3_scale(b.r, b.th));
+  tess_interp(c->m, &c->m->tris[b.tri], &b.H, 1, &b.mh, 0);
+  beam_wavefront(&b);
+  /* dw = (2/n)^2 w 2^-16: its root 2 sqrt(w) / n */
+  if (beam_footprint_dw(&b, z, fx_div(2 * fx_sqrt((fx)(q->w & 0x3FFFFFFFUL)),
+                                      FX_INT(c->sc->n)), &q->sp)) {
+    long w = q->sp.ext > 0 ? fx_div(fx_mul(FX_INT(bk->side), LP_FOOT), q->sp.ext) >> 16
+                           : 2 * LP_TOP;
+    q->ok = 1;
+    c->hint = w < 1 ? 1 : w > 2 * LP_TOP ? 2 * LP_TOP : (int)w;
+  }
+}
+
+/* Deposits sample q (deposit()'s counts and flux), of side 'side'. */
+static void lp_commit(lp_ctx *c, const lp_smp *q, int side)
+{
+  const tess_tri *T = &c->m->tris[q->mtri];
+  zem_map *z = &c->maps[T->refl];
+  fx base, val[3];
+  int ch, k = 0;
+  if (c->st) {
+    while (k < LP_NLEV - 1 && (c->step << k) < side) k++;
+    c->st->lev[k]++;
+  }
+  if (!q->ok) return;
+  z->lit++;
+  base = fx_div(FX_INT(z->n), FX_INT(c->sc->n));
+  base = fx_mul(fx_mul(base, base), (fx)(q->w & 0x3FFFFFFFUL));
+  for (ch = 0; ch < 3; ch++) {
+    fx in = fx_mul(c->L->I[ch], base);
+    zem_acc_add(&z->flux_in[ch], in);
+    val[ch] = fx_mul(c->s->mats[T->mat].ks, in);
+  }
+  if (q->ok < 0 || !beam_splat(z, c->m, q->rtri, &q->sp, val)) { z->lost++; return; }
+  z->deposits++;
+}
+
+/* Why quarters a and b (both with lit texels) cannot stand as samples
+** side by side: LP_WHY_* + 1, or 0. */
+static int lp_disagree(const lp_ctx *c, const lp_smp *a, const lp_smp *b)
+{
+  fx du, dv;
+  if (a->ok != b->ok) return 1 + LP_WHY_RECV;
+  if (a->ok < 1) return 0;
+  if (a->sp.fh != b->sp.fh ||
+      c->m->tris[a->rtri].prim != c->m->tris[b->rtri].prim) return 1 + LP_WHY_RECV;
+  if (a->sp.fold != b->sp.fold) return 1 + LP_WHY_FOLD;
+  if (!c->curv && a->mtri != b->mtri) return 1 + LP_WHY_MIRROR;
+  du = fx_abs(a->sp.u - b->sp.u); dv = fx_abs(a->sp.v - b->sp.v);
+  if ((du > dv ? du : dv) > 2 * (a->sp.ext + b->sp.ext) + FX_INT(2))
+    return 1 + LP_WHY_JUMP;
+  return 0;
+}
+
+static void lp_node(lp_ctx *c, int x0, int y0, int side, int want);
+
+/* The side at which q's footprint (of side h) would be LP_FOOT wide: it
+** scales with the side. */
+static int lp_want(const lp_smp *q, int h)
+{
+  long w = (long)fx_div(fx_mul(FX_INT(h), LP_FOOT), q->sp.ext) >> 16;
+  return w < 1 ? 1 : w >= h ? h - 1 : (int)w;
+}
+
+/* Block bk (side > step, all of it in the face lit): its quarters'
+** samples; all four split where two neighbours disagree, one alone where
+** its footprint is too wide; the others are deposited. */
+static void lp_split(lp_ctx *c, const lp_blk *bk)
+{
+  static const int pair[4][2] = { { 0, 1 }, { 2, 3 }, { 0, 2 }, { 1, 3 } };
+  lp_blk qb[4];
+  lp_smp q[4];
+  int h = bk->side / 2, k, why = 0;
+  for (k = 0; k < 4 && !c->oom; k++) {
+    lp_block(c, bk->x0 + (k & 1) * h, bk->y0 + (k >> 1) * h, h, &qb[k]);
+    if (qb[k].cnt) lp_eval(c, &qb[k], &q[k]);
+  }
+  if (c->oom) return;
+  for (k = 0; k < 4 && !why; k++)
+    if (qb[pair[k][0]].cnt && qb[pair[k][1]].cnt)
+      why = lp_disagree(c, &q[pair[k][0]], &q[pair[k][1]]);
+  if (why && c->st) c->st->why[why - 1]++;
+  for (k = 0; k < 4 && !c->oom; k++) {
+    if (!qb[k].cnt) continue;
+    if (h > c->step && (why || (q[k].ok == 1 && q[k].sp.ext > LP_FOOT))) {
+      if (c->st) { c->st->wasted++; if (!why) c->st->why[LP_WHY_FOOT]++; }
+      lp_node(c, qb[k].x0, qb[k].y0, h,
+              q[k].ok == 1 && q[k].sp.ext > LP_FOOT ? lp_want(&q[k], h) : h);
+    } else
+      lp_commit(c, &q[k], h);
+  }
+}
+
+/* Block (x0, y0) of side: nothing when nothing is lit; one sample when
+** it is a finest block; its four quarters when the mirror covers it in
+** part (an occlusion edge), or when quarters of half the side would
+** still be wider than want (a footprint measured a level up) or than
+** twice the hint (the last footprint measured, nearby): no ray is traced
+** for them; else lp_split decides. */
+static void lp_node(lp_ctx *c, int x0, int y0, int side, int want)
+{
+  lp_blk bk;
+  lp_smp q;
+  int h = side / 2, k;
+  lp_block(c, x0, y0, side, &bk);
+  if (!bk.cnt) return;
+  if (side <= c->step) { lp_eval(c, &bk, &q); if (!c->oom) lp_commit(c, &q, side); return; }
+  if (bk.cnt < bk.area || h > want || h > 2 * c->hint) {
+    if (c->st && bk.cnt < bk.area) c->st->why[LP_WHY_EDGE]++;
+    for (k = 0; k < 4 && !c->oom; k++)
+      lp_node(c, x0 + (k & 1) * h, y0 + (k >> 1) * h, h, want);
+    return;
+  }
+  lp_split(c, &bk);
+}
+
+/* The box of reflector r on face f, its origin and size on top's grid;
+** room for it.  0 when nothing of r can be there (or out of memory). */
+static int lp_box(lp_ctx *c, int r)
+{
+  int b[4];
+  long k, nt;
+  fx zn;
+  if (!face_box(c, &c->maps[r], c->face, b, &zn)) return 0;
+  c->ax = b[0] / c->top * c->top; c->ay = b[2] / c->top * c->top;
+  c->aw = (b[1] + 1 - c->ax + c->top - 1) / c->top * c->top;
+  c->ah = (b[3] + 1 - c->ay + c->top - 1) / c->top * c->top;
+  nt = (long)(c->aw / c->step) * (c->ah / c->step);
+  if (nt > c->cap) {          /* the pyramid: at most 4/3 of the cells */
+    plat_free(c->id); plat_free(c->pc); plat_free(c->pw);
+    c->id = (int *)plat_alloc((unsigned long)nt * sizeof(int));
+    c->pc = (unsigned short *)plat_alloc((unsigned long)(nt / 3 + 1) * 4 * sizeof(short));
+    c->pw = (zb_u32 *)plat_alloc((unsigned long)(nt / 3 + 1) * 4 * sizeof(zb_u32));
+    c->cap = nt;
+    if (!c->id || !c->pc || !c->pw) { c->oom = 1; c->cap = 0; return 0; }
+    for (k = 0; k < nt; k++) c->id[k] = -1;
+  }
+  return 1;
+}
+
+/* Reflector r on face f, adaptively: its lit texels into the box, the
+** cells of their bounds, every top block there; then the box is all -1
+** again. */
+static void lp_adapt(lp_ctx *c, rast_view *v, int r)
+{
+  int x, y;
+  if (!lp_box(c, r)) return;
+  c->lx0 = c->ly0 = c->sc->n; c->lx1 = c->ly1 = -1;
+  c->hint = c->top;
+  cube_scan(v, c->sc->oc, c->face, c->m, 0, of_refl, lp_mark, c, &c->oom);
+  if (c->oom || c->lx1 < 0) return;
+  c->rx = c->lx0 / c->top * c->top; c->ry = c->ly0 / c->top * c->top;
+  c->rw = (c->lx1 + 1 - c->rx + c->top - 1) / c->top * c->top;
+  c->rh = (c->ly1 + 1 - c->ry + c->top - 1) / c->top * c->top;
+  lp_cells(c);
+  for (y = c->ry; y < c->ry + c->rh && !c->oom; y += c->top)
+    for (x = c->rx; x < c->rx + c->rw && !c->oom; x += c->top)
+      lp_node(c, x, y, c->top, c->top);
+  for (y = c->ly0; y <= c->ly1; y += c->step)
+    for (x = c->lx0; x <= c->lx1; x += c->step)
+      c->id[LP_CELL(c, x, y)] = -1;
+}
+
+void lp_stats_zero(lp_stats *st)
+{
+  int k;
+  for (k = 0; k < LP_NLEV; k++) st->lev[k] = 0;
+  for (k = 0; k < LP_NWHY; k++) st->why[k] = 0;
+  st->evals = st->wasted = st->cells = 0;
+}
+
 int lp_run(const scn_scene *s, const tess_mesh *m, const scn_light *L,
-           shd_cube *sc, zem_map *maps, int curv, int step)
+           shd_cube *sc, zem_map *maps, int curv, int step, int adapt,
+           lp_stats *st)
 {
   lp_ctx c;
   int f, r;
@@ -359,6 +766,9 @@ int lp_run(const scn_scene *s, const tess_mesh *m, const scn_light *L,
   c.s = s; c.m = m; c.L = L; c.sc = sc; c.maps = maps; c.curv = curv;
   c.oom = 0;
   c.step = step < 1 ? 1 : step;
+  c.adapt = adapt; c.st = st;
+  c.id = 0; c.pc = 0; c.pw = 0; c.cap = 0;
+  for (c.top = c.step; c.top * 2 <= LP_TOP; c.top *= 2) {}
   c.side = fx_div(FX_INT(2 * c.step), FX_INT(sc->n));
   /* is the mirror texel the nearest thing the light sees there?  The
   ** shadow face holds the same surface, rasterized at the same pixel
@@ -375,8 +785,10 @@ int lp_run(const scn_scene *s, const tess_mesh *m, const scn_light *L,
       if (hidden(&c, &maps[r], f)) { maps[r].hidden++; continue; }
       c.depth = sc->depth[f];
       c.refl = r;
-      cube_scan(&v, sc->oc, f, m, 0, of_refl, lp_span, &c, &c.oom);
+      if (c.adapt) lp_adapt(&c, &v, r);
+      else cube_scan(&v, sc->oc, f, m, 0, of_refl, lp_span, &c, &c.oom);
     }
   }
+  plat_free(c.id); plat_free(c.pc); plat_free(c.pw);
   return !c.oom;
 }

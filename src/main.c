@@ -16,7 +16,8 @@ static const char *const usage[] = {
 "  -s WxH          image size (default: the scene's resolution)\n",
 "  -q KEY=VALUE    quality knob, repeatable: shadow=N zem=N tess=N\n",
 "                  curv=on|off palette=ramps|median dither=on|off filter=N\n",
-"                  lpstep=N (light pass samples every Nth shadow texel)\n",
+"                  lpstep=N (light pass: finest block N shadow texels)\n",
+"                  lpadapt=on|off (off: a sample every Nth texel, uniform)\n",
 "                  planar=exact|zem (flat mirrors: mirror images or maps)\n",
 "  --effects LIST  comma-separated: shadows,caustics,reflections,highlights\n",
 "                  (or all, none); replaces the scene's effects\n",
@@ -208,6 +209,24 @@ static int check_view(const cli *c, const scn_scene *s, int w, int h)
   return 2;
 }
 
+/* The light pass's adaptive sampling: samples by block side, splits by
+** reason. */
+static void print_lp(const rnd_ctx *r)
+{
+  static const char *why[LP_NWHY] = {
+    "edge", "receiver", "fold", "jump", "mirror", "footprint" };
+  const lp_stats *st = &r->st.lp;
+  int k;
+  if (!r->o.q.lpadapt || !st->evals) return;
+  fmt_err("  light pass blocks: %lu rays traced, %lu of them split further; "
+          "%lu lit cells\n    samples by side:", st->evals, st->wasted, st->cells);
+  for (k = LP_NLEV - 1; k >= 0; k--)
+    if (st->lev[k]) fmt_err(" %d: %lu", r->o.q.lpstep << k, st->lev[k]);
+  fmt_err("\n    splits:");
+  for (k = 0; k < LP_NWHY; k++) fmt_err(" %s %lu", why[k], st->why[k]);
+  fmt_err("\n");
+}
+
 static void print_stats(const cli *c, const rnd_ctx *r, const pal_image *im,
                         unsigned long us_pal, unsigned long us_write)
 {
@@ -231,6 +250,7 @@ static void print_stats(const cli *c, const rnd_ctx *r, const pal_image *im,
   fmt_err("  shadows: %lu faces built, %lu skipped, %lu texel writes, "
           "%lu tests\n", st->shadow_faces, st->shadow_faces_skipped,
           st->shadow_writes, st->shadow_tests);
+  print_lp(r);
   fmt_err("  environment maps: %d built; mirror pixels %lu (%lu left the "
           "scene)\n", st->maps_built, st->mirror_pixels, st->mirror_misses);
   for (i = 0; i < r->mesh.nrefl; i++) {

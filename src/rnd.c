@@ -459,6 +459,7 @@ static void start_render(rnd_ctx *r, const scn_scene *s, const rnd_opts *o,
   r->st.shadow_faces = r->st.shadow_faces_skipped = r->st.shadow_writes = 0;
   r->st.shadow_tests = 0;
   r->st.lights_used = 0;
+  lp_stats_zero(&r->st.lp);
   r->st.previews = r->st.us_preview = 0;
   r->pv_lap = 0;
   r->dump_failed = 0;
@@ -539,7 +540,7 @@ int rnd_render(rnd_ctx *r, const scn_scene *s, const rnd_opts *o,
     r->st.us[RND_P_SHADOW] += lap(r, &t0);
     if (caustics)
       ok = lp_run(s, &r->mesh, &s->lights[i], &sc, r->maps, o->q.curv,
-                  o->q.lpstep);
+                  o->q.lpstep, o->q.lpadapt, &r->st.lp);
     r->st.us[RND_P_LIGHT] += lap(r, &t0);
     if (ok) {
       /* the last light's pixels also take the reflected light: every

@@ -558,14 +558,15 @@ static int q_set(scn_quality *q, const char *k, long kn, const char *v, long vn)
   enum { NUMERIC = 5, PALETTE = 7, PLANAR = 8 };
   static const char *const names[] = {
     "shadow", "zem", "tess", "filter", "lpstep", "curv", "dither", "palette",
-    "planar", 0
+    "planar", "lpadapt", 0
   };
   static const long lo[] = { 1, 1, 3, 0, 1 }, hi[] = { 4096, 1024, 1024, 8, 8 };
-  int *field[9];
+  int *field[10];
   int i, which = -1, on = -1;
   field[0] = &q->shadow; field[1] = &q->zem; field[2] = &q->tess;
   field[3] = &q->filter; field[4] = &q->lpstep; field[5] = &q->curv;
   field[6] = &q->dither; field[7] = &q->palette; field[8] = &q->planar;
+  field[9] = &q->lpadapt;
   for (i = 0; names[i]; i++)
     if (span_is(k, kn, names[i])) { which = i; break; }
   if (which < 0) return 1;
@@ -737,6 +738,7 @@ static void scn_defaults(scn_scene *s)
   s->q.dither = 1;
   s->q.filter = ZB_DEF_FILTER;
   s->q.lpstep = ZB_DEF_LPSTEP;
+  s->q.lpadapt = 1;
   s->q.planar = 1;
   s->geo_log2 = s->rad_log2 = 0;
   s->ntransparent = 0;
