@@ -11,9 +11,14 @@
 #define LP_MAXSPLAT ((LP_MAXSIDE + 2) * (LP_MAXSIDE + 2))
 
 /* Adaptive: a sample's footprint is fine when its beam's semi-axes reach
-** at most this many map texels. */
+** at most this many map texels (half a texel: the beam covers about
+** one).  test/test_lp.c sets it, LP_FORCE (refine everything to the
+** finest block) and the hooks LP_HOOK_CELLS and LP_HOOK_COMMIT. */
 #ifndef LP_FOOT
 #define LP_FOOT FX_HALF
+#endif
+#ifndef LP_FORCE
+#define LP_FORCE 0
 #endif
 
 typedef struct lp_ctx {
@@ -37,7 +42,15 @@ typedef struct lp_ctx {
   unsigned short *pc;            /* the region's pyramid: lit cells          */
   zb_u32 *pw;                    /* and their solid angle                    */
   long cap;                      /* cells id has room for                    */
-  int hint;                      /* the side the last footprint asked for    */
+  int hint;                      /* the side the last footprint asked for
+                                    (lp_want of hext, hside; 0: not yet)     */
+  fx hext;                       /* the last footprint measured              */
+  int hside;                     /* and its sample's side                    */
+  long lev[LP_NLEV];             /* the pyramid's levels: first entries      */
+  fx base;                       /* (map face size / n)^2 of the reflector   */
+  fx inv2n;                      /* 2 / n                                    */
+  int floor;                     /* occlusion edges and disagreements stop
+                                    here: max(step, 2)                       */
   lp_stats *st;
 } lp_ctx;
 
@@ -433,6 +446,7 @@ static int of_refl(const void *ctx, const tess_tri *t)
 typedef struct lp_smp {
   int ok;                 /* 1 footprint found, -1 lost, 0 no reflection */
   int mtri, rtri;         /* mirror and receiver triangles               */
+  int full;               /* every cell of its block in the face is lit  */
   zb_u32 w;               /* solid angle of its lit cells, 2^16 (2/n)^2  */
   lp_splat sp;
 } lp_smp;
@@ -452,6 +466,7 @@ static void lp_mark(const rast_poly *p, int y, int x0, int x1)
 {
   lp_ctx *c = (lp_ctx *)p->ctx;
   const unsigned short *row;
+  zb_i32 q;
   int x;
   if (y % c->step || y < c->ay || y >= c->ay + c->ah) return;
   x = x0 + (c->step - x0 % c->step) % c->step;
@@ -463,10 +478,12 @@ static void lp_mark(const rast_poly *p, int y, int x0, int x1)
     c->depth = c->sc->depth[c->face];
   }
   row = c->depth + (long)y * c->sc->n;
-  for (; x < x1; x += c->step) {
+  /* q exact at the first sample, then by dq (an error of a unit a texel,
+  ** far below the bias) */
+  for (q = rast_q(p, x, y); x < x1; x += c->step, q += p->dq * c->step) {
     zb_i32 qs = shd_decode(row[x]);
     int *id = &c->id[LP_CELL(c, x, y)];
-    if (qs == 0 || qs - fx_mulshift(qs, c->rel, 30) > rast_q(p, x, y)) continue;
+    if (qs == 0 || qs - fx_mulshift(qs, c->rel, 30) > q) continue;
     if (x < c->lx0) c->lx0 = x;
     if (x > c->lx1) c->lx1 = x;
     if (y < c->ly0) c->ly0 = y;
@@ -491,26 +508,32 @@ static fx lp_dw(const lp_ctx *c, int x2, int y2)
 }
 
 /* Level k of the pyramid: its first entry; its width is rw / (step 2^k). */
-static long lp_lev(const lp_ctx *c, int k)
+static void lp_levels(lp_ctx *c)
 {
   long o = 0, nx = c->rw / c->step, ny = c->rh / c->step;
-  while (k-- > 0) { o += nx * ny; nx /= 2; ny /= 2; }
-  return o;
+  int k;
+  for (k = 0; k < LP_NLEV; k++) { c->lev[k] = o; o += nx * ny; nx /= 2; ny /= 2; }
 }
 
-/* The pyramid over the region: level 0 the cells, each level up the sums
-** of four. */
+/* The pyramid over the region: level 0 the cells (each lit one's solid
+** angle the centre's of its 2 x 2 group of cells: one root and division
+** for four), each level up the sums of four. */
 static void lp_cells(lp_ctx *c)
 {
   int st = c->step, nx = c->rw / st, ny = c->rh / st, i, j, k;
   long o = 0, o2;
-  for (j = 0; j < ny; j++)
-    for (i = 0; i < nx; i++) {
+  for (j = 0; j < ny; j += 2)
+    for (i = 0; i < nx; i += 2) {
       int x = c->rx + i * st, y = c->ry + j * st;
-      long e = (long)j * nx + i;
-      c->pc[e] = c->id[LP_CELL(c, x, y)] >= 0;
-      c->pw[e] = c->pc[e] ? (zb_u32)st * st * (zb_u32)lp_dw(c, 2 * x + st, 2 * y + st) : 0;
-      if (c->pc[e] && c->st) c->st->cells++;
+      zb_u32 w = 0;
+      for (k = 0; k < 4; k++) {
+        long e = (long)(j + (k >> 1)) * nx + i + (k & 1);
+        c->pc[e] = c->id[LP_CELL(c, x + (k & 1) * st, y + (k >> 1) * st)] >= 0;
+        if (!c->pc[e]) { c->pw[e] = 0; continue; }
+        if (!w) w = (zb_u32)st * st * (zb_u32)lp_dw(c, 2 * x + 2 * st, 2 * y + 2 * st);
+        c->pw[e] = w;
+        if (c->st) c->st->cells++;
+      }
     }
   for (k = 1; (st << k) <= c->top; k++) {
     o2 = o + (long)nx * ny;
@@ -530,7 +553,7 @@ static void lp_block(const lp_ctx *c, int x0, int y0, int side, lp_blk *bk)
   int k = 0, n = c->sc->n, st = c->step;
   long e, cx, cy;
   while ((st << k) < side) k++;
-  e = lp_lev(c, k) + (long)(y0 - c->ry) / side * (c->rw / side) + (x0 - c->rx) / side;
+  e = c->lev[k] + (long)(y0 - c->ry) / side * (c->rw / side) + (x0 - c->rx) / side;
   bk->x0 = x0; bk->y0 = y0; bk->side = side;
   bk->cnt = c->pc[e]; bk->w = c->pw[e];
   cx = x0 + side < n ? side / st : x0 < n ? (n - x0 + st - 1) / st : 0;
@@ -566,18 +589,33 @@ static int lp_aim(const lp_ctx *c, const lp_blk *bk, int *x2, int *y2)
   return t;
 }
 
+/* The footprint (largest semi-axis, map texels) a sample of side texels
+** may have: LP_FOOT; four times that below 4 texels, so that single
+** texels are sampled only where a beam is four times under-sampled. */
+static fx lp_foot(int side)
+{
+  return side < 4 ? 4 * LP_FOOT : LP_FOOT;
+}
+
+/* The block side at which a footprint of ext, measured on a block of
+** side, would be lp_foot's (footprints scale with the side). */
+static int lp_want(fx ext, int side)
+{
+  long w;
+  if (ext < FX_ONE / 128) return 2 * LP_TOP;       /* collimated */
+  w = (long)(fx_div(fx_mul(FX_INT(side), LP_FOOT), ext) >> 16);
+  if (w < 4) w = fx_div(fx_mul(FX_INT(side), 4 * LP_FOOT), ext) >= FX_INT(2) ? 2 : 1;
+  return w > 2 * LP_TOP ? 2 * LP_TOP : (int)w;
+}
+
 /* The sample of block bk (lit texels > 0): incident ray, receiver,
 ** wavefront and footprint, as deposit() finds them. */
-static void lp_eval(lp_ctx *c, const lp_blk *bk, lp_smp *q)
+static void lp_trace(lp_ctx *c, int x2, int y2, int side, lp_smp *q)
 {
   lp_beam b;
-  int x2, y2;
-  const tess_tri *T;
-  zem_map *z;
-  q->ok = 0; q->rtri = -1; q->w = bk->w;
-  q->mtri = lp_aim(c, bk, &x2, &y2);
-  T = &c->m->tris[q->mtri];
-  z = &c->maps[T->refl];
+  const tess_tri *T = &c->m->tris[q->mtri];
+  zem_map *z = &c->maps[T->refl];
+  q->ok = 0; q->rtri = -1;
   if (c->st) c->st->evals++;
   if (!beam_incident_at(c, T, x2, y2, &b)) return;
   q->ok = -1;
@@ -589,13 +627,19 @@ static void lp_eval(lp_ctx *c, const lp_blk *bk, lp_smp *q)
   tess_interp(c->m, &c->m->tris[b.tri], &b.H, 1, &b.mh, 0);
   beam_wavefront(&b);
   /* dw = (2/n)^2 w 2^-16: its root 2 sqrt(w) / n */
-  if (beam_footprint_dw(&b, z, fx_div(2 * fx_sqrt((fx)(q->w & 0x3FFFFFFFUL)),
-                                      FX_INT(c->sc->n)), &q->sp)) {
-    long w = q->sp.ext > 0 ? fx_div(fx_mul(FX_INT(bk->side), LP_FOOT), q->sp.ext) >> 16
-                           : 2 * LP_TOP;
+  if (beam_footprint_dw(&b, z, fx_mul(c->inv2n, fx_sqrt((fx)(q->w & 0x3FFFFFFFUL))),
+                        &q->sp)) {
     q->ok = 1;
-    c->hint = w < 1 ? 1 : w > 2 * LP_TOP ? 2 * LP_TOP : (int)w;
+    c->hext = q->sp.ext; c->hside = side; c->hint = 0;
   }
+}
+
+static void lp_eval(lp_ctx *c, const lp_blk *bk, lp_smp *q)
+{
+  int x2, y2;
+  q->w = bk->w; q->full = bk->cnt == bk->area;
+  q->mtri = lp_aim(c, bk, &x2, &y2);
+  lp_trace(c, x2, y2, bk->side, q);
 }
 
 /* Deposits sample q (deposit()'s counts and flux), of side 'side'. */
@@ -609,10 +653,12 @@ static void lp_commit(lp_ctx *c, const lp_smp *q, int side)
     while (k < LP_NLEV - 1 && (c->step << k) < side) k++;
     c->st->lev[k]++;
   }
+#ifdef LP_HOOK_COMMIT
+  LP_HOOK_COMMIT(c, q, side);
+#endif
   if (!q->ok) return;
   z->lit++;
-  base = fx_div(FX_INT(z->n), FX_INT(c->sc->n));
-  base = fx_mul(fx_mul(base, base), (fx)(q->w & 0x3FFFFFFFUL));
+  base = fx_mul(c->base, (fx)(q->w & 0x3FFFFFFFUL));
   for (ch = 0; ch < 3; ch++) {
     fx in = fx_mul(c->L->I[ch], base);
     zem_acc_add(&z->flux_in[ch], in);
@@ -641,17 +687,11 @@ static int lp_disagree(const lp_ctx *c, const lp_smp *a, const lp_smp *b)
 
 static void lp_node(lp_ctx *c, int x0, int y0, int side, int want);
 
-/* The side at which q's footprint (of side h) would be LP_FOOT wide: it
-** scales with the side. */
-static int lp_want(const lp_smp *q, int h)
-{
-  long w = (long)fx_div(fx_mul(FX_INT(h), LP_FOOT), q->sp.ext) >> 16;
-  return w < 1 ? 1 : w >= h ? h - 1 : (int)w;
-}
 
 /* Block bk (side > step, all of it in the face lit): its quarters'
-** samples; all four split where two neighbours disagree, one alone where
-** its footprint is too wide; the others are deposited. */
+** samples; all four split where two neighbours disagree (down to
+** floor), one alone where its footprint is too wide (down to step); the
+** others are deposited. */
 static void lp_split(lp_ctx *c, const lp_blk *bk)
 {
   static const int pair[4][2] = { { 0, 1 }, { 2, 3 }, { 0, 2 }, { 1, 3 } };
@@ -666,13 +706,14 @@ static void lp_split(lp_ctx *c, const lp_blk *bk)
   for (k = 0; k < 4 && !why; k++)
     if (qb[pair[k][0]].cnt && qb[pair[k][1]].cnt)
       why = lp_disagree(c, &q[pair[k][0]], &q[pair[k][1]]);
+  if (h <= c->floor) why = 0;
   if (why && c->st) c->st->why[why - 1]++;
   for (k = 0; k < 4 && !c->oom; k++) {
+    int wide = q[k].ok == 1 && q[k].sp.ext > lp_foot(h) && h > c->step;
     if (!qb[k].cnt) continue;
-    if (h > c->step && (why || (q[k].ok == 1 && q[k].sp.ext > LP_FOOT))) {
+    if (why || wide) {
       if (c->st) { c->st->wasted++; if (!why) c->st->why[LP_WHY_FOOT]++; }
-      lp_node(c, qb[k].x0, qb[k].y0, h,
-              q[k].ok == 1 && q[k].sp.ext > LP_FOOT ? lp_want(&q[k], h) : h);
+      lp_node(c, qb[k].x0, qb[k].y0, h, wide ? lp_want(q[k].sp.ext, h) : h);
     } else
       lp_commit(c, &q[k], h);
   }
@@ -682,8 +723,10 @@ static void lp_split(lp_ctx *c, const lp_blk *bk)
 ** it is a finest block; its four quarters when the mirror covers it in
 ** part (an occlusion edge), or when quarters of half the side would
 ** still be wider than want (a footprint measured a level up) or than
-** twice the hint (the last footprint measured, nearby): no ray is traced
-** for them; else lp_split decides. */
+** the hint (the last footprint measured, nearby; not below floor: one
+** outlier must not send its neighbours to single texels): no ray is
+** traced for them; else lp_split decides.  At an occlusion edge a block of floor
+** texels is one sample, through the centroid of its lit cells. */
 static void lp_node(lp_ctx *c, int x0, int y0, int side, int want)
 {
   lp_blk bk;
@@ -691,8 +734,25 @@ static void lp_node(lp_ctx *c, int x0, int y0, int side, int want)
   int h = side / 2, k;
   lp_block(c, x0, y0, side, &bk);
   if (!bk.cnt) return;
-  if (side <= c->step) { lp_eval(c, &bk, &q); if (!c->oom) lp_commit(c, &q, side); return; }
-  if (bk.cnt < bk.area || h > want || h > 2 * c->hint) {
+  if (side <= c->floor && !LP_FORCE) {
+    lp_eval(c, &bk, &q);
+    if (c->oom) return;
+    if (side <= c->step || q.ok != 1 || q.sp.ext <= lp_foot(side)) {
+      lp_commit(c, &q, side);
+      return;
+    }
+    if (c->st) { c->st->wasted++; c->st->why[LP_WHY_FOOT]++; }
+    for (k = 0; k < 4 && !c->oom; k++) lp_node(c, x0 + (k & 1) * h, y0 + (k >> 1) * h, h, h);
+    return;
+  }
+  if (side <= c->step) {
+    lp_eval(c, &bk, &q);
+    if (c->oom) return;
+    lp_commit(c, &q, side);
+    return;
+  }
+  if (h > c->floor && !c->hint) c->hint = lp_want(c->hext, c->hside);
+  if (bk.cnt < bk.area || h > want || (h > c->hint && h > c->floor) || LP_FORCE) {
     if (c->st && bk.cnt < bk.area) c->st->why[LP_WHY_EDGE]++;
     for (k = 0; k < 4 && !c->oom; k++)
       lp_node(c, x0 + (k & 1) * h, y0 + (k >> 1) * h, h, want);
@@ -734,12 +794,20 @@ static void lp_adapt(lp_ctx *c, rast_view *v, int r)
   if (!lp_box(c, r)) return;
   c->lx0 = c->ly0 = c->sc->n; c->lx1 = c->ly1 = -1;
   c->hint = c->top;
+  c->base = fx_div(FX_INT(c->maps[r].n), FX_INT(c->sc->n));
+  c->base = fx_mul(c->base, c->base);
   cube_scan(v, c->sc->oc, c->face, c->m, 0, of_refl, lp_mark, c, &c->oom);
   if (c->oom || c->lx1 < 0) return;
-  c->rx = c->lx0 / c->top * c->top; c->ry = c->ly0 / c->top * c->top;
+  c->rx = c->lx0; c->ry = c->ly0;
   c->rw = (c->lx1 + 1 - c->rx + c->top - 1) / c->top * c->top;
   c->rh = (c->ly1 + 1 - c->ry + c->top - 1) / c->top * c->top;
+  if (c->rx + c->rw > c->ax + c->aw) c->rx = c->ax + c->aw - c->rw;
+  if (c->ry + c->rh > c->ay + c->ah) c->ry = c->ay + c->ah - c->rh;
+  lp_levels(c);
   lp_cells(c);
+#ifdef LP_HOOK_CELLS
+  LP_HOOK_CELLS(c);
+#endif
   for (y = c->ry; y < c->ry + c->rh && !c->oom; y += c->top)
     for (x = c->rx; x < c->rx + c->rw && !c->oom; x += c->top)
       lp_node(c, x, y, c->top, c->top);
@@ -769,6 +837,8 @@ int lp_run(const scn_scene *s, const tess_mesh *m, const scn_light *L,
   c.adapt = adapt; c.st = st;
   c.id = 0; c.pc = 0; c.pw = 0; c.cap = 0;
   for (c.top = c.step; c.top * 2 <= LP_TOP; c.top *= 2) {}
+  c.floor = c.step < 2 && c.top >= 2 ? 2 : c.step;
+  c.inv2n = fx_div(FX_INT(2), FX_INT(sc->n));
   c.side = fx_div(FX_INT(2 * c.step), FX_INT(sc->n));
   /* is the mirror texel the nearest thing the light sees there?  The
   ** shadow face holds the same surface, rasterized at the same pixel

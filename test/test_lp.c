@@ -50,10 +50,58 @@
 **                       to 2^-12; a splat finds nothing only when no
 **                       texel under it holds the receiver.  Weights must
 **                       differ by > 1.5 x (the check tells a flat splat).
+**  adapt-conserve       adaptive sampling (lp_run, lpadapt on) on
+**                       scenes/dish.nff and cap.nff, refined three ways
+**                       (footprint half a texel, 4 texels, and every block
+**                       forced to the finest): the solid angle carried by
+**                       the samples deposited sums exactly (integers) to
+**                       that of the lit cells, the same in every run; the
+**                       flux reaching the mirror is that solid angle's
+**                       (less that of samples that do not reflect, at most
+**                       1/1000) to (1 + I) ulp a sample; the sample counts
+**                       must differ (else the check cannot tell); the
+**                       uniform pass (lpadapt off) reaches the same flux
+**                       to 2%.
+**  adapt-refine         lp_disagree on made-up neighbours: the same beam
+**                       passes; another receiver, the other sign of the
+**                       Jacobian, landing far apart, a miss beside a hit
+**                       and (curv off) another mirror triangle split.
+**                       On the scenes: every sample larger than the finest
+**                       lies wholly on the mirror (occlusion edges are
+**                       refined), dish.nff (light at the focus: a
+**                       collimated beam) keeps samples of 8 texels and
+**                       more, cap.nff (a focal arc) splits at folds.
 ** Each group also needs a minimum number of samples, so that it cannot
 ** pass by testing nothing.
 */
+static int t_force;
+static long t_foot = 32768;
+static unsigned long t_wcells, t_wdep, t_wnoref, t_ndep, t_big, t_bigpart;
+#define LP_FORCE t_force
+#define LP_FOOT ((fx)t_foot)
+#define LP_HOOK_CELLS(c) t_cells(c)
+#define LP_HOOK_COMMIT(c, q, side) t_commit(c, q, side)
+struct lp_ctx;
+struct lp_smp;
+static void t_cells(const struct lp_ctx *c);
+static void t_commit(const struct lp_ctx *c, const struct lp_smp *q, int side);
 #include "../src/lp.c"
+
+static void t_cells(const lp_ctx *c)
+{
+  long k, n = (long)(c->rw / c->step) * (c->rh / c->step);
+  for (k = 0; k < n; k++) t_wcells += c->pw[k];
+}
+
+/* every sample deposited: its solid angle; the ones larger than the
+** finest, and of them those not wholly lit */
+static void t_commit(const lp_ctx *c, const lp_smp *q, int side)
+{
+  t_wdep += q->w;
+  if (!q->ok) t_wnoref += q->w;
+  t_ndep++;
+  if (side > c->step) { t_big++; if (!q->full) t_bigpart++; }
+}
 
 #include <math.h>
 #include <stdio.h>
@@ -663,6 +711,143 @@ static void test_splat(void)
   g_end(&g);
 }
 
+/* ---- adaptive sampling ---- */
+
+typedef struct t_run {
+  unsigned long wcells, wdep, wnoref, ndep, big, bigpart;
+  double flux, want;      /* flux reaching the mirror; I (N/n)^2 dw of the reflecting samples */
+  double I;               /* the light's intensity (canonical units)  */
+  lp_stats st;
+} t_run;
+
+static int run_adapt(const char *path, int adapt, int force, long foot, t_run *r)
+{
+  world *w = world_load(path, 2);
+  int i, ok;
+  if (!w) return 0;
+  t_force = force; t_foot = foot;
+  t_wcells = t_wdep = t_wnoref = t_ndep = t_big = t_bigpart = 0;
+  lp_stats_zero(&r->st);
+  ok = lp_run(&w->s, &w->m, &w->s.lights[0], &w->sc, w->z, 1, 2, adapt, &r->st);
+  r->wcells = t_wcells; r->wdep = t_wdep; r->wnoref = t_wnoref; r->ndep = t_ndep;
+  r->I = F(w->s.lights[0].I[0]);
+  r->want = F(w->s.lights[0].I[0]) * pow((double)w->z[0].n / w->sc.n, 2) *
+            (double)(t_wdep - t_wnoref) * ULP;
+  r->big = t_big; r->bigpart = t_bigpart;
+  r->flux = 0;
+  for (i = 0; i < w->m.nrefl; i++)
+    r->flux += (w->z[i].flux_in[0].hi * 4294967296.0 + w->z[i].flux_in[0].lo) * ULP;
+  world_free(w);
+  t_force = 0; t_foot = 32768;
+  return ok;
+}
+
+static void test_adapt_conserve(void)
+{
+  static const char *const scenes[] = { "scenes/dish.nff", "scenes/cap.nff" };
+  static const long foot[3] = { 32768, 4 * 65536L, 32768 };
+  grp g;
+  int k, v;
+  g_begin(&g, "adapt-conserve");
+  for (k = 0; k < 2; k++) {
+    t_run r[3], u;
+    for (v = 0; v < 3; v++)
+      g_ok(&g, run_adapt(scenes[k], 1, v == 2, foot[v], &r[v]), "%s: lp_run failed", scenes[k]);
+    g_ok(&g, run_adapt(scenes[k], 0, 0, 32768, &u), "%s: uniform lp_run failed", scenes[k]);
+    for (v = 0; v < 3; v++) {
+      g_ok(&g, r[v].wcells > 1000, "%s: only %lu of solid angle lit", scenes[k], r[v].wcells);
+      g_ok(&g, r[v].wdep == r[v].wcells, "%s run %d: samples carry %lu, the cells %lu",
+           scenes[k], v, r[v].wdep, r[v].wcells);
+      g_ok(&g, r[v].wcells == r[0].wcells, "%s run %d: cells %lu, run 0 %lu", scenes[k], v,
+           r[v].wcells, r[0].wcells);
+      /* the flux reaching the mirror is that solid angle's, less the
+      ** samples whose ray does not reflect (lp_eval: behind the light, on
+      ** a one-sided mirror's back); each rounds twice (fx_mul): an ulp,
+      ** then I times one */
+      g_ok(&g, fabs(r[v].flux - r[v].want) <= (1 + r[v].I) * ULP * (double)r[v].ndep,
+           "%s run %d: flux %.6f, its samples' solid angle %.6f", scenes[k], v, r[v].flux, r[v].want);
+      g_ok(&g, r[v].wnoref <= r[v].wcells / 1000, "%s run %d: %lu of %lu not reflected",
+           scenes[k], v, r[v].wnoref, r[v].wcells);
+    }
+    g_ok(&g, r[1].ndep != r[2].ndep && (r[0].ndep != r[1].ndep || r[0].ndep != r[2].ndep),
+         "%s: sample counts %lu %lu %lu do not differ: the check cannot tell", scenes[k],
+         r[0].ndep, r[1].ndep, r[2].ndep);
+    g_ok(&g, r[2].big == 0, "%s: forced to the finest, %lu larger samples", scenes[k], r[2].big);
+    g_ok(&g, fabs(u.flux - r[0].flux) <= 0.02 * r[0].flux, "%s: uniform flux %.5f, adaptive %.5f",
+         scenes[k], u.flux, r[0].flux);
+    printf("  %s: samples %lu (footprint 1/2 texel), %lu (4 texels), %lu (finest), all carrying %lu; "
+           "flux not reflected %.2g %.2g %.2g; uniform flux / adaptive %.5f\n",
+           scenes[k], r[0].ndep, r[1].ndep, r[2].ndep, r[0].wcells, (double)r[0].wnoref / r[0].wcells,
+           (double)r[1].wnoref / r[1].wcells, (double)r[2].wnoref / r[2].wcells, u.flux / r[0].flux);
+  }
+  g_end(&g);
+}
+
+/* a made-up beam at (u, v) of map face fh on receiver rtri */
+static lp_smp t_smp(int ok, int mtri, int rtri, int fh, double u, double v, double ext, int fold)
+{
+  lp_smp q;
+  memset(&q, 0, sizeof q);
+  q.ok = ok; q.mtri = mtri; q.rtri = rtri; q.full = 1;
+  q.sp.fh = fh; q.sp.u = X(u); q.sp.v = X(v); q.sp.ext = X(ext); q.sp.fold = fold;
+  return q;
+}
+
+static void test_adapt_refine(void)
+{
+  grp g;
+  world *w = world_load("scenes/dish.nff", 2);
+  int rA = -1, rB = -1, i, k;
+  g_begin(&g, "adapt-refine");
+  g_ok(&g, w != 0, "cannot load scenes/dish.nff");
+  if (!w) { g_end(&g); return; }
+  /* two receiver triangles of different primitives, one of the same */
+  for (i = 0; i < w->m.ntris && rB < 0; i++)
+    if (w->m.tris[i].refl < 0) {
+      if (rA < 0) rA = i;
+      else if (w->m.tris[i].prim != w->m.tris[rA].prim) rB = i;
+    }
+  g_ok(&g, rA >= 0 && rB >= 0, "no two receivers");
+  if (rA >= 0 && rB >= 0) {
+    lp_smp a = t_smp(1, 0, rA, 2, 10, 10, 0.4, 1), b;
+    w->c.curv = 1;
+    b = t_smp(1, 1, rA, 2, 10.6, 10.2, 0.4, 1);
+    g_ok(&g, lp_disagree(&w->c, &a, &b) == 0, "neighbours alike split (%d)", lp_disagree(&w->c, &a, &b));
+    b = t_smp(1, 0, rB, 2, 10.6, 10.2, 0.4, 1);
+    g_ok(&g, lp_disagree(&w->c, &a, &b) == 1 + LP_WHY_RECV, "another receiver: %d", lp_disagree(&w->c, &a, &b));
+    b = t_smp(1, 0, rA, 3, 10.6, 10.2, 0.4, 1);
+    g_ok(&g, lp_disagree(&w->c, &a, &b) == 1 + LP_WHY_RECV, "another map face: %d", lp_disagree(&w->c, &a, &b));
+    b = t_smp(-1, 0, -1, 0, 0, 0, 0, 0);
+    g_ok(&g, lp_disagree(&w->c, &a, &b) == 1 + LP_WHY_RECV, "a miss: %d", lp_disagree(&w->c, &a, &b));
+    b = t_smp(1, 0, rA, 2, 10.6, 10.2, 0.4, -1);
+    g_ok(&g, lp_disagree(&w->c, &a, &b) == 1 + LP_WHY_FOLD, "a fold: %d", lp_disagree(&w->c, &a, &b));
+    b = t_smp(1, 0, rA, 2, 14.5, 10.2, 0.4, 1);
+    g_ok(&g, lp_disagree(&w->c, &a, &b) == 1 + LP_WHY_JUMP, "4.5 texels apart: %d", lp_disagree(&w->c, &a, &b));
+    b = t_smp(1, 0, rA, 2, 14.5, 10.2, 1.5, 1);
+    g_ok(&g, lp_disagree(&w->c, &a, &b) == 0, "4.5 texels apart, wide beams: %d", lp_disagree(&w->c, &a, &b));
+    b = t_smp(1, 1, rA, 2, 10.6, 10.2, 0.4, 1);
+    w->c.curv = 0;
+    g_ok(&g, lp_disagree(&w->c, &a, &b) == 1 + LP_WHY_MIRROR, "curv off, another facet: %d", lp_disagree(&w->c, &a, &b));
+  }
+  world_free(w);
+  for (k = 0; k < 2; k++) {
+    const char *sc = k ? "scenes/cap.nff" : "scenes/dish.nff";
+    t_run r;
+    g_ok(&g, run_adapt(sc, 1, 0, 32768, &r), "%s: lp_run failed", sc);
+    g_ok(&g, r.bigpart == 0, "%s: %lu of %lu samples above the finest not wholly on the mirror",
+         sc, r.bigpart, r.big);
+    g_ok(&g, r.st.why[LP_WHY_EDGE] > 0, "%s: no occlusion edge refined", sc);
+    if (!k) g_ok(&g, r.st.lev[2] + r.st.lev[3] + r.st.lev[4] + r.st.lev[5] > 100,
+                 "%s: collimated, yet only %lu samples of 8 texels or more", sc,
+                 r.st.lev[2] + r.st.lev[3] + r.st.lev[4] + r.st.lev[5]);
+    if (k) g_ok(&g, r.st.why[LP_WHY_FOLD] > 0, "%s: no fold refined", sc);
+    printf("  %s: %lu samples, %lu above the finest; splits edge %lu receiver %lu fold %lu jump %lu footprint %lu\n",
+           sc, r.ndep, r.big, r.st.why[LP_WHY_EDGE], r.st.why[LP_WHY_RECV], r.st.why[LP_WHY_FOLD],
+           r.st.why[LP_WHY_JUMP], r.st.why[LP_WHY_FOOT]);
+  }
+  g_end(&g);
+}
+
 int main(void)
 {
   test_wavefront_flat();
@@ -673,6 +858,8 @@ int main(void)
   test_footprint_flat();
   test_footprint_paraboloid();
   test_splat();
+  test_adapt_conserve();
+  test_adapt_refine();
   free(smp);
   return t_finish();
 }
