@@ -70,7 +70,8 @@
 **                       lies wholly on the mirror (occlusion edges are
 **                       refined), dish.nff (light at the focus: a
 **                       collimated beam) keeps samples of 8 texels and
-**                       more, cap.nff (a focal arc) splits at folds.
+**                       more and splits where the disc meets another
+**                       receiver.
 ** Each group also needs a minimum number of samples, so that it cannot
 ** pass by testing nothing.
 */
@@ -840,7 +841,7 @@ static void test_adapt_refine(void)
     if (!k) g_ok(&g, r.st.lev[2] + r.st.lev[3] + r.st.lev[4] + r.st.lev[5] > 100,
                  "%s: collimated, yet only %lu samples of 8 texels or more", sc,
                  r.st.lev[2] + r.st.lev[3] + r.st.lev[4] + r.st.lev[5]);
-    if (k) g_ok(&g, r.st.why[LP_WHY_FOLD] > 0, "%s: no fold refined", sc);
+    if (!k) g_ok(&g, r.st.why[LP_WHY_RECV] > 0, "%s: no receiver edge refined", sc);
     printf("  %s: %lu samples, %lu above the finest; splits edge %lu receiver %lu fold %lu jump %lu footprint %lu\n",
            sc, r.ndep, r.big, r.st.why[LP_WHY_EDGE], r.st.why[LP_WHY_RECV], r.st.why[LP_WHY_FOLD],
            r.st.why[LP_WHY_JUMP], r.st.why[LP_WHY_FOOT]);
