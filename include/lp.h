@@ -34,7 +34,7 @@
 ** cell centre's) is summed into whatever block holds them, so the total
 ** does not depend on how the blocks split.  Off: every lpstep-th texel,
 ** each standing for lpstep^2 texels, as before. */
-#define LP_TOP 32             /* largest block side, texels               */
+#define LP_TOP 16             /* largest block side, texels               */
 #define LP_NLEV 7             /* block sides lpstep * 2^k, k < LP_NLEV    */
 enum { LP_WHY_EDGE, LP_WHY_RECV, LP_WHY_FOLD, LP_WHY_JUMP, LP_WHY_MIRROR,
        LP_WHY_FOOT, LP_NWHY };
