@@ -466,7 +466,6 @@ static void lp_mark(const rast_poly *p, int y, int x0, int x1)
 {
   lp_ctx *c = (lp_ctx *)p->ctx;
   const unsigned short *row;
-  zb_i32 q;
   int x;
   if (y % c->step || y < c->ay || y >= c->ay + c->ah) return;
   x = x0 + (c->step - x0 % c->step) % c->step;
@@ -478,12 +477,11 @@ static void lp_mark(const rast_poly *p, int y, int x0, int x1)
     c->depth = c->sc->depth[c->face];
   }
   row = c->depth + (long)y * c->sc->n;
-  /* q exact at the first sample, then by dq (an error of a unit a texel,
-  ** far below the bias) */
-  for (q = rast_q(p, x, y); x < x1; x += c->step, q += p->dq * c->step) {
+  for (; x < x1; x += c->step) {
     zb_i32 qs = shd_decode(row[x]);
     int *id = &c->id[LP_CELL(c, x, y)];
-    if (qs == 0 || qs - fx_mulshift(qs, c->rel, 30) > q) continue;
+    /* exact q at each sample, as lp_span's */
+    if (qs == 0 || qs - fx_mulshift(qs, c->rel, 30) > rast_q(p, x, y)) continue;
     if (x < c->lx0) c->lx0 = x;
     if (x > c->lx1) c->lx1 = x;
     if (y < c->ly0) c->ly0 = y;
