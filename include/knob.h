@@ -8,11 +8,14 @@
 
 #include "scn.h"
 
-#define KNOB_KEYS "shadow zem tess filter lpstep curv dither palette planar"
+#define KNOB_KEYS "shadow zem tess filter lpstep aa curv dither palette planar"
 #define KNOB_WORDS "shadows caustics reflections highlights all none"
 /* Below these face sizes the light is lost: a warning says so. */
 #define KNOB_SHADOW_MIN 16
 #define KNOB_ZEM_MIN    16
+/* The largest aa (aa x aa samples a pixel): the internal picture is at
+** most ZB_MAX_RES a side, so aa 4 leaves 256 x 256 pixels. */
+#define KNOB_AA_MAX     4
 
 /* Knob KEY (kn characters) = V (vn characters): 0 set, 1 unknown key,
 ** 2 bad value (what the key takes in why, nw bytes: "filter takes an

@@ -59,7 +59,11 @@ typedef struct rnd_mirror {  /* a camera pixel that shows a reflection      */
 
 typedef struct rnd_ctx {
   const scn_scene *s;
-  rnd_opts o;
+  rnd_opts o;             /* as given, but while it renders with o.q.aa >
+                             1 o.w, o.h are the samples' (aa times the
+                             picture's): zq, ztri, the mirror pixels stay
+                             at that size, rgb and mat end at the
+                             picture's, box-filtered (rnd.c aa_finish)  */
   tess_mesh mesh;
   rast_view cam;
   zb_i32 *zq;             /* w*h camera depth q (2.30), 0: nothing     */

@@ -78,6 +78,8 @@ typedef struct scn_quality {
   int filter;          /* final-pass filter radius for reflected light    */
   int lpstep;          /* light pass samples every lpstep-th shadow texel  */
   int planar;          /* 1: flat mirrors exact (pm.c), 0: by their map   */
+  int aa;              /* the eye's view at aa x aa samples a pixel, box-
+                          filtered in linear radiance (1: pixel centres)  */
 } scn_quality;
 
 typedef struct scn_scene {

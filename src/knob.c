@@ -33,17 +33,19 @@ int knob_set(scn_quality *q, const char *k, long kn, const char *v, long vn,
 {
   /* the first NUMERIC keys take an integer in [lo, hi]; the others on/off
   ** (palette: ramps/median) */
-  enum { NUMERIC = 5, PALETTE = 7, PLANAR = 8 };
+  enum { NUMERIC = 6, PALETTE = 8, PLANAR = 9 };
   static const char *const names[] = {
-    "shadow", "zem", "tess", "filter", "lpstep", "curv", "dither", "palette",
-    "planar", 0
+    "shadow", "zem", "tess", "filter", "lpstep", "aa", "curv", "dither",
+    "palette", "planar", 0
   };
-  static const long lo[] = { 1, 1, 3, 0, 1 }, hi[] = { 4096, 1024, 1024, 8, 8 };
-  int *field[9];
+  static const long lo[] = { 1, 1, 3, 0, 1, 1 };
+  static const long hi[] = { 4096, 1024, 1024, 8, 8, KNOB_AA_MAX };
+  int *field[10];
   int i, which = -1, on = -1;
   field[0] = &q->shadow; field[1] = &q->zem; field[2] = &q->tess;
-  field[3] = &q->filter; field[4] = &q->lpstep; field[5] = &q->curv;
-  field[6] = &q->dither; field[7] = &q->palette; field[8] = &q->planar;
+  field[3] = &q->filter; field[4] = &q->lpstep; field[5] = &q->aa;
+  field[6] = &q->curv; field[7] = &q->dither; field[8] = &q->palette;
+  field[9] = &q->planar;
   for (i = 0; names[i]; i++)
     if (knob_is(k, kn, names[i])) { which = i; break; }
   if (which < 0) return 1;

@@ -23,6 +23,8 @@ static const char *const usage[] = {
 "                  palette=ramps|median dither=on|off\n",
 "                  lpstep=N (1..8: light pass samples every Nth shadow texel)\n",
 "                  planar=exact|zem (flat mirrors: mirror images or maps)\n",
+"                  aa=N (1..4: N x N samples a pixel, antialiased; the\n",
+"                  picture then at most 1024/N a side)\n",
 "  --effects LIST  comma-separated: shadows,caustics,reflections,highlights\n",
 "                  (or all, none); replaces the scene's effects\n",
 "  --raw FILE.pfm  also write the linear radiance as PFM\n",
@@ -252,8 +254,13 @@ static void print_stats(const cli *c, const rnd_ctx *r, const pal_image *im,
   }
   fmt_err("  pass %-17s %8lu us\n", "palette", us_pal);
   fmt_err("  total (no file I/O)    %8lu us; writing %lu us\n", tot, us_write);
-  fmt_err("  camera: %lu spans, %lu edge-on skipped, %lu pixels covered\n",
-          st->spans, st->edgeon, st->pixels);
+  if (r->o.q.aa > 1)
+    fmt_err("  camera: aa %d: %dx%d samples, %lu spans, %lu edge-on skipped, "
+            "%lu samples covered\n", r->o.q.aa, r->o.w * r->o.q.aa,
+            r->o.h * r->o.q.aa, st->spans, st->edgeon, st->pixels);
+  else
+    fmt_err("  camera: %lu spans, %lu edge-on skipped, %lu pixels covered\n",
+            st->spans, st->edgeon, st->pixels);
   fmt_err("  shadows: %lu faces built, %lu skipped, %lu texel writes, "
           "%lu tests\n", st->shadow_faces, st->shadow_faces_skipped,
           st->shadow_writes, st->shadow_tests);
@@ -350,6 +357,27 @@ static void warn_small(const cli *c, const scn_scene *s, const rnd_opts *o)
             KNOB_ZEM_MIN, ZB_DEF_ZEM);
 }
 
+/* aa N renders N x N samples a pixel: the samples' picture must be a
+** view the renderer takes, at most ZB_MAX_RES a side: 2, said, if not. */
+static int check_aa(const cli *c, const scn_scene *s, const rnd_opts *o)
+{
+  int a = o->q.aa;
+  char at[300];
+  if (a <= 1) return 0;
+  knob_from(c, s, "aa", at, (int)sizeof at);
+  if (o->w <= ZB_MAX_RES / a && o->h <= ZB_MAX_RES / a) {
+    if (view_fits(s->angle, o->w * a, o->h * a)) return 0;
+    fmt_err("%s: aa %d: the view's angle %F does not fit its %dx%d samples "
+            "(try aa 1)\n", at, a, s->angle, o->w * a, o->h * a);
+    return 2;
+  }
+  fmt_err("%s: aa %d renders %dx%d samples for the %dx%d picture, more than "
+          "the %d a side the renderer takes: with aa %d at most %dx%d "
+          "pixels (or a smaller aa)\n", at, a, o->w * a, o->h * a, o->w, o->h, ZB_MAX_RES, a, ZB_MAX_RES / a,
+          ZB_MAX_RES / a);
+  return 2;
+}
+
 /* Scene, -q knobs and view: 0, or the exit status (the message said). */
 static int load(const cli *c, scn_scene *s, rnd_opts *o)
 {
@@ -375,7 +403,8 @@ static int load(const cli *c, scn_scene *s, rnd_opts *o)
             "transmission is not simulated, treated as opaque\n", c->scene,
             s->t_line, s->ntransparent, s->ntransparent > 1 ? "s" : "");
   if (!c->quiet) warn_small(c, s, o);
-  return check_view(c, s, o->w, o->h);
+  i = check_view(c, s, o->w, o->h);
+  return i ? i : check_aa(c, s, o);
 }
 
 /* The palette's input: materials' display colours (kd, or ks for a

@@ -10,6 +10,7 @@
 #include "img.h"
 #include "plat.h"
 #include "fmt.h"
+#include "knob.h"
 
 #define INV_PI ((fx)20861L)            /* 1/pi in 16.16 */
 
@@ -30,13 +31,26 @@ static unsigned long lap(rnd_ctx *r, unsigned long *t0)
   return d;
 }
 
-/* The picture so far to o.preview, timed apart. */
+static int aa_reduce(const rnd_ctx *r, fx *rgb, short *mat);
+
+/* The picture so far to o.preview, timed apart; with aa the picture of
+** the output's size (box-filtered into buffers of its own, not shown
+** when there is no memory for them). */
 static void preview(rnd_ctx *r)
 {
   unsigned long t;
   if (!r->o.preview) return;
   t = plat_us();
-  if (r->o.preview(r->o.preview_ctx, r)) r->st.previews++;
+  if (r->o.q.aa > 1) {
+    rnd_ctx v = *r;
+    unsigned long np = (unsigned long)(r->o.w / r->o.q.aa) * (r->o.h / r->o.q.aa);
+    v.rgb = (fx *)alloc_n(np * 3, sizeof(fx));
+    v.mat = (short *)alloc_n(np, sizeof(short));
+    v.o.w = r->o.w / r->o.q.aa; v.o.h = r->o.h / r->o.q.aa;
+    if (v.rgb && v.mat && aa_reduce(r, v.rgb, v.mat) &&
+        r->o.preview(r->o.preview_ctx, &v)) r->st.previews++;
+    plat_free(v.rgb); plat_free(v.mat);
+  } else if (r->o.preview(r->o.preview_ctx, r)) r->st.previews++;
   t = (plat_us() - t) & 0xFFFFFFFFUL;
   r->pv_lap += t;
   r->st.us_preview += t;
@@ -352,6 +366,65 @@ static void progress(rnd_ctx *r, int stage, long y, long h)
   plat_progress(line);
 }
 
+/* aa > 1: the eye's view, rendered at aa x aa samples a pixel (r->o.w x
+** r->o.h samples), into rgb and mat of the output's size: the mean of
+** each pixel's samples in linear radiance (a box filter: what zref -aa
+** takes), floor(sum / aa^2) exact (each sample, never negative, as
+** quotient and remainder of aa^2, so no sum can overflow), and the
+** material most of its samples show that is not the background (the
+** first of a tie, in rows), -1 only when all are background: the
+** palettes draw a -1 pixel as the background colour, which would undo
+** the blend along a silhouette.  Always 1. */
+static int aa_reduce(const rnd_ctx *r, fx *rgb, short *mat)
+{
+  int a = r->o.q.aa, n = a * a, w = r->o.w / a, h = r->o.h / a;
+  int x, y, i, j, c, k, best, nb;
+  short m[KNOB_AA_MAX * KNOB_AA_MAX];
+  for (y = 0; y < h; y++)
+    for (x = 0; x < w; x++) {
+      long o = (long)y * w + x;
+      for (c = 0; c < 3; c++) {
+        fx q = 0, rem = 0;
+        for (j = 0; j < a; j++)
+          for (i = 0; i < a; i++) {
+            fx v = r->rgb[(((long)y * a + j) * r->o.w + (long)x * a + i) * 3 + c];
+            if (v < 0) v = 0;
+            q += v / n; rem += v % n;
+          }
+        rgb[o * 3 + c] = q + rem / n;
+      }
+      for (j = 0; j < a; j++)
+        for (i = 0; i < a; i++)
+          m[j * a + i] = r->mat[((long)y * a + j) * r->o.w + (long)x * a + i];
+      best = -1; nb = 0;
+      for (k = 0; k < n; k++) {
+        int cnt = 0;
+        if (m[k] < 0) continue;
+        for (i = k; i < n; i++) cnt += m[i] == m[k];
+        if (cnt > nb) { nb = cnt; best = m[k]; }
+      }
+      mat[o] = (short)best;
+    }
+  return 1;
+}
+
+/* The end of an aa > 1 render: rgb and mat become the output's size,
+** o.w and o.h the output's (zq, ztri and the mirror pixels stay the
+** samples'); 0 on out of memory. */
+static int aa_finish(rnd_ctx *r)
+{
+  int a = r->o.q.aa;
+  unsigned long np = (unsigned long)(r->o.w / a) * (r->o.h / a);
+  fx *rgb = (fx *)alloc_n(np * 3, sizeof(fx));
+  short *mat = (short *)alloc_n(np, sizeof(short));
+  if (!rgb || !mat) { plat_free(rgb); plat_free(mat); return 0; }
+  aa_reduce(r, rgb, mat);
+  plat_free(r->rgb); plat_free(r->mat);
+  r->rgb = rgb; r->mat = mat;
+  r->o.w /= a; r->o.h /= a;
+  return 1;
+}
+
 /* Pixel-centre rays, once per column and row: col[x] = right (x + 0.5 -
 ** cx) / f, row[y] = fwd + down (y + 0.5 - cy) / f; the ray through pixel
 ** (x, y) is row[y] + col[x]. */
@@ -483,6 +556,10 @@ static void start_render(rnd_ctx *r, const scn_scene *s, const rnd_opts *o,
   r->shown = 0;
   r->s = s;
   r->o = *o;
+  /* aa: every eye-view pass at aa x aa samples a pixel (aa_finish) */
+  if (r->o.q.aa < 1) r->o.q.aa = 1;
+  r->o.w = o->w * r->o.q.aa;
+  r->o.h = o->h * r->o.q.aa;
   r->zq = 0; r->ztri = 0; r->rgb = 0; r->mat = 0; r->kdpi = 0;
   r->maps = 0; r->mir = 0; r->nmir = 0; r->pm = 0;
   r->st.maps_built = 0; r->st.mirror_pixels = r->st.mirror_misses = 0;
@@ -536,9 +613,9 @@ int rnd_render(rnd_ctx *r, const scn_scene *s, const rnd_opts *o,
   int i;
   start_render(r, s, o, t0);
   if (!rast_setup(&r->cam, s->from, v3_sub(s->at, s->from), s->up, s->angle,
-                  o->w, o->h, s->hither)) {
+                  r->o.w, r->o.h, s->hither)) {
     fmt_str(err, n, "cannot set up the view (field of view %F, %dx%d)",
-            s->angle, o->w, o->h);
+            s->angle, r->o.w, r->o.h);
     return 0;
   }
   if (!tess_build(s, o->q.tess, &r->mesh)) goto oom;
@@ -598,6 +675,7 @@ int rnd_render(rnd_ctx *r, const scn_scene *s, const rnd_opts *o,
   preview(r);
   if (o->dump && r->maps) dump_maps(r);
   for (i = 0; i < r->mesh.nrefl; i++) if (r->maps[i].facemask) r->st.maps_built++;
+  if (r->o.q.aa > 1 && !aa_finish(r)) goto oom;   /* last: no pass after it */
   r->st.us[RND_P_SHADE] += lap(r, &t0);
   plat_free(col);
   r->st.overflows = fx_overflows;

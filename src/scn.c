@@ -681,7 +681,7 @@ static void scn_defaults(scn_scene *s)
   s->effects = SCN_FX_ALL; s->effects_given = 0;
   s->q.shadow = ZB_DEF_SHADOW; s->q.zem = ZB_DEF_ZEM; s->q.tess = ZB_DEF_TESS;
   s->q.curv = s->q.palette = s->q.dither = s->q.planar = 1;
-  s->q.filter = ZB_DEF_FILTER; s->q.lpstep = ZB_DEF_LPSTEP;
+  s->q.filter = ZB_DEF_FILTER; s->q.lpstep = ZB_DEF_LPSTEP; s->q.aa = 1;
   s->q_line = 0;
   s->geo_log2 = s->rad_log2 = 0;
   s->ntransparent = s->t_line = 0;
