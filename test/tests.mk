@@ -34,6 +34,9 @@
 #   test/bigpoly.sh         a 100,000-vertex polygon renders
 #   test/planar.sh          flat mirrors against zref where the map path fails
 #                           (a mirror seen at grazing angles: $(B)/zref)
+#   test/aa.sh              antialiasing (quality aa): aa=1 bit for bit as
+#                           before, aa=2's blended edges and zref -aa 2
+#                           ($(B)/zref, $(B)/pfmtool)
 #   test/nofloat.sh         the engine holds no floating point
 #   test/tables.sh          src/'s generated tables equal their generators'
 #   test/shape.sh           function and file lengths of src/, the comment
@@ -53,7 +56,7 @@ TEST_DOS      = $(if $(HAVE_DOSBOX),src/dos/test_dos.sh)
 TEST_HARNESS  = $(if $(filter 1,$(HAVE_EXR)),test/harness/cmp.sh test/harness/seams.sh test/harness/conv.sh,test/harness/skipped.sh)
 TEST_SCRIPTS += test/fuzz/fuzz.sh $(TEST_DOS) test/hard/hard.sh test/fuzz/gen.sh \
                 test/nofloat.sh test/hard/det_quick.sh test/repro/repro.sh \
-                test/hard/lost.sh test/fs.sh test/bigpoly.sh test/planar.sh \
+                test/hard/lost.sh test/fs.sh test/bigpoly.sh test/planar.sh test/aa.sh \
                 $(TEST_HARNESS) test/cli.sh test/tables.sh test/golden.sh test/shape.sh \
                 test/docs.sh
 

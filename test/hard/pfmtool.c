@@ -11,6 +11,14 @@
 **                                 (row 0 at the top)
 **   pfmtool argmax A.pfm [B.pfm]  x=X y=Y v=V: the pixel where the sum of
 **                                 the channels of A (minus B's) is largest
+**   pfmtool edge A.pfm            steps=S mid=M: of the pixels between two
+**                                 neighbours (left and right, or above and
+**                                 below) whose channel means differ by a
+**                                 quarter of the image's largest mean or
+**                                 more (a hard edge), S in all, M with a
+**                                 mean at least a fifth of that difference
+**                                 away from both (an edge blended, as an
+**                                 antialiased one is; test/aa.sh)
 ** Exit status 0; 2 on a usage or file error.  Non-finite values make
 ** stat say finite=0 and make cmp and sym print rel_l1=nan.
 */
@@ -59,7 +67,7 @@ static int rd(const char *path, img *im)
 
 static int usage(void)
 {
-  fprintf(stderr, "usage: pfmtool stat A | cmp A B [K] | sym A | region A X0 Y0 X1 Y1 | argmax A [B]\n");
+  fprintf(stderr, "usage: pfmtool stat A | cmp A B [K] | sym A | region A X0 Y0 X1 Y1 | argmax A [B] | edge A\n");
   return 2;
 }
 
@@ -116,6 +124,30 @@ int main(int argc, char **argv)
       for (x = x0 < 0 ? 0 : x0; x < x1 && x < a.w; x++)
         for (c = 0; c < 3; c++) s += a.p[((size_t)y * a.w + x) * 3 + c];
     printf("sum=%.9g\n", s);
+    return 0;
+  }
+  if (!strcmp(argv[1], "edge") && argc == 3) {
+    int x, y, k;
+    long steps = 0, mid = 0;
+    double top = 0;
+    float *m = malloc((size_t)a.w * a.h * sizeof(float));
+    if (!m) return 2;
+    for (i = 0; i < (size_t)a.w * a.h; i++) {
+      m[i] = (a.p[3 * i] + a.p[3 * i + 1] + a.p[3 * i + 2]) / 3;
+      if (m[i] > top) top = m[i];
+    }
+    for (y = 1; y + 1 < a.h; y++)
+      for (x = 1; x + 1 < a.w; x++)
+        for (k = 0; k < 2; k++) {
+          size_t o = (size_t)y * a.w + x, d = k ? (size_t)a.w : 1;
+          double u = m[o - d], v = m[o + d], c = m[o], lo = u < v ? u : v;
+          double hi = u < v ? v : u;
+          if (hi - lo < top / 4) continue;
+          steps++;
+          if (c >= lo + (hi - lo) / 5 && c <= hi - (hi - lo) / 5) mid++;
+        }
+    printf("steps=%ld mid=%ld\n", steps, mid);
+    free(m);
     return 0;
   }
   if (!strcmp(argv[1], "argmax") && (argc == 3 || argc == 4)) {
