@@ -10,6 +10,7 @@
 #   make asan             build/asan/zbem: zbem under ASan + UBSan
 #   make run              render the default scene to paper.png
 #   make golden           regenerate test/golden/ from scenes/
+#   make gallery          regenerate doc/gallery/, a PNG of each scene (README's Gallery)
 #   make ref              the double-precision reference zref, ltrace and zbem-cmp (test/ref.mk)
 #   make accuracy         accuracy-time table of scenes/*.nff against zref (bench/results/)
 #   make bench            accuracy-time table, 486DLC figures, flat mirrors (bench/results/; minutes)

@@ -27,6 +27,8 @@
 #                           writes with strace and are skipped without it; F
 #                           needs root and mount)
 #   test/golden.sh          the golden images test/golden/, bit for bit
+#   test/gallery.sh         doc/gallery/, a picture of each scene, is current
+#                           and named in README.txt
 #   test/cli.sh             what zbem says: --help, every bad option and
 #                           value, warnings, the 'wrote' line, the default
 #                           name, PNG = PCX (ImageMagick), progress on a
@@ -57,7 +59,7 @@ TEST_HARNESS  = $(if $(filter 1,$(HAVE_EXR)),test/harness/cmp.sh test/harness/se
 TEST_SCRIPTS += test/fuzz/fuzz.sh $(TEST_DOS) test/hard/hard.sh test/fuzz/gen.sh \
                 test/nofloat.sh test/hard/det_quick.sh test/repro/repro.sh \
                 test/hard/lost.sh test/fs.sh test/bigpoly.sh test/planar.sh test/aa.sh \
-                $(TEST_HARNESS) test/cli.sh test/tables.sh test/golden.sh test/shape.sh \
+                $(TEST_HARNESS) test/cli.sh test/tables.sh test/golden.sh test/gallery.sh test/shape.sh \
                 test/docs.sh
 
 # ---- the C tests ----
@@ -120,10 +122,13 @@ $(B)/test_fix_c: test/test_fix.c $(B)/portable/libzbem.a
 $(B)/ubsan/test_%: test/test_%.c $(B)/ubsan/libzbem.a
 	$(SAN_CC) -std=c99 -Iinclude -Itest $(UBSAN_FLAGS) -MMD -MP -o $@ $< $(B)/ubsan/libzbem.a -lm
 
-.PHONY: test-ubsan golden
+.PHONY: test-ubsan golden gallery
 test-ubsan: $(B)/ubsan/test_fix $(B)/ubsan/test_fmt
 	@sh test/run.sh $^
 
 # make golden rewrites test/golden/ (test/golden.sh --update)
 golden: zbem
 	sh test/golden.sh --update
+# make gallery rewrites doc/gallery/ (test/gallery.sh --update)
+gallery: zbem
+	sh test/gallery.sh --update

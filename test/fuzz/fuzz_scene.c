@@ -62,6 +62,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
       o.q.palette = (int)((h >> 4) & 1);
       o.q.dither = (int)((h >> 3) & 1);
       o.q.planar = (int)((h >> 2) & 1);
+      o.q.aa = 1 + (int)((h >> 1) % 3 == 0);   /* a third at 2 x 2 */
     } else {
       if (o.q.shadow > 32) o.q.shadow = 32;
       if (o.q.zem > 16) o.q.zem = 16;
