@@ -2,7 +2,7 @@
 # bench/aa.sh -- antialiasing (quality aa=N) against the exact reference:
 # per scene and N, relative L1 of linear radiance over zref's three masks
 # (found at pixel centres, zref -c): caustic against the converged
-# reference (zref -conv $REF_CONV, as bench/planar.sh), direct and mirror
+# reference (zref -conv $REF_CONV -flux, as bench/planar.sh), direct and mirror
 # against zref -aa N (the same N x N sample points, box-filtered: the
 # fair reference with aa on) and, for contrast, against zref's pixel
 # centres (-aa 1); and zbem's peak memory (--stats).
@@ -27,9 +27,9 @@ field() { printf '%s\n' "$1" | sed -n "s/.*$2=\([^ ]*\).*/\1/p"; }
 cmpm() { field "$("$B/zbem-cmp" compare "$1" "$2" -m "$3" -mc "$4")" rel_l1; }
 for S in "$@"; do
   N=$(basename "$S" .nff)
-  C="$OUT/$N-$SIZE-conv$CONV"
+  C="$OUT/$N-$SIZE-conv$CONV-flux"
   [ -f "$C.pfm" ] && [ ! "$S" -nt "$C.pfm" ] && [ ! "$B/zref" -nt "$C.pfm" ] ||
-    "$B/zref" -r "$SIZE" -conv "$CONV" -o "$C.pfm" -c "$C" "$S" >/dev/null 2>&1 ||
+    "$B/zref" -r "$SIZE" -conv "$CONV" -flux -o "$C.pfm" -c "$C" "$S" >/dev/null 2>&1 ||
     { echo "$S: zref -conv failed"; continue; }
   R1="$OUT/$N-$SIZE-aa1"
   [ -f "$R1.pfm" ] && [ ! "$S" -nt "$R1.pfm" ] && [ ! "$B/zref" -nt "$R1.pfm" ] ||
