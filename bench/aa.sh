@@ -2,10 +2,10 @@
 # bench/aa.sh -- antialiasing (quality aa=N) against the exact reference:
 # per scene and N, relative L1 of linear radiance over zref's three masks
 # (found at pixel centres, zref -c): caustic against the converged
-# reference (zref -conv $REF_CONV -flux, as bench/planar.sh), direct and mirror
-# against zref -aa N (the same N x N sample points, box-filtered: the
-# fair reference with aa on) and, for contrast, against zref's pixel
-# centres (-aa 1); and zbem's peak memory (--stats).
+# reference (zref -conv $REF_CONV -flux, as bench/planar.sh), direct
+# and mirror against zref -aa N (the same N x N sample points,
+# box-filtered: the fair reference with aa on) and, for contrast, against
+# zref's pixel centres (-aa 1); and zbem's peak memory (--stats).
 #   sh bench/aa.sh [-s WxH] [-n "1 2 3"] [-o DIR] SCENE.nff ...
 # Needs ./zbem, build/zref, build/zbem-cmp.  References are cached in DIR
 # (default bench/results/aa, not tracked).  One line per scene and N:
