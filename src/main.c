@@ -22,8 +22,11 @@ static const char *const usage[] = {
 "                  mirror's image and caustic: warned) tess=N (3..1024)\n",
 "                  filter=N (0..8) curv=on|off\n",
 "                  palette=ramps|median dither=on|off\n",
-"                  lpstep=N (1..8: light pass samples every Nth shadow texel)\n",
+"                  lpstep=N (1..8: the light pass's finest block, texels)\n",
+"                  lpadapt=on|off (off: a sample every lpstep-th texel)\n",
 "                  planar=exact|zem (flat mirrors: mirror images or maps)\n",
+"                  aa=N (1..4: N x N samples a pixel, antialiased; the\n",
+"                  picture then at most 1024/N a side)\n",
 "  --effects LIST  comma-separated: shadows,caustics,reflections,highlights\n",
 "                  (or all, none); replaces the scene's effects\n",
 "  --raw FILE.pfm  also write the linear radiance as PFM\n",
@@ -248,6 +251,24 @@ static int check_view(const cli *c, const scn_scene *s, int w, int h)
   return 2;
 }
 
+/* The light pass's adaptive sampling: samples by block side, splits by
+** reason. */
+static void print_lp(const rnd_ctx *r)
+{
+  static const char *why[LP_NWHY] = {
+    "edge", "receiver", "fold", "jump", "mirror", "footprint" };
+  const lp_stats *st = &r->st.lp;
+  int k;
+  if (!r->o.q.lpadapt || !st->evals) return;
+  fmt_err("  light pass blocks: %lu rays traced, %lu of them split further; "
+          "%lu lit cells\n    samples by side:", st->evals, st->wasted, st->cells);
+  for (k = LP_NLEV - 1; k >= 0; k--)
+    if (st->lev[k]) fmt_err(" %d: %lu", r->o.q.lpstep << k, st->lev[k]);
+  fmt_err("\n    splits:");
+  for (k = 0; k < LP_NWHY; k++) fmt_err(" %s %lu", why[k], st->why[k]);
+  fmt_err("\n");
+}
+
 static void print_stats(const cli *c, const rnd_ctx *r, const pal_image *im,
                         unsigned long us_pal, unsigned long us_write)
 {
@@ -266,11 +287,17 @@ static void print_stats(const cli *c, const rnd_ctx *r, const pal_image *im,
   }
   fmt_err("  pass %-17s %8lu us\n", "palette", us_pal);
   fmt_err("  total (no file I/O)    %8lu us; writing %lu us\n", tot, us_write);
-  fmt_err("  camera: %lu spans, %lu edge-on skipped, %lu pixels covered\n",
-          st->spans, st->edgeon, st->pixels);
+  if (r->o.q.aa > 1)
+    fmt_err("  camera: aa %d: %dx%d samples, %lu spans, %lu edge-on skipped, "
+            "%lu samples covered\n", r->o.q.aa, r->o.w * r->o.q.aa,
+            r->o.h * r->o.q.aa, st->spans, st->edgeon, st->pixels);
+  else
+    fmt_err("  camera: %lu spans, %lu edge-on skipped, %lu pixels covered\n",
+            st->spans, st->edgeon, st->pixels);
   fmt_err("  shadows: %lu faces built, %lu skipped, %lu texel writes, "
           "%lu tests\n", st->shadow_faces, st->shadow_faces_skipped,
           st->shadow_writes, st->shadow_tests);
+  print_lp(r);
   fmt_err("  environment maps: %d built; mirror pixels %lu (%lu left the "
           "scene)\n", st->maps_built, st->mirror_pixels, st->mirror_misses);
   for (i = 0; i < r->mesh.nrefl; i++) {
@@ -371,6 +398,27 @@ static void warn_small(const cli *c, const scn_scene *s, const rnd_opts *o)
             KNOB_ZEM_MIN, ZB_DEF_ZEM);
 }
 
+/* aa N renders N x N samples a pixel: the samples' picture must be a
+** view the renderer takes, at most ZB_MAX_RES a side: 2, said, if not. */
+static int check_aa(const cli *c, const scn_scene *s, const rnd_opts *o)
+{
+  int a = o->q.aa;
+  char at[300];
+  if (a <= 1) return 0;
+  knob_from(c, s, "aa", at, (int)sizeof at);
+  if (o->w <= ZB_MAX_RES / a && o->h <= ZB_MAX_RES / a) {
+    if (view_fits(s->angle, o->w * a, o->h * a)) return 0;
+    fmt_err("%s: aa %d: the view's angle %F does not fit its %dx%d samples "
+            "(try aa 1)\n", at, a, s->angle, o->w * a, o->h * a);
+    return 2;
+  }
+  fmt_err("%s: aa %d renders %dx%d samples for the %dx%d picture, more than "
+          "the %d a side the renderer takes: with aa %d at most %dx%d "
+          "pixels (or a smaller aa)\n", at, a, o->w * a, o->h * a, o->w, o->h, ZB_MAX_RES, a, ZB_MAX_RES / a,
+          ZB_MAX_RES / a);
+  return 2;
+}
+
 /* Scene, -q knobs and view: 0, or the exit status (the message said). */
 static int load(const cli *c, scn_scene *s, rnd_opts *o)
 {
@@ -397,7 +445,8 @@ static int load(const cli *c, scn_scene *s, rnd_opts *o)
             "transmission is not simulated, treated as opaque\n", c->scene,
             s->t_line, s->ntransparent, s->ntransparent > 1 ? "s" : "");
   if (!c->quiet) warn_small(c, s, o);
-  return check_view(c, s, o->w, o->h);
+  i = check_view(c, s, o->w, o->h);
+  return i ? i : check_aa(c, s, o);
 }
 
 /* The palette's input: materials' display colours (kd, or ks for a

@@ -127,8 +127,10 @@ if command -v compare >/dev/null 2>&1 && compare -version >/dev/null 2>&1; then
 else skip "PNG and PCX renders the same picture" "no ImageMagick compare"; fi
 
 # ---- progress: on a terminal only
-# (it holds about 79 MB: over the default memory budget of 16 MB)
-BIG="--mem 1G -s 1024x1024 -q shadow=2048 -q zem=256 scenes/dish.nff"
+# (it holds about 79 MB: over the default memory budget of 16 MB; with
+# the adaptive light pass it ends in about a second, before any progress
+# line: lpadapt=off keeps it a few seconds long)
+BIG="--mem 1G -s 1024x1024 -q shadow=2048 -q zem=256 -q lpadapt=off scenes/dish.nff"
 if command -v script >/dev/null 2>&1 && script -qc true /dev/null >/dev/null 2>&1; then
   script -qc "$Z -o $T/big.png $BIG" /dev/null > "$T/tty" 2>&1
   if tr '\r' '\n' < "$T/tty" | grep -q '^zbem: light 1/1, [a-z ]*: *[0-9]*%, about [0-9]*:[0-9][0-9] left' &&
