@@ -8,7 +8,7 @@
 
 #include "scn.h"
 
-#define KNOB_KEYS "shadow zem tess filter lpstep curv dither palette planar"
+#define KNOB_KEYS "shadow zem tess filter lpstep curv dither palette planar tesserr"
 #define KNOB_WORDS "shadows caustics reflections highlights all none"
 /* Below these face sizes the light is lost: a warning says so. */
 #define KNOB_SHADOW_MIN 16

@@ -71,7 +71,8 @@ typedef struct scn_vert {
 typedef struct scn_quality {
   int shadow;          /* shadow-buffer face size                         */
   int zem;             /* environment-map face size                       */
-  int tess;            /* segments around curved primitives               */
+  int tess;            /* segments around curved primitives; 0: adaptive  */
+  fx tesserr;          /* adaptive: facet normals' largest angle, degrees  */
   int curv;            /* 1: interpolated curvature, 0: per facet         */
   int palette;         /* 0: fixed ramps (colormap), 1: median cut        */
   int dither;          /* 1: ordered dithering (median-cut palette)       */

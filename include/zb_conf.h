@@ -36,7 +36,13 @@ typedef unsigned long zb_u32;
 #define ZB_DEF_ZEM 64        /* environment-map face size, texels */
 #endif
 #ifndef ZB_DEF_TESS
-#define ZB_DEF_TESS 32       /* segments around a curved primitive */
+#define ZB_DEF_TESS 0        /* segments around a curved primitive; 0: */
+#endif                       /* adaptive, by ZB_DEF_TESSERR (tess.h)   */
+#ifndef ZB_DEF_TESSERR
+#define ZB_DEF_TESSERR 524288L  /* 8 degrees (16.16): the largest angle */
+#endif                       /* between neighbouring facet normals     */
+#ifndef ZB_TESS_MAXTRIS
+#define ZB_TESS_MAXTRIS 65536L  /* curved primitives' triangles, about  */
 #endif
 #ifndef ZB_DEF_FILTER
 #define ZB_DEF_FILTER 1      /* reflected-light filter radius, texels */

@@ -26,19 +26,20 @@ static void knob_show(char *b, const char *s, long n)
   b[i] = '\0';
 }
 
-/* Integer knobs have ranges; the others take on/off (or 1/0), the
-** palette ramps/median (or 0/1), planar exact/zem (1/0). */
+/* Integer knobs have ranges (tess: 0, adaptive, or 3 and up); tesserr a
+** decimal angle in degrees; the others take on/off (or 1/0), the palette
+** ramps/median (or 0/1), planar exact/zem (1/0). */
 int knob_set(scn_quality *q, const char *k, long kn, const char *v, long vn,
              char *why, int nw)
 {
   /* the first NUMERIC keys take an integer in [lo, hi]; the others on/off
   ** (palette: ramps/median) */
-  enum { NUMERIC = 5, PALETTE = 7, PLANAR = 8 };
+  enum { NUMERIC = 5, PALETTE = 7, PLANAR = 8, TESSERR = 9 };
   static const char *const names[] = {
     "shadow", "zem", "tess", "filter", "lpstep", "curv", "dither", "palette",
-    "planar", 0
+    "planar", "tesserr", 0
   };
-  static const long lo[] = { 1, 1, 3, 0, 1 }, hi[] = { 4096, 1024, 1024, 8, 8 };
+  static const long lo[] = { 1, 1, 0, 0, 1 }, hi[] = { 4096, 1024, 1024, 8, 8 };
   int *field[9];
   int i, which = -1, on = -1;
   field[0] = &q->shadow; field[1] = &q->zem; field[2] = &q->tess;
@@ -47,13 +48,28 @@ int knob_set(scn_quality *q, const char *k, long kn, const char *v, long vn,
   for (i = 0; names[i]; i++)
     if (knob_is(k, kn, names[i])) { which = i; break; }
   if (which < 0) return 1;
+  if (which == TESSERR) {
+    fx x;
+    /* degrees: 0.1 .. 45 (coarser than 45 is no longer a curved surface) */
+    if (vn <= 0 || !dec_fx(v, vn, 16, &x) || x < FX_ONE / 10 || x > FX_INT(45)) {
+      fmt_str(why, nw, "tesserr takes an angle in degrees from 0.1 to 45");
+      return 2;
+    }
+    q->tesserr = x;
+    return 0;
+  }
   if (which < NUMERIC) {
     dec_num d;
     fx x;
     if (vn <= 0 || !dec_parse(v, vn, &d) || !dec_is_int(&d) ||
-        !dec_conv(&d, 0, 0, 0, &x) || x < lo[which] || x > hi[which]) {
-      fmt_str(why, nw, "%s takes an integer from %ld to %ld", names[which],
-              lo[which], hi[which]);
+        !dec_conv(&d, 0, 0, 0, &x) || x < lo[which] || x > hi[which] ||
+        (which == 2 && (x == 1 || x == 2))) {
+      if (which == 2)
+        fmt_str(why, nw, "tess takes 0 (adaptive, by tesserr) or an integer "
+                "from 3 to 1024");
+      else
+        fmt_str(why, nw, "%s takes an integer from %ld to %ld", names[which],
+                lo[which], hi[which]);
       return 2;
     }
     *field[which] = (int)x;

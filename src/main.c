@@ -18,8 +18,12 @@ static const char *const usage[] = {
 "                  1024 a side, and within what the view's angle allows\n",
 "  -q KEY=VALUE    quality knob, repeatable: shadow=N (1..4096; under 16 the\n",
 "                  shadows are lost: warned) zem=N (1..1024; under 16 the\n",
-"                  mirror's image and caustic: warned) tess=N (3..1024)\n",
-"                  filter=N (0..8) curv=on|off\n",
+"                  mirror's image and caustic: warned) filter=N (0..8)\n",
+"                  tess=N (3..1024 segments around every curved surface;\n",
+"                  0, the default: adaptive) tesserr=DEG (0.1..45, default\n",
+"                  8: adaptive facets' normals differ by at most DEG\n",
+"                  degrees, fewer where they would be under a pixel or a\n",
+"                  light sample) curv=on|off\n",
 "                  palette=ramps|median dither=on|off\n",
 "                  lpstep=N (1..8: light pass samples every Nth shadow texel)\n",
 "                  planar=exact|zem (flat mirrors: mirror images or maps)\n",
@@ -246,6 +250,11 @@ static void print_stats(const cli *c, const rnd_ctx *r, const pal_image *im,
   fmt_err("zbem: %s %dx%d: %lu triangles (%lu degenerate dropped), "
           "%d lights, %d reflectors\n", c->scene, r->o.w, r->o.h, st->tris,
           st->dropped, r->s->nlights, r->mesh.nrefl);
+  fmt_err("  triangles: %ld sphere, %ld cone, %ld polygon, %ld patch, %ld "
+          "dish, %ld cap (tess %s)\n", r->mesh.nclass[SCN_SPHERE],
+          r->mesh.nclass[SCN_CONE], r->mesh.nclass[SCN_POLY],
+          r->mesh.nclass[SCN_PATCH], r->mesh.nclass[SCN_DISH],
+          r->mesh.nclass[SCN_CAP], r->o.q.tess ? "uniform" : "adaptive");
   for (i = 0; i < RND_P_NUM; i++) {
     fmt_err("  pass %-17s %8lu us\n", names[i], st->us[i]);
     tot += st->us[i];

@@ -528,6 +528,28 @@ static int end_light(rnd_ctx *r, shd_cube *sc, int i)
   return ok;
 }
 
+/* The mesh, sized (tess.h) for the eye and every light: a light's
+** samples are its shadow texels every lpstep-th.  0 on out of memory. */
+static int tessellate(rnd_ctx *r)
+{
+  const scn_scene *s = r->s;
+  tess_opts t;
+  tess_view *v = (tess_view *)alloc_n((unsigned long)s->nlights + 1, sizeof(tess_view));
+  int i, ok;
+  if (!v) return 0;
+  v[0].eye = r->cam.eye; v[0].f = r->cam.f;
+  for (i = 0; i < s->nlights; i++) {
+    v[i + 1].eye = s->lights[i].pos;
+    v[i + 1].f = FX_INT(r->o.q.shadow) / (2 * r->o.q.lpstep);
+  }
+  t.n = r->o.q.tess; t.err = r->o.q.tesserr;
+  t.views = v; t.nviews = s->nlights + 1;
+  t.maxtris = ZB_TESS_MAXTRIS;
+  ok = tess_build_opts(s, &t, &r->mesh);
+  plat_free(v);
+  return ok;
+}
+
 int rnd_render(rnd_ctx *r, const scn_scene *s, const rnd_opts *o,
                char *err, int n)
 {
@@ -541,7 +563,7 @@ int rnd_render(rnd_ctx *r, const scn_scene *s, const rnd_opts *o,
             s->angle, o->w, o->h);
     return 0;
   }
-  if (!tess_build(s, o->q.tess, &r->mesh)) goto oom;
+  if (!tessellate(r)) goto oom;
   r->st.tris = (unsigned long)r->mesh.ntris;
   r->st.dropped = (unsigned long)r->mesh.ndropped;
   r->st.us[RND_P_TESS] = lap(r, &t0);

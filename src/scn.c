@@ -680,6 +680,7 @@ static void scn_defaults(scn_scene *s)
   s->exposure = FX_ONE;
   s->effects = SCN_FX_ALL; s->effects_given = 0;
   s->q.shadow = ZB_DEF_SHADOW; s->q.zem = ZB_DEF_ZEM; s->q.tess = ZB_DEF_TESS;
+  s->q.tesserr = ZB_DEF_TESSERR;
   s->q.curv = s->q.palette = s->q.dither = s->q.planar = 1;
   s->q.filter = ZB_DEF_FILTER; s->q.lpstep = ZB_DEF_LPSTEP;
   s->q_line = 0;
