@@ -13,7 +13,7 @@
 #ifndef TESS_H
 #define TESS_H
 
-#include "scn.h"
+#include "seg.h"
 
 enum { TK_XX, TK_YY, TK_ZZ, TK_XY, TK_XZ, TK_YZ };
 
@@ -52,41 +52,11 @@ typedef struct tess_mesh {
   long nclass[SCN_CAP + 1];  /* triangles kept per primitive kind (SCN_*) */
 } tess_mesh;
 
-/* A view the tessellation is sized for: the eye (f = the camera's focal
-** length in pixels) or a light (f = the light-pass samples a unit
-** subtends at distance one: shadow face size / 2 / lpstep). */
-typedef struct tess_view {
-  v3 eye;
-  fx f;
-} tess_view;
-
-/* How finely curved primitives are cut.  n >= 3: n segments around and
-** n/2 along every one (-q tess=N, uniform).  n = 0: adaptive, per
-** primitive and per direction (around, along): enough segments that
-** neighbouring facet normals differ by at most err degrees, fewer where
-** the facets would be smaller than a sample (a pixel of the eye, a
-** light-pass sample of a light: 2 of them for a diffuse surface, 1 for a
-** mirror) in every view, but always enough that the outline's chords
-** stay within 1/4 sample of the circle; between 8 and 256 around, 2 and
-** 128 along (a cone: 1); all scaled down together when the curved
-** primitives would take more than maxtris triangles. */
-#define TESS_SEG_MAX 256
-typedef struct tess_opts {
-  int n;
-  fx err;              /* degrees, 16.16, > 0                          */
-  const tess_view *views;
-  int nviews;
-  long maxtris;
-} tess_opts;
-
 /* Builds the mesh with n segments around curved primitives (n >= 3),
-** or adaptively (n = 0: tess_opts with the bound ZB_DEF_TESSERR and no
+** or adaptively (n = 0: seg_opts with the bound ZB_DEF_TESSERR and no
 ** views, i.e. by curvature alone).  0 on out of memory. */
 int tess_build(const scn_scene *s, int n, tess_mesh *m);
-int tess_build_opts(const scn_scene *s, const tess_opts *o, tess_mesh *m);
-/* The segments of primitive prim under o, before the budget: around
-** (*nu) and along (*nv, 1 for a cone); 0 and 0 for a polygon or patch. */
-void tess_segs(const scn_scene *s, const tess_opts *o, int prim, int *nu, int *nv);
+int tess_build_opts(const scn_scene *s, const seg_opts *o, tess_mesh *m);
 void tess_free(tess_mesh *m);
 /* Ear clipping of the polygon (X[i], Y[i]), i < n, n >= 3, whose front is
 ** counter-clockwise for sgn = 1 (clockwise: -1): the first ear in vertex

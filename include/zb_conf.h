@@ -39,8 +39,9 @@ typedef unsigned long zb_u32;
 #define ZB_DEF_TESS 0        /* segments around a curved primitive; 0: */
 #endif                       /* adaptive, by ZB_DEF_TESSERR (tess.h)   */
 #ifndef ZB_DEF_TESSERR
-#define ZB_DEF_TESSERR 524288L  /* 8 degrees (16.16): the largest angle */
-#endif                       /* between neighbouring facet normals     */
+#define ZB_DEF_TESSERR 131072L  /* 2 degrees (16.16): the largest angle */
+#endif                       /* between neighbouring facet normals of a
+                                concave mirror (seg.h)                 */
 #ifndef ZB_TESS_MAXTRIS
 #define ZB_TESS_MAXTRIS 65536L  /* curved primitives' triangles, about  */
 #endif

@@ -533,8 +533,8 @@ static int end_light(rnd_ctx *r, shd_cube *sc, int i)
 static int tessellate(rnd_ctx *r)
 {
   const scn_scene *s = r->s;
-  tess_opts t;
-  tess_view *v = (tess_view *)alloc_n((unsigned long)s->nlights + 1, sizeof(tess_view));
+  seg_opts t;
+  seg_view *v = (seg_view *)alloc_n((unsigned long)s->nlights + 1, sizeof(seg_view));
   int i, ok;
   if (!v) return 0;
   v[0].eye = r->cam.eye; v[0].f = r->cam.f;

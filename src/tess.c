@@ -184,32 +184,6 @@ static zb_u32 seg_ang(int i, int n)
   return (zb_u32)(((unsigned long)i * 65536UL) / (unsigned long)n);
 }
 
-/* The largest binary angle a < 90 degrees with s(a) * den <= num * c(a)
-** (s, c: sin, cos; both sides of the test stay in range). */
-static zb_u32 ang_search(fx num, fx den, int use_tan)
-{
-  zb_u32 lo = 0, hi = 16383;
-  while (lo < hi) {
-    zb_u32 mid = (lo + hi + 1) / 2;
-    fx l = fx_mul(fx_sin(mid), den), r = use_tan ? fx_mul(num, fx_cos(mid)) : num;
-    if (l <= r) lo = mid; else hi = mid - 1;
-  }
-  return lo;
-}
-
-/* A dish's normal tilt at the rim, atan(rim / 2f), binary angle. */
-static zb_u32 dish_tilt(const scn_prim *p)
-{
-  return ang_search(p->rb, 2 * p->ra, 1);
-}
-
-/* A cap's angle from the axis at the rim, asin(min(rim / |R|, 1)). */
-static zb_u32 cap_tilt(const scn_prim *p)
-{
-  fx R = fx_abs(p->ra);
-  return p->rb >= R ? 16384 : ang_search(p->rb, R, 0);
-}
-
 /* Sphere: latitude rings x n longitudes.  Outside (r > 0): normal out,
 ** convex, k = -1/r.  Inside (r < 0): normal in, concave, k = +1/|r|. */
 static int tess_sphere(tb *b, const scn_prim *p, int n, int rows, int prim)
@@ -287,13 +261,13 @@ static int tess_cone(tb *b, const scn_prim *p, int n, int prim)
 /* Paraboloid dish: z = rho^2/(4f) along the axis, normal into the bowl;
 ** meridional curvature (1/2f)/(1+u^2)^(3/2), circumferential
 ** (1/2f)/(1+u^2)^(1/2), u = rho/(2f) (DESIGN.md section 4).  Rows are
-** equal steps of the normal's tilt atan(u) (dish_tilt), so that each
+** equal steps of the normal's tilt atan(u) (seg_dish_tilt), so that each
 ** turns the normal by the same angle. */
 static int tess_dish(tb *b, const scn_prim *p, int n, int rows, int prim)
 {
   int i, j, base = b->m->nverts;
   fx f = p->ra, rim = p->rb, k0 = fx_div(FX_HALF, p->ra);
-  zb_u32 al = dish_tilt(p);
+  zb_u32 al = seg_dish_tilt(p);
   v3 e1, e2;
   frame(p->b, &e1, &e2);
   for (j = 0; j <= rows; j++) {
@@ -336,11 +310,11 @@ static int tess_dish(tb *b, const scn_prim *p, int n, int rows, int prim)
 /* Spherical cap through vertex a, centre a + R*axis, rim radius rb.  The
 ** face towards +axis reflects: concave (k = 1/|R|) for R > 0, convex
 ** (k = -1/|R|) for R < 0.  Rows are equal steps of the angle from the
-** axis (cap_tilt). */
+** axis (seg_cap_tilt). */
 static int tess_cap(tb *b, const scn_prim *p, int n, int rows, int prim)
 {
   int i, j, base = b->m->nverts;
-  zb_u32 al = cap_tilt(p);
+  zb_u32 al = seg_cap_tilt(p);
   fx R = fx_abs(p->ra), rim = p->rb, k;
   int concave = p->ra > 0;
   v3 e1, e2, c = v3_add(p->a, v3_scale(p->b, p->ra));
@@ -759,159 +733,6 @@ static int patch_curvature(tess_mesh *m, int t0, int t1)
   return 1;
 }
 
-/* ---- How finely: segments per primitive and direction (tess.h) ---- */
-
-#define FX_TWO_PI 411775L            /* 2 pi in 16.16 */
-#define FX_PI_ 205887L
-
-/* a b / c for positive a, b, c, or cap when it exceeds cap (no
-** saturation, nothing counted). */
-static fx ratio_cap(fx a, fx b, fx c, fx cap)
-{
-  fx q;
-  if (a <= 0 || b <= 0) return 0;
-  if (c <= 0 || fx_bitlen((zb_u32)a) + fx_bitlen((zb_u32)b) - fx_bitlen((zb_u32)c) > 29)
-    return cap;
-  q = fx_muldiv(a, b, c);
-  return q > cap ? cap : q;
-}
-
-/* What sizes a curved primitive: the turn of its normal around and along
-** (binary angles), the arc lengths around (its widest circle) and along,
-** the widest circle's radius, a bounding sphere. */
-typedef struct seg_geo {
-  zb_u32 tu, tv;
-  fx au, av, rim, rad;
-  v3 c;
-} seg_geo;
-
-static void seg_shape(const scn_prim *p, seg_geo *g)
-{
-  fx r, h;
-  zb_u32 al;
-  g->c = p->a;
-  if (p->kind == SCN_SPHERE) {
-    r = fx_abs(p->ra);
-    g->tu = 65536UL; g->tv = 32768UL; g->rim = g->rad = r;
-    g->au = ratio_cap(FX_TWO_PI, r, FX_ONE, FX_INT(512));
-    g->av = g->au / 2;
-    return;
-  }
-  if (p->kind == SCN_CONE) {
-    v3 ax = v3_sub(p->b, p->a);
-    fx len = v3_len(ax), r0 = fx_abs(p->ra), r1 = fx_abs(p->rb);
-    fx hyp = v3_len(v3_make(len, r1 - r0, 0));
-    r = r0 > r1 ? r0 : r1;
-    g->tu = hyp ? (zb_u32)fx_div(len, hyp) : 0;   /* 2 pi cos(slope) */
-    g->tv = 0;
-    g->rim = r; g->rad = fx_add(fx_sar(len, 1), r);
-    g->au = ratio_cap(FX_TWO_PI, r, FX_ONE, FX_INT(512)); g->av = len;
-    g->c = v3_add(p->a, v3_scale(ax, FX_HALF));
-    return;
-  }
-  r = p->rb;                                       /* dish or cap */
-  al = p->kind == SCN_DISH ? dish_tilt(p) : cap_tilt(p);
-  g->tu = (zb_u32)fx_sin(al); g->tv = al;
-  /* the depth at the rim: rim tan(al) / 2 (dish), R (1 - cos al) (cap) */
-  h = p->kind == SCN_DISH ? ratio_cap(r, fx_sin(al), 2 * fx_cos(al), FX_INT(64))
-                          : fx_mul(fx_abs(p->ra), FX_ONE - fx_cos(al));
-  g->rim = r; g->rad = fx_add(r, h);
-  g->au = ratio_cap(FX_TWO_PI, r, FX_ONE, FX_INT(512));
-  g->av = fx_add(r, h);
-  g->c = v3_add(p->a, v3_scale(p->b, p->kind == SCN_CAP && p->ra < 0 ? -h / 2 : h / 2));
-}
-
-/* ceil(turn / err): turn a binary angle, err degrees (16.16, > 0) */
-static int seg_ang_n(zb_u32 turn, fx err)
-{
-  return (int)((turn * 360UL + (zb_u32)err - 1) / (zb_u32)err);
-}
-
-/* Segments of arc au (units) at px pixels a unit, facets of g samples. */
-static int seg_px(fx arc, fx px, fx g)
-{
-  fx q = ratio_cap(arc, px, g, FX_INT(TESS_SEG_MAX));
-  return (int)fx_floor(q + FX_ONE - 1);
-}
-
-void tess_segs(const scn_scene *s, const tess_opts *o, int prim, int *nu, int *nv)
-{
-  const scn_prim *p = &s->prims[prim];
-  seg_geo g;
-  fx err;
-  int au, av, pu = 0, pv = 0, sag = 0, sagv = 0, i;
-  fx gs = s->mats[p->mat].ks > 0 ? FX_ONE : FX_INT(2);
-  *nu = *nv = 0;
-  if (p->kind != SCN_SPHERE && p->kind != SCN_CONE && p->kind != SCN_DISH &&
-      p->kind != SCN_CAP) return;
-  if (o->n >= 3) {
-    *nu = o->n > TESS_SEG_MAX ? TESS_SEG_MAX : o->n;
-    *nv = p->kind == SCN_CONE ? 1 : *nu / 2 < 2 ? 2 : *nu / 2;
-    return;
-  }
-  seg_shape(p, &g);
-  /* 15/16 of the bound: two facets' normals lie up to 4% further apart
-  ** than their rows or columns (a sphere's facets near a pole; rounding
-  ** of short edges) */
-  err = o->err < FX_ONE / 16 ? FX_ONE / 16 : o->err - o->err / 16;
-  au = seg_ang_n(g.tu, err);
-  av = seg_ang_n(g.tv, err);
-  if (o->nviews == 0) pu = pv = TESS_SEG_MAX;
-  for (i = 0; i < o->nviews; i++) {
-    /* pixels a unit at the primitive's nearest point */
-    fx d = fx_sub(v3_len(v3_sub(g.c, o->views[i].eye)), g.rad), px, pr;
-    int n;
-    if (d < g.rad / 16) d = g.rad / 16;
-    if (d < FX_ONE / 256) d = FX_ONE / 256;
-    px = ratio_cap(o->views[i].f, FX_ONE, d, FX_INT(16384));
-    if ((n = seg_px(g.au, px, gs)) > pu) pu = n;
-    if ((n = seg_px(g.av, px, gs)) > pv) pv = n;
-    /* the chords within 1/4 sample of the surface: around, the widest
-    ** circle's (radius P samples): n >= pi sqrt(2 P); along, an arc av
-    ** turning by tv: n >= sqrt(tv av px / 2) */
-    pr = ratio_cap(g.rim, px, FX_ONE, FX_INT(8192));
-    n = (int)fx_floor(fx_mul(FX_PI_, fx_sqrt(2 * pr)) + FX_ONE - 1);
-    if (n > sag) sag = n;
-    pr = ratio_cap(ratio_cap(g.av, px, FX_INT(2), FX_INT(16384)),
-                   fx_mul((fx)g.tv, FX_TWO_PI), FX_ONE, FX_INT(16384));
-    n = (int)fx_floor(fx_sqrt(pr) + FX_ONE - 1);
-    if (n > sagv) sagv = n;
-  }
-  *nu = au < pu ? au : pu;
-  if (*nu < sag) *nu = sag;
-  *nv = av < pv ? av : pv;
-  if (*nv < sagv) *nv = sagv;
-  if (*nu < 8) *nu = 8;
-  if (*nu > TESS_SEG_MAX) *nu = TESS_SEG_MAX;
-  if (*nv < 2) *nv = 2;
-  if (*nv > TESS_SEG_MAX / 2) *nv = TESS_SEG_MAX / 2;
-  if (p->kind == SCN_CONE) *nv = 1;
-}
-
-/* Every primitive's segments (seg[2i], seg[2i+1]), the adaptive ones cut
-** by a quarter at a time while the curved primitives' triangles exceed
-** o->maxtris. */
-static void plan_all(const scn_scene *s, const tess_opts *o, int *seg)
-{
-  int i, more = 1;
-  for (i = 0; i < s->nprims; i++) tess_segs(s, o, i, &seg[2 * i], &seg[2 * i + 1]);
-  while (o->n < 3 && o->maxtris > 0 && more) {
-    unsigned long tot = 0;
-    for (i = 0; i < s->nprims && tot <= (unsigned long)o->maxtris; i++)
-      tot += 2UL * (unsigned long)seg[2 * i] * (unsigned long)seg[2 * i + 1];
-    if (tot <= (unsigned long)o->maxtris) break;
-    more = 0;
-    for (i = 0; i < s->nprims; i++) {
-      int u = seg[2 * i] * 3 / 4, v = seg[2 * i + 1] * 3 / 4;
-      if (!seg[2 * i]) continue;
-      if (u < 8) u = 8;
-      if (v < 2) v = s->prims[i].kind == SCN_CONE ? 1 : 2;
-      if (u != seg[2 * i] || v != seg[2 * i + 1]) more = 1;
-      seg[2 * i] = u; seg[2 * i + 1] = v;
-    }
-  }
-}
-
 static int build_prims(tb *b, const scn_scene *s, const int *seg)
 {
   tess_mesh *m = b->m;
@@ -934,7 +755,7 @@ static int build_prims(tb *b, const scn_scene *s, const int *seg)
   return ok;
 }
 
-int tess_build_opts(const scn_scene *s, const tess_opts *o, tess_mesh *m)
+int tess_build_opts(const scn_scene *s, const seg_opts *o, tess_mesh *m)
 {
   tb b;
   int i, ok;
@@ -944,7 +765,7 @@ int tess_build_opts(const scn_scene *s, const tess_opts *o, tess_mesh *m)
   for (i = 0; i <= SCN_CAP; i++) m->nclass[i] = 0;
   b.m = m; b.capv = b.capt = 0;
   if (!seg) return 0;
-  plan_all(s, o, seg);
+  seg_plan(s, o, seg);
   ok = build_prims(&b, s, seg);
   plat_free(seg);
   if (!ok) return 0;
@@ -963,7 +784,7 @@ int tess_build_opts(const scn_scene *s, const tess_opts *o, tess_mesh *m)
 
 int tess_build(const scn_scene *s, int n, tess_mesh *m)
 {
-  tess_opts o;
+  seg_opts o;
   o.n = n <= 0 ? 0 : n < 3 ? 3 : n;
   o.err = ZB_DEF_TESSERR;
   o.views = 0; o.nviews = 0;

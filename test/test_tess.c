@@ -12,10 +12,12 @@
 **      the quadratic clipping made about n^2 / 2 = 5e9 tests.  The time
 **      is printed for information, not checked (shared machines).
 **   3. out of memory: -1, nothing leaked.
-**   4. adaptive tessellation (tess_build_opts): on spheres, dishes, caps and
-**      cones of several shapes, every two facets that share an edge, and
-**      every facet and its own vertex normals, differ by at most the bound
-**      (tesserr, plus 0.05 degrees of rounding), at several bounds; the
+**   4. adaptive tessellation (tess_build_opts, seg.c): on spheres, dishes,
+**      caps and cones of several shapes, every two facets that share an
+**      edge, and every facet and its own vertex normals, differ by at most
+**      the bound (tesserr; 6 times it, at most 45, on a convex or diffuse
+**      surface; plus
+**      0.05 degrees of rounding), at several bounds; the
 **      check fails on a uniform tess=8 at a bound of 8 degrees (it can
 **      fail); the counts per primitive class add up; a primitive seen from
 **      afar gets fewer triangles than seen from near, a mirror no fewer
@@ -244,46 +246,55 @@ static int edge_cmp(const void *x, const void *y)
   return p->tri - q->tri;
 }
 
-/* The largest angle between two facets of one primitive sharing an edge
-** (vertices merged by position: grids repeat none but poles and apexes),
-** and between a facet and its vertex normals. */
-static double max_facet_angle(const tess_mesh *m, double *vmax)
+/* Per primitive, the largest angle between two of its facets sharing an
+** edge (vertices merged by index: grids repeat none but poles and
+** apexes) and between a facet and its vertex normals, the worst of both
+** as a multiple of that primitive's bound bnd[prim]; fa, va: the worst
+** angles themselves (of the worst primitive). */
+static double worst_ratio(const tess_mesh *m, const double *bnd, double *fa, double *va)
 {
   edge_rec *e = malloc(sizeof(edge_rec) * 3 * (m->ntris + 1));
   int i, k, ne = 0;
   double worst = 0;
-  *vmax = 0;
+  *fa = *va = 0;
   for (i = 0; i < m->ntris; i++)
     for (k = 0; k < 3; k++) {
       int a = m->tris[i].v[k], b = m->tris[i].v[(k + 1) % 3];
-      double va = ang_deg(m->tris[i].n, m->verts[a].n);
-      if (va > *vmax) *vmax = va;
+      double d = ang_deg(m->tris[i].n, m->verts[a].n), r = d / bnd[m->tris[i].prim];
+      if (r > worst) { worst = r; *va = d; }
       e[ne].a = a < b ? a : b; e[ne].b = a < b ? b : a; e[ne].tri = i; ne++;
     }
   qsort(e, ne, sizeof *e, edge_cmp);
   for (i = 0; i + 1 < ne; i++) {
     const tess_tri *t = &m->tris[e[i].tri], *u = &m->tris[e[i + 1].tri];
-    double d;
+    double d, r;
     if (e[i].a != e[i + 1].a || e[i].b != e[i + 1].b || t->prim != u->prim) continue;
     d = ang_deg(t->n, u->n);
-    if (d > worst) worst = d;
-    if (getenv("TESS_DEBUG") && d > worst - 1e-9) printf("  prim %d tris %d %d: %.3f\n", t->prim, e[i].tri, e[i + 1].tri, d);
+    r = d / bnd[t->prim];
+    if (r > worst) { worst = r; *fa = d; }
+    if (getenv("TESS_DEBUG") && r > worst - 1e-9) printf("  prim %d tris %d %d: %.3f\n", t->prim, e[i].tri, e[i + 1].tri, d);
   }
   free(e);
   return worst;
 }
 
+/* Mirrors: concave ones (the inside sphere, the dishes, the concave cap,
+** the inside cylinder) are held to the bound, the convex ones to 6 times
+** it (at most 45 degrees); the diffuse sphere last, to 6 times it. */
 static const char *bound_scene =
   "v\nfrom 0 -12 3\nat 0 0 0.5\nup 0 0 1\nangle 40\nhither 0.01\n"
-  "resolution 64 64\nlight 1 -2 3 5 5 5\nf 0.8 0.8 0.8 0.8 0 100000 0 0\n"
-  "s -3 0 1 1\n"                          /* sphere, outside */
-  "s 3 0 1 -0.7\n"                        /* sphere, inside */
+  "resolution 64 64\nlight 1 -2 3 5 5 5\nf 1 1 1 0 0.9 100000 0 0\n"
+  "s -3 0 1 1\n"                          /* sphere, outside: convex */
+  "s 3 0 1 -0.7\n"                        /* sphere, inside: concave */
   "dish 0 3 0  0 0 1  0.5 1.5\n"           /* deep dish: tilt 56 degrees */
   "dish 0 -3 0  0 0 1  2 1\n"              /* shallow */
-  "cap 2 2 0  0 0 1  1 1\n"                /* hemisphere */
+  "cap 2 2 0  0 0 1  1 1\n"                /* hemisphere, concave */
   "cap -2 -2 0  0 0 1  -3 1\n"             /* convex, flat */
-  "c 0 0 2 0.5  0 0 3 0.1\n"               /* cone */
-  "c 4 4 0 0.3  4 4 2 0.3\n";              /* cylinder */
+  "c 0 0 2 0.5  0 0 3 0.1\n"               /* cone, convex */
+  "c 4 4 0 -0.3  4 4 2 -0.3\n"             /* cylinder, inside: concave */
+  "f 0.8 0.8 0.8 0.8 0 100000 0 0\n"
+  "s -4 -4 1 0.5\n";                      /* diffuse sphere */
+static const int bound_concave[10] = { 0, 1, 1, 1, 1, 0, 0, 1, 0 };
 
 static int load(scn_scene *s, const char *text)
 {
@@ -295,25 +306,27 @@ static int load(scn_scene *s, const char *text)
 
 static void test_bound(void)
 {
-  static const double bounds[] = { 2, 4, 8, 15 };
+  static const double bounds[] = { 2, 4, 8, 11 };
   scn_scene s;
   tess_mesh m;
-  tess_opts o;
+  seg_opts o;
   grp g;
   int i, ok, k;
-  double fa, va;
+  double fa, va, w, bnd[9];
   g_begin(&g, "adaptive tessellation: facet normals within the bound");
   ok = load(&s, bound_scene);
-  g_ok(&g, ok, "scene");
+  g_ok(&g, ok && s.nprims == 9, "scene");
   for (i = 0; ok && i < 4; i++) {
     long sum = 0;
+    for (k = 0; k < 9; k++) bnd[k] = bound_concave[k] ? bounds[i] : 6 * bounds[i] > 45 ? 45 : 6 * bounds[i];
     o.n = 0; o.err = (fx)(bounds[i] * 65536); o.views = 0; o.nviews = 0; o.maxtris = 1L << 22;
     g_ok(&g, tess_build_opts(&s, &o, &m), "out of memory");
-    fa = max_facet_angle(&m, &va);
-    printf("  tesserr=%g: %d triangles, neighbours differ up to %.2f, facet vs vertex "
-           "normal up to %.2f degrees\n", bounds[i], m.ntris, fa, va);
-    g_ok(&g, fa <= bounds[i] + 0.05 && va <= bounds[i] + 0.05,
-         "bound %g: neighbours %.3f, vertex %.3f degrees", bounds[i], fa, va);
+    w = worst_ratio(&m, bnd, &fa, &va);
+    printf("  tesserr=%g: %d triangles, worst %.3f of the bound (neighbours %.2f, facet vs "
+           "vertex normal %.2f degrees)\n", bounds[i], m.ntris, w, fa, va);
+    /* 0.05 degrees of rounding */
+    g_ok(&g, w <= 1 + 0.05 / bounds[i], "bound %g: %.3f of it (%.3f, %.3f degrees)",
+         bounds[i], w, fa, va);
     for (k = 0; k <= SCN_CAP; k++) sum += m.nclass[k];
     g_ok(&g, sum == m.ntris && m.nclass[SCN_SPHERE] > 0 && m.nclass[SCN_DISH] > 0 &&
          m.nclass[SCN_CAP] > 0 && m.nclass[SCN_CONE] > 0 && m.nclass[SCN_POLY] == 0,
@@ -322,9 +335,10 @@ static void test_bound(void)
   }
   /* the check can fail: a uniform 8 segments are coarser than 8 degrees */
   if (ok) {
+    for (k = 0; k < 9; k++) bnd[k] = 8;
     g_ok(&g, tess_build(&s, 8, &m), "out of memory");
-    fa = max_facet_angle(&m, &va);
-    g_ok(&g, fa > 8.05, "tess=8: neighbours only %.2f degrees apart", fa);
+    w = worst_ratio(&m, bnd, &fa, &va);
+    g_ok(&g, w > 1.1, "tess=8: only %.2f of 8 degrees", w);
     tess_free(&m);
   }
   scn_free(&s);
@@ -338,36 +352,41 @@ static void test_views(void)
 {
   scn_scene s;
   tess_mesh m;
-  tess_opts o;
-  tess_view v;
+  seg_opts o;
+  seg_view v;
   grp g;
   int nu, nv, nu2, nv2, ok;
   g_begin(&g, "adaptive tessellation: sized by the views, within the budget");
   ok = load(&s, "v\nfrom 0 -6 2\nat 0 0 0.5\nup 0 0 1\nangle 40\nhither 0.01\n"
             "resolution 64 64\nlight 1 -2 3 5 5 5\nf 0.8 0.8 0.8 0.8 0 100000 0 0\n"
-            "s 0 0 0 0.01\ns 0 0 0 1\nf 1 1 1 0 0.9 100000 0 0\ns 0 0 0 0.01\n");
+            "s 0 0 0 -0.2\ns 0 0 0 -1\nf 1 1 1 0 0.9 100000 0 0\ns 0 0 0 -0.2\n"
+            "s 0 0 0 -1\n");
   g_ok(&g, ok, "scene");
   if (ok) {
     o.n = 0; o.err = FX_INT(2); o.views = &v; o.nviews = 1; o.maxtris = 1L << 22;
     v.eye = v3_make(0, -FX_INT(20), 0); v.f = FX_INT(100);
-    tess_segs(&s, &o, 0, &nu, &nv);
-    tess_segs(&s, &o, 1, &nu2, &nv2);
+    seg_counts(&s, &o, 0, &nu, &nv);
+    seg_counts(&s, &o, 1, &nu2, &nv2);
     g_ok(&g, nu < nu2 && nv < nv2 && nu >= 8 && nv >= 2, "small %dx%d, large %dx%d",
          nu, nv, nu2, nv2);
-    tess_segs(&s, &o, 2, &nu2, &nv2);
-    g_ok(&g, nu2 >= nu && nv2 >= nv, "mirror %dx%d, diffuse %dx%d", nu2, nv2, nu, nv);
+    seg_counts(&s, &o, 2, &nu2, &nv2);
+    g_ok(&g, nu2 >= nu && nv2 >= nv && nu2 * nv2 > nu * nv, "mirror %dx%d, diffuse %dx%d",
+         nu2, nv2, nu, nv);
     v.eye = v3_make(0, -FX_INT(2), 0);
-    tess_segs(&s, &o, 1, &nu, &nv);
-    g_ok(&g, nu == 192 && nv == 96, "near: %dx%d, the bound's 192x96", nu, nv);
+    seg_counts(&s, &o, 3, &nu, &nv);
+    g_ok(&g, nu >= 192 && nv >= 96, "near: %dx%d, under the bound's 192x96", nu, nv);
     o.nviews = 0;
-    tess_segs(&s, &o, 0, &nu, &nv);
+    seg_counts(&s, &o, 3, &nu, &nv);
     g_ok(&g, nu == 192 && nv == 96, "no view: %dx%d, the bound's 192x96", nu, nv);
+    seg_counts(&s, &o, 1, &nu, &nv);
+    g_ok(&g, nu == 32 && nv == 16, "no view, diffuse: %dx%d, 6 times the bound's 32x16",
+         nu, nv);
     o.maxtris = 5000;
     g_ok(&g, tess_build_opts(&s, &o, &m), "out of memory");
     g_ok(&g, m.ntris <= 5000 && m.ntris > 1000, "budget 5000: %d triangles", m.ntris);
     tess_free(&m);
     o.maxtris = 1L << 22; o.n = 16;
-    tess_segs(&s, &o, 0, &nu, &nv);
+    seg_counts(&s, &o, 0, &nu, &nv);
     g_ok(&g, nu == 16 && nv == 8, "tess=16: %dx%d", nu, nv);
   }
   scn_free(&s);

@@ -1,0 +1,53 @@
+/*
+** seg.h -- how finely curved primitives are cut (seg_*): the segments
+** around and along each sphere, cone, dish and cap that tess_build
+** (tess.h) makes, from the surface's curvature (the angle between
+** neighbouring facet normals) and its size in every view.
+*/
+#ifndef SEG_H
+#define SEG_H
+
+#include "scn.h"
+
+/* A view the cut is sized for: the eye (f = the camera's focal
+** length in pixels) or a light (f = the light-pass samples a unit
+** subtends at distance one: shadow face size / 2 / lpstep). */
+typedef struct seg_view {
+  v3 eye;
+  fx f;
+} seg_view;
+
+/* How finely curved primitives are cut.  n >= 3: n segments around and
+** n/2 along every one (-q tess=N, uniform).  n = 0: adaptive, per
+** primitive and per direction (around, along): enough segments that
+** neighbouring facet normals differ by at most err degrees on a mirror
+** that concentrates light (concave on its reflecting side), 6 times err
+** on a convex mirror or a diffuse surface (Phong shading hides facets
+** there); fewer where the facets would be smaller than a sample in
+** every view (a pixel of the eye, a light-pass sample of a light: 2 of
+** them for a diffuse surface, 1 for a mirror); but always enough that
+** the chords stay within 1/4 sample of the surface in every view (a
+** near light or eye asks for more); between 8 and 256 around, 2 and 128
+** along (a cone: 1); all scaled down together by quarters while the
+** curved primitives would take more than maxtris triangles. */
+#define SEG_MAX 256
+typedef struct seg_opts {
+  int n;
+  fx err;              /* degrees, 16.16, > 0                          */
+  const seg_view *views;
+  int nviews;
+  long maxtris;
+} seg_opts;
+
+/* The segments of primitive prim under o, before the budget: around
+** (*nu) and along (*nv, 1 for a cone); 0 and 0 for a polygon or patch. */
+void seg_counts(const scn_scene *s, const seg_opts *o, int prim, int *nu, int *nv);
+/* Every primitive's (seg[2i], seg[2i+1]) = seg_counts, the budget applied
+** (seg: 2 nprims ints). */
+void seg_plan(const scn_scene *s, const seg_opts *o, int *seg);
+/* Binary angles of the normal's tilt at the rim: a dish's atan(rim/2f),
+** a cap's asin(min(rim/|R|, 1)). */
+zb_u32 seg_dish_tilt(const scn_prim *p);
+zb_u32 seg_cap_tilt(const scn_prim *p);
+
+#endif
