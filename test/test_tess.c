@@ -272,7 +272,6 @@ static double worst_ratio(const tess_mesh *m, const double *bnd, double *fa, dou
     d = ang_deg(t->n, u->n);
     r = d / bnd[t->prim];
     if (r > worst) { worst = r; *fa = d; }
-    if (getenv("TESS_DEBUG") && r > worst - 1e-9) printf("  prim %d tris %d %d: %.3f\n", t->prim, e[i].tri, e[i + 1].tri, d);
   }
   free(e);
   return worst;
