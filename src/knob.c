@@ -34,17 +34,18 @@ int knob_set(scn_quality *q, const char *k, long kn, const char *v, long vn,
 {
   /* the first NUMERIC keys take an integer in [lo, hi]; the others on/off
   ** (palette: ramps/median) */
-  enum { NUMERIC = 5, PALETTE = 7, PLANAR = 8, TESSERR = 9 };
+  enum { NUMERIC = 5, PALETTE = 7, PLANAR = 8, TESSERR = 10 };
   static const char *const names[] = {
     "shadow", "zem", "tess", "filter", "lpstep", "curv", "dither", "palette",
-    "planar", "tesserr", 0
+    "planar", "lpadapt", "tesserr", 0
   };
   static const long lo[] = { 1, 1, 0, 0, 1 }, hi[] = { 4096, 1024, 1024, 8, 8 };
-  int *field[9];
+  int *field[10];
   int i, which = -1, on = -1;
   field[0] = &q->shadow; field[1] = &q->zem; field[2] = &q->tess;
   field[3] = &q->filter; field[4] = &q->lpstep; field[5] = &q->curv;
   field[6] = &q->dither; field[7] = &q->palette; field[8] = &q->planar;
+  field[9] = &q->lpadapt;
   for (i = 0; names[i]; i++)
     if (knob_is(k, kn, names[i])) { which = i; break; }
   if (which < 0) return 1;

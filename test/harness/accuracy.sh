@@ -1,5 +1,5 @@
 #!/bin/sh
-# test/harness/accuracy.sh -- what accuracy costs in time (DESIGN.md s. 8).
+# test/harness/accuracy.sh -- what accuracy costs in time (doc/DESIGN.txt s. 8).
 #
 #   sh test/harness/accuracy.sh [-B build] [-z ZBEM] [-Z ZBEM_I386] [-o DIR]
 #                               [-n RUNS] [-s WxH] [-quick] SCENE.nff ...
@@ -7,7 +7,7 @@
 # For each scene: the exact reference by zref (cached in DIR/ref/, redone
 # when the scene or zref is newer; its caustic region converged, zref -conv
 # $REF_CONV, default 0.003: those pixels supersampled until N/2 and N agree
-# to 0.3%, the other pixels at their centres, zbem's own sample points; a
+# to 0.3%, -flux: a fold's pixels in flux form, the other pixels at their centres, zbem's own sample points; a
 # "# reference" line per scene gives its N and agreement), then zbem at its defaults, one quality
 # knob at a time (zem, shadow, tess, curv, palette, dither) and a "best"
 # setting, and the light tracer ltrace over a photon-count sweep.  Each run:
@@ -17,7 +17,7 @@
 # after the timings) of the whole run: the region ZBEM.COM times
 # (rnd_render + pal_make, bench/dlc486) is ~99.5% of it, scene reading and
 # image writing the rest) and the 486DLC-33 seconds it projects to,
-# instructions / (8500 * 1000) (../shared/TIMING.md, DOSBox-style), and
+# instructions / (8500 * 1000) (doc/TIMING.txt, DOSBox-style), and
 # the harness's error against the reference per mask: caustic region
 # (rel_l1, rmse), direct region (rel_l1), mirror pixels (rel_l1), and PSNR of
 # the displayed image (zbem: its PCX through the palette; ltrace: its
@@ -90,7 +90,7 @@ for S in "$@"; do
   if [ ! -f "$R.pfm" ] || [ "$S" -nt "$R.pfm" ] || [ "$B/zref" -nt "$R.pfm" ]; then
     echo "accuracy.sh: reference for $N ..." >&2
     t0=$(now)
-    "$B/zref" $SZ -conv "$CONV" -o "$R.pfm" -c "$R" "$S" || { echo "accuracy.sh: zref failed on $S" >&2; continue; }
+    "$B/zref" $SZ -conv "$CONV" -flux -o "$R.pfm" -c "$R" "$S" || { echo "accuracy.sh: zref failed on $S" >&2; continue; }
     t1=$(now)
     awk -v a="$t0" -v b="$t1" 'BEGIN { printf "zref_s=%.2f\n", b - a }' > "${R}_time.txt"
   fi
