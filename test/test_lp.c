@@ -161,7 +161,12 @@ static world *world_load(const char *path, int step)
     printf("%s\n", err);
     return 0;
   }
-  if (!tess_build(&w->s, w->s.q.tess, &w->m) || w->m.nrefl < 1 || w->m.nrefl > 4) return 0;
+  /* the uniform 32 segments of before the adaptive tessellation (seg.h),
+  ** on which these figures were measured: at the adaptive default the
+  ** dish's beam, collimated better, lands on the wall alone and crosses
+  ** no receiver edge (adapt-refine) */
+  if (!tess_build(&w->s, w->s.q.tess ? w->s.q.tess : 32, &w->m) || w->m.nrefl < 1 ||
+      w->m.nrefl > 4) return 0;
   shd_init(&w->sc, &w->m, w->s.lights[0].pos, w->s.q.shadow, FX_ONE / 64);
   for (r = 0; r < w->m.nrefl; r++) zem_init(&w->z[r], &w->m, r, w->s.q.zem);
   w->c.s = &w->s; w->c.m = &w->m; w->c.L = &w->s.lights[0]; w->c.sc = &w->sc;
