@@ -81,6 +81,8 @@ typedef struct scn_quality {
                           samples every lpstep-th shadow texel             */
   int lpadapt;         /* 1: light-pass blocks refined to the beam (lp.h) */
   int planar;          /* 1: flat mirrors exact (pm.c), 0: by their map   */
+  int aa;              /* the eye's view at aa x aa samples a pixel, box-
+                          filtered in linear radiance (1: pixel centres)  */
 } scn_quality;
 
 typedef struct scn_scene {
