@@ -637,6 +637,28 @@ static void release_maps(rnd_ctx *r)
   plat_free(r->zq); r->zq = 0;
 }
 
+/* The mesh, sized (tess.h) for the eye and every light: a light's
+** samples are its shadow texels every lpstep-th.  0 on out of memory. */
+static int tessellate(rnd_ctx *r)
+{
+  const scn_scene *s = r->s;
+  seg_opts t;
+  seg_view *v = (seg_view *)alloc_n((unsigned long)s->nlights + 1, sizeof(seg_view));
+  int i, ok;
+  if (!v) return 0;
+  v[0].eye = r->cam.eye; v[0].f = r->cam.f;
+  for (i = 0; i < s->nlights; i++) {
+    v[i + 1].eye = s->lights[i].pos;
+    v[i + 1].f = FX_INT(r->o.q.shadow) / (2 * r->o.q.lpstep);
+  }
+  t.n = r->o.q.tess; t.err = r->o.q.tesserr;
+  t.views = v; t.nviews = s->nlights + 1;
+  t.maxtris = ZB_TESS_MAXTRIS;
+  ok = tess_build_opts(s, &t, &r->mesh);
+  plat_free(v);
+  return ok;
+}
+
 static int render_once(rnd_ctx *r, const scn_scene *s, const rnd_opts *o,
                        char *err, int n)
 {
@@ -650,7 +672,7 @@ static int render_once(rnd_ctx *r, const scn_scene *s, const rnd_opts *o,
             s->angle, r->o.w, r->o.h);
     return 0;
   }
-  if (!tess_build(s, o->q.tess, &r->mesh)) goto oom;
+  if (!tessellate(r)) goto oom;
   r->st.tris = (unsigned long)r->mesh.ntris;
   r->st.dropped = (unsigned long)r->mesh.ndropped;
   r->st.us[RND_P_TESS] = lap(r, &t0);
@@ -734,12 +756,13 @@ void rnd_free(rnd_ctx *r)
 static int coarser(rnd_opts *t, const rnd_opts *o, int k)
 {
   int z = o->q.zem >> (k - 1), sh = o->q.shadow >> (k > 3 ? k - 3 : 0);
-  int ts = o->q.tess >> (k > 6 ? k - 6 : 0);
+  /* tess 0 (adaptive, tess.h) counts as 32 segments when halved */
+  int tb = o->q.tess > 0 ? o->q.tess : 32, ts = k > 6 ? tb >> (k - 6) : o->q.tess;
   int z0 = o->q.zem < 4 ? o->q.zem : 4, s0 = o->q.shadow < 32 ? o->q.shadow : 32;
-  int t0 = o->q.tess < 8 ? o->q.tess : 8;
+  int t0 = tb < 8 ? tb : 8;
   if (z < z0) z = z0;
   if (sh < s0) sh = s0;
-  if (ts < t0) ts = t0;
+  if (k > 6 && ts < t0) ts = t0;
   if (z == t->q.zem && sh == t->q.shadow && ts == t->q.tess && t->lean) return 0;
   t->lean = 1;
   t->q.zem = z;
