@@ -63,6 +63,9 @@ int plat_err_tty(void);           /* error stream is a terminal?            */
 ** is a terminal, and never copied into a file (DOS: not into a
 ** redirected standard output, where plat_err copies its messages). */
 void plat_progress(const char *s);
+/* The environment's value of name (hosted: getenv), 0 if unset or where
+** there is none (DOS). */
+const char *plat_env(const char *name);
 /* Shows a w x h image of palette indices on the screen (DOS: VGA mode
 ** 13h, dac = 256 x (r, g, b) 6-bit); idx NULL: back to text.  0 where
 ** there is no screen (hosted). */

@@ -26,6 +26,8 @@ typedef struct rnd_opts {
   int effects;            /* SCN_FX_* in force                           */
   int progress;           /* 1: progress line on the screen (pass, per
                              cent, time left; plat_progress)             */
+  unsigned long progress_us;  /* ... once a render has taken this long
+                             (main: 1 s, ZBEM_PROGRESS_AFTER ms)          */
   const char *dump;       /* non-NULL: write every buffer as PREFIX-*.pcx  */
   /* non-NULL: shown the picture so far (r->rgb, r->mat) as it renders:
   ** after the visibility pass, every eighth of the rows while a light is

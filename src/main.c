@@ -408,6 +408,21 @@ static int check_aa(const cli *c, const scn_scene *s, const rnd_opts *o)
 }
 
 /* Scene, -q knobs and view: 0, or the exit status (the message said). */
+/* When the progress line starts, in microseconds: 1 s, or the
+** environment's ZBEM_PROGRESS_AFTER in milliseconds (hosted) (digits only, at most
+** 10^6; tests set 0, so that they do not depend on the machine's speed). */
+static unsigned long progress_after(void)
+{
+  const char *e = plat_env("ZBEM_PROGRESS_AFTER");
+  unsigned long ms = 0;
+  if (!e || !*e) return 1000000UL;
+  for (; *e; e++) {
+    if (*e < '0' || *e > '9' || ms > 1000000UL) return 1000000UL;
+    ms = ms * 10 + (unsigned long)(*e - '0');
+  }
+  return ms > 1000000UL ? 1000000UL : ms * 1000UL;
+}
+
 static int load(const cli *c, scn_scene *s, rnd_opts *o)
 {
   char err[512];
@@ -426,6 +441,7 @@ static int load(const cli *c, scn_scene *s, rnd_opts *o)
   o->w = c->w ? c->w : s->resx;
   o->h = c->h ? c->h : s->resy;
   o->progress = !c->quiet && plat_err_tty();
+  o->progress_us = progress_after();
   o->dump = c->dump;
   if (s->ntransparent && !c->quiet)
     fmt_err("%s:%d: warning: %d surface%s with T > 0 (the first here): "

@@ -574,6 +574,11 @@ int plat_err_tty(void)
 #endif
 }
 
+const char *plat_env(const char *name)
+{
+  return getenv(name);
+}
+
 void plat_progress(const char *s)
 {
   if (plat_err_tty()) plat_err(s);

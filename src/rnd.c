@@ -328,7 +328,7 @@ static void start_shade(rnd_ctx *r)
   }
 }
 
-/* The progress line: once a render has taken a second, where it is (the
+/* The progress line: once a render has taken o.progress_us, where it is (the
 ** pass, the light), how far in per cent and the time left at the pace so
 ** far, in place on the screen (o.progress; plat_progress: never into a
 ** file), again when the per cent or the pass changes.  stage: 0
@@ -345,7 +345,7 @@ static void progress(rnd_ctx *r, int stage, long y, long h)
   char line[96];
   if (!r->o.progress) return;
   t = (plat_us() - r->t_start) & 0xFFFFFFFFUL;
-  if (t < 1000000UL) return;
+  if (t < r->o.progress_us) return;
   if (l < 0) l = 0;
   if (y > h) y = h;
   if (stage < 2) d = stage == 0 ? (unsigned long)(50 * y / h)

@@ -127,16 +127,18 @@ if command -v compare >/dev/null 2>&1 && compare -version >/dev/null 2>&1; then
 else skip "PNG and PCX renders the same picture" "no ImageMagick compare"; fi
 
 # ---- progress: on a terminal only
-BIG="-s 1024x1024 -q shadow=2048 -q zem=256 scenes/dish.nff"
+# (ZBEM_PROGRESS_AFTER=0: from the start, not after a second of this
+# machine's time, so the test does not depend on its speed or load)
+BIG="-s 320x320 scenes/dish.nff"
 if command -v script >/dev/null 2>&1 && script -qc true /dev/null >/dev/null 2>&1; then
-  script -qc "$Z -o $T/big.png $BIG" /dev/null > "$T/tty" 2>&1
+  ZBEM_PROGRESS_AFTER=0 script -qc "$Z -o $T/big.png $BIG" /dev/null > "$T/tty" 2>&1
   if tr '\r' '\n' < "$T/tty" | grep -q '^zbem: light 1/1, [a-z ]*: *[0-9]*%, about [0-9]*:[0-9][0-9] left' &&
      grep -q "zbem: wrote $T/big.png" "$T/tty"; then
     ok "terminal: progress with pass, per cent and time left, then the 'wrote' line"
   else fail "terminal: progress with pass, per cent and time left" "$(tr '\r' '\n' < "$T/tty" | grep . | head -n 3)"; fi
 else skip "terminal: progress" "no script(1)"; fi
-"$Z" -o "$T/big.png" $BIG 2> "$T/err"
-if [ "$(cat "$T/err")" = "zbem: wrote $T/big.png (1024x1024, 8-bit palettized PNG)" ]; then
+ZBEM_PROGRESS_AFTER=0 "$Z" -o "$T/big.png" $BIG 2> "$T/err"
+if [ "$(cat "$T/err")" = "zbem: wrote $T/big.png (320x320, 8-bit palettized PNG)" ]; then
   ok "stderr a file: no progress in it, only the 'wrote' line"
 else fail "stderr a file: no progress in it" "$(tr '\r' '\n' < "$T/err" | head -n 2)"; fi
 finish cli

@@ -779,6 +779,13 @@ void plat_progress(const char *s)
   if (plat_err_tty()) con_write(2, s);
 }
 
+/* The environment is not read on DOS (the progress delay stays 1 s). */
+const char *plat_env(const char *name)
+{
+  (void)name;
+  return 0;
+}
+
 /* ---- display ---- */
 
 static int vga_on = 0;                /* mode 13h set by plat_show */
