@@ -57,6 +57,7 @@ typedef struct pm_group {
                                               /* reflected triangles drawn */
   unsigned long vfaces, vwrites, tests, lit;  /* light: virtual faces built, */
                                               /* texel writes, window tests, lit */
+  unsigned long vexact, vblocked;             /* exact edge tests, in shadow */
   unsigned long us_eye, us_light;
   int oom;
 } pm_group;
@@ -83,8 +84,9 @@ int pm_eye(rnd_ctx *r, const v3 *col, const v3 *row);
 ** next: sets up each reflector's virtual light. */
 void pm_light(rnd_ctx *r, const scn_light *L, shd_cube *sc);
 /* Adds the irradiance of every virtual light of the light in force at P
-** (unit normal n, towards the side being lit) into E[3]; 1 if any. */
-int pm_irr(rnd_ctx *r, const v3 *P, const v3 *n, fx *E);
+** (on triangle tri; unit normal n, towards the side being lit) into E[3];
+** 1 if any. */
+int pm_irr(rnd_ctx *r, const v3 *P, int tri, const v3 *n, fx *E);
 /* After the light's shading: frees its virtual shadow cubes.  0 if one
 ** could not be built (out of memory). */
 int pm_light_end(rnd_ctx *r);

@@ -40,6 +40,9 @@ typedef struct rnd_stats {
   unsigned long pixels;          /* pixels covered by a surface          */
   unsigned long shadow_faces, shadow_faces_skipped, shadow_writes;
   unsigned long shadow_tests;
+  unsigned long shadow_exact, shadow_blocked;  /* exact edge tests, in shadow */
+  int shadow_n0, shadow_n1;      /* least and largest face size used     */
+  int shadow_auto;               /* 1: chosen from the image (no -q shadow) */
   int lights_used;
   int maps_built;                /* environment maps built               */
   unsigned long mirror_pixels, mirror_misses;
@@ -69,6 +72,7 @@ typedef struct rnd_ctx {
   zem_map *maps;          /* one per reflector (mesh.nrefl)            */
   rnd_mirror *mir;        /* mirror pixels                             */
   struct pm_set *pm;      /* planar reflectors (pm.h), NULL: none       */
+  int *tadj;              /* triangles' edge neighbours (shd_adjacency) */
   long nmir;
   rnd_stats st;
   unsigned long t_start;  /* plat_us() at the start (progress line)     */

@@ -21,15 +21,20 @@
 
 typedef struct shd_cube {
   const tess_mesh *m;        /* what casts shadows                    */
+  const int *adj;            /* shd_adjacency(m), NULL: none (the exact
+                                test then tries the stored ids alone) */
   int oom;                   /* a face could not be built             */
   v3 pos;                    /* light position                        */
   int n;                     /* face size                             */
   fx near;                   /* near plane of the faces               */
-  fx lim_lo, lim_hi;         /* shd_lit's limit at tn = 0 and tn = 8  */
+  fx lim_lo, lim_hi;         /* q z limits: nearer than P at all, and
+                                by the bias at tn = 8                 */
   unsigned short *depth[6];  /* n*n codes per face; NULL: not built  */
+  unsigned short *tri[6];    /* n*n: the triangle each code is of, mod 2^16 */
   zb_u32 *oc;                /* per mesh vertex rast_cube_oc; NULL: not yet */
   rast_view face[6];
   unsigned long written;     /* texel writes (statistics)             */
+  unsigned long exact, blocked;  /* exact tests, of them in shadow     */
 } shd_cube;
 
 /* Sets up the cube; faces are built on first use (shd_face), so a face
@@ -37,14 +42,34 @@ typedef struct shd_cube {
 void shd_init(shd_cube *c, const tess_mesh *m, v3 pos, int n, fx near);
 /* Builds face f if it is not built yet; 0 on out of memory (c->oom). */
 int shd_face(shd_cube *c, int f);
+/* Allocates face f's codes (cleared) and triangles for a caller that
+** scans it itself (pm.c) and sets dc up for shd_span; 0 on out of memory
+** (c->oom). */
+struct shd_depth;
+int shd_face_alloc(shd_cube *c, int f, struct shd_depth *dc);
 void shd_free(shd_cube *c);
-/* 1 when P (cos = n.l of its normal towards the light) is lit.  Out of
-** memory for its face: counts as lit and sets c->oom. */
-int shd_lit(shd_cube *c, const v3 *P, fx cosi);
+/* Edge neighbours of every triangle of m (3 a triangle, -1: none; edge k
+** joins v[k] and v[k + 1]), for the exact test: plat_free it.  NULL on
+** out of memory. */
+int *shd_adjacency(const tess_mesh *m);
+/* 1 when P (on triangle tri, -1: none; cos = n.l of its unit normal n
+** towards the light, n NULL: the facet's) is lit by the light at c->pos,
+** the segment to it ending at *end (NULL: the light).  Out of memory for
+** its face: counts as lit and sets c->oom. */
+int shd_lit(shd_cube *c, const v3 *P, fx cosi, int tri, const v3 *n,
+            const v3 *end);
+/* shd_lit's slow path, where a texel around P holds something nearer
+** (external so that it is not inlined into shd_lit's fast path). */
+int shd_lit_edge(shd_cube *c, int f, fx u, fx v, const v3 *P, zb_i32 z,
+                 fx cosi, int tri, const v3 *n, const v3 *end, unsigned lo);
+/* The exact test ignores surfaces within this of P (no acne). */
+#define SHD_EPS (FX_ONE / 256)
 /* Depth span of a face (rast_span_fn; ctx a shd_depth: the face's codes,
 ** its side, and a count of texel writes): a texel keeps the nearest code.
 ** pm.c's virtual lights build their faces with it too. */
-typedef struct shd_depth { unsigned short *buf; int n; unsigned long w; } shd_depth;
+typedef struct shd_depth {
+  unsigned short *buf, *tri; int n; unsigned long w;
+} shd_depth;
 void shd_span(const rast_poly *p, int y, int x0, int x1);
 /* The 16-bit depth code of q (2.30) and back (the code's lower bound). */
 unsigned shd_encode(zb_i32 q);

@@ -30,7 +30,14 @@ typedef unsigned long zb_u32;
 
 /* Default quality knobs (the scene's 'quality' statement and -q override). */
 #ifndef ZB_DEF_SHADOW
-#define ZB_DEF_SHADOW 256    /* shadow-buffer face size, texels */
+#define ZB_DEF_SHADOW 0      /* shadow-buffer face size, texels; 0: chosen */
+#endif                       /* per light from the image (rnd.c)          */
+#ifndef ZB_SHADOW_AUTO_MIN
+#define ZB_SHADOW_AUTO_MIN 256   /* the chosen size: at least this, ...   */
+#endif
+#ifndef ZB_SHADOW_AUTO_MAX
+#define ZB_SHADOW_AUTO_MAX 768   /* ... at most this (a cube of six faces:
+                                    13.5 MB at 4 bytes a texel) */
 #endif
 #ifndef ZB_DEF_ZEM
 #define ZB_DEF_ZEM 64        /* environment-map face size, texels */

@@ -231,6 +231,11 @@ static void print_stats(const cli *c, const rnd_ctx *r, const pal_image *im,
   fmt_err("  shadows: %lu faces built, %lu skipped, %lu texel writes, "
           "%lu tests\n", st->shadow_faces, st->shadow_faces_skipped,
           st->shadow_writes, st->shadow_tests);
+  if (st->shadow_n1)
+    fmt_err("  shadow faces %d..%d texels (%s); %lu exact edge tests, %lu "
+            "in shadow\n", st->shadow_n0, st->shadow_n1,
+            st->shadow_auto ? "chosen from the image" : "-q shadow",
+            st->shadow_exact, st->shadow_blocked);
   fmt_err("  environment maps: %d built; mirror pixels %lu (%lu left the "
           "scene)\n", st->maps_built, st->mirror_pixels, st->mirror_misses);
   for (i = 0; i < r->mesh.nrefl; i++) {

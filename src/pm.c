@@ -343,7 +343,10 @@ void pm_light(rnd_ctx *r, const scn_light *L, shd_cube *sc)
       g->fr[k] = v3_unit(v3_cross(e0, e1));
       if (v3_dot(g->fr[k], v3_sub(cc, g->Lv)) < 0) g->fr[k] = v3_neg(g->fr[k]);
     }
-    if (sc) shd_init(&g->vc, &r->mesh, g->Lv, sc->n, sc->near);
+    if (sc) {
+      shd_init(&g->vc, &r->mesh, g->Lv, sc->n, sc->near);
+      g->vc.adj = sc->adj;
+    }
     g->on = 1;
     pm->any_on = 1;
   }
@@ -363,10 +366,7 @@ static int vface(rnd_ctx *r, pm_group *g, int f)
   if (vc->depth[f]) return 1;
   if (vc->oom) return 0;
   t0 = plat_us();
-  vc->depth[f] = (unsigned short *)plat_alloc((unsigned long)vc->n * vc->n * 2);
-  if (!vc->depth[f]) { vc->oom = 1; g->oom = 1; return 0; }
-  memset(vc->depth[f], 0, (size_t)vc->n * vc->n * 2);
-  dc.buf = vc->depth[f]; dc.n = vc->n; dc.w = 0;
+  if (!shd_face_alloc(vc, f, &dc)) { g->oom = 1; return 0; }
   for (i = 0; i < m->ntris; i++) {
     const tess_tri *t = &m->tris[i];
     v3 p[3], q[4];
@@ -404,7 +404,7 @@ static int vface(rnd_ctx *r, pm_group *g, int f)
   return 1;
 }
 
-int pm_irr(rnd_ctx *r, const v3 *P, const v3 *n, fx *E)
+int pm_irr(rnd_ctx *r, const v3 *P, int ptri, const v3 *n, fx *E)
 {
   pm_set *pm = r->pm;
   int i, c, any = 0;
@@ -436,10 +436,10 @@ int pm_irr(rnd_ctx *r, const v3 *P, const v3 *n, fx *E)
       fx dw = fx_mul(d, FX_ONE - t), cw = FX_ONE;
       if (dw > fx_abs(g->a)) cw = fx_div(fx_abs(g->a), dw);
       r->st.shadow_tests += 2;
-      if (!shd_lit(pm->sc, &W, cw)) continue;
+      if (!shd_lit(pm->sc, &W, cw, tri, 0, 0)) continue;
       /* leg 2: nothing in front of the plane between W and P */
       if (!vface(r, g, rast_cube_dir(v3_sub(*P, g->Lv), &cam))) continue;
-      if (!shd_lit(&g->vc, P, cosi)) continue;
+      if (!shd_lit(&g->vc, P, cosi, ptri, n, &W)) continue;
     }
     {
       /* Ks I cos / d / d: Ks I cos / d has every bit (rnd.c direct); d,
@@ -463,6 +463,8 @@ int pm_light_end(rnd_ctx *r)
     pm_group *g = &pm->g[i];
     if (g->on && pm->sc) {
       if (g->vc.oom) ok = 0;
+      g->vexact += g->vc.exact;
+      g->vblocked += g->vc.blocked;
       shd_free(&g->vc);
     }
     g->on = 0;
@@ -484,8 +486,9 @@ void pm_report(const rnd_ctx *r)
             "reflected triangles drawn, %lu us\n", i, g->line, g->nprims,
             g->nt, g->pixels, g->misses, g->drawn, g->us_eye);
     fmt_err("    virtual lights: %lu shadow faces (%lu texel writes, %lu us), "
-            "%lu window tests, %lu lit\n", g->vfaces, g->vwrites, g->us_light,
-            g->tests, g->lit);
+            "%lu window tests, %lu lit, %lu exact edge tests (%lu in shadow)\n",
+            g->vfaces, g->vwrites, g->us_light, g->tests, g->lit, g->vexact,
+            g->vblocked);
   }
 }
 

@@ -97,14 +97,15 @@ static void pix_geom(const rnd_ctx *r, const v3 *col, const v3 *row, int x,
 }
 
 /* Irradiance E = I cos / d^2 of light L at P with unit normal n
-** (towards the side being lit), shadow-tested when sc is given; 0 when
+** (towards the side being lit) on triangle tri, shadow-tested when sc is
+** given; 0 when
 ** unlit.  Each channel is trunc(I cos / d^2) with one rounding
 ** (fx_muldiv: the 64-bit I cos over d^2), so E has every bit 16.16 gives
 ** it at any scene scale: cos / d^2 alone has few (d = 48 canonical units:
 ** 28 units of 2^-16).  *lp, *dp and *cp return l, d and cos for
 ** highlights. */
 static int direct(rnd_ctx *r, const scn_light *L, shd_cube *sc, const v3 *P,
-                  const v3 *n, fx *E, v3 *lp, fx *dp, fx *cp)
+                  int tri, const v3 *n, fx *E, v3 *lp, fx *dp, fx *cp)
 {
   v3 l = v3_sub(L->pos, *P);
   fx cosi = v3_dot(*n, l), d2, d, e;           /* |l| cos, sign first */
@@ -120,7 +121,7 @@ static int direct(rnd_ctx *r, const scn_light *L, shd_cube *sc, const v3 *P,
   if (cosi > FX_ONE) cosi = FX_ONE;
   if (sc) {
     r->st.shadow_tests++;
-    if (!shd_lit(sc, P, cosi)) return 0;
+    if (!shd_lit(sc, P, cosi, tri, n, 0)) return 0;
   }
   if (lp) *lp = l;
   if (dp) *dp = d;
@@ -187,7 +188,7 @@ static void shade_pixels(rnd_ctx *r, const scn_light *L, shd_cube *sc,
       gath |= (flat && (mt->kd[0] | mt->kd[1] | mt->kd[2])) << 1;
       /* the view direction only where a highlight can be */
       pix_geom(r, col, row, x, y, &g, spec);
-      if (L && direct(r, L, sc, &g.P, &g.n, E, &l, &d, &cosi)) {
+      if (L && direct(r, L, sc, &g.P, r->ztri[o], &g.n, E, &l, &d, &cosi)) {
         for (c = 0; c < 3; c++)
           r->rgb[o * 3 + c] = fx_add(r->rgb[o * 3 + c], fx_mul(r->kdpi[mi * 3 + c], E[c]));
         if (spec) {
@@ -203,7 +204,7 @@ static void shade_pixels(rnd_ctx *r, const scn_light *L, shd_cube *sc,
       }
       if (!gath) continue;
       E[0] = E[1] = E[2] = 0;
-      if (gath & 2) pm_irr(r, &g.P, &g.n, E);      /* flat mirrors' light */
+      if (gath & 2) pm_irr(r, &g.P, r->ztri[o], &g.n, E);      /* flat mirrors' light */
       if (gath & 1) gather_at(r, r->ztri[o], &g.P, E);
       if (!(E[0] | E[1] | E[2])) continue;      /* most pixels: none */
       for (c = 0; c < 3; c++)
@@ -221,8 +222,8 @@ static void light_mirrors(rnd_ctx *r, const scn_light *L, shd_cube *sc)
     rnd_mirror *mp = &r->mir[k];
     fx E[3];
     if (mp->tri < 0) continue;
-    pm_irr(r, &mp->H, &mp->nh, mp->E);    /* flat mirrors' light */
-    if (!direct(r, L, sc, &mp->H, &mp->nh, E, 0, 0, 0)) continue;
+    pm_irr(r, &mp->H, mp->tri, &mp->nh, mp->E);    /* flat mirrors' light */
+    if (!direct(r, L, sc, &mp->H, mp->tri, &mp->nh, E, 0, 0, 0)) continue;
     for (c = 0; c < 3; c++) mp->E[c] = fx_add(mp->E[c], E[c]);
   }
 }
@@ -440,6 +441,48 @@ static fx shadow_near(const rnd_ctx *r)
   return FX_ONE / 64;     /* 1/2048 of the canonical box: q keeps >= 2^-13 */
 }
 
+/* Shadow-buffer face size for light L when -q shadow is not given: a
+** texel of it should cover about what a pixel covers on the receivers.
+** At a visible point P, depth z from the eye and D from the light, a
+** pixel spans z / f and a texel of an n-texel face 2 D / n (at the face's
+** centre), so n = 2 f D / z makes them equal; the exact edge test (shd.c)
+** makes shadow edges right at any n, so half that does: f D / z, the
+** median over every eighth pixel each way, rounded to a multiple of 256 /
+** lpstep, at least ZB_SHADOW_AUTO_MIN and at most ZB_SHADOW_AUTO_MAX
+** texels (memory: 4 bytes a texel, six faces at most). */
+#define SH_BUCKET 32                   /* histogram step, texels          */
+#define SH_NB (ZB_SHADOW_AUTO_MAX / SH_BUCKET + 1)
+static int shadow_size(const rnd_ctx *r, const scn_light *L, const v3 *col,
+                       const v3 *row)
+{
+  unsigned long hist[SH_NB], tot = 0, acc = 0;
+  int x, y, k, n, m;
+  if (r->o.q.shadow > 0) return r->o.q.shadow;
+  for (k = 0; k < SH_NB; k++) hist[k] = 0;
+  for (y = 4; y < r->o.h; y += 8)
+    for (x = 4; x < r->o.w; x += 8) {
+      long o = (long)y * r->o.w + x;
+      fx z, D;
+      if (r->ztri[o] < 0) continue;
+      z = fx_qinv(r->cam.near, r->zq[o]);
+      D = v3_len(v3_sub(L->pos, v3_add(r->cam.eye, v3_scale(v3_add(row[y], col[x]), z))));
+      if (z <= 0) continue;
+      /* f D / z texels, capped (fx_muldiv saturates; counted as such) */
+      k = D / SH_BUCKET >= z ? SH_NB - 1 :
+          (int)(fx_floor(fx_muldiv(r->cam.f, D, z)) / SH_BUCKET);
+      hist[k < SH_NB - 1 ? k : SH_NB - 1]++;
+      tot++;
+    }
+  for (k = 0; k < SH_NB - 1 && (acc += hist[k]) * 2 < tot; k++) {}
+  /* to a multiple of 256 / lpstep, so that the light pass's stride
+  ** (rnd_render) is whole */
+  m = ZB_SHADOW_AUTO_MIN % r->o.q.lpstep ? 64 : ZB_SHADOW_AUTO_MIN / r->o.q.lpstep;
+  n = ((k + 1) * SH_BUCKET + m / 2) / m * m;
+  if (n < ZB_SHADOW_AUTO_MIN) n = ZB_SHADOW_AUTO_MIN;
+  if (n > ZB_SHADOW_AUTO_MAX) n = ZB_SHADOW_AUTO_MAX;
+  return n;
+}
+
 /* A render's state before its first pass: nothing allocated, every
 ** counter 0. */
 static void start_render(rnd_ctx *r, const scn_scene *s, const rnd_opts *o,
@@ -451,13 +494,15 @@ static void start_render(rnd_ctx *r, const scn_scene *s, const rnd_opts *o,
   r->s = s;
   r->o = *o;
   r->zq = 0; r->ztri = 0; r->rgb = 0; r->mat = 0; r->kdpi = 0;
-  r->maps = 0; r->mir = 0; r->nmir = 0; r->pm = 0;
+  r->maps = 0; r->mir = 0; r->nmir = 0; r->pm = 0; r->tadj = 0;
   r->st.maps_built = 0; r->st.mirror_pixels = r->st.mirror_misses = 0;
   r->mesh.verts = 0; r->mesh.tris = 0; r->mesh.refl_prim = 0;
   for (i = 0; i < RND_P_NUM; i++) r->st.us[i] = 0;
   r->st.tris = r->st.dropped = r->st.spans = r->st.edgeon = r->st.pixels = 0;
   r->st.shadow_faces = r->st.shadow_faces_skipped = r->st.shadow_writes = 0;
-  r->st.shadow_tests = 0;
+  r->st.shadow_tests = r->st.shadow_exact = r->st.shadow_blocked = 0;
+  r->st.shadow_n0 = r->st.shadow_n1 = 0;
+  r->st.shadow_auto = o->q.shadow <= 0;
   r->st.lights_used = 0;
   r->st.previews = r->st.us_preview = 0;
   r->pv_lap = 0;
@@ -490,6 +535,10 @@ static int end_light(rnd_ctx *r, shd_cube *sc, int i)
   for (f = 0; f < 6; f++)
     if (sc->depth[f]) r->st.shadow_faces++; else r->st.shadow_faces_skipped++;
   r->st.shadow_writes += sc->written;
+  r->st.shadow_exact += sc->exact;
+  r->st.shadow_blocked += sc->blocked;
+  if (!r->st.shadow_n0 || sc->n < r->st.shadow_n0) r->st.shadow_n0 = sc->n;
+  if (sc->n > r->st.shadow_n1) r->st.shadow_n1 = sc->n;
   if (r->o.dump) dump_shadow(r, sc, i);
   shd_free(sc);
   return ok;
@@ -534,12 +583,19 @@ int rnd_render(rnd_ctx *r, const scn_scene *s, const rnd_opts *o,
     int shadows = (o->effects & SCN_FX_SHADOWS) != 0, ok = 1;
     int caustics = (o->effects & SCN_FX_CAUSTICS) && r->mesh.nrefl;
     r->st.lights_used++;
-    if (shadows || caustics)
-      shd_init(&sc, &r->mesh, s->lights[i].pos, o->q.shadow, shadow_near(r));
+    if (shadows && !r->tadj && !(r->tadj = shd_adjacency(&r->mesh))) goto oom;
+    if (shadows || caustics) {
+      shd_init(&sc, &r->mesh, s->lights[i].pos, shadow_size(r, &s->lights[i], col, row),
+               shadow_near(r));
+      sc.adj = r->tadj;
+    }
     r->st.us[RND_P_SHADOW] += lap(r, &t0);
+    /* a chosen face size keeps the light pass's sampling of a face of
+    ** ZB_DEF_SHADOW texels: lpstep counts texels of that size */
     if (caustics)
       ok = lp_run(s, &r->mesh, &s->lights[i], &sc, r->maps, o->q.curv,
-                  o->q.lpstep);
+                  o->q.shadow > 0 ? o->q.lpstep :
+                  (o->q.lpstep * sc.n + ZB_SHADOW_AUTO_MIN / 2) / ZB_SHADOW_AUTO_MIN);
     r->st.us[RND_P_LIGHT] += lap(r, &t0);
     if (ok) {
       /* the last light's pixels also take the reflected light: every
@@ -578,8 +634,8 @@ void rnd_free(rnd_ctx *r)
   int i;
   pm_free(r);
   if (r->maps) for (i = 0; i < r->mesh.nrefl; i++) zem_free(&r->maps[i]);
-  plat_free(r->maps); plat_free(r->mir);
-  r->maps = 0; r->mir = 0;
+  plat_free(r->maps); plat_free(r->mir); plat_free(r->tadj);
+  r->maps = 0; r->mir = 0; r->tadj = 0;
   tess_free(&r->mesh);
   plat_free(r->zq); plat_free(r->ztri); plat_free(r->rgb); plat_free(r->mat);
   plat_free(r->kdpi);

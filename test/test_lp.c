@@ -113,7 +113,8 @@ static world *world_load(const char *path, int step)
     return 0;
   }
   if (!tess_build(&w->s, w->s.q.tess, &w->m) || w->m.nrefl < 1 || w->m.nrefl > 4) return 0;
-  shd_init(&w->sc, &w->m, w->s.lights[0].pos, w->s.q.shadow, FX_ONE / 64);
+  shd_init(&w->sc, &w->m, w->s.lights[0].pos,
+           w->s.q.shadow > 0 ? w->s.q.shadow : ZB_SHADOW_AUTO_MIN, FX_ONE / 64);
   for (r = 0; r < w->m.nrefl; r++) zem_init(&w->z[r], &w->m, r, w->s.q.zem);
   w->c.s = &w->s; w->c.m = &w->m; w->c.L = &w->s.lights[0]; w->c.sc = &w->sc;
   w->c.maps = w->z; w->c.curv = 1; w->c.oom = 0; w->c.step = step;

@@ -70,7 +70,8 @@ TEST_SCRIPTS += test/fuzz/fuzz.sh $(TEST_DOS) test/hard/hard.sh test/fuzz/gen.sh
 #                   variant of the engine library (every UB fatal)
 TEST_PROGS += $(B)/test_mirror $(B)/ubsan/test_fix $(B)/test_fix_c $(B)/test_fix \
               $(B)/test_ref $(B)/test_tess $(B)/ubsan/test_fmt $(B)/test_fmt \
-              $(B)/test_scn $(B)/test_img $(B)/test_rast $(B)/test_lp
+              $(B)/test_scn $(B)/test_img $(B)/test_rast $(B)/test_lp \
+              $(B)/test_shd
 ifeq ($(HAVE_EXR),1)
 TEST_PROGS += $(B)/test_harness
 endif
