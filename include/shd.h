@@ -21,8 +21,9 @@
 
 typedef struct shd_cube {
   const tess_mesh *m;        /* what casts shadows                    */
-  const int *adj;            /* shd_adjacency(m), NULL: none (the exact
-                                test then tries the stored ids alone) */
+  int **adj;                 /* where m's shd_adjacency is kept (built by
+                                the first walk of the exact test; its
+                                owner frees it); NULL: no walks       */
   int oom;                   /* a face could not be built             */
   v3 pos;                    /* light position                        */
   int n;                     /* face size                             */
@@ -30,6 +31,7 @@ typedef struct shd_cube {
   fx lim_lo, lim_hi;         /* q z limits: nearer than P at all, and
                                 by the bias at tn = 8                 */
   unsigned short *depth[6];  /* n*n codes per face; NULL: not built  */
+  int ids_unique;            /* the mesh has at most 2^16 triangles   */
   unsigned short *tri[6];    /* n*n: the triangle each code is of, mod 2^16 */
   zb_u32 *oc;                /* per mesh vertex rast_cube_oc; NULL: not yet */
   rast_view face[6];
@@ -48,9 +50,9 @@ int shd_face(shd_cube *c, int f);
 struct shd_depth;
 int shd_face_alloc(shd_cube *c, int f, struct shd_depth *dc);
 void shd_free(shd_cube *c);
-/* Edge neighbours of every triangle of m (3 a triangle, -1: none; edge k
-** joins v[k] and v[k + 1]), for the exact test: plat_free it.  NULL on
-** out of memory. */
+/* The edge neighbours of m's triangles for the exact test's walks (the
+** triangles at each vertex; each neighbour found when first asked):
+** plat_free it.  NULL on out of memory. */
 int *shd_adjacency(const tess_mesh *m);
 /* 1 when P (on triangle tri, -1: none; cos = n.l of its unit normal n
 ** towards the light, n NULL: the facet's) is lit by the light at c->pos,

@@ -447,7 +447,7 @@ static fx shadow_near(const rnd_ctx *r)
 ** pixel spans z / f and a texel of an n-texel face 2 D / n (at the face's
 ** centre), so n = 2 f D / z makes them equal; the exact edge test (shd.c)
 ** makes shadow edges right at any n, so half that does: f D / z, the
-** median over every eighth pixel each way, rounded to a multiple of 256 /
+** median over every 16th pixel each way, rounded to a multiple of 256 /
 ** lpstep, at least ZB_SHADOW_AUTO_MIN and at most ZB_SHADOW_AUTO_MAX
 ** texels (memory: 4 bytes a texel, six faces at most). */
 #define SH_BUCKET 32                   /* histogram step, texels          */
@@ -459,8 +459,8 @@ static int shadow_size(const rnd_ctx *r, const scn_light *L, const v3 *col,
   int x, y, k, n, m;
   if (r->o.q.shadow > 0) return r->o.q.shadow;
   for (k = 0; k < SH_NB; k++) hist[k] = 0;
-  for (y = 4; y < r->o.h; y += 8)
-    for (x = 4; x < r->o.w; x += 8) {
+  for (y = 8; y < r->o.h; y += 16)
+    for (x = 8; x < r->o.w; x += 16) {
       long o = (long)y * r->o.w + x;
       fx z, D;
       if (r->ztri[o] < 0) continue;
@@ -583,11 +583,10 @@ int rnd_render(rnd_ctx *r, const scn_scene *s, const rnd_opts *o,
     int shadows = (o->effects & SCN_FX_SHADOWS) != 0, ok = 1;
     int caustics = (o->effects & SCN_FX_CAUSTICS) && r->mesh.nrefl;
     r->st.lights_used++;
-    if (shadows && !r->tadj && !(r->tadj = shd_adjacency(&r->mesh))) goto oom;
     if (shadows || caustics) {
       shd_init(&sc, &r->mesh, s->lights[i].pos, shadow_size(r, &s->lights[i], col, row),
                shadow_near(r));
-      sc.adj = r->tadj;
+      sc.adj = &r->tadj;
     }
     r->st.us[RND_P_SHADOW] += lap(r, &t0);
     /* a chosen face size keeps the light pass's sampling of a face of

@@ -80,6 +80,7 @@ void shd_init(shd_cube *c, const tess_mesh *m, v3 pos, int n, fx near)
   c->pos = pos; c->n = n; c->near = near; c->written = 0; c->oc = 0;
   c->exact = c->blocked = 0;
   c->adj = 0;
+  c->ids_unique = m->ntris <= 0x10000L;      /* 16-bit ids are indices */
   /* nearer than P by two steps of the code's 11-bit mantissa: nearer */
   c->lim_lo = near + near / 1024;
   c->lim_hi = bias_limit(c, FX_INT(8));
@@ -268,17 +269,22 @@ static int try_id(const shd_cube *c, long id, int tri, long *seen, int *ns)
 ** silhouette seen edge-on) is found from a neighbour that does.  1 when
 ** a triangle the ray passes through blocks the segment. */
 #define SHD_WALK 12
-static int mesh_walk(const shd_cube *c, long k, const shd_seg *g, long *seen, int *ns)
+static int neighbour(const tess_mesh *m, int *adj, long t, int e);
+static int mesh_walk(shd_cube *c, long k, const shd_seg *g, long *seen, int *ns)
 {
+  int *adj;
   int step, e, in = -1, s[3], o, x;
+  if (!c->adj) return 0;
+  if (!*c->adj && !(*c->adj = shd_adjacency(c->m))) { c->oom = 1; return 0; }
+  adj = *c->adj;
   for (step = 0; step < SHD_WALK; step++) {
     if (step > 0 && !try_id(c, k, g->tri, seen, ns)) return 0;
     if (ray_tri(c, (int)k, g, s)) return crosses(c, (int)k, g);
     o = in >= 0 && s[in] ? s[in] : s[0] + s[1] + s[2] >= 0 ? 1 : -1;
     for (e = 0; e < 3 && (e == in || s[e] * o >= 0); e++) {}
-    if (e == 3 || !c->adj || (x = c->adj[k * 3 + e]) < 0) return 0;
+    if (e == 3 || (x = neighbour(c->m, adj, k, e)) < 0) return 0;
     /* the entry edge of x: the one back to k */
-    for (in = 0; in < 2 && c->adj[(long)x * 3 + in] != k; in++) {}
+    for (in = 0; in < 2 && neighbour(c->m, adj, x, in) != k; in++) {}
     k = x;
   }
   return 0;
@@ -321,44 +327,46 @@ static int exact_lit(shd_cube *c, int f, int i, int j, const shd_seg *g, unsigne
   return 1;
 }
 
-/* (shd.h) */
+/* (shd.h) One block: the neighbour across each triangle edge (3 a
+** triangle, -2 until asked: neighbour() finds it), then the triangles at
+** each vertex (inc[start[v] .. start[v + 1])), start. */
 int *shd_adjacency(const tess_mesh *m)
 {
-  unsigned long nt = (unsigned long)m->ntris;
-  int *adj = (int *)plat_alloc((nt * 3 + 1) * sizeof(int));
-  int *start = (int *)plat_alloc(((unsigned long)m->nverts + 1) * sizeof(int));
-  int *inc = (int *)plat_alloc((nt * 3 + 1) * sizeof(int));
-  int t, k, v, x;
-  if (!adj || !start || !inc) {
-    plat_free(adj); plat_free(start); plat_free(inc);
-    return 0;
-  }
-  /* the triangles at each vertex: start[v] .. start[v + 1] of inc */
+  long nt3 = (long)m->ntris * 3, k;
+  int *adj = (int *)plat_alloc(((unsigned long)nt3 * 2 + (unsigned long)m->nverts + 2) * sizeof(int));
+  int *inc, *start, t, v;
+  if (!adj) return 0;
+  inc = adj + nt3;
+  start = inc + nt3;
+  for (k = 0; k < nt3; k++) adj[k] = -2;
   for (v = 0; v <= m->nverts; v++) start[v] = 0;
   for (t = 0; t < m->ntris; t++)
-    for (k = 0; k < 3; k++) start[m->tris[t].v[k] + 1]++;
+    for (v = 0; v < 3; v++) start[m->tris[t].v[v] + 1]++;
   for (v = 0; v < m->nverts; v++) start[v + 1] += start[v];
   for (t = 0; t < m->ntris; t++)
-    for (k = 0; k < 3; k++) inc[start[m->tris[t].v[k]]++] = t;
+    for (v = 0; v < 3; v++) inc[start[m->tris[t].v[v]]++] = t;
   for (v = m->nverts; v > 0; v--) start[v] = start[v - 1];
   start[0] = 0;
-  /* edge k (v[k], v[k + 1]): another triangle at v[k] that has v[k + 1] */
-  for (t = 0; t < m->ntris; t++)
-    for (k = 0; k < 3; k++) {
-      const int *tv = m->tris[t].v;
-      int a = tv[k], b = tv[(k + 1) % 3];
-      adj[t * 3 + k] = -1;
-      for (x = start[a]; x < start[a + 1]; x++) {
-        const int *u = m->tris[inc[x]].v;
-        if (inc[x] != t && (u[0] == b || u[1] == b || u[2] == b)) {
-          adj[t * 3 + k] = inc[x];
-          break;
-        }
-      }
-    }
-  plat_free(start);
-  plat_free(inc);
   return adj;
+}
+
+/* The neighbour of triangle t across its edge e (v[e], v[e + 1]): another
+** triangle at v[e] that has v[e + 1]; -1 if none.  Found once. */
+static int neighbour(const tess_mesh *m, int *adj, long t, int e)
+{
+  const int *inc = adj + (long)m->ntris * 3, *start = inc + (long)m->ntris * 3;
+  const int *tv = m->tris[t].v;
+  int a = tv[e], b = tv[(e + 1) % 3], x;
+  if (adj[t * 3 + e] != -2) return adj[t * 3 + e];
+  adj[t * 3 + e] = -1;
+  for (x = start[a]; x < start[a + 1]; x++) {
+    const int *u = m->tris[inc[x]].v;
+    if (inc[x] != t && (u[0] == b || u[1] == b || u[2] == b)) {
+      adj[t * 3 + e] = inc[x];
+      break;
+    }
+  }
+  return adj[t * 3 + e];
 }
 
 /* Is the light behind P's own facet, seen from the side its (Phong)
@@ -432,8 +440,8 @@ int shd_lit(shd_cube *c, const v3 *P, fx cosi, int tri, const v3 *n,
   const unsigned short *r0, *r1;
   unsigned lo;
   fx u, v;
-  if (cam.z <= 0 || (!c->depth[f] && !shd_face(c, f))) return 1;
-  own = c->m->ntris > 0x10000L ? -1 : tri;  /* 16-bit ids not unique: none */
+  if (cam.z <= 0 || !shd_face(c, f)) return 1;
+  own = c->ids_unique ? tri : -1;
   rast_cube_uv(&c->face[f], cam, &u, &v);
   /* the 2 x 2 texel centres around (u, v): P is lit when none holds a
   ** surface nearer than P by more than the least bias lim_lo (the code
@@ -449,11 +457,6 @@ int shd_lit(shd_cube *c, const v3 *P, fx cosi, int tri, const v3 *n,
     r1 = r0 + c->n;
     if ((r0[0] <= lo || t0[0] == own) && (r0[1] <= lo || t0[1] == own) &&
         (r1[0] <= lo || t1[0] == own) && (r1[1] <= lo || t1[1] == own)) return 1;
-    /* all nearer than P by more than the largest bias: in shadow */
-    lo = encode(fx_muldiv(c->lim_hi, FX_Q_ONE, cam.z));
-    if (r0[0] > lo && r0[1] > lo && r1[0] > lo && r1[1] > lo &&
-        t0[0] != own && t0[1] != own && t1[0] != own && t1[1] != own) return 0;
-    lo = encode(fx_muldiv(c->lim_lo, FX_Q_ONE, cam.z));
   }
   return shd_lit_edge(c, f, u, v, P, cam.z, cosi, tri, n, end, lo);
 }

@@ -137,12 +137,13 @@ static void floor_points(shd_cube *c, double scale, tally *t)
 
 static void run_floor(int n, double scale)
 {
+  int *adj = 0;
   shd_cube c;
   tally t;
   grp g;
   char name[64];
   shd_init(&c, &M, S.lights[0].pos, n, FX_ONE / 64);
-  c.adj = shd_adjacency(&M);
+  c.adj = &adj;
   floor_points(&c, scale, &t);
   snprintf(name, sizeof name, "graze-floor %d", n);
   g_begin(&g, name);
@@ -152,20 +153,21 @@ static void run_floor(int n, double scale)
   g_end(&g);
   printf("  (%ld points, %ld by an edge skipped, %ld shadowed within the old bias; "
          "%lu exact tests, %lu in shadow)\n", t.n, t.skipped, t.nearwall, c.exact, c.blocked);
-  plat_free((void *)c.adj);
+  plat_free(adj);
   shd_free(&c);
 }
 
 /* The ball: its light side lit; the floor behind it agrees. */
 static void run_ball(double scale)
 {
+  int *adj = 0;
   shd_cube c;
   grp g;
   long nb = 0, bad = 0, nf = 0, badf = 0;
   int i, k;
   double x, y, tn;
   shd_init(&c, &M, S.lights[0].pos, 256, FX_ONE / 64);
-  c.adj = shd_adjacency(&M);
+  c.adj = &adj;
   for (i = 0; i < M.ntris; i++) {
     const tess_tri *t = &M.tris[i];
     d3 a = D(M.verts[t->v[0]].p), b = D(M.verts[t->v[1]].p), cc = D(M.verts[t->v[2]].p);
@@ -204,7 +206,7 @@ static void run_ball(double scale)
   g_end(&g);
   printf("  (%ld ball points, %ld floor points, %ld of them wrong; %lu exact tests)\n",
          nb, nf, badf, c.exact);
-  plat_free((void *)c.adj);
+  plat_free(adj);
   shd_free(&c);
 }
 
