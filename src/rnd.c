@@ -483,6 +483,22 @@ static int shadow_size(const rnd_ctx *r, const scn_light *L, const v3 *col,
   return n;
 }
 
+/* Light L's shadow cube (faces built when first used). */
+static void light_cube(rnd_ctx *r, shd_cube *sc, const scn_light *L, const v3 *col,
+                       const v3 *row)
+{
+  shd_init(sc, &r->mesh, L->pos, shadow_size(r, L, col, row), shadow_near(r));
+  sc->adj = &r->tadj;
+}
+
+/* The light pass's stride: a chosen face size keeps the sampling of a
+** face of ZB_SHADOW_AUTO_MIN texels (lpstep counts texels of that size). */
+static int lp_step(const rnd_ctx *r, const shd_cube *sc)
+{
+  if (r->o.q.shadow > 0) return r->o.q.lpstep;
+  return (r->o.q.lpstep * sc->n + ZB_SHADOW_AUTO_MIN / 2) / ZB_SHADOW_AUTO_MIN;
+}
+
 /* A render's state before its first pass: nothing allocated, every
 ** counter 0. */
 static void start_render(rnd_ctx *r, const scn_scene *s, const rnd_opts *o,
@@ -583,18 +599,10 @@ int rnd_render(rnd_ctx *r, const scn_scene *s, const rnd_opts *o,
     int shadows = (o->effects & SCN_FX_SHADOWS) != 0, ok = 1;
     int caustics = (o->effects & SCN_FX_CAUSTICS) && r->mesh.nrefl;
     r->st.lights_used++;
-    if (shadows || caustics) {
-      shd_init(&sc, &r->mesh, s->lights[i].pos, shadow_size(r, &s->lights[i], col, row),
-               shadow_near(r));
-      sc.adj = &r->tadj;
-    }
+    if (shadows || caustics) light_cube(r, &sc, &s->lights[i], col, row);
     r->st.us[RND_P_SHADOW] += lap(r, &t0);
-    /* a chosen face size keeps the light pass's sampling of a face of
-    ** ZB_DEF_SHADOW texels: lpstep counts texels of that size */
     if (caustics)
-      ok = lp_run(s, &r->mesh, &s->lights[i], &sc, r->maps, o->q.curv,
-                  o->q.shadow > 0 ? o->q.lpstep :
-                  (o->q.lpstep * sc.n + ZB_SHADOW_AUTO_MIN / 2) / ZB_SHADOW_AUTO_MIN);
+      ok = lp_run(s, &r->mesh, &s->lights[i], &sc, r->maps, o->q.curv, lp_step(r, &sc));
     r->st.us[RND_P_LIGHT] += lap(r, &t0);
     if (ok) {
       /* the last light's pixels also take the reflected light: every

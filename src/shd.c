@@ -111,7 +111,12 @@ int shd_face_alloc(shd_cube *c, int f, shd_depth *dc)
   if (c->oom) return 0;
   c->depth[f] = (unsigned short *)plat_alloc(nn * 2);
   c->tri[f] = (unsigned short *)plat_alloc(nn * 2);
-  if (!c->depth[f] || !c->tri[f]) { c->oom = 1; return 0; }
+  if (!c->depth[f] || !c->tri[f]) {
+    plat_free(c->depth[f]); c->depth[f] = 0;
+    plat_free(c->tri[f]); c->tri[f] = 0;
+    c->oom = 1;
+    return 0;
+  }
   memset(c->depth[f], 0, (size_t)nn * 2);
   dc->buf = c->depth[f]; dc->tri = c->tri[f];
   return 1;

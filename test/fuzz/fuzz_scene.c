@@ -63,7 +63,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
       o.q.dither = (int)((h >> 3) & 1);
       o.q.planar = (int)((h >> 2) & 1);
     } else {
-      if (o.q.shadow > 32) o.q.shadow = 32;
+      if (o.q.shadow > 32 || o.q.shadow <= 0) o.q.shadow = 32;  /* 0: chosen, >= 256 */
       if (o.q.zem > 16) o.q.zem = 16;
       if (o.q.tess > 10) o.q.tess = 10;
     }
