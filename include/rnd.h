@@ -1,7 +1,7 @@
 /*
 ** rnd.h -- the renderer: plan, passes and final image (rnd_*).
 **
-** Passes (DESIGN.md section 3): 0 plan, 1 environment maps, 2 per light
+** Passes (doc/DESIGN.txt section 3): 0 plan, 1 environment maps, 2 per light
 ** shadow buffer (+ light pass), 3 camera visibility and shading,
 ** 4 display.  All state travels in one rnd_ctx.
 */
@@ -12,6 +12,7 @@
 #include "tess.h"
 #include "rast.h"
 #include "zem.h"
+#include "lp.h"
 
 enum { RND_P_TESS, RND_P_ZEM, RND_P_SHADOW, RND_P_LIGHT, RND_P_VIS,
        RND_P_SHADE, RND_P_NUM };
@@ -23,7 +24,8 @@ typedef struct rnd_opts {
   int w, h;               /* image size                                  */
   scn_quality q;          /* quality knobs in force                      */
   int effects;            /* SCN_FX_* in force                           */
-  int progress;           /* 1: progress line on the console             */
+  int progress;           /* 1: progress line on the screen (pass, per
+                             cent, time left; plat_progress)             */
   const char *dump;       /* non-NULL: write every buffer as PREFIX-*.pcx  */
   /* non-NULL: shown the picture so far (r->rgb, r->mat) as it renders:
   ** after the visibility pass, every eighth of the rows while a light is
@@ -48,6 +50,7 @@ typedef struct rnd_stats {
   unsigned long mirror_pixels, mirror_misses;
   unsigned long overflows;       /* fx_overflows at the end              */
   unsigned long previews, us_preview;  /* pictures o.preview showed, time */
+  lp_stats lp;                   /* the light pass's adaptive sampling   */
 } rnd_stats;
 
 typedef struct rnd_mirror {  /* a camera pixel that shows a reflection      */
@@ -61,7 +64,11 @@ typedef struct rnd_mirror {  /* a camera pixel that shows a reflection      */
 
 typedef struct rnd_ctx {
   const scn_scene *s;
-  rnd_opts o;
+  rnd_opts o;             /* as given, but while it renders with o.q.aa >
+                             1 o.w, o.h are the samples' (aa times the
+                             picture's): zq, ztri, the mirror pixels stay
+                             at that size, rgb and mat end at the
+                             picture's, box-filtered (rnd.c aa_finish)  */
   tess_mesh mesh;
   rast_view cam;
   zb_i32 *zq;             /* w*h camera depth q (2.30), 0: nothing     */
@@ -76,7 +83,8 @@ typedef struct rnd_ctx {
   long nmir;
   rnd_stats st;
   unsigned long t_start;  /* plat_us() at the start (progress line)     */
-  int shown;              /* the progress line was printed             */
+  int shown;              /* the progress line was printed: its pass and
+                             per cent (rnd.c progress), 0: never       */
   unsigned long pv_lap;   /* preview time since the last pass lap, us  */
   int dump_failed;        /* a --dump file could not be written: the run
                              fails (said once, on the console)         */

@@ -76,8 +76,12 @@ typedef struct scn_quality {
   int palette;         /* 0: fixed ramps (colormap), 1: median cut        */
   int dither;          /* 1: ordered dithering (median-cut palette)       */
   int filter;          /* final-pass filter radius for reflected light    */
-  int lpstep;          /* light pass samples every lpstep-th shadow texel  */
+  int lpstep;          /* light pass: finest block side (lpadapt), else
+                          samples every lpstep-th shadow texel             */
+  int lpadapt;         /* 1: light-pass blocks refined to the beam (lp.h) */
   int planar;          /* 1: flat mirrors exact (pm.c), 0: by their map   */
+  int aa;              /* the eye's view at aa x aa samples a pixel, box-
+                          filtered in linear radiance (1: pixel centres)  */
 } scn_quality;
 
 typedef struct scn_scene {
@@ -96,6 +100,8 @@ typedef struct scn_scene {
   int geo_log2;        /* canonical = world * 2^-geo_log2                 */
   int rad_log2;        /* real radiometric = internal * 2^rad_log2        */
   int ntransparent;    /* surfaces with T > 0 (treated as opaque)         */
+  int t_line;          /* source line of the first of them; 0: none        */
+  int q_line;          /* source line of the last 'quality'; 0: none       */
   int oom;             /* a failed load ran out of memory (not bad input) */
 
   scn_mat *mats;   int nmats;
@@ -112,10 +118,6 @@ int scn_load(scn_scene *s, const char *path, char *err, int n);
 int scn_parse(scn_scene *s, const char *name, const char *text, long len,
               char *err, int n);
 void scn_free(scn_scene *s);
-/* Sets quality knob KEY=VALUE ("shadow=256"); 0 and a message if unknown. */
-int scn_set_quality(scn_quality *q, const char *kv, char *err, int n);
-/* Parses "shadows,caustics" into SCN_FX_* bits ("all", "none" too); -1 if
-** a word is unknown or the list is empty. */
-int scn_parse_effects(const char *list);
+/* The quality knobs and effect words: knob.h. */
 
 #endif

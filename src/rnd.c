@@ -10,8 +10,11 @@
 #include "img.h"
 #include "plat.h"
 #include "fmt.h"
+#include "knob.h"
 
 #define INV_PI ((fx)20861L)            /* 1/pi in 16.16 */
+
+static void progress(rnd_ctx *r, int stage, long y, long h);
 
 static void *alloc_n(unsigned long n, unsigned long size)
 {
@@ -28,13 +31,26 @@ static unsigned long lap(rnd_ctx *r, unsigned long *t0)
   return d;
 }
 
-/* The picture so far to o.preview, timed apart. */
+static int aa_reduce(const rnd_ctx *r, fx *rgb, short *mat);
+
+/* The picture so far to o.preview, timed apart; with aa the picture of
+** the output's size (box-filtered into buffers of its own, not shown
+** when there is no memory for them). */
 static void preview(rnd_ctx *r)
 {
   unsigned long t;
   if (!r->o.preview) return;
   t = plat_us();
-  if (r->o.preview(r->o.preview_ctx, r)) r->st.previews++;
+  if (r->o.q.aa > 1) {
+    rnd_ctx v = *r;
+    unsigned long np = (unsigned long)(r->o.w / r->o.q.aa) * (r->o.h / r->o.q.aa);
+    v.rgb = (fx *)alloc_n(np * 3, sizeof(fx));
+    v.mat = (short *)alloc_n(np, sizeof(short));
+    v.o.w = r->o.w / r->o.q.aa; v.o.h = r->o.h / r->o.q.aa;
+    if (v.rgb && v.mat && aa_reduce(r, v.rgb, v.mat) &&
+        r->o.preview(r->o.preview_ctx, &v)) r->st.previews++;
+    plat_free(v.rgb); plat_free(v.mat);
+  } else if (r->o.preview(r->o.preview_ctx, r)) r->st.previews++;
   t = (plat_us() - t) & 0xFFFFFFFFUL;
   r->pv_lap += t;
   r->st.us_preview += t;
@@ -92,7 +108,11 @@ static void pix_geom(const rnd_ctx *r, const v3 *col, const v3 *row, int x,
   pix_ray(r, col, row, x, y, &dir, &g->P);
   g->t = &r->mesh.tris[r->ztri[o]];
   tess_interp(&r->mesh, g->t, &g->P, 1, &g->n, 0);
-  if (v3_dot(g->n, dir) > 0) g->n = v3_neg(g->n);    /* face the eye */
+  /* face the eye: the side is the triangle's, not the interpolated
+  ** normal's, which near a silhouette can point a little away from the
+  ** eye on a front face (flipping it there lit the pixel from behind:
+  ** issue 14's black specks at the ball's edge) */
+  if (v3_dot(g->t->n, dir) > 0) g->n = v3_neg(g->n);
   if (want_v) g->v = v3_unit(v3_neg(dir));
 }
 
@@ -172,6 +192,7 @@ static void shade_pixels(rnd_ctx *r, const scn_light *L, shd_cube *sc,
   int any = refl && any_reflected(r), flat = L && r->pm && r->pm->any_on;
   for (y = 0; y < r->o.h; y++) {
     if (y > 0 && y % ((r->o.h + 7) / 8) == 0) preview(r);
+    if (L && r->o.progress) progress(r, 3, y, r->o.h);
     for (x = 0; x < r->o.w; x++) {
       long o = (long)y * r->o.w + x;
       pix g;
@@ -263,7 +284,7 @@ static int trace_mirrors(rnd_ctx *r, const v3 *col, const v3 *row)
       if (mp->tri < 0) { r->st.mirror_misses++; continue; }
       mp->H = v3_add(g.P, v3_scale(rv, th));
       tess_interp(&r->mesh, &r->mesh.tris[mp->tri], &mp->H, 1, &mp->nh, 0);
-      if (v3_dot(mp->nh, rv) > 0) mp->nh = v3_neg(mp->nh);
+      if (v3_dot(r->mesh.tris[mp->tri].n, rv) > 0) mp->nh = v3_neg(mp->nh);
     }
   return 1;
 }
@@ -308,16 +329,101 @@ static void start_shade(rnd_ctx *r)
   }
 }
 
-/* The progress line: once a render has taken a second, each pass says
-** on the console (a terminal: o.progress) where it is. */
-static void progress(rnd_ctx *r, const char *what, int k, int n)
+/* The progress line: once a render has taken a second, where it is (the
+** pass, the light), how far in per cent and the time left at the pace so
+** far, in place on the screen (o.progress; plat_progress: never into a
+** file), again when the per cent or the pass changes.  stage: 0
+** visibility, 1 mirror pixels, 2 light pass and 3 shading of light
+** st.lights_used; y of h: how far in the stage.  The shares (5%, 10%,
+** then 85% shared by the lights, half each to their two stages) are a
+** plan, not a measure; the light pass itself reports nothing. */
+static void progress(rnd_ctx *r, int stage, long y, long h)
 {
-  unsigned long t = (plat_us() - r->t_start) & 0xFFFFFFFFUL;
-  if (!r->o.progress || t < 1000000UL) return;
-  if (n > 1) fmt_err("\rzbem: %lu.%lu s, %s %d/%d   ", t / 1000000UL,
-                     t / 100000UL % 10, what, k, n);
-  else fmt_err("\rzbem: %lu.%lu s, %s        ", t / 1000000UL, t / 100000UL % 10, what);
-  r->shown = 1;
+  static const char *const names[4] = {
+    "visibility", "mirror pixels", "light pass", "shading" };
+  unsigned long t, d, left;
+  long n = r->s->nlights > 0 ? r->s->nlights : 1, l = r->st.lights_used - 1;
+  char line[96];
+  if (!r->o.progress) return;
+  t = (plat_us() - r->t_start) & 0xFFFFFFFFUL;
+  if (t < 1000000UL) return;
+  if (l < 0) l = 0;
+  if (y > h) y = h;
+  if (stage < 2) d = stage == 0 ? (unsigned long)(50 * y / h)
+                                : 50UL + (unsigned long)(100 * y / h);
+  else d = 150UL + (unsigned long)((850 * l + 425 * (stage - 2)) / n +
+                                   425 * y / (h * n));
+  if (d < 1) d = 1;
+  if (d > 999) d = 999;
+  if (r->shown == stage * 1000 + (int)(d / 10) + 1) return;
+  r->shown = stage * 1000 + (int)(d / 10) + 1;
+  left = (t / 1000UL) * (1000UL - d) / d / 1000UL;
+  if (stage < 2) fmt_str(line, (int)sizeof line, "\rzbem: %s", names[stage]);
+  else fmt_str(line, (int)sizeof line, "\rzbem: light %ld/%ld, %s", l + 1, n,
+               names[stage]);
+  plat_progress(line);
+  fmt_str(line, (int)sizeof line, ": %2lu%%, about %lu:%02lu left    ",
+          d / 10, left / 60, left % 60);
+  plat_progress(line);
+}
+
+/* aa > 1: the eye's view, rendered at aa x aa samples a pixel (r->o.w x
+** r->o.h samples), into rgb and mat of the output's size: the mean of
+** each pixel's samples in linear radiance (a box filter: what zref -aa
+** takes), floor(sum / aa^2) exact (each sample, never negative, as
+** quotient and remainder of aa^2, so no sum can overflow), and the
+** material most of its samples show that is not the background (the
+** first of a tie, in rows), -1 only when all are background: the
+** palettes draw a -1 pixel as the background colour, which would undo
+** the blend along a silhouette.  Always 1. */
+static int aa_reduce(const rnd_ctx *r, fx *rgb, short *mat)
+{
+  int a = r->o.q.aa, n = a * a, w = r->o.w / a, h = r->o.h / a;
+  int x, y, i, j, c, k, best, nb;
+  short m[KNOB_AA_MAX * KNOB_AA_MAX];
+  for (y = 0; y < h; y++)
+    for (x = 0; x < w; x++) {
+      long o = (long)y * w + x;
+      for (c = 0; c < 3; c++) {
+        fx q = 0, rem = 0;
+        for (j = 0; j < a; j++)
+          for (i = 0; i < a; i++) {
+            fx v = r->rgb[(((long)y * a + j) * r->o.w + (long)x * a + i) * 3 + c];
+            if (v < 0) v = 0;
+            q += v / n; rem += v % n;
+          }
+        rgb[o * 3 + c] = q + rem / n;
+      }
+      for (j = 0; j < a; j++)
+        for (i = 0; i < a; i++)
+          m[j * a + i] = r->mat[((long)y * a + j) * r->o.w + (long)x * a + i];
+      best = -1; nb = 0;
+      for (k = 0; k < n; k++) {
+        int cnt = 0;
+        if (m[k] < 0) continue;
+        for (i = k; i < n; i++) cnt += m[i] == m[k];
+        if (cnt > nb) { nb = cnt; best = m[k]; }
+      }
+      mat[o] = (short)best;
+    }
+  return 1;
+}
+
+/* The end of an aa > 1 render: rgb and mat become the output's size,
+** o.w and o.h the output's (zq, ztri and the mirror pixels stay the
+** samples'); 0 on out of memory. */
+static int aa_finish(rnd_ctx *r)
+{
+  int a = r->o.q.aa;
+  unsigned long np = (unsigned long)(r->o.w / a) * (r->o.h / a);
+  fx *rgb = (fx *)alloc_n(np * 3, sizeof(fx));
+  short *mat = (short *)alloc_n(np, sizeof(short));
+  if (!rgb || !mat) { plat_free(rgb); plat_free(mat); return 0; }
+  aa_reduce(r, rgb, mat);
+  plat_free(r->rgb); plat_free(r->mat);
+  r->rgb = rgb; r->mat = mat;
+  r->o.w /= a; r->o.h /= a;
+  return 1;
 }
 
 /* Pixel-centre rays, once per column and row: col[x] = right (x + 0.5 -
@@ -509,6 +615,10 @@ static void start_render(rnd_ctx *r, const scn_scene *s, const rnd_opts *o,
   r->shown = 0;
   r->s = s;
   r->o = *o;
+  /* aa: every eye-view pass at aa x aa samples a pixel (aa_finish) */
+  if (r->o.q.aa < 1) r->o.q.aa = 1;
+  r->o.w = o->w * r->o.q.aa;
+  r->o.h = o->h * r->o.q.aa;
   r->zq = 0; r->ztri = 0; r->rgb = 0; r->mat = 0; r->kdpi = 0;
   r->maps = 0; r->mir = 0; r->nmir = 0; r->pm = 0; r->tadj = 0;
   r->st.maps_built = 0; r->st.mirror_pixels = r->st.mirror_misses = 0;
@@ -520,6 +630,7 @@ static void start_render(rnd_ctx *r, const scn_scene *s, const rnd_opts *o,
   r->st.shadow_n0 = r->st.shadow_n1 = 0;
   r->st.shadow_auto = o->q.shadow <= 0;
   r->st.lights_used = 0;
+  lp_stats_zero(&r->st.lp);
   r->st.previews = r->st.us_preview = 0;
   r->pv_lap = 0;
   r->dump_failed = 0;
@@ -568,9 +679,9 @@ int rnd_render(rnd_ctx *r, const scn_scene *s, const rnd_opts *o,
   int i;
   start_render(r, s, o, t0);
   if (!rast_setup(&r->cam, s->from, v3_sub(s->at, s->from), s->up, s->angle,
-                  o->w, o->h, s->hither)) {
+                  r->o.w, r->o.h, s->hither)) {
     fmt_str(err, n, "cannot set up the view (field of view %F, %dx%d)",
-            s->angle, o->w, o->h);
+            s->angle, r->o.w, r->o.h);
     return 0;
   }
   if (!tess_build(s, o->q.tess, &r->mesh)) goto oom;
@@ -580,7 +691,7 @@ int rnd_render(rnd_ctx *r, const scn_scene *s, const rnd_opts *o,
   if (!alloc_pixels(r, &col, &row)) goto oom;
   pass_vis(r);
   r->st.us[RND_P_VIS] = lap(r, &t0);
-  progress(r, "visibility done", 0, 0);
+  progress(r, 0, 1, 1);
   start_shade(r);
   r->st.us[RND_P_SHADE] += lap(r, &t0);
   preview(r);
@@ -593,17 +704,20 @@ int rnd_render(rnd_ctx *r, const scn_scene *s, const rnd_opts *o,
     if ((o->effects & SCN_FX_REFLECTIONS) && !trace_mirrors(r, col, row)) goto oom;
   }
   r->st.us[RND_P_ZEM] += lap(r, &t0);
-  progress(r, "mirror pixels traced", 0, 0);
+  progress(r, 1, 1, 1);
   for (i = 0; i < s->nlights; i++) {
     shd_cube sc;
     int shadows = (o->effects & SCN_FX_SHADOWS) != 0, ok = 1;
     int caustics = (o->effects & SCN_FX_CAUSTICS) && r->mesh.nrefl;
     r->st.lights_used++;
+    progress(r, 2, 0, 1);
     if (shadows || caustics) light_cube(r, &sc, &s->lights[i], col, row);
     r->st.us[RND_P_SHADOW] += lap(r, &t0);
     if (caustics)
-      ok = lp_run(s, &r->mesh, &s->lights[i], &sc, r->maps, o->q.curv, lp_step(r, &sc));
+      ok = lp_run(s, &r->mesh, &s->lights[i], &sc, r->maps, o->q.curv, lp_step(r, &sc),
+                  o->q.lpadapt, &r->st.lp);
     r->st.us[RND_P_LIGHT] += lap(r, &t0);
+    progress(r, 3, 0, 1);
     if (ok) {
       /* the last light's pixels also take the reflected light: every
       ** light pass is done, the maps' flux becomes irradiance */
@@ -619,13 +733,14 @@ int rnd_render(rnd_ctx *r, const scn_scene *s, const rnd_opts *o,
     if ((shadows || caustics) && !end_light(r, &sc, i)) ok = 0;
     preview(r);
     r->st.us[RND_P_SHADE] += lap(r, &t0);
-    progress(r, "light", i + 1, s->nlights);
+    progress(r, 3, 1, 1);
     if (!ok) goto oom;
   }
   shade_mirrors(r);
   preview(r);
   if (o->dump && r->maps) dump_maps(r);
   for (i = 0; i < r->mesh.nrefl; i++) if (r->maps[i].facemask) r->st.maps_built++;
+  if (r->o.q.aa > 1 && !aa_finish(r)) goto oom;   /* last: no pass after it */
   r->st.us[RND_P_SHADE] += lap(r, &t0);
   plat_free(col);
   r->st.overflows = fx_overflows;

@@ -27,27 +27,43 @@
 #                           writes with strace and are skipped without it; F
 #                           needs root and mount)
 #   test/golden.sh          the golden images test/golden/, bit for bit
+#   test/gallery.sh         doc/gallery/, a picture of each scene, is current
+#                           and named in README.txt
+#   test/cli.sh             what zbem says: --help, every bad option and
+#                           value, warnings, the 'wrote' line, the default
+#                           name, PNG = PCX (ImageMagick), progress on a
+#                           terminal only (script(1))
 #   test/bigpoly.sh         a 100,000-vertex polygon renders
 #   test/planar.sh          flat mirrors against zref where the map path fails
 #                           (a mirror seen at grazing angles: $(B)/zref)
+#   test/aa.sh              antialiasing (quality aa): aa=1 bit for bit as
+#                           before, aa=2's blended edges and zref -aa 2
+#                           ($(B)/zref, $(B)/pfmtool)
 #   test/nofloat.sh         the engine holds no floating point
 #   test/tables.sh          src/'s generated tables equal their generators'
 #   test/shape.sh           function and file lengths of src/, the comment
 #                           form, the build's shape (this list in one place)
+#   test/docs.sh            the project documents itself: no outside paths,
+#                           every scene statement in doc/SCENES.txt, the
+#                           tutorial's scene renders (./zbem)
 #   test/harness/cmp.sh     zbem-cmp, zref and ltrace end to end (OpenEXR;
 #                           test/harness/skipped.sh says so without it)
+#   test/harness/seams.sh   no dark seam pixels against zref at several
+#                           sizes (issue 14 item 6; OpenEXR like cmp.sh)
+#   test/harness/conv.sh    zref -conv reports its convergence honestly
 #   src/dos/test_dos.sh     DOSTEST.COM and ZBEM.COM in DOSBox, ZBEM.COM's
 #                           images bit-identical to ./zbem's (with dosbox)
 HAVE_DOSBOX  := $(if $(shell command -v dosbox 2>/dev/null),1)
 TEST_DOS      = $(if $(HAVE_DOSBOX),src/dos/test_dos.sh)
-TEST_HARNESS  = $(if $(filter 1,$(HAVE_EXR)),test/harness/cmp.sh,test/harness/skipped.sh)
+TEST_HARNESS  = $(if $(filter 1,$(HAVE_EXR)),test/harness/cmp.sh test/harness/seams.sh test/harness/conv.sh,test/harness/skipped.sh)
 TEST_SCRIPTS += test/fuzz/fuzz.sh $(TEST_DOS) test/hard/hard.sh test/fuzz/gen.sh \
                 test/nofloat.sh test/hard/det_quick.sh test/repro/repro.sh \
-                test/hard/lost.sh test/fs.sh test/bigpoly.sh test/planar.sh \
-                $(TEST_HARNESS) test/tables.sh test/golden.sh test/shape.sh
+                test/hard/lost.sh test/fs.sh test/bigpoly.sh test/planar.sh test/aa.sh \
+                $(TEST_HARNESS) test/cli.sh test/tables.sh test/golden.sh test/gallery.sh test/shape.sh \
+                test/docs.sh
 
 # ---- the C tests ----
-#   test_scn        the scene reader and its decimal converter (test/scn/,
+#   test_scn        the scene reader and its decimal converter (bench/scenes/spd,
 #                   test/bad/)
 #   test_mirror     reflected light: flat mirror against its mirror-image
 #                   light, paraboloid beam against its closed form, energy
@@ -107,10 +123,13 @@ $(B)/test_fix_c: test/test_fix.c $(B)/portable/libzbem.a
 $(B)/ubsan/test_%: test/test_%.c $(B)/ubsan/libzbem.a
 	$(SAN_CC) -std=c99 -Iinclude -Itest $(UBSAN_FLAGS) -MMD -MP -o $@ $< $(B)/ubsan/libzbem.a -lm
 
-.PHONY: test-ubsan golden
+.PHONY: test-ubsan golden gallery
 test-ubsan: $(B)/ubsan/test_fix $(B)/ubsan/test_fmt
 	@sh test/run.sh $^
 
 # make golden rewrites test/golden/ (test/golden.sh --update)
 golden: zbem
 	sh test/golden.sh --update
+# make gallery rewrites doc/gallery/ (test/gallery.sh --update)
+gallery: zbem
+	sh test/gallery.sh --update
