@@ -26,6 +26,8 @@ typedef struct rnd_opts {
   int effects;            /* SCN_FX_* in force                           */
   int progress;           /* 1: progress line on the screen (pass, per
                              cent, time left; plat_progress)             */
+  unsigned long progress_us;  /* ... once a render has taken this long
+                             (main: 1 s, ZBEM_PROGRESS_AFTER ms)          */
   const char *dump;       /* non-NULL: write every buffer as PREFIX-*.pcx  */
   unsigned long mem;      /* memory budget, bytes (plat_budget); 0: none but
                              the platform's.  When a render does not fit,
@@ -47,6 +49,9 @@ typedef struct rnd_stats {
   unsigned long pixels;          /* pixels covered by a surface          */
   unsigned long shadow_faces, shadow_faces_skipped, shadow_writes;
   unsigned long shadow_tests;
+  unsigned long shadow_exact, shadow_blocked;  /* exact edge tests, in shadow */
+  int shadow_n0, shadow_n1;      /* least and largest face size used     */
+  int shadow_auto;               /* 1: chosen from the image (no -q shadow) */
   int lights_used;
   int maps_built;                /* environment maps built               */
   unsigned long mirror_pixels, mirror_misses;
@@ -85,6 +90,7 @@ typedef struct rnd_ctx {
   zem_map *maps;          /* one per reflector (mesh.nrefl)            */
   rnd_mirror *mir;        /* mirror pixels                             */
   struct pm_set *pm;      /* planar reflectors (pm.h), NULL: none       */
+  int *tadj;              /* triangles' edge neighbours (shd_adjacency) */
   long nmir;
   rnd_stats st;
   unsigned long t_start;  /* plat_us() at the start (progress line)     */

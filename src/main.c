@@ -306,6 +306,11 @@ static void print_stats(const cli *c, const rnd_ctx *r, const pal_image *im,
   fmt_err("  shadows: %lu faces built, %lu skipped, %lu texel writes, "
           "%lu tests\n", st->shadow_faces, st->shadow_faces_skipped,
           st->shadow_writes, st->shadow_tests);
+  if (st->shadow_n1)
+    fmt_err("  shadow faces %d..%d texels (%s); %lu exact edge tests, %lu "
+            "in shadow\n", st->shadow_n0, st->shadow_n1,
+            st->shadow_auto ? "chosen from the image" : "-q shadow",
+            st->shadow_exact, st->shadow_blocked);
   print_lp(r);
   fmt_err("  environment maps: %d built; mirror pixels %lu (%lu left the "
           "scene)\n", st->maps_built, st->mirror_pixels, st->mirror_misses);
@@ -341,13 +346,11 @@ static void print_stats(const cli *c, const rnd_ctx *r, const pal_image *im,
   fmt_err("  memory: peak %lu bytes", plat_peak());
   if (r->o.mem) fmt_err(" of a budget of %lu", r->o.mem);
   fmt_err("\n");
-  if (st->reduced)
-    fmt_err("  memory: reduced %d times to fit (the attempts held up to %lu "
-            "bytes): lean maps, environment maps %d -> %d texels a face (%lu%% "
-            "of the texels), shadow buffers %d -> %d, segments %d -> %d\n",
-            st->reduced, st->peak_tries,
-            st->zem_asked, r->o.q.zem,
-            100UL * (unsigned long)r->o.q.zem * (unsigned long)r->o.q.zem /
+  if (st->reduced)    /* (shadow or segments 0: sized automatically) */
+    fmt_err("  memory: reduced %d times to fit (the attempts held up to %lu bytes): lean maps, "
+            "environment maps %d -> %d texels a face (%lu%% of the texels), shadow buffers "
+            "%d -> %d, segments %d -> %d\n", st->reduced, st->peak_tries, st->zem_asked,
+            r->o.q.zem, 100UL * (unsigned long)r->o.q.zem * (unsigned long)r->o.q.zem /
             ((unsigned long)st->zem_asked * (unsigned long)st->zem_asked),
             st->shadow_asked, r->o.q.shadow, st->tess_asked, r->o.q.tess);
   fmt_err("  overflows: %lu\n", st->overflows);
@@ -393,12 +396,13 @@ static const char *knob_from(const cli *c, const scn_scene *s,
 static void warn_small(const cli *c, const scn_scene *s, const rnd_opts *o)
 {
   char at[300];
-  if (o->q.shadow < KNOB_SHADOW_MIN &&
+  if (o->q.shadow > 0 && o->q.shadow < KNOB_SHADOW_MIN &&   /* 0: chosen */
       (o->effects & (SCN_FX_SHADOWS | SCN_FX_CAUSTICS)))
     fmt_err("%s: warning: shadow %d: a shadow buffer under %d texels a face "
-            "cannot resolve the shadows or the caustics (default %d)\n",
+            "cannot resolve the shadows or the caustics (default: chosen "
+            "from the image, at least %d)\n",
             knob_from(c, s, "shadow", at, (int)sizeof at), o->q.shadow,
-            KNOB_SHADOW_MIN, ZB_DEF_SHADOW);
+            KNOB_SHADOW_MIN, ZB_SHADOW_AUTO_MIN);
   if (o->q.zem < KNOB_ZEM_MIN &&
       (o->effects & (SCN_FX_REFLECTIONS | SCN_FX_CAUSTICS)))
     fmt_err("%s: warning: zem %d: an environment map under %d texels a face "
@@ -429,6 +433,21 @@ static int check_aa(const cli *c, const scn_scene *s, const rnd_opts *o)
 }
 
 /* Scene, -q knobs and view: 0, or the exit status (the message said). */
+/* When the progress line starts, in microseconds: 1 s, or the
+** environment's ZBEM_PROGRESS_AFTER in milliseconds (hosted) (digits only, at most
+** 10^6; tests set 0, so that they do not depend on the machine's speed). */
+static unsigned long progress_after(void)
+{
+  const char *e = plat_env("ZBEM_PROGRESS_AFTER");
+  unsigned long ms = 0;
+  if (!e || !*e) return 1000000UL;
+  for (; *e; e++) {
+    if (*e < '0' || *e > '9' || ms > 1000000UL) return 1000000UL;
+    ms = ms * 10 + (unsigned long)(*e - '0');
+  }
+  return ms > 1000000UL ? 1000000UL : ms * 1000UL;
+}
+
 static int load(const cli *c, scn_scene *s, rnd_opts *o)
 {
   char err[512];
@@ -447,6 +466,7 @@ static int load(const cli *c, scn_scene *s, rnd_opts *o)
   o->w = c->w ? c->w : s->resx;
   o->h = c->h ? c->h : s->resy;
   o->progress = !c->quiet && plat_err_tty();
+  o->progress_us = progress_after();
   o->dump = c->dump;
   o->mem = c->mem ? c->mem : o->q.mem ? o->q.mem : ZB_DEF_MEM;
   if (s->ntransparent && !c->quiet)
@@ -552,7 +572,8 @@ static int run(const cli *c, const scn_scene *s, rnd_opts *o)
       sep = ", ";
     }
     if (r.o.q.shadow != r.st.shadow_asked) {
-      fmt_err("%sshadow buffers of %d (not %d)", sep, r.o.q.shadow, r.st.shadow_asked);
+      fmt_err("%sshadow buffers of %d (not %s)", sep, r.o.q.shadow,
+              r.st.shadow_asked > 0 ? "as asked" : "sized from the image");
       sep = ", ";
     }
     if (r.o.q.tess != r.st.tess_asked && r.st.tess_asked > 0)
