@@ -9,7 +9,7 @@
 # $REF_CONV, default 0.003: those pixels supersampled until N/2 and N agree
 # to 0.3%, -flux: a fold's pixels in flux form, the other pixels at their centres, zbem's own sample points; a
 # "# reference" line per scene gives its N and agreement), then zbem at its defaults, one quality
-# knob at a time (zem, shadow, tess, curv, palette, dither) and a "best"
+# knob at a time (zem, shadow, tess, tesserr, lpstep, lpadapt, aa, curv, palette, dither) and a "best"
 # setting, and the light tracer ltrace over a photon-count sweep.  Each run:
 # native wall time (median of RUNS, default 5), the executed instruction
 # count of ZBEM_I386 under valgrind (cachegrind without cache simulation,
@@ -113,14 +113,19 @@ shadow=1024:-q shadow=1024
 tess=8:-q tess=8
 tess=32:-q tess=32
 tess=64:-q tess=64
+tesserr=1:-q tesserr=1
+tesserr=4:-q tesserr=4
+lpstep=1:-q lpstep=1
+lpadapt=off:-q lpadapt=off
+aa=2:-q aa=2
 curv=off:-q curv=off
 filter=0:-q filter=0
 filter=2:-q filter=2
 palette=ramps:-q palette=ramps
 dither=off:-q dither=off
 low:-q zem=32 -q shadow=128 -q tess=8
-high:-q zem=128 -q shadow=512 -q tess=64
-best:-q zem=256 -q shadow=1024 -q tess=64 -q filter=2"
+high:-q zem=128 -q shadow=512 -q tesserr=1
+best:-q zem=256 -q shadow=1024 -q tesserr=0.5 -q filter=2 -q lpstep=1"
   fi
   # native times and errors first (nothing else of ours running), then the
   # instruction counts, deterministic, NPAR valgrind runs at a time
@@ -128,10 +133,10 @@ best:-q zem=256 -q shadow=1024 -q tess=64 -q filter=2"
   printf '%s\n' "$SETS" | { k=0; while IFS=: read -r lab args; do
     k=$((k + 1)); o="$TMP/$N-zbem"
     # shellcheck disable=SC2086
-    t=$(timeit "$Z" --quiet $ZS $args -o "$o.pcx" --raw "$o.pfm" "$S")
+    t=$(timeit "$Z" --quiet --mem 1G $ZS $args -o "$o.pcx" --raw "$o.pfm" "$S")
     if [ "$t" = fail ]; then echo "$k $lab FAILED" >> "$TMP/rows"; continue; fi
     echo "$k $lab $t $(errors "$o.pfm" "$o.pcx")" >> "$TMP/rows"
-    echo "$VG --tool=cachegrind --cache-sim=no --cachegrind-out-file=/dev/null $Z32 --quiet $ZS $args -o $TMP/$N-$k-32.pcx $S > $TMP/vg.$k 2>&1" >> "$TMP/jobs"
+    echo "$VG --tool=cachegrind --cache-sim=no --cachegrind-out-file=/dev/null $Z32 --quiet --mem 1G $ZS $args -o $TMP/$N-$k-32.pcx $S > $TMP/vg.$k 2>&1" >> "$TMP/jobs"
   done; }
   [ -n "$VG" ] && tr '\n' '\0' < "$TMP/jobs" | xargs -0 -P "$NPAR" -n 1 sh -c
   while read -r k lab t e1 e2 e3 e4 e5; do
