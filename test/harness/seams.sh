@@ -9,12 +9,12 @@
 # coverage (cracks, a pixel no primitive wins), the primitive that wins
 # and the side it is shaded from.  The mirror scenes use zref -s 2 (fewer
 # Newton seeds: the caustic may miss paths, it only lightens pixels).
-# Known and left out (issue 14 item 6 is not done): room at 200x200
-# (pixel 57,104) and 320x240 (26 pixels of row 123): their centres lie a
-# hair (< 1/16 pixel) above the blue block's top-back edge, inside the
-# 28.4-snapped coverage of the block's back face (two-sided, unlit on the
-# eye's side), whose exact depth plane is nearer there than the top's and
-# the wall's, so the back face wins them, shaded at a point off itself.
+# room at 200x200 (pixel 57,104) and 320x240 (26 pixels of row 123) are
+# the case of issue 14 item 6 fixed last: centres a hair (< 1/16 pixel)
+# above the blue block's top-back edge, inside the 28.4-snapped coverage
+# of the block's back face (seen from inside, unlit), whose plane is
+# nearer there than the top's: the back face won them (rnd.c vis_span now
+# lets a triangle lying wholly behind another's plane lose to it).
 B=${B:-build}
 . test/tlib.sh
 tmpdir seams
@@ -33,7 +33,7 @@ while read -r s seeds sizes; do
     else fail "$n: no dark seam pixels" "$k at (x y zbem zref): $(printf '%s\n' "$out" | head -n 5 | tr '\n' ';')"; fi
   done
 done <<LIST
-scenes/room.nff 8 96x96 517x389 640x480
+scenes/room.nff 8 96x96 200x200 320x240 517x389 640x480
 scenes/ball.nff 8 96x96 200x200 333x250 640x480
 scenes/flat.nff 8 96x96 200x200 640x480
 scenes/paper.nff 2 96x96 160x120
