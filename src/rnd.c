@@ -61,6 +61,7 @@ typedef struct vis_ctx {
   zb_i32 *tol;      /* per triangle + 1 ([-1]: none): q per 1/16 pixel */
   int last;         /* the triangle whose tol is tn                     */
   zb_i32 tn;
+  zb_i32 tmax;      /* the largest tol so far                           */
 } vis_ctx;
 
 #define VIS_TOLMAX ((zb_i32)1 << 26)
@@ -103,34 +104,43 @@ static int behind(const rnd_ctx *r, int a, int b)
   return far;
 }
 
+/* A pixel whose depth z and triangle *t the span's (q, triangle tri, q
+** per 1/16 pixel tn) may be near: the exact band, and behind there. */
+static void vis_near(const vis_ctx *c, zb_i32 *z, int *t, zb_i32 q, int tri,
+                     zb_i32 tn)
+{
+  zb_i32 T = tn + c->tol[*t];
+  if (q > *z ? q > *z + T || !behind(c->r, *t, tri)
+             : *z <= q + T && behind(c->r, tri, *t)) {
+    *z = q; *t = tri;
+  }
+}
+
 static void vis_span(const rast_poly *p, int y, int x0, int x1)
 {
   vis_ctx *c = (vis_ctx *)p->ctx;
   rnd_ctx *r = c->r;
   zb_i32 *zq = r->zq + (long)y * r->o.w;
   int *zt = r->ztri + (long)y * r->o.w;
-  zb_i32 q, tn;
-  int x;
-  if (p->tri != c->last) {
+  zb_i32 q, B, dq = p->dq;
+  int x, tri = p->tri;
+  if (tri != c->last) {
     zb_i32 t = p->steep ? VIS_TOLMAX : vis_slope(p->Lx, p->kdm, p->ksh);
     if (t < VIS_TOLMAX) t += vis_slope(p->Ly, p->kdm, p->ksh);
     /* and the steps of dq, 1 unit a pixel at most */
     t += r->o.w + 2;
     c->tn = t < VIS_TOLMAX ? t : VIS_TOLMAX;
-    c->tol[p->tri] = c->tn;
-    c->last = p->tri;
+    c->tol[tri] = c->tn;
+    if (c->tn > c->tmax) c->tmax = c->tn;
+    c->last = tri;
   }
-  tn = c->tn;
-  for (x = x0, q = rast_q(p, x0, y);; q += p->dq) {
+  /* beyond B = tn + the largest tol so far, no pixel is near */
+  B = c->tn + c->tmax;
+  for (x = x0, q = rast_q(p, x0, y);; q += dq) {
     zb_i32 z = zq[x];
     ZB_CHECK(q >= -RAST_QSLACK && q <= RAST_QMAX + RAST_QSLACK);
-    if (q > z) {
-      if (q > z + tn + c->tol[zt[x]] || !behind(r, zt[x], p->tri)) {
-        zq[x] = q; zt[x] = p->tri;
-      }
-    } else if (z <= q + tn + c->tol[zt[x]] && behind(r, p->tri, zt[x])) {
-      zq[x] = q; zt[x] = p->tri;
-    }
+    if (q > z + B) { zq[x] = q; zt[x] = tri; }
+    else if (z <= q + B) vis_near(c, zq + x, zt + x, q, tri, c->tn);
     if (++x >= x1) break;
   }
 }
@@ -146,7 +156,7 @@ static int pass_vis(rnd_ctx *r)
   c.tol[0] = 0;
   c.tol++;
   c.last = -1;
-  c.tn = 0;
+  c.tn = c.tmax = 0;
   for (k = 0; k < np; k++) { r->zq[k] = 0; r->ztri[k] = -1; }
   cube_scan(&r->cam, 0, 0, &r->mesh, 1, 0, vis_span, &c, 0);
   plat_free(c.tol - 1);
