@@ -12,6 +12,7 @@
 #include "tess.h"
 #include "rast.h"
 #include "zem.h"
+#include "lp.h"
 
 enum { RND_P_TESS, RND_P_ZEM, RND_P_SHADOW, RND_P_LIGHT, RND_P_VIS,
        RND_P_SHADE, RND_P_NUM };
@@ -46,6 +47,7 @@ typedef struct rnd_stats {
   unsigned long mirror_pixels, mirror_misses;
   unsigned long overflows;       /* fx_overflows at the end              */
   unsigned long previews, us_preview;  /* pictures o.preview showed, time */
+  lp_stats lp;                   /* the light pass's adaptive sampling   */
 } rnd_stats;
 
 typedef struct rnd_mirror {  /* a camera pixel that shows a reflection      */
@@ -59,7 +61,11 @@ typedef struct rnd_mirror {  /* a camera pixel that shows a reflection      */
 
 typedef struct rnd_ctx {
   const scn_scene *s;
-  rnd_opts o;
+  rnd_opts o;             /* as given, but while it renders with o.q.aa >
+                             1 o.w, o.h are the samples' (aa times the
+                             picture's): zq, ztri, the mirror pixels stay
+                             at that size, rgb and mat end at the
+                             picture's, box-filtered (rnd.c aa_finish)  */
   tess_mesh mesh;
   rast_view cam;
   zb_i32 *zq;             /* w*h camera depth q (2.30), 0: nothing     */

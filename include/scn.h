@@ -76,8 +76,12 @@ typedef struct scn_quality {
   int palette;         /* 0: fixed ramps (colormap), 1: median cut        */
   int dither;          /* 1: ordered dithering (median-cut palette)       */
   int filter;          /* final-pass filter radius for reflected light    */
-  int lpstep;          /* light pass samples every lpstep-th shadow texel  */
+  int lpstep;          /* light pass: finest block side (lpadapt), else
+                          samples every lpstep-th shadow texel             */
+  int lpadapt;         /* 1: light-pass blocks refined to the beam (lp.h) */
   int planar;          /* 1: flat mirrors exact (pm.c), 0: by their map   */
+  int aa;              /* the eye's view at aa x aa samples a pixel, box-
+                          filtered in linear radiance (1: pixel centres)  */
 } scn_quality;
 
 typedef struct scn_scene {
