@@ -13,7 +13,7 @@
 #ifndef TESS_H
 #define TESS_H
 
-#include "scn.h"
+#include "seg.h"
 
 enum { TK_XX, TK_YY, TK_ZZ, TK_XY, TK_XZ, TK_YZ };
 
@@ -49,11 +49,14 @@ typedef struct tess_mesh {
   int nrefl;           /* reflectors: primitives with ks > 0 that kept triangles */
   int *refl_prim;      /* reflector -> primitive                      */
   int ndropped;        /* degenerate triangles dropped                */
+  long nclass[SCN_CAP + 1];  /* triangles kept per primitive kind (SCN_*) */
 } tess_mesh;
 
-/* Builds the mesh with n segments around curved primitives (>= 3).
-** 0 on out of memory. */
+/* Builds the mesh with n segments around curved primitives (n >= 3),
+** or adaptively (n = 0: seg_opts with the bound ZB_DEF_TESSERR and no
+** views, i.e. by curvature alone).  0 on out of memory. */
 int tess_build(const scn_scene *s, int n, tess_mesh *m);
+int tess_build_opts(const scn_scene *s, const seg_opts *o, tess_mesh *m);
 void tess_free(tess_mesh *m);
 /* Ear clipping of the polygon (X[i], Y[i]), i < n, n >= 3, whose front is
 ** counter-clockwise for sgn = 1 (clockwise: -1): the first ear in vertex

@@ -18,8 +18,12 @@ static const char *const usage[] = {
 "                  1024 a side, and within what the view's angle allows\n",
 "  -q KEY=VALUE    quality knob, repeatable: shadow=N (1..4096; under 16 the\n",
 "                  shadows are lost: warned) zem=N (1..1024; under 16 the\n",
-"                  mirror's image and caustic: warned) tess=N (3..1024)\n",
-"                  filter=N (0..8) curv=on|off\n",
+"                  mirror's image and caustic: warned) filter=N (0..8)\n",
+"                  tess=N (3..1024 segments around every curved surface;\n",
+"                  0, the default: adaptive) tesserr=DEG (0.1..45, default\n",
+"                  2: adaptive facets' normals differ by at most DEG on a\n",
+"                  concave mirror, 6 DEG elsewhere; fewer where facets\n",
+"                  would be under a pixel or a light sample) curv=on|off\n",
 "                  palette=ramps|median dither=on|off\n",
 "                  lpstep=N (1..8: the light pass's finest block, texels)\n",
 "                  lpadapt=on|off (off: a sample every lpstep-th texel)\n",
@@ -267,6 +271,11 @@ static void print_stats(const cli *c, const rnd_ctx *r, const pal_image *im,
   fmt_err("zbem: %s %dx%d: %lu triangles (%lu degenerate dropped), "
           "%d lights, %d reflectors\n", c->scene, r->o.w, r->o.h, st->tris,
           st->dropped, r->s->nlights, r->mesh.nrefl);
+  fmt_err("  triangles: %ld sphere, %ld cone, %ld polygon, %ld patch, %ld "
+          "dish, %ld cap (tess %s)\n", r->mesh.nclass[SCN_SPHERE],
+          r->mesh.nclass[SCN_CONE], r->mesh.nclass[SCN_POLY],
+          r->mesh.nclass[SCN_PATCH], r->mesh.nclass[SCN_DISH],
+          r->mesh.nclass[SCN_CAP], r->o.q.tess ? "uniform" : "adaptive");
   for (i = 0; i < RND_P_NUM; i++) {
     fmt_err("  pass %-17s %8lu us\n", names[i], st->us[i]);
     tot += st->us[i];
@@ -399,6 +408,21 @@ static int check_aa(const cli *c, const scn_scene *s, const rnd_opts *o)
 }
 
 /* Scene, -q knobs and view: 0, or the exit status (the message said). */
+/* When the progress line starts, in microseconds: 1 s, or the
+** environment's ZBEM_PROGRESS_AFTER in milliseconds (hosted) (digits only, at most
+** 10^6; tests set 0, so that they do not depend on the machine's speed). */
+static unsigned long progress_after(void)
+{
+  const char *e = plat_env("ZBEM_PROGRESS_AFTER");
+  unsigned long ms = 0;
+  if (!e || !*e) return 1000000UL;
+  for (; *e; e++) {
+    if (*e < '0' || *e > '9' || ms > 1000000UL) return 1000000UL;
+    ms = ms * 10 + (unsigned long)(*e - '0');
+  }
+  return ms > 1000000UL ? 1000000UL : ms * 1000UL;
+}
+
 static int load(const cli *c, scn_scene *s, rnd_opts *o)
 {
   char err[512];
@@ -417,6 +441,7 @@ static int load(const cli *c, scn_scene *s, rnd_opts *o)
   o->w = c->w ? c->w : s->resx;
   o->h = c->h ? c->h : s->resy;
   o->progress = !c->quiet && plat_err_tty();
+  o->progress_us = progress_after();
   o->dump = c->dump;
   if (s->ntransparent && !c->quiet)
     fmt_err("%s:%d: warning: %d surface%s with T > 0 (the first here): "

@@ -426,7 +426,7 @@ static void start_shade(rnd_ctx *r)
   }
 }
 
-/* The progress line: once a render has taken a second, where it is (the
+/* The progress line: once a render has taken o.progress_us, where it is (the
 ** pass, the light), how far in per cent and the time left at the pace so
 ** far, in place on the screen (o.progress; plat_progress: never into a
 ** file), again when the per cent or the pass changes.  stage: 0
@@ -443,7 +443,7 @@ static void progress(rnd_ctx *r, int stage, long y, long h)
   char line[96];
   if (!r->o.progress) return;
   t = (plat_us() - r->t_start) & 0xFFFFFFFFUL;
-  if (t < 1000000UL) return;
+  if (t < r->o.progress_us) return;
   if (l < 0) l = 0;
   if (y > h) y = h;
   if (stage < 2) d = stage == 0 ? (unsigned long)(50 * y / h)
@@ -704,6 +704,28 @@ static int end_light(rnd_ctx *r, shd_cube *sc, int i)
   return ok;
 }
 
+/* The mesh, sized (tess.h) for the eye and every light: a light's
+** samples are its shadow texels every lpstep-th.  0 on out of memory. */
+static int tessellate(rnd_ctx *r)
+{
+  const scn_scene *s = r->s;
+  seg_opts t;
+  seg_view *v = (seg_view *)alloc_n((unsigned long)s->nlights + 1, sizeof(seg_view));
+  int i, ok;
+  if (!v) return 0;
+  v[0].eye = r->cam.eye; v[0].f = r->cam.f;
+  for (i = 0; i < s->nlights; i++) {
+    v[i + 1].eye = s->lights[i].pos;
+    v[i + 1].f = FX_INT(r->o.q.shadow) / (2 * r->o.q.lpstep);
+  }
+  t.n = r->o.q.tess; t.err = r->o.q.tesserr;
+  t.views = v; t.nviews = s->nlights + 1;
+  t.maxtris = ZB_TESS_MAXTRIS;
+  ok = tess_build_opts(s, &t, &r->mesh);
+  plat_free(v);
+  return ok;
+}
+
 int rnd_render(rnd_ctx *r, const scn_scene *s, const rnd_opts *o,
                char *err, int n)
 {
@@ -717,7 +739,7 @@ int rnd_render(rnd_ctx *r, const scn_scene *s, const rnd_opts *o,
             s->angle, r->o.w, r->o.h);
     return 0;
   }
-  if (!tess_build(s, o->q.tess, &r->mesh)) goto oom;
+  if (!tessellate(r)) goto oom;
   r->st.tris = (unsigned long)r->mesh.ntris;
   r->st.dropped = (unsigned long)r->mesh.ndropped;
   r->st.us[RND_P_TESS] = lap(r, &t0);

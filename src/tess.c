@@ -186,9 +186,9 @@ static zb_u32 seg_ang(int i, int n)
 
 /* Sphere: latitude rings x n longitudes.  Outside (r > 0): normal out,
 ** convex, k = -1/r.  Inside (r < 0): normal in, concave, k = +1/|r|. */
-static int tess_sphere(tb *b, const scn_prim *p, int n, int prim)
+static int tess_sphere(tb *b, const scn_prim *p, int n, int rows, int prim)
 {
-  int rows = n / 2 < 2 ? 2 : n / 2, i, j, base = b->m->nverts;
+  int i, j, base = b->m->nverts;
   fx r = fx_abs(p->ra), k;
   int inside = p->ra < 0;
   if (r == 0) return 1;
@@ -260,18 +260,24 @@ static int tess_cone(tb *b, const scn_prim *p, int n, int prim)
 
 /* Paraboloid dish: z = rho^2/(4f) along the axis, normal into the bowl;
 ** meridional curvature (1/2f)/(1+u^2)^(3/2), circumferential
-** (1/2f)/(1+u^2)^(1/2), u = rho/(2f) (doc/DESIGN.txt section 4). */
-static int tess_dish(tb *b, const scn_prim *p, int n, int prim)
+** (1/2f)/(1+u^2)^(1/2), u = rho/(2f) (doc/DESIGN.txt section 4).  Rows
+** are equal steps of the normal's tilt atan(u) (seg_dish_tilt), so that
+** each turns the normal by the same angle. */
+static int tess_dish(tb *b, const scn_prim *p, int n, int rows, int prim)
 {
-  int rows = n / 2 < 2 ? 2 : n / 2, i, j, base = b->m->nverts;
+  int i, j, base = b->m->nverts;
   fx f = p->ra, rim = p->rb, k0 = fx_div(FX_HALF, p->ra);
+  zb_u32 al = seg_dish_tilt(p);
   v3 e1, e2;
   frame(p->b, &e1, &e2);
   for (j = 0; j <= rows; j++) {
     /* f and rim are lengths of the canonical box (<= 32: 4 f fits); the
     ** slope u = rho / 2f is unbounded (f -> 0: it saturates and counts) */
-    fx rho = fx_muldiv(rim, j, rows), u = fx_div(rho, 2 * f), q, sq, km, kc;
-    fx h = fx_div(fx_mul(rho, rho), 4 * f);
+    zb_u32 be = (zb_u32)(((unsigned long)al * (unsigned long)j) / (unsigned long)rows);
+    fx rho = j == rows ? rim : fx_muldiv(2 * f, fx_sin(be), fx_cos(be)), u, q, sq, km, kc, h;
+    if (rho > rim) rho = rim;
+    u = fx_div(rho, 2 * f);
+    h = fx_div(fx_mul(rho, rho), 4 * f);
     if (u < FX_INT(181)) {                /* 1 + u^2 < 32768 */
       q = FX_ONE + fx_mul(u, u);
       sq = fx_sqrt(q);
@@ -303,10 +309,12 @@ static int tess_dish(tb *b, const scn_prim *p, int n, int prim)
 
 /* Spherical cap through vertex a, centre a + R*axis, rim radius rb.  The
 ** face towards +axis reflects: concave (k = 1/|R|) for R > 0, convex
-** (k = -1/|R|) for R < 0. */
-static int tess_cap(tb *b, const scn_prim *p, int n, int prim)
+** (k = -1/|R|) for R < 0.  Rows are equal steps of the angle from the
+** axis (seg_cap_tilt). */
+static int tess_cap(tb *b, const scn_prim *p, int n, int rows, int prim)
 {
-  int rows = n / 2 < 2 ? 2 : n / 2, i, j, base = b->m->nverts;
+  int i, j, base = b->m->nverts;
+  zb_u32 al = seg_cap_tilt(p);
   fx R = fx_abs(p->ra), rim = p->rb, k;
   int concave = p->ra > 0;
   v3 e1, e2, c = v3_add(p->a, v3_scale(p->b, p->ra));
@@ -315,8 +323,10 @@ static int tess_cap(tb *b, const scn_prim *p, int n, int prim)
   k = concave ? fx_recip(R) : -fx_recip(R);
   frame(p->b, &e1, &e2);
   for (j = 0; j <= rows; j++) {
-    fx rho = fx_muldiv(rim, j, rows);
-    fx h = R - fx_sqrt(fx_mul(R, R) - fx_mul(rho, rho));
+    zb_u32 be = (zb_u32)(((unsigned long)al * (unsigned long)j) / (unsigned long)rows);
+    fx rho = j == rows ? rim : fx_mul(R, fx_sin(be)), h;
+    if (rho > rim) rho = rim;
+    h = R - fx_sqrt(fx_mul(R, R) - fx_mul(rho, rho));
     for (i = 0; i < n; i++) {
       zb_u32 ph = seg_ang(i, n);
       v3 radial = v3_add(v3_scale(e1, fx_cos(ph)), v3_scale(e2, fx_sin(ph)));
@@ -723,29 +733,41 @@ static int patch_curvature(tess_mesh *m, int t0, int t1)
   return 1;
 }
 
-int tess_build(const scn_scene *s, int n, tess_mesh *m)
+static int build_prims(tb *b, const scn_scene *s, const int *seg)
 {
-  tb b;
+  tess_mesh *m = b->m;
   int i, ok = 1;
-  m->verts = 0; m->tris = 0; m->nverts = m->ntris = 0;
-  m->nrefl = 0; m->refl_prim = 0; m->ndropped = 0;
-  b.m = m; b.capv = b.capt = 0;
-  if (n < 3) n = 3;
-  if (n > 256) n = 256;
   for (i = 0; i < s->nprims && ok; i++) {
     const scn_prim *p = &s->prims[i];
-    int t0 = m->ntris;
+    int t0 = m->ntris, nu = seg[2 * i], nv = seg[2 * i + 1];
     switch (p->kind) {
-    case SCN_SPHERE: ok = tess_sphere(&b, p, n, i); break;
-    case SCN_CONE:   ok = tess_cone(&b, p, n, i); break;
-    case SCN_DISH:   ok = tess_dish(&b, p, n, i); break;
-    case SCN_CAP:    ok = tess_cap(&b, p, n, i); break;
+    case SCN_SPHERE: ok = tess_sphere(b, p, nu, nv, i); break;
+    case SCN_CONE:   ok = tess_cone(b, p, nu, i); break;
+    case SCN_DISH:   ok = tess_dish(b, p, nu, nv, i); break;
+    case SCN_CAP:    ok = tess_cap(b, p, nu, nv, i); break;
     default:
-      ok = tess_poly(&b, s, p, i);
+      ok = tess_poly(b, s, p, i);
       if (ok && p->kind == SCN_PATCH) ok = patch_curvature(m, t0, m->ntris);
       break;
     }
+    if (p->kind >= 0 && p->kind <= SCN_CAP) m->nclass[p->kind] += m->ntris - t0;
   }
+  return ok;
+}
+
+int tess_build_opts(const scn_scene *s, const seg_opts *o, tess_mesh *m)
+{
+  tb b;
+  int i, ok;
+  int *seg = (int *)plat_alloc((unsigned long)(s->nprims + 1) * 2 * sizeof(int));
+  m->verts = 0; m->tris = 0; m->nverts = m->ntris = 0;
+  m->nrefl = 0; m->refl_prim = 0; m->ndropped = 0;
+  for (i = 0; i <= SCN_CAP; i++) m->nclass[i] = 0;
+  b.m = m; b.capv = b.capt = 0;
+  if (!seg) return 0;
+  seg_plan(s, o, seg);
+  ok = build_prims(&b, s, seg);
+  plat_free(seg);
   if (!ok) return 0;
   m->refl_prim = (int *)plat_alloc((unsigned long)(s->nprims + 1) * sizeof(int));
   if (!m->refl_prim) return 0;
@@ -758,6 +780,16 @@ int tess_build(const scn_scene *s, int n, tess_mesh *m)
     t->refl = m->nrefl - 1;
   }
   return 1;
+}
+
+int tess_build(const scn_scene *s, int n, tess_mesh *m)
+{
+  seg_opts o;
+  o.n = n <= 0 ? 0 : n < 3 ? 3 : n;
+  o.err = ZB_DEF_TESSERR;
+  o.views = 0; o.nviews = 0;
+  o.maxtris = ZB_TESS_MAXTRIS;
+  return tess_build_opts(s, &o, m);
 }
 
 void tess_free(tess_mesh *m)
