@@ -292,6 +292,11 @@ static void print_stats(const cli *c, const rnd_ctx *r, const pal_image *im,
   fmt_err("  shadows: %lu faces built, %lu skipped, %lu texel writes, "
           "%lu tests\n", st->shadow_faces, st->shadow_faces_skipped,
           st->shadow_writes, st->shadow_tests);
+  if (st->shadow_n1)
+    fmt_err("  shadow faces %d..%d texels (%s); %lu exact edge tests, %lu "
+            "in shadow\n", st->shadow_n0, st->shadow_n1,
+            st->shadow_auto ? "chosen from the image" : "-q shadow",
+            st->shadow_exact, st->shadow_blocked);
   print_lp(r);
   fmt_err("  environment maps: %d built; mirror pixels %lu (%lu left the "
           "scene)\n", st->maps_built, st->mirror_pixels, st->mirror_misses);
@@ -372,12 +377,13 @@ static const char *knob_from(const cli *c, const scn_scene *s,
 static void warn_small(const cli *c, const scn_scene *s, const rnd_opts *o)
 {
   char at[300];
-  if (o->q.shadow < KNOB_SHADOW_MIN &&
+  if (o->q.shadow > 0 && o->q.shadow < KNOB_SHADOW_MIN &&   /* 0: chosen */
       (o->effects & (SCN_FX_SHADOWS | SCN_FX_CAUSTICS)))
     fmt_err("%s: warning: shadow %d: a shadow buffer under %d texels a face "
-            "cannot resolve the shadows or the caustics (default %d)\n",
+            "cannot resolve the shadows or the caustics (default: chosen "
+            "from the image, at least %d)\n",
             knob_from(c, s, "shadow", at, (int)sizeof at), o->q.shadow,
-            KNOB_SHADOW_MIN, ZB_DEF_SHADOW);
+            KNOB_SHADOW_MIN, ZB_SHADOW_AUTO_MIN);
   if (o->q.zem < KNOB_ZEM_MIN &&
       (o->effects & (SCN_FX_REFLECTIONS | SCN_FX_CAUSTICS)))
     fmt_err("%s: warning: zem %d: an environment map under %d texels a face "
