@@ -678,8 +678,12 @@ static int lp_disagree(const lp_ctx *c, const lp_smp *a, const lp_smp *b)
       c->m->tris[a->rtri].prim != c->m->tris[b->rtri].prim) return 1 + LP_WHY_RECV;
   if (a->sp.fold != b->sp.fold) return 1 + LP_WHY_FOLD;
   if (!c->curv && a->mtri != b->mtri) return 1 + LP_WHY_MIRROR;
-  du = fx_abs(a->sp.u - b->sp.u); dv = fx_abs(a->sp.v - b->sp.v);
-  if ((du > dv ? du : dv) > 2 * (a->sp.ext + b->sp.ext) + FX_INT(2))
+  /* ext >= 0 can reach FX_MAX (a beam spread wide near a fold): a
+  ** footprint of 4096 texels or more is never a jump, and below that the
+  ** sum cannot overflow (found by make gen-long: test/repro) */
+  du = fx_abs(fx_sub(a->sp.u, b->sp.u)); dv = fx_abs(fx_sub(a->sp.v, b->sp.v));
+  if (a->sp.ext < FX_INT(4096) && b->sp.ext < FX_INT(4096) &&
+      (du > dv ? du : dv) > 2 * (a->sp.ext + b->sp.ext) + FX_INT(2))
     return 1 + LP_WHY_JUMP;
   return 0;
 }
