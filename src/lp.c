@@ -527,6 +527,9 @@ static void lp_cells(lp_ctx *c)
       zb_u32 w = 0;
       for (k = 0; k < 4; k++) {
         long e = (long)(j + (k >> 1)) * nx + i + (k & 1);
+        /* (odd nx or ny only when top = step, which has no level above:
+        ** a step scaled up with the shadow size, found by make gen-long) */
+        if (i + (k & 1) >= nx || j + (k >> 1) >= ny) continue;
         c->pc[e] = c->id[LP_CELL(c, x + (k & 1) * st, y + (k >> 1) * st)] >= 0;
         if (!c->pc[e]) { c->pw[e] = 0; continue; }
         if (!w) w = (zb_u32)st * st * (zb_u32)lp_dw(c, 2 * x + 2 * st, 2 * y + 2 * st);
