@@ -226,9 +226,13 @@ printf 'OLD\n' >"$D/big.ppm"
 rm -rf "$D"; mkdir "$D"
 
 # ---- J: views the renderer cannot take (refused ones write nothing)
+# (the lines of the scene's angle and resolution statements, read from it:
+# a comment added to the scene moves them)
+AL=$(grep -n '^angle ' "$S" | head -n 1 | cut -d: -f1)
+RL=$(grep -n '^resolution ' "$S" | head -n 1 | cut -d: -f1)
 "$Z" --quiet -s 1024x40 -o "$D/w.pcx" "$S" 2>"$T/err"; rc=$?
 most=$(sed -n 's/.*at most \([0-9]*\)x40.*/\1/p' "$T/err")
-[ $rc -eq 2 ] && grep -q "^zbem: -s 1024x40: .*paper.nff:16" "$T/err" && [ -n "$most" ] &&
+[ $rc -eq 2 ] && grep -q "^zbem: -s 1024x40: .*paper.nff:$AL" "$T/err" && [ -n "$most" ] &&
   [ ! -e "$D/w.pcx" ] &&
   ok "J: -s 1024x40: exit 2, '$(cat "$T/err")'" ||
   fail "J: -s 1024x40" "rc $rc '$(cat "$T/err")'"
@@ -241,7 +245,7 @@ fi
 sed 's/^angle 42/angle 166/' "$S" >"$T/a166.nff"
 rm -f "$D/w.pcx"
 "$Z" --quiet -o "$D/w.pcx" "$T/a166.nff" 2>"$T/err"; rc=$?
-[ $rc -eq 2 ] && [ ! -e "$D/w.pcx" ] && grep -q "a166.nff:16: .*near 'angle'" "$T/err" &&
+[ $rc -eq 2 ] && [ ! -e "$D/w.pcx" ] && grep -q "a166.nff:$AL: .*near 'angle'" "$T/err" &&
   ok "J: angle 166: exit 2, '$(cat "$T/err")'" || fail "J: angle 166" "rc $rc '$(cat "$T/err")'"
 sed 's/^angle 42/angle 165/' "$S" >"$T/a165.nff"
 "$Z" --quiet -o "$D/w.pcx" "$T/a165.nff"; rc=$?
@@ -252,7 +256,7 @@ rm -f "$D/w.pcx"
   ok "J: angle 179.99: exit 2, FILE:LINE" || fail "J: angle 179.99" "rc $rc '$(cat "$T/err")'"
 sed 's/^resolution 200 200/resolution 1024 40/' "$S" >"$T/r.nff"
 "$Z" --quiet -o "$D/w.pcx" "$T/r.nff" 2>"$T/err"; rc=$?
-[ $rc -eq 2 ] && [ ! -e "$D/w.pcx" ] && grep -q "r.nff:18: resolution 1024x40 .*near 'resolution'" "$T/err" &&
+[ $rc -eq 2 ] && [ ! -e "$D/w.pcx" ] && grep -q "r.nff:$RL: resolution 1024x40 .*near 'resolution'" "$T/err" &&
   ok "J: resolution 1024 40: exit 2, '$(cat "$T/err")'" || fail "J: resolution 1024 40" "rc $rc '$(cat "$T/err")'"
 
 finish fs
