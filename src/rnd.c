@@ -653,7 +653,8 @@ static fx shadow_near(const rnd_ctx *r)
 ** makes shadow edges right at any n, so half that does: f D / z, the
 ** median over every 16th pixel each way, rounded to a multiple of 256 /
 ** lpstep, at least ZB_SHADOW_AUTO_MIN and at most ZB_SHADOW_AUTO_MAX
-** texels (memory: 4 bytes a texel, six faces at most). */
+** texels (memory: 4 bytes a texel, six faces at most), and at most what
+** puts every light's six faces in half the memory budget. */
 #define SH_BUCKET 32                   /* histogram step, texels          */
 #define SH_NB (ZB_SHADOW_AUTO_MAX / SH_BUCKET + 1)
 static int shadow_size(const rnd_ctx *r, const scn_light *L, const v3 *col,
@@ -684,6 +685,15 @@ static int shadow_size(const rnd_ctx *r, const scn_light *L, const v3 *col,
   n = ((k + 1) * SH_BUCKET + m / 2) / m * m;
   if (n < ZB_SHADOW_AUTO_MIN) n = ZB_SHADOW_AUTO_MIN;
   if (n > ZB_SHADOW_AUTO_MAX) n = ZB_SHADOW_AUTO_MAX;
+  /* the lights' cubes (six faces of 4-byte texels each) within half
+  ** the memory budget, if there is one: balls_s1's three lights 512 ->
+  ** 256 in 16 MB (12.4 -> 8.6 MB peak), where a finer face is no gain
+  ** that the maps should pay for */
+  if (r->o.mem > 0) {
+    unsigned long per = r->o.mem / 2 / 24 /
+                        (unsigned long)(r->s->nlights > 0 ? r->s->nlights : 1);
+    while (n - m >= ZB_SHADOW_AUTO_MIN && (unsigned long)n * n > per) n -= m;
+  }
   return n;
 }
 
