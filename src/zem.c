@@ -32,21 +32,30 @@ static int table_room(void ***t, zb_u32 n, zb_u32 *cap)
   return 1;
 }
 
+/* Chunk c of a pool (a table of *n chunks of 2^ZEM_CHUNK_LOG2 items of
+** size bytes, *cap slots) made when it is the next one: the table grows
+** (doubling) and the chunk is allocated.  0 beyond ZEM_MAX_CHUNKS or on
+** out of memory.  The entry and flux pools both grow this way. */
+static int chunk_room(void ***t, zb_u32 c, zb_u32 *n, zb_u32 *cap,
+                      unsigned long size)
+{
+  if (c >= ZEM_MAX_CHUNKS) return 0;
+  if (c < *n) return 1;
+  if (!table_room(t, *n, cap)) return 0;
+  (*t)[c] = plat_alloc(((unsigned long)CH_MASK + 1) * size);
+  if (!(*t)[c]) return 0;
+  *n = c + 1;
+  return 1;
+}
+
 fx *zem_flux_new(zem_map *z, zem_entry *en)
 {
   zb_u32 i = z->nflux ? z->nflux : 1, c = i >> ZEM_CHUNK_LOG2;  /* 0: none */
   fx *f;
-  if (c >= ZEM_MAX_CHUNKS) { z->oom = 1; return 0; }
-  if (c >= z->nfchunk) {
-    void **t = (void **)z->fchunk;
-    int ok = table_room(&t, z->nfchunk, &z->capfchunk);
-    z->fchunk = (fx **)t;
-    if (!ok || !(z->fchunk[c] = (fx *)plat_alloc(((unsigned long)CH_MASK + 1) * 3 * sizeof(fx)))) {
-      z->oom = 1;
-      return 0;
-    }
-    z->nfchunk = c + 1;
-  }
+  void **t = (void **)z->fchunk;
+  int ok = chunk_room(&t, c, &z->nfchunk, &z->capfchunk, 3 * sizeof(fx));
+  z->fchunk = (fx **)t;
+  if (!ok) { z->oom = 1; return 0; }
   z->nflux = i + 1;
   en->lit = i;
   f = z->fchunk[c] + 3 * (i & CH_MASK);
@@ -138,16 +147,10 @@ void zem_init(zem_map *z, const tess_mesh *m, int refl, int n)
 static zb_u32 new_entry(zem_map *z)
 {
   zb_u32 i = z->nent, c = i >> ZEM_CHUNK_LOG2;
-  if (c >= ZEM_MAX_CHUNKS) return 0;
-  if (c >= z->nchunk) {
-    void **t = (void **)z->chunk;            /* the chunk table doubles */
-    int ok = table_room(&t, z->nchunk, &z->capchunk);
-    z->chunk = (zem_entry **)t;
-    if (!ok) return 0;
-    z->chunk[c] = (zem_entry *)plat_alloc(((unsigned long)CH_MASK + 1) * sizeof(zem_entry));
-    if (!z->chunk[c]) return 0;
-    z->nchunk = c + 1;
-  }
+  void **t = (void **)z->chunk;
+  int ok = chunk_room(&t, c, &z->nchunk, &z->capchunk, sizeof(zem_entry));
+  z->chunk = (zem_entry **)t;
+  if (!ok) return 0;
   z->nent++;
   return i;
 }
