@@ -17,6 +17,12 @@
 ** most ZB_MAX_RES a side, so aa 4 leaves 256 x 256 pixels. */
 #define KNOB_AA_MAX     4
 
+/* Whether the n characters at s are the word w (scn.c's words too). */
+int knob_is(const char *s, long n, const char *w);
+/* The n characters at s, printable and at most 24 (then "..."), into b
+** (32 bytes): a word shown in a message (scn.c's tokens too). */
+void knob_show(char *b, const char *s, long n);
+
 /* Knob KEY (kn characters) = V (vn characters): 0 set, 1 unknown key,
 ** 2 bad value (what the key takes in why, nw bytes: "filter takes an
 ** integer from 0 to 8"). */

@@ -5,8 +5,7 @@
 #include "dec.h"
 #include "fmt.h"
 
-/* Whether the n characters at s are the word w. */
-static int knob_is(const char *s, long n, const char *w)
+int knob_is(const char *s, long n, const char *w)
 {
   long i;
   for (i = 0; i < n; i++)
@@ -14,8 +13,7 @@ static int knob_is(const char *s, long n, const char *w)
   return w[i] == '\0';
 }
 
-/* The n characters at s, printable and at most 24, into b (32 bytes). */
-static void knob_show(char *b, const char *s, long n)
+void knob_show(char *b, const char *s, long n)
 {
   long i;
   for (i = 0; i < n && i < 24; i++) {

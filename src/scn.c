@@ -100,38 +100,17 @@ static void rd_next(rd *r)
   rd_scan(r);
 }
 
-/* Whether the n characters at s are the word w. */
-static int span_is(const char *s, long n, const char *w)
-{
-  long i;
-  for (i = 0; i < n; i++)
-    if (w[i] == '\0' || w[i] != s[i]) return 0;
-  return w[i] == '\0';
-}
 
 /* Whether the lookahead token is the word w. */
-static int tok_is(const rd *r, const char *w) { return span_is(r->t + r->tk, r->tn, w); }
+static int tok_is(const rd *r, const char *w) { return knob_is(r->t + r->tk, r->tn, w); }
 
 static int tok_kw(const rd *r);    /* a statement's keyword (scn_stmts) */
 
 /* A token made printable and short for a message. */
 static void tok_show(char *b, const char *s, long n)
 {
-  long i, m;
-  if (n < 0) n = 0;
-  m = n > 24 ? 24 : n;
-  if (n == 0) {
-    const char *e = "<eof>";
-    for (i = 0; e[i]; i++) b[i] = e[i];
-    b[i] = '\0';
-    return;
-  }
-  for (i = 0; i < m; i++) {
-    unsigned char c = (unsigned char)s[i];
-    b[i] = (c < 32 || c > 126 || c == '\'') ? '?' : (char)c;
-  }
-  if (m < n) { b[m++] = '.'; b[m++] = '.'; b[m++] = '.'; }
-  b[m] = '\0';
+  if (n <= 0) { fmt_str(b, 32, "<eof>"); return; }
+  knob_show(b, s, n);
 }
 
 /* Records the first error: "FILE:LINE: msg near 'token'". */
