@@ -142,6 +142,13 @@ static int acc_sign(const fx_acc *s)
   return (s->hi | s->lo) != 0;
 }
 
+/* Is |s| < 2^26 (then the low part may still change its sign)? */
+static int acc_small(const fx_acc *s)
+{
+  return (s->top == 0 && s->hi == 0 && s->lo < 0x4000000UL) ||
+         (s->top == -1 && s->hi == 0xFFFFFFFFUL && s->lo >= 0xFC000000UL);
+}
+
 /* Offsets from P are exact differences of fx coordinates (the box spans
 ** 2^22 units of 2^-16), kept below 2^23; a direction D below 2^24 (a
 ** longer one is halved until it fits: the same ray for every triangle). */
@@ -187,9 +194,7 @@ static int edge_side(v3 D, v3 A, v3 B)
   fx_acc_mul(&hs, D.x, cr.x, 0);
   fx_acc_mul(&hs, D.y, cr.y, 0);
   fx_acc_mul(&hs, D.z, cr.z, 0);
-  if (!(hs.top == 0 && hs.hi == 0 && hs.lo < 0x4000000UL) &&
-      !(hs.top == -1 && hs.hi == 0xFFFFFFFFUL && hs.lo >= 0xFC000000UL))
-    return acc_sign(&hs);
+  if (!acc_small(&hs)) return acc_sign(&hs);
   cross_split(A.y, B.z, A.z, B.y, &h[0], &l[0]);
   cross_split(A.z, B.x, A.x, B.z, &h[1], &l[1]);
   cross_split(A.x, B.y, A.y, B.x, &h[2], &l[2]);
@@ -202,9 +207,7 @@ static int edge_side(v3 D, v3 A, v3 B)
   }
   /* D.(A x B) = hs 2^16 + ls, |ls| < 2^42: hs decides when |hs| >= 2^26,
   ** else the sum is formed (|hs 2^16| < 2^42) */
-  if (!(hs.top == 0 && hs.hi == 0 && hs.lo < 0x4000000UL) &&
-      !(hs.top == -1 && hs.hi == 0xFFFFFFFFUL && hs.lo >= 0xFC000000UL))
-    return acc_sign(&hs);
+  if (!acc_small(&hs)) return acc_sign(&hs);
   s1 = fx_s32(hs.lo);
   fx_acc_mul(&ls, s1, 0x10000L, 0);
   return acc_sign(&ls);
