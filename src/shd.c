@@ -415,7 +415,7 @@ int shd_lit_edge(shd_cube *c, int f, fx u, fx v, const v3 *P, zb_i32 z,
   unsigned hi;
   long o;
   int i = (int)fx_floor(u - FX_HALF), j = (int)fx_floor(v - FX_HALF), k, nl = 0, ns = 0;
-  int own = c->m->ntris > 0x10000L ? -1 : tri, prim = tri >= 0 ? c->m->tris[tri].prim : -1;
+  int own = c->ids_unique ? tri : -1, prim = tri >= 0 ? c->m->tris[tri].prim : -1;
   shd_seg g;
   hi = encode(fx_muldiv(bias_limit(c, cosi <= FX_ONE / 8 ? FX_INT(8) : fx_recip(cosi)),
                         FX_Q_ONE, z));
