@@ -309,6 +309,20 @@ static int beam_splat(zem_map *z, const tess_mesh *m, int tri,
   return 1;
 }
 
+/* A lit sample of mirror triangle T: its incoming flux I base counted
+** into z (z->lit, flux_in), and val[] = Ks I base, what it reflects. */
+static void lp_flux_in(const lp_ctx *c, const tess_tri *T, zem_map *z,
+                       fx base, fx val[3])
+{
+  int ch;
+  z->lit++;
+  for (ch = 0; ch < 3; ch++) {
+    fx in = fx_mul(c->L->I[ch], base);
+    zem_acc_add(&z->flux_in[ch], in);
+    val[ch] = fx_mul(c->s->mats[T->mat].ks, in);
+  }
+}
+
 /* Reflected flux of shadow texel (x, y) of mirror triangle p->tri: the
 ** incident ray, its hit, the reflected wavefront, the footprint, the
 ** splat. */
@@ -319,17 +333,10 @@ static void deposit(lp_ctx *c, const rast_poly *p, int x, int y)
   lp_beam b;
   lp_splat sp;
   fx base, val[3];
-  int ch;
   if (!beam_incident(c, T, x, y, &b)) return;
-  z->lit++;
   /* flux in nominal ZEM-texel units: I (n/N)^2 / |dir|^3 (x ks) */
   base = fx_div(FX_INT(z->n * c->step), FX_INT(c->sc->n));
-  base = fx_div(fx_mul(base, base), b.dir3);
-  for (ch = 0; ch < 3; ch++) {
-    fx in = fx_mul(c->L->I[ch], base);
-    zem_acc_add(&z->flux_in[ch], in);
-    val[ch] = fx_mul(c->s->mats[T->mat].ks, in);
-  }
+  lp_flux_in(c, T, z, fx_div(fx_mul(base, base), b.dir3), val);
   b.tri = zem_trace(z, c->m, b.W, b.r, ZEM_TMIN, &b.th);
   if (z->oom) { c->oom = 1; return; }
   if (b.tri < 0) { z->lost++; return; }
@@ -649,8 +656,8 @@ static void lp_commit(lp_ctx *c, const lp_smp *q, int side)
 {
   const tess_tri *T = &c->m->tris[q->mtri];
   zem_map *z = &c->maps[T->refl];
-  fx base, val[3];
-  int ch, k = 0;
+  fx val[3];
+  int k = 0;
   if (c->st) {
     while (k < LP_NLEV - 1 && (c->step << k) < side) k++;
     c->st->lev[k]++;
@@ -659,13 +666,7 @@ static void lp_commit(lp_ctx *c, const lp_smp *q, int side)
   LP_HOOK_COMMIT(c, q, side);
 #endif
   if (!q->ok) return;
-  z->lit++;
-  base = fx_mul(c->base, (fx)(q->w & 0x3FFFFFFFUL));
-  for (ch = 0; ch < 3; ch++) {
-    fx in = fx_mul(c->L->I[ch], base);
-    zem_acc_add(&z->flux_in[ch], in);
-    val[ch] = fx_mul(c->s->mats[T->mat].ks, in);
-  }
+  lp_flux_in(c, T, z, fx_mul(c->base, (fx)(q->w & 0x3FFFFFFFUL)), val);
   if (q->ok < 0 || !beam_splat(z, c->m, q->rtri, &q->sp, val)) { z->lost++; return; }
   z->deposits++;
 }
