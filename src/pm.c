@@ -441,6 +441,8 @@ int pm_irr(rnd_ctx *r, const v3 *P, int ptri, const v3 *n, fx *E)
     if (pm->sc) {
       /* leg 1: W lit by the real light (|L - W| = |Lv - W| = d (1 - t)) */
       fx dw = fx_mul(d, FX_ONE - t), cw = FX_ONE;
+      /* cos at W = |a| / dw (|a|: L's distance to the plane); dw < |a|
+      ** only by rounding, where the cosine is 1 */
       if (dw > fx_abs(g->a)) cw = fx_div(fx_abs(g->a), dw);
       r->st.shadow_tests += 2;
       if (!shd_lit(pm->sc, &W, cw, tri, 0, 0)) continue;

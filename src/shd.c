@@ -260,6 +260,8 @@ static int adjacent(const tess_mesh *m, int a, int b)
 
 /* Is triangle id one to try: not tried yet (seen[0 .. *ns), which it
 ** joins while there is room), not P's own triangle nor one touching it? */
+/* (48: the 3 x 3 texels' ids, a few each beyond 2^16 triangles, and the
+** walks' steps; past it an id may be tried twice, which costs time only) */
 #define SHD_SEEN 48
 static int try_id(const shd_cube *c, long id, int tri, long *seen, int *ns)
 {
@@ -308,7 +310,7 @@ static int mesh_walk(shd_cube *c, long k, const shd_seg *g, long *seen, int *ns)
 ** 2^16); a blocker found is a true one anyway. */
 static int exact_lit(shd_cube *c, int f, int i, int j, const shd_seg *g, unsigned lo)
 {
-  long seen[SHD_SEEN], start[9], id;
+  long seen[SHD_SEEN], start[9], id;   /* start: one walk a texel */
   int ns = 0, nst = 0, a, b, s[3];
   c->exact++;
   for (b = j - 1; b <= j + 1; b++) {
