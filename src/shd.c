@@ -260,8 +260,8 @@ static int adjacent(const tess_mesh *m, int a, int b)
 
 /* Is triangle id one to try: not tried yet (seen[0 .. *ns), which it
 ** joins while there is room), not P's own triangle nor one touching it? */
-/* (48: the 3 x 3 texels' ids, a few each beyond 2^16 triangles, and the
-** walks' steps; past it an id may be tried twice, which costs time only) */
+/* (48: a bound on the ids remembered, not a derived size; past it an id
+** may be tried again, which costs time only: walks stop at SHD_WALK) */
 #define SHD_SEEN 48
 static int try_id(const shd_cube *c, long id, int tri, long *seen, int *ns)
 {
