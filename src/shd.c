@@ -142,6 +142,13 @@ static int acc_sign(const fx_acc *s)
   return (s->hi | s->lo) != 0;
 }
 
+/* Is |s| < 2^26 (then the low part may still change its sign)? */
+static int acc_small(const fx_acc *s)
+{
+  return (s->top == 0 && s->hi == 0 && s->lo < 0x4000000UL) ||
+         (s->top == -1 && s->hi == 0xFFFFFFFFUL && s->lo >= 0xFC000000UL);
+}
+
 /* Offsets from P are exact differences of fx coordinates (the box spans
 ** 2^22 units of 2^-16), kept below 2^23; a direction D below 2^24 (a
 ** longer one is halved until it fits: the same ray for every triangle). */
@@ -187,9 +194,7 @@ static int edge_side(v3 D, v3 A, v3 B)
   fx_acc_mul(&hs, D.x, cr.x, 0);
   fx_acc_mul(&hs, D.y, cr.y, 0);
   fx_acc_mul(&hs, D.z, cr.z, 0);
-  if (!(hs.top == 0 && hs.hi == 0 && hs.lo < 0x4000000UL) &&
-      !(hs.top == -1 && hs.hi == 0xFFFFFFFFUL && hs.lo >= 0xFC000000UL))
-    return acc_sign(&hs);
+  if (!acc_small(&hs)) return acc_sign(&hs);
   cross_split(A.y, B.z, A.z, B.y, &h[0], &l[0]);
   cross_split(A.z, B.x, A.x, B.z, &h[1], &l[1]);
   cross_split(A.x, B.y, A.y, B.x, &h[2], &l[2]);
@@ -202,9 +207,7 @@ static int edge_side(v3 D, v3 A, v3 B)
   }
   /* D.(A x B) = hs 2^16 + ls, |ls| < 2^42: hs decides when |hs| >= 2^26,
   ** else the sum is formed (|hs 2^16| < 2^42) */
-  if (!(hs.top == 0 && hs.hi == 0 && hs.lo < 0x4000000UL) &&
-      !(hs.top == -1 && hs.hi == 0xFFFFFFFFUL && hs.lo >= 0xFC000000UL))
-    return acc_sign(&hs);
+  if (!acc_small(&hs)) return acc_sign(&hs);
   s1 = fx_s32(hs.lo);
   fx_acc_mul(&ls, s1, 0x10000L, 0);
   return acc_sign(&ls);
@@ -257,6 +260,8 @@ static int adjacent(const tess_mesh *m, int a, int b)
 
 /* Is triangle id one to try: not tried yet (seen[0 .. *ns), which it
 ** joins while there is room), not P's own triangle nor one touching it? */
+/* (48: a bound on the ids remembered, not a derived size; past it an id
+** may be tried again, which costs time only: walks stop at SHD_WALK) */
 #define SHD_SEEN 48
 static int try_id(const shd_cube *c, long id, int tri, long *seen, int *ns)
 {
@@ -305,7 +310,7 @@ static int mesh_walk(shd_cube *c, long k, const shd_seg *g, long *seen, int *ns)
 ** 2^16); a blocker found is a true one anyway. */
 static int exact_lit(shd_cube *c, int f, int i, int j, const shd_seg *g, unsigned lo)
 {
-  long seen[SHD_SEEN], start[9], id;
+  long seen[SHD_SEEN], start[9], id;   /* start: one walk a texel */
   int ns = 0, nst = 0, a, b, s[3];
   c->exact++;
   for (b = j - 1; b <= j + 1; b++) {
@@ -412,7 +417,7 @@ int shd_lit_edge(shd_cube *c, int f, fx u, fx v, const v3 *P, zb_i32 z,
   unsigned hi;
   long o;
   int i = (int)fx_floor(u - FX_HALF), j = (int)fx_floor(v - FX_HALF), k, nl = 0, ns = 0;
-  int own = c->m->ntris > 0x10000L ? -1 : tri, prim = tri >= 0 ? c->m->tris[tri].prim : -1;
+  int own = c->ids_unique ? tri : -1, prim = tri >= 0 ? c->m->tris[tri].prim : -1;
   shd_seg g;
   hi = encode(fx_muldiv(bias_limit(c, cosi <= FX_ONE / 8 ? FX_INT(8) : fx_recip(cosi)),
                         FX_Q_ONE, z));
