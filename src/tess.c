@@ -670,12 +670,10 @@ static int triangulate(tb *b, int base, int nv, v3 nrm, int mat, int prim, int f
   }
   nt = tess_ears(X, X + nv, nv, sgn, tri, 0);
   plat_free(X);
-  X = 0;
   ok = nt >= 0 && grow((void **)&b->m->tris, &b->capt, b->m->ntris + nt, sizeof(tess_tri));
   for (i = 0; i < nt && ok; i++)
     ok = add_tri(b, base + tri[3 * i], base + tri[3 * i + 1], base + tri[3 * i + 2],
                  mat, prim, fl);
-  plat_free(X);
   plat_free(tri);
   return ok;
 }
