@@ -102,13 +102,11 @@ static int smooth(const tess_mesh *m, const srf_work *w, int a, int b, int p,
 /* Edge pass: every edge of a mesh-kind mirror triangle (polygon, pp) is
 ** looked up by its two welded ends; a triangle that finds the edge's
 ** first owner joins it where the surface is smooth. */
-static void join_edges(const scn_scene *s, const tess_mesh *m, srf_work *w,
-                       int *ea, int *eb, int *et)
+static void join_edges(const tess_mesh *m, srf_work *w, int *ea, int *eb, int *et)
 {
   int i, k;
   zb_u32 j;
   for (j = 0; j <= w->mask; j++) w->tab[j] = 0;
-  (void)s;
   for (i = 0; i < m->ntris; i++) {
     if (w->up[i] < 0 || !w->mesh[i]) continue;
     for (k = 0; k < 3; k++) {
@@ -230,7 +228,7 @@ int srf_group(const scn_scene *s, tess_mesh *m)
     }
     if (nmesh > 1) {             /* only polygons and patches join others */
       weld(m, &w, 0);
-      join_edges(s, m, &w, ea, ea + w.mask + 1, ea + 2 * (w.mask + 1));
+      join_edges(m, &w, ea, ea + w.mask + 1, ea + 2 * (w.mask + 1));
     }
     number(m, &w, many);
     for (i = 0; i < m->nrefl; i++) k |= many[i];
