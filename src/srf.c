@@ -12,6 +12,9 @@ typedef struct srf_work {
   unsigned char *mesh;  /* ntris: 1 for mirror polygons and pp patches  */
 } srf_work;
 
+/* Reflector r joins several primitives (number counts them). */
+#define JOINED(m, r) ((m)->refl_nprims[r] > 1)
+
 static int root(int *up, int i)
 {
   int r = i, n;
@@ -135,7 +138,7 @@ static void join_edges(const tess_mesh *m, srf_work *w, int *ea, int *eb, int *e
 /* The shape operator averaged at every position of each joined surface
 ** (vertices keyed by position and group).  Triangles of joined surfaces
 ** that now have curvature at a vertex are no longer flat. */
-static int average_k(tess_mesh *m, srf_work *w, const int *many)
+static int average_k(tess_mesh *m, srf_work *w)
 {
   int i, k, c, *grp = (int *)plat_alloc((unsigned long)m->nverts * sizeof(int) + 1);
   int *cnt = (int *)plat_alloc((unsigned long)m->nverts * sizeof(int) + 1);
@@ -152,18 +155,18 @@ static int average_k(tess_mesh *m, srf_work *w, const int *many)
   weld(m, w, grp);
   for (i = 0; i < m->nverts; i++) {
     int u = w->wid[i];
-    if (u < 0 || !many[grp[i]]) continue;
+    if (u < 0 || !JOINED(m, grp[i])) continue;
     for (c = 0; c < 6; c++) sum[u * 6 + c] = fx_add(sum[u * 6 + c], m->verts[i].k[c]);
     cnt[u]++;
   }
   for (i = 0; i < m->nverts; i++) {
     int u = w->wid[i];
-    if (u < 0 || !many[grp[i]] || cnt[u] < 2) continue;
+    if (u < 0 || !JOINED(m, grp[i]) || cnt[u] < 2) continue;
     for (c = 0; c < 6; c++) m->verts[i].k[c] = fx_div(sum[u * 6 + c], FX_INT(cnt[u]));
   }
   for (i = 0; i < m->ntris; i++) {
     tess_tri *t = &m->tris[i];
-    if (!(t->flags & TT_FLAT) || t->refl < 0 || !many[t->refl]) continue;
+    if (!(t->flags & TT_FLAT) || t->refl < 0 || !JOINED(m, t->refl)) continue;
     for (k = 0; k < 3; k++)
       for (c = 0; c < 6; c++)
         if (m->verts[t->v[k]].k[c]) t->flags &= ~TT_FLAT;
@@ -173,8 +176,8 @@ static int average_k(tess_mesh *m, srf_work *w, const int *many)
 }
 
 /* Reflector numbers in the order of each group's first triangle (its
-** root); refl_prim, refl_nprims; many[r]: r joins several primitives. */
-static void number(tess_mesh *m, srf_work *w, int *many)
+** root); refl_prim, refl_nprims. */
+static void number(tess_mesh *m, srf_work *w)
 {
   int i;
   m->nrefl = 0;
@@ -185,7 +188,6 @@ static void number(tess_mesh *m, srf_work *w, int *many)
     t->flags |= TT_MIRROR;
     r = root(w->up, i);
     if (r == i) {
-      many[m->nrefl] = 0;
       m->refl_prim[m->nrefl] = t->prim;
       m->refl_nprims[m->nrefl] = 1;
       t->refl = m->nrefl++;
@@ -193,7 +195,7 @@ static void number(tess_mesh *m, srf_work *w, int *many)
       t->refl = m->tris[r].refl;
       /* a new primitive of this surface (a primitive's triangles are
       ** consecutive) */
-      if (t->prim != m->tris[i - 1].prim) { m->refl_nprims[t->refl]++; many[t->refl] = 1; }
+      if (t->prim != m->tris[i - 1].prim) m->refl_nprims[t->refl]++;
     }
   }
 }
@@ -201,7 +203,7 @@ static void number(tess_mesh *m, srf_work *w, int *many)
 int srf_group(const scn_scene *s, tess_mesh *m)
 {
   srf_work w;
-  int i, nm = 0, ok = 0, *ea = 0, *many = 0;
+  int i, nm = 0, ok = 0, *ea = 0;
   m->refl_prim = (int *)plat_alloc((unsigned long)(s->nprims + 1) * 2 * sizeof(int));
   if (!m->refl_prim) return 0;
   m->refl_nprims = m->refl_prim + s->nprims + 1;
@@ -213,9 +215,8 @@ int srf_group(const scn_scene *s, tess_mesh *m)
   w.wid = (int *)plat_alloc((unsigned long)m->nverts * sizeof(int) + 1);
   w.tab = (int *)plat_alloc(((unsigned long)w.mask + 1) * sizeof(int));
   ea = (int *)plat_alloc(((unsigned long)w.mask + 1) * 3 * sizeof(int));
-  many = (int *)plat_alloc((unsigned long)(s->nprims + 1) * sizeof(int));
   w.mesh = (unsigned char *)plat_alloc((unsigned long)m->ntris);
-  if (w.up && w.wid && w.tab && ea && many && w.mesh) {
+  if (w.up && w.wid && w.tab && ea && w.mesh) {
     int nmesh = 0, k = 0;
     for (i = 0; i < m->ntris; i++) {
       int kind = s->prims[m->tris[i].prim].kind;
@@ -230,11 +231,11 @@ int srf_group(const scn_scene *s, tess_mesh *m)
       weld(m, &w, 0);
       join_edges(m, &w, ea, ea + w.mask + 1, ea + 2 * (w.mask + 1));
     }
-    number(m, &w, many);
-    for (i = 0; i < m->nrefl; i++) k |= many[i];
-    ok = !k || average_k(m, &w, many);
+    number(m, &w);
+    for (i = 0; i < m->nrefl; i++) k |= JOINED(m, i);
+    ok = !k || average_k(m, &w);
   }
-  plat_free(w.up); plat_free(w.wid); plat_free(w.tab); plat_free(ea); plat_free(many);
+  plat_free(w.up); plat_free(w.wid); plat_free(w.tab); plat_free(ea);
   plat_free(w.mesh);
   return ok;
 }
