@@ -292,7 +292,7 @@ static int tess_dish(tb *b, const scn_prim *p, int n, int rows, int prim)
     ** slope u = rho / 2f is unbounded (f -> 0: it saturates and counts) */
     zb_u32 be = (zb_u32)(((unsigned long)al * (unsigned long)j) / (unsigned long)rows);
     fx rho = j == rows ? rim : fx_muldiv(2 * f, fx_sin(be), fx_cos(be)), u, q, sq, km, kc, h;
-    if (rho > rim) rho = rim;
+    if (rho > rim) rho = rim;     /* be <= al: over rim only by rounding */
     u = fx_div(rho, 2 * f);
     h = fx_div(fx_mul(rho, rho), 4 * f);
     if (u < FX_INT(181)) {                /* 1 + u^2 < 32768 */
@@ -342,7 +342,7 @@ static int tess_cap(tb *b, const scn_prim *p, int n, int rows, int prim)
   for (j = 0; j <= rows; j++) {
     zb_u32 be = (zb_u32)(((unsigned long)al * (unsigned long)j) / (unsigned long)rows);
     fx rho = j == rows ? rim : fx_mul(R, fx_sin(be)), h;
-    if (rho > rim) rho = rim;
+    if (rho > rim) rho = rim;     /* be <= al: over rim only by rounding */
     h = R - fx_sqrt(fx_mul(R, R) - fx_mul(rho, rho));
     for (i = 0; i < n; i++) {
       zb_u32 ph = seg_ang(i, n);
