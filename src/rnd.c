@@ -670,8 +670,8 @@ static int shadow_size(const rnd_ctx *r, const scn_light *L, const v3 *col,
       fx z, D;
       if (r->ztri[o] < 0) continue;
       z = fx_qinv(r->cam.near, r->zq[o]);
-      D = v3_len(v3_sub(L->pos, v3_add(r->cam.eye, v3_scale(v3_add(row[y], col[x]), z))));
       if (z <= 0) continue;
+      D = v3_len(v3_sub(L->pos, v3_add(r->cam.eye, v3_scale(v3_add(row[y], col[x]), z))));
       /* f D / z texels, capped (fx_muldiv saturates; counted as such) */
       k = D / SH_BUCKET >= z ? SH_NB - 1 :
           (int)(fx_floor(fx_muldiv(r->cam.f, D, z)) / SH_BUCKET);
@@ -927,13 +927,14 @@ void rnd_free(rnd_ctx *r)
 ** level k is no coarser than level k - 1. */
 static int coarser(rnd_opts *t, const rnd_opts *o, int k)
 {
-  /* shadow 0 (sized from the image) counts as 256 texels when halved */
-  int sb = o->q.shadow > 0 ? o->q.shadow : 256;
+  /* shadow 0 (sized from the image) counts as its smallest choice when
+  ** halved */
+  int sb = o->q.shadow > 0 ? o->q.shadow : ZB_SHADOW_AUTO_MIN;
   int z = o->q.zem >> (k - 1), sh = k > 3 ? sb >> (k - 3) : o->q.shadow;
   /* tess 0 (adaptive, tess.h) counts as 32 segments when halved */
-  int tb = o->q.tess > 0 ? o->q.tess : 32, ts = k > 6 ? tb >> (k - 6) : o->q.tess;
+  int sg = o->q.tess > 0 ? o->q.tess : 32, ts = k > 6 ? sg >> (k - 6) : o->q.tess;
   int z0 = o->q.zem < 4 ? o->q.zem : 4, s0 = sb < 32 ? sb : 32;
-  int t0 = tb < 8 ? tb : 8;
+  int t0 = sg < 8 ? sg : 8;
   if (z < z0) z = z0;
   if (k > 3 && sh < s0) sh = s0;
   if (k > 6 && ts < t0) ts = t0;
