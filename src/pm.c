@@ -345,7 +345,8 @@ void pm_light(rnd_ctx *r, const scn_light *L, shd_cube *sc)
       if (v3_dot(g->fr[k], v3_sub(cc, g->Lv)) < 0) g->fr[k] = v3_neg(g->fr[k]);
     }
     if (sc) {
-      /* half the real light's face size (at least 32): the exact edge
+      /* half the real light's face size (the full size where half would
+      ** be under 32, a face too coarse for the window): the exact edge
       ** test (shd.c) keeps the window's light and shadow edges right, and
       ** the mirrored light costs less memory than a map would (gears_s1:
       ** peak 3.52 -> 3.13 MB, the map path 3.46; its errors the same to
