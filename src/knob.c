@@ -24,6 +24,37 @@ void knob_show(char *b, const char *s, long n)
   b[i] = '\0';
 }
 
+/* The presets (-q preset=NAME): the knobs of accuracy and cost, set
+** together, from low (fast) to best (the most accurate settings the
+** bench measured; bench/README.txt gives each one's error and time per
+** scene).  Each sets shadow, zem, tess, tesserr, filter and lpstep and
+** leaves the rest; later knobs override it.  Values per preset: shadow
+** (0: chosen from the image), zem, tess, tesserr (16.16 degrees),
+** filter, lpstep. */
+static int knob_preset(scn_quality *q, const char *v, long vn, char *why,
+                       int nw)
+{
+  static const char *const names[] = { "low", "default", "high", "best", 0 };
+  static const long val[4][6] = {
+    { 128, 32, 8, ZB_DEF_TESSERR, ZB_DEF_FILTER, ZB_DEF_LPSTEP },
+    { ZB_DEF_SHADOW, ZB_DEF_ZEM, ZB_DEF_TESS, ZB_DEF_TESSERR, ZB_DEF_FILTER,
+      ZB_DEF_LPSTEP },
+    { 512, 128, 0, FX_ONE, ZB_DEF_FILTER, ZB_DEF_LPSTEP },
+    { 1024, 256, 0, FX_HALF, 2, 1 }
+  };
+  int i;
+  for (i = 0; names[i]; i++)
+    if (knob_is(v, vn, names[i])) break;
+  if (!names[i]) {
+    fmt_str(why, nw, "preset takes low, default, high or best");
+    return 2;
+  }
+  q->shadow = (int)val[i][0]; q->zem = (int)val[i][1];
+  q->tess = (int)val[i][2]; q->tesserr = (fx)val[i][3];
+  q->filter = (int)val[i][4]; q->lpstep = (int)val[i][5];
+  return 0;
+}
+
 /* Integer knobs have ranges (tess: 0, adaptive, or 3 and up); tesserr a
 ** decimal angle in degrees; the others take on/off (or 1/0), the palette
 ** ramps/median (or 0/1), planar exact/zem (1/0). */
@@ -32,10 +63,10 @@ int knob_set(scn_quality *q, const char *k, long kn, const char *v, long vn,
 {
   /* the first NUMERIC keys take an integer in [lo, hi]; the others on/off
   ** (palette: ramps/median) */
-  enum { NUMERIC = 6, PALETTE = 8, PLANAR = 9, TESSERR = 11 };
+  enum { NUMERIC = 6, PALETTE = 8, PLANAR = 9, TESSERR = 11, PRESET = 12 };
   static const char *const names[] = {
     "shadow", "zem", "tess", "filter", "lpstep", "aa", "curv", "dither",
-    "palette", "planar", "lpadapt", "tesserr", 0
+    "palette", "planar", "lpadapt", "tesserr", "preset", 0
   };
   static const long lo[] = { 1, 1, 0, 0, 1, 1 };
   static const long hi[] = { 4096, 1024, 1024, 8, 8, KNOB_AA_MAX };
@@ -53,6 +84,7 @@ int knob_set(scn_quality *q, const char *k, long kn, const char *v, long vn,
     return 2;
   }
   if (which < 0) return 1;
+  if (which == PRESET) return knob_preset(q, v, vn, why, nw);
   if (which == TESSERR) {
     fx x;
     /* degrees: 0.1 .. 45 (coarser than 45 is no longer a curved surface) */

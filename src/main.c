@@ -31,6 +31,8 @@ static const char *const usage[] = {
 "                  planar=exact|zem (flat mirrors: mirror images or maps)\n",
 "                  aa=N (1..4: N x N samples a pixel, antialiased; the\n",
 "                  picture then at most 1024/N a side)\n",
+"                  preset=low|default|high|best (sets shadow zem tess\n",
+"                  tesserr filter lpstep together; later knobs override)\n",
 "  --effects LIST  comma-separated: shadows,caustics,reflections,highlights\n",
 "                  (or all, none); replaces the scene's effects\n",
 "  --raw FILE.pfm  also write the linear radiance as PFM\n",

@@ -55,6 +55,8 @@
 #   test/harness/seams.sh   no dark seam pixels against zref at several
 #                           sizes (issue 14 item 6; OpenEXR like cmp.sh)
 #   test/harness/conv.sh    zref -conv reports its convergence honestly
+#   test/preset.sh          -q preset=low|default|high|best are exactly their
+#                           knobs; order; scene statement; bad names
 #   src/dos/test_dos.sh     DOSTEST.COM and ZBEM.COM in DOSBox, ZBEM.COM's
 #                           images bit-identical to ./zbem's (with dosbox)
 HAVE_DOSBOX  := $(if $(shell command -v dosbox 2>/dev/null),1)
@@ -62,7 +64,7 @@ TEST_DOS      = $(if $(HAVE_DOSBOX),src/dos/test_dos.sh)
 TEST_HARNESS  = $(if $(filter 1,$(HAVE_EXR)),test/harness/cmp.sh test/harness/seams.sh test/harness/conv.sh,test/harness/skipped.sh)
 TEST_SCRIPTS += test/fuzz/fuzz.sh $(TEST_DOS) test/hard/hard.sh test/fuzz/gen.sh \
                 test/nofloat.sh test/hard/det_quick.sh test/repro/repro.sh \
-                test/hard/lost.sh test/fs.sh test/bigpoly.sh test/planar.sh test/aa.sh test/surf.sh \
+                test/hard/lost.sh test/fs.sh test/bigpoly.sh test/planar.sh test/aa.sh test/surf.sh test/preset.sh \
                 $(TEST_HARNESS) test/cli.sh test/tables.sh test/golden.sh test/gallery.sh test/shape.sh \
                 test/docs.sh
 

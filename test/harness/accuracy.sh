@@ -123,9 +123,9 @@ filter=0:-q filter=0
 filter=2:-q filter=2
 palette=ramps:-q palette=ramps
 dither=off:-q dither=off
-low:-q zem=32 -q shadow=128 -q tess=8
-high:-q zem=128 -q shadow=512 -q tesserr=1
-best:-q zem=256 -q shadow=1024 -q tesserr=0.5 -q filter=2 -q lpstep=1"
+low:-q preset=low
+high:-q preset=high
+best:-q preset=best"
   fi
   # native times and errors first (nothing else of ours running), then the
   # instruction counts, deterministic, NPAR valgrind runs at a time
