@@ -39,6 +39,24 @@ A=$D/accuracy.txt
     $2 == "ltrace" || $3 == "default" || $3 == "low" || $3 == "high" || $3 == "best" {
       printf "%-6s %-7s %-16s %9.4f %8s %8.4f %8.4f %8.4f %7.2f\n", $1, $2, $3, $4, $6, $7, $9, $10, $11 }' "$A"
   echo
+  echo "# -q err=P (issue 14 item 7): the kept picture's errors against zref, each"
+  echo "# region's within P or not; cost against default (same run, instructions)"
+  awk '
+    $1 ~ /^#/ || $1 == "scene" || $4 == "FAILED" || $2 != "zbem" { next }
+    $3 == "default" { di[$1] = $5 }
+    $3 ~ /^err=/ { n++; row[n] = $0 }
+    END {
+      for (i = 1; i <= n; i++) {
+        split(row[i], f, " "); p = substr(f[3], 5) + 0; w = "within"; k = ""
+        for (j = 7; j <= 10; j++) {
+          if (j == 8) continue
+          if (f[j] != "-" && f[j] + 0 > p) { w = "OVER"; k = k " " (j == 7 ? "caustic" : j == 9 ? "direct" : "mirror") }
+        }
+        printf "%-6s %-9s caustic %s direct %s mirror %s: %s%s; %.1fx default'"'"'s instructions\n", f[1], f[3], f[7], f[9], f[10], w, k,
+          (f[1] in di && di[f[1]] > 0) ? f[5] / di[f[1]] : 0
+      }
+    }' "$A"
+  echo
   grep '^# speed-up' "$A"
 } > "$D/summary.txt"
 cat "$D/summary.txt"

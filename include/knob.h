@@ -8,7 +8,7 @@
 
 #include "scn.h"
 
-#define KNOB_KEYS "shadow zem tess filter lpstep aa curv dither palette planar lpadapt tesserr preset mem"
+#define KNOB_KEYS "shadow zem tess filter lpstep aa curv dither palette planar lpadapt tesserr preset err mem"
 #define KNOB_WORDS "shadows caustics reflections highlights all none"
 /* Below these face sizes the light is lost: a warning says so. */
 #define KNOB_SHADOW_MIN 16
@@ -16,6 +16,12 @@
 /* The largest aa (aa x aa samples a pixel): the internal picture is at
 ** most ZB_MAX_RES a side, so aa 4 leaves 256 x 256 pixels. */
 #define KNOB_AA_MAX     4
+
+/* The presets, low to best (-q preset=NAME; tgt.c tries them in order). */
+#define KNOB_PRESETS 4
+extern const char *const knob_preset_names[KNOB_PRESETS + 1];
+/* Sets q's shadow, zem, tess, tesserr, filter and lpstep to preset k. */
+void knob_preset_set(scn_quality *q, int k);
 
 /* Whether the n characters at s are the word w (scn.c's words too). */
 int knob_is(const char *s, long n, const char *w);

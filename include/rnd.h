@@ -32,6 +32,8 @@ typedef struct rnd_opts {
   unsigned long mem;      /* memory budget, bytes (plat_budget); 0: none but
                              the platform's.  When a render does not fit,
                              it is done again coarser (rnd_render)       */
+  int keep_refl;          /* 1: keep the reflected light apart too (r->refl;
+                             tgt.c's error estimate)                    */
   int lean;               /* set by rnd_render (callers need not): free
                              what a map can make again (zem.h lean)    */
   /* non-NULL: shown the picture so far (r->rgb, r->mat) as it renders:
@@ -86,6 +88,9 @@ typedef struct rnd_ctx {
   int *ztri;              /* w*h triangle seen, -1: background         */
   fx *rgb;                /* w*h*3 linear radiance, internal units     */
   short *mat;             /* w*h material, -1: background              */
+  fx *refl;               /* w*h*3 the part of rgb that is reflected light
+                             (maps' and flat mirrors'), on non-mirror
+                             pixels; NULL unless o.keep_refl          */
   fx *kdpi;               /* per material: kd / pi (3 channels)        */
   zem_map *maps;          /* one per reflector (mesh.nrefl)            */
   rnd_mirror *mir;        /* mirror pixels                             */

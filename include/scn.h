@@ -83,6 +83,7 @@ typedef struct scn_quality {
   int planar;          /* 1: flat mirrors exact (pm.c), 0: by their map   */
   int aa;              /* the eye's view at aa x aa samples a pixel, box-
                           filtered in linear radiance (1: pixel centres)  */
+  fx err;              /* error target (-q err=P, tgt.h), 16.16; 0: none   */
   unsigned long mem;   /* memory budget, bytes ('memory', mem=SIZE; rnd.h); */
                        /* 0: not given                                    */
 } scn_quality;

@@ -31,27 +31,46 @@ void knob_show(char *b, const char *s, long n)
 ** leaves the rest; later knobs override it.  Values per preset: shadow
 ** (0: chosen from the image), zem, tess, tesserr (16.16 degrees),
 ** filter, lpstep. */
-static int knob_preset(scn_quality *q, const char *v, long vn, char *why,
-                       int nw)
-{
-  static const char *const names[] = { "low", "default", "high", "best", 0 };
-  static const long val[4][6] = {
+static const long preset_val[KNOB_PRESETS][6] = {
     { 128, 32, 8, ZB_DEF_TESSERR, ZB_DEF_FILTER, ZB_DEF_LPSTEP },
     { ZB_DEF_SHADOW, ZB_DEF_ZEM, ZB_DEF_TESS, ZB_DEF_TESSERR, ZB_DEF_FILTER,
       ZB_DEF_LPSTEP },
     { 512, 128, 0, FX_ONE, ZB_DEF_FILTER, ZB_DEF_LPSTEP },
     { 1024, 256, 0, FX_HALF, 2, 1 }
-  };
+};
+const char *const knob_preset_names[KNOB_PRESETS + 1] = {
+  "low", "default", "high", "best", 0
+};
+
+void knob_preset_set(scn_quality *q, int k)
+{
+  q->shadow = (int)preset_val[k][0]; q->zem = (int)preset_val[k][1];
+  q->tess = (int)preset_val[k][2]; q->tesserr = (fx)preset_val[k][3];
+  q->filter = (int)preset_val[k][4]; q->lpstep = (int)preset_val[k][5];
+}
+
+/* preset=NAME, or err=P: a fraction from 0.001 to 0.5 (tgt.h) */
+static int knob_word(scn_quality *q, int err, const char *v, long vn,
+                     char *why, int nw)
+{
   int i;
-  for (i = 0; names[i]; i++)
-    if (knob_is(v, vn, names[i])) break;
-  if (!names[i]) {
+  fx x;
+  if (err) {
+    if (vn <= 0 || !dec_fx(v, vn, 16, &x) || x < 65 || x > FX_HALF) {
+      fmt_str(why, nw, "err takes a relative error from 0.001 to 0.5 "
+              "(0.02: 2%%)");
+      return 2;
+    }
+    q->err = x;
+    return 0;
+  }
+  for (i = 0; knob_preset_names[i]; i++)
+    if (knob_is(v, vn, knob_preset_names[i])) break;
+  if (!knob_preset_names[i]) {
     fmt_str(why, nw, "preset takes low, default, high or best");
     return 2;
   }
-  q->shadow = (int)val[i][0]; q->zem = (int)val[i][1];
-  q->tess = (int)val[i][2]; q->tesserr = (fx)val[i][3];
-  q->filter = (int)val[i][4]; q->lpstep = (int)val[i][5];
+  knob_preset_set(q, i);
   return 0;
 }
 
@@ -63,10 +82,11 @@ int knob_set(scn_quality *q, const char *k, long kn, const char *v, long vn,
 {
   /* the first NUMERIC keys take an integer in [lo, hi]; the others on/off
   ** (palette: ramps/median) */
-  enum { NUMERIC = 6, PALETTE = 8, PLANAR = 9, TESSERR = 11, PRESET = 12 };
+  enum { NUMERIC = 6, PALETTE = 8, PLANAR = 9, TESSERR = 11, PRESET = 12,
+         ERR = 13 };
   static const char *const names[] = {
     "shadow", "zem", "tess", "filter", "lpstep", "aa", "curv", "dither",
-    "palette", "planar", "lpadapt", "tesserr", "preset", 0
+    "palette", "planar", "lpadapt", "tesserr", "preset", "err", 0
   };
   static const long lo[] = { 1, 1, 0, 0, 1, 1 };
   static const long hi[] = { 4096, 1024, 1024, 8, 8, KNOB_AA_MAX };
@@ -84,7 +104,7 @@ int knob_set(scn_quality *q, const char *k, long kn, const char *v, long vn,
     return 2;
   }
   if (which < 0) return 1;
-  if (which == PRESET) return knob_preset(q, v, vn, why, nw);
+  if (which >= PRESET) return knob_word(q, which == ERR, v, vn, why, nw);
   if (which == TESSERR) {
     fx x;
     /* degrees: 0.1 .. 45 (coarser than 45 is no longer a curved surface) */

@@ -7,6 +7,7 @@
 #include "pal.h"
 #include "img.h"
 #include "knob.h"
+#include "tgt.h"
 #include "plat.h"
 #include "fmt.h"
 #include "dec.h"
@@ -33,6 +34,8 @@ static const char *const usage[] = {
 "                  picture then at most 1024/N a side)\n",
 "                  preset=low|default|high|best (sets shadow zem tess\n",
 "                  tesserr filter lpstep together; later knobs override)\n",
+"                  err=P (0.001..0.5: presets from low on until two in a\n",
+"                  row differ by at most P; the finer is kept)\n",
 "  --effects LIST  comma-separated: shadows,caustics,reflections,highlights\n",
 "                  (or all, none); replaces the scene's effects\n",
 "  --raw FILE.pfm  also write the linear radiance as PFM\n",
@@ -536,8 +539,43 @@ static void said_where(const cli *c, const pal_image *im)
 }
 
 /* Render, palette, files: the exit status. */
+/* -q err=P: what was kept and why (tgt.h); per cent, 16.16. */
+static fx pct(fx f) { return fx_mul(f, FX_INT(100)); }
+
+static void said_target(const cli *c, const rnd_opts *o, const tgt_info *t)
+{
+  int k = t->level;
+  if (t->reached)
+    fmt_err("zbem: err %F: preset %s kept (%s differs from it by %F%%, "
+            "the most in a region); %d renders\n", o->q.err,
+            knob_preset_names[k], knob_preset_names[k - 1], pct(t->est[k - 1]),
+            t->renders);
+  else
+    fmt_err("zbem: warning: %s: err %F not reached: preset %s kept (%s "
+            "differs from it by %F%%); %d renders\n", c->scene, o->q.err,
+            knob_preset_names[k], knob_preset_names[k - 1], pct(t->est[k - 1]),
+            t->renders);
+}
+
+static void stats_target(const tgt_info *t)
+{
+  static const char *const reg[3] = { "caustic", "direct", "mirror" };
+  int k, g;
+  fmt_err("  err target: %d renders in %lu us, preset %s kept, %s\n",
+          t->renders, t->us, knob_preset_names[t->level],
+          t->reached ? "reached" : "not reached");
+  for (k = 0; k + 1 < t->renders; k++) {
+    fmt_err("    %s against %s:", knob_preset_names[k], knob_preset_names[k + 1]);
+    for (g = 0; g < 3; g++)
+      if (t->reg[k][g] >= 0) fmt_err(" %s %F%%", reg[g], pct(t->reg[k][g]));
+      else fmt_err(" %s -", reg[g]);
+    fmt_err("\n");
+  }
+}
+
 static int run(const cli *c, const scn_scene *s, rnd_opts *o)
 {
+  tgt_info ti;
   rnd_ctx r;
   pal_image im;
   pal_input pin;
@@ -554,7 +592,8 @@ static int run(const cli *c, const scn_scene *s, rnd_opts *o)
   o->preview = c->show ? show_preview : 0;
   o->preview_ctx = &sv;
   fx_clear();
-  rc = rnd_render(&r, s, o, err, (int)sizeof err);
+  if (o->q.err > 0) rc = tgt_render(&r, s, o, &ti, err, (int)sizeof err);
+  else rc = rnd_render(&r, s, o, err, (int)sizeof err);
   if (r.shown)                          /* the progress line goes away */
     plat_progress("\r                                                      "
                   "           \r");
@@ -586,6 +625,7 @@ static int run(const cli *c, const scn_scene *s, rnd_opts *o)
               r.o.q.tess);
     fmt_err("; --mem SIZE for more\n");
   }
+  if (o->q.err > 0 && !c->quiet) said_target(c, o, &ti);
   t0 = plat_us();
   pin.rgb = r.rgb; pin.mat = r.mat;
   if (!pal_make(&pin, o->q.palette, o->q.dither, &im)) {
@@ -601,6 +641,7 @@ static int run(const cli *c, const scn_scene *s, rnd_opts *o)
   us_write = (plat_us() - t0) & 0xFFFFFFFFUL;
   if (rc == 0 && !c->quiet) said_where(c, &im);
   if (c->stats) print_stats(c, &r, &im, us_pal, us_write);
+  if (c->stats && o->q.err > 0) stats_target(&ti);
   pal_free(&im);
   plat_free(matcol);
   rnd_free(&r);

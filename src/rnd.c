@@ -205,8 +205,11 @@ static void shade_pixels(rnd_ctx *r, const scn_light *L, shd_cube *sc,
       if (gath & 2) pm_irr(r, &g.P, r->ztri[o], &g.n, E);      /* flat mirrors' light */
       if (gath & 1) gather_at(r, r->ztri[o], &g.P, E);
       if (!(E[0] | E[1] | E[2])) continue;      /* most pixels: none */
-      for (c = 0; c < 3; c++)
-        r->rgb[o * 3 + c] = fx_add(r->rgb[o * 3 + c], fx_mul(r->kdpi[mi * 3 + c], E[c]));
+      for (c = 0; c < 3; c++) {
+        fx v = fx_mul(r->kdpi[mi * 3 + c], E[c]);
+        r->rgb[o * 3 + c] = fx_add(r->rgb[o * 3 + c], v);
+        if (r->refl) r->refl[o * 3 + c] = fx_add(r->refl[o * 3 + c], v);
+      }
     }
   }
 }
@@ -353,24 +356,34 @@ static void progress(rnd_ctx *r, int stage, long y, long h)
 ** first of a tie, in rows), -1 only when all are background: the
 ** palettes draw a -1 pixel as the background colour, which would undo
 ** the blend along a silhouette.  Always 1. */
-static int aa_reduce(const rnd_ctx *r, fx *rgb, short *mat)
+/* The box filter of a w*h*3 buffer of the samples into the picture's. */
+static void aa_box(const rnd_ctx *r, const fx *s, fx *d)
 {
   int a = r->o.q.aa, n = a * a, w = r->o.w / a, h = r->o.h / a;
-  int x, y, i, j, c, k, best, nb;
-  short m[KNOB_AA_MAX * KNOB_AA_MAX];
+  int x, y, i, j, c;
   for (y = 0; y < h; y++)
-    for (x = 0; x < w; x++) {
-      long o = (long)y * w + x;
+    for (x = 0; x < w; x++)
       for (c = 0; c < 3; c++) {
         fx q = 0, rem = 0;
         for (j = 0; j < a; j++)
           for (i = 0; i < a; i++) {
-            fx v = r->rgb[(((long)y * a + j) * r->o.w + (long)x * a + i) * 3 + c];
+            fx v = s[(((long)y * a + j) * r->o.w + (long)x * a + i) * 3 + c];
             if (v < 0) v = 0;
             q += v / n; rem += v % n;
           }
-        rgb[o * 3 + c] = q + rem / n;
+        d[((long)y * w + x) * 3 + c] = q + rem / n;
       }
+}
+
+static int aa_reduce(const rnd_ctx *r, fx *rgb, short *mat)
+{
+  int a = r->o.q.aa, n = a * a, w = r->o.w / a, h = r->o.h / a;
+  int x, y, i, j, k, best, nb;
+  short m[KNOB_AA_MAX * KNOB_AA_MAX];
+  aa_box(r, r->rgb, rgb);
+  for (y = 0; y < h; y++)
+    for (x = 0; x < w; x++) {
+      long o = (long)y * w + x;
       for (j = 0; j < a; j++)
         for (i = 0; i < a; i++)
           m[j * a + i] = r->mat[((long)y * a + j) * r->o.w + (long)x * a + i];
@@ -395,10 +408,15 @@ static int aa_finish(rnd_ctx *r)
   unsigned long np = (unsigned long)(r->o.w / a) * (r->o.h / a);
   fx *rgb = (fx *)alloc_n(np * 3, sizeof(fx));
   short *mat = (short *)alloc_n(np, sizeof(short));
-  if (!rgb || !mat) { plat_free(rgb); plat_free(mat); return 0; }
+  fx *refl = r->refl ? (fx *)alloc_n(np * 3, sizeof(fx)) : 0;
+  if (!rgb || !mat || (r->refl && !refl)) {
+    plat_free(rgb); plat_free(mat); plat_free(refl);
+    return 0;
+  }
   aa_reduce(r, rgb, mat);
-  plat_free(r->rgb); plat_free(r->mat);
-  r->rgb = rgb; r->mat = mat;
+  if (refl) aa_box(r, r->refl, refl);
+  plat_free(r->rgb); plat_free(r->mat); plat_free(r->refl);
+  r->rgb = rgb; r->mat = mat; r->refl = refl;
   r->o.w /= a; r->o.h /= a;
   return 1;
 }
@@ -606,7 +624,7 @@ static void start_render(rnd_ctx *r, const scn_scene *s, const rnd_opts *o,
   if (r->o.q.aa < 1) r->o.q.aa = 1;
   r->o.w = o->w * r->o.q.aa;
   r->o.h = o->h * r->o.q.aa;
-  r->zq = 0; r->ztri = 0; r->rgb = 0; r->mat = 0; r->kdpi = 0;
+  r->zq = 0; r->ztri = 0; r->rgb = 0; r->mat = 0; r->kdpi = 0; r->refl = 0;
   r->maps = 0; r->mir = 0; r->nmir = 0; r->pm = 0; r->tadj = 0;
   r->st.maps_built = 0; r->st.mirror_pixels = r->st.mirror_misses = 0;
   r->mesh.verts = 0; r->mesh.tris = 0; r->mesh.refl_prim = 0;
@@ -636,6 +654,12 @@ static int alloc_pixels(rnd_ctx *r, v3 **col, v3 **row)
   r->rgb = (fx *)alloc_n(np * 3, sizeof(fx));
   r->mat = (short *)alloc_n(np, sizeof(short));
   r->kdpi = (fx *)alloc_n((unsigned long)s->nmats * 3 + 1, sizeof(fx));
+  if (r->o.keep_refl) {
+    unsigned long k;
+    r->refl = (fx *)alloc_n(np * 3, sizeof(fx));
+    if (!r->refl) return 0;
+    for (k = 0; k < np * 3; k++) r->refl[k] = 0;
+  }
   if (!r->zq || !r->ztri || !r->rgb || !r->mat || !r->kdpi || !centres(r, col, row))
     return 0;
   for (i = 0; i < s->nmats * 3; i++) r->kdpi[i] = fx_mul(s->mats[i / 3].kd[i % 3], INV_PI);
@@ -793,8 +817,8 @@ void rnd_free(rnd_ctx *r)
   r->maps = 0; r->mir = 0; r->tadj = 0;
   tess_free(&r->mesh);
   plat_free(r->zq); plat_free(r->ztri); plat_free(r->rgb); plat_free(r->mat);
-  plat_free(r->kdpi);
-  r->zq = 0; r->ztri = 0; r->rgb = 0; r->mat = 0; r->kdpi = 0;
+  plat_free(r->kdpi); plat_free(r->refl);
+  r->zq = 0; r->ztri = 0; r->rgb = 0; r->mat = 0; r->kdpi = 0; r->refl = 0;
 }
 
 /* Level k of the budget's ladder: 1, lean maps (made again or asked

@@ -4,7 +4,9 @@
 # measures them under those names); a later knob overrides a preset and a
 # preset overrides earlier knobs; a scene's 'quality preset NAME' is the
 # same as -q preset=NAME; a bad name is exit 2 with the option or
-# FILE:LINE and the accepted names.
+# FILE:LINE and the accepted names.  -q err=P: the presets in turn until
+# two agree within P (the finer kept), else a warning and the finer of the
+# closest pair; bad values exit 2.
 Z=${ZBEM:-./zbem}
 S=scenes/dish.nff
 . test/tlib.sh
@@ -48,4 +50,27 @@ l=$(grep -n '^quality preset fast' "$T/b.nff" | cut -d: -f1)
 if [ $rc -eq 2 ] && grep -q "b.nff:$l:" "$T/bad2.err" && grep -q "low, default, high or best" "$T/bad2.err"
 then ok "quality preset fast: exit 2, '$(head -n 1 "$T/bad2.err")'"
 else fail "quality preset fast" "exit $rc: '$(head -n 1 "$T/bad2.err")'"; fi
+# ---- -q err=P (tgt.h): presets from low on until two in a row differ by
+# at most P; the finer one is kept
+"$Z" -s 48x48 -q err=0.5 -o "$T/e5.pcx" "$S" 2>"$T/e5.err"; rc=$?
+if [ $rc -eq 0 ] && grep -q "preset default kept (low differs from it by" "$T/e5.err" && cmp -s "$T/e5.pcx" "$T/def.pcx"
+then ok "err=0.5: low and default agree within 50%: default's picture kept"
+else fail "err=0.5" "exit $rc: '$(head -n 1 "$T/e5.err")'"; fi
+"$Z" -s 48x48 --stats -q err=0.001 -o "$T/e0.pcx" "$S" 2>"$T/e0.err"; rc=$?
+kept=$(sed -n 's/.*err target: 4 renders in [0-9]* us, preset \([a-z]*\) kept, not reached.*/\1/p' "$T/e0.err")
+# the kept preset is the finer of the closest pair (stats: "A against B: caustic X% direct Y% mirror Z%")
+want=$(awk '/ against / && /caustic/ { m = 0; for (i = 1; i <= NF; i++) if ($i ~ /%$/) { v = $i + 0; if (v > m) m = v }
+                                         if (best == "" || m < best) { best = m; fin = $3; sub(":", "", fin) } }
+            END { print fin }' "$T/e0.err")
+case $kept in low) kp=low;; default) kp=def;; high) kp=high;; best) kp=best;; *) kp=none;; esac
+if [ $rc -eq 0 ] && grep -q "warning: .*err 0.0010 not reached: preset $kept kept" "$T/e0.err" && [ -n "$kept" ] &&
+   [ "$kept" = "$want" ] && cmp -s "$T/e0.pcx" "$T/$kp.pcx"
+then ok "err=0.001 not reached: warned, 4 renders, the closest pair's finer ($kept) kept"
+else fail "err=0.001" "exit $rc, kept '$kept', closest pair's finer '$want': '$(grep -m1 warning "$T/e0.err")'"; fi
+for v in 0 0.0005 0.6 abc; do
+  "$Z" -s 48x48 -q err=$v -o "$T/eb.pcx" "$S" 2>"$T/eb.err"; rc=$?
+  if [ $rc -eq 2 ] && grep -q "err takes a relative error from 0.001 to 0.5" "$T/eb.err" && [ ! -f "$T/eb.pcx" ]
+  then ok "-q err=$v: exit 2"
+  else fail "-q err=$v" "exit $rc: '$(head -n 1 "$T/eb.err")'"; fi
+done
 finish preset

@@ -125,7 +125,9 @@ palette=ramps:-q palette=ramps
 dither=off:-q dither=off
 low:-q preset=low
 high:-q preset=high
-best:-q preset=best"
+best:-q preset=best
+err=0.05:-q err=0.05
+err=0.02:-q err=0.02"
   fi
   # native times and errors first (nothing else of ours running), then the
   # instruction counts, deterministic, NPAR valgrind runs at a time
