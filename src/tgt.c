@@ -40,13 +40,13 @@ static zb_u32 mean3(const fx *v)
 }
 
 /* Reflected light's 99th percentile over the pixels that have some: a
-** histogram of 1024 bins up to the largest (the bin's upper edge). */
-#define TGT_BINS 1024
+** histogram of 64 bins up to the largest, the bin's upper edge (within
+** 1/64 of the largest: the regions' threshold is 5% of it). */
+#define TGT_BINS 64
 static zb_u32 refl_p99(const rnd_ctx *r, long np)
 {
-  static unsigned long hist[TGT_BINS];    /* static: 4-8 KB off the stack */
+  unsigned long hist[TGT_BINS], cnt = 0, acc = 0, want;
   zb_u32 mx = 0, v;
-  unsigned long cnt = 0, acc = 0, want;
   long k;
   int b;
   for (k = 0; k < np; k++)
