@@ -60,7 +60,7 @@ tiny|pm32)
   else
     text=$(sym _text); stub=$(sym _stub_end)
     code=$((etext - text)); data=$((edata - etext)); bss=$((end - bss0 - 65536))
-    echo "$(basename "$f" .elf): real-mode stub $stub + code $code + data $data + bss $bss + stack 65536 = $end bytes of conventional memory (limit 458752)"
+    echo "$(basename "$f" .elf): real-mode stub $stub + code $code + data $data + bss $bss + stack 65536 = $end bytes of conventional memory (limit 524288: src/dos/pm.ld)"
   fi
   ;;
 *) echo "usage: check.sh undef|image FILE" >&2; exit 2 ;;

@@ -8,7 +8,7 @@
 #   pm32 (default)  gcc -m32 code in 32-bit protected mode under a tiny DOS
 #                   extender (crt0_pm.S; real mode for every DOS/BIOS/XMS
 #                   call), an MZ image named .COM: the engine's code is
-#                   larger than one 64 KB segment.  Image < 448 KB asserted.
+#                   larger than one 64 KB segment.  Image < 512 KB asserted.
 #   tiny            gcc -m16 code in real (unreal) mode, one 64 KB segment
 #                   (crt0.S, com.ld asserts code + data + bss + 8 KB stack
 #                   fit); operand-less string instructions get addr32

@@ -3,7 +3,10 @@
 ** load module whose offset 0 is the segment base B of every descriptor.
 ** The real-mode stub (crt0_pm.S, section .stub) comes first and must stay
 ** below 64 KB; then the gcc -m32 code and data, .bss with a 64 KB stack.
-** The whole image must fit conventional memory with room to spare.
+** The whole image must fit conventional memory with room to spare: at
+** most 512 KB, which leaves 128 KB of the 640 for DOS, its drivers and
+** the PSP (DOS 5 and 6 with HIMEM and DOS=HIGH leave about 600 KB free;
+** DOSBox 630 KB).
 */
 OUTPUT_FORMAT("elf32-i386")
 OUTPUT_ARCH(i386)
@@ -36,4 +39,4 @@ SECTIONS
 }
 
 ASSERT(_stub_end <= 0xFFF0, "ZBEM.COM: the real-mode stub passes 64 KB")
-ASSERT(_end <= 0x70000, "ZBEM.COM: image + bss + stack exceed 448 KB")
+ASSERT(_end <= 0x80000, "ZBEM.COM: image + bss + stack exceed 512 KB")
