@@ -472,6 +472,7 @@ static int load(const cli *c, scn_scene *s, rnd_opts *o)
   o->h = c->h ? c->h : s->resy;
   o->progress = !c->quiet && plat_err_tty();
   o->progress_us = progress_after();
+  o->keep_refl = 0;                     /* tgt_render asks for it */
   o->dump = c->dump;
   o->mem = c->mem ? c->mem : o->q.mem ? o->q.mem : ZB_DEF_MEM;
   if (s->ntransparent && !c->quiet)

@@ -52,6 +52,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     o.w = 1 + (int)((h >> 5) % 12);
     o.h = 1 + (int)((h >> 9) % 12);
     o.q = s.q;
+    o.keep_refl = 0;
     if (h & 32768) {
       o.q.shadow = 1 + (int)((h >> 13) % 32);
       o.q.zem = 1 + (int)((h >> 18) % 16);
