@@ -52,6 +52,9 @@ void *plat_alloc(unsigned long n);                   /* NULL: out of memory  */
 void plat_free(void *p);
 unsigned long plat_peak(void);                       /* peak bytes allocated */
 unsigned long plat_inuse(void);                      /* bytes allocated now  */
+/* The bytes the system offers plat_alloc: DOS, the arena (the XMS block it
+** found), ZBEM.COM's default budget; 0 when not fixed (hosted: malloc). */
+unsigned long plat_memory(void);
 /* The memory budget (issue 16): plat_alloc refuses an allocation that
 ** would take the bytes in use above limit (0: no limit but the system's;
 ** DOS: the arena, the XMS block it found, is one anyway) and notes it;

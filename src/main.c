@@ -468,7 +468,10 @@ static int load(const cli *c, scn_scene *s, rnd_opts *o)
   o->progress = !c->quiet && plat_err_tty();
   o->progress_us = progress_after();
   o->dump = c->dump;
-  o->mem = c->mem ? c->mem : o->q.mem ? o->q.mem : ZB_DEF_MEM;
+  /* ZB_DEF_MEM 0 (ZBEM.COM): the arena the platform found, so that the
+  ** budget, --stats and the warnings say what it is */
+  o->mem = c->mem ? c->mem : o->q.mem ? o->q.mem
+         : ZB_DEF_MEM ? ZB_DEF_MEM : plat_memory();
   if (s->ntransparent && !c->quiet)
     fmt_err("%s:%d: warning: %d surface%s with T > 0 (the first here): "
             "transmission is not simulated, treated as opaque\n", c->scene,

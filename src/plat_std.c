@@ -527,6 +527,11 @@ unsigned long plat_inuse(void)
   return plat_n_inuse;
 }
 
+unsigned long plat_memory(void)
+{
+  return 0;                   /* malloc's: not fixed */
+}
+
 void plat_budget(unsigned long limit)
 {
   plat_n_limit = limit != 0 && limit < plat_n_inuse ? plat_n_inuse : limit;

@@ -63,6 +63,12 @@ DOS_DEPS   = $(DOS_LIB) $(DOS_SCRIPT) src/dos/check.sh src/dos/mkmz.sh
 DOS_TEST_SCENES ?= $(wildcard scenes/*.nff)
 DOS_TEST_OPTS   ?= -s 96x96
 DOSBOX_CYCLES   ?= 100000
+# Then two SPD scenes (issue 16: ZBEM.COM renders them with 16 MB of XMS)
+# at the goal's size, under their own 8.3 names, with the XMS it finds as
+# its budget; DOSBox's memsize 17 MB is 1 MB below plus 16 MB of XMS.
+DOS_SPD_SCENES  ?= bench/scenes/spd/tetra_s2.nff bench/scenes/spd/jacks_s1.nff
+DOS_SPD_OPTS    ?= -s 200x200
+DOSBOX_MEMSIZE  ?= 17
 
 .PHONY: dos dostest test-dos dos-clean
 .PRECIOUS: $(DOS_B)/%.s $(DOS_B)/dos/%.s
@@ -107,7 +113,7 @@ ZBEM.COM: $(DOS_PLAT) $(DOS_MAIN) $(DOS_DEPS)
 $(DOS_B)/DOSTEST.COM: $(DOS_PLAT) $(DOS_B)/dos/dostest.o $(DOS_DEPS)
 	$(call DOS_LINK,$@,$(DOS_B)/dostest,$(DOS_PLAT) $(DOS_B)/dos/dostest.o)
 
-export DOS_TEST_SCENES DOS_TEST_OPTS DOSBOX_CYCLES DOS_B
+export DOS_TEST_SCENES DOS_TEST_OPTS DOSBOX_CYCLES DOS_B DOS_SPD_SCENES DOS_SPD_OPTS DOSBOX_MEMSIZE
 test-dos: $(DOS_B)/DOSTEST.COM $(if $(wildcard $(MAIN_SRC)),ZBEM.COM zbem)
 	sh src/dos/test_dos.sh
 

@@ -579,6 +579,7 @@ void plat_free(void *p)
 
 unsigned long plat_peak(void) { return mem_n_peak; }
 unsigned long plat_inuse(void) { return mem_n_inuse; }
+unsigned long plat_memory(void) { return mem_total; }
 void plat_fail_after(unsigned long n) { mem_n_fail = n; }
 void plat_budget(unsigned long limit)
 {

@@ -4,12 +4,21 @@
 # that every PCX it writes is bit-identical to the hosted ./zbem's render of
 # the same scene with the same options.  One DOSBox session for everything
 # (start-up costs ~0.6 s).  Closes with "dos: N passed, N failed".
+# Then the SPD scenes (issue 16) under their own 8.3 names with 16 MB of
+# XMS: ZBEM.COM's budget is the XMS block it finds (--stats says it),
+# which must be all of the memory above the HMA, and the hosted ./zbem
+# renders with that same budget (--mem) for the bit comparison.
 # Environment (dos.mk sets them): DOS_B (build dir), DOS_TEST_SCENES,
-# DOS_TEST_OPTS (options for both programs), DOSBOX_CYCLES (fixed N).
+# DOS_TEST_OPTS (options for both programs), DOSBOX_CYCLES (fixed N),
+# DOS_SPD_SCENES, DOS_SPD_OPTS (the SPD runs), DOSBOX_MEMSIZE (DOSBox's
+# memsize, MB: 17 is 1 MB of conventional memory and HMA, 16 MB of XMS).
 B=${DOS_B:-build/dos}
 N=${DOSBOX_CYCLES:-100000}
 SCENES=${DOS_TEST_SCENES-$(ls scenes/*.nff 2>/dev/null)}
 OPTS=${DOS_TEST_OPTS--s 96x96}
+SPD=${DOS_SPD_SCENES-bench/scenes/spd/tetra_s2.nff bench/scenes/spd/jacks_s1.nff}
+SPD_OPTS=${DOS_SPD_OPTS--s 200x200}
+MEMSIZE=${DOSBOX_MEMSIZE:-17}
 . test/tlib.sh
 
 if ! command -v dosbox >/dev/null 2>&1; then
@@ -52,6 +61,18 @@ if [ -f src/main.c ] || [ -f ZBEM.COM ]; then
     # finished one; the key it waits for comes from KEY.TXT
     printf 'x' > "$run/KEY.TXT"
     [ $i -gt 0 ] && echo "ZBEM.COM $OPTS /v --stats -o V.PCX S$i.NFF < KEY.TXT > V.OUT" >> "$run/auto.txt"
+    # the SPD scenes under their own names cut to 8.3 (P<k> when that
+    # name is taken), default budget: the XMS found
+    k=0; spdnames=
+    for p in $SPD; do
+      k=$((k + 1))
+      n=$(basename "$p" .nff | cut -c1-8 | tr 'a-z' 'A-Z')
+      case " $spdnames " in *" $n "*) n=P$k ;; esac
+      case "$n" in S[0-9]*|V|OLD|DIR|KEY|DOSTEST|FAULT|P[0-9]*) n=P$k ;; esac
+      spdnames="$spdnames $n"
+      cp "$p" "$run/$n.NFF"
+      echo "ZBEM.COM $SPD_OPTS --stats -o $n.PCX $n.NFF > $n.OUT" >> "$run/auto.txt"
+    done
   fi
 fi
 echo "exit" >> "$run/auto.txt"
@@ -60,7 +81,7 @@ cat > "$run/box.conf" <<EOC
 [sdl]
 fullscreen=false
 [dosbox]
-memsize=16
+memsize=$MEMSIZE
 [cpu]
 core=normal
 cputype=486_slow
@@ -139,6 +160,30 @@ if [ $withzbem -eq 1 ]; then
     ok "ZBEM.COM -o onto a folder: refused ($(tr -d '\r' < "$o" | head -n 1))"
   else fail "ZBEM.COM -o onto a folder refused" "$(tr -d '\r' < "${o:-/dev/null}" | head -n 1)"
   fi
+  # SPD: the budget found is the XMS (memsize less 1 MB for conventional
+  # memory and the 64 KB HMA; 1 KB of slack), the hosted render with it
+  xms=$(( (MEMSIZE - 1) * 1048576 - 65536 - 1024 ))
+  k=0
+  for p in $SPD; do
+    k=$((k + 1))
+    n=$(echo $spdnames | cut -d' ' -f$k)
+    name="ZBEM.COM $(basename "$p") ($n.NFF) $SPD_OPTS"
+    o=$(dosfile "$n.OUT"); d=$(dosfile "$n.PCX")
+    [ -n "$o" ] && tr -d '\r' < "$o" | grep -E "^zbem: $n|total|memory" | sed 's/^/  /'
+    bud=$(tr -d '\r' < "${o:-/dev/null}" | sed -n 's/.*memory: peak [0-9]* bytes of a budget of \([0-9]*\).*/\1/p')
+    if [ -z "$bud" ]; then fail "$name: budget in --stats" "no 'memory: peak ... of a budget of' line"; continue; fi
+    if [ "$bud" -ge "$xms" ]; then ok "$name: budget $bud bytes, the XMS found (memsize=$MEMSIZE)"
+    else fail "$name: budget the XMS found" "$bud bytes < $xms (memsize=$MEMSIZE)"
+    fi
+    ./zbem $SPD_OPTS --mem "$bud" --stats -o "$run/hp$k.pcx" "$p" > "$run/hp$k.out" 2>&1
+    hr=$?
+    grep "memory" "$run/hp$k.out" | sed "s/^ */  hosted ./zbem: /"
+    if [ $hr -ne 0 ]; then fail "$name" "hosted ./zbem --mem $bud failed ($hr)"
+    elif [ -z "$d" ]; then fail "$name" "no PCX written in DOSBox"
+    elif cmp -s "$d" "$run/hp$k.pcx"; then ok "$name: PCX bit-identical to hosted ./zbem --mem $bud"
+    else fail "$name" "PCX differs from hosted --mem $bud ($(cmp "$d" "$run/hp$k.pcx" | head -n 1))"
+    fi
+  done
   if [ $i -gt 0 ]; then
     name="ZBEM.COM /v $(basename "$s")"
     o=$(dosfile V.OUT); d=$(dosfile V.PCX)
