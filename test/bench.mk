@@ -13,8 +13,17 @@
 #                                DOSBox, per-pass split); only a run over
 #                                every scenes/*.nff at -s 200x200 writes it,
 #                                a partial one $(B)/bench/dlc486-partial.txt
+#   spd.txt                      bench/spd.sh over bench/scenes/spd (issue
+#                                16's goals): peak memory, budget reductions,
+#                                native time (noisy), i386 instructions, the
+#                                486DLC-33 at N = 8500 and by the cycle model,
+#                                each goal met or missed
 #   make bench BENCH_SCENES=scenes/paper.nff   one scene
 #   make bench-accuracy / make bench-dlc       one half
+#   make bench-spd SPD_ICOUNT_MAX=0            count every SPD scene's
+#                                instructions (balls_s3 too: hours under
+#                                callgrind; by default scenes over 10 s
+#                                native say "not measured")
 #
 # The i386 build: the DOS build's code generation (-march=i386, no x87, no
 # SSE, loop string ops; minus -mregparm=3 and -ffreestanding, which glibc's
@@ -40,8 +49,17 @@ $(B)/zbem_i386: $(ONE_SRC) $(ENGINE_SRC) $(HOSTED_SRC) $(MAIN_SRC) src/dos/libc.
 	gcc $(I386_FLAGS) -std=c89 -Iinclude -I. -static -no-pie -o $@ \
 	  $(ONE_SRC) $(HOSTED_SRC) $(MAIN_SRC) -x c -DZB_DOS_PM32=1 src/dos/libc.c
 
-.PHONY: bench-accuracy bench-dlc bench-planar
-bench: bench-accuracy bench-dlc bench-planar
+.PHONY: bench-accuracy bench-dlc bench-planar bench-spd
+bench: bench-accuracy bench-dlc bench-planar bench-spd
+
+# Issue 16's goals per SPD scene at 200x200 (bench/spd.sh says how each
+# column is measured; SPD_OPTS, SPD_RUNS, SPD_ICOUNT_MAX pass through).
+SPD_SCENES ?= $(sort $(wildcard bench/scenes/spd/*.nff))
+bench-spd: zbem $(B)/zbem_i386
+	@mkdir -p bench/results
+	B=$(B) ZBEM32=$(B)/zbem_i386 sh bench/spd.sh $(SPD_SCENES) > bench/results/spd.txt.new
+	mv bench/results/spd.txt.new bench/results/spd.txt
+	cat bench/results/spd.txt
 
 # Flat mirrors by both paths (issue 13): planar=exact against planar=zem,
 # error per mask against zref, i386 instructions and peak memory, on the
