@@ -13,10 +13,11 @@
 #   make gallery          regenerate doc/gallery/, a PNG of each scene (README's Gallery)
 #   make ref              the double-precision reference zref, ltrace and zbem-cmp (test/ref.mk)
 #   make accuracy         accuracy-time table of scenes/*.nff against zref (bench/results/)
-#   make bench            accuracy-time table, 486DLC figures, flat mirrors (bench/results/; minutes)
+#   make bench            accuracy-time table, 486DLC figures, flat mirrors, SPD scenes (bench/results/; minutes)
 #   make bench-accuracy   the accuracy-time part of make bench
 #   make bench-dlc        the 486DLC part of make bench (DOSBox, cycle model)
 #   make bench-planar     flat mirrors exact against by their map: error, instructions, memory
+#   make bench-spd        SPD scenes against issue 16's goals: peak, time, 486DLC at N = 8500
 #   make build/zbem_i386  the i386 build that bench/icount.sh counts instructions of
 #   make dos              ZBEM.COM for a 386/486 DOS machine (src/dos/dos.mk)
 #   make dostest          build/dos/DOSTEST.COM, the DOS platform layer's self-test
