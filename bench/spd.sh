@@ -122,9 +122,11 @@ printf '%-15s %9s %-16s %8s %6s %13s %9s %8s  %-17s %s\n' scene "peak B" reduced
 for s in "$@"; do row "$s"; done > "$W/table"
 cat "$W/table"
 echo
-awk '{ for (k = 1; k <= NF; k++) if ($k == "met") m++; else if ($k == "MISSED") { x++; l = l " " $1 } }
+awk '{ g = 0   # the first met/MISSED of a row is its peak goal, the second its time goal
+       for (k = 1; k <= NF; k++) if ($k == "met" || $k == "MISSED") { g++
+         if ($k == "met") m++; else { x++; l = l ", " $1 (g == 1 ? " peak" : " time") } } }
      / not measured/ { u++; nl = nl " " $1 }
      / render failed| no --stats/ { f++; fl = fl " " $1 }
-     END { ml = x ? " (" substr(l, 2) ")" : ""; ul = u ? " (" substr(nl, 2) ")" : ""
+     END { ml = x ? " (" substr(l, 3) ")" : ""; ul = u ? " (" substr(nl, 2) ")" : ""
            printf "goals: %d met, %d missed%s; time not measured: %d%s", m, x, ml, u, ul
            printf "%s\n", f ? sprintf("; FAILED to render: %d (%s)", f, substr(fl, 2)) : "" }' "$W/table"
