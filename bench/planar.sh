@@ -6,7 +6,10 @@
 # pixels supersampled until N/2 and N agree to 0.3%, and with -flux those the
 # grid leaves unconverged at a fold in flux form: test/ref/rflux.c); the direct and mirror
 # regions are compared at pixel centres, zbem's own sample points.
-#   sh bench/planar.sh [-s WxH] [-e EFFECTS] [-o DIR] SCENE.nff ...
+#   sh bench/planar.sh [-s WxH] [-e EFFECTS] [-o DIR] [-r REF.nff] SCENE.nff ...
+# -r: every SCENE against REF's reference instead of its own (a
+# tessellated scene against its curved original: balls_s1_tess against
+# balls_s1, issue 16).
 # Needs ./zbem, build/zref, build/zbem-cmp; with valgrind and
 # build/zbem_i386 (make build/zbem_i386) also the timed region's i386
 # instructions (bench/icount.sh).  References are cached in DIR (default
@@ -16,12 +19,13 @@
 # caustic region's reference, zref's PREFIX_conv.txt)
 # (instr: i386 instructions, "-" without valgrind; peak: bytes, --stats)
 set -u
-SIZE=200x200; FX=; OUT=bench/results/planar; B=${B:-build}; CONV=${REF_CONV:-0.003}
+SIZE=200x200; FX=; REFS=; OUT=bench/results/planar; B=${B:-build}; CONV=${REF_CONV:-0.003}
 while [ $# -gt 0 ]; do
   case "$1" in
     -s) SIZE=$2; shift 2 ;;
     -e) FX="--effects $2"; shift 2 ;;
     -o) OUT=$2; shift 2 ;;
+    -r) REFS=$2; shift 2 ;;
     *) break ;;
   esac
 done
@@ -29,9 +33,10 @@ mkdir -p "$OUT"
 field() { printf '%s\n' "$1" | sed -n "s/.*$2=\([^ ]*\).*/\1/p"; }
 for S in "$@"; do
   N=$(basename "$S" .nff)
-  R="$OUT/$N-$SIZE-conv$CONV-flux"
-  if [ ! -f "$R.pfm" ] || [ "$S" -nt "$R.pfm" ] || [ "$B/zref" -nt "$R.pfm" ]; then
-    "$B/zref" -r "$SIZE" -conv "$CONV" -flux -o "$R.pfm" -c "$R" "$S" 2>/dev/null || { echo "$S: zref failed"; continue; }
+  RS=${REFS:-$S}
+  R="$OUT/$(basename "$RS" .nff)-$SIZE-conv$CONV-flux"
+  if [ ! -f "$R.pfm" ] || [ "$RS" -nt "$R.pfm" ] || [ "$B/zref" -nt "$R.pfm" ]; then
+    "$B/zref" -r "$SIZE" -conv "$CONV" -flux -o "$R.pfm" -c "$R" "$RS" 2>/dev/null || { echo "$RS: zref failed"; continue; }
   fi
   cv=$(cat "${R}_conv.txt")
   for P in exact zem; do

@@ -42,9 +42,24 @@ typedef struct seg_opts {
 /* The segments of primitive prim under o, before the budget: around
 ** (*nu) and along (*nv, 1 for a cone); 0 and 0 for a polygon or patch. */
 void seg_counts(const scn_scene *s, const seg_opts *o, int prim, int *nu, int *nv);
-/* Every primitive's (seg[2i], seg[2i+1]) = seg_counts, the budget applied
-** (seg: 2 nprims ints). */
-void seg_plan(const scn_scene *s, const seg_opts *o, int *seg);
+/* pp patches are curved surfaces (tess.c cuts each triangle of a curved
+** patch into parts whose vertices lie on the surface its vertex normals
+** describe): the parts the edge from (pa, na) to (pb, nb) of a patch is
+** cut into, a function of the edge alone (not of its material), so that the
+** two triangles sharing it meet at the same points (the caller orders its
+** ends the same way from both).  Refining moves only the points (the
+** normals are interpolated from the patch's vertices either way), so
+** what counts is the chord: enough parts that each chord lies within 1/4
+** sample of the arc in every view (sagitta len/2 tan(turn/4), a part's
+** 1/n^2 of it); with no views, the normal's turn along the edge by
+** SEG_LAX times err; with n >= 3, 360/n degrees a part; 1 to
+** SEG_PATCH_MAX. */
+#define SEG_PATCH_MAX 16
+int seg_patch_edge(const seg_opts *o, v3 pa, v3 na, v3 pb, v3 nb);
+/* Every primitive's (seg[2i], seg[2i+1]) = seg_counts, and *lv the cap
+** on a patch edge's parts, the budget applied to both (seg: 2 nprims
+** ints). */
+void seg_plan(const scn_scene *s, const seg_opts *o, int *seg, int *lv);
 /* Binary angles of the normal's tilt at the rim: a dish's atan(rim/2f),
 ** a cap's asin(min(rim/|R|, 1)). */
 zb_u32 seg_dish_tilt(const scn_prim *p);

@@ -178,19 +178,80 @@ void seg_counts(const scn_scene *s, const seg_opts *o, int prim, int *nu, int *n
   if (p->kind == SCN_CONE) *nv = 1;
 }
 
-/* Every primitive's segments (seg[2i], seg[2i+1]), the adaptive ones cut
-** by a quarter at a time while the curved primitives' triangles exceed
-** o->maxtris. */
-void seg_plan(const scn_scene *s, const seg_opts *o, int *seg)
+/* The turn from unit normal a to unit normal b, a binary angle. */
+static zb_u32 seg_turn(v3 a, v3 b)
 {
-  int i, more = 1;
-  for (i = 0; i < s->nprims; i++) seg_counts(s, o, i, &seg[2 * i], &seg[2 * i + 1]);
+  fx d = v3_dot(a, b), c = v3_len(v3_cross(a, b));
+  if (c == 0 && d > 0) return 0;
+  return d > 0 ? seg_ang_search(c, d, 1) : 16384UL + seg_ang_search(-d, c, 1);
+}
+
+int seg_patch_edge(const seg_opts *o, v3 pa, v3 na, v3 pb, v3 nb)
+{
+  zb_u32 turn = seg_turn(na, nb);
+  v3 e = v3_sub(pb, pa), c = v3_add(pa, v3_scale(e, FX_HALF));
+  fx len = v3_len(e), err = o->err, sag;
+  int n = 1, i;
+  if (turn == 0 || len == 0) return 1;
+  if (o->n >= 3) n = (int)((turn * (unsigned long)o->n + 65535UL) / 65536UL);
+  else if (o->nviews == 0) {
+    err = err > FX_INT(45) / SEG_LAX ? FX_INT(45) : SEG_LAX * err;
+    n = seg_ang_n(turn, err - err / 16);
+  } else {
+    /* the arc's sagitta over its chord, len / 2 tan(turn / 4); a part's
+    ** chord lies sag / n^2 from it: within 1/4 sample in every view */
+    sag = fx_mul(len / 2, fx_tan(turn / 4));
+    for (i = 0; i < o->nviews; i++) {
+      fx d = fx_sub(v3_len(v3_sub(c, o->views[i].eye)), len / 2), px;
+      int k;
+      if (d < FX_ONE / 256) d = FX_ONE / 256;
+      px = seg_ratio(o->views[i].f, FX_ONE, d, FX_INT(16384));
+      k = (int)fx_floor(fx_sqrt(seg_ratio(4 * sag, px, FX_ONE, FX_INT(16384))) + FX_ONE - 1);
+      if (k > n) n = k;
+    }
+  }
+  return n > SEG_PATCH_MAX ? SEG_PATCH_MAX : n < 1 ? 1 : n;
+}
+
+/* The triangles of the scene's patches, each cut at its largest edge's
+** parts (at most cap). */
+static unsigned long seg_patch_tris(const scn_scene *s, const seg_opts *o, int cap)
+{
+  unsigned long tot = 0;
+  int i, k;
+  for (i = 0; i < s->nprims; i++) {
+    const scn_prim *p = &s->prims[i];
+    const scn_vert *v = s->verts + p->v0;
+    int lv = 1;
+    if (p->kind != SCN_PATCH || p->nv < 3) continue;
+    for (k = 0; k < p->nv && lv < cap; k++) {
+      int n = seg_patch_edge(o, v[k].p, v[k].n, v[(k + 1) % p->nv].p, v[(k + 1) % p->nv].n);
+      if (n > lv) lv = n;
+    }
+    if (lv > cap) lv = cap;
+    tot += (unsigned long)(p->nv - 2) * (unsigned long)lv * (unsigned long)lv;
+  }
+  return tot;
+}
+
+/* Every primitive's segments (seg[2i], seg[2i+1]) and the patches' cap
+** *lv, the adaptive ones cut by a quarter at a time while the curved
+** primitives' and patches' triangles exceed o->maxtris. */
+void seg_plan(const scn_scene *s, const seg_opts *o, int *seg, int *lv)
+{
+  int i, more = 1, np = 0;
+  for (i = 0; i < s->nprims; i++) {
+    seg_counts(s, o, i, &seg[2 * i], &seg[2 * i + 1]);
+    np += s->prims[i].kind == SCN_PATCH;
+  }
+  *lv = SEG_PATCH_MAX;
   while (o->n < 3 && o->maxtris > 0 && more) {
-    unsigned long tot = 0;
+    unsigned long tot = np ? seg_patch_tris(s, o, *lv) : 0;
     for (i = 0; i < s->nprims && tot <= (unsigned long)o->maxtris; i++)
       tot += 2UL * (unsigned long)seg[2 * i] * (unsigned long)seg[2 * i + 1];
     if (tot <= (unsigned long)o->maxtris) break;
-    more = 0;
+    more = *lv > 1;
+    *lv = *lv * 3 / 4 < 1 ? 1 : *lv * 3 / 4;
     for (i = 0; i < s->nprims; i++) {
       int u = seg[2 * i] * 3 / 4, v = seg[2 * i + 1] * 3 / 4;
       if (!seg[2 * i]) continue;

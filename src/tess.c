@@ -3,11 +3,14 @@
 ** positions, normals and shape operators at each vertex; polygons are
 ** triangulated by ear clipping (SPD gears have 144-vertex concave faces;
 ** tess_ears keeps 100,000 vertices fast);
-** pp meshes get a shape operator estimated from their vertex normals.
+** pp meshes get a shape operator estimated from their vertex normals, and
+** curved ones are cut into parts on the surface their normals describe
+** (pch.h).
 */
 #include <string.h>
 #include "tess.h"
 #include "srf.h"
+#include "pch.h"
 #include "plat.h"
 
 #define ANG_PI 32768UL               /* binary angle of half a turn */
@@ -15,6 +18,7 @@
 typedef struct tess_build_state {
   tess_mesh *m;
   int capv, capt;
+  int mat, prim;        /* refine_patch's triangle */
 } tb;
 
 static int grow(void **p, int *cap, int need, unsigned long size)
@@ -709,11 +713,13 @@ static fx sym2(fx a, fx b, fx c, fx d)
 
 /* Shape operator of a pp mesh from its vertex normals: per triangle the
 ** normal field n0 + b1 dn1 + b2 dn2 has gradient dn/dP = dn1 g1^T +
-** dn2 g2^T, and K = -sym(dn/dP); each vertex averages its triangles. */
-static int patch_curvature(tess_mesh *m, int t0, int t1)
+** dn2 g2^T, and K = -sym(dn/dP); each vertex averages its triangles
+** (t0..t1, whose vertices are v0 and after). */
+static int patch_curvature(tess_mesh *m, int t0, int t1, int v0)
 {
-  int i, j, nv0 = m->nverts;
+  int i, j, nv0 = m->nverts - v0;
   int *cnt = (int *)plat_alloc((unsigned long)(nv0 + 1) * sizeof(int));
+  tess_vert *V = m->verts + v0;
   if (!cnt) return 0;
   for (i = 0; i < nv0; i++) cnt[i] = 0;
   for (i = t0; i < t1; i++) {
@@ -735,29 +741,120 @@ static int patch_curvature(tess_mesh *m, int t0, int t1)
       tess_vert *v = &m->verts[t->v[j]];
       int c;
       for (c = 0; c < 6; c++) v->k[c] = fx_add(v->k[c], k[c]);
-      cnt[t->v[j]]++;
+      cnt[t->v[j] - v0]++;
     }
   }
   for (i = 0; i < nv0; i++)
     if (cnt[i] > 1) {
       int c;
-      for (c = 0; c < 6; c++) m->verts[i].k[c] = fx_div(m->verts[i].k[c], FX_INT(cnt[i]));
+      for (c = 0; c < 6; c++) V[i].k[c] = fx_div(V[i].k[c], FX_INT(cnt[i]));
     }
   for (i = 0; i < nv0; i++) {
     int c;
-    for (c = 0; c < 6; c++) m->verts[i].k[c] = kcap(m->verts[i].k[c]);
+    for (c = 0; c < 6; c++) V[i].k[c] = kcap(V[i].k[c]);
   }
   plat_free(cnt);
   return 1;
 }
 
-static int build_prims(tb *b, const scn_scene *s, const int *seg)
+/* The vertex of a curved patch's triangle v at barycentrics w / L
+** (pch_point; a corner is the patch's own vertex).  Its index, -1 on out
+** of memory. */
+static int patch_vert(tb *b, const int *v, const int *w, int L)
+{
+  v3 p, n;
+  int i;
+  for (i = 0; i < 3; i++) if (w[i] == L) return v[i];
+  pch_point(b->m->verts, v, w, L, &p, &n);
+  return add_vert(b, p, n, 0);
+}
+
+/* Do the patch's vertices (v0 and after) have different normals? */
+static int patch_curved(const tess_mesh *m, int v0)
+{
+  int i;
+  for (i = v0 + 1; i < m->nverts; i++)
+    if (m->verts[i].n.x != m->verts[v0].n.x || m->verts[i].n.y != m->verts[v0].n.y ||
+        m->verts[i].n.z != m->verts[v0].n.z) return 1;
+  return 0;
+}
+
+/* Triangle v (of a curved patch) cut into L^2 parts, L its largest edge's
+** parts, g the (L + 1)(L + 2) / 2 grid vertices (row j, column i:
+** weights (L - i - j, i, j), row j from j (L + 1) - j (j - 1) / 2) and
+** e 3 (SEG_PATCH_MAX + 1) ints.  A point on edge k, which has le[k]
+** parts, is the edge's own point nearest it: every triangle along an
+** edge meets its neighbour at the edge's points, none between (no
+** T-junction); parts that a shared point leaves empty are skipped. */
+static int refine_tri(tb *b, const int *v, const int *le, int *g, int *e)
+{
+  int L = le[0], i, j, k, ok = 1, w[3];
+  for (k = 1; k < 3; k++) if (le[k] > L) L = le[k];
+  for (k = 0; k < 3 * (SEG_PATCH_MAX + 1); k++) e[k] = -1;
+  for (j = 0, k = 0; j <= L && ok; j++)
+    for (i = 0; i + j <= L && ok; i++, k++) {
+      /* edge 0: v0 v1 (j = 0), 1: v1 v2 (i + j = L), 2: v2 v0 (i = 0) */
+      int ed = j == 0 ? 0 : i + j == L ? 1 : i == 0 ? 2 : -1, t, n, *slot;
+      w[0] = L - i - j; w[1] = i; w[2] = j;
+      if (ed < 0) { ok = (g[k] = patch_vert(b, v, w, L)) >= 0; continue; }
+      n = le[ed];
+      t = ((ed == 0 ? i : ed == 1 ? j : w[0]) * 2 * n + L) / (2 * L);
+      slot = &e[ed * (SEG_PATCH_MAX + 1) + t];
+      if (*slot < 0) {
+        w[ed] = n - t; w[(ed + 1) % 3] = t; w[(ed + 2) % 3] = 0;
+        ok = (*slot = patch_vert(b, v, w, n)) >= 0;
+      }
+      g[k] = *slot;
+    }
+  for (j = 0; j < L && ok; j++) {
+    int r0 = j * (L + 1) - j * (j - 1) / 2, r1 = r0 + L + 1 - j;
+    for (i = 0; i + j < L && ok; i++) {
+      int a = g[r0 + i], c = g[r0 + i + 1], d = g[r1 + i];
+      if (a != c && c != d && d != a) ok = add_tri(b, a, c, d, b->mat, b->prim, TT_TWOSIDED);
+      if (ok && i + j < L - 1) {
+        a = g[r1 + i + 1];
+        if (a != c && c != d && d != a) ok = add_tri(b, c, a, d, b->mat, b->prim, TT_TWOSIDED);
+      }
+    }
+  }
+  return ok;
+}
+
+/* A curved patch's triangles (t0 and after) cut into parts whose vertices
+** lie on the surface its normals describe (patch_vert), each edge as
+** seg_patch_edge says (at most cap): the silhouette, the shadow and the
+** mirror's points are the curved surface's, not the facets' (issue 16:
+** balls_s1_tess against balls_s1). */
+static int refine_patch(tb *b, const seg_opts *o, int t0, int cap)
+{
+  tess_mesh *m = b->m;
+  int nt = m->ntris - t0, t, k, ok = 1, le[3];
+  int *c = (int *)plat_alloc((unsigned long)nt * 3 * sizeof(int) + 1);
+  int *g = (int *)plat_alloc((unsigned long)(SEG_PATCH_MAX + 1) * (SEG_PATCH_MAX + 2) / 2 * sizeof(int));
+  int *e = (int *)plat_alloc(3UL * (SEG_PATCH_MAX + 1) * sizeof(int));
+  if (nt <= 0 || !c || !g || !e) { plat_free(c); plat_free(g); plat_free(e); return nt <= 0; }
+  for (t = 0; t < nt; t++)
+    for (k = 0; k < 3; k++) c[3 * t + k] = m->tris[t0 + t].v[k];
+  b->mat = m->tris[t0].mat;
+  b->prim = m->tris[t0].prim;
+  m->ntris = t0;
+  for (t = 0; t < nt && ok; t++) {
+    for (k = 0; k < 3; k++)
+      le[k] = pch_parts(m->verts, o, c[3 * t + k], c[3 * t + (k + 1) % 3], cap);
+    ok = refine_tri(b, c + 3 * t, le, g, e);
+  }
+  plat_free(c); plat_free(g); plat_free(e);
+  return ok;
+}
+
+static int build_prims(tb *b, const scn_scene *s, const seg_opts *o, const int *seg,
+                       int lv)
 {
   tess_mesh *m = b->m;
   int i, ok = 1;
   for (i = 0; i < s->nprims && ok; i++) {
     const scn_prim *p = &s->prims[i];
-    int t0 = m->ntris, nu = seg[2 * i], nv = seg[2 * i + 1];
+    int t0 = m->ntris, v0 = m->nverts, nu = seg[2 * i], nv = seg[2 * i + 1];
     switch (p->kind) {
     case SCN_SPHERE: ok = tess_sphere(b, p, nu, nv, i); break;
     case SCN_CONE:   ok = tess_cone(b, p, nu, i); break;
@@ -765,7 +862,9 @@ static int build_prims(tb *b, const scn_scene *s, const int *seg)
     case SCN_CAP:    ok = tess_cap(b, p, nu, nv, i); break;
     default:
       ok = tess_poly(b, s, p, i);
-      if (ok && p->kind == SCN_PATCH) ok = patch_curvature(m, t0, m->ntris);
+      if (ok && p->kind == SCN_PATCH && lv > 1 && patch_curved(m, v0))
+        ok = refine_patch(b, o, t0, lv);
+      if (ok && p->kind == SCN_PATCH) ok = patch_curvature(m, t0, m->ntris, v0);
       break;
     }
     if (p->kind >= 0 && p->kind <= SCN_CAP) m->nclass[p->kind] += m->ntris - t0;
@@ -776,15 +875,15 @@ static int build_prims(tb *b, const scn_scene *s, const int *seg)
 int tess_build_opts(const scn_scene *s, const seg_opts *o, tess_mesh *m)
 {
   tb b;
-  int i, ok;
+  int i, ok, lv;
   int *seg = (int *)plat_alloc((unsigned long)(s->nprims + 1) * 2 * sizeof(int));
   m->verts = 0; m->tris = 0; m->nverts = m->ntris = 0;
   m->nrefl = 0; m->refl_prim = 0; m->refl_nprims = 0; m->ndropped = 0;
   for (i = 0; i <= SCN_CAP; i++) m->nclass[i] = 0;
   b.m = m; b.capv = b.capt = 0;
   if (!seg) return 0;
-  seg_plan(s, o, seg);
-  ok = build_prims(&b, s, seg);
+  seg_plan(s, o, seg, &lv);
+  ok = build_prims(&b, s, o, seg, lv);
   plat_free(seg);
   /* the arrays cut to their size: doubling's slack (up to half of each)
   ** would be held all through the render */
