@@ -34,6 +34,7 @@ zb_u32 seg_cap_tilt(const scn_prim *p)
 
 
 #define SEG_TWO_PI 411775L            /* 2 pi in 16.16 */
+#define SEG_DEG 3754936L              /* 180 / pi in 16.16: degrees a radian */
 #define SEG_PI 205887L
 
 /* a b / c for positive a, b, c, or cap when it exceeds cap (no
@@ -178,35 +179,35 @@ void seg_counts(const scn_scene *s, const seg_opts *o, int prim, int *nu, int *n
   if (p->kind == SCN_CONE) *nv = 1;
 }
 
-/* The turn from unit normal a to unit normal b, a binary angle. */
-static zb_u32 seg_turn(v3 a, v3 b)
-{
-  fx d = v3_dot(a, b), c = v3_len(v3_cross(a, b));
-  if (c == 0 && d > 0) return 0;
-  return d > 0 ? seg_ang_search(c, d, 1) : 16384UL + seg_ang_search(-d, c, 1);
-}
-
 int seg_patch_edge(const seg_opts *o, v3 pa, v3 na, v3 pb, v3 nb)
 {
-  zb_u32 turn = seg_turn(na, nb);
-  v3 e = v3_sub(pb, pa), c = v3_add(pa, v3_scale(e, FX_HALF));
-  fx len = v3_len(e), err = o->err, sag;
+  v3 e = v3_sub(pb, pa);
+  fx len = v3_len(e), d = v3_dot(na, nb), sag, err = o->err;
   int n = 1, i;
-  if (turn == 0 || len == 0) return 1;
-  if (o->n >= 3) n = (int)((turn * (unsigned long)o->n + 65535UL) / 65536UL);
-  else if (o->nviews == 0) {
-    err = err > FX_INT(45) / SEG_LAX ? FX_INT(45) : SEG_LAX * err;
-    n = seg_ang_n(turn, err - err / 16);
+  if (d >= FX_ONE || len == 0) return 1;
+  /* the sagitta of the arc turning by t over chord len: len/2 tan(t/4) =
+  ** len/2 sin(t/2) / (1 + cos(t/2)), sin and cos of t/2 from cos t = d */
+  sag = fx_div(fx_mul(len / 2, fx_sqrt((FX_ONE - d) / 2)),
+               FX_ONE + fx_sqrt((FX_ONE + (d > -FX_ONE ? d : -FX_ONE)) / 2));
+  if (o->n >= 3 || o->nviews == 0) {
+    /* a part turns by about 8 sag / (n len): at most 360/n degrees
+    ** (tess=n), or SEG_LAX times err */
+    if (o->n >= 3) err = FX_INT(360) / o->n;
+    else {
+      err = err > FX_INT(45) / SEG_LAX ? FX_INT(45) : SEG_LAX * err;
+      err -= err / 16;
+    }
+    n = (int)fx_floor(seg_ratio(8 * sag, SEG_DEG, fx_mul(len, err), FX_INT(SEG_PATCH_MAX)) +
+                      FX_ONE - 1);
   } else {
-    /* the arc's sagitta over its chord, len / 2 tan(turn / 4); a part's
-    ** chord lies sag / n^2 from it: within 1/4 sample in every view */
-    sag = fx_mul(len / 2, fx_tan(turn / 4));
+    /* a part's chord lies sag / n^2 from the arc: within 1/4 sample in
+    ** every view */
     for (i = 0; i < o->nviews; i++) {
-      fx d = fx_sub(v3_len(v3_sub(c, o->views[i].eye)), len / 2), px;
+      fx dv = fx_sub(v3_len(v3_sub(v3_add(pa, v3_scale(e, FX_HALF)), o->views[i].eye)), len / 2);
       int k;
-      if (d < FX_ONE / 256) d = FX_ONE / 256;
-      px = seg_ratio(o->views[i].f, FX_ONE, d, FX_INT(16384));
-      k = (int)fx_floor(fx_sqrt(seg_ratio(4 * sag, px, FX_ONE, FX_INT(16384))) + FX_ONE - 1);
+      if (dv < FX_ONE / 256) dv = FX_ONE / 256;
+      k = (int)fx_floor(fx_sqrt(seg_ratio(4 * sag, o->views[i].f, dv, FX_INT(16384))) +
+                        FX_ONE - 1);
       if (k > n) n = k;
     }
   }

@@ -12,6 +12,14 @@
 #     the budget; 'memory SIZE' in the scene does the same; a budget that
 #     nothing fits fails with exit 1, a message and no image; a bad size
 #     is bad input (exit 2, the option or FILE:LINE named).
+#   tessellated as accurate as curved: balls_s1_tess (480 pp patches)
+#     against balls_s1's zref at 80x80 (shadows, caustics, reflections):
+#     relative L1 over zref's masks within mirror 10%, caustic 3%, direct
+#     0.18% (measured 2026-12-18, curved balls_s1 5.0% / 1.4% / 0.115%;
+#     the patches as flat facets, before pch.c: 14.1% / 4.0% / 0.222%;
+#     cut onto their surface: 7.4% / 2.2% / 0.132%).  Needs $B/zref and
+#     $B/zbem-cmp (OpenEXR), else skipped.
+B=${B:-build}
 . test/tlib.sh
 tmpdir surf
 Z=./zbem
@@ -101,5 +109,28 @@ if [ $rc -eq 2 ] && grep -q "bad.nff:1: memory wants a size.* near '12X'" "$T/er
   ok "memory 12X: exit 2, '$(cat "$T/err")'"
 else
   fail "memory 12X: exit 2 with FILE:LINE" "rc $rc '$(cat "$T/err")'"
+fi
+# --- tessellated as accurate as curved ---
+if [ -x "$B/zref" ] && [ -x "$B/zbem-cmp" ]; then
+  lt() { awk -v a="$1" -v b="$2" 'BEGIN { exit !(a + 0 <= b + 0) }'; }
+  if "$B/zref" -r 80x80 -o "$T/ref.pfm" -c "$T/ref" "$B1" >/dev/null 2>&1; then
+    for s in "$B1" "$BT"; do
+      "$Z" --quiet -s 80x80 --effects shadows,caustics,reflections -o "$T/x.pcx" \
+        --raw "$T/$(basename "$s" .nff).pfm" "$s"
+    done
+    # relative L1 of render $1 over zref's mask channel $2 (0 caustic, 1 direct, 2 mirror)
+    err() { field "$("$B/zbem-cmp" compare "$T/$1.pfm" "$T/ref.pfm" -m "$T/ref_mask.pfm" -mc "$2")" rel_l1; }
+    tm=$(err balls_s1_tess 2); tc=$(err balls_s1_tess 0); td=$(err balls_s1_tess 1)
+    msg="mirror $tm, caustic $tc, direct $td (curved $(err balls_s1 2), $(err balls_s1 0), $(err balls_s1 1))"
+    if lt "$tm" 0.10 && lt "$tc" 0.03 && lt "$td" 0.0018; then
+      ok "balls_s1_tess against balls_s1's zref: $msg"
+    else
+      fail "balls_s1_tess against balls_s1's zref within 10% / 3% / 0.18%" "$msg"
+    fi
+  else
+    fail "zref renders $B1" "exit $?"
+  fi
+else
+  echo "balls_s1_tess against zref: skipped (no $B/zref or $B/zbem-cmp)"
 fi
 finish surf

@@ -22,6 +22,14 @@
 **      fail); the counts per primitive class add up; a primitive seen from
 **      afar gets fewer triangles than seen from near, a mirror no fewer
 **      than the same shape diffuse; the budget (maxtris) holds.
+**   5. curved pp patches (pch.c): a sphere of 32 exact patches (an
+**      octahedron's faces split in four) is cut into parts whose every
+**      vertex lies on the sphere (within 0.05% of R) with the radial
+**      normal (0.05 degrees), every part's centroid within 1% of R of it
+**      (the flat patches' lie up to 16% inside), every edge shared by
+**      exactly two parts (no crack, no T-junction), one reflector of 32
+**      primitives, K's tangential terms -1/R within 10%; with views the
+**      parts follow the chord bound (a far view: fewer).
 ** C99 (test code).
 */
 #define _POSIX_C_SOURCE 200809L
@@ -31,6 +39,7 @@
 #include <math.h>
 #include <time.h>
 #include "tess.h"
+#include "seg.h"
 #include "plat.h"
 #include "tgroup.h"
 
@@ -393,6 +402,176 @@ static void test_views(void)
   g_end(&g);
 }
 
+
+/* ---- curved patches: a sphere of 32 pp patches ---- */
+static void oct_point(int f, double a, double b, double c, double *p)
+{
+  /* octant f: signs of x, y, z; barycentrics on its face, then normalised */
+  double v[3] = { a * (f & 1 ? -1 : 1), b * (f & 2 ? -1 : 1), c * (f & 4 ? -1 : 1) };
+  double l = sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+  int k;
+  for (k = 0; k < 3; k++) p[k] = v[k] / l;
+}
+
+static char *patch_sphere(const double *C, double R)
+{
+  static const double t[4][3][3] = {
+    { { 1, 0, 0 }, { .5, .5, 0 }, { .5, 0, .5 } }, { { .5, .5, 0 }, { 0, 1, 0 }, { 0, .5, .5 } },
+    { { .5, 0, .5 }, { 0, .5, .5 }, { 0, 0, 1 } }, { { .5, .5, 0 }, { 0, .5, .5 }, { .5, 0, .5 } } };
+  char *s = malloc(16384), *q = s;
+  int f, k, j;
+  q += sprintf(q, "v\nfrom 0 -6 2\nat 0 0 0\nup 0 0 1\nangle 40\nhither 0.01\n"
+               "resolution 64 64\nl 3 -3 5\nf 1 1 1 0.1 0.9 100000 0 0\n");
+  for (f = 0; f < 8; f++)
+    for (k = 0; k < 4; k++) {
+      q += sprintf(q, "pp 3\n");
+      for (j = 0; j < 3; j++) {
+        int jj = (f == 0 || f == 3 || f == 5 || f == 6) ? j : 2 - j;   /* outward order */
+        double n[3];
+        oct_point(f, t[k][jj][0], t[k][jj][1], t[k][jj][2], n);
+        q += sprintf(q, "%.9f %.9f %.9f %.9f %.9f %.9f\n", C[0] + R * n[0], C[1] + R * n[1],
+                     C[2] + R * n[2], n[0], n[1], n[2]);
+      }
+    }
+  return s;
+}
+
+static double fxd(fx a) { return a / 65536.0; }
+
+typedef struct pedge { fx a[3], b[3]; } pedge;
+static int sedge_cmp(const void *x, const void *y)
+{
+  return memcmp(x, y, sizeof(pedge));
+}
+
+/* Every edge (its ends by position, in one order) used exactly twice. */
+static long odd_edges(const tess_mesh *m)
+{
+  pedge *e = malloc((size_t)m->ntris * 3 * sizeof *e);
+  long n = 0, bad = 0, i, j;
+  int t, k;
+  for (t = 0; t < m->ntris; t++)
+    for (k = 0; k < 3; k++) {
+      v3 a = m->verts[m->tris[t].v[k]].p, b = m->verts[m->tris[t].v[(k + 1) % 3]].p, c;
+      if (memcmp(&a, &b, sizeof a) > 0) { c = a; a = b; b = c; }
+      memset(&e[n], 0, sizeof e[n]);
+      e[n].a[0] = a.x; e[n].a[1] = a.y; e[n].a[2] = a.z;
+      e[n].b[0] = b.x; e[n].b[1] = b.y; e[n].b[2] = b.z;
+      n++;
+    }
+  qsort(e, (size_t)n, sizeof *e, sedge_cmp);
+  for (i = 0; i < n; i = j) {
+    for (j = i + 1; j < n && !sedge_cmp(&e[i], &e[j]); j++) {}
+    if (j - i != 2) bad++;
+  }
+  free(e);
+  return bad;
+}
+
+static void sphere_check(grp *g, const tess_mesh *m, const double *C, double R, double *wc,
+                         int check)
+{
+  double wv = 0, wn = 0, wk = 0;
+  int i, t, k;
+  *wc = 0;
+  for (i = 0; i < m->nverts; i++) {
+    const tess_vert *v = &m->verts[i];
+    double d[3] = { fxd(v->p.x) - C[0], fxd(v->p.y) - C[1], fxd(v->p.z) - C[2] };
+    double l = sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+    /* the angle from the cross product: acos of a dot near 1 would
+    ** show the normal's 16.16 length error as tenths of a degree */
+    double nx = fxd(v->n.x), ny = fxd(v->n.y), nz = fxd(v->n.z);
+    double cx = d[1] * nz - d[2] * ny, cy = d[2] * nx - d[0] * nz, cz = d[0] * ny - d[1] * nx;
+    double c = sqrt(cx * cx + cy * cy + cz * cz) / (l * sqrt(nx * nx + ny * ny + nz * nz));
+    /* t.K.t on a tangent t: -1/R */
+    double tt[3] = { -d[1], d[0], 0 }, tl = sqrt(d[0] * d[0] + d[1] * d[1]), kt;
+    if (fabs(l / R - 1) > wv) wv = fabs(l / R - 1);
+    if (asin(c > 1 ? 1 : c) * 180 / M_PI > wn) wn = asin(c > 1 ? 1 : c) * 180 / M_PI;
+    if (tl < 0.1 * R) continue;
+    for (k = 0; k < 3; k++) tt[k] /= tl;
+    kt = tt[0] * tt[0] * fxd(v->k[TK_XX]) + tt[1] * tt[1] * fxd(v->k[TK_YY]) +
+         2 * tt[0] * tt[1] * fxd(v->k[TK_XY]);
+    if (fabs(kt * R + 1) > wk) wk = fabs(kt * R + 1);
+  }
+  for (t = 0; t < m->ntris; t++) {
+    double p[3] = { 0, 0, 0 }, l;
+    for (k = 0; k < 3; k++) {
+      p[0] += fxd(m->verts[m->tris[t].v[k]].p.x) / 3 - C[0] / 3;
+      p[1] += fxd(m->verts[m->tris[t].v[k]].p.y) / 3 - C[1] / 3;
+      p[2] += fxd(m->verts[m->tris[t].v[k]].p.z) / 3 - C[2] / 3;
+    }
+    l = sqrt(p[0] * p[0] + p[1] * p[1] + p[2] * p[2]);
+    if (1 - l / R > *wc) *wc = 1 - l / R;
+  }
+  if (check) {
+    g_ok(g, wv < 5e-4, "a vertex %.5f of R off the sphere", wv);
+    g_ok(g, wn < 0.05, "a vertex normal %.3f degrees off the radius", wn);
+    g_ok(g, wk < 0.1, "t.K.t %.3f of 1/R off -1/R", wk);
+  }
+  printf("  %d parts, vertices within %.6f of R, normals %.4f degrees, t.K.t %.4f of 1/R, "
+         "centroids %.4f of R inside\n", m->ntris, wv, wn, wk, *wc);
+}
+
+static void test_patch(void)
+{
+  static const double C0[3] = { 0.25, -0.5, 0.75 };
+  double C[3] = { 0, 0, 0 }, R;
+  char *text = patch_sphere(C0, 0.5);
+  scn_scene s;
+  tess_mesh m;
+  seg_opts o;
+  seg_view v;
+  grp g;
+  double wc;
+  int ok, near;
+  g_begin(&g, "curved pp patches: a sphere of 32 cut onto the sphere, no cracks");
+  ok = load(&s, text);
+  free(text);
+  g_ok(&g, ok && s.nprims == 32, "scene");
+  if (ok) {
+    int i;
+    /* the sphere in canonical units (scn.h): its vertices' mean and distance */
+    for (i = 0; i < s.nverts; i++) {
+      C[0] += fxd(s.verts[i].p.x) / s.nverts;
+      C[1] += fxd(s.verts[i].p.y) / s.nverts;
+      C[2] += fxd(s.verts[i].p.z) / s.nverts;
+    }
+    R = sqrt(pow(fxd(s.verts[0].p.x) - C[0], 2) + pow(fxd(s.verts[0].p.y) - C[1], 2) +
+             pow(fxd(s.verts[0].p.z) - C[2], 2));
+    o.n = 0; o.err = FX_INT(2); o.views = 0; o.nviews = 0; o.maxtris = 1L << 22;
+    g_ok(&g, tess_build_opts(&s, &o, &m), "out of memory");
+    g_ok(&g, m.ntris > 32 * 4, "%d parts of 32 patches", m.ntris);
+    sphere_check(&g, &m, C, R, &wc, 1);
+    g_ok(&g, wc < 0.01, "a part's centroid %.4f of R inside the sphere", wc);
+    g_ok(&g, odd_edges(&m) == 0, "%ld edges not shared by exactly two parts", odd_edges(&m));
+    g_ok(&g, m.nrefl == 1 && m.refl_nprims[0] == 32, "%d reflectors (%d primitives)",
+         m.nrefl, m.nrefl ? m.refl_nprims[0] : 0);
+    tess_free(&m);
+    /* views: the chord bound; a near eye cuts finer than a far one */
+    o.views = &v; o.nviews = 1; v.f = FX_INT(200);
+    v.eye = v3_make(0, -FX_INT(3), 0);
+    g_ok(&g, tess_build_opts(&s, &o, &m), "out of memory");
+    near = m.ntris;
+    g_ok(&g, odd_edges(&m) == 0, "near view: %ld edges not shared by two", odd_edges(&m));
+    tess_free(&m);
+    v.eye = v3_make(0, -FX_INT(300), 0);
+    g_ok(&g, tess_build_opts(&s, &o, &m), "out of memory");
+    g_ok(&g, m.ntris < near && m.ntris >= 32, "far %d parts, near %d", m.ntris, near);
+    tess_free(&m);
+    /* the check can fail: tess=3 (120 degrees a part) leaves the patches
+    ** flat, their centroids far inside */
+    o.n = 3;
+    g_ok(&g, tess_build_opts(&s, &o, &m), "out of memory");
+    sphere_check(&g, &m, C, R, &wc, 0);
+    g_ok(&g, m.ntris == 32 && wc > 0.1, "tess=3: %d parts, centroids %.4f of R inside",
+         m.ntris, wc);
+    tess_free(&m);
+  }
+  scn_free(&s);
+  g_ok(&g, plat_inuse() == 0, "%lu bytes leaked", plat_inuse());
+  g_end(&g);
+}
+
 int main(void)
 {
   test_same();
@@ -400,5 +579,6 @@ int main(void)
   test_big();
   test_bound();
   test_views();
+  test_patch();
   return t_finish();
 }
