@@ -37,7 +37,8 @@
 #   test/surf.sh            a reflector is a surface (srf.c: a tessellated
 #                           sphere is one reflector) and the memory budget
 #                           (a tight --mem warns and renders, one nothing
-#                           fits fails with exit 1)
+#                           fits fails with exit 1); balls_s1_tess against
+#                           balls_s1's zref ($(B)/zref, $(B)/zbem-cmp)
 #   test/planar.sh          flat mirrors against zref where the map path fails
 #                           (a mirror seen at grazing angles: $(B)/zref)
 #   test/aa.sh              antialiasing (quality aa): aa=1 bit for bit as
@@ -75,7 +76,8 @@ TEST_SCRIPTS += test/fuzz/fuzz.sh $(TEST_DOS) test/hard/hard.sh test/fuzz/gen.sh
 #                   $(B)/zref to prove its own checker)
 #   test_img        image writers and palettes
 #   test_tess       the polygon triangulation (tess_ears against quadratic
-#                   ear clipping, the 100,000-vertex polygon's work)
+#                   ear clipping, the 100,000-vertex polygon's work), the
+#                   adaptive cut, curved pp patches cut onto their sphere
 #   test_lp         the light pass's steps against their closed forms (it
 #                   includes src/lp.c: the steps are static)
 #   test_fix        fx.c and vec.c against 64-bit references (and the x86
