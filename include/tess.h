@@ -53,6 +53,12 @@ typedef struct tess_mesh {
   long nclass[SCN_CAP + 1];  /* triangles kept per primitive kind (SCN_*) */
 } tess_mesh;
 
+/* The surface triangle t belongs to, as a primitive number: a mirror's
+** reflector (srf.h: the first primitive of a joined surface, so the 48 pp
+** patches of a tessellated sphere are one surface), else t's primitive.
+** The environment maps keep and look up light per surface (zem.c). */
+#define TESS_SURF(m, t) ((t)->refl >= 0 ? (m)->refl_prim[(t)->refl] : (t)->prim)
+
 /* Builds the mesh with n segments around curved primitives (n >= 3),
 ** or adaptively (n = 0: seg_opts with the bound ZB_DEF_TESSERR and no
 ** views, i.e. by curvature alone).  0 on out of memory. */

@@ -75,8 +75,8 @@ typedef struct zem_map {
   unsigned char *cull;     /* bit t: triangle t faces away from the whole */
                            /* reflector (zem_build; NULL: not yet, or lean) */
   long ncull;              /* triangles culled, -1: not yet known        */
-  unsigned char prim_lit[ZEM_PRIM_LIT / 8]; /* bit p: an entry of primitive */
-                           /* p holds light (zem_finalize); p beyond: assumed */
+  unsigned char prim_lit[ZEM_PRIM_LIT / 8]; /* bit p: an entry of surface */
+                           /* p (TESS_SURF) holds light (zem_finalize); p beyond: assumed */
   zem_entry **chunk;       /* nchunk chunks (grown as needed)            */
   zb_u32 nchunk, capchunk;
   zb_u32 nent;             /* entries in use (entry 0 is the null one)  */
@@ -105,8 +105,8 @@ zem_entry *zem_entry_at(const zem_map *z, zb_u32 i);
 /* Face and continuous texel coordinates (16.16, texel i spans [i, i+1))
 ** of world point P. */
 int zem_texel(const zem_map *z, v3 P, fx *u, fx *v);
-/* Entry of primitive prim in texel (i, j) of face f whose q is closest to
-** q; 0 if none. */
+/* Entry of surface prim (TESS_SURF) in texel (i, j) of face f whose q is
+** closest to q; 0 if none. */
 zb_u32 zem_find(const zem_map *z, const tess_mesh *m, int f, int i, int j,
                 int prim, zb_i32 q);
 /* Entry of triangle tri's surface in texel (i, j) of face f (texels past

@@ -679,7 +679,8 @@ static int lp_disagree(const lp_ctx *c, const lp_smp *a, const lp_smp *b)
   if (a->ok != b->ok) return 1 + LP_WHY_RECV;
   if (a->ok < 1) return 0;
   if (a->sp.fh != b->sp.fh ||
-      c->m->tris[a->rtri].prim != c->m->tris[b->rtri].prim) return 1 + LP_WHY_RECV;
+      TESS_SURF(c->m, &c->m->tris[a->rtri]) != TESS_SURF(c->m, &c->m->tris[b->rtri]))
+    return 1 + LP_WHY_RECV;
   if (a->sp.fold != b->sp.fold) return 1 + LP_WHY_FOLD;
   if (!c->curv && a->mtri != b->mtri) return 1 + LP_WHY_MIRROR;
   /* ext >= 0 can reach FX_MAX (a beam spread wide near a fold): a

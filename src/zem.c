@@ -353,26 +353,27 @@ static int plane_at(const zem_map *z, const tess_tri *t, v3 d, zb_i32 *q, fx *g)
   return 1;
 }
 
-/* The last entry of primitive prim in texel (i, j) (inside built face
-** f), 0 if none; *cnt: how many it holds. */
+/* The last entry of surface prim (TESS_SURF) in texel (i, j) (inside
+** built face f), 0 if none; *cnt: how many it holds. */
 static zb_u32 prim_entry(const zem_map *z, const tess_mesh *m, int f, int i,
                          int j, int prim, int *cnt)
 {
   zb_u32 e, one = 0;
   *cnt = 0;
   for (e = z->head[f][(long)j * z->n + i]; e; e = zem_entry_at(z, e)->next)
-    if (m->tris[zem_entry_at(z, e)->tri].prim == prim) { one = e; ++*cnt; }
+    if (TESS_SURF(m, &m->tris[zem_entry_at(z, e)->tri]) == prim) { one = e; ++*cnt; }
   return one;
 }
 
-/* The entry of triangle tri's surface (its primitive) in texel (i, j) of
+/* The entry of triangle tri's surface (TESS_SURF: its primitive, or its
+** reflector's joined surface) in texel (i, j) of
 ** face f.  Most texels hold one fragment of a primitive: that one is it;
 ** when there are several (the far side of a sphere), the one nearest to
 ** the depth of tri's plane along the texel's centre ray. */
 zb_u32 zem_find_plane(const zem_map *z, const tess_mesh *m, int f, int i,
                       int j, int tri)
 {
-  int prim = m->tris[tri].prim, cnt;
+  int prim = TESS_SURF(m, &m->tris[tri]), cnt;
   zb_u32 one;
   zb_i32 q;
   v3 d;
@@ -411,7 +412,7 @@ void zem_finalize(zem_map *z, const tess_mesh *m)
           if (!(fl[0] | fl[1] | fl[2])) continue;
           if (!have) { texel_dir(z, &ff, &ii, &jj, &d); have = 1; }
           {
-            int p = m->tris[en->tri].prim;
+            int p = TESS_SURF(m, &m->tris[en->tri]);
             if (p < ZEM_PRIM_LIT) z->prim_lit[p >> 3] |= (unsigned char)(1U << (p & 7));
           }
           z->bmax[f][(long)nb * nb + (long)(j >> ZEM_BLK_LOG2) * nb + (i >> ZEM_BLK_LOG2)] = 1;
@@ -431,7 +432,7 @@ zb_u32 zem_find(const zem_map *z, const tess_mesh *m, int f, int i, int j,
   for (e = z->head[f][(long)j * z->n + i]; e; e = zem_entry_at(z, e)->next) {
     const zem_entry *en = zem_entry_at(z, e);
     zb_i32 d;
-    if (m->tris[en->tri].prim != prim) continue;
+    if (TESS_SURF(m, &m->tris[en->tri]) != prim) continue;
     d = en->q > q ? en->q - q : q - en->q;
     if (d <= tol && (!best || d < bd)) { best = e; bd = d; }
   }
@@ -794,7 +795,7 @@ void zem_irradiance(const zem_map *z, const tess_mesh *m, int tri,
                     const v3 *P, int k, fx *E)
 {
   fx u, v, wsum = 0, acc[3], wx[16], wy[16];
-  int f, i, j, c, prim = m->tris[tri].prim;
+  int f, i, j, c, prim = TESS_SURF(m, &m->tris[tri]);
   int i0, j0, ni, nj, inside;
   /* a triangle that faces away from the reflector gets none of its light */
   if (culled(z, m, tri)) return;
