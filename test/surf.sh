@@ -17,7 +17,8 @@
 #     relative L1 over zref's masks within mirror 10%, caustic 3%, direct
 #     0.18% (measured 2026-12-18, curved balls_s1 5.0% / 1.4% / 0.115%;
 #     the patches as flat facets, before pch.c: 14.1% / 4.0% / 0.222%;
-#     cut onto their surface: 7.4% / 2.2% / 0.132%).  Needs $B/zref and
+#     cut onto their surface, light kept per surface: 6.3% / 2.2% /
+#     0.132%).  Needs $B/zref and
 #     $B/zbem-cmp (OpenEXR), else skipped.
 B=${B:-build}
 . test/tlib.sh
