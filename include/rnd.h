@@ -110,5 +110,10 @@ typedef struct rnd_ctx {
 int rnd_render(rnd_ctx *r, const scn_scene *s, const rnd_opts *o,
                char *err, int n);
 void rnd_free(rnd_ctx *r);
+/* For the passes in modules of their own (shade.c): the picture so far
+** to o.preview, timed apart; the progress line (stage 3: shading light
+** st.lights_used, y of h rows done). */
+void rnd_preview(rnd_ctx *r);
+void rnd_progress(rnd_ctx *r, int stage, long y, long h);
 
 #endif

@@ -81,6 +81,9 @@ typedef struct scn_quality {
                           samples every lpstep-th shadow texel             */
   int lpadapt;         /* 1: light-pass blocks refined to the beam (lp.h) */
   int planar;          /* 1: flat mirrors exact (pm.c), 0: by their map   */
+  int shade;           /* 1: direct light interpolated inside 4 x 4 pixel
+                          blocks where proven safe (shade.h), 0: exact at
+                          every pixel                                     */
   int aa;              /* the eye's view at aa x aa samples a pixel, box-
                           filtered in linear radiance (1: pixel centres)  */
   unsigned long mem;   /* memory budget, bytes ('memory', mem=SIZE; rnd.h); */

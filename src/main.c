@@ -29,6 +29,8 @@ static const char *const usage[] = {
 "                  lpstep=N (1..8: the light pass's finest block, texels)\n",
 "                  lpadapt=on|off (off: a sample every lpstep-th texel)\n",
 "                  planar=exact|zem (flat mirrors: mirror images or maps)\n",
+"                  shade=fast|exact (fast: direct light interpolated in\n",
+"                  4x4 pixel blocks where proven safe; exact: per pixel)\n",
 "                  aa=N (1..4: N x N samples a pixel, antialiased; the\n",
 "                  picture then at most 1024/N a side)\n",
 "  --effects LIST  comma-separated: shadows,caustics,reflections,highlights\n",

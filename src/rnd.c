@@ -12,6 +12,7 @@
 #include "fmt.h"
 #include "knob.h"
 #include "vis.h"
+#include "shade.h"
 
 #define INV_PI ((fx)20861L)            /* 1/pi in 16.16 */
 
@@ -57,159 +58,9 @@ static void preview(rnd_ctx *r)
   r->st.us_preview += t;
 }
 
+void rnd_preview(rnd_ctx *r) { preview(r); }
+void rnd_progress(rnd_ctx *r, int stage, long y, long h) { progress(r, stage, y, h); }
 
-/* Per-pixel geometry of the visible surface (pix_geom). */
-typedef struct pix {
-  const tess_tri *t;
-  v3 P;                 /* world position                          */
-  v3 n;                 /* unit normal, turned towards the eye     */
-  v3 v;                 /* unit direction to the eye               */
-} pix;
-
-/* The eye ray dir through the centre of pixel (x, y) and its point P
-** on the visible surface. */
-static void pix_ray(const rnd_ctx *r, const v3 *col, const v3 *row, int x,
-                    int y, v3 *dir, v3 *P)
-{
-  const rast_view *c = &r->cam;
-  *dir = v3_add(row[y], col[x]);
-  *P = v3_add(c->eye, v3_scale(*dir, fx_qinv(c->near,
-                                               r->zq[(long)y * r->o.w + x])));
-}
-
-static void pix_geom(const rnd_ctx *r, const v3 *col, const v3 *row, int x,
-                     int y, pix *g, int want_v)
-{
-  long o = (long)y * r->o.w + x;
-  v3 dir;
-  pix_ray(r, col, row, x, y, &dir, &g->P);
-  g->t = &r->mesh.tris[r->ztri[o]];
-  tess_interp(&r->mesh, g->t, &g->P, 1, &g->n, 0);
-  /* face the eye: the side is the triangle's, not the interpolated
-  ** normal's, which near a silhouette can point a little away from the
-  ** eye on a front face (flipping it there lit the pixel from behind:
-  ** issue 14's black specks at the ball's edge) */
-  if (v3_dot(g->t->n, dir) > 0) g->n = v3_neg(g->n);
-  if (want_v) g->v = v3_unit(v3_neg(dir));
-}
-
-/* Irradiance E = I cos / d^2 of light L at P with unit normal n
-** (towards the side being lit) on triangle tri, shadow-tested when sc is
-** given; 0 when
-** unlit.  Each channel is trunc(I cos / d^2) with one rounding
-** (fx_muldiv: the 64-bit I cos over d^2), so E has every bit 16.16 gives
-** it at any scene scale: cos / d^2 alone has few (d = 48 canonical units:
-** 28 units of 2^-16).  *lp, *dp and *cp return l, d and cos for
-** highlights. */
-static int direct(rnd_ctx *r, const scn_light *L, shd_cube *sc, const v3 *P,
-                  int tri, const v3 *n, fx *E, v3 *lp, fx *dp, fx *cp)
-{
-  v3 l = v3_sub(L->pos, *P);
-  fx cosi = v3_dot(*n, l), d2, d, e;           /* |l| cos, sign first */
-  int c;
-  if (cosi <= 0) return 0;
-  d2 = v3_dot(l, l);
-  if (d2 <= 0) return 0;
-  d = fx_sqrt(d2);
-  cosi = fx_div(cosi, d);
-  /* a cosine: at most 1, though rounding (or a d^2 that saturated, and
-  ** was counted) can make the quotient larger; cosi * 16384 below needs
-  ** it */
-  if (cosi > FX_ONE) cosi = FX_ONE;
-  if (sc) {
-    r->st.shadow_tests++;
-    if (!shd_lit(sc, P, cosi, tri, n, 0)) return 0;
-  }
-  if (lp) *lp = l;
-  if (dp) *dp = d;
-  if (cp) *cp = cosi;
-  /* cos / d^2 in units of 2^-30 where it fits (d^2 >= 1; cos 2^14 <=
-  ** 2^30), else 2^-16; a grey light's channels once */
-  if (d2 >= FX_ONE) {
-    e = fx_div(cosi * 16384, d2);
-    E[0] = fx_mulshift(L->I[0], e, FX_Q_SHIFT);
-    if (L->I[1] == L->I[0] && L->I[2] == L->I[0]) { E[1] = E[2] = E[0]; return 1; }
-    for (c = 1; c < 3; c++) E[c] = fx_mulshift(L->I[c], e, FX_Q_SHIFT);
-  } else {
-    e = fx_div(cosi, d2);
-    for (c = 0; c < 3; c++) E[c] = fx_mul(L->I[c], e);
-  }
-  return 1;
-}
-
-/* Does any map hold deposited light (so lookups can find some)? */
-static int any_reflected(const rnd_ctx *r)
-{
-  int i;
-  for (i = 0; i < r->mesh.nrefl; i++) if (r->maps[i].deposits) return 1;
-  return 0;
-}
-
-/* Adds every lit map's reflected-light irradiance at P on triangle tri
-** into E. */
-static void gather_at(const rnd_ctx *r, int tri, const v3 *P, fx *E)
-{
-  int i;
-  for (i = 0; i < r->mesh.nrefl; i++)
-    if (r->maps[i].deposits)
-      zem_irradiance(&r->maps[i], &r->mesh, tri, P, r->o.q.filter, E);
-}
-
-/* On every visible pixel: the direct light of light L (sc: its shadow
-** buffer; L NULL: none) -- Lambert (albedo/pi times I cos / d^2,
-** shadow-tested) and, when asked, a Phong highlight ks I/d^2
-** cos^shine(r, v) on mirror materials (not physical: not part of the
-** accuracy figures) -- and, when refl is set (the last light: every
-** light pass is done), the reflected light of every map, so that each
-** pixel's geometry is found once a light. */
-static void shade_pixels(rnd_ctx *r, const scn_light *L, shd_cube *sc,
-                         int refl, const v3 *col, const v3 *row)
-{
-  int x, y, hl = (r->o.effects & SCN_FX_HIGHLIGHTS) != 0;
-  int any = refl && any_reflected(r), flat = L && r->pm && r->pm->any_on;
-  for (y = 0; y < r->o.h; y++) {
-    if (y > 0 && y % ((r->o.h + 7) / 8) == 0) preview(r);
-    if (L && r->o.progress) progress(r, 3, y, r->o.h);
-    for (x = 0; x < r->o.w; x++) {
-      long o = (long)y * r->o.w + x;
-      pix g;
-      v3 l;
-      fx d = 0, cosi = 0, E[3];
-      const scn_mat *mt;
-      int c, gath, mi, spec;
-      if (r->ztri[o] < 0) continue;
-      mi = r->mesh.tris[r->ztri[o]].mat;
-      mt = &r->s->mats[mi];
-      gath = any && (mt->kd[0] | mt->kd[1] | mt->kd[2]);
-      spec = L && hl && mt->ks > 0 && mt->shine < SCN_NO_SHINE;
-      if (!L && !gath) continue;
-      gath |= (flat && (mt->kd[0] | mt->kd[1] | mt->kd[2])) << 1;
-      /* the view direction only where a highlight can be */
-      pix_geom(r, col, row, x, y, &g, spec);
-      if (L && direct(r, L, sc, &g.P, r->ztri[o], &g.n, E, &l, &d, &cosi)) {
-        for (c = 0; c < 3; c++)
-          r->rgb[o * 3 + c] = fx_add(r->rgb[o * 3 + c], fx_mul(r->kdpi[mi * 3 + c], E[c]));
-        if (spec) {
-          v3 rr = v3_sub(v3_scale(g.n, 2 * cosi), v3_scale(l, fx_recip(d)));
-          fx cr = v3_dot(rr, g.v), sp;
-          if (cr > 0) {
-            sp = fx_mul(mt->ks, fx_powi(cr, fx_floor(mt->shine)));
-            for (c = 0; c < 3; c++)
-              r->rgb[o * 3 + c] = fx_add(r->rgb[o * 3 + c],
-                  fx_mul(sp, fx_div(L->I[c], fx_mul(d, d))));
-          }
-        }
-      }
-      if (!gath) continue;
-      E[0] = E[1] = E[2] = 0;
-      if (gath & 2) pm_irr(r, &g.P, r->ztri[o], &g.n, E);      /* flat mirrors' light */
-      if (gath & 1) gather_at(r, r->ztri[o], &g.P, E);
-      if (!(E[0] | E[1] | E[2])) continue;      /* most pixels: none */
-      for (c = 0; c < 3; c++)
-        r->rgb[o * 3 + c] = fx_add(r->rgb[o * 3 + c], fx_mul(r->kdpi[mi * 3 + c], E[c]));
-    }
-  }
-}
 
 /* Direct light on what the mirror pixels show. */
 static void light_mirrors(rnd_ctx *r, const scn_light *L, shd_cube *sc)
@@ -221,7 +72,7 @@ static void light_mirrors(rnd_ctx *r, const scn_light *L, shd_cube *sc)
     fx E[3];
     if (mp->tri < 0) continue;
     pm_irr(r, &mp->H, mp->tri, &mp->nh, mp->E);    /* flat mirrors' light */
-    if (!direct(r, L, sc, &mp->H, mp->tri, &mp->nh, E, 0, 0, 0)) continue;
+    if (!shade_direct(r, L, sc, &mp->H, mp->tri, &mp->nh, E, 0, 0, 0)) continue;
     for (c = 0; c < 3; c++) mp->E[c] = fx_add(mp->E[c], E[c]);
   }
 }
@@ -243,13 +94,13 @@ static int trace_mirrors(rnd_ctx *r, const v3 *col, const v3 *row)
       long o = (long)y * r->o.w + x;
       const tess_tri *t;
       rnd_mirror *mp;
-      pix g;
+      shade_pix g;
       v3 rv;
       fx th;
       if (r->ztri[o] < 0 || r->mesh.tris[r->ztri[o]].refl < 0) continue;
       t = &r->mesh.tris[r->ztri[o]];
       if (r->maps[t->refl].planar) continue;
-      pix_geom(r, col, row, x, y, &g, 1);
+      shade_geom(r, col, row, x, y, &g, 1);
       mp = &r->mir[r->nmir++];
       mp->o = o;
       mp->ks = r->s->mats[t->mat].ks;
@@ -280,7 +131,7 @@ static void shade_mirrors(rnd_ctx *r)
         r->rgb[mp->o * 3 + c] = fx_add(r->rgb[mp->o * 3 + c], fx_mul(mp->ks, s->bg[c]));
       continue;
     }
-    gather_at(r, mp->tri, &mp->H, mp->E);
+    shade_gather(r, mp->tri, &mp->H, mp->E);
     for (c = 0; c < 3; c++) {
       fx L = fx_mul(r->kdpi[r->mesh.tris[mp->tri].mat * 3 + c], fx_add(mp->E[c], s->ambient[c]));
       r->rgb[mp->o * 3 + c] = fx_add(r->rgb[mp->o * 3 + c], fx_mul(mp->ks, L));
@@ -759,7 +610,7 @@ static int render_once(rnd_ctx *r, const scn_scene *s, const rnd_opts *o,
         for (m = 0; m < r->mesh.nrefl; m++)
           if (r->maps[m].deposits) zem_finalize(&r->maps[m], &r->mesh);
       if (caustics) pm_light(r, &s->lights[i], shadows ? &sc : 0);
-      shade_pixels(r, &s->lights[i], shadows ? &sc : 0, last, col, row);
+      if (!shade_pixels(r, &s->lights[i], shadows ? &sc : 0, last, col, row)) ok = 0;
       light_mirrors(r, &s->lights[i], shadows ? &sc : 0);
       if (!pm_light_end(r)) ok = 0;
     }
