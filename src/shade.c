@@ -22,8 +22,16 @@
 **     points pass shd_lit's test as lit, or every one puts each point in
 **     shadow.  A shadow edge, or a thin shadow falling between lit
 **     corners, leaves a texel that proves neither: the block is shaded
-**     exactly there.  E's falloff with distance and cosine is smooth; the
-**     interpolation's error is second order in the block's size.
+**     exactly there (and where the box would be over SHADE_BOXMAX texels:
+**     its scan would cost more than the pixels' own tests);
+**   - the exact light at the block's middle pixel is within 1 / SHADE_TOL
+**     of the interpolation; the difference is then spread over the block
+**     as a bump (bump), which takes out most of the interpolation's bias
+**     (E = I cos / d^2 is convex or concave over a block: without it the
+**     inside of every block was a little darker or brighter than its
+**     corners, a faint grid in the difference against zref).  A block
+**     whose middle is off more has its direct light found exactly at each
+**     pixel, but without the shadow test (the verdict is proven: B_KNOWN).
 ** The gather (the maps' reflected light) stays per pixel, but a block
 ** skips it where no lookup of any point inside can find light (map_dark:
 ** the lit bits of the map blocks under the corners' texel box, widened by
@@ -37,15 +45,13 @@
 #include "pm.h"
 #include "plat.h"
 
-#ifndef SHADE_FALLOFF
-#define SHADE_FALLOFF 4
-#endif
-#ifndef SHADE_BOXMAX
-#define SHADE_BOXMAX 256
-#endif
-#ifndef SHADE_TOL
-#define SHADE_TOL 512
-#endif
+/* Chosen by measurement (bench/icount.sh, the direct error against zref
+** on scenes/, 2026-12-18): SHADE_TOL 128 costs 0.3 M fewer instructions
+** on paper and adds 0.004 points of direct error, 512 the reverse; a box
+** of 576 texels at most was slower than 256, 144 too. */
+#define SHADE_FALLOFF 4       /* s / d at most 1/4 (falloff_ok)          */
+#define SHADE_BOXMAX 256      /* shadow-buffer texels a block may scan   */
+#define SHADE_TOL 256         /* the middle within 1/256 of interpolated */
 
 /* The eye ray dir through the centre of pixel (x, y) and its point P
 ** on the visible surface. */
@@ -471,10 +477,10 @@ static void shade_inside(const run *u, const blk *b, int x, int y,
 
 /* B_INTERP: the exact direct light at the block's middle pixel (cx, cy)
 ** against the interpolation's; where they differ by more than 1 /
-** SHADE_TOL, the block is B_KNOWN.  0: the middle pixel is not of the
+** SHADE_TOL, the block is B_KNOWN, else Dc is the difference (bump).  0: the middle pixel is not of the
 ** block's surface (the block is then B_EXACT). */
 static int centre_ok(const run *u, corner *const *c, blk *b, int cx, int cy,
-                     int dx, int sx, int dy, int sy, fx *Ec)
+                     int dx, int sx, int dy, int sy, fx *Ec, fx *Dc)
 {
   rnd_ctx *r = u->r;
   int t = r->ztri[(long)cy * r->o.w + cx], ch;
@@ -490,8 +496,24 @@ static int centre_ok(const run *u, corner *const *c, blk *b, int cx, int cy,
                 lerp(c[2]->E[ch], c[3]->E[ch], dx, sx), dy, sy);
     fx d = e > Ec[ch] ? e - Ec[ch] : Ec[ch] - e;
     if (d > Ec[ch] / SHADE_TOL) { b->mode = B_KNOWN; break; }
+    Dc[ch] = Ec[ch] - e;
   }
   return 1;
+}
+
+/* The middle's correction D spread over the block: bilinear
+** interpolation of a smooth E errs by about a x(1 - x) + b y(1 - y)
+** (x, y in [0, 1] across the block); with a = b, D times 2 (x(1 - x) +
+** y(1 - y)): all of D at the middle, none at the corners, half at the
+** edges' middles, where the neighbouring block adds about the same.
+** |D| < 2^22 (at most E / SHADE_TOL), so the products fit. */
+static fx bump(fx D, int dx, int sx, int dy, int sy)
+{
+  long a = (long)dx * (sx - dx) * sy * sy + (long)dy * (sy - dy) * sx * sx;
+  long q = (long)sx * sx * sy * sy;
+  if (!q) return 0;
+  if (D >= 0) return (fx)(2 * a * D / q);
+  return -(fx)(2 * a * -D / q);
 }
 
 /* The pixels [x0, xe) x [y0, ye) of the block whose corners c are at x0,
@@ -501,12 +523,12 @@ static void shade_block(const run *u, corner *const *c, int x0, int x1,
 {
   rnd_ctx *r = u->r;
   blk b;
-  fx Ec[3], El[3], Er[3], E[3];
+  fx Ec[3], Dc[3], El[3], Er[3], E[3];
   int x, y, ch, sx = x1 - x0, sy = y1 - y0, cx = x0 + sx / 2, cy = y0 + sy / 2;
   int mid = 0, nch;     /* mid: the middle pixel's exact light is Ec */
   classify(u, c, &b, x0, xe, y0, ye);
   if (b.mode == B_INTERP && b.lit && (cx != x0 || cy != y0))
-    mid = centre_ok(u, c, &b, cx, cy, cx - x0, sx, cy - y0, sy, Ec);
+    mid = centre_ok(u, c, &b, cx, cy, cx - x0, sx, cy - y0, sy, Ec, Dc);
   /* a grey light's corners: one channel interpolated */
   nch = 3;
   for (ch = 0; ch < 4; ch++)
@@ -529,7 +551,13 @@ static void shade_block(const run *u, corner *const *c, int x0, int x1,
       else if (b.mode == B_KNOWN) shade_inside(u, &b, x, y, mid && x == cx && y == cy ? Ec : 0);
       else if (mid && x == cx && y == cy) shade_inside(u, &b, x, y, Ec);
       else {
-        for (ch = 0; ch < nch; ch++) E[ch] = lerp(El[ch], Er[ch], dx, sx);
+        for (ch = 0; ch < nch; ch++) {
+          E[ch] = lerp(El[ch], Er[ch], dx, sx);
+          if (mid) {
+            E[ch] += bump(Dc[ch], dx, sx, dy, sy);
+            if (E[ch] < 0) E[ch] = 0;
+          }
+        }
         if (nch == 1) E[1] = E[2] = E[0];
         shade_inside(u, &b, x, y, E);
       }

@@ -48,8 +48,8 @@ run q 2 -q filter=10 -o "$T/a.png" $S
 check "-q filter=10" 2 "-q filter=10" "filter takes an integer from 0 to 8"
 run q 2 -q curv=maybe -o "$T/a.png" $S
 check "-q curv=maybe" 2 "-q curv=maybe" "on or off"
-run q 2 -q shade=3 -o "$T/a.png" $S
-check "-q shade=3" 2 "unknown quality key 'shade'" "shadow zem tess filter lpstep"
+run q 2 -q shine=3 -o "$T/a.png" $S
+check "-q shine=3" 2 "unknown quality key 'shine'" "shadow zem tess filter lpstep"
 run q 2 -q zem -o "$T/a.png" $S
 check "-q zem" 2 "not KEY=VALUE"
 run e 2 --effects shadow -o "$T/a.png" $S

@@ -639,7 +639,7 @@ static void test_bad(void)
     { "comments", 1, "<eof>", "empty scene" },
     { "garbage", 1, "????", "unknown statement" },
     { "truncated", 11, "<eof>", "expected a number" },
-    { "quality_key", 8, "shade", "unknown quality key" },
+    { "quality_key", 8, "shine", "unknown quality key" },
     { "quality_val", 9, "maybe", "bad quality value" },
     { "quality_tess", 8, "2", "bad quality value" },
     { "effects", 9, "glitter", "unknown effect" },
@@ -792,7 +792,7 @@ static void test_cli(void)
   /* (named: a positional list went stale as knobs were added) */
   scn_quality q = { .shadow = 1, .zem = 2, .tess = 3, .tesserr = FX_INT(2), .curv = 1,
                     .palette = 1, .dither = 1, .filter = 1, .lpstep = 1, .lpadapt = 1,
-                    .planar = 0, .aa = 1, .mem = 0 };
+                    .planar = 0, .shade = 1, .aa = 1, .mem = 0 };
   char err[128];
   t_check("scn_set_quality shadow=1024", knob_set_quality(&q, "shadow=1024", err, sizeof err) && q.shadow == 1024, "%s", err);
   t_check("scn_set_quality lpstep=4", knob_set_quality(&q, "lpstep=4", err, sizeof err) && q.lpstep == 4, "%s", err);
@@ -802,7 +802,11 @@ static void test_cli(void)
         knob_set_quality(&q, "dither=0", err, sizeof err) && knob_set_quality(&q, "filter=3", err, sizeof err) &&
         knob_set_quality(&q, "zem=16", err, sizeof err) && knob_set_quality(&q, "tess=8", err, sizeof err) &&
         q.curv == 0 && q.palette == 0 && q.dither == 0 && q.filter == 3 && q.zem == 16 && q.tess == 8, "%s", err);
-  t_check("scn_set_quality unknown key", !knob_set_quality(&q, "shade=3", err, sizeof err) && strstr(err, "shade"), "%s", err);
+  t_check("scn_set_quality unknown key", !knob_set_quality(&q, "shine=3", err, sizeof err) && strstr(err, "shine"), "%s", err);
+  t_check("scn_set_quality shade=exact, shade=1; shade=3 is a bad value",
+        knob_set_quality(&q, "shade=exact", err, sizeof err) && q.shade == 0 &&
+        knob_set_quality(&q, "shade=1", err, sizeof err) && q.shade == 1 &&
+        !knob_set_quality(&q, "shade=3", err, sizeof err) && strstr(err, "fast or exact"), "%s", err);
   t_check("scn_set_quality bad value", !knob_set_quality(&q, "shadow=big", err, sizeof err) && strstr(err, "big") &&
         !knob_set_quality(&q, "shadow=0", err, sizeof err) && !knob_set_quality(&q, "shadow", err, sizeof err) &&
         !knob_set_quality(&q, "curv=maybe", err, sizeof err) && q.shadow == 1024 && q.curv == 0, "%s", err);
