@@ -145,16 +145,16 @@ void shade_gather(const rnd_ctx *r, int tri, const v3 *P, fx *E)
 }
 
 /* What one shade_pixels call shades with. */
-typedef struct run {
+typedef struct sh_run {
   rnd_ctx *r;
   const scn_light *L;
   shd_cube *sc;
   const v3 *col, *row;
   int hl, any, flat;
-} run;
+} sh_run;
 
 /* A block corner: what its exact shading found. */
-typedef struct corner {
+typedef struct sh_corner {
   int tri;              /* seen there, -1: nothing                     */
   int lit;              /* light_at: -1 facing away, 0 shadow, 1 lit   */
   int gath;             /* the gather found light                      */
@@ -164,7 +164,7 @@ typedef struct corner {
   int f;                /* shadow face of P, -1: none                  */
   fx u, v;              /* its texel coordinates there                 */
   zb_i32 z;             /* its depth along the face axis               */
-} corner;
+} sh_corner;
 
 static void add_light(rnd_ctx *r, long o, int mi, const fx *E)
 {
@@ -188,7 +188,7 @@ static void highlight(rnd_ctx *r, const scn_light *L, const scn_mat *mt,
 }
 
 /* Where P lies in the shadow buffer (k->f -1: on no face). */
-static void shadow_at(const shd_cube *sc, corner *k)
+static void shadow_at(const shd_cube *sc, sh_corner *k)
 {
   v3 cam;
   k->f = rast_cube_dir(v3_sub(k->P, sc->pos), &cam);
@@ -199,7 +199,7 @@ static void shadow_at(const shd_cube *sc, corner *k)
 
 /* Pixel (x, y) shaded exactly; with k, what a block needs of it. */
 /* skipg: no map gather (a block proved it finds nothing). */
-static void shade_one(const run *u, int x, int y, corner *k, int skipg)
+static void shade_one(const sh_run *u, int x, int y, sh_corner *k, int skipg)
 {
   rnd_ctx *r = u->r;
   long o = (long)y * r->o.w + x;
@@ -255,7 +255,7 @@ enum { BOX_MIXED, BOX_CLEAR, BOX_DARK };
 ** (shd_lit: P's own triangle).  The texels of the corners'
 ** box and one more around, the depths from the nearest and farthest
 ** corner, widened by 1/256. */
-static int shadow_box(const shd_cube *sc, corner *const *c, int prim, int tri)
+static int shadow_box(const shd_cube *sc, sh_corner *const *c, int prim, int tri)
 {
   const tess_mesh *m = sc->m;
   const unsigned short *dep, *ids;
@@ -310,7 +310,7 @@ static int shadow_box(const shd_cube *sc, corner *const *c, int prim, int tri)
 ** primitive prim) find light?  The corners on one face, the texels under
 ** the filter of each point of their box (and one more) all in map blocks
 ** that hold no light. */
-static int map_dark(const zem_map *z, corner *const *c, int prim, int k)
+static int map_dark(const zem_map *z, sh_corner *const *c, int prim, int k)
 {
   fx u[4], v[4], umin, umax, vmin, vmax;
   int f, q, i0, i1, j0, j1, nb, bi, bj;
@@ -351,13 +351,13 @@ enum { B_EXACT,         /* each pixel exactly (shade_one)                */
        B_INTERP };      /* the corners' direct light interpolated       */
 
 /* What a block shades inside. */
-typedef struct blk {
+typedef struct sh_blk {
   int prim, mat;        /* the corners' surface, -1: none shared       */
   int mode;             /* B_*                                         */
   int lit;              /* B_KNOWN, B_INTERP: 0 every point unlit      */
   int gather;           /* the gather is needed inside                 */
   int geom;             /* ... with the normal (flat mirrors' light)   */
-} blk;
+} sh_blk;
 
 /* Is the light far enough for the block to interpolate its falloff?  On
 ** a plane, |E''| <= 18 I / d^4 along any line (E = I n.l / d^3), so the
@@ -365,7 +365,7 @@ typedef struct blk {
 ** size s: s / d at most 1 / SHADE_FALLOFF (largest components) rules
 ** out only a light right at the surface; the centre's check (centre_ok)
 ** decides. */
-static int falloff_ok(corner *const *c)
+static int falloff_ok(sh_corner *const *c)
 {
   fx s = v3_maxabs(v3_sub(c[0]->P, c[3]->P)), s2 = v3_maxabs(v3_sub(c[1]->P, c[2]->P));
   fx d = c[0]->dl;
@@ -377,7 +377,7 @@ static int falloff_ok(corner *const *c)
 
 /* Does any map's gather need doing inside the block (corners c on
 ** primitive prim)? */
-static int gather_needed(const rnd_ctx *r, corner *const *c, int prim)
+static int gather_needed(const rnd_ctx *r, sh_corner *const *c, int prim)
 {
   int k, i;
   for (k = 0; k < 4; k++) if (c[k]->gath) return 1;
@@ -402,7 +402,7 @@ static int one_tri(const rnd_ctx *r, int prim, int x0, int xe, int y0, int ye)
   return one;
 }
 
-static void classify(const run *u, corner *const *c, blk *b, int x0, int xe,
+static void classify(const sh_run *u, sh_corner *const *c, sh_blk *b, int x0, int xe,
                      int y0, int ye)
 {
   rnd_ctx *r = u->r;
@@ -433,7 +433,7 @@ static void classify(const run *u, corner *const *c, blk *b, int x0, int xe,
 }
 
 /* a + (b - a) t / s, t in [0, s], exactly a at 0 and b at s (a, b >= 0). */
-static fx lerp(fx a, fx b, int t, int s)
+static fx sh_lerp(fx a, fx b, int t, int s)
 {
   fx d;
   if (t == 0) return a;
@@ -447,7 +447,7 @@ static fx lerp(fx a, fx b, int t, int s)
 ** surface: the direct light (Ex: interpolated from the corners or
 ** already found; NULL: exact without the shadow test), and the gather
 ** where it is needed. */
-static void shade_inside(const run *u, const blk *b, int x, int y,
+static void shade_inside(const sh_run *u, const sh_blk *b, int x, int y,
                          const fx *Ex)
 {
   rnd_ctx *r = u->r;
@@ -479,7 +479,7 @@ static void shade_inside(const run *u, const blk *b, int x, int y,
 ** against the interpolation's; where they differ by more than 1 /
 ** SHADE_TOL, the block is B_KNOWN, else Dc is the difference (bump).  0: the middle pixel is not of the
 ** block's surface (the block is then B_EXACT). */
-static int centre_ok(const run *u, corner *const *c, blk *b, int cx, int cy,
+static int centre_ok(const sh_run *u, sh_corner *const *c, sh_blk *b, int cx, int cy,
                      int dx, int sx, int dy, int sy, fx *Ec, fx *Dc)
 {
   rnd_ctx *r = u->r;
@@ -492,8 +492,8 @@ static int centre_ok(const run *u, corner *const *c, blk *b, int cx, int cy,
   shade_geom(r, u->col, u->row, cx, cy, &g, 0);
   if (light_at(r, u->L, 0, &g.P, t, &g.n, Ec, 0, 0, 0) < 0) Ec[0] = Ec[1] = Ec[2] = 0;
   for (ch = 0; ch < 3; ch++) {
-    fx e = lerp(lerp(c[0]->E[ch], c[1]->E[ch], dx, sx),
-                lerp(c[2]->E[ch], c[3]->E[ch], dx, sx), dy, sy);
+    fx e = sh_lerp(sh_lerp(c[0]->E[ch], c[1]->E[ch], dx, sx),
+                sh_lerp(c[2]->E[ch], c[3]->E[ch], dx, sx), dy, sy);
     fx d = e > Ec[ch] ? e - Ec[ch] : Ec[ch] - e;
     if (d > Ec[ch] / SHADE_TOL) { b->mode = B_KNOWN; break; }
     Dc[ch] = Ec[ch] - e;
@@ -518,11 +518,11 @@ static fx bump(fx D, int dx, int sx, int dy, int sy)
 
 /* The pixels [x0, xe) x [y0, ye) of the block whose corners c are at x0,
 ** x1 (xe - 1 or xe) and y0, y1; the corners themselves are shaded. */
-static void shade_block(const run *u, corner *const *c, int x0, int x1,
+static void shade_block(const sh_run *u, sh_corner *const *c, int x0, int x1,
                         int xe, int y0, int y1, int ye)
 {
   rnd_ctx *r = u->r;
-  blk b;
+  sh_blk b;
   fx Ec[3], Dc[3], El[3], Er[3], E[3];
   int x, y, ch, sx = x1 - x0, sy = y1 - y0, cx = x0 + sx / 2, cy = y0 + sy / 2;
   int mid = 0, nch;     /* mid: the middle pixel's exact light is Ec */
@@ -538,8 +538,8 @@ static void shade_block(const run *u, corner *const *c, int x0, int x1,
     int dy = y - y0;
     if (b.mode == B_INTERP)
       for (ch = 0; ch < nch; ch++) {
-        El[ch] = lerp(c[0]->E[ch], c[2]->E[ch], dy, sy);
-        Er[ch] = lerp(c[1]->E[ch], c[3]->E[ch], dy, sy);
+        El[ch] = sh_lerp(c[0]->E[ch], c[2]->E[ch], dy, sy);
+        Er[ch] = sh_lerp(c[1]->E[ch], c[3]->E[ch], dy, sy);
       }
     for (x = x0; x < xe; x++) {
       int dx = x - x0, t = r->ztri[(long)y * r->o.w + x];
@@ -552,7 +552,7 @@ static void shade_block(const run *u, corner *const *c, int x0, int x1,
       else if (mid && x == cx && y == cy) shade_inside(u, &b, x, y, Ec);
       else {
         for (ch = 0; ch < nch; ch++) {
-          E[ch] = lerp(El[ch], Er[ch], dx, sx);
+          E[ch] = sh_lerp(El[ch], Er[ch], dx, sx);
           if (mid) {
             E[ch] += bump(Dc[ch], dx, sx, dy, sy);
             if (E[ch] < 0) E[ch] = 0;
@@ -566,7 +566,7 @@ static void shade_block(const run *u, corner *const *c, int x0, int x1,
 }
 
 /* The corners of row y: x = 0, B, 2B, .. and the last column (nk + 1). */
-static void corner_row(const run *u, int y, corner *k, int nk)
+static void corner_row(const sh_run *u, int y, sh_corner *k, int nk)
 {
   int i;
   for (i = 0; i <= nk; i++)
@@ -586,8 +586,8 @@ static void band_start(rnd_ctx *r, const scn_light *L, int y0, int ye)
 int shade_pixels(rnd_ctx *r, const scn_light *L, shd_cube *sc, int refl,
                  const v3 *col, const v3 *row)
 {
-  run u;
-  corner *top, *bot, *sw, *c[4];
+  sh_run u;
+  sh_corner *top, *bot, *sw, *c[4];
   int w = r->o.w, h = r->o.h, B = SHADE_BLK, x, y, bx, by;
   int nx = (w - 1 + B - 1) / B, ny = (h - 1 + B - 1) / B;
   u.r = r; u.L = L; u.sc = sc; u.col = col; u.row = row;
@@ -601,7 +601,7 @@ int shade_pixels(rnd_ctx *r, const scn_light *L, shd_cube *sc, int refl,
     }
     return 1;
   }
-  top = (corner *)plat_alloc(2 * (unsigned long)(nx + 1) * sizeof(corner));
+  top = (sh_corner *)plat_alloc(2 * (unsigned long)(nx + 1) * sizeof(sh_corner));
   if (!top) return 0;
   bot = top + nx + 1;
   corner_row(&u, 0, top, nx);
