@@ -173,6 +173,17 @@ static void add_light(rnd_ctx *r, long o, int mi, const fx *E)
     r->rgb[o * 3 + c] = fx_add(r->rgb[o * 3 + c], fx_mul(r->kdpi[mi * 3 + c], E[c]));
 }
 
+/* Reflected light: into rgb and, when kept apart (o.keep_refl), refl. */
+static void add_refl(rnd_ctx *r, long o, int mi, const fx *E)
+{
+  int c;
+  for (c = 0; c < 3; c++) {
+    fx v = fx_mul(r->kdpi[mi * 3 + c], E[c]);
+    r->rgb[o * 3 + c] = fx_add(r->rgb[o * 3 + c], v);
+    if (r->refl) r->refl[o * 3 + c] = fx_add(r->refl[o * 3 + c], v);
+  }
+}
+
 /* The Phong highlight ks I/d^2 cos^shine(r, v) at a lit pixel. */
 static void highlight(rnd_ctx *r, const scn_light *L, const scn_mat *mt,
                       long o, const shade_pix *g, v3 l, fx d, fx cosi)
@@ -237,7 +248,7 @@ static void shade_one(const sh_run *u, int x, int y, sh_corner *k, int skipg)
   if (gath & 1) shade_gather(r, r->ztri[o], &g.P, E);
   if (!(E[0] | E[1] | E[2])) return;      /* most pixels: none */
   if (k) k->gath = 1;
-  add_light(r, o, mi, E);
+  add_refl(r, o, mi, E);
 }
 
 /* ---- the proofs ---- */
@@ -471,7 +482,7 @@ static void shade_inside(const sh_run *u, const sh_blk *b, int x, int y,
     E[0] = E[1] = E[2] = 0;
     if (b->geom) pm_irr(r, &g.P, r->ztri[o], &g.n, E);
     if (b->gather) shade_gather(r, r->ztri[o], &g.P, E);
-    if (E[0] | E[1] | E[2]) add_light(r, o, b->mat, E);
+    if (E[0] | E[1] | E[2]) add_refl(r, o, b->mat, E);
   }
 }
 

@@ -58,6 +58,8 @@
 #   test/harness/seams.sh   no dark seam pixels against zref at several
 #                           sizes (issue 14 item 6; OpenEXR like cmp.sh)
 #   test/harness/conv.sh    zref -conv reports its convergence honestly
+#   test/preset.sh          -q preset=low|default|high|best are exactly their
+#                           knobs; order; scene statement; bad names
 #   src/dos/test_dos.sh     DOSTEST.COM and ZBEM.COM in DOSBox, ZBEM.COM's
 #                           images bit-identical to ./zbem's (with dosbox)
 HAVE_DOSBOX  := $(if $(shell command -v dosbox 2>/dev/null),1)
@@ -65,7 +67,7 @@ TEST_DOS      = $(if $(HAVE_DOSBOX),src/dos/test_dos.sh)
 TEST_HARNESS  = $(if $(filter 1,$(HAVE_EXR)),test/harness/cmp.sh test/harness/seams.sh test/harness/conv.sh,test/harness/skipped.sh)
 TEST_SCRIPTS += test/fuzz/fuzz.sh $(TEST_DOS) test/hard/hard.sh test/fuzz/gen.sh \
                 test/nofloat.sh test/hard/det_quick.sh test/repro/repro.sh \
-                test/hard/lost.sh test/fs.sh test/bigpoly.sh test/planar.sh test/shade.sh test/aa.sh test/surf.sh \
+                test/hard/lost.sh test/fs.sh test/bigpoly.sh test/planar.sh test/shade.sh test/aa.sh test/surf.sh test/preset.sh \
                 $(TEST_HARNESS) test/cli.sh test/tables.sh test/golden.sh test/gallery.sh test/shape.sh \
                 test/docs.sh
 
@@ -86,6 +88,8 @@ TEST_SCRIPTS += test/fuzz/fuzz.sh $(TEST_DOS) test/hard/hard.sh test/fuzz/gen.sh
 #                   (ZB_USE_ASM=0): both must give the same bits
 #   test_fmt        the formatter and the hosted platform layer
 #   test_rast       the rasterizer's fill rule and depth
+#   test_tgt        the error target's measure (tgt_diff) per region against
+#                   sums in double precision
 #   test_ref        the reference tracer zref against closed forms
 #                   (test/ref.mk)
 #   test_harness    zbem-cmp's metrics and image files (OpenEXR)
@@ -94,7 +98,7 @@ TEST_SCRIPTS += test/fuzz/fuzz.sh $(TEST_DOS) test/hard/hard.sh test/fuzz/gen.sh
 TEST_PROGS += $(B)/test_mirror $(B)/ubsan/test_fix $(B)/test_fix_c $(B)/test_fix \
               $(B)/test_ref $(B)/test_tess $(B)/ubsan/test_fmt $(B)/test_fmt \
               $(B)/test_scn $(B)/test_img $(B)/test_rast $(B)/test_lp \
-              $(B)/test_shd
+              $(B)/test_shd $(B)/test_tgt
 ifeq ($(HAVE_EXR),1)
 TEST_PROGS += $(B)/test_harness
 endif
