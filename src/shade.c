@@ -517,7 +517,8 @@ static int centre_ok(const sh_run *u, sh_corner *const *c, sh_blk *b, int cx, in
 ** (x, y in [0, 1] across the block); with a = b, D times 2 (x(1 - x) +
 ** y(1 - y)): all of D at the middle, none at the corners, half at the
 ** edges' middles, where the neighbouring block adds about the same.
-** |D| < 2^22 (at most E / SHADE_TOL), so the products fit. */
+** |D| <= E / SHADE_TOL < 2^23 and 2 a <= 2^8 (blocks of 4), so the
+** products stay below 2^31. */
 static fx bump(fx D, int dx, int sx, int dy, int sy)
 {
   long a = (long)dx * (sx - dx) * sy * sy + (long)dy * (sy - dy) * sx * sx;
@@ -565,7 +566,7 @@ static void shade_block(const sh_run *u, sh_corner *const *c, int x0, int x1,
         for (ch = 0; ch < nch; ch++) {
           E[ch] = sh_lerp(El[ch], Er[ch], dx, sx);
           if (mid) {
-            E[ch] += bump(Dc[ch], dx, sx, dy, sy);
+            E[ch] = fx_add(E[ch], bump(Dc[ch], dx, sx, dy, sy));
             if (E[ch] < 0) E[ch] = 0;
           }
         }
