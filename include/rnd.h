@@ -55,6 +55,7 @@ typedef struct rnd_stats {
   int lights_used;
   int maps_built;                /* environment maps built               */
   unsigned long mirror_pixels, mirror_misses;
+  unsigned long mirror_fast;     /* ... of them by their block's triangle (mir.h) */
   unsigned long overflows;       /* fx_overflows at the end              */
   unsigned long previews, us_preview;  /* pictures o.preview showed, time */
   int reduced;                   /* budget: times the render was made coarser */

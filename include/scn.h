@@ -81,6 +81,7 @@ typedef struct scn_quality {
                           samples every lpstep-th shadow texel             */
   int lpadapt;         /* 1: light-pass blocks refined to the beam (lp.h) */
   int planar;          /* 1: flat mirrors exact (pm.c), 0: by their map   */
+  int mirgrid;         /* 1: curved mirrors' pixels on a 4x4 grid (mir.h) */
   int aa;              /* the eye's view at aa x aa samples a pixel, box-
                           filtered in linear radiance (1: pixel centres)  */
   unsigned long mem;   /* memory budget, bytes ('memory', mem=SIZE; rnd.h); */

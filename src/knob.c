@@ -35,16 +35,18 @@ int knob_set(scn_quality *q, const char *k, long kn, const char *v, long vn,
   enum { NUMERIC = 6, PALETTE = 8, PLANAR = 9, TESSERR = 11 };
   static const char *const names[] = {
     "shadow", "zem", "tess", "filter", "lpstep", "aa", "curv", "dither",
-    "palette", "planar", "lpadapt", "tesserr", 0
+    "palette", "planar", "lpadapt", "tesserr", "mirgrid", 0
   };
   static const long lo[] = { 1, 1, 0, 0, 1, 1 };
   static const long hi[] = { 4096, 1024, 1024, 8, 8, KNOB_AA_MAX };
-  int *field[11];
+  int *field[13];
   int i, which = -1, on = -1;
   field[0] = &q->shadow; field[1] = &q->zem; field[2] = &q->tess;
   field[3] = &q->filter; field[4] = &q->lpstep; field[5] = &q->aa;
   field[6] = &q->curv; field[7] = &q->dither; field[8] = &q->palette;
   field[9] = &q->planar; field[10] = &q->lpadapt;
+  field[11] = 0;                   /* tesserr: an angle, set below */
+  field[12] = &q->mirgrid;
   for (i = 0; names[i]; i++)
     if (knob_is(k, kn, names[i])) { which = i; break; }
   if (knob_is(k, kn, "mem")) {            /* the memory budget (rnd.h) */

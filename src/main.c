@@ -29,6 +29,7 @@ static const char *const usage[] = {
 "                  lpstep=N (1..8: the light pass's finest block, texels)\n",
 "                  lpadapt=on|off (off: a sample every lpstep-th texel)\n",
 "                  planar=exact|zem (flat mirrors: mirror images or maps)\n",
+"                  mirgrid=on|off (off: every curved-mirror pixel walks its map)\n",
 "                  aa=N (1..4: N x N samples a pixel, antialiased; the\n",
 "                  picture then at most 1024/N a side)\n",
 "  --effects LIST  comma-separated: shadows,caustics,reflections,highlights\n",
@@ -313,7 +314,8 @@ static void print_stats(const cli *c, const rnd_ctx *r, const pal_image *im,
             st->shadow_exact, st->shadow_blocked);
   print_lp(r);
   fmt_err("  environment maps: %d built; mirror pixels %lu (%lu left the "
-          "scene)\n", st->maps_built, st->mirror_pixels, st->mirror_misses);
+          "scene; %lu by their 4x4 block's triangle)\n", st->maps_built,
+          st->mirror_pixels, st->mirror_misses, st->mirror_fast);
   for (i = 0; i < r->mesh.nrefl; i++) {
     const zem_map *z = &r->maps[i];
     unsigned long texels = z->texels, used = z->used;

@@ -12,6 +12,7 @@
 #include "fmt.h"
 #include "knob.h"
 #include "vis.h"
+#include "mir.h"
 
 #define INV_PI ((fx)20861L)            /* 1/pi in 16.16 */
 
@@ -223,68 +224,6 @@ static void light_mirrors(rnd_ctx *r, const scn_light *L, shd_cube *sc)
     pm_irr(r, &mp->H, mp->tri, &mp->nh, mp->E);    /* flat mirrors' light */
     if (!direct(r, L, sc, &mp->H, mp->tri, &mp->nh, E, 0, 0, 0)) continue;
     for (c = 0; c < 3; c++) mp->E[c] = fx_add(mp->E[c], E[c]);
-  }
-}
-
-/* Mirror pixels: reflect the eye ray and find what it hits in the
-** mirror's own environment map. */
-static int trace_mirrors(rnd_ctx *r, const v3 *col, const v3 *row)
-{
-  long np = (long)r->o.w * r->o.h, k, n = 0;
-  int x, y;
-  for (k = 0; k < np; k++)
-    if (r->ztri[k] >= 0 && r->mesh.tris[r->ztri[k]].refl >= 0) n++;
-  if (!n) return 1;
-  r->mir = (rnd_mirror *)alloc_n((unsigned long)n, sizeof(rnd_mirror));
-  if (!r->mir) return 0;
-  if (!pm_eye(r, col, row)) return 0;    /* flat mirrors: their own pass */
-  for (y = 0; y < r->o.h; y++)
-    for (x = 0; x < r->o.w; x++) {
-      long o = (long)y * r->o.w + x;
-      const tess_tri *t;
-      rnd_mirror *mp;
-      pix g;
-      v3 rv;
-      fx th;
-      if (r->ztri[o] < 0 || r->mesh.tris[r->ztri[o]].refl < 0) continue;
-      t = &r->mesh.tris[r->ztri[o]];
-      if (r->maps[t->refl].planar) continue;
-      pix_geom(r, col, row, x, y, &g, 1);
-      mp = &r->mir[r->nmir++];
-      mp->o = o;
-      mp->ks = r->s->mats[t->mat].ks;
-      mp->E[0] = mp->E[1] = mp->E[2] = 0;
-      rv = v3_unit(v3_sub(v3_scale(g.n, 2 * v3_dot(g.n, g.v)), g.v));
-      mp->tri = zem_trace(&r->maps[t->refl], &r->mesh, g.P, rv, ZEM_TMIN, &th);
-      if (r->maps[t->refl].oom) return 0;
-      r->st.mirror_pixels++;
-      if (mp->tri < 0) { r->st.mirror_misses++; continue; }
-      mp->H = v3_add(g.P, v3_scale(rv, th));
-      tess_interp(&r->mesh, &r->mesh.tris[mp->tri], &mp->H, 1, &mp->nh, 0);
-      if (v3_dot(r->mesh.tris[mp->tri].n, rv) > 0) mp->nh = v3_neg(mp->nh);
-    }
-  return 1;
-}
-
-/* The mirror pixels' radiance: what each shows, lit directly (E, from
-** light_mirrors) and by every map's reflected light. */
-static void shade_mirrors(rnd_ctx *r)
-{
-  const scn_scene *s = r->s;
-  int c;
-  long q;
-  for (q = 0; q < r->nmir; q++) {
-    rnd_mirror *mp = &r->mir[q];
-    if (mp->tri < 0) {
-      for (c = 0; c < 3; c++)
-        r->rgb[mp->o * 3 + c] = fx_add(r->rgb[mp->o * 3 + c], fx_mul(mp->ks, s->bg[c]));
-      continue;
-    }
-    gather_at(r, mp->tri, &mp->H, mp->E);
-    for (c = 0; c < 3; c++) {
-      fx L = fx_mul(r->kdpi[r->mesh.tris[mp->tri].mat * 3 + c], fx_add(mp->E[c], s->ambient[c]));
-      r->rgb[mp->o * 3 + c] = fx_add(r->rgb[mp->o * 3 + c], fx_mul(mp->ks, L));
-    }
   }
 }
 
@@ -609,6 +548,7 @@ static void start_render(rnd_ctx *r, const scn_scene *s, const rnd_opts *o,
   r->zq = 0; r->ztri = 0; r->rgb = 0; r->mat = 0; r->kdpi = 0;
   r->maps = 0; r->mir = 0; r->nmir = 0; r->pm = 0; r->tadj = 0;
   r->st.maps_built = 0; r->st.mirror_pixels = r->st.mirror_misses = 0;
+  r->st.mirror_fast = 0;
   r->mesh.verts = 0; r->mesh.tris = 0; r->mesh.refl_prim = 0;
   r->mesh.refl_nprims = 0;
   for (i = 0; i < RND_P_NUM; i++) r->st.us[i] = 0;
@@ -673,7 +613,7 @@ static int plan_maps(rnd_ctx *r, const v3 *col, const v3 *row)
     r->maps[i].lean = r->o.lean;
   }
   if (!pm_plan(r)) return 0;
-  return !(r->o.effects & SCN_FX_REFLECTIONS) || trace_mirrors(r, col, row);
+  return !(r->o.effects & SCN_FX_REFLECTIONS) || mir_trace(r, col, row);
 }
 
 /* No later pass needs the maps, the mirror pixels or the depths: freed
@@ -769,7 +709,7 @@ static int render_once(rnd_ctx *r, const scn_scene *s, const rnd_opts *o,
     progress(r, 3, 1, 1);
     if (!ok) goto oom;
   }
-  shade_mirrors(r);
+  mir_shade(r);
   preview(r);
   if (o->dump && r->maps) dump_maps(r);
   release_maps(r);

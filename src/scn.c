@@ -667,6 +667,7 @@ static void scn_defaults(scn_scene *s)
   s->q.shadow = ZB_DEF_SHADOW; s->q.zem = ZB_DEF_ZEM; s->q.tess = ZB_DEF_TESS;
   s->q.tesserr = ZB_DEF_TESSERR;
   s->q.curv = s->q.palette = s->q.dither = s->q.planar = 1;
+  s->q.mirgrid = 1;
   s->q.filter = ZB_DEF_FILTER; s->q.lpstep = ZB_DEF_LPSTEP; s->q.lpadapt = 1;
   s->q.mem = 0;
   s->q.aa = 1;

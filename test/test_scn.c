@@ -792,7 +792,7 @@ static void test_cli(void)
   /* (named: a positional list went stale as knobs were added) */
   scn_quality q = { .shadow = 1, .zem = 2, .tess = 3, .tesserr = FX_INT(2), .curv = 1,
                     .palette = 1, .dither = 1, .filter = 1, .lpstep = 1, .lpadapt = 1,
-                    .planar = 0, .aa = 1, .mem = 0 };
+                    .planar = 0, .mirgrid = 1, .aa = 1, .mem = 0 };
   char err[128];
   t_check("scn_set_quality shadow=1024", knob_set_quality(&q, "shadow=1024", err, sizeof err) && q.shadow == 1024, "%s", err);
   t_check("scn_set_quality lpstep=4", knob_set_quality(&q, "lpstep=4", err, sizeof err) && q.lpstep == 4, "%s", err);

@@ -1,0 +1,31 @@
+/*
+** mir.h -- the mirror pixels of curved mirrors (mir_*): what the eye sees
+** in them, traced through each mirror's environment map (zem.h), and
+** their radiance.  Flat mirrors' pixels are pm.c's (pm_eye).
+**
+** The pixels are traced on a 4 x 4 grid (quality mirgrid, on by
+** default): every grid corner by its map walk (zem_trace); a pixel of a
+** block whose four corners' reflected rays all hit the same triangle of
+** the same reflector meets that triangle's plane directly (the ray its
+** own: from its own mirror point and normal), and keeps it when the point
+** lies inside the triangle -- the point and distance the walk would give
+** it, by the same plane refinement (zem_plane_t).  Other pixels walk the
+** map.  What this can miss: a surface that all four corners' rays pass
+** by and an inner pixel's ray meets first (smaller than the block's
+** reflected footprint).
+*/
+#ifndef MIR_H
+#define MIR_H
+
+#include "rnd.h"
+
+/* After the visibility pass and the maps' planning: the mirror pixels
+** into r->mir (curved mirrors here, flat ones by pm_eye); col and row the
+** eye rays' column and row vectors (pixel centres).  0 on out of memory. */
+int mir_trace(rnd_ctx *r, const v3 *col, const v3 *row);
+/* After every light: each mirror pixel's radiance (what it shows, lit
+** directly -- r->mir[].E, from the light passes -- and by every map's
+** reflected light, times the mirror's Ks) added into r->rgb. */
+void mir_shade(rnd_ctx *r);
+
+#endif

@@ -1,0 +1,179 @@
+/*
+** mir.c -- the mirror pixels of curved mirrors (see mir.h).
+*/
+#include "mir.h"
+#include "pm.h"
+#include "plat.h"
+
+/* A grid corner's trace: its reflector (-1: no curved mirror there) and
+** the triangle its reflected ray hit (-1: none, or left the scene). */
+typedef struct mir_cn { int refl, tri; } mir_cn;
+
+/* The reflector of curved mirror shown at pixel o, -1: none (not a
+** mirror, or a flat one of pm.c's). */
+static int mir_refl(const rnd_ctx *r, long o)
+{
+  int t = r->ztri[o], k;
+  if (t < 0 || (k = r->mesh.tris[t].refl) < 0 || r->maps[k].planar) return -1;
+  return k;
+}
+
+/* The mirror point of pixel (x, y), its unit normal turned towards the
+** eye and the unit reflected eye ray (rnd.c pix_geom's point and normal,
+** computed alike). */
+static void mir_ray(const rnd_ctx *r, const v3 *col, const v3 *row, int x,
+                    int y, v3 *P, v3 *rv)
+{
+  long o = (long)y * r->o.w + x;
+  const tess_tri *t = &r->mesh.tris[r->ztri[o]];
+  v3 dir = v3_add(row[y], col[x]), n, v;
+  *P = v3_add(r->cam.eye, v3_scale(dir, fx_qinv(r->cam.near, r->zq[o])));
+  tess_interp(&r->mesh, t, P, 1, &n, 0);
+  if (v3_dot(t->n, dir) > 0) n = v3_neg(n);
+  v = v3_unit(v3_neg(dir));
+  *rv = v3_unit(v3_sub(v3_scale(n, 2 * v3_dot(n, v)), v));
+}
+
+/* Does the ray P + t rv meet triangle T beyond ZEM_TMIN inside it (its
+** barycentrics, edges included)?  *th: the distance. */
+static int mir_on_tri(const tess_mesh *m, const tess_tri *T, v3 P, v3 rv,
+                      fx *th)
+{
+  v3 d;
+  fx b1, b2;
+  if (T->flags & TT_SLIVER) return 0;
+  *th = zem_plane_t(T, P, rv);
+  if (*th <= ZEM_TMIN) return 0;
+  d = v3_sub(v3_add(P, v3_scale(rv, *th)), m->verts[T->v[0]].p);
+  b1 = v3_dot(d, T->g1);
+  b2 = v3_dot(d, T->g2);
+  return b1 >= 0 && b2 >= 0 && b1 <= FX_ONE - b2;
+}
+
+/* Mirror pixel (x, y) of reflector k into the next record: its reflected
+** ray tried first on triangle T (>= 0: the hit of its block's corners),
+** else walked through k's map.  Returns the triangle hit (-1: it left the
+** scene), -2 on out of memory. */
+static int mir_pixel(rnd_ctx *r, const v3 *col, const v3 *row, int x, int y,
+                     int k, int T)
+{
+  long o = (long)y * r->o.w + x;
+  rnd_mirror *mp = &r->mir[r->nmir++];
+  v3 P, rv;
+  fx th;
+  mir_ray(r, col, row, x, y, &P, &rv);
+  mp->o = o;
+  mp->ks = r->s->mats[r->mesh.tris[r->ztri[o]].mat].ks;
+  mp->E[0] = mp->E[1] = mp->E[2] = 0;
+  r->st.mirror_pixels++;
+  if (T >= 0 && mir_on_tri(&r->mesh, &r->mesh.tris[T], P, rv, &th)) {
+    mp->tri = T;
+    r->st.mirror_fast++;
+  } else {
+    mp->tri = zem_trace(&r->maps[k], &r->mesh, P, rv, ZEM_TMIN, &th);
+    if (r->maps[k].oom) return -2;
+  }
+  if (mp->tri < 0) { r->st.mirror_misses++; return -1; }
+  mp->H = v3_add(P, v3_scale(rv, th));
+  tess_interp(&r->mesh, &r->mesh.tris[mp->tri], &mp->H, 1, &mp->nh, 0);
+  if (v3_dot(r->mesh.tris[mp->tri].n, rv) > 0) mp->nh = v3_neg(mp->nh);
+  return mp->tri;
+}
+
+/* Every pixel of rows y0..y1 by its own walk.  0 on out of memory. */
+static int mir_rows(rnd_ctx *r, const v3 *col, const v3 *row, int y0, int y1)
+{
+  int x, y, k;
+  for (y = y0; y <= y1; y++)
+    for (x = 0; x < r->o.w; x++)
+      if ((k = mir_refl(r, (long)y * r->o.w + x)) >= 0 &&
+          mir_pixel(r, col, row, x, y, k, -1) < -1) return 0;
+  return 1;
+}
+
+/* The grid corners of row y (columns 0, 4, 8, ... and the last) into c.
+** 0 on out of memory. */
+static int mir_corners(rnd_ctx *r, const v3 *col, const v3 *row, int y,
+                       mir_cn *c, int gx)
+{
+  int i;
+  for (i = 0; i <= gx; i++) {
+    int x = 4 * i < r->o.w ? 4 * i : r->o.w - 1;
+    c[i].refl = mir_refl(r, (long)y * r->o.w + x);
+    c[i].tri = c[i].refl < 0 ? -1 : mir_pixel(r, col, row, x, y, c[i].refl, -1);
+    if (c[i].tri < -1) return 0;
+  }
+  return 1;
+}
+
+/* The pixels of rows y0..y1 of the band between corner rows a (row y0)
+** and b, but for the corners themselves (traced already).  0 on out of
+** memory. */
+static int mir_band(rnd_ctx *r, const v3 *col, const v3 *row, int y0, int y1,
+                    int yb, const mir_cn *a, const mir_cn *b, int gx)
+{
+  int x, y, w = r->o.w;
+  for (y = y0; y <= y1; y++) {
+    int crow = y == y0 || y == yb;
+    for (x = 0; x < w; x++) {
+      int k, i = x / 4 < gx ? x / 4 : gx - 1, T = -1;
+      if (crow && (x % 4 == 0 || x == w - 1)) continue;
+      if ((k = mir_refl(r, (long)y * w + x)) < 0) continue;
+      if (a[i].tri >= 0 && a[i].refl == k && a[i + 1].refl == k &&
+          b[i].refl == k && b[i + 1].refl == k && a[i + 1].tri == a[i].tri &&
+          b[i].tri == a[i].tri && b[i + 1].tri == a[i].tri) T = a[i].tri;
+      if (mir_pixel(r, col, row, x, y, k, T) < -1) return 0;
+    }
+  }
+  return 1;
+}
+
+int mir_trace(rnd_ctx *r, const v3 *col, const v3 *row)
+{
+  long np = (long)r->o.w * r->o.h, k, n = 0;
+  int w = r->o.w, h = r->o.h, gx = (w + 2) / 4, gy = (h + 2) / 4, by, ok = 1;
+  mir_cn *a, *b;
+  for (k = 0; k < np; k++)
+    if (r->ztri[k] >= 0 && r->mesh.tris[r->ztri[k]].refl >= 0) n++;
+  if (!n) return 1;
+  r->mir = (rnd_mirror *)plat_alloc((unsigned long)n * sizeof(rnd_mirror));
+  if (!r->mir) return 0;
+  if (!pm_eye(r, col, row)) return 0;    /* flat mirrors: their own pass */
+  if (!r->o.q.mirgrid || w < 2 || h < 2) return mir_rows(r, col, row, 0, h - 1);
+  a = (mir_cn *)plat_alloc(2 * (unsigned long)(gx + 1) * sizeof(mir_cn));
+  if (!a) return 0;
+  b = a + gx + 1;
+  ok = mir_corners(r, col, row, 0, a, gx);
+  for (by = 0; ok && by < gy; by++) {
+    int y0 = 4 * by, y1 = 4 * by + 4 < h ? 4 * by + 4 : h - 1;
+    mir_cn *t;
+    ok = mir_corners(r, col, row, y1, b, gx) &&
+         mir_band(r, col, row, y0, by == gy - 1 ? y1 : y1 - 1, y1, a, b, gx);
+    t = a; a = b; b = t;
+  }
+  plat_free(a < b ? a : b);
+  return ok;
+}
+
+void mir_shade(rnd_ctx *r)
+{
+  const scn_scene *s = r->s;
+  int c, i;
+  long q;
+  for (q = 0; q < r->nmir; q++) {
+    rnd_mirror *mp = &r->mir[q];
+    if (mp->tri < 0) {
+      for (c = 0; c < 3; c++)
+        r->rgb[mp->o * 3 + c] = fx_add(r->rgb[mp->o * 3 + c], fx_mul(mp->ks, s->bg[c]));
+      continue;
+    }
+    /* every lit map's reflected light at H (rnd.c gather_at's sum) */
+    for (i = 0; i < r->mesh.nrefl; i++)
+      if (r->maps[i].deposits)
+        zem_irradiance(&r->maps[i], &r->mesh, mp->tri, &mp->H, r->o.q.filter, mp->E);
+    for (c = 0; c < 3; c++) {
+      fx L = fx_mul(r->kdpi[r->mesh.tris[mp->tri].mat * 3 + c], fx_add(mp->E[c], s->ambient[c]));
+      r->rgb[mp->o * 3 + c] = fx_add(r->rgb[mp->o * 3 + c], fx_mul(mp->ks, L));
+    }
+  }
+}
