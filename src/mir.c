@@ -80,25 +80,31 @@ static int mir_pixel(rnd_ctx *r, const v3 *col, const v3 *row, int x, int y,
   return mp->tri;
 }
 
-/* Every pixel of rows y0..y1 by its own walk.  0 on out of memory. */
-static int mir_rows(rnd_ctx *r, const v3 *col, const v3 *row, int y0, int y1)
+/* The box of the picture that holds every curved mirror's pixel:
+** columns x0..x1, rows y0..y1 (x1 < x0: none). */
+typedef struct mir_box { int x0, y0, x1, y1; } mir_box;
+
+/* Every pixel of rows y0..y1 of the box by its own walk.  0 on out of
+** memory. */
+static int mir_rows(rnd_ctx *r, const v3 *col, const v3 *row, const mir_box *bx,
+                    int y0, int y1)
 {
   int x, y, k;
   for (y = y0; y <= y1; y++)
-    for (x = 0; x < r->o.w; x++)
+    for (x = bx->x0; x <= bx->x1; x++)
       if ((k = mir_refl(r, (long)y * r->o.w + x)) >= 0 &&
           mir_pixel(r, col, row, x, y, k, -1) < -1) return 0;
   return 1;
 }
 
-/* The grid corners of row y (columns 0, 4, 8, ... and the last) into c.
-** 0 on out of memory. */
-static int mir_corners(rnd_ctx *r, const v3 *col, const v3 *row, int y,
-                       mir_cn *c, int gx)
+/* The grid corners of row y (the box's columns x0, x0 + 4, ... and x1)
+** into c[0..gx].  0 on out of memory. */
+static int mir_corners(rnd_ctx *r, const v3 *col, const v3 *row,
+                       const mir_box *bx, int y, mir_cn *c, int gx)
 {
   int i;
   for (i = 0; i <= gx; i++) {
-    int x = 4 * i < r->o.w ? 4 * i : r->o.w - 1;
+    int x = bx->x0 + 4 * i < bx->x1 ? bx->x0 + 4 * i : bx->x1;
     c[i].refl = mir_refl(r, (long)y * r->o.w + x);
     c[i].tri = c[i].refl < 0 ? -1 : mir_pixel(r, col, row, x, y, c[i].refl, -1);
     if (c[i].tri < -1) return 0;
@@ -107,18 +113,21 @@ static int mir_corners(rnd_ctx *r, const v3 *col, const v3 *row, int y,
 }
 
 /* The pixels of rows y0..y1 of the band between corner rows a (row y0)
-** and b, but for the corners themselves (traced already).  0 on out of
-** memory. */
-static int mir_band(rnd_ctx *r, const v3 *col, const v3 *row, int y0, int y1,
-                    int yb, const mir_cn *a, const mir_cn *b, int gx)
+** and b (row yb), but for the corners themselves (traced already): by
+** their block's triangle when its four corners hit the same one of the
+** pixel's own reflector.  0 on out of memory. */
+static int mir_band(rnd_ctx *r, const v3 *col, const v3 *row, const mir_box *bx,
+                    int y0, int y1, int yb, const mir_cn *a, const mir_cn *b,
+                    int gx)
 {
-  int x, y, w = r->o.w;
+  int x, y;
   for (y = y0; y <= y1; y++) {
     int crow = y == y0 || y == yb;
-    for (x = 0; x < w; x++) {
-      int k, i = x / 4 < gx ? x / 4 : gx - 1, T = -1;
-      if (crow && (x % 4 == 0 || x == w - 1)) continue;
-      if ((k = mir_refl(r, (long)y * w + x)) < 0) continue;
+    for (x = bx->x0; x <= bx->x1; x++) {
+      int k, i, T = -1, u = x - bx->x0;
+      if ((k = mir_refl(r, (long)y * r->o.w + x)) < 0) continue;
+      if (crow && (u % 4 == 0 || x == bx->x1)) continue;
+      i = u / 4 < gx ? u / 4 : gx - 1;
       if (a[i].tri >= 0 && a[i].refl == k && a[i + 1].refl == k &&
           b[i].refl == k && b[i + 1].refl == k && a[i + 1].tri == a[i].tri &&
           b[i].tri == a[i].tri && b[i + 1].tri == a[i].tri) T = a[i].tri;
@@ -128,31 +137,52 @@ static int mir_band(rnd_ctx *r, const v3 *col, const v3 *row, int y0, int y1,
   return 1;
 }
 
+/* The grid: the box in bands of 4 rows between corner rows (0, 4, ...
+** and the last, relative to y0), each traced once.  0 on out of memory. */
+static int mir_grid(rnd_ctx *r, const v3 *col, const v3 *row, const mir_box *bx)
+{
+  int gx = (bx->x1 - bx->x0 + 3) / 4, gy = (bx->y1 - bx->y0 + 3) / 4, j, ok;
+  mir_cn *a = (mir_cn *)plat_alloc(2 * (unsigned long)(gx + 1) * sizeof(mir_cn));
+  mir_cn *b = a + gx + 1, *keep = a;
+  if (!a) return 0;
+  ok = mir_corners(r, col, row, bx, bx->y0, a, gx);
+  for (j = 0; ok && j < gy; j++) {
+    int y0 = bx->y0 + 4 * j, y1 = y0 + 4 < bx->y1 ? y0 + 4 : bx->y1;
+    mir_cn *t;
+    ok = mir_corners(r, col, row, bx, y1, b, gx) &&
+         mir_band(r, col, row, bx, y0, j == gy - 1 ? y1 : y1 - 1, y1, a, b, gx);
+    t = a; a = b; b = t;
+  }
+  plat_free(keep);
+  return ok;
+}
+
 int mir_trace(rnd_ctx *r, const v3 *col, const v3 *row)
 {
-  long np = (long)r->o.w * r->o.h, k, n = 0;
-  int w = r->o.w, h = r->o.h, gx = (w + 2) / 4, gy = (h + 2) / 4, by, ok = 1;
-  mir_cn *a, *b;
-  for (k = 0; k < np; k++)
-    if (r->ztri[k] >= 0 && r->mesh.tris[r->ztri[k]].refl >= 0) n++;
+  long n = 0;
+  int x, y;
+  mir_box bx;
+  bx.x0 = r->o.w; bx.y0 = r->o.h; bx.x1 = bx.y1 = -1;
+  for (y = 0; y < r->o.h; y++)
+    for (x = 0; x < r->o.w; x++) {
+      long o = (long)y * r->o.w + x;
+      if (r->ztri[o] < 0 || r->mesh.tris[r->ztri[o]].refl < 0) continue;
+      n++;
+      if (mir_refl(r, o) < 0) continue;
+      if (x < bx.x0) bx.x0 = x;
+      if (x > bx.x1) bx.x1 = x;
+      if (y < bx.y0) bx.y0 = y;
+      bx.y1 = y;
+    }
   if (!n) return 1;
   r->mir = (rnd_mirror *)plat_alloc((unsigned long)n * sizeof(rnd_mirror));
   if (!r->mir) return 0;
   if (!pm_eye(r, col, row)) return 0;    /* flat mirrors: their own pass */
-  if (!r->o.q.mirgrid || w < 2 || h < 2) return mir_rows(r, col, row, 0, h - 1);
-  a = (mir_cn *)plat_alloc(2 * (unsigned long)(gx + 1) * sizeof(mir_cn));
-  if (!a) return 0;
-  b = a + gx + 1;
-  ok = mir_corners(r, col, row, 0, a, gx);
-  for (by = 0; ok && by < gy; by++) {
-    int y0 = 4 * by, y1 = 4 * by + 4 < h ? 4 * by + 4 : h - 1;
-    mir_cn *t;
-    ok = mir_corners(r, col, row, y1, b, gx) &&
-         mir_band(r, col, row, y0, by == gy - 1 ? y1 : y1 - 1, y1, a, b, gx);
-    t = a; a = b; b = t;
-  }
-  plat_free(a < b ? a : b);
-  return ok;
+  if (bx.x1 < 0) return 1;               /* no curved mirror in sight */
+  /* a box one pixel thin has no block: every pixel walks */
+  if (!r->o.q.mirgrid || bx.x1 == bx.x0 || bx.y1 == bx.y0)
+    return mir_rows(r, col, row, &bx, bx.y0, bx.y1);
+  return mir_grid(r, col, row, &bx);
 }
 
 void mir_shade(rnd_ctx *r)
