@@ -51,23 +51,26 @@ static int mir_on_tri(const tess_mesh *m, const tess_tri *T, v3 P, v3 rv,
 }
 
 /* Mirror pixel (x, y) of reflector k into the next record: its reflected
-** ray tried first on triangle T (>= 0: the hit of its block's corners),
-** else walked through k's map.  Returns the triangle hit (-1: it left the
-** scene), -2 on out of memory. */
+** ray tried first on the nT triangles T[] (its block's corners' hits: one,
+** or up to four of one plane), else walked through k's map.  Returns the
+** triangle hit (-1: it left the scene), -2 on out of memory. */
 static int mir_pixel(rnd_ctx *r, const v3 *col, const v3 *row, int x, int y,
-                     int k, int T)
+                     int k, const int *T, int nT)
 {
   long o = (long)y * r->o.w + x;
   rnd_mirror *mp = &r->mir[r->nmir++];
   v3 P, rv;
   fx th;
+  int i;
   mir_ray(r, col, row, x, y, &P, &rv);
   mp->o = o;
   mp->ks = r->s->mats[r->mesh.tris[r->ztri[o]].mat].ks;
   mp->E[0] = mp->E[1] = mp->E[2] = 0;
   r->st.mirror_pixels++;
-  if (T >= 0 && mir_on_tri(&r->mesh, &r->mesh.tris[T], P, rv, &th)) {
-    mp->tri = T;
+  for (i = 0; i < nT; i++)
+    if (mir_on_tri(&r->mesh, &r->mesh.tris[T[i]], P, rv, &th)) break;
+  if (i < nT) {
+    mp->tri = T[i];
     r->st.mirror_fast++;
   } else {
     mp->tri = zem_trace(&r->maps[k], &r->mesh, P, rv, ZEM_TMIN, &th);
@@ -93,7 +96,7 @@ static int mir_rows(rnd_ctx *r, const v3 *col, const v3 *row, const mir_box *bx,
   for (y = y0; y <= y1; y++)
     for (x = bx->x0; x <= bx->x1; x++)
       if ((k = mir_refl(r, (long)y * r->o.w + x)) >= 0 &&
-          mir_pixel(r, col, row, x, y, k, -1) < -1) return 0;
+          mir_pixel(r, col, row, x, y, k, 0, 0) < -1) return 0;
   return 1;
 }
 
@@ -106,16 +109,39 @@ static int mir_corners(rnd_ctx *r, const v3 *col, const v3 *row,
   for (i = 0; i <= gx; i++) {
     int x = bx->x0 + 4 * i < bx->x1 ? bx->x0 + 4 * i : bx->x1;
     c[i].refl = mir_refl(r, (long)y * r->o.w + x);
-    c[i].tri = c[i].refl < 0 ? -1 : mir_pixel(r, col, row, x, y, c[i].refl, -1);
+    c[i].tri = c[i].refl < 0 ? -1 : mir_pixel(r, col, row, x, y, c[i].refl, 0, 0);
     if (c[i].tri < -1) return 0;
   }
   return 1;
 }
 
+/* The triangles a pixel of reflector k tries first, given its block's
+** four corners c: into T, their number returned.  When every corner shows
+** k and its ray hit a triangle, either all the same one (T its one), or
+** triangles of one plane (the same n and d: the distinct ones), the
+** plane every corner's ray met; else none. */
+static int mir_cands(const tess_mesh *m, const mir_cn *const *c, int k, int *T)
+{
+  int i, j, n = 1;
+  const tess_tri *t0;
+  for (i = 0; i < 4; i++) if (c[i]->refl != k || c[i]->tri < 0) return 0;
+  T[0] = c[0]->tri;
+  t0 = &m->tris[T[0]];
+  for (i = 1; i < 4; i++) {
+    const tess_tri *t = &m->tris[c[i]->tri];
+    for (j = 0; j < n && T[j] != c[i]->tri; j++) {}
+    if (j < n) continue;
+    if (t->d != t0->d || t->n.x != t0->n.x || t->n.y != t0->n.y || t->n.z != t0->n.z)
+      return 0;
+    T[n++] = c[i]->tri;
+  }
+  return n;
+}
+
 /* The pixels of rows y0..y1 of the band between corner rows a (row y0)
-** and b (row yb), but for the corners themselves (traced already): by
-** their block's triangle when its four corners hit the same one of the
-** pixel's own reflector.  0 on out of memory. */
+** and b (row yb), but for the corners themselves (traced already): each
+** tries its block's corners' triangles first (mir_cands).  0 on out of
+** memory. */
 static int mir_band(rnd_ctx *r, const v3 *col, const v3 *row, const mir_box *bx,
                     int y0, int y1, int yb, const mir_cn *a, const mir_cn *b,
                     int gx)
@@ -124,14 +150,14 @@ static int mir_band(rnd_ctx *r, const v3 *col, const v3 *row, const mir_box *bx,
   for (y = y0; y <= y1; y++) {
     int crow = y == y0 || y == yb;
     for (x = bx->x0; x <= bx->x1; x++) {
-      int k, i, T = -1, u = x - bx->x0;
+      int k, i, T[4], nT, u = x - bx->x0;
+      const mir_cn *c[4];
       if ((k = mir_refl(r, (long)y * r->o.w + x)) < 0) continue;
       if (crow && (u % 4 == 0 || x == bx->x1)) continue;
       i = u / 4 < gx ? u / 4 : gx - 1;
-      if (a[i].tri >= 0 && a[i].refl == k && a[i + 1].refl == k &&
-          b[i].refl == k && b[i + 1].refl == k && a[i + 1].tri == a[i].tri &&
-          b[i].tri == a[i].tri && b[i + 1].tri == a[i].tri) T = a[i].tri;
-      if (mir_pixel(r, col, row, x, y, k, T) < -1) return 0;
+      c[0] = a + i; c[1] = a + i + 1; c[2] = b + i; c[3] = b + i + 1;
+      nT = mir_cands(&r->mesh, c, k, T);
+      if (mir_pixel(r, col, row, x, y, k, T, nT) < -1) return 0;
     }
   }
   return 1;

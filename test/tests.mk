@@ -40,6 +40,8 @@
 #                           fits fails with exit 1)
 #   test/planar.sh          flat mirrors against zref where the map path fails
 #                           (a mirror seen at grazing angles: $(B)/zref)
+#   test/mirgrid.sh         curved mirrors' pixels on the 4x4 grid (quality
+#                           mirgrid) against each by its own map walk
 #   test/aa.sh              antialiasing (quality aa): aa=1 bit for bit as
 #                           before, aa=2's blended edges and zref -aa 2
 #                           ($(B)/zref, $(B)/pfmtool)
@@ -62,7 +64,7 @@ TEST_DOS      = $(if $(HAVE_DOSBOX),src/dos/test_dos.sh)
 TEST_HARNESS  = $(if $(filter 1,$(HAVE_EXR)),test/harness/cmp.sh test/harness/seams.sh test/harness/conv.sh,test/harness/skipped.sh)
 TEST_SCRIPTS += test/fuzz/fuzz.sh $(TEST_DOS) test/hard/hard.sh test/fuzz/gen.sh \
                 test/nofloat.sh test/hard/det_quick.sh test/repro/repro.sh \
-                test/hard/lost.sh test/fs.sh test/bigpoly.sh test/planar.sh test/aa.sh test/surf.sh \
+                test/hard/lost.sh test/fs.sh test/bigpoly.sh test/planar.sh test/mirgrid.sh test/aa.sh test/surf.sh \
                 $(TEST_HARNESS) test/cli.sh test/tables.sh test/golden.sh test/gallery.sh test/shape.sh \
                 test/docs.sh
 
