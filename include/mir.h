@@ -6,13 +6,15 @@
 ** The pixels are traced on a 4 x 4 grid (quality mirgrid, on by
 ** default): every grid corner by its map walk (zem_trace); a pixel of a
 ** block whose four corners' reflected rays all hit the same triangle of
-** the same reflector meets that triangle's plane directly (the ray its
-** own: from its own mirror point and normal), and keeps it when the point
-** lies inside the triangle -- the point and distance the walk would give
-** it, by the same plane refinement (zem_plane_t).  Other pixels walk the
-** map.  What this can miss: a surface that all four corners' rays pass
-** by and an inner pixel's ray meets first (smaller than the block's
-** reflected footprint).
+** the pixel's own reflector -- or distinct triangles of one plane (the
+** same n and d) -- meets that plane directly (the ray its own: from its
+** own mirror point and normal), and keeps the triangle that holds the
+** point: the point and distance the walk would give it, by the walk's own
+** plane refinement (zem_plane_t).  Other pixels walk the map.  What this
+** can miss: a surface that all four corners' rays pass by and an inner
+** pixel's ray meets first (smaller than the block's reflected footprint);
+** measured on every scene of scenes/, bench/scenes and test/hard: none,
+** the pictures are bit-identical to mirgrid=off's.
 */
 #ifndef MIR_H
 #define MIR_H

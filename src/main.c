@@ -313,9 +313,8 @@ static void print_stats(const cli *c, const rnd_ctx *r, const pal_image *im,
             st->shadow_auto ? "chosen from the image" : "-q shadow",
             st->shadow_exact, st->shadow_blocked);
   print_lp(r);
-  fmt_err("  environment maps: %d built; mirror pixels %lu (%lu left the "
-          "scene; %lu on their 4x4 block's corner hits)\n", st->maps_built,
-          st->mirror_pixels, st->mirror_misses, st->mirror_fast);
+  fmt_err("  environment maps: %d built; mirror pixels %lu (%lu left the scene; %lu on their 4x4 "
+          "block's corner hits)\n", st->maps_built, st->mirror_pixels, st->mirror_misses, st->mirror_fast);
   for (i = 0; i < r->mesh.nrefl; i++) {
     const zem_map *z = &r->maps[i];
     unsigned long texels = z->texels, used = z->used;
