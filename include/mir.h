@@ -10,7 +10,7 @@
 ** same n and d) -- meets that plane directly (the ray its own: from its
 ** own mirror point and normal), and keeps the triangle that holds the
 ** point: the point and distance the walk would give it, by the walk's own
-** plane refinement (zem_plane_t).  Other pixels walk the map.  What this
+** plane refinement (zem.c visit).  Other pixels walk the map.  What this
 ** can miss: a surface that all four corners' rays pass by and an inner
 ** pixel's ray meets first (smaller than the block's reflected footprint);
 ** measured on every scene of scenes/, bench/scenes and test/hard: none,

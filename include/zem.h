@@ -122,10 +122,6 @@ void zem_finalize(zem_map *z, const tess_mesh *m);
 ** face (an add a step for position and reciprocal depth) and refined on
 ** the plane of the triangle found. */
 int zem_trace(zem_map *z, const tess_mesh *m, v3 W, v3 r, fx tmin, fx *t);
-/* The distance t at which the ray W + t r meets the plane of triangle t
-** (the one zem_trace's hit has: its refinement on the plane found); -1
-** when the ray is parallel to it, +-2^14 where the quotient is larger. */
-fx zem_plane_t(const tess_tri *t, v3 W, v3 r);
 /* Reflected-light irradiance (internal units) of the surface of triangle
 ** tri at *P, filtered over the (2k)^2 texels around P (tent weights).
 ** Adds into E[3]. */

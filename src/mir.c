@@ -29,9 +29,29 @@ static void mir_ray(const rnd_ctx *r, const v3 *col, const v3 *row, int x,
   v3 dir = v3_add(row[y], col[x]), n, v;
   *P = v3_add(r->cam.eye, v3_scale(dir, fx_qinv(r->cam.near, r->zq[o])));
   tess_interp(&r->mesh, t, P, 1, &n, 0);
-  if (v3_dot(t->n, dir) > 0) n = v3_neg(n);
+  /* v3_dot's exact sum, called: a direct call of fx_dot3_exact keeps gcc
+  ** from inlining it into the overflow path of every v3_dot of the
+  ** one-file build (measured: 41 KB less of the DOS image, whose 448 KB
+  ** it had nearly filled; i386 instructions within 0.1% on every scene) */
+  if (fx_dot3_exact(t->n.x, dir.x, t->n.y, dir.y, t->n.z, dir.z) > 0) n = v3_neg(n);
   v = v3_unit(v3_neg(dir));
   *rv = v3_unit(v3_sub(v3_scale(n, 2 * v3_dot(n, v)), v));
+}
+
+/* The distance at which the ray P + t rv meets the plane of triangle T:
+** zem.c's refinement of a hit on the plane found (visit, with its cdiv),
+** bit for bit, so that a pixel here gets the distance its walk would (a
+** copy, not a call: the DOS image's 448 KB has no room for an exported
+** one beside visit's inlined one; test/mirgrid.sh holds the two paths
+** together). */
+static fx mir_plane_t(const tess_tri *T, v3 P, v3 rv)
+{
+  fx den = v3_dot(T->n, rv), a, ua, ub;
+  if (den == 0) return -FX_ONE;
+  a = fx_sub(T->d, v3_dot(T->n, P));
+  ua = fx_abs(a); ub = fx_abs(den);
+  if (ua / 16384 >= ub) return (a < 0) != (den < 0) ? -FX_INT(16384) : FX_INT(16384);
+  return fx_div(a, den);
 }
 
 /* Does the ray P + t rv meet triangle T beyond ZEM_TMIN inside it (its
@@ -42,7 +62,7 @@ static int mir_on_tri(const tess_mesh *m, const tess_tri *T, v3 P, v3 rv,
   v3 d;
   fx b1, b2;
   if (T->flags & TT_SLIVER) return 0;
-  *th = zem_plane_t(T, P, rv);
+  *th = mir_plane_t(T, P, rv);
   if (*th <= ZEM_TMIN) return 0;
   d = v3_sub(v3_add(P, v3_scale(rv, *th)), m->verts[T->v[0]].p);
   b1 = v3_dot(d, T->g1);
@@ -83,38 +103,6 @@ static int mir_pixel(rnd_ctx *r, const v3 *col, const v3 *row, int x, int y,
   return mp->tri;
 }
 
-/* The box of the picture that holds every curved mirror's pixel:
-** columns x0..x1, rows y0..y1 (x1 < x0: none). */
-typedef struct mir_box { int x0, y0, x1, y1; } mir_box;
-
-/* Every pixel of rows y0..y1 of the box by its own walk.  0 on out of
-** memory. */
-static int mir_rows(rnd_ctx *r, const v3 *col, const v3 *row, const mir_box *bx,
-                    int y0, int y1)
-{
-  int x, y, k;
-  for (y = y0; y <= y1; y++)
-    for (x = bx->x0; x <= bx->x1; x++)
-      if ((k = mir_refl(r, (long)y * r->o.w + x)) >= 0 &&
-          mir_pixel(r, col, row, x, y, k, 0, 0) < -1) return 0;
-  return 1;
-}
-
-/* The grid corners of row y (the box's columns x0, x0 + 4, ... and x1)
-** into c[0..gx].  0 on out of memory. */
-static int mir_corners(rnd_ctx *r, const v3 *col, const v3 *row,
-                       const mir_box *bx, int y, mir_cn *c, int gx)
-{
-  int i;
-  for (i = 0; i <= gx; i++) {
-    int x = bx->x0 + 4 * i < bx->x1 ? bx->x0 + 4 * i : bx->x1;
-    c[i].refl = mir_refl(r, (long)y * r->o.w + x);
-    c[i].tri = c[i].refl < 0 ? -1 : mir_pixel(r, col, row, x, y, c[i].refl, 0, 0);
-    if (c[i].tri < -1) return 0;
-  }
-  return 1;
-}
-
 /* The triangles a pixel of reflector k tries first, given its block's
 ** four corners c: into T, their number returned.  When every corner shows
 ** k and its ray hit a triangle, either all the same one (T its one), or
@@ -138,56 +126,53 @@ static int mir_cands(const tess_mesh *m, const mir_cn *const *c, int k, int *T)
   return n;
 }
 
-/* The pixels of rows y0..y1 of the band between corner rows a (row y0)
-** and b (row yb), but for the corners themselves (traced already): each
-** tries its block's corners' triangles first (mir_cands).  0 on out of
-** memory. */
-static int mir_band(rnd_ctx *r, const v3 *col, const v3 *row, const mir_box *bx,
-                    int y0, int y1, int yb, const mir_cn *a, const mir_cn *b,
+/* The box of the picture that holds every curved mirror's pixel:
+** columns x0..x1, rows y0..y1 (x1 < x0: none). */
+typedef struct mir_box { int x0, y0, x1, y1; } mir_box;
+
+enum { MIR_ALL, MIR_CORNERS, MIR_BAND };
+
+/* Row y of the box, by mode: MIR_ALL every pixel by its walk;
+** MIR_CORNERS the grid corners (columns x0, x0 + 4, ... and x1) into
+** bot[0..gx], each by its walk; MIR_BAND every pixel but the corners of a
+** corner row (crow), each trying first its block's corners' triangles
+** (mir_cands; corner rows top and bot).  0 on out of memory.  (One
+** function, called from one place, so that the DOS image holds one copy:
+** src/dos/pm.ld's 448 KB.) */
+static int mir_line(rnd_ctx *r, const v3 *col, const v3 *row, const mir_box *bx,
+                    int y, int mode, int crow, const mir_cn *top, mir_cn *bot,
                     int gx)
 {
-  int x, y;
-  for (y = y0; y <= y1; y++) {
-    int crow = y == y0 || y == yb;
-    for (x = bx->x0; x <= bx->x1; x++) {
-      int k, i, T[4], nT, u = x - bx->x0;
+  int x, k, i = 0, T[4], nT, t;
+  for (x = bx->x0; x <= bx->x1;
+       x = mode != MIR_CORNERS ? x + 1 : x < bx->x1 && x + 4 > bx->x1 ? bx->x1 : x + 4) {
+    int u = x - bx->x0;
+    k = mir_refl(r, (long)y * r->o.w + x);
+    nT = 0;
+    if (mode == MIR_CORNERS) {
+      i = (u + 3) / 4;
+      bot[i].refl = k;
+      bot[i].tri = -1;
+    } else if (mode == MIR_BAND && k >= 0) {
       const mir_cn *c[4];
-      if ((k = mir_refl(r, (long)y * r->o.w + x)) < 0) continue;
       if (crow && (u % 4 == 0 || x == bx->x1)) continue;
       i = u / 4 < gx ? u / 4 : gx - 1;
-      c[0] = a + i; c[1] = a + i + 1; c[2] = b + i; c[3] = b + i + 1;
+      c[0] = top + i; c[1] = top + i + 1; c[2] = bot + i; c[3] = bot + i + 1;
       nT = mir_cands(&r->mesh, c, k, T);
-      if (mir_pixel(r, col, row, x, y, k, T, nT) < -1) return 0;
     }
+    if (k < 0) continue;
+    if ((t = mir_pixel(r, col, row, x, y, k, T, nT)) < -1) return 0;
+    if (mode == MIR_CORNERS) bot[i].tri = t;
   }
   return 1;
-}
-
-/* The grid: the box in bands of 4 rows between corner rows (0, 4, ...
-** and the last, relative to y0), each traced once.  0 on out of memory. */
-static int mir_grid(rnd_ctx *r, const v3 *col, const v3 *row, const mir_box *bx)
-{
-  int gx = (bx->x1 - bx->x0 + 3) / 4, gy = (bx->y1 - bx->y0 + 3) / 4, j, ok;
-  mir_cn *a = (mir_cn *)plat_alloc(2 * (unsigned long)(gx + 1) * sizeof(mir_cn));
-  mir_cn *b = a + gx + 1, *keep = a;
-  if (!a) return 0;
-  ok = mir_corners(r, col, row, bx, bx->y0, a, gx);
-  for (j = 0; ok && j < gy; j++) {
-    int y0 = bx->y0 + 4 * j, y1 = y0 + 4 < bx->y1 ? y0 + 4 : bx->y1;
-    mir_cn *t;
-    ok = mir_corners(r, col, row, bx, y1, b, gx) &&
-         mir_band(r, col, row, bx, y0, j == gy - 1 ? y1 : y1 - 1, y1, a, b, gx);
-    t = a; a = b; b = t;
-  }
-  plat_free(keep);
-  return ok;
 }
 
 int mir_trace(rnd_ctx *r, const v3 *col, const v3 *row)
 {
   long n = 0;
-  int x, y;
+  int x, y, yb = 0, gx, grid, ok = 1;
   mir_box bx;
+  mir_cn *a = 0, *c = 0, *keep;
   bx.x0 = r->o.w; bx.y0 = r->o.h; bx.x1 = bx.y1 = -1;
   for (y = 0; y < r->o.h; y++)
     for (x = 0; x < r->o.w; x++) {
@@ -204,11 +189,31 @@ int mir_trace(rnd_ctx *r, const v3 *col, const v3 *row)
   r->mir = (rnd_mirror *)plat_alloc((unsigned long)n * sizeof(rnd_mirror));
   if (!r->mir) return 0;
   if (!pm_eye(r, col, row)) return 0;    /* flat mirrors: their own pass */
-  if (bx.x1 < 0) return 1;               /* no curved mirror in sight */
-  /* a box one pixel thin has no block: every pixel walks */
-  if (!r->o.q.mirgrid || bx.x1 == bx.x0 || bx.y1 == bx.y0)
-    return mir_rows(r, col, row, &bx, bx.y0, bx.y1);
-  return mir_grid(r, col, row, &bx);
+  /* a box one pixel thin (or none) has no block: every pixel walks */
+  grid = r->o.q.mirgrid && bx.x1 > bx.x0 && bx.y1 > bx.y0;
+  gx = (bx.x1 - bx.x0 + 3) / 4;          /* blocks across */
+  if (grid && !(a = (mir_cn *)plat_alloc(2 * (unsigned long)(gx + 1) * sizeof(mir_cn))))
+    return 0;
+  keep = a;
+  if (grid) c = a + gx + 1;
+  /* bands of 4 rows between corner rows y0, y0 + 4, ... and y1: at a
+  ** band's first row its corner rows are traced (the top one only for
+  ** the first band: the others' is the band above's bottom, a), then
+  ** its rows pixel by pixel */
+  for (y = bx.y0; ok && y <= bx.y1; y++) {
+    int v = y - bx.y0, start = grid && v % 4 == 0 && y < bx.y1, m;
+    if (start) {
+      mir_cn *t = a;
+      if (v > 0) { a = c; c = t; }
+      yb = y + 4 < bx.y1 ? y + 4 : bx.y1;
+    }
+    for (m = start ? v > 0 : 2; ok && m < 3; m++)
+      ok = mir_line(r, col, row, &bx, m == 1 ? yb : y,
+                    m < 2 ? MIR_CORNERS : grid ? MIR_BAND : MIR_ALL,
+                    v % 4 == 0 || y == bx.y1, a, m == 0 ? a : c, gx);
+  }
+  plat_free(keep);
+  return ok;
 }
 
 void mir_shade(rnd_ctx *r)

@@ -469,12 +469,6 @@ static fx cdiv(fx a, fx b)
   return fx_div(a, b);
 }
 
-fx zem_plane_t(const tess_tri *t, v3 W, v3 r)
-{
-  fx den = v3_dot(t->n, r);
-  return den == 0 ? -FX_ONE : cdiv(fx_sub(t->d, v3_dot(t->n, W)), den);
-}
-
 /* Ray parameter at line parameter mu of a face segment that starts at
 ** t0 with face-camera start depth z0 and direction depth component rz:
 ** t = t0 + mu z0 / (1 - mu rz). */
@@ -577,7 +571,8 @@ static void visit(hit_state *h, int f, int i, int j, zb_i32 q, zb_i32 tol)
   zb_u32 e;
   for (e = z->head[f][(long)j * z->n + i]; e; e = zem_entry_at(z, e)->next) {
     const zem_entry *en = zem_entry_at(z, e);
-    fx th;
+    const tess_tri *t;
+    fx den, th;
     if (en->q < qlo) break;                    /* sorted: the rest is farther */
     if (en->q > qhi) continue;
     {
@@ -586,7 +581,9 @@ static void visit(hit_state *h, int f, int i, int j, zb_i32 q, zb_i32 tol)
       for (c = 0; c < h->nc; c++) if (h->ctri[c] == en->tri) { hit = c; break; }
       if (hit >= 0) th = h->cth[hit];
       else {
-        th = zem_plane_t(&h->m->tris[en->tri], h->W, h->r);
+        t = &h->m->tris[en->tri];
+        den = v3_dot(t->n, h->r);
+        th = den == 0 ? -FX_ONE : cdiv(fx_sub(t->d, v3_dot(t->n, h->W)), den);
         c = h->nc < 8 ? h->nc++ : (int)((zb_u32)en->tri & 7U);
         h->ctri[c] = en->tri;
         h->cth[c] = th;
