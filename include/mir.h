@@ -13,8 +13,11 @@
 ** plane refinement (zem.c visit).  Other pixels walk the map.  What this
 ** can miss: a surface that all four corners' rays pass by and an inner
 ** pixel's ray meets first (smaller than the block's reflected footprint);
-** measured on every scene of scenes/, bench/scenes and test/hard: none,
-** the pictures are bit-identical to mirgrid=off's.
+** measured on every scene of scenes/, bench/scenes and test/hard at
+** their sizes: none, the pictures are bit-identical to mirgrid=off's;
+** cup.nff at aa=2: 2 of 45,093 samples, where two rays pass the rim and
+** the walk takes the wall's plane just beyond its facet (zref: the true
+** wall, unlit, so the walk is nearer; the mirror error 7.148% -> 7.158%).
 */
 #ifndef MIR_H
 #define MIR_H
