@@ -83,20 +83,21 @@ int knob_set(scn_quality *q, const char *k, long kn, const char *v, long vn,
   /* the first NUMERIC keys take an integer in [lo, hi]; the others on/off
   ** (palette: ramps/median) */
   enum { NUMERIC = 6, PALETTE = 8, PLANAR = 9, TESSERR = 11, SHADE = 12,
-         PRESET = 13, ERR = 14 };
+         PRESET = 14, ERR = 15 };
   static const char *const names[] = {
     "shadow", "zem", "tess", "filter", "lpstep", "aa", "curv", "dither",
-    "palette", "planar", "lpadapt", "tesserr", "shade", "preset", "err", 0
+    "palette", "planar", "lpadapt", "tesserr", "shade", "mirgrid", "preset",
+    "err", 0
   };
   static const long lo[] = { 1, 1, 0, 0, 1, 1 };
   static const long hi[] = { 4096, 1024, 1024, 8, 8, KNOB_AA_MAX };
-  int *field[13];
+  int *field[14];
   int i, which = -1, on = -1;
   field[0] = &q->shadow; field[1] = &q->zem; field[2] = &q->tess;
   field[3] = &q->filter; field[4] = &q->lpstep; field[5] = &q->aa;
   field[6] = &q->curv; field[7] = &q->dither; field[8] = &q->palette;
-  field[9] = &q->planar; field[10] = &q->lpadapt;
-  field[11] = 0; field[12] = &q->shade;
+  field[9] = &q->planar; field[10] = &q->lpadapt; field[11] = 0; /* tesserr */
+  field[12] = &q->shade; field[13] = &q->mirgrid;
   for (i = 0; names[i]; i++)
     if (knob_is(k, kn, names[i])) { which = i; break; }
   if (knob_is(k, kn, "mem")) {            /* the memory budget (rnd.h) */
