@@ -314,6 +314,17 @@ static void print_stats(const cli *c, const rnd_ctx *r, const pal_image *im,
   print_lp(r);
   fmt_err("  environment maps: %d built; mirror pixels %lu (%lu left the "
           "scene)\n", st->maps_built, st->mirror_pixels, st->mirror_misses);
+  {
+    unsigned long built = 0, kept = 0;
+    for (i = 0; i < r->mesh.nrefl; i++)
+      if (r->maps[i].compact && r->maps[i].nent) {
+        built += (unsigned long)r->maps[i].nent - 1;
+        kept += (unsigned long)r->maps[i].nkept;
+      }
+    if (built)
+      fmt_err("  after the light pass: %lu of the maps' %lu entries kept for "
+              "the lookups (%lu%%), the rest freed\n", kept, built, kept * 100 / built);
+  }
   for (i = 0; i < r->mesh.nrefl; i++) {
     const zem_map *z = &r->maps[i];
     unsigned long texels = z->texels, used = z->used;

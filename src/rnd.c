@@ -644,7 +644,7 @@ static int alloc_pixels(rnd_ctx *r, v3 **col, v3 **row)
 
 /* After light i: its shadow buffer's counters (and --dump), then it
 ** is freed.  0 when a face of it ran out of memory. */
-static int end_light(rnd_ctx *r, shd_cube *sc, int i)
+static int end_light(rnd_ctx *r, shd_cube *sc, int i, int dump)
 {
   int f, ok = !sc->oom;
   for (f = 0; f < 6; f++)
@@ -654,7 +654,7 @@ static int end_light(rnd_ctx *r, shd_cube *sc, int i)
   r->st.shadow_blocked += sc->blocked;
   if (!r->st.shadow_n0 || sc->n < r->st.shadow_n0) r->st.shadow_n0 = sc->n;
   if (sc->n > r->st.shadow_n1) r->st.shadow_n1 = sc->n;
-  if (r->o.dump) dump_shadow(r, sc, i);
+  if (dump && r->o.dump) dump_shadow(r, sc, i);
   shd_free(sc);
   return ok;
 }
@@ -682,7 +682,7 @@ static void release_maps(rnd_ctx *r)
 {
   int i;
   for (i = 0; i < r->mesh.nrefl; i++) {
-    if (r->maps[i].facemask) r->st.maps_built++;
+    if (r->maps[i].facemask && !r->maps[i].compact) r->st.maps_built++;
     zem_release(&r->maps[i]);
   }
   plat_free(r->mir); r->mir = 0;
@@ -709,6 +709,46 @@ static int tessellate(rnd_ctx *r)
   ok = tess_build_opts(s, &t, &r->mesh);
   plat_free(v);
   return ok;
+}
+
+/* Every light's light pass, before any shading (each with its shadow
+** buffer, freed after it): then every map holds all its light, its flux
+** becomes irradiance, and what no lookup reads is dropped (zem_compact)
+** before the shading builds the shadow buffers again.  The peak is the
+** larger of a light pass's (whole maps, a shadow buffer's faces the light
+** pass needs) and a shading's (the maps' lit part, the faces the pixels
+** need).  0 on out of memory. */
+static int light_passes(rnd_ctx *r, const v3 *col, const v3 *row,
+                        unsigned long *t0)
+{
+  const scn_scene *s = r->s;
+  int i, m;
+  if (!(r->o.effects & SCN_FX_CAUSTICS) || !r->mesh.nrefl || !s->nlights) return 1;
+  /* in the lights' order, as the shading: another order changes the
+  ** deposits (measured: balls_s1's image differs) */
+  for (i = 0; i < s->nlights; i++) {
+    shd_cube sc;
+    int ok;
+    r->st.lights_used = i + 1;
+    progress(r, 2, 0, 1);
+    light_cube(r, &sc, &s->lights[i], col, row);
+    r->st.us[RND_P_SHADOW] += lap(r, t0);
+    ok = lp_run(s, &r->mesh, &s->lights[i], &sc, r->maps, r->o.q.curv,
+                lp_step(r, &sc), r->o.q.lpadapt, &r->st.lp);
+    if (!end_light(r, &sc, i, 0)) ok = 0;
+    r->st.us[RND_P_LIGHT] += lap(r, t0);
+    if (!ok) return 0;
+  }
+  for (m = 0; m < r->mesh.nrefl; m++) {
+    zem_map *z = &r->maps[m];
+    if (z->planar) continue;
+    if (z->deposits) zem_finalize(z, &r->mesh);
+    if (r->o.dump) continue;                   /* --dump shows whole lists */
+    if (z->facemask) r->st.maps_built++;
+    if (!zem_compact(z, &r->mesh, r->o.q.filter)) return 0;
+  }
+  r->st.us[RND_P_LIGHT] += lap(r, t0);
+  return 1;
 }
 
 static int render_once(rnd_ctx *r, const scn_scene *s, const rnd_opts *o,
@@ -738,32 +778,21 @@ static int render_once(rnd_ctx *r, const scn_scene *s, const rnd_opts *o,
   if (!plan_maps(r, col, row)) goto oom;
   r->st.us[RND_P_ZEM] += lap(r, &t0);
   progress(r, 1, 1, 1);
+  if (!light_passes(r, col, row, &t0)) goto oom;
   for (i = 0; i < s->nlights; i++) {
     shd_cube sc;
     int shadows = (o->effects & SCN_FX_SHADOWS) != 0, ok = 1;
     int caustics = (o->effects & SCN_FX_CAUSTICS) && r->mesh.nrefl;
-    r->st.lights_used++;
-    progress(r, 2, 0, 1);
+    r->st.lights_used = i + 1;
+    progress(r, 3, 0, 1);
     if (shadows || caustics) light_cube(r, &sc, &s->lights[i], col, row);
     r->st.us[RND_P_SHADOW] += lap(r, &t0);
-    if (caustics)
-      ok = lp_run(s, &r->mesh, &s->lights[i], &sc, r->maps, o->q.curv, lp_step(r, &sc),
-                  o->q.lpadapt, &r->st.lp);
-    r->st.us[RND_P_LIGHT] += lap(r, &t0);
-    progress(r, 3, 0, 1);
-    if (ok) {
-      /* the last light's pixels also take the reflected light: every
-      ** light pass is done, the maps' flux becomes irradiance */
-      int last = i == s->nlights - 1, m;
-      if (last)
-        for (m = 0; m < r->mesh.nrefl; m++)
-          if (r->maps[m].deposits) zem_finalize(&r->maps[m], &r->mesh);
-      if (caustics) pm_light(r, &s->lights[i], shadows ? &sc : 0);
-      shade_pixels(r, &s->lights[i], shadows ? &sc : 0, last, col, row);
-      light_mirrors(r, &s->lights[i], shadows ? &sc : 0);
-      if (!pm_light_end(r)) ok = 0;
-    }
-    if ((shadows || caustics) && !end_light(r, &sc, i)) ok = 0;
+    /* the last light's pixels also take the reflected light */
+    if (caustics) pm_light(r, &s->lights[i], shadows ? &sc : 0);
+    shade_pixels(r, &s->lights[i], shadows ? &sc : 0, i == s->nlights - 1, col, row);
+    light_mirrors(r, &s->lights[i], shadows ? &sc : 0);
+    if (!pm_light_end(r)) ok = 0;
+    if ((shadows || caustics) && !end_light(r, &sc, i, 1)) ok = 0;
     preview(r);
     r->st.us[RND_P_SHADE] += lap(r, &t0);
     progress(r, 3, 1, 1);
