@@ -61,6 +61,11 @@ typedef struct rnd_stats {
   int zem_asked, shadow_asked;   /* face sizes asked for (o.q) ...          */
   int tess_asked;                /* ... and segments                       */
   unsigned long peak_tries;      /* bytes the attempts that did not fit held */
+  int planned;                   /* budget: 1 when the estimate before the
+                                    first map chose smaller maps or lean ones */
+  int zem_est_asked;             /* the face size the estimate started from */
+  unsigned long est_bytes;       /* its estimate of the peak (chosen ones)   */
+  unsigned long est_asked;       /* ... and of the size it started from      */
   lp_stats lp;                   /* the light pass's adaptive sampling   */
 } rnd_stats;
 

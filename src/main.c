@@ -357,6 +357,13 @@ static void print_stats(const cli *c, const rnd_ctx *r, const pal_image *im,
   fmt_err("  memory: peak %lu bytes", plat_peak());
   if (r->o.mem) fmt_err(" of a budget of %lu", r->o.mem);
   fmt_err("\n");
+  if (st->est_bytes)
+    fmt_err("  memory: estimated before the first attempt: %lu bytes with "
+            "environment maps of %d texels a face%s (%lu with %d%s)%s\n",
+            st->est_bytes, st->planned ? r->o.q.zem : st->zem_est_asked,
+            st->planned && r->o.lean ? ", lean" : "", st->est_asked,
+            st->zem_est_asked, st->planned ? "" : " as asked",
+            st->planned ? ": chosen to fit" : "");
   if (st->reduced)    /* (shadow or segments 0: sized automatically) */
     fmt_err("  memory: reduced %d times to fit (the attempts held up to %lu bytes): lean maps, "
             "environment maps %d -> %d texels a face (%lu%% of the texels), shadow buffers "
@@ -572,7 +579,7 @@ static int run(const cli *c, const scn_scene *s, rnd_opts *o)
     plat_free(matcol); rnd_free(&r);
     return 1;
   }
-  if (r.st.reduced && (r.o.q.zem != r.st.zem_asked || r.o.q.shadow != r.st.shadow_asked ||
+  if ((r.st.reduced || r.st.planned) && (r.o.q.zem != r.st.zem_asked || r.o.q.shadow != r.st.shadow_asked ||
                        r.o.q.tess != r.st.tess_asked) && !c->quiet) {
     const char *sep = " ";
     fmt_err("zbem: warning: %s does not fit in %lu bytes of memory as asked: "

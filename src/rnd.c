@@ -12,6 +12,7 @@
 #include "fmt.h"
 #include "knob.h"
 #include "vis.h"
+#include "mem.h"
 
 #define INV_PI ((fx)20861L)            /* 1/pi in 16.16 */
 
@@ -617,6 +618,8 @@ static void start_render(rnd_ctx *r, const scn_scene *s, const rnd_opts *o,
   r->st.shadow_tests = r->st.shadow_exact = r->st.shadow_blocked = 0;
   r->st.shadow_n0 = r->st.shadow_n1 = 0;
   r->st.shadow_auto = o->q.shadow <= 0;
+  r->st.planned = 0; r->st.zem_est_asked = o->q.zem;
+  r->st.est_bytes = r->st.est_asked = 0;
   r->st.lights_used = 0;
   lp_stats_zero(&r->st.lp);
   r->st.previews = r->st.us_preview = 0;
@@ -659,9 +662,58 @@ static int end_light(rnd_ctx *r, shd_cube *sc, int i, int dump)
   return ok;
 }
 
+/* Under a budget, before any map is built: the face size and lean maps
+** whose estimated peak (mem.h: the maps at once, the largest shadow
+** buffer whole, the mirror pixels, what is held now)
+** fits -- lean first, then the face size halved, as the retry ladder
+** (mem_coarser) would -- so that the first attempt fits. */
+static void plan_budget(rnd_ctx *r, const v3 *col, const v3 *row)
+{
+  unsigned long fixed, cube = 0, est = 0, np = (unsigned long)r->o.w * r->o.h, k, nmir = 0;
+  int i, n = r->o.q.zem, lean = r->o.lean, n0 = n < 4 ? n : 4;
+  fx d;
+  r->st.zem_est_asked = n;
+  if (!r->o.mem || !(r->o.effects & (SCN_FX_CAUSTICS | SCN_FX_REFLECTIONS)))
+    return;
+  d = mem_density(&r->mesh, r->maps);
+  if (!d) return;
+  for (i = 0; i < r->s->nlights; i++) {
+    int ns = shadow_size(r, &r->s->lights[i], col, row);
+    unsigned long c = 6UL * (unsigned long)ns * (unsigned long)ns * 2 * sizeof(unsigned short);
+    if (c > cube) cube = c;
+  }
+  for (k = 0; k < np; k++)
+    if (r->ztri[k] >= 0 && r->mesh.tris[r->ztri[k]].refl >= 0) nmir++;
+  fixed = plat_inuse() + cube + nmir * sizeof(rnd_mirror) +
+          (unsigned long)r->mesh.nverts * sizeof(zb_u32) +     /* cube's oc */
+          (unsigned long)r->mesh.ntris * 12;                   /* light pass */
+  for (;;) {
+    /* every face counted as built, the cube whole: an upper bound; a
+    ** face no ray enters is never built, and the peaks measured on
+    ** bench/scenes/spd are 0.68 (rings_s1) to 0.89 (balls_s1) of it:
+    ** three quarters of it is the plan (short: the retry ladder) */
+    est = fixed + mem_maps(&r->mesh, r->maps, d, n, lean);
+    est -= est / 4;
+    if (n == r->o.q.zem && lean == r->o.lean) r->st.est_asked = est;
+    if (est <= r->o.mem) break;
+    if (!lean) lean = 1;
+    else if (n / 2 >= n0) n /= 2;
+    else break;                      /* the retry ladder goes on from here */
+  }
+  r->st.est_bytes = est;
+  if (n == r->o.q.zem && lean == r->o.lean) return;
+  r->st.planned = 1;
+  r->o.q.zem = n;
+  r->o.lean = lean;
+  for (i = 0; i < r->mesh.nrefl; i++) {
+    zem_resize(&r->maps[i], n);
+    r->maps[i].lean = lean;
+  }
+}
+
 /* The plan: a map per reflector, built only when a pass needs it; the
-** flat ones planned by pm.c; the mirror pixels traced.  0 on out of
-** memory. */
+** flat ones planned by pm.c; the size the budget holds; the mirror
+** pixels traced.  0 on out of memory. */
 static int plan_maps(rnd_ctx *r, const v3 *col, const v3 *row)
 {
   int i;
@@ -673,6 +725,7 @@ static int plan_maps(rnd_ctx *r, const v3 *col, const v3 *row)
     r->maps[i].lean = r->o.lean;
   }
   if (!pm_plan(r)) return 0;
+  plan_budget(r, col, row);
   return !(r->o.effects & SCN_FX_REFLECTIONS) || trace_mirrors(r, col, row);
 }
 
@@ -826,38 +879,10 @@ void rnd_free(rnd_ctx *r)
   r->zq = 0; r->ztri = 0; r->rgb = 0; r->mat = 0; r->kdpi = 0;
 }
 
-/* Level k of the budget's ladder: 1, lean maps (made again or asked
-** again where they would be kept: time, not quality); from 2 on also
-** environment maps of half the face size a step (at least 4 texels),
-** from 4 on shadow buffers of half the size a step (at least 32), and
-** from 7 on curved primitives of half the segments a step (at least 8):
-** the maps hold most of a render's memory, the mesh the rest.  0 when
-** level k is no coarser than level k - 1. */
-static int coarser(rnd_opts *t, const rnd_opts *o, int k)
-{
-  /* shadow 0 (sized from the image) counts as its smallest choice when
-  ** halved */
-  int sb = o->q.shadow > 0 ? o->q.shadow : ZB_SHADOW_AUTO_MIN;
-  int z = o->q.zem >> (k - 1), sh = k > 3 ? sb >> (k - 3) : o->q.shadow;
-  /* tess 0 (adaptive, tess.h) counts as 32 segments when halved */
-  int sg = o->q.tess > 0 ? o->q.tess : 32, ts = k > 6 ? sg >> (k - 6) : o->q.tess;
-  int z0 = o->q.zem < 4 ? o->q.zem : 4, s0 = sb < 32 ? sb : 32;
-  int t0 = sg < 8 ? sg : 8;
-  if (z < z0) z = z0;
-  if (k > 3 && sh < s0) sh = s0;
-  if (k > 6 && ts < t0) ts = t0;
-  if (z == t->q.zem && sh == t->q.shadow && ts == t->q.tess && t->lean) return 0;
-  t->lean = 1;
-  t->q.zem = z;
-  t->q.shadow = sh;
-  t->q.tess = ts;
-  return 1;
-}
-
 int rnd_render(rnd_ctx *r, const scn_scene *s, const rnd_opts *o,
                char *err, int n)
 {
-  rnd_opts t = *o;
+  rnd_opts t = *o, used;
   unsigned long ov = fx_overflows, held = 0;
   int k = 0, ok;
   t.lean = 0;
@@ -868,10 +893,15 @@ int rnd_render(rnd_ctx *r, const scn_scene *s, const rnd_opts *o,
     /* it did not fit: free it all, coarser (the --dump files it wrote
     ** are written again) */
     if (plat_peak() > held) held = plat_peak();
+    used = r->o;
     rnd_free(r);
     plat_discard();
     fx_overflows = ov;
-    if (!coarser(&t, o, ++k)) {
+    /* on from what the attempt used (the estimate may have chosen it) */
+    do ok = mem_coarser(&t, o, ++k);
+    while (ok && t.q.shadow == used.q.shadow && t.q.tess == used.q.tess &&
+           (t.q.zem > used.q.zem || (t.q.zem == used.q.zem && used.lean)));
+    if (!ok) {
       fmt_str(err, n, "out of memory: %lu bytes (--mem or 'memory') do not "
               "hold this render, not even with maps of %d and shadow buffers "
               "of %d texels a face and %d segments around curved "

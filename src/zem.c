@@ -305,6 +305,14 @@ void zem_free(zem_map *z)
   z->facemask = 0;
 }
 
+void zem_resize(zem_map *z, int n)
+{
+  int f;
+  ZB_CHECK(!z->facemask && !z->nent);
+  z->n = n;
+  for (f = 0; f < 6; f++) rast_cube_face(&z->face[f], z->c, f, n, z->near);
+}
+
 void zem_release(zem_map *z)
 {
   zb_u32 ne = z->nent;

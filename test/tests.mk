@@ -38,6 +38,9 @@
 #                           sphere is one reflector) and the memory budget
 #                           (a tight --mem warns and renders, one nothing
 #                           fits fails with exit 1)
+#   test/mem.sh             memory by need: SPD peaks at 200x200 within 8 MB
+#                           (balls_s1 gears_s1 jacks_s1 tetra_s2), rings_s1
+#                           planned to fit before its first attempt (no retry)
 #   test/planar.sh          flat mirrors against zref where the map path fails
 #                           (a mirror seen at grazing angles: $(B)/zref)
 #   test/aa.sh              antialiasing (quality aa): aa=1 bit for bit as
@@ -62,7 +65,7 @@ TEST_DOS      = $(if $(HAVE_DOSBOX),src/dos/test_dos.sh)
 TEST_HARNESS  = $(if $(filter 1,$(HAVE_EXR)),test/harness/cmp.sh test/harness/seams.sh test/harness/conv.sh,test/harness/skipped.sh)
 TEST_SCRIPTS += test/fuzz/fuzz.sh $(TEST_DOS) test/hard/hard.sh test/fuzz/gen.sh \
                 test/nofloat.sh test/hard/det_quick.sh test/repro/repro.sh \
-                test/hard/lost.sh test/fs.sh test/bigpoly.sh test/planar.sh test/aa.sh test/surf.sh \
+                test/hard/lost.sh test/fs.sh test/bigpoly.sh test/planar.sh test/aa.sh test/surf.sh test/mem.sh \
                 $(TEST_HARNESS) test/cli.sh test/tables.sh test/golden.sh test/gallery.sh test/shape.sh \
                 test/docs.sh
 
