@@ -13,7 +13,7 @@
 ** entries a texel, its 8x8 blocks' bounds, half a pool chunk unused, a
 ** chunk of flux, and (not lean) the mesh's outcodes and cull bits; all of
 ** them at once during the light passes, the peak (the shading keeps only
-** the lit part, zem_compact).  Every face counted as built: an upper
+** the lit part, mem_compact).  Every face counted as built: an upper
 ** bound for maps that see nothing on some faces.
 */
 #ifndef MEM_H
@@ -31,6 +31,19 @@ fx mem_density(const tess_mesh *m, const zem_map *maps);
 ** at face size n, lean or not, at entry density d (mem_density). */
 unsigned long mem_maps(const tess_mesh *m, const zem_map *maps, fx d, int n,
                        int lean);
+/* After zem_finalize, for the lookups of filter radius k (zem_irradiance)
+** only: drops every entry that no lookup reads (issue 16 item 3), and
+** frees the memory that held them.  A lookup whose filter holds no lit
+** entry of its primitive adds nothing, so what it reads does not matter;
+** kept are the entries of primitives that hold light, in texels within
+** 2k of a lit 8x8 block (texel units, rounded up to blocks), and, when
+** light lies near a face's edge, in the band of 2k texels along every
+** edge (filters cross the seams).  Every list keeps all the entries of a
+** primitive or none, so the lookups find what they found before: images
+** are bit-identical.  A map without deposits keeps nothing.  No trace or
+** build after it (the lists no longer hold the scene).  0 on out of
+** memory (the map is left as it was). */
+int mem_compact(zem_map *z, const tess_mesh *m, int k);
 /* Level k of the retry ladder (rnd_render): t from o; 0 when level k is
 ** no coarser than level k - 1. */
 int mem_coarser(rnd_opts *t, const rnd_opts *o, int k);

@@ -64,6 +64,7 @@ typedef struct rnd_stats {
   int planned;                   /* budget: 1 when the estimate before the
                                     first map chose smaller maps or lean ones */
   int zem_est_asked;             /* the face size the estimate started from */
+  int zem_planned, lean_planned; /* what it chose (the first attempt's)     */
   unsigned long est_bytes;       /* its estimate of the peak (chosen ones)   */
   unsigned long est_asked;       /* ... and of the size it started from      */
   lp_stats lp;                   /* the light pass's adaptive sampling   */

@@ -66,7 +66,7 @@ typedef struct zem_map {
                            /* no cull bits (asked again each time)       */
   int planar;              /* 1: flat, handled exactly by pm.c: no map,  */
                            /* no light pass (quality planar=exact)      */
-  int compact;             /* 1: zem_compact ran: only the entries a   */
+  int compact;             /* 1: mem_compact ran: only the entries a   */
                            /* lookup reads are left (no trace, no build) */
   zb_u32 nkept;            /* entries it kept (entry 0 not counted)     */
   zb_u32 *head[6];         /* n*n list heads per face, NULL: not built  */
@@ -120,19 +120,6 @@ zb_u32 zem_find_plane(const zem_map *z, const tess_mesh *m, int f, int i,
                       int j, int tri);
 /* After the light passes: flux -> irradiance of each entry's patch. */
 void zem_finalize(zem_map *z, const tess_mesh *m);
-/* After zem_finalize, for the lookups of filter radius k (zem_irradiance)
-** only: drops every entry that no lookup reads (issue 16 item 3), and
-** frees the memory that held them.  A lookup whose filter holds no lit
-** entry of its primitive adds nothing, so what it reads does not matter;
-** kept are the entries of primitives that hold light, in texels within
-** 2k of a lit 8x8 block (texel units, rounded up to blocks), and, when
-** light lies near a face's edge, in the band of 2k texels along every
-** edge (filters cross the seams).  Every list keeps all the entries of a
-** primitive or none, so the lookups find what they found before: images
-** are bit-identical.  A map without deposits keeps nothing.  No trace or
-** build after it (the lists no longer hold the scene).  0 on out of
-** memory (the map is left as it was). */
-int zem_compact(zem_map *z, const tess_mesh *m, int k);
 /* Follows the ray W + t r (r unit) through the map: the first surface it
 ** meets beyond tmin.  Returns its triangle (and *t), -1 when it leaves the
 ** scene.  A face is built the first time a ray enters it (z->oom is set

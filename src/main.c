@@ -255,6 +255,42 @@ static int check_view(const cli *c, const scn_scene *s, int w, int h)
   return 2;
 }
 
+/* --stats: the entries the maps kept after the light pass (mem_compact). */
+static void print_kept(const rnd_ctx *r)
+{
+  int i;
+  unsigned long built = 0, kept = 0;
+  for (i = 0; i < r->mesh.nrefl; i++)
+    if (r->maps[i].compact && r->maps[i].nent) {
+      built += (unsigned long)r->maps[i].nent - 1;
+      kept += (unsigned long)r->maps[i].nkept;
+    }
+  if (built)
+    fmt_err("  after the light pass: %lu of the maps' %lu entries kept for "
+            "the lookups (%lu%%), the rest freed\n", kept, built, kept * 100 / built);
+}
+
+/* --stats: the memory plan made before the first attempt (rnd.c), and
+** the retries when it was short. */
+static void print_plan(const rnd_ctx *r)
+{
+  const rnd_stats *st = &r->st;
+  if (st->est_bytes)
+    fmt_err("  memory: estimated before the first attempt: %lu bytes with "
+            "environment maps of %d texels a face%s (%lu with %d%s)%s\n",
+            st->est_bytes, st->planned ? st->zem_planned : st->zem_est_asked,
+            st->planned && st->lean_planned ? ", lean" : "", st->est_asked,
+            st->zem_est_asked, st->planned ? "" : " as asked",
+            st->planned ? ": chosen to fit" : "");
+  if (st->reduced)    /* (shadow or segments 0: sized automatically) */
+    fmt_err("  memory: reduced %d times to fit (the attempts held up to %lu bytes): lean maps, "
+            "environment maps %d -> %d texels a face (%lu%% of the texels), shadow buffers "
+            "%d -> %d, segments %d -> %d\n", st->reduced, st->peak_tries, st->zem_asked,
+            r->o.q.zem, 100UL * (unsigned long)r->o.q.zem * (unsigned long)r->o.q.zem /
+            ((unsigned long)st->zem_asked * (unsigned long)st->zem_asked),
+            st->shadow_asked, r->o.q.shadow, st->tess_asked, r->o.q.tess);
+}
+
 /* The light pass's adaptive sampling: samples by block side, splits by
 ** reason. */
 static void print_lp(const rnd_ctx *r)
@@ -314,17 +350,7 @@ static void print_stats(const cli *c, const rnd_ctx *r, const pal_image *im,
   print_lp(r);
   fmt_err("  environment maps: %d built; mirror pixels %lu (%lu left the "
           "scene)\n", st->maps_built, st->mirror_pixels, st->mirror_misses);
-  {
-    unsigned long built = 0, kept = 0;
-    for (i = 0; i < r->mesh.nrefl; i++)
-      if (r->maps[i].compact && r->maps[i].nent) {
-        built += (unsigned long)r->maps[i].nent - 1;
-        kept += (unsigned long)r->maps[i].nkept;
-      }
-    if (built)
-      fmt_err("  after the light pass: %lu of the maps' %lu entries kept for "
-              "the lookups (%lu%%), the rest freed\n", kept, built, kept * 100 / built);
-  }
+  print_kept(r);
   for (i = 0; i < r->mesh.nrefl; i++) {
     const zem_map *z = &r->maps[i];
     unsigned long texels = z->texels, used = z->used;
@@ -357,20 +383,7 @@ static void print_stats(const cli *c, const rnd_ctx *r, const pal_image *im,
   fmt_err("  memory: peak %lu bytes", plat_peak());
   if (r->o.mem) fmt_err(" of a budget of %lu", r->o.mem);
   fmt_err("\n");
-  if (st->est_bytes)
-    fmt_err("  memory: estimated before the first attempt: %lu bytes with "
-            "environment maps of %d texels a face%s (%lu with %d%s)%s\n",
-            st->est_bytes, st->planned ? r->o.q.zem : st->zem_est_asked,
-            st->planned && r->o.lean ? ", lean" : "", st->est_asked,
-            st->zem_est_asked, st->planned ? "" : " as asked",
-            st->planned ? ": chosen to fit" : "");
-  if (st->reduced)    /* (shadow or segments 0: sized automatically) */
-    fmt_err("  memory: reduced %d times to fit (the attempts held up to %lu bytes): lean maps, "
-            "environment maps %d -> %d texels a face (%lu%% of the texels), shadow buffers "
-            "%d -> %d, segments %d -> %d\n", st->reduced, st->peak_tries, st->zem_asked,
-            r->o.q.zem, 100UL * (unsigned long)r->o.q.zem * (unsigned long)r->o.q.zem /
-            ((unsigned long)st->zem_asked * (unsigned long)st->zem_asked),
-            st->shadow_asked, r->o.q.shadow, st->tess_asked, r->o.q.tess);
+  print_plan(r);
   fmt_err("  overflows: %lu\n", st->overflows);
 }
 

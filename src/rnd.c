@@ -618,7 +618,8 @@ static void start_render(rnd_ctx *r, const scn_scene *s, const rnd_opts *o,
   r->st.shadow_tests = r->st.shadow_exact = r->st.shadow_blocked = 0;
   r->st.shadow_n0 = r->st.shadow_n1 = 0;
   r->st.shadow_auto = o->q.shadow <= 0;
-  r->st.planned = 0; r->st.zem_est_asked = o->q.zem;
+  r->st.planned = 0; r->st.zem_est_asked = r->st.zem_planned = o->q.zem;
+  r->st.lean_planned = o->lean;
   r->st.est_bytes = r->st.est_asked = 0;
   r->st.lights_used = 0;
   lp_stats_zero(&r->st.lp);
@@ -701,6 +702,7 @@ static void plan_budget(rnd_ctx *r, const v3 *col, const v3 *row)
     else break;                      /* the retry ladder goes on from here */
   }
   r->st.est_bytes = est;
+  r->st.zem_planned = n; r->st.lean_planned = lean;
   if (n == r->o.q.zem && lean == r->o.lean) return;
   r->st.planned = 1;
   r->o.q.zem = n;
@@ -766,7 +768,7 @@ static int tessellate(rnd_ctx *r)
 
 /* Every light's light pass, before any shading (each with its shadow
 ** buffer, freed after it): then every map holds all its light, its flux
-** becomes irradiance, and what no lookup reads is dropped (zem_compact)
+** becomes irradiance, and what no lookup reads is dropped (mem_compact)
 ** before the shading builds the shadow buffers again.  The peak is the
 ** larger of a light pass's (whole maps, a shadow buffer's faces the light
 ** pass needs) and a shading's (the maps' lit part, the faces the pixels
@@ -798,7 +800,7 @@ static int light_passes(rnd_ctx *r, const v3 *col, const v3 *row,
     if (z->deposits) zem_finalize(z, &r->mesh);
     if (r->o.dump) continue;                   /* --dump shows whole lists */
     if (z->facemask) r->st.maps_built++;
-    if (!zem_compact(z, &r->mesh, r->o.q.filter)) return 0;
+    if (!mem_compact(z, &r->mesh, r->o.q.filter)) return 0;
   }
   r->st.us[RND_P_LIGHT] += lap(r, t0);
   return 1;
@@ -883,12 +885,16 @@ int rnd_render(rnd_ctx *r, const scn_scene *s, const rnd_opts *o,
                char *err, int n)
 {
   rnd_opts t = *o, used;
+  rnd_stats plan;
+  plan.planned = plan.zem_est_asked = plan.zem_planned = plan.lean_planned = 0;
+  plan.est_bytes = plan.est_asked = 0;
   unsigned long ov = fx_overflows, held = 0;
   int k = 0, ok;
   t.lean = 0;
   for (;;) {
     plat_budget(o->mem);
     ok = render_once(r, s, &t, err, n);
+    if (k == 0) plan = r->st;        /* the plan made before the first attempt */
     if (ok || !plat_budget_hit()) break;
     /* it did not fit: free it all, coarser (the --dump files it wrote
     ** are written again) */
@@ -911,6 +917,9 @@ int rnd_render(rnd_ctx *r, const scn_scene *s, const rnd_opts *o,
     }
   }
   r->st.reduced = k;
+  r->st.planned = plan.planned; r->st.est_bytes = plan.est_bytes;
+  r->st.est_asked = plan.est_asked; r->st.zem_est_asked = plan.zem_est_asked;
+  r->st.zem_planned = plan.zem_planned; r->st.lean_planned = plan.lean_planned;
   r->st.zem_asked = o->q.zem;
   r->st.shadow_asked = o->q.shadow;
   r->st.tess_asked = o->q.tess;

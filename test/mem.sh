@@ -6,7 +6,7 @@
 # rings_s1 must be planned to fit before its first attempt: no "reduced
 # ... times to fit" (a retry), and the plan's line says what was chosen.
 # Also: after the light pass the maps keep only a part of their entries
-# (zem_compact), said by --stats.  Run from the top directory after make
+# (mem_compact), said by --stats.  Run from the top directory after make
 # zbem.
 . test/tlib.sh
 tmpdir mem
