@@ -886,10 +886,10 @@ int rnd_render(rnd_ctx *r, const scn_scene *s, const rnd_opts *o,
 {
   rnd_opts t = *o, used;
   rnd_stats plan;
-  plan.planned = plan.zem_est_asked = plan.zem_planned = plan.lean_planned = 0;
-  plan.est_bytes = plan.est_asked = 0;
   unsigned long ov = fx_overflows, held = 0;
   int k = 0, ok;
+  plan.planned = plan.zem_est_asked = plan.zem_planned = plan.lean_planned = 0;
+  plan.est_bytes = plan.est_asked = 0;
   t.lean = 0;
   for (;;) {
     plat_budget(o->mem);
