@@ -24,26 +24,25 @@
 #define MEM_SAMPLES 4
 #define MEM_SAMPLE_N 16
 
-/* Entries a texel (16.16) of the sampled maps; 0 when there is none
-** to sample (or out of memory: then the retry ladder decides). */
-fx mem_density(const tess_mesh *m, const zem_map *maps);
-/* Bytes the maps (maps[], m->nrefl, the planar ones not counted) hold
-** at face size n, lean or not, at entry density d (mem_density). */
-unsigned long mem_maps(const tess_mesh *m, const zem_map *maps, fx d, int n,
-                       int lean);
-/* After zem_finalize, for the lookups of filter radius k (zem_irradiance)
-** only: drops every entry that no lookup reads (issue 16 item 3), and
-** frees the memory that held them.  A lookup whose filter holds no lit
-** entry of its primitive adds nothing, so what it reads does not matter;
-** kept are the entries of primitives that hold light, in texels within
-** 2k of a lit 8x8 block (texel units, rounded up to blocks), and, when
-** light lies near a face's edge, in the band of 2k texels along every
-** edge (filters cross the seams).  Every list keeps all the entries of a
-** primitive or none, so the lookups find what they found before: images
-** are bit-identical.  A map without deposits keeps nothing.  No trace or
-** build after it (the lists no longer hold the scene).  0 on out of
-** memory (the map is left as it was). */
-int mem_compact(zem_map *z, const tess_mesh *m, int k);
+/* Under a budget (r->o.mem), after pm_plan has marked the planar maps
+** and before the others are set up (zem_init): the face size and lean
+** maps whose estimated peak fits, set in r->o (r->st: the estimate, and
+** planned when it chose smaller or lean maps). */
+void mem_plan(rnd_ctx *r);
+/* After every light pass: each map's flux becomes irradiance
+** (zem_finalize) and its entries no lookup reads are dropped (but with
+** --dump).  0 on out of memory.
+**
+** Dropping: for the lookups of filter radius k (zem_irradiance) only.
+** A lookup whose filter holds no lit entry of its primitive adds
+** nothing, so what it reads does not matter; kept are the entries of
+** primitives that hold light, in texels within 2k - 1 of a lit one, and,
+** when light lies near a face's edge, in the band of 2k + 1 texels
+** along every edge (filters cross the seams).  Every list keeps all
+** the entries of a primitive or none, so the lookups find what they
+** found before: images are bit-identical.  A map that keeps no entry
+** keeps no face either.  No trace or build after it. */
+int mem_finish(rnd_ctx *r);
 /* Level k of the retry ladder (rnd_render): t from o; 0 when level k is
 ** no coarser than level k - 1. */
 int mem_coarser(rnd_opts *t, const rnd_opts *o, int k);

@@ -30,8 +30,9 @@ typedef struct rnd_opts {
                              (main: 1 s, ZBEM_PROGRESS_AFTER ms)          */
   const char *dump;       /* non-NULL: write every buffer as PREFIX-*.pcx  */
   unsigned long mem;      /* memory budget, bytes (plat_budget); 0: none but
-                             the platform's.  When a render does not fit,
-                             it is done again coarser (rnd_render)       */
+                             the platform's.  The maps are sized to fit
+                             by an estimate; when a render does not fit
+                             even so, it is done again coarser (rnd_render) */
   int lean;               /* set by rnd_render (callers need not): free
                              what a map can make again (zem.h lean)    */
   /* non-NULL: shown the picture so far (r->rgb, r->mat) as it renders:
@@ -95,6 +96,8 @@ typedef struct rnd_ctx {
   fx *kdpi;               /* per material: kd / pi (3 channels)        */
   zem_map *maps;          /* one per reflector (mesh.nrefl)            */
   rnd_mirror *mir;        /* mirror pixels                             */
+  int *shn;               /* each light's shadow face size (rnd.c
+                             shadow_size), chosen once from the image  */
   struct pm_set *pm;      /* planar reflectors (pm.h), NULL: none       */
   int *tadj;              /* triangles' edge neighbours (shd_adjacency) */
   long nmir;
@@ -109,10 +112,13 @@ typedef struct rnd_ctx {
 
 /* Renders s with options o into r (buffers allocated; rnd_free frees).
 ** 0 on failure with a message in err.  Under a memory budget (o.mem, or
-** the platform's memory) a render that does not fit is started again with
-** lean maps, then coarser environment maps and shadow buffers (r->o.q
-** holds what was used, r->st.reduced how many steps); it fails for memory
-** only when the coarsest does not fit either. */
+** the platform's memory) the maps' face size and lean maps are chosen
+** before the first map is built from an estimate of the peak (mem.h;
+** r->st.planned, est_bytes); a render that does not fit even so is
+** started again with lean maps, then coarser environment maps and
+** shadow buffers (r->o.q holds what was used, r->st.reduced how many
+** steps); it fails for memory only when the coarsest does not fit
+** either. */
 int rnd_render(rnd_ctx *r, const scn_scene *s, const rnd_opts *o,
                char *err, int n);
 void rnd_free(rnd_ctx *r);

@@ -101,8 +101,6 @@ void zem_init(zem_map *z, const tess_mesh *m, int refl, int n);
 ** faces of facemask not yet built.  0 on out of memory. */
 int zem_build(zem_map *z, const tess_mesh *m, int facemask);
 void zem_free(zem_map *z);
-/* A map not built yet (nothing allocated) made of face size n. */
-void zem_resize(zem_map *z, int n);
 /* After the last lookup: frees the faces and entries; the counters stay. */
 void zem_release(zem_map *z);
 zem_entry *zem_entry_at(const zem_map *z, zb_u32 i);

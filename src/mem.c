@@ -6,7 +6,9 @@
 
 #define MEM_CH_MASK (((zb_u32)1 << ZEM_CHUNK_LOG2) - 1)
 
-fx mem_density(const tess_mesh *m, const zem_map *maps)
+/* Entries a texel (16.16) of the sampled maps (mem.h); 0 when there is
+** none to sample, or out of memory (then the retry ladder decides). */
+static fx mem_density(const tess_mesh *m, const zem_map *maps)
 {
   int i, j = 0, nm = 0, step;
   unsigned long ent = 0, tex = 0;
@@ -29,8 +31,10 @@ fx mem_density(const tess_mesh *m, const zem_map *maps)
   return tex ? (fx)((ent << 16) / tex) : 0;
 }
 
-unsigned long mem_maps(const tess_mesh *m, const zem_map *maps, fx d, int n,
-                       int lean)
+/* Bytes the maps that are not planar hold at face size n, lean or not,
+** at entry density d. */
+static unsigned long mem_maps(const tess_mesh *m, const zem_map *maps, fx d,
+                              int n, int lean)
 {
   unsigned long tex = 6UL * (unsigned long)n * (unsigned long)n, per, tot = 0;
   unsigned long nb = (unsigned long)ZEM_NBLK(n);
@@ -83,161 +87,183 @@ static int prim_read(const zem_map *z, int p)
   return p >= ZEM_PRIM_LIT || (z->prim_lit[p >> 3] >> (p & 7) & 1);
 }
 
-/* mark[t] = 1 for the texels t of face f that hold light (an entry of
-** non-zero flux); returns whether one lies within ring texels of the
-** face's edge. */
-static int lit_texels(const zem_map *z, int f, int ring, unsigned char *mark)
+/* Does texel t of face f hold light (an entry of non-zero flux)? */
+static int lit_texel(const zem_map *z, int f, long t)
 {
-  int i, j, n = z->n, edge = 0;
-  for (j = 0; j < n; j++)
-    for (i = 0; i < n; i++) {
-      zb_u32 e;
-      int lit = 0;
-      for (e = z->head[f][(long)j * n + i]; e && !lit; e = zem_entry_at(z, e)->next) {
-        const fx *fl = zem_flux(z, zem_entry_at(z, e));
-        lit = fl && (fl[0] | fl[1] | fl[2]);
-      }
-      mark[(long)j * n + i] = (unsigned char)lit;
-      if (lit && (i < ring || j < ring || i >= n - ring || j >= n - ring)) edge = 1;
-    }
-  return edge;
+  zb_u32 e;
+  for (e = z->head[f][t]; e; e = zem_entry_at(z, e)->next) {
+    const fx *fl = zem_flux(z, zem_entry_at(z, e));
+    if (fl && (fl[0] | fl[1] | fl[2])) return 1;
+  }
+  return 0;
 }
 
-/* keep[t] = 1 for the texels of face f a lookup may read: within d
-** texels (each way) of a lit one (mark, which it uses as scratch), or
-** within band texels of the face's edge. */
-static void keep_texels(const zem_map *z, int d, int band, unsigned char *mark,
+/* keep[t] != 0 for the texels of face f a lookup may read: within d
+** texels (each way) of a lit one (2: lit), or within band texels of the
+** face's edge. */
+static void keep_texels(const zem_map *z, int f, int d, int band,
                         unsigned char *keep)
 {
   int i, j, n = z->n, a;
-  for (j = 0; j < n; j++) {                    /* rows: run of d either side */
-    unsigned char *row = keep + (long)j * n;
-    const unsigned char *mr = mark + (long)j * n;
-    /* a: the last lit texel at or before i; texel i - d is kept when
-    ** it lies within d of it, i.e. a >= i - 2d */
-    for (i = 0, a = -2 * d - 1; i < n + d; i++) {
-      if (i < n && mr[i]) a = i;
-      if (i - d >= 0) row[i - d] = (unsigned char)(a >= i - 2 * d);
+  long t;
+  /* rows: texel x is kept when the last lit one at or before x + d lies
+  ** at or after x - d; then the columns the same way, on bit 1 */
+  for (j = 0, t = 0; j < n; j++, t += n)
+    for (i = 0, a = -4 * n; i < n + d; i++) {
+      if (i < n && lit_texel(z, f, t + i)) a = i;
+      if (i >= d) keep[t + i - d] = (unsigned char)(a >= i - 2 * d);
     }
-  }
-  for (i = 0; i < n; i++)                      /* columns, into mark */
-    for (j = 0, a = -2 * d - 1; j < n + d; j++) {
-      if (j < n && keep[(long)j * n + i]) a = j;
-      if (j - d >= 0 && j - d < n)
-        mark[(long)(j - d) * n + i] = (unsigned char)(a >= j - 2 * d);
+  for (i = 0; i < n; i++)
+    for (j = 0, a = -4 * n; j < n + d; j++) {
+      if (j < n && (keep[(long)j * n + i] & 1)) a = j;
+      if (j >= d) keep[(long)(j - d) * n + i] |= (unsigned char)((a >= j - 2 * d) << 1);
     }
-  for (j = 0; j < n; j++)
-    for (i = 0; i < n; i++)
-      keep[(long)j * n + i] = (unsigned char)(mark[(long)j * n + i] ||
-          i < band || j < band || i >= n - band || j >= n - band);
+  for (j = 0, t = 0; j < n; j++)
+    for (i = 0; i < n; i++, t++)
+      keep[t] = (unsigned char)((keep[t] >> 1) | (j < band) | (j >= n - band) |
+                                (i < band) | (i >= n - band));
 }
 
-/* Entry e's index once the kept entries (bit set in bits; pre: kept
-** entries before each 32-bit word) are packed in order. */
-static const unsigned char pop8[256] = {
-#define P2(n) n, n + 1, n + 1, n + 2
-#define P4(n) P2(n), P2(n + 1), P2(n + 1), P2(n + 2)
-#define P6(n) P4(n), P4(n + 1), P4(n + 1), P4(n + 2)
-  P6(0), P6(1), P6(1), P6(2)
-#undef P2
-#undef P4
-#undef P6
-};
-static zb_u32 pop32(zb_u32 w)
-{
-  return (zb_u32)pop8[w & 255] + pop8[w >> 8 & 255] + pop8[w >> 16 & 255] +
-         pop8[w >> 24 & 255];
-}
-static zb_u32 kept_rank(const zb_u32 *bits, const zb_u32 *pre, zb_u32 e)
-{
-  return pre[e >> 5] + pop32(bits[e >> 5] & ((((zb_u32)1 << (e & 31)) - 1) & 0xFFFFFFFFUL));
-}
+/* The kept entries' new pool: nchunk chunks, n entries (0: the null one). */
+typedef struct mem_pool { zem_entry **chunk; zb_u32 n, nchunk; } mem_pool;
 
-/* Face f's lists, cut to the blocks in keep and the primitives a lookup
-** reads; the entries left get their bit in bits. */
-static void keep_lists(zem_map *z, const tess_mesh *m, int f,
-                       const unsigned char *keep, zb_u32 *bits)
+/* Face f's lists, cut to the texels in keep and to the primitives a
+** lookup reads, copied into p in list order and relinked there.  0 on out
+** of memory. */
+static int keep_lists(zem_map *z, const tess_mesh *m, int f,
+                      const unsigned char *keep, mem_pool *p)
 {
   long t, nn = (long)z->n * z->n;
   for (t = 0; t < nn; t++) {
     zb_u32 *link = &z->head[f][t], e;
     if (!keep[t]) { *link = 0; continue; }
-    for (e = *link; e; e = zem_entry_at(z, e)->next)
-      if (prim_read(z, m->tris[zem_entry_at(z, e)->tri].prim)) {
-        *link = e;
-        link = &zem_entry_at(z, e)->next;
-        bits[e >> 5] |= (zb_u32)1 << (e & 31);
+    for (e = *link; e; e = zem_entry_at(z, e)->next) {
+      zb_u32 c = p->n >> ZEM_CHUNK_LOG2;
+      zem_entry *ne;
+      if (!prim_read(z, m->tris[zem_entry_at(z, e)->tri].prim)) continue;
+      if (c >= p->nchunk) {
+        p->chunk[c] = (zem_entry *)plat_alloc((MEM_CH_MASK + 1) * sizeof(zem_entry));
+        if (!p->chunk[c]) return 0;
+        p->nchunk = c + 1;
       }
+      ne = &p->chunk[c][p->n & MEM_CH_MASK];
+      *ne = *zem_entry_at(z, e);
+      *link = p->n++;
+      link = &ne->next;
+    }
     *link = 0;
   }
+  return 1;
 }
 
-/* The faces' lists and the entry pool: heads and links renumbered to
-** the kept entries packed in order, the chunks no longer used freed. */
-static void pack_entries(zem_map *z, const zb_u32 *bits, zb_u32 *pre)
+/* Map z's entries that no lookup of filter radius k reads, dropped and
+** freed (mem_finish).  0 on out of memory (the map as it was). */
+static int mem_compact(zem_map *z, const tess_mesh *m, int k)
 {
-  zb_u32 w, e, c, nw = (z->nent + 31) >> 5, nk = 0;
-  long t, nn = (long)z->n * z->n;
-  int f;
-  for (w = 0; w < nw; w++) {
-    pre[w] = nk;
-    nk += pop32(bits[w]);
-  }
-  for (f = 0; f < 6; f++)
-    if (z->head[f])
-      for (t = 0; t < nn; t++)
-        if (z->head[f][t]) z->head[f][t] = kept_rank(bits, pre, z->head[f][t]);
-  for (e = 1; e < z->nent; e++)
-    if (bits[e >> 5] >> (e & 31) & 1) {
-      zem_entry *en = zem_entry_at(z, e), *to = zem_entry_at(z, kept_rank(bits, pre, e));
-      if (en->next) en->next = kept_rank(bits, pre, en->next);
-      *to = *en;
-    }
-  z->nkept = nk - 1;                          /* entry 0 is always kept */
-  for (c = (nk + MEM_CH_MASK) >> ZEM_CHUNK_LOG2; c < z->nchunk; c++) {
-    plat_free(z->chunk[c]);
-    z->chunk[c] = 0;
-  }
-  if (z->nchunk > (nk + MEM_CH_MASK) >> ZEM_CHUNK_LOG2) z->nchunk = (nk + MEM_CH_MASK) >> ZEM_CHUNK_LOG2;
-}
-
-int mem_compact(zem_map *z, const tess_mesh *m, int k)
-{
-  int f, edge = 0;
-  zb_u32 nw = (z->nent + 31) >> 5, w, ne = z->nent;
-  long nn = (long)z->n * z->n;
-  zb_u32 *bits;
-  unsigned char *mark, *keep;
+  int f, ok = 1;
+  zb_u32 c;
+  mem_pool p;
+  unsigned char *keep;
   if (z->compact) return 1;
-  plat_free(z->oc); z->oc = 0;
-  if (!z->deposits || !z->nent) {
-    /* no lookup reads this map (rnd.c gathers from maps with deposits) */
-    int mask = z->facemask;
-    zem_free(z);
-    z->facemask = mask; z->nent = ne; z->nkept = 0; z->compact = 1;
-    return 1;
-  }
   if (k < 1) k = 1;                            /* as zem_irradiance reads */
   if (k > 8) k = 8;
-  bits = (zb_u32 *)plat_alloc((unsigned long)nw * 2 * sizeof(zb_u32));
-  mark = (unsigned char *)plat_alloc((unsigned long)nn * 2);
-  if (!bits || !mark) { plat_free(bits); plat_free(mark); return 0; }
-  keep = mark + nn;
-  for (w = 0; w < nw; w++) bits[w] = 0;
-  bits[0] = 1;                                 /* the null entry */
-  /* a filter of 2k texels: its texels lie within 2k - 1 of each other;
-  ** one that crosses an edge reads texels within 2k of it (either side) */
-  for (f = 0; f < 6; f++)
-    if (z->head[f] && lit_texels(z, f, 2 * k + 1, mark)) edge = 1;
-  for (f = 0; f < 6; f++)
-    if (z->head[f]) {
-      lit_texels(z, f, 0, mark);
-      keep_texels(z, 2 * k - 1, edge ? 2 * k + 1 : 0, mark, keep);
-      keep_lists(z, m, f, keep, bits);
+  /* the new pool holds at most the chunks of the old: one map's at a
+  ** time, while no shadow buffer is held */
+  p.chunk = (zem_entry **)plat_alloc(((unsigned long)z->nchunk + 1) * sizeof(zem_entry *));
+  keep = (unsigned char *)plat_alloc((unsigned long)z->n * z->n);
+  p.n = 1; p.nchunk = 0;
+  if (p.chunk) p.chunk[0] = (zem_entry *)plat_alloc((MEM_CH_MASK + 1) * sizeof(zem_entry));
+  if (!p.chunk || !keep || !p.chunk[0]) ok = 0;
+  else {
+    p.nchunk = 1;
+    p.chunk[0][0].q = 0; p.chunk[0][0].tri = 0;
+    p.chunk[0][0].next = p.chunk[0][0].lit = 0;
+    /* a filter of 2k texels: its texels lie within 2k - 1 of each other;
+    ** one that crosses an edge reads texels within 2k of it (either side;
+    ** the band is kept whenever the map holds light: light near some edge
+    ** is the rule) */
+    for (f = 0; f < 6 && ok; f++)
+      if (z->head[f]) {
+        keep_texels(z, f, 2 * k - 1, z->deposits ? 2 * k + 1 : 0, keep);
+        ok = keep_lists(z, m, f, keep, &p);
+      }
+  }
+  plat_free(keep);
+  /* the old pool goes, the new one (or, out of memory, nothing) stays */
+  for (c = 0; c < z->nchunk; c++) plat_free(z->chunk[c]);
+  plat_free(z->chunk);
+  z->capchunk = p.chunk ? z->nchunk + 1 : 0;
+  z->chunk = p.chunk; z->nchunk = p.nchunk;
+  z->nkept = p.n - 1;
+  plat_free(z->oc); z->oc = 0;
+  if (!ok || !z->nkept)     /* no lookup finds anything: no faces either */
+    for (f = 0; f < 6; f++) {
+      plat_free(z->head[f]); z->head[f] = 0;
+      plat_free(z->bmax[f]); z->bmax[f] = 0;
     }
-  plat_free(mark);
-  pack_entries(z, bits, bits + nw);
-  plat_free(bits);
   z->compact = 1;
+  return ok;
+}
+
+/* Under a budget, before any map is built: the face size and lean maps
+** whose estimated peak (mem.h: the maps at once, the largest shadow
+** buffer whole, the mirror pixels, what is held now)
+** fits -- lean first, then the face size halved, as the retry ladder
+** (mem_coarser) would -- so that the first attempt fits. */
+void mem_plan(rnd_ctx *r)
+{
+  unsigned long fixed, cube = 0, est = 0, np = (unsigned long)r->o.w * r->o.h, k, nmir = 0;
+  int i, n = r->o.q.zem, lean = r->o.lean, n0 = n < 4 ? n : 4;
+  fx d;
+  r->st.zem_est_asked = n;
+  if (!r->o.mem || !(r->o.effects & (SCN_FX_CAUSTICS | SCN_FX_REFLECTIONS)))
+    return;
+  d = mem_density(&r->mesh, r->maps);
+  if (!d) return;
+  for (i = 0; i < r->s->nlights; i++) {
+    unsigned long c = 6UL * (unsigned long)r->shn[i] * (unsigned long)r->shn[i] *
+                      2 * sizeof(unsigned short);
+    if (c > cube) cube = c;
+  }
+  for (k = 0; k < np; k++)
+    if (r->ztri[k] >= 0 && r->mesh.tris[r->ztri[k]].refl >= 0) nmir++;
+  fixed = plat_inuse() + cube + nmir * sizeof(rnd_mirror) +
+          (unsigned long)r->mesh.nverts * sizeof(zb_u32) +     /* cube's oc */
+          (unsigned long)r->mesh.ntris * 12;                   /* light pass */
+  for (;;) {
+    /* every face counted as built, the cube whole: an upper bound; a
+    ** face no ray enters is never built, and the peaks measured on
+    ** bench/scenes/spd are 0.68 (rings_s1) to 0.89 (balls_s1) of it:
+    ** three quarters of it is the plan (short: the retry ladder) */
+    est = fixed + mem_maps(&r->mesh, r->maps, d, n, lean);
+    est -= est / 4;
+    if (n == r->o.q.zem && lean == r->o.lean) r->st.est_asked = est;
+    if (est <= r->o.mem) break;
+    if (!lean) lean = 1;
+    else if (n / 2 >= n0) n /= 2;
+    else break;                      /* the retry ladder goes on from here */
+  }
+  r->st.est_bytes = est;
+  r->st.zem_planned = n; r->st.lean_planned = lean;
+  if (n == r->o.q.zem && lean == r->o.lean) return;
+  r->st.planned = 1;
+  r->o.q.zem = n;
+  r->o.lean = lean;
+}
+
+/* After every light's light pass: every map holds all its light, its
+** flux becomes irradiance, and what no lookup reads is dropped
+** (mem_compact) before the shading.  0 on out of memory. */
+int mem_finish(rnd_ctx *r)
+{
+  int m;
+  for (m = 0; m < r->mesh.nrefl; m++) {
+    zem_map *z = &r->maps[m];
+    if (z->planar) continue;
+    if (z->deposits) zem_finalize(z, &r->mesh);
+    if (r->o.dump) continue;                   /* --dump shows whole lists */
+    if (z->facemask) r->st.maps_built++;
+    if (!mem_compact(z, &r->mesh, r->o.q.filter)) return 0;
+  }
   return 1;
 }

@@ -577,11 +577,22 @@ static int shadow_size(const rnd_ctx *r, const scn_light *L, const v3 *col,
   return n;
 }
 
-/* Light L's shadow cube (faces built when first used). */
-static void light_cube(rnd_ctx *r, shd_cube *sc, const scn_light *L, const v3 *col,
-                       const v3 *row)
+/* Every light's shadow face size (r->shn), chosen once: 0 on out of
+** memory. */
+static int shadow_sizes(rnd_ctx *r, const v3 *col, const v3 *row)
 {
-  shd_init(sc, &r->mesh, L->pos, shadow_size(r, L, col, row), shadow_near(r));
+  int i;
+  r->shn = (int *)alloc_n((unsigned long)r->s->nlights + 1, sizeof(int));
+  if (!r->shn) return 0;
+  for (i = 0; i < r->s->nlights; i++)
+    r->shn[i] = shadow_size(r, &r->s->lights[i], col, row);
+  return 1;
+}
+
+/* Light i's shadow cube (faces built when first used). */
+static void light_cube(rnd_ctx *r, shd_cube *sc, int i)
+{
+  shd_init(sc, &r->mesh, r->s->lights[i].pos, r->shn[i], shadow_near(r));
   sc->adj = &r->tadj;
 }
 
@@ -608,7 +619,7 @@ static void start_render(rnd_ctx *r, const scn_scene *s, const rnd_opts *o,
   r->o.w = o->w * r->o.q.aa;
   r->o.h = o->h * r->o.q.aa;
   r->zq = 0; r->ztri = 0; r->rgb = 0; r->mat = 0; r->kdpi = 0;
-  r->maps = 0; r->mir = 0; r->nmir = 0; r->pm = 0; r->tadj = 0;
+  r->maps = 0; r->mir = 0; r->nmir = 0; r->pm = 0; r->tadj = 0; r->shn = 0;
   r->st.maps_built = 0; r->st.mirror_pixels = r->st.mirror_misses = 0;
   r->mesh.verts = 0; r->mesh.tris = 0; r->mesh.refl_prim = 0;
   r->mesh.refl_nprims = 0;
@@ -663,56 +674,6 @@ static int end_light(rnd_ctx *r, shd_cube *sc, int i, int dump)
   return ok;
 }
 
-/* Under a budget, before any map is built: the face size and lean maps
-** whose estimated peak (mem.h: the maps at once, the largest shadow
-** buffer whole, the mirror pixels, what is held now)
-** fits -- lean first, then the face size halved, as the retry ladder
-** (mem_coarser) would -- so that the first attempt fits. */
-static void plan_budget(rnd_ctx *r, const v3 *col, const v3 *row)
-{
-  unsigned long fixed, cube = 0, est = 0, np = (unsigned long)r->o.w * r->o.h, k, nmir = 0;
-  int i, n = r->o.q.zem, lean = r->o.lean, n0 = n < 4 ? n : 4;
-  fx d;
-  r->st.zem_est_asked = n;
-  if (!r->o.mem || !(r->o.effects & (SCN_FX_CAUSTICS | SCN_FX_REFLECTIONS)))
-    return;
-  d = mem_density(&r->mesh, r->maps);
-  if (!d) return;
-  for (i = 0; i < r->s->nlights; i++) {
-    int ns = shadow_size(r, &r->s->lights[i], col, row);
-    unsigned long c = 6UL * (unsigned long)ns * (unsigned long)ns * 2 * sizeof(unsigned short);
-    if (c > cube) cube = c;
-  }
-  for (k = 0; k < np; k++)
-    if (r->ztri[k] >= 0 && r->mesh.tris[r->ztri[k]].refl >= 0) nmir++;
-  fixed = plat_inuse() + cube + nmir * sizeof(rnd_mirror) +
-          (unsigned long)r->mesh.nverts * sizeof(zb_u32) +     /* cube's oc */
-          (unsigned long)r->mesh.ntris * 12;                   /* light pass */
-  for (;;) {
-    /* every face counted as built, the cube whole: an upper bound; a
-    ** face no ray enters is never built, and the peaks measured on
-    ** bench/scenes/spd are 0.68 (rings_s1) to 0.89 (balls_s1) of it:
-    ** three quarters of it is the plan (short: the retry ladder) */
-    est = fixed + mem_maps(&r->mesh, r->maps, d, n, lean);
-    est -= est / 4;
-    if (n == r->o.q.zem && lean == r->o.lean) r->st.est_asked = est;
-    if (est <= r->o.mem) break;
-    if (!lean) lean = 1;
-    else if (n / 2 >= n0) n /= 2;
-    else break;                      /* the retry ladder goes on from here */
-  }
-  r->st.est_bytes = est;
-  r->st.zem_planned = n; r->st.lean_planned = lean;
-  if (n == r->o.q.zem && lean == r->o.lean) return;
-  r->st.planned = 1;
-  r->o.q.zem = n;
-  r->o.lean = lean;
-  for (i = 0; i < r->mesh.nrefl; i++) {
-    zem_resize(&r->maps[i], n);
-    r->maps[i].lean = lean;
-  }
-}
-
 /* The plan: a map per reflector, built only when a pass needs it; the
 ** flat ones planned by pm.c; the size the budget holds; the mirror
 ** pixels traced.  0 on out of memory. */
@@ -722,12 +683,15 @@ static int plan_maps(rnd_ctx *r, const v3 *col, const v3 *row)
   if (!r->mesh.nrefl) return 1;
   r->maps = (zem_map *)alloc_n((unsigned long)r->mesh.nrefl, sizeof(zem_map));
   if (!r->maps) return 0;
+  for (i = 0; i < r->mesh.nrefl; i++) r->maps[i].planar = 0;
+  if (!pm_plan(r)) return 0;          /* marks the planar ones */
+  mem_plan(r);                        /* the face size and lean maps */
   for (i = 0; i < r->mesh.nrefl; i++) {
+    int planar = r->maps[i].planar;
     zem_init(&r->maps[i], &r->mesh, i, r->o.q.zem);
+    r->maps[i].planar = planar;
     r->maps[i].lean = r->o.lean;
   }
-  if (!pm_plan(r)) return 0;
-  plan_budget(r, col, row);
   return !(r->o.effects & SCN_FX_REFLECTIONS) || trace_mirrors(r, col, row);
 }
 
@@ -766,52 +730,12 @@ static int tessellate(rnd_ctx *r)
   return ok;
 }
 
-/* Every light's light pass, before any shading (each with its shadow
-** buffer, freed after it): then every map holds all its light, its flux
-** becomes irradiance, and what no lookup reads is dropped (mem_compact)
-** before the shading builds the shadow buffers again.  The peak is the
-** larger of a light pass's (whole maps, a shadow buffer's faces the light
-** pass needs) and a shading's (the maps' lit part, the faces the pixels
-** need).  0 on out of memory. */
-static int light_passes(rnd_ctx *r, const v3 *col, const v3 *row,
-                        unsigned long *t0)
-{
-  const scn_scene *s = r->s;
-  int i, m;
-  if (!(r->o.effects & SCN_FX_CAUSTICS) || !r->mesh.nrefl || !s->nlights) return 1;
-  /* in the lights' order, as the shading: another order changes the
-  ** deposits (measured: balls_s1's image differs) */
-  for (i = 0; i < s->nlights; i++) {
-    shd_cube sc;
-    int ok;
-    r->st.lights_used = i + 1;
-    progress(r, 2, 0, 1);
-    light_cube(r, &sc, &s->lights[i], col, row);
-    r->st.us[RND_P_SHADOW] += lap(r, t0);
-    ok = lp_run(s, &r->mesh, &s->lights[i], &sc, r->maps, r->o.q.curv,
-                lp_step(r, &sc), r->o.q.lpadapt, &r->st.lp);
-    if (!end_light(r, &sc, i, 0)) ok = 0;
-    r->st.us[RND_P_LIGHT] += lap(r, t0);
-    if (!ok) return 0;
-  }
-  for (m = 0; m < r->mesh.nrefl; m++) {
-    zem_map *z = &r->maps[m];
-    if (z->planar) continue;
-    if (z->deposits) zem_finalize(z, &r->mesh);
-    if (r->o.dump) continue;                   /* --dump shows whole lists */
-    if (z->facemask) r->st.maps_built++;
-    if (!mem_compact(z, &r->mesh, r->o.q.filter)) return 0;
-  }
-  r->st.us[RND_P_LIGHT] += lap(r, t0);
-  return 1;
-}
-
 static int render_once(rnd_ctx *r, const scn_scene *s, const rnd_opts *o,
                        char *err, int n)
 {
   unsigned long t0 = plat_us();
   v3 *col = 0, *row = 0;
-  int i;
+  int i, ph, lpf;
   start_render(r, s, o, t0);
   if (!rast_setup(&r->cam, s->from, v3_sub(s->at, s->from), s->up, s->angle,
                   r->o.w, r->o.h, s->hither)) {
@@ -830,28 +754,43 @@ static int render_once(rnd_ctx *r, const scn_scene *s, const rnd_opts *o,
   start_shade(r);
   r->st.us[RND_P_SHADE] += lap(r, &t0);
   preview(r);
-  if (!plan_maps(r, col, row)) goto oom;
+  if (!shadow_sizes(r, col, row) || !plan_maps(r, col, row)) goto oom;
   r->st.us[RND_P_ZEM] += lap(r, &t0);
   progress(r, 1, 1, 1);
-  if (!light_passes(r, col, row, &t0)) goto oom;
-  for (i = 0; i < s->nlights; i++) {
-    shd_cube sc;
-    int shadows = (o->effects & SCN_FX_SHADOWS) != 0, ok = 1;
-    int caustics = (o->effects & SCN_FX_CAUSTICS) && r->mesh.nrefl;
-    r->st.lights_used = i + 1;
-    progress(r, 3, 0, 1);
-    if (shadows || caustics) light_cube(r, &sc, &s->lights[i], col, row);
-    r->st.us[RND_P_SHADOW] += lap(r, &t0);
-    /* the last light's pixels also take the reflected light */
-    if (caustics) pm_light(r, &s->lights[i], shadows ? &sc : 0);
-    shade_pixels(r, &s->lights[i], shadows ? &sc : 0, i == s->nlights - 1, col, row);
-    light_mirrors(r, &s->lights[i], shadows ? &sc : 0);
-    if (!pm_light_end(r)) ok = 0;
-    if ((shadows || caustics) && !end_light(r, &sc, i, 1)) ok = 0;
-    preview(r);
-    r->st.us[RND_P_SHADE] += lap(r, &t0);
-    progress(r, 3, 1, 1);
-    if (!ok) goto oom;
+  /* phase 0, every light's light pass (each with its shadow buffer,
+  ** freed after it); phase 1, the shading, each light's shadow buffer
+  ** made again.  The peak is the larger of a light pass's (whole maps,
+  ** the faces of a shadow buffer the light pass needs) and a shading's
+  ** (the lit part of the maps, the faces the pixels need).  The light
+  ** passes go in the lights' order, as the shading: another order changes
+  ** the deposits (measured: balls_s1's image differs). */
+  lpf = (o->effects & SCN_FX_CAUSTICS) && r->mesh.nrefl;
+  for (ph = lpf ? 0 : 1; ph < 2; ph++) {
+    if (ph && lpf && !mem_finish(r)) goto oom;
+    for (i = 0; i < s->nlights; i++) {
+      shd_cube sc;
+      int shadows = (o->effects & SCN_FX_SHADOWS) != 0, ok = 1;
+      const scn_light *L = &s->lights[i];
+      r->st.lights_used = i + 1;
+      progress(r, 2 + ph, 0, 1);
+      if (shadows || lpf) light_cube(r, &sc, i);
+      r->st.us[RND_P_SHADOW] += lap(r, &t0);
+      if (!ph)
+        ok = lp_run(s, &r->mesh, L, &sc, r->maps, o->q.curv, lp_step(r, &sc),
+                    o->q.lpadapt, &r->st.lp);
+      else {
+        /* the last light's pixels also take the reflected light */
+        if (lpf) pm_light(r, L, shadows ? &sc : 0);
+        shade_pixels(r, L, shadows ? &sc : 0, i == s->nlights - 1, col, row);
+        light_mirrors(r, L, shadows ? &sc : 0);
+        if (!pm_light_end(r)) ok = 0;
+      }
+      if ((shadows || lpf) && !end_light(r, &sc, i, ph)) ok = 0;
+      if (ph) preview(r);
+      r->st.us[ph ? RND_P_SHADE : RND_P_LIGHT] += lap(r, &t0);
+      if (ph) progress(r, 3, 1, 1);
+      if (!ok) goto oom;
+    }
   }
   shade_mirrors(r);
   preview(r);
@@ -873,8 +812,8 @@ void rnd_free(rnd_ctx *r)
   int i;
   pm_free(r);
   if (r->maps) for (i = 0; i < r->mesh.nrefl; i++) zem_free(&r->maps[i]);
-  plat_free(r->maps); plat_free(r->mir); plat_free(r->tadj);
-  r->maps = 0; r->mir = 0; r->tadj = 0;
+  plat_free(r->maps); plat_free(r->mir); plat_free(r->tadj); plat_free(r->shn);
+  r->maps = 0; r->mir = 0; r->tadj = 0; r->shn = 0;
   tess_free(&r->mesh);
   plat_free(r->zq); plat_free(r->ztri); plat_free(r->rgb); plat_free(r->mat);
   plat_free(r->kdpi);

@@ -106,13 +106,14 @@ void zem_init(zem_map *z, const tess_mesh *m, int refl, int n)
   }
   z->c = v3_make(fx_sar(lo.x, 1) + fx_sar(hi.x, 1), fx_sar(lo.y, 1) + fx_sar(hi.y, 1),
                  fx_sar(lo.z, 1) + fx_sar(hi.z, 1));
-  for (i = 0; i < m->ntris; i++) {
+  /* one loop over the vertices (k), not one a corner: v3_len once in
+  ** the code (ZBEM.COM's -O3 would unroll it three times) */
+  for (i = 0, k = 0; i < m->ntris; k = k == 2 ? 0 : k + 1, i += k == 0) {
     const tess_tri *t = &m->tris[i];
-    if (t->refl != refl) continue;
-    for (k = 0; k < 3; k++) {
-      fx d = v3_len(v3_sub(m->verts[t->v[k]].p, z->c));
-      if (d > r) r = d;
-    }
+    fx d;
+    if (t->refl != refl) { k = 2; continue; }   /* on to the next one */
+    d = v3_len(v3_sub(m->verts[t->v[k]].p, z->c));
+    if (d > r) r = d;
   }
   z->radius = r;
   /* near plane: inside the reflector's own sphere (r/4), at most 1/64 as
@@ -303,14 +304,6 @@ void zem_free(zem_map *z)
   for (k = 0; k < ZEM_PRIM_LIT / 8; k++) z->prim_lit[k] = 0;
   z->nent = 0;
   z->facemask = 0;
-}
-
-void zem_resize(zem_map *z, int n)
-{
-  int f;
-  ZB_CHECK(!z->facemask && !z->nent);
-  z->n = n;
-  for (f = 0; f < 6; f++) rast_cube_face(&z->face[f], z->c, f, n, z->near);
 }
 
 void zem_release(zem_map *z)
