@@ -684,7 +684,10 @@ static int plan_maps(rnd_ctx *r, const v3 *col, const v3 *row)
   r->maps = (zem_map *)alloc_n((unsigned long)r->mesh.nrefl, sizeof(zem_map));
   if (!r->maps) return 0;
   for (i = 0; i < r->mesh.nrefl; i++) r->maps[i].planar = 0;
-  if (!pm_plan(r)) return 0;          /* marks the planar ones */
+  if (!pm_plan(r)) {                  /* marks the planar ones */
+    plat_free(r->maps); r->maps = 0;   /* none set up yet: nothing to free */
+    return 0;
+  }
   mem_plan(r);                        /* the face size and lean maps */
   for (i = 0; i < r->mesh.nrefl; i++) {
     int planar = r->maps[i].planar;

@@ -40,4 +40,4 @@ if [ -n "$2" ] && [ "$1" -lt "$2" ]; then
 else
   fail "rings_s1: entries dropped after the light pass" "'$kept'"
 fi
-finish mem.sh
+finish mem
