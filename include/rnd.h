@@ -33,6 +33,8 @@ typedef struct rnd_opts {
                              the platform's.  The maps are sized to fit
                              by an estimate; when a render does not fit
                              even so, it is done again coarser (rnd_render) */
+  int keep_refl;          /* 1: keep the reflected light apart too (r->refl;
+                             tgt.c's error estimate)                    */
   int lean;               /* set by rnd_render (callers need not): free
                              what a map can make again (zem.h lean)    */
   /* non-NULL: shown the picture so far (r->rgb, r->mat) as it renders:
@@ -93,6 +95,9 @@ typedef struct rnd_ctx {
   int *ztri;              /* w*h triangle seen, -1: background         */
   fx *rgb;                /* w*h*3 linear radiance, internal units     */
   short *mat;             /* w*h material, -1: background              */
+  fx *refl;               /* w*h*3 the part of rgb that is reflected light
+                             (maps' and flat mirrors'), on non-mirror
+                             pixels; NULL unless o.keep_refl          */
   fx *kdpi;               /* per material: kd / pi (3 channels)        */
   zem_map *maps;          /* one per reflector (mesh.nrefl)            */
   rnd_mirror *mir;        /* mirror pixels                             */
@@ -122,5 +127,10 @@ typedef struct rnd_ctx {
 int rnd_render(rnd_ctx *r, const scn_scene *s, const rnd_opts *o,
                char *err, int n);
 void rnd_free(rnd_ctx *r);
+/* For the passes in modules of their own (shade.c): the picture so far
+** to o.preview, timed apart; the progress line (stage 3: shading light
+** st.lights_used, y of h rows done). */
+void rnd_preview(rnd_ctx *r);
+void rnd_progress(rnd_ctx *r, int stage, long y, long h);
 
 #endif
