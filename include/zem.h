@@ -66,6 +66,9 @@ typedef struct zem_map {
                            /* no cull bits (asked again each time)       */
   int planar;              /* 1: flat, handled exactly by pm.c: no map,  */
                            /* no light pass (quality planar=exact)      */
+  int compact;             /* 1: mem_compact ran: only the entries a   */
+                           /* lookup reads are left (no trace, no build) */
+  zb_u32 nkept;            /* entries it kept (entry 0 not counted)     */
   zb_u32 *head[6];         /* n*n list heads per face, NULL: not built  */
   zb_i32 *bmax[6];         /* per 8x8 block: largest q of its entries;  */
                            /* then per block: 1 if an entry holds light  */

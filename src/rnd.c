@@ -12,6 +12,7 @@
 #include "fmt.h"
 #include "knob.h"
 #include "vis.h"
+#include "mem.h"
 #include "shade.h"
 #include "mir.h"
 
@@ -381,11 +382,22 @@ static int shadow_size(const rnd_ctx *r, const scn_light *L, const v3 *col,
   return n;
 }
 
-/* Light L's shadow cube (faces built when first used). */
-static void light_cube(rnd_ctx *r, shd_cube *sc, const scn_light *L, const v3 *col,
-                       const v3 *row)
+/* Every light's shadow face size (r->shn), chosen once: 0 on out of
+** memory. */
+static int shadow_sizes(rnd_ctx *r, const v3 *col, const v3 *row)
 {
-  shd_init(sc, &r->mesh, L->pos, shadow_size(r, L, col, row), shadow_near(r));
+  int i;
+  r->shn = (int *)alloc_n((unsigned long)r->s->nlights + 1, sizeof(int));
+  if (!r->shn) return 0;
+  for (i = 0; i < r->s->nlights; i++)
+    r->shn[i] = shadow_size(r, &r->s->lights[i], col, row);
+  return 1;
+}
+
+/* Light i's shadow cube (faces built when first used). */
+static void light_cube(rnd_ctx *r, shd_cube *sc, int i)
+{
+  shd_init(sc, &r->mesh, r->s->lights[i].pos, r->shn[i], shadow_near(r));
   sc->adj = &r->tadj;
 }
 
@@ -412,7 +424,7 @@ static void start_render(rnd_ctx *r, const scn_scene *s, const rnd_opts *o,
   r->o.w = o->w * r->o.q.aa;
   r->o.h = o->h * r->o.q.aa;
   r->zq = 0; r->ztri = 0; r->rgb = 0; r->mat = 0; r->kdpi = 0; r->refl = 0;
-  r->maps = 0; r->mir = 0; r->nmir = 0; r->pm = 0; r->tadj = 0;
+  r->maps = 0; r->mir = 0; r->nmir = 0; r->pm = 0; r->tadj = 0; r->shn = 0;
   r->st.maps_built = 0; r->st.mirror_pixels = r->st.mirror_misses = 0;
   r->st.mirror_fast = 0;
   r->mesh.verts = 0; r->mesh.tris = 0; r->mesh.refl_prim = 0;
@@ -423,6 +435,9 @@ static void start_render(rnd_ctx *r, const scn_scene *s, const rnd_opts *o,
   r->st.shadow_tests = r->st.shadow_exact = r->st.shadow_blocked = 0;
   r->st.shadow_n0 = r->st.shadow_n1 = 0;
   r->st.shadow_auto = o->q.shadow <= 0;
+  r->st.planned = 0; r->st.zem_est_asked = r->st.zem_planned = o->q.zem;
+  r->st.lean_planned = o->lean;
+  r->st.est_bytes = r->st.est_asked = 0;
   r->st.lights_used = 0;
   lp_stats_zero(&r->st.lp);
   r->st.previews = r->st.us_preview = 0;
@@ -456,7 +471,7 @@ static int alloc_pixels(rnd_ctx *r, v3 **col, v3 **row)
 
 /* After light i: its shadow buffer's counters (and --dump), then it
 ** is freed.  0 when a face of it ran out of memory. */
-static int end_light(rnd_ctx *r, shd_cube *sc, int i)
+static int end_light(rnd_ctx *r, shd_cube *sc, int i, int dump)
 {
   int f, ok = !sc->oom;
   for (f = 0; f < 6; f++)
@@ -466,25 +481,32 @@ static int end_light(rnd_ctx *r, shd_cube *sc, int i)
   r->st.shadow_blocked += sc->blocked;
   if (!r->st.shadow_n0 || sc->n < r->st.shadow_n0) r->st.shadow_n0 = sc->n;
   if (sc->n > r->st.shadow_n1) r->st.shadow_n1 = sc->n;
-  if (r->o.dump) dump_shadow(r, sc, i);
+  if (dump && r->o.dump) dump_shadow(r, sc, i);
   shd_free(sc);
   return ok;
 }
 
 /* The plan: a map per reflector, built only when a pass needs it; the
-** flat ones planned by pm.c; the mirror pixels traced.  0 on out of
-** memory. */
+** flat ones planned by pm.c; the size the budget holds; the mirror
+** pixels traced.  0 on out of memory. */
 static int plan_maps(rnd_ctx *r, const v3 *col, const v3 *row)
 {
   int i;
   if (!r->mesh.nrefl) return 1;
   r->maps = (zem_map *)alloc_n((unsigned long)r->mesh.nrefl, sizeof(zem_map));
   if (!r->maps) return 0;
+  for (i = 0; i < r->mesh.nrefl; i++) r->maps[i].planar = 0;
+  if (!pm_plan(r)) {                  /* marks the planar ones */
+    plat_free(r->maps); r->maps = 0;   /* none set up yet: nothing to free */
+    return 0;
+  }
+  mem_plan(r);                        /* the face size and lean maps */
   for (i = 0; i < r->mesh.nrefl; i++) {
+    int planar = r->maps[i].planar;
     zem_init(&r->maps[i], &r->mesh, i, r->o.q.zem);
+    r->maps[i].planar = planar;
     r->maps[i].lean = r->o.lean;
   }
-  if (!pm_plan(r)) return 0;
   return !(r->o.effects & SCN_FX_REFLECTIONS) || mir_trace(r, col, row);
 }
 
@@ -494,7 +516,7 @@ static void release_maps(rnd_ctx *r)
 {
   int i;
   for (i = 0; i < r->mesh.nrefl; i++) {
-    if (r->maps[i].facemask) r->st.maps_built++;
+    if (r->maps[i].facemask && !r->maps[i].compact) r->st.maps_built++;
     zem_release(&r->maps[i]);
   }
   plat_free(r->mir); r->mir = 0;
@@ -528,7 +550,7 @@ static int render_once(rnd_ctx *r, const scn_scene *s, const rnd_opts *o,
 {
   unsigned long t0 = plat_us();
   v3 *col = 0, *row = 0;
-  int i;
+  int i, ph, lpf;
   start_render(r, s, o, t0);
   if (!rast_setup(&r->cam, s->from, v3_sub(s->at, s->from), s->up, s->angle,
                   r->o.w, r->o.h, s->hither)) {
@@ -547,39 +569,43 @@ static int render_once(rnd_ctx *r, const scn_scene *s, const rnd_opts *o,
   start_shade(r);
   r->st.us[RND_P_SHADE] += lap(r, &t0);
   preview(r);
-  if (!plan_maps(r, col, row)) goto oom;
+  if (!shadow_sizes(r, col, row) || !plan_maps(r, col, row)) goto oom;
   r->st.us[RND_P_ZEM] += lap(r, &t0);
   progress(r, 1, 1, 1);
-  for (i = 0; i < s->nlights; i++) {
-    shd_cube sc;
-    int shadows = (o->effects & SCN_FX_SHADOWS) != 0, ok = 1;
-    int caustics = (o->effects & SCN_FX_CAUSTICS) && r->mesh.nrefl;
-    r->st.lights_used++;
-    progress(r, 2, 0, 1);
-    if (shadows || caustics) light_cube(r, &sc, &s->lights[i], col, row);
-    r->st.us[RND_P_SHADOW] += lap(r, &t0);
-    if (caustics)
-      ok = lp_run(s, &r->mesh, &s->lights[i], &sc, r->maps, o->q.curv, lp_step(r, &sc),
-                  o->q.lpadapt, &r->st.lp);
-    r->st.us[RND_P_LIGHT] += lap(r, &t0);
-    progress(r, 3, 0, 1);
-    if (ok) {
-      /* the last light's pixels also take the reflected light: every
-      ** light pass is done, the maps' flux becomes irradiance */
-      int last = i == s->nlights - 1, m;
-      if (last)
-        for (m = 0; m < r->mesh.nrefl; m++)
-          if (r->maps[m].deposits) zem_finalize(&r->maps[m], &r->mesh);
-      if (caustics) pm_light(r, &s->lights[i], shadows ? &sc : 0);
-      if (!shade_pixels(r, &s->lights[i], shadows ? &sc : 0, last, col, row)) ok = 0;
-      light_mirrors(r, &s->lights[i], shadows ? &sc : 0);
-      if (!pm_light_end(r)) ok = 0;
+  /* phase 0, every light's light pass (each with its shadow buffer,
+  ** freed after it); phase 1, the shading, each light's shadow buffer
+  ** made again.  The peak is the larger of a light pass's (whole maps,
+  ** the faces of a shadow buffer the light pass needs) and a shading's
+  ** (the lit part of the maps, the faces the pixels need).  The light
+  ** passes go in the lights' order, as the shading: another order changes
+  ** the deposits (measured: balls_s1's image differs). */
+  lpf = (o->effects & SCN_FX_CAUSTICS) && r->mesh.nrefl;
+  for (ph = lpf ? 0 : 1; ph < 2; ph++) {
+    if (ph && lpf && !mem_finish(r)) goto oom;
+    for (i = 0; i < s->nlights; i++) {
+      shd_cube sc;
+      int shadows = (o->effects & SCN_FX_SHADOWS) != 0, ok = 1;
+      const scn_light *L = &s->lights[i];
+      r->st.lights_used = i + 1;
+      progress(r, 2 + ph, 0, 1);
+      if (shadows || lpf) light_cube(r, &sc, i);
+      r->st.us[RND_P_SHADOW] += lap(r, &t0);
+      if (!ph)
+        ok = lp_run(s, &r->mesh, L, &sc, r->maps, o->q.curv, lp_step(r, &sc),
+                    o->q.lpadapt, &r->st.lp);
+      else {
+        /* the last light's pixels also take the reflected light */
+        if (lpf) pm_light(r, L, shadows ? &sc : 0);
+        if (!shade_pixels(r, L, shadows ? &sc : 0, i == s->nlights - 1, col, row)) ok = 0;
+        light_mirrors(r, L, shadows ? &sc : 0);
+        if (!pm_light_end(r)) ok = 0;
+      }
+      if ((shadows || lpf) && !end_light(r, &sc, i, ph)) ok = 0;
+      if (ph) preview(r);
+      r->st.us[ph ? RND_P_SHADE : RND_P_LIGHT] += lap(r, &t0);
+      if (ph) progress(r, 3, 1, 1);
+      if (!ok) goto oom;
     }
-    if ((shadows || caustics) && !end_light(r, &sc, i)) ok = 0;
-    preview(r);
-    r->st.us[RND_P_SHADE] += lap(r, &t0);
-    progress(r, 3, 1, 1);
-    if (!ok) goto oom;
   }
   mir_shade(r);
   preview(r);
@@ -601,60 +627,41 @@ void rnd_free(rnd_ctx *r)
   int i;
   pm_free(r);
   if (r->maps) for (i = 0; i < r->mesh.nrefl; i++) zem_free(&r->maps[i]);
-  plat_free(r->maps); plat_free(r->mir); plat_free(r->tadj);
-  r->maps = 0; r->mir = 0; r->tadj = 0;
+  plat_free(r->maps); plat_free(r->mir); plat_free(r->tadj); plat_free(r->shn);
+  r->maps = 0; r->mir = 0; r->tadj = 0; r->shn = 0;
   tess_free(&r->mesh);
   plat_free(r->zq); plat_free(r->ztri); plat_free(r->rgb); plat_free(r->mat);
   plat_free(r->kdpi); plat_free(r->refl);
   r->zq = 0; r->ztri = 0; r->rgb = 0; r->mat = 0; r->kdpi = 0; r->refl = 0;
 }
 
-/* Level k of the budget's ladder: 1, lean maps (made again or asked
-** again where they would be kept: time, not quality); from 2 on also
-** environment maps of half the face size a step (at least 4 texels),
-** from 4 on shadow buffers of half the size a step (at least 32), and
-** from 7 on curved primitives of half the segments a step (at least 8):
-** the maps hold most of a render's memory, the mesh the rest.  0 when
-** level k is no coarser than level k - 1. */
-static int coarser(rnd_opts *t, const rnd_opts *o, int k)
-{
-  /* shadow 0 (sized from the image) counts as its smallest choice when
-  ** halved */
-  int sb = o->q.shadow > 0 ? o->q.shadow : ZB_SHADOW_AUTO_MIN;
-  int z = o->q.zem >> (k - 1), sh = k > 3 ? sb >> (k - 3) : o->q.shadow;
-  /* tess 0 (adaptive, tess.h) counts as 32 segments when halved */
-  int sg = o->q.tess > 0 ? o->q.tess : 32, ts = k > 6 ? sg >> (k - 6) : o->q.tess;
-  int z0 = o->q.zem < 4 ? o->q.zem : 4, s0 = sb < 32 ? sb : 32;
-  int t0 = sg < 8 ? sg : 8;
-  if (z < z0) z = z0;
-  if (k > 3 && sh < s0) sh = s0;
-  if (k > 6 && ts < t0) ts = t0;
-  if (z == t->q.zem && sh == t->q.shadow && ts == t->q.tess && t->lean) return 0;
-  t->lean = 1;
-  t->q.zem = z;
-  t->q.shadow = sh;
-  t->q.tess = ts;
-  return 1;
-}
-
 int rnd_render(rnd_ctx *r, const scn_scene *s, const rnd_opts *o,
                char *err, int n)
 {
-  rnd_opts t = *o;
+  rnd_opts t = *o, used;
+  rnd_stats plan;
   unsigned long ov = fx_overflows, held = 0;
   int k = 0, ok;
+  plan.planned = plan.zem_est_asked = plan.zem_planned = plan.lean_planned = 0;
+  plan.est_bytes = plan.est_asked = 0;
   t.lean = 0;
   for (;;) {
     plat_budget(o->mem);
     ok = render_once(r, s, &t, err, n);
+    if (k == 0) plan = r->st;        /* the plan made before the first attempt */
     if (ok || !plat_budget_hit()) break;
     /* it did not fit: free it all, coarser (the --dump files it wrote
     ** are written again) */
     if (plat_peak() > held) held = plat_peak();
+    used = r->o;
     rnd_free(r);
     plat_discard();
     fx_overflows = ov;
-    if (!coarser(&t, o, ++k)) {
+    /* on from what the attempt used (the estimate may have chosen it) */
+    do ok = mem_coarser(&t, o, ++k);
+    while (ok && t.q.shadow == used.q.shadow && t.q.tess == used.q.tess &&
+           (t.q.zem > used.q.zem || (t.q.zem == used.q.zem && used.lean)));
+    if (!ok) {
       fmt_str(err, n, "out of memory: %lu bytes (--mem or 'memory') do not "
               "hold this render, not even with maps of %d and shadow buffers "
               "of %d texels a face and %d segments around curved "
@@ -664,6 +671,9 @@ int rnd_render(rnd_ctx *r, const scn_scene *s, const rnd_opts *o,
     }
   }
   r->st.reduced = k;
+  r->st.planned = plan.planned; r->st.est_bytes = plan.est_bytes;
+  r->st.est_asked = plan.est_asked; r->st.zem_est_asked = plan.zem_est_asked;
+  r->st.zem_planned = plan.zem_planned; r->st.lean_planned = plan.lean_planned;
   r->st.zem_asked = o->q.zem;
   r->st.shadow_asked = o->q.shadow;
   r->st.tess_asked = o->q.tess;

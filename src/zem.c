@@ -106,13 +106,14 @@ void zem_init(zem_map *z, const tess_mesh *m, int refl, int n)
   }
   z->c = v3_make(fx_sar(lo.x, 1) + fx_sar(hi.x, 1), fx_sar(lo.y, 1) + fx_sar(hi.y, 1),
                  fx_sar(lo.z, 1) + fx_sar(hi.z, 1));
-  for (i = 0; i < m->ntris; i++) {
+  /* one loop over the vertices (k), not one a corner: v3_len once in
+  ** the code (ZBEM.COM's -O3 would unroll it three times) */
+  for (i = 0, k = 0; i < m->ntris; k = k == 2 ? 0 : k + 1, i += k == 0) {
     const tess_tri *t = &m->tris[i];
-    if (t->refl != refl) continue;
-    for (k = 0; k < 3; k++) {
-      fx d = v3_len(v3_sub(m->verts[t->v[k]].p, z->c));
-      if (d > r) r = d;
-    }
+    fx d;
+    if (t->refl != refl) { k = 2; continue; }   /* on to the next one */
+    d = v3_len(v3_sub(m->verts[t->v[k]].p, z->c));
+    if (d > r) r = d;
   }
   z->radius = r;
   /* near plane: inside the reflector's own sphere (r/4), at most 1/64 as
@@ -125,6 +126,8 @@ void zem_init(zem_map *z, const tess_mesh *m, int refl, int n)
   z->oom = 0;
   z->planar = 0;
   z->lean = 0;
+  z->compact = 0;
+  z->nkept = 0;
   for (f = 0; f < 6; f++) {
     z->head[f] = 0;
     z->bmax[f] = 0;
@@ -243,6 +246,7 @@ int zem_build(zem_map *z, const tess_mesh *m, int facemask)
 {
   int f;
   long nn = (long)z->n * z->n;
+  ZB_CHECK(!z->compact);
   if (z->nent == 0) {                          /* entry 0: the null one */
     new_entry(z);
     if (!z->nchunk) return 0;

@@ -1,0 +1,50 @@
+/*
+** mem.h -- the memory budget's plan (mem_*), issue 16: what a render's
+** environment maps will hold, estimated before they are built, so that
+** the face size and the lean maps are chosen to fit the first time; and
+** the ladder of coarser configurations rnd_render falls back on when the
+** estimate was short.
+**
+** The estimate: up to MEM_SAMPLES maps that are not planar (spread over
+** the reflectors) are built whole at MEM_SAMPLE_N texels a face and
+** freed; their entries a texel (the scene's depth complexity seen from
+** them) scale every map to face size n: entries grow as the texels, n^2.
+** A map of face size n then holds 6 n^2 list heads, that many times the
+** entries a texel, its 8x8 blocks' bounds, half a pool chunk unused, a
+** chunk of flux, and (not lean) the mesh's outcodes and cull bits; all of
+** them at once during the light passes, the peak (the shading keeps only
+** the lit part, mem_compact).  Every face counted as built: an upper
+** bound for maps that see nothing on some faces.
+*/
+#ifndef MEM_H
+#define MEM_H
+
+#include "rnd.h"
+
+#define MEM_SAMPLES 4
+#define MEM_SAMPLE_N 16
+
+/* Under a budget (r->o.mem), after pm_plan has marked the planar maps
+** and before the others are set up (zem_init): the face size and lean
+** maps whose estimated peak fits, set in r->o (r->st: the estimate, and
+** planned when it chose smaller or lean maps). */
+void mem_plan(rnd_ctx *r);
+/* After every light pass: each map's flux becomes irradiance
+** (zem_finalize) and its entries no lookup reads are dropped (but with
+** --dump).  0 on out of memory.
+**
+** Dropping: for the lookups of filter radius k (zem_irradiance) only.
+** A lookup whose filter holds no lit entry of its primitive adds
+** nothing, so what it reads does not matter; kept are the entries of
+** primitives that hold light, in texels within 2k - 1 of a lit one, and,
+** when light lies near a face's edge, in the band of 2k + 1 texels
+** along every edge (filters cross the seams).  Every list keeps all
+** the entries of a primitive or none, so the lookups find what they
+** found before: images are bit-identical.  A map that keeps no entry
+** keeps no face either.  No trace or build after it. */
+int mem_finish(rnd_ctx *r);
+/* Level k of the retry ladder (rnd_render): t from o; 0 when level k is
+** no coarser than level k - 1. */
+int mem_coarser(rnd_opts *t, const rnd_opts *o, int k);
+
+#endif

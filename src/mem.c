@@ -1,0 +1,269 @@
+/*
+** mem.c -- the memory budget's plan (see mem.h).
+*/
+#include "mem.h"
+#include "plat.h"
+
+#define MEM_CH_MASK (((zb_u32)1 << ZEM_CHUNK_LOG2) - 1)
+
+/* Entries a texel (16.16) of the sampled maps (mem.h); 0 when there is
+** none to sample, or out of memory (then the retry ladder decides). */
+static fx mem_density(const tess_mesh *m, const zem_map *maps)
+{
+  int i, j = 0, nm = 0, step;
+  unsigned long ent = 0, tex = 0;
+  for (i = 0; i < m->nrefl; i++) if (!maps[i].planar) nm++;
+  if (!nm) return 0;
+  step = nm > MEM_SAMPLES ? nm / MEM_SAMPLES : 1;
+  for (i = 0; i < m->nrefl; i++) {
+    zem_map z;
+    if (maps[i].planar || j++ % step || (j - 1) / step >= MEM_SAMPLES) continue;
+    zem_init(&z, m, i, MEM_SAMPLE_N);
+    z.lean = 0;                   /* its cull bits: away() once a triangle */
+    if (!zem_build(&z, m, 63)) { zem_free(&z); return 0; }
+    ent += z.nent - 1;
+    tex += z.texels;
+    zem_free(&z);
+  }
+  if (!tex) return 0;
+  /* ent / tex as 16.16 (ent < 2^32 / 2^16 per texel for any scene here) */
+  while (ent >= 0x8000UL) { ent >>= 1; tex >>= 1; }
+  return tex ? (fx)((ent << 16) / tex) : 0;
+}
+
+/* Bytes the maps that are not planar hold at face size n, lean or not,
+** at entry density d. */
+static unsigned long mem_maps(const tess_mesh *m, const zem_map *maps, fx d,
+                              int n, int lean)
+{
+  unsigned long tex = 6UL * (unsigned long)n * (unsigned long)n, per, tot = 0;
+  unsigned long nb = (unsigned long)ZEM_NBLK(n);
+  int i;
+  per = tex * sizeof(zb_u32)                               /* heads      */
+      + (unsigned long)fx_floor(d) * tex * sizeof(zem_entry) /* entries  */
+      + ((tex >> 4) * ((unsigned long)(d & 0xFFFF) >> 8) >> 4) * sizeof(zem_entry)
+      + 6 * nb * nb * 2 * sizeof(zb_i32)                   /* bmax       */
+      + ((1UL << ZEM_CHUNK_LOG2) / 2) * sizeof(zem_entry)  /* last chunk */
+      + (1UL << ZEM_CHUNK_LOG2) * 3 * sizeof(fx)            /* flux chunk */
+      + 64 * sizeof(void *);                               /* tables     */
+  if (!lean)
+    per += (unsigned long)m->nverts * sizeof(zb_u32) + (unsigned long)m->ntris / 8 + 1;
+  for (i = 0; i < m->nrefl; i++)
+    if (!maps[i].planar) tot += per;
+  return tot;
+}
+
+/* Level k of the budget's ladder: 1, lean maps (made again or asked
+** again where they would be kept: time, not quality); from 2 on also
+** environment maps of half the face size a step (at least 4 texels),
+** from 4 on shadow buffers of half the size a step (at least 32), and
+** from 7 on curved primitives of half the segments a step (at least 8):
+** the maps hold most of a render's memory, the mesh the rest.  0 when
+** level k is no coarser than level k - 1. */
+int mem_coarser(rnd_opts *t, const rnd_opts *o, int k)
+{
+  /* shadow 0 (sized from the image) counts as its smallest choice when
+  ** halved */
+  int sb = o->q.shadow > 0 ? o->q.shadow : ZB_SHADOW_AUTO_MIN;
+  int z = o->q.zem >> (k - 1), sh = k > 3 ? sb >> (k - 3) : o->q.shadow;
+  /* tess 0 (adaptive, tess.h) counts as 32 segments when halved */
+  int sg = o->q.tess > 0 ? o->q.tess : 32, ts = k > 6 ? sg >> (k - 6) : o->q.tess;
+  int z0 = o->q.zem < 4 ? o->q.zem : 4, s0 = sb < 32 ? sb : 32;
+  int t0 = sg < 8 ? sg : 8;
+  if (z < z0) z = z0;
+  if (k > 3 && sh < s0) sh = s0;
+  if (k > 6 && ts < t0) ts = t0;
+  if (z == t->q.zem && sh == t->q.shadow && ts == t->q.tess && t->lean) return 0;
+  t->lean = 1;
+  t->q.zem = z;
+  t->q.shadow = sh;
+  t->q.tess = ts;
+  return 1;
+}
+
+/* Does any lookup read the entries of primitive p (zem_irradiance)? */
+static int prim_read(const zem_map *z, int p)
+{
+  return p >= ZEM_PRIM_LIT || (z->prim_lit[p >> 3] >> (p & 7) & 1);
+}
+
+/* Does texel t of face f hold light (an entry of non-zero flux)? */
+static int lit_texel(const zem_map *z, int f, long t)
+{
+  zb_u32 e;
+  for (e = z->head[f][t]; e; e = zem_entry_at(z, e)->next) {
+    const fx *fl = zem_flux(z, zem_entry_at(z, e));
+    if (fl && (fl[0] | fl[1] | fl[2])) return 1;
+  }
+  return 0;
+}
+
+/* keep[t] != 0 for the texels of face f a lookup may read: within d
+** texels (each way) of a lit one (2: lit), or within band texels of the
+** face's edge. */
+static void keep_texels(const zem_map *z, int f, int d, int band,
+                        unsigned char *keep)
+{
+  int i, j, n = z->n, a;
+  long t;
+  /* rows: texel x is kept when the last lit one at or before x + d lies
+  ** at or after x - d; then the columns the same way, on bit 1 */
+  for (j = 0, t = 0; j < n; j++, t += n)
+    for (i = 0, a = -4 * n; i < n + d; i++) {
+      if (i < n && lit_texel(z, f, t + i)) a = i;
+      if (i >= d) keep[t + i - d] = (unsigned char)(a >= i - 2 * d);
+    }
+  for (i = 0; i < n; i++)
+    for (j = 0, a = -4 * n; j < n + d; j++) {
+      if (j < n && (keep[(long)j * n + i] & 1)) a = j;
+      if (j >= d) keep[(long)(j - d) * n + i] |= (unsigned char)((a >= j - 2 * d) << 1);
+    }
+  for (j = 0, t = 0; j < n; j++)
+    for (i = 0; i < n; i++, t++)
+      keep[t] = (unsigned char)((keep[t] >> 1) | (j < band) | (j >= n - band) |
+                                (i < band) | (i >= n - band));
+}
+
+/* The kept entries' new pool: nchunk chunks, n entries (0: the null one). */
+typedef struct mem_pool { zem_entry **chunk; zb_u32 n, nchunk; } mem_pool;
+
+/* Face f's lists, cut to the texels in keep and to the primitives a
+** lookup reads, copied into p in list order and relinked there.  0 on out
+** of memory. */
+static int keep_lists(zem_map *z, const tess_mesh *m, int f,
+                      const unsigned char *keep, mem_pool *p)
+{
+  long t, nn = (long)z->n * z->n;
+  for (t = 0; t < nn; t++) {
+    zb_u32 *link = &z->head[f][t], e;
+    if (!keep[t]) { *link = 0; continue; }
+    for (e = *link; e; e = zem_entry_at(z, e)->next) {
+      zb_u32 c = p->n >> ZEM_CHUNK_LOG2;
+      zem_entry *ne;
+      if (!prim_read(z, m->tris[zem_entry_at(z, e)->tri].prim)) continue;
+      if (c >= p->nchunk) {
+        p->chunk[c] = (zem_entry *)plat_alloc((MEM_CH_MASK + 1) * sizeof(zem_entry));
+        if (!p->chunk[c]) return 0;
+        p->nchunk = c + 1;
+      }
+      ne = &p->chunk[c][p->n & MEM_CH_MASK];
+      *ne = *zem_entry_at(z, e);
+      *link = p->n++;
+      link = &ne->next;
+    }
+    *link = 0;
+  }
+  return 1;
+}
+
+/* Map z's entries that no lookup of filter radius k reads, dropped and
+** freed (mem_finish).  0 on out of memory (the map as it was). */
+static int mem_compact(zem_map *z, const tess_mesh *m, int k)
+{
+  int f, ok = 1;
+  zb_u32 c;
+  mem_pool p;
+  unsigned char *keep;
+  if (z->compact) return 1;
+  if (k < 1) k = 1;                            /* as zem_irradiance reads */
+  if (k > 8) k = 8;
+  /* the new pool holds at most the chunks of the old: one map's at a
+  ** time, while no shadow buffer is held */
+  p.chunk = (zem_entry **)plat_alloc(((unsigned long)z->nchunk + 1) * sizeof(zem_entry *));
+  keep = (unsigned char *)plat_alloc((unsigned long)z->n * z->n);
+  p.n = 1; p.nchunk = 0;
+  if (p.chunk) p.chunk[0] = (zem_entry *)plat_alloc((MEM_CH_MASK + 1) * sizeof(zem_entry));
+  if (!p.chunk || !keep || !p.chunk[0]) ok = 0;
+  else {
+    p.nchunk = 1;
+    p.chunk[0][0].q = 0; p.chunk[0][0].tri = 0;
+    p.chunk[0][0].next = p.chunk[0][0].lit = 0;
+    /* a filter of 2k texels: its texels lie within 2k - 1 of each other;
+    ** one that crosses an edge reads texels within 2k of it (either side;
+    ** the band is kept whenever the map holds light: light near some edge
+    ** is the rule) */
+    for (f = 0; f < 6 && ok; f++)
+      if (z->head[f]) {
+        keep_texels(z, f, 2 * k - 1, z->deposits ? 2 * k + 1 : 0, keep);
+        ok = keep_lists(z, m, f, keep, &p);
+      }
+  }
+  plat_free(keep);
+  /* the old pool goes, the new one (or, out of memory, nothing) stays */
+  for (c = 0; c < z->nchunk; c++) plat_free(z->chunk[c]);
+  plat_free(z->chunk);
+  z->capchunk = p.chunk ? z->nchunk + 1 : 0;
+  z->chunk = p.chunk; z->nchunk = p.nchunk;
+  z->nkept = p.n - 1;
+  plat_free(z->oc); z->oc = 0;
+  if (!ok || !z->nkept)     /* no lookup finds anything: no faces either */
+    for (f = 0; f < 6; f++) {
+      plat_free(z->head[f]); z->head[f] = 0;
+      plat_free(z->bmax[f]); z->bmax[f] = 0;
+    }
+  z->compact = 1;
+  return ok;
+}
+
+/* Under a budget, before any map is built: the face size and lean maps
+** whose estimated peak (mem.h: the maps at once, the largest shadow
+** buffer whole, the mirror pixels, what is held now)
+** fits -- lean first, then the face size halved, as the retry ladder
+** (mem_coarser) would -- so that the first attempt fits. */
+void mem_plan(rnd_ctx *r)
+{
+  unsigned long fixed, cube = 0, est = 0, np = (unsigned long)r->o.w * r->o.h, k, nmir = 0;
+  int i, n = r->o.q.zem, lean = r->o.lean, n0 = n < 4 ? n : 4;
+  fx d;
+  r->st.zem_est_asked = n;
+  if (!r->o.mem || !(r->o.effects & (SCN_FX_CAUSTICS | SCN_FX_REFLECTIONS)))
+    return;
+  d = mem_density(&r->mesh, r->maps);
+  if (!d) return;
+  for (i = 0; i < r->s->nlights; i++) {
+    unsigned long c = 6UL * (unsigned long)r->shn[i] * (unsigned long)r->shn[i] *
+                      2 * sizeof(unsigned short);
+    if (c > cube) cube = c;
+  }
+  for (k = 0; k < np; k++)
+    if (r->ztri[k] >= 0 && r->mesh.tris[r->ztri[k]].refl >= 0) nmir++;
+  fixed = plat_inuse() + cube + nmir * sizeof(rnd_mirror) +
+          (unsigned long)r->mesh.nverts * sizeof(zb_u32) +     /* cube's oc */
+          (unsigned long)r->mesh.ntris * 12;                   /* light pass */
+  for (;;) {
+    /* every face counted as built, the cube whole: an upper bound; a
+    ** face no ray enters is never built, and the peaks measured on
+    ** bench/scenes/spd are 0.68 (rings_s1) to 0.89 (balls_s1) of it:
+    ** three quarters of it is the plan (short: the retry ladder) */
+    est = fixed + mem_maps(&r->mesh, r->maps, d, n, lean);
+    est -= est / 4;
+    if (n == r->o.q.zem && lean == r->o.lean) r->st.est_asked = est;
+    if (est <= r->o.mem) break;
+    if (!lean) lean = 1;
+    else if (n / 2 >= n0) n /= 2;
+    else break;                      /* the retry ladder goes on from here */
+  }
+  r->st.est_bytes = est;
+  r->st.zem_planned = n; r->st.lean_planned = lean;
+  if (n == r->o.q.zem && lean == r->o.lean) return;
+  r->st.planned = 1;
+  r->o.q.zem = n;
+  r->o.lean = lean;
+}
+
+/* After every light's light pass: every map holds all its light, its
+** flux becomes irradiance, and what no lookup reads is dropped
+** (mem_compact) before the shading.  0 on out of memory. */
+int mem_finish(rnd_ctx *r)
+{
+  int m;
+  for (m = 0; m < r->mesh.nrefl; m++) {
+    zem_map *z = &r->maps[m];
+    if (z->planar) continue;
+    if (z->deposits) zem_finalize(z, &r->mesh);
+    if (r->o.dump) continue;                   /* --dump shows whole lists */
+    if (z->facemask) r->st.maps_built++;
+    if (!mem_compact(z, &r->mesh, r->o.q.filter)) return 0;
+  }
+  return 1;
+}
