@@ -561,46 +561,59 @@ static int dark_run(const zb_i32 *bm, int n, int nsh, fx X, fx Y, fx ddX,
   return 1;
 }
 
-/* Candidates of texel (i, j) (inside face f): entries whose depth lies
-** in the window q +- tol are refined on their triangle's plane; the
-** nearest accepted hit is kept. */
-static void visit(hit_state *h, int f, int i, int j, zb_i32 q, zb_i32 tol)
+/* Entry en, whose depth lies in the step's window: refined on its
+** triangle's plane; the nearest accepted hit is kept. */
+static void consider(hit_state *h, const zem_entry *en)
+{
+  const tess_tri *t;
+  fx den, th;
+  {
+    /* the ray meets a triangle's plane at one distance: cache it */
+    int c, hit = -1;
+    for (c = 0; c < h->nc; c++) if (h->ctri[c] == en->tri) { hit = c; break; }
+    if (hit >= 0) th = h->cth[hit];
+    else {
+      t = &h->m->tris[en->tri];
+      den = v3_dot(t->n, h->r);
+      th = den == 0 ? -FX_ONE : cdiv(fx_sub(t->d, v3_dot(t->n, h->W)), den);
+      c = h->nc < 8 ? h->nc++ : (int)((zb_u32)en->tri & 7U);
+      h->ctri[c] = en->tri;
+      h->cth[c] = th;
+    }
+  }
+  if (th <= h->tmin) return;
+  if (!h->range) {
+    /* accept hits within three steps of this one (in ray distance);
+    ** once a step, for every texel and entry it looks at */
+    fx ma = h->mu - 3 * h->dmu;
+    h->tlo = h->first ? h->tc : seg_t(h->tc, h->z0, h->rz, ma < 0 ? 0 : ma);
+    h->thi = seg_t(h->tc, h->z0, h->rz, h->mu + 3 * h->dmu);
+    h->range = 1;
+  }
+  if (th < h->tlo - h->z->near || th > h->thi + h->z->near) return;
+  if (h->tri < 0 || th < h->best) { h->best = th; h->tri = en->tri; }
+}
+
+/* Candidates of a texel whose list starts at en (its q at least q - tol:
+** head_near): entries whose depth lies in the window q +- tol are
+** considered. */
+static void visit(hit_state *h, const zem_entry *en, zb_i32 q, zb_i32 tol)
 {
   const zem_map *z = h->z;
   zb_i32 qlo = q - tol, qhi = tol >= Q_LIM - q ? Q_LIM : q + tol;
-  zb_u32 e;
-  for (e = z->head[f][(long)j * z->n + i]; e; e = zem_entry_at(z, e)->next) {
-    const zem_entry *en = zem_entry_at(z, e);
-    const tess_tri *t;
-    fx den, th;
+  for (;;) {
+    if (en->q <= qhi) consider(h, en);
+    if (!en->next) break;
+    en = zem_entry_at(z, en->next);
     if (en->q < qlo) break;                    /* sorted: the rest is farther */
-    if (en->q > qhi) continue;
-    {
-      /* the ray meets a triangle's plane at one distance: cache it */
-      int c, hit = -1;
-      for (c = 0; c < h->nc; c++) if (h->ctri[c] == en->tri) { hit = c; break; }
-      if (hit >= 0) th = h->cth[hit];
-      else {
-        t = &h->m->tris[en->tri];
-        den = v3_dot(t->n, h->r);
-        th = den == 0 ? -FX_ONE : cdiv(fx_sub(t->d, v3_dot(t->n, h->W)), den);
-        c = h->nc < 8 ? h->nc++ : (int)((zb_u32)en->tri & 7U);
-        h->ctri[c] = en->tri;
-        h->cth[c] = th;
-      }
-    }
-    if (th <= h->tmin) continue;
-    if (!h->range) {
-      /* accept hits within three steps of this one (in ray distance);
-      ** once a step, for every texel and entry it looks at */
-      fx ma = h->mu - 3 * h->dmu;
-      h->tlo = h->first ? h->tc : seg_t(h->tc, h->z0, h->rz, ma < 0 ? 0 : ma);
-      h->thi = seg_t(h->tc, h->z0, h->rz, h->mu + 3 * h->dmu);
-      h->range = 1;
-    }
-    if (th < h->tlo - h->z->near || th > h->thi + h->z->near) continue;
-    if (h->tri < 0 || th < h->best) { h->best = th; h->tri = en->tri; }
   }
+}
+
+/* A texel's list, head e, holds an entry at q >= qlo (sorted: the first
+** does); *en: that entry. */
+static int head_near(const zem_map *z, zb_u32 e, zb_i32 qlo, const zem_entry **en)
+{
+  return e && (*en = zem_entry_at(z, e))->q >= qlo;
 }
 
 /* The ray seen from C, on one cube face, is the line P0 + mu delta of
@@ -693,13 +706,18 @@ static int dda_walk(hit_state *h, const dda *d, int nsh, int *steps)
   const zem_map *z = h->z;
   int n = z->n, bw = ZEM_NBLK(z->n), f = d->f, K = d->K, k, kr, pi = -1, pj = -1;
   const zb_i32 *bm = z->bmax[f];
+  const zb_u32 *hd = z->head[f];
+  const zem_entry *en = 0;
   fx X = d->X, Y = d->Y, ddX = d->ddX, ddY = d->ddY, mu = 0, dmu = h->dmu, mex = d->mex;
   zb_i32 q = d->q0, dq = d->dq, tdq = d->tdq, tol;
   /* q, dq, tdq lie in [-2^30, 2^30] (capped): q - tol cannot wrap, and
   ** a window edge beyond +-2^30 compares as the cap would (entries'
   ** q lie in [0, 2^30]). */
+  /* ... and the texel's nearest entry is as near (else visit would stop
+  ** at it: the call is saved) */
 #define ZEM_NEED(i, j) ((unsigned)(i) < (unsigned)n && (unsigned)(j) < (unsigned)n \
-                        && bm[(long)((j) >> ZEM_BLK_LOG2) * bw + ((i) >> ZEM_BLK_LOG2)] >= q - tol)
+                        && bm[(long)((j) >> ZEM_BLK_LOG2) * bw + ((i) >> ZEM_BLK_LOG2)] >= q - tol \
+                        && head_near(z, hd[(long)(j) * n + (i)], q - tol, &en))
   for (k = 0, kr = 0; k <= K; ) {
     int i, j;
     if (k >= kr && k + ZEM_RUN - 1 <= K) {
@@ -733,10 +751,10 @@ static int dda_walk(hit_state *h, const dda *d, int nsh, int *steps)
     h->mu = mu;
     h->first = k == 0;
     h->range = 0;
-    if (ZEM_NEED(i, j)) visit(h, f, i, j, q, tol);
+    if (ZEM_NEED(i, j)) visit(h, en, q, tol);
     if (pi >= 0 && i != pi && j != pj) {
-      if (ZEM_NEED(pi, j)) visit(h, f, pi, j, q, tol);
-      if (ZEM_NEED(i, pj)) visit(h, f, i, pj, q, tol);
+      if (ZEM_NEED(pi, j)) visit(h, en, q, tol);
+      if (ZEM_NEED(i, pj)) visit(h, en, q, tol);
     }
     k++;
     if (h->tri >= 0) { *steps = k; return 1; }
