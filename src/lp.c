@@ -272,20 +272,27 @@ static int beam_footprint(const lp_beam *b, const zem_map *z, fx side,
 static int beam_splat(zem_map *z, const tess_mesh *m, int tri,
                       const lp_splat *sp, const fx val[3])
 {
-  fx wsum = 0, ww[LP_MAXSPLAT];
+  fx wsum = 0, ww[LP_MAXSPLAT], oxs[LP_MAXSIDE + 2], rxs[LP_MAXSIDE + 2];
   zb_u32 ent[LP_MAXSPLAT];
   int i, j, i0, i1, j0, j1, nfound = 0, ch;
   i0 = (int)fx_floor(sp->u - sp->hx); i1 = (int)fx_floor(sp->u + sp->hx);
   j0 = (int)fx_floor(sp->v - sp->hy); j1 = (int)fx_floor(sp->v + sp->hy);
-  for (j = j0; j <= j1; j++)
+  ZB_CHECK(i1 - i0 < LP_MAXSIDE + 2);                  /* hx <= LP_MAXSIDE / 2 */
+  /* x^T C^-1 x = (Cyy ox^2 - 2 Cxy ox oy + Cxx oy^2) / det (sp's entries
+  ** are C's divided by det): the terms of ox alone once a column, of oy
+  ** alone once a row */
+  for (i = i0; i <= i1; i++) {
+    fx ox = FX_INT(i) + FX_HALF - sp->u;
+    oxs[i - i0] = ox;
+    rxs[i - i0] = fx_mul(sp->cyy, fx_mul(ox, ox));
+  }
+  for (j = j0; j <= j1; j++) {
+    fx oy = FX_INT(j) + FX_HALF - sp->v, ry = fx_mul(sp->cxx, fx_mul(oy, oy));
     for (i = i0; i <= i1; i++) {
-      fx ox = FX_INT(i) + FX_HALF - sp->u, oy = FX_INT(j) + FX_HALF - sp->v, r2, wt;
+      fx r2, wt;
       zb_u32 e;
       if (nfound >= LP_MAXSPLAT) continue;
-      /* x^T C^-1 x = (Cyy ox^2 - 2 Cxy ox oy + Cxx oy^2) / det (sp's
-      ** entries are C's divided by det) */
-      r2 = fx_mul(sp->cyy, fx_mul(ox, ox)) - 2 * fx_mul(sp->cxy, fx_mul(ox, oy))
-           + fx_mul(sp->cxx, fx_mul(oy, oy));
+      r2 = rxs[i - i0] - 2 * fx_mul(sp->cxy, fx_mul(oxs[i - i0], oy)) + ry;
       if (r2 < 0) r2 = 0;
       wt = FX_ONE - r2;
       if (wt <= 0) continue;
@@ -295,6 +302,7 @@ static int beam_splat(zem_map *z, const tess_mesh *m, int tri,
       ww[nfound] = wt;
       wsum += ww[nfound++];
     }
+  }
   ZB_CHECK(nfound >= 0 && nfound <= LP_MAXSPLAT);
   if (!nfound || wsum <= 0) return 0;
   for (i = 0; i < nfound; i++) {
