@@ -783,7 +783,15 @@ int zem_trace(zem_map *z, const tess_mesh *m, v3 W, v3 r, fx tmin, fx *tout)
   z->traces++;
   /* closest approach to the centre: t* = -a.r, at distance |a + t* r| */
   tstar = fx_sub(0, v3_dot(a, r));             /* a.r may saturate to FX_MIN */
-  pass = tstar > 0 && v3_len(v3_add(a, v3_scale(r, tstar))) < 4 * z->near;
+  pass = 0;
+  if (tstar > 0) {
+    /* a component of 8 near or more: the length is 4 near or more
+    ** (v3_len is within 2^-14 of it), no root needed */
+    v3 ca = v3_add(a, v3_scale(r, tstar));
+    fx e = 8 * z->near;
+    if (ca.x < e && ca.x > -e && ca.y < e && ca.y > -e && ca.z < e && ca.z > -e)
+      pass = v3_len(ca) < 4 * z->near;
+  }
   if (v3_maxabs(a) < z->near) {                /* start off the centre */
     tc = z->near;
     a = v3_add(a, v3_scale(r, tc));
