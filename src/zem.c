@@ -492,13 +492,14 @@ typedef struct hit_state {
   fx tmin;
   fx tc, z0, rz, mu, dmu;   /* the segment and step, for the t window */
   int first;                /* first step of the trace                */
-  int range;                /* tlo, thi hold this step's accepted range */
+  int range;                /* bits 1, 2: tlo, thi hold this step's    */
+                            /* accepted range (its near, far end)    */
   fx tlo, thi;
   fx best;
   int tri;
   int ctri[8];              /* planes met so far: triangle, ray distance */
   fx cth[8];
-  int nc;
+  int nc, lc;               /* planes kept, the last one met        */
 } hit_state;
 
 
@@ -570,37 +571,44 @@ static void consider(hit_state *h, const zem_entry *en)
   {
     /* the ray meets a triangle's plane at one distance: cache it */
     int c, hit = -1;
-    for (c = 0; c < h->nc; c++) if (h->ctri[c] == en->tri) { hit = c; break; }
+    if (en->tri == h->ctri[h->lc] && h->nc) hit = h->lc;   /* the last one met */
+    else
+      for (c = 0; c < h->nc; c++) if (h->ctri[c] == en->tri) { hit = h->lc = c; break; }
     if (hit >= 0) th = h->cth[hit];
     else {
       t = &h->m->tris[en->tri];
       den = v3_dot(t->n, h->r);
       th = den == 0 ? -FX_ONE : cdiv(fx_sub(t->d, v3_dot(t->n, h->W)), den);
       c = h->nc < 8 ? h->nc++ : (int)((zb_u32)en->tri & 7U);
+      h->lc = c;
       h->ctri[c] = en->tri;
       h->cth[c] = th;
     }
   }
   if (th <= h->tmin) return;
-  if (!h->range) {
-    /* accept hits within three steps of this one (in ray distance);
-    ** once a step, for every texel and entry it looks at */
+  /* accept hits within three steps of this one (in ray distance); each
+  ** end once a step, for every texel and entry it looks at, and the near
+  ** one only for a hit not beyond the far one */
+  if (!(h->range & 2)) {
+    h->thi = seg_t(h->tc, h->z0, h->rz, h->mu + 3 * h->dmu);
+    h->range |= 2;
+  }
+  if (th > h->thi + h->z->near) return;
+  if (!(h->range & 1)) {
     fx ma = h->mu - 3 * h->dmu;
     h->tlo = h->first ? h->tc : seg_t(h->tc, h->z0, h->rz, ma < 0 ? 0 : ma);
-    h->thi = seg_t(h->tc, h->z0, h->rz, h->mu + 3 * h->dmu);
-    h->range = 1;
+    h->range |= 1;
   }
-  if (th < h->tlo - h->z->near || th > h->thi + h->z->near) return;
+  if (th < h->tlo - h->z->near) return;
   if (h->tri < 0 || th < h->best) { h->best = th; h->tri = en->tri; }
 }
 
-/* Candidates of a texel whose list starts at en (its q at least q - tol:
-** head_near): entries whose depth lies in the window q +- tol are
+/* Candidates of a texel whose list starts at en (its q at least qlo:
+** head_near): entries whose depth lies in the window [qlo, qhi] are
 ** considered. */
-static void visit(hit_state *h, const zem_entry *en, zb_i32 q, zb_i32 tol)
+static void visit(hit_state *h, const zem_entry *en, zb_i32 qlo, zb_i32 qhi)
 {
   const zem_map *z = h->z;
-  zb_i32 qlo = q - tol, qhi = tol >= Q_LIM - q ? Q_LIM : q + tol;
   for (;;) {
     if (en->q <= qhi) consider(h, en);
     if (!en->next) break;
@@ -709,15 +717,15 @@ static int dda_walk(hit_state *h, const dda *d, int nsh, int *steps)
   const zb_u32 *hd = z->head[f];
   const zem_entry *en = 0;
   fx X = d->X, Y = d->Y, ddX = d->ddX, ddY = d->ddY, mu = 0, dmu = h->dmu, mex = d->mex;
-  zb_i32 q = d->q0, dq = d->dq, tdq = d->tdq, tol;
+  zb_i32 q = d->q0, dq = d->dq, tdq = d->tdq, tol, qlo, qhi;
   /* q, dq, tdq lie in [-2^30, 2^30] (capped): q - tol cannot wrap, and
   ** a window edge beyond +-2^30 compares as the cap would (entries'
   ** q lie in [0, 2^30]). */
   /* ... and the texel's nearest entry is as near (else visit would stop
   ** at it: the call is saved) */
 #define ZEM_NEED(i, j) ((unsigned)(i) < (unsigned)n && (unsigned)(j) < (unsigned)n \
-                        && bm[(long)((j) >> ZEM_BLK_LOG2) * bw + ((i) >> ZEM_BLK_LOG2)] >= q - tol \
-                        && head_near(z, hd[(long)(j) * n + (i)], q - tol, &en))
+                        && bm[(long)((j) >> ZEM_BLK_LOG2) * bw + ((i) >> ZEM_BLK_LOG2)] >= qlo \
+                        && head_near(z, hd[(long)(j) * n + (i)], qlo, &en))
   for (k = 0, kr = 0; k <= K; ) {
     int i, j;
     if (k >= kr && k + ZEM_RUN - 1 <= K) {
@@ -751,10 +759,12 @@ static int dda_walk(hit_state *h, const dda *d, int nsh, int *steps)
     h->mu = mu;
     h->first = k == 0;
     h->range = 0;
-    if (ZEM_NEED(i, j)) visit(h, en, q, tol);
+    qlo = q - tol;
+    qhi = tol >= Q_LIM - q ? Q_LIM : q + tol;
+    if (ZEM_NEED(i, j)) visit(h, en, qlo, qhi);
     if (pi >= 0 && i != pi && j != pj) {
-      if (ZEM_NEED(pi, j)) visit(h, en, q, tol);
-      if (ZEM_NEED(i, pj)) visit(h, en, q, tol);
+      if (ZEM_NEED(pi, j)) visit(h, en, qlo, qhi);
+      if (ZEM_NEED(i, pj)) visit(h, en, qlo, qhi);
     }
     k++;
     if (h->tri >= 0) { *steps = k; return 1; }
@@ -779,7 +789,7 @@ int zem_trace(zem_map *z, const tess_mesh *m, v3 W, v3 r, fx tmin, fx *tout)
   while (++nsh < 16 && (1 << nsh) != n) {}     /* n = 2^nsh, else -1 */
   if (nsh >= 16) nsh = -1;
   h.z = z; h.m = m; h.W = W; h.r = r; h.tmin = tmin; h.tri = -1; h.best = 0;
-  h.nc = 0;
+  h.nc = h.lc = 0;
   z->traces++;
   /* closest approach to the centre: t* = -a.r, at distance |a + t* r| */
   tstar = fx_sub(0, v3_dot(a, r));             /* a.r may saturate to FX_MIN */
