@@ -147,8 +147,11 @@ void zem_init(zem_map *z, const tess_mesh *m, int refl, int n)
 static zb_u32 new_entry(zem_map *z)
 {
   zb_u32 i = z->nent, c = i >> ZEM_CHUNK_LOG2;
-  void **t = (void **)z->chunk;
-  int ok = chunk_room(&t, c, &z->nchunk, &z->capchunk, sizeof(zem_entry));
+  void **t;
+  int ok;
+  if (c < z->nchunk) return z->nent++;         /* room in the last chunk */
+  t = (void **)z->chunk;
+  ok = chunk_room(&t, c, &z->nchunk, &z->capchunk, sizeof(zem_entry));
   z->chunk = (zem_entry **)t;
   if (!ok) return 0;
   z->nent++;
