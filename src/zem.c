@@ -710,12 +710,13 @@ static int dda_setup(hit_state *h, zem_map *z, v3 a, fx tc, int pass,
 /* The walk of segment d: at most d->K + 1 steps, or to mu > mex.  A
 ** step visits the texel at its sample and, when both coordinates changed,
 ** the two corner texels; a texel is looked at when it is inside the face
-** and its 8x8 block holds something as near as the window.  Returns 1 on
+** and holds something as near as the window (runs of steps are skipped
+** where no 8x8 block under them does: dark_run).  Returns 1 on
 ** a hit (h->tri, h->best); *steps: the steps taken. */
 static int dda_walk(hit_state *h, const dda *d, int nsh, int *steps)
 {
   const zem_map *z = h->z;
-  int n = z->n, bw = ZEM_NBLK(z->n), f = d->f, K = d->K, k, kr, pi = -1, pj = -1;
+  int n = z->n, f = d->f, K = d->K, k, kr, pi = -1, pj = -1;
   const zb_i32 *bm = z->bmax[f];
   const zb_u32 *hd = z->head[f];
   const zem_entry *en = 0;
@@ -724,10 +725,12 @@ static int dda_walk(hit_state *h, const dda *d, int nsh, int *steps)
   /* q, dq, tdq lie in [-2^30, 2^30] (capped): q - tol cannot wrap, and
   ** a window edge beyond +-2^30 compares as the cap would (entries'
   ** q lie in [0, 2^30]). */
-  /* ... and the texel's nearest entry is as near (else visit would stop
-  ** at it: the call is saved) */
+  /* A texel is visited when it is inside the face and its nearest entry
+  ** is as near as the window (else visit would stop at it: the call is
+  ** saved; the block's bound, a cheaper test of the same, filters little
+  ** once a run of steps was not dark: cup.nff -3.8 M i386 instructions
+  ** without it, dish_focus +0.9 M) */
 #define ZEM_NEED(i, j) ((unsigned)(i) < (unsigned)n && (unsigned)(j) < (unsigned)n \
-                        && bm[(long)((j) >> ZEM_BLK_LOG2) * bw + ((i) >> ZEM_BLK_LOG2)] >= qlo \
                         && head_near(z, hd[(long)(j) * n + (i)], qlo, &en))
   for (k = 0, kr = 0; k <= K; ) {
     int i, j;
