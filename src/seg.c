@@ -34,6 +34,7 @@ zb_u32 seg_cap_tilt(const scn_prim *p)
 
 
 #define SEG_TWO_PI 411775L            /* 2 pi in 16.16 */
+#define SEG_DEG 3754936L              /* 180 / pi in 16.16: degrees a radian */
 #define SEG_PI 205887L
 
 /* a b / c for positive a, b, c, or cap when it exceeds cap (no
@@ -178,19 +179,80 @@ void seg_counts(const scn_scene *s, const seg_opts *o, int prim, int *nu, int *n
   if (p->kind == SCN_CONE) *nv = 1;
 }
 
-/* Every primitive's segments (seg[2i], seg[2i+1]), the adaptive ones cut
-** by a quarter at a time while the curved primitives' triangles exceed
-** o->maxtris. */
-void seg_plan(const scn_scene *s, const seg_opts *o, int *seg)
+int seg_patch_edge(const seg_opts *o, v3 pa, v3 na, v3 pb, v3 nb)
 {
-  int i, more = 1;
-  for (i = 0; i < s->nprims; i++) seg_counts(s, o, i, &seg[2 * i], &seg[2 * i + 1]);
+  v3 e = v3_sub(pb, pa);
+  fx len = v3_len(e), d = v3_dot(na, nb), sag, err = o->err;
+  int n = 1, i;
+  if (d >= FX_ONE || len == 0) return 1;
+  /* the sagitta of the arc turning by t over chord len: len/2 tan(t/4) =
+  ** len/2 sin(t/2) / (1 + cos(t/2)), sin and cos of t/2 from cos t = d */
+  sag = fx_div(fx_mul(len / 2, fx_sqrt((FX_ONE - d) / 2)),
+               FX_ONE + fx_sqrt((FX_ONE + (d > -FX_ONE ? d : -FX_ONE)) / 2));
+  if (o->n >= 3 || o->nviews == 0) {
+    /* a part turns by about 8 sag / (n len): at most 360/n degrees
+    ** (tess=n), or SEG_LAX times err */
+    if (o->n >= 3) err = FX_INT(360) / o->n;
+    else {
+      err = err > FX_INT(45) / SEG_LAX ? FX_INT(45) : SEG_LAX * err;
+      err -= err / 16;
+    }
+    n = (int)fx_floor(seg_ratio(8 * sag, SEG_DEG, fx_mul(len, err), FX_INT(SEG_PATCH_MAX)) +
+                      FX_ONE - 1);
+  } else {
+    /* a part's chord lies sag / n^2 from the arc: within 1/4 sample in
+    ** every view */
+    for (i = 0; i < o->nviews; i++) {
+      fx dv = fx_sub(v3_len(v3_sub(v3_add(pa, v3_scale(e, FX_HALF)), o->views[i].eye)), len / 2);
+      int k;
+      if (dv < FX_ONE / 256) dv = FX_ONE / 256;
+      k = (int)fx_floor(fx_sqrt(seg_ratio(4 * sag, o->views[i].f, dv, FX_INT(16384))) +
+                        FX_ONE - 1);
+      if (k > n) n = k;
+    }
+  }
+  return n > SEG_PATCH_MAX ? SEG_PATCH_MAX : n < 1 ? 1 : n;
+}
+
+/* The triangles of the scene's patches, each cut at its largest edge's
+** parts (at most cap). */
+static unsigned long seg_patch_tris(const scn_scene *s, const seg_opts *o, int cap)
+{
+  unsigned long tot = 0;
+  int i, k;
+  for (i = 0; i < s->nprims; i++) {
+    const scn_prim *p = &s->prims[i];
+    const scn_vert *v = s->verts + p->v0;
+    int lv = 1;
+    if (p->kind != SCN_PATCH || p->nv < 3) continue;
+    for (k = 0; k < p->nv && lv < cap; k++) {
+      int n = seg_patch_edge(o, v[k].p, v[k].n, v[(k + 1) % p->nv].p, v[(k + 1) % p->nv].n);
+      if (n > lv) lv = n;
+    }
+    if (lv > cap) lv = cap;
+    tot += (unsigned long)(p->nv - 2) * (unsigned long)lv * (unsigned long)lv;
+  }
+  return tot;
+}
+
+/* Every primitive's segments (seg[2i], seg[2i+1]) and the patches' cap
+** *lv, the adaptive ones cut by a quarter at a time while the curved
+** primitives' and patches' triangles exceed o->maxtris. */
+void seg_plan(const scn_scene *s, const seg_opts *o, int *seg, int *lv)
+{
+  int i, more = 1, np = 0;
+  for (i = 0; i < s->nprims; i++) {
+    seg_counts(s, o, i, &seg[2 * i], &seg[2 * i + 1]);
+    np += s->prims[i].kind == SCN_PATCH;
+  }
+  *lv = SEG_PATCH_MAX;
   while (o->n < 3 && o->maxtris > 0 && more) {
-    unsigned long tot = 0;
+    unsigned long tot = np ? seg_patch_tris(s, o, *lv) : 0;
     for (i = 0; i < s->nprims && tot <= (unsigned long)o->maxtris; i++)
       tot += 2UL * (unsigned long)seg[2 * i] * (unsigned long)seg[2 * i + 1];
     if (tot <= (unsigned long)o->maxtris) break;
-    more = 0;
+    more = *lv > 1;
+    *lv = *lv * 3 / 4 < 1 ? 1 : *lv * 3 / 4;
     for (i = 0; i < s->nprims; i++) {
       int u = seg[2 * i] * 3 / 4, v = seg[2 * i + 1] * 3 / 4;
       if (!seg[2 * i]) continue;
