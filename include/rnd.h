@@ -57,6 +57,7 @@ typedef struct rnd_stats {
   int lights_used;
   int maps_built;                /* environment maps built               */
   unsigned long mirror_pixels, mirror_misses;
+  unsigned long mirror_fast;     /* ... of them by their block's triangle (mir.h) */
   unsigned long overflows;       /* fx_overflows at the end              */
   unsigned long previews, us_preview;  /* pictures o.preview showed, time */
   int reduced;                   /* budget: times the render was made coarser */
@@ -115,5 +116,10 @@ typedef struct rnd_ctx {
 int rnd_render(rnd_ctx *r, const scn_scene *s, const rnd_opts *o,
                char *err, int n);
 void rnd_free(rnd_ctx *r);
+/* For the passes in modules of their own (shade.c): the picture so far
+** to o.preview, timed apart; the progress line (stage 3: shading light
+** st.lights_used, y of h rows done). */
+void rnd_preview(rnd_ctx *r);
+void rnd_progress(rnd_ctx *r, int stage, long y, long h);
 
 #endif

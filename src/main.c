@@ -30,6 +30,9 @@ static const char *const usage[] = {
 "                  lpstep=N (1..8: the light pass's finest block, texels)\n",
 "                  lpadapt=on|off (off: a sample every lpstep-th texel)\n",
 "                  planar=exact|zem (flat mirrors: mirror images or maps)\n",
+"                  shade=fast|exact (fast: direct light interpolated in\n",
+"                  4x4 pixel blocks where proven safe; exact: per pixel)\n",
+"                  mirgrid=on|off (off: every curved-mirror pixel walks its map)\n",
 "                  aa=N (1..4: N x N samples a pixel, antialiased; the\n",
 "                  picture then at most 1024/N a side)\n",
 "                  preset=low|default|high|best (sets shadow zem tess\n",
@@ -317,8 +320,8 @@ static void print_stats(const cli *c, const rnd_ctx *r, const pal_image *im,
             st->shadow_auto ? "chosen from the image" : "-q shadow",
             st->shadow_exact, st->shadow_blocked);
   print_lp(r);
-  fmt_err("  environment maps: %d built; mirror pixels %lu (%lu left the "
-          "scene)\n", st->maps_built, st->mirror_pixels, st->mirror_misses);
+  fmt_err("  environment maps: %d built; mirror pixels %lu (%lu left the scene; %lu on their 4x4 "
+          "block's corner hits)\n", st->maps_built, st->mirror_pixels, st->mirror_misses, st->mirror_fast);
   for (i = 0; i < r->mesh.nrefl; i++) {
     const zem_map *z = &r->maps[i];
     unsigned long texels = z->texels, used = z->used;

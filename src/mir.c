@@ -1,0 +1,238 @@
+/*
+** mir.c -- the mirror pixels of curved mirrors (see mir.h).
+*/
+#include "mir.h"
+#include "pm.h"
+#include "shade.h"
+#include "plat.h"
+
+/* A grid corner's trace: its reflector (-1: no curved mirror there) and
+** the triangle its reflected ray hit (-1: none, or left the scene). */
+typedef struct mir_cn { int refl, tri; } mir_cn;
+
+/* The reflector of curved mirror shown at pixel o, -1: none (not a
+** mirror, or a flat one of pm.c's). */
+static int mir_refl(const rnd_ctx *r, long o)
+{
+  int t = r->ztri[o], k;
+  if (t < 0 || (k = r->mesh.tris[t].refl) < 0 || r->maps[k].planar) return -1;
+  return k;
+}
+
+/* The mirror point of pixel (x, y), its unit normal turned towards the
+** eye and the unit reflected eye ray (rnd.c pix_geom's point and normal,
+** computed alike). */
+static void mir_ray(const rnd_ctx *r, const v3 *col, const v3 *row, int x,
+                    int y, v3 *P, v3 *rv)
+{
+  long o = (long)y * r->o.w + x;
+  const tess_tri *t = &r->mesh.tris[r->ztri[o]];
+  v3 dir = v3_add(row[y], col[x]), n, v;
+  *P = v3_add(r->cam.eye, v3_scale(dir, fx_qinv(r->cam.near, r->zq[o])));
+  tess_interp(&r->mesh, t, P, 1, &n, 0);
+  /* v3_dot's exact sum, called: a direct call of fx_dot3_exact keeps gcc
+  ** from inlining it into the overflow path of every v3_dot of the
+  ** one-file build (measured: 41 KB less of the DOS image, whose 448 KB
+  ** it had nearly filled; i386 instructions within 0.1% on every scene) */
+  if (fx_dot3_exact(t->n.x, dir.x, t->n.y, dir.y, t->n.z, dir.z) > 0) n = v3_neg(n);
+  v = v3_unit(v3_neg(dir));
+  *rv = v3_unit(v3_sub(v3_scale(n, 2 * v3_dot(n, v)), v));
+}
+
+/* The distance at which the ray P + t rv meets the plane of triangle T:
+** zem.c's refinement of a hit on the plane found (visit, with its cdiv),
+** bit for bit, so that a pixel here gets the distance its walk would (a
+** copy, not a call: the DOS image's 448 KB has no room for an exported
+** one beside visit's inlined one; test/mirgrid.sh holds the two paths
+** together). */
+static fx mir_plane_t(const tess_tri *T, v3 P, v3 rv)
+{
+  fx den = v3_dot(T->n, rv), a, ua, ub;
+  if (den == 0) return -FX_ONE;
+  a = fx_sub(T->d, v3_dot(T->n, P));
+  ua = fx_abs(a); ub = fx_abs(den);
+  if (ua / 16384 >= ub) return (a < 0) != (den < 0) ? -FX_INT(16384) : FX_INT(16384);
+  return fx_div(a, den);
+}
+
+/* Does the ray P + t rv meet triangle T beyond ZEM_TMIN inside it (its
+** barycentrics, edges included)?  *th: the distance. */
+static int mir_on_tri(const tess_mesh *m, const tess_tri *T, v3 P, v3 rv,
+                      fx *th)
+{
+  v3 d;
+  fx b1, b2;
+  if (T->flags & TT_SLIVER) return 0;
+  *th = mir_plane_t(T, P, rv);
+  if (*th <= ZEM_TMIN) return 0;
+  d = v3_sub(v3_add(P, v3_scale(rv, *th)), m->verts[T->v[0]].p);
+  b1 = v3_dot(d, T->g1);
+  b2 = v3_dot(d, T->g2);
+  return b1 >= 0 && b2 >= 0 && b1 <= FX_ONE - b2;
+}
+
+/* Mirror pixel (x, y) of reflector k into the next record: its reflected
+** ray tried first on the nT triangles T[] (its block's corners' hits: one,
+** or up to four of one plane), else walked through k's map.  Returns the
+** triangle hit (-1: it left the scene), -2 on out of memory. */
+static int mir_pixel(rnd_ctx *r, const v3 *col, const v3 *row, int x, int y,
+                     int k, const int *T, int nT)
+{
+  long o = (long)y * r->o.w + x;
+  rnd_mirror *mp = &r->mir[r->nmir++];
+  v3 P, rv;
+  fx th;
+  int i;
+  mir_ray(r, col, row, x, y, &P, &rv);
+  mp->o = o;
+  mp->ks = r->s->mats[r->mesh.tris[r->ztri[o]].mat].ks;
+  mp->E[0] = mp->E[1] = mp->E[2] = 0;
+  r->st.mirror_pixels++;
+  for (i = 0; i < nT; i++)
+    if (mir_on_tri(&r->mesh, &r->mesh.tris[T[i]], P, rv, &th)) break;
+  if (i < nT) {
+    mp->tri = T[i];
+    r->st.mirror_fast++;
+  } else {
+    mp->tri = zem_trace(&r->maps[k], &r->mesh, P, rv, ZEM_TMIN, &th);
+    if (r->maps[k].oom) return -2;
+  }
+  if (mp->tri < 0) { r->st.mirror_misses++; return -1; }
+  mp->H = v3_add(P, v3_scale(rv, th));
+  tess_interp(&r->mesh, &r->mesh.tris[mp->tri], &mp->H, 1, &mp->nh, 0);
+  if (v3_dot(r->mesh.tris[mp->tri].n, rv) > 0) mp->nh = v3_neg(mp->nh);
+  return mp->tri;
+}
+
+/* The triangles a pixel of reflector k tries first, given its block's
+** four corners c: into T, their number returned.  When every corner shows
+** k and its ray hit a triangle, either all the same one (T its one), or
+** triangles of one plane (the same n and d: the distinct ones), the
+** plane every corner's ray met; else none. */
+static int mir_cands(const tess_mesh *m, const mir_cn *const *c, int k, int *T)
+{
+  int i, j, n = 1;
+  const tess_tri *t0;
+  for (i = 0; i < 4; i++) if (c[i]->refl != k || c[i]->tri < 0) return 0;
+  T[0] = c[0]->tri;
+  t0 = &m->tris[T[0]];
+  for (i = 1; i < 4; i++) {
+    const tess_tri *t = &m->tris[c[i]->tri];
+    for (j = 0; j < n && T[j] != c[i]->tri; j++) {}
+    if (j < n) continue;
+    if (t->d != t0->d || t->n.x != t0->n.x || t->n.y != t0->n.y || t->n.z != t0->n.z)
+      return 0;
+    T[n++] = c[i]->tri;
+  }
+  return n;
+}
+
+/* The box of the picture that holds every curved mirror's pixel:
+** columns x0..x1, rows y0..y1 (x1 < x0: none). */
+typedef struct mir_box { int x0, y0, x1, y1; } mir_box;
+
+enum { MIR_ALL, MIR_CORNERS, MIR_BAND };
+
+/* Row y of the box, by mode: MIR_ALL every pixel by its walk;
+** MIR_CORNERS the grid corners (columns x0, x0 + 4, ... and x1) into
+** bot[0..gx], each by its walk; MIR_BAND every pixel but the corners of a
+** corner row (crow), each trying first its block's corners' triangles
+** (mir_cands; corner rows top and bot).  0 on out of memory.  (One
+** function, called from one place, so that the DOS image holds one copy:
+** src/dos/pm.ld's 448 KB.) */
+static int mir_line(rnd_ctx *r, const v3 *col, const v3 *row, const mir_box *bx,
+                    int y, int mode, int crow, const mir_cn *top, mir_cn *bot,
+                    int gx)
+{
+  int x, k, i = 0, T[4], nT, t;
+  for (x = bx->x0; x <= bx->x1;
+       x = mode != MIR_CORNERS ? x + 1 : x < bx->x1 && x + 4 > bx->x1 ? bx->x1 : x + 4) {
+    int u = x - bx->x0;
+    k = mir_refl(r, (long)y * r->o.w + x);
+    nT = 0;
+    if (mode == MIR_CORNERS) {
+      i = (u + 3) / 4;
+      bot[i].refl = k;
+      bot[i].tri = -1;
+    } else if (mode == MIR_BAND && k >= 0) {
+      const mir_cn *c[4];
+      if (crow && (u % 4 == 0 || x == bx->x1)) continue;
+      i = u / 4 < gx ? u / 4 : gx - 1;
+      c[0] = top + i; c[1] = top + i + 1; c[2] = bot + i; c[3] = bot + i + 1;
+      nT = mir_cands(&r->mesh, c, k, T);
+    }
+    if (k < 0) continue;
+    if ((t = mir_pixel(r, col, row, x, y, k, T, nT)) < -1) return 0;
+    if (mode == MIR_CORNERS) bot[i].tri = t;
+  }
+  return 1;
+}
+
+int mir_trace(rnd_ctx *r, const v3 *col, const v3 *row)
+{
+  long n = 0;
+  int x, y, yb = 0, gx, grid, ok = 1;
+  mir_box bx;
+  mir_cn *a = 0, *c = 0, *keep;
+  bx.x0 = r->o.w; bx.y0 = r->o.h; bx.x1 = bx.y1 = -1;
+  for (y = 0; y < r->o.h; y++)
+    for (x = 0; x < r->o.w; x++) {
+      long o = (long)y * r->o.w + x;
+      if (r->ztri[o] < 0 || r->mesh.tris[r->ztri[o]].refl < 0) continue;
+      n++;
+      if (mir_refl(r, o) < 0) continue;
+      if (x < bx.x0) bx.x0 = x;
+      if (x > bx.x1) bx.x1 = x;
+      if (y < bx.y0) bx.y0 = y;
+      bx.y1 = y;
+    }
+  if (!n) return 1;
+  r->mir = (rnd_mirror *)plat_alloc((unsigned long)n * sizeof(rnd_mirror));
+  if (!r->mir) return 0;
+  if (!pm_eye(r, col, row)) return 0;    /* flat mirrors: their own pass */
+  /* a box one pixel thin (or none) has no block: every pixel walks */
+  grid = r->o.q.mirgrid && bx.x1 > bx.x0 && bx.y1 > bx.y0;
+  gx = (bx.x1 - bx.x0 + 3) / 4;          /* blocks across */
+  if (grid && !(a = (mir_cn *)plat_alloc(2 * (unsigned long)(gx + 1) * sizeof(mir_cn))))
+    return 0;
+  keep = a;
+  if (grid) c = a + gx + 1;
+  /* bands of 4 rows between corner rows y0, y0 + 4, ... and y1: at a
+  ** band's first row its corner rows are traced (the top one only for
+  ** the first band: the others' is the band above's bottom, a), then
+  ** its rows pixel by pixel */
+  for (y = bx.y0; ok && y <= bx.y1; y++) {
+    int v = y - bx.y0, start = grid && v % 4 == 0 && y < bx.y1, m;
+    if (start) {
+      mir_cn *t = a;
+      if (v > 0) { a = c; c = t; }
+      yb = y + 4 < bx.y1 ? y + 4 : bx.y1;
+    }
+    for (m = start ? v > 0 : 2; ok && m < 3; m++)
+      ok = mir_line(r, col, row, &bx, m == 1 ? yb : y,
+                    m < 2 ? MIR_CORNERS : grid ? MIR_BAND : MIR_ALL,
+                    v % 4 == 0 || y == bx.y1, a, m == 0 ? a : c, gx);
+  }
+  plat_free(keep);
+  return ok;
+}
+
+void mir_shade(rnd_ctx *r)
+{
+  const scn_scene *s = r->s;
+  int c;
+  long q;
+  for (q = 0; q < r->nmir; q++) {
+    rnd_mirror *mp = &r->mir[q];
+    if (mp->tri < 0) {
+      for (c = 0; c < 3; c++)
+        r->rgb[mp->o * 3 + c] = fx_add(r->rgb[mp->o * 3 + c], fx_mul(mp->ks, s->bg[c]));
+      continue;
+    }
+    shade_gather(r, mp->tri, &mp->H, mp->E);   /* every map's reflected light */
+    for (c = 0; c < 3; c++) {
+      fx L = fx_mul(r->kdpi[r->mesh.tris[mp->tri].mat * 3 + c], fx_add(mp->E[c], s->ambient[c]));
+      r->rgb[mp->o * 3 + c] = fx_add(r->rgb[mp->o * 3 + c], fx_mul(mp->ks, L));
+    }
+  }
+}
