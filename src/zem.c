@@ -150,8 +150,11 @@ void zem_init(zem_map *z, const tess_mesh *m, int refl, int n)
 static zb_u32 new_entry(zem_map *z)
 {
   zb_u32 i = z->nent, c = i >> ZEM_CHUNK_LOG2;
-  void **t = (void **)z->chunk;
-  int ok = chunk_room(&t, c, &z->nchunk, &z->capchunk, sizeof(zem_entry));
+  void **t;
+  int ok;
+  if (c < z->nchunk) return z->nent++;         /* room in the last chunk */
+  t = (void **)z->chunk;
+  ok = chunk_room(&t, c, &z->nchunk, &z->capchunk, sizeof(zem_entry));
   z->chunk = (zem_entry **)t;
   if (!ok) return 0;
   z->nent++;
@@ -497,13 +500,14 @@ typedef struct hit_state {
   fx tmin;
   fx tc, z0, rz, mu, dmu;   /* the segment and step, for the t window */
   int first;                /* first step of the trace                */
-  int range;                /* tlo, thi hold this step's accepted range */
+  int range;                /* bits 1, 2: tlo, thi hold this step's    */
+                            /* accepted range (its near, far end)    */
   fx tlo, thi;
   fx best;
   int tri;
   int ctri[8];              /* planes met so far: triangle, ray distance */
   fx cth[8];
-  int nc;
+  int nc, lc;               /* planes kept, the last one met        */
 } hit_state;
 
 
@@ -566,46 +570,66 @@ static int dark_run(const zb_i32 *bm, int n, int nsh, fx X, fx Y, fx ddX,
   return 1;
 }
 
-/* Candidates of texel (i, j) (inside face f): entries whose depth lies
-** in the window q +- tol are refined on their triangle's plane; the
-** nearest accepted hit is kept. */
-static void visit(hit_state *h, int f, int i, int j, zb_i32 q, zb_i32 tol)
+/* Entry en, whose depth lies in the step's window: refined on its
+** triangle's plane; the nearest accepted hit is kept. */
+static void consider(hit_state *h, const zem_entry *en)
+{
+  const tess_tri *t;
+  fx den, th;
+  {
+    /* the ray meets a triangle's plane at one distance: cache it */
+    int c, hit = -1;
+    if (en->tri == h->ctri[h->lc] && h->nc) hit = h->lc;   /* the last one met */
+    else
+      for (c = 0; c < h->nc; c++) if (h->ctri[c] == en->tri) { hit = h->lc = c; break; }
+    if (hit >= 0) th = h->cth[hit];
+    else {
+      t = &h->m->tris[en->tri];
+      den = v3_dot(t->n, h->r);
+      th = den == 0 ? -FX_ONE : cdiv(fx_sub(t->d, v3_dot(t->n, h->W)), den);
+      c = h->nc < 8 ? h->nc++ : (int)((zb_u32)en->tri & 7U);
+      h->lc = c;
+      h->ctri[c] = en->tri;
+      h->cth[c] = th;
+    }
+  }
+  if (th <= h->tmin) return;
+  /* accept hits within three steps of this one (in ray distance); each
+  ** end once a step, for every texel and entry it looks at, and the near
+  ** one only for a hit not beyond the far one */
+  if (!(h->range & 2)) {
+    h->thi = seg_t(h->tc, h->z0, h->rz, h->mu + 3 * h->dmu);
+    h->range |= 2;
+  }
+  if (th > h->thi + h->z->near) return;
+  if (!(h->range & 1)) {
+    fx ma = h->mu - 3 * h->dmu;
+    h->tlo = h->first ? h->tc : seg_t(h->tc, h->z0, h->rz, ma < 0 ? 0 : ma);
+    h->range |= 1;
+  }
+  if (th < h->tlo - h->z->near) return;
+  if (h->tri < 0 || th < h->best) { h->best = th; h->tri = en->tri; }
+}
+
+/* Candidates of a texel whose list starts at en (its q at least qlo:
+** head_near): entries whose depth lies in the window [qlo, qhi] are
+** considered. */
+static void visit(hit_state *h, const zem_entry *en, zb_i32 qlo, zb_i32 qhi)
 {
   const zem_map *z = h->z;
-  zb_i32 qlo = q - tol, qhi = tol >= Q_LIM - q ? Q_LIM : q + tol;
-  zb_u32 e;
-  for (e = z->head[f][(long)j * z->n + i]; e; e = zem_entry_at(z, e)->next) {
-    const zem_entry *en = zem_entry_at(z, e);
-    const tess_tri *t;
-    fx den, th;
+  for (;;) {
+    if (en->q <= qhi) consider(h, en);
+    if (!en->next) break;
+    en = zem_entry_at(z, en->next);
     if (en->q < qlo) break;                    /* sorted: the rest is farther */
-    if (en->q > qhi) continue;
-    {
-      /* the ray meets a triangle's plane at one distance: cache it */
-      int c, hit = -1;
-      for (c = 0; c < h->nc; c++) if (h->ctri[c] == en->tri) { hit = c; break; }
-      if (hit >= 0) th = h->cth[hit];
-      else {
-        t = &h->m->tris[en->tri];
-        den = v3_dot(t->n, h->r);
-        th = den == 0 ? -FX_ONE : cdiv(fx_sub(t->d, v3_dot(t->n, h->W)), den);
-        c = h->nc < 8 ? h->nc++ : (int)((zb_u32)en->tri & 7U);
-        h->ctri[c] = en->tri;
-        h->cth[c] = th;
-      }
-    }
-    if (th <= h->tmin) continue;
-    if (!h->range) {
-      /* accept hits within three steps of this one (in ray distance);
-      ** once a step, for every texel and entry it looks at */
-      fx ma = h->mu - 3 * h->dmu;
-      h->tlo = h->first ? h->tc : seg_t(h->tc, h->z0, h->rz, ma < 0 ? 0 : ma);
-      h->thi = seg_t(h->tc, h->z0, h->rz, h->mu + 3 * h->dmu);
-      h->range = 1;
-    }
-    if (th < h->tlo - h->z->near || th > h->thi + h->z->near) continue;
-    if (h->tri < 0 || th < h->best) { h->best = th; h->tri = en->tri; }
   }
+}
+
+/* A texel's list, head e, holds an entry at q >= qlo (sorted: the first
+** does); *en: that entry. */
+static int head_near(const zem_map *z, zb_u32 e, zb_i32 qlo, const zem_entry **en)
+{
+  return e && (*en = zem_entry_at(z, e))->q >= qlo;
 }
 
 /* The ray seen from C, on one cube face, is the line P0 + mu delta of
@@ -691,20 +715,28 @@ static int dda_setup(hit_state *h, zem_map *z, v3 a, fx tc, int pass,
 /* The walk of segment d: at most d->K + 1 steps, or to mu > mex.  A
 ** step visits the texel at its sample and, when both coordinates changed,
 ** the two corner texels; a texel is looked at when it is inside the face
-** and its 8x8 block holds something as near as the window.  Returns 1 on
+** and holds something as near as the window (runs of steps are skipped
+** where no 8x8 block under them does: dark_run).  Returns 1 on
 ** a hit (h->tri, h->best); *steps: the steps taken. */
 static int dda_walk(hit_state *h, const dda *d, int nsh, int *steps)
 {
   const zem_map *z = h->z;
-  int n = z->n, bw = ZEM_NBLK(z->n), f = d->f, K = d->K, k, kr, pi = -1, pj = -1;
+  int n = z->n, f = d->f, K = d->K, k, kr, pi = -1, pj = -1;
   const zb_i32 *bm = z->bmax[f];
+  const zb_u32 *hd = z->head[f];
+  const zem_entry *en = 0;
   fx X = d->X, Y = d->Y, ddX = d->ddX, ddY = d->ddY, mu = 0, dmu = h->dmu, mex = d->mex;
-  zb_i32 q = d->q0, dq = d->dq, tdq = d->tdq, tol;
+  zb_i32 q = d->q0, dq = d->dq, tdq = d->tdq, tol, qlo, qhi;
   /* q, dq, tdq lie in [-2^30, 2^30] (capped): q - tol cannot wrap, and
   ** a window edge beyond +-2^30 compares as the cap would (entries'
   ** q lie in [0, 2^30]). */
+  /* A texel is visited when it is inside the face and its nearest entry
+  ** is as near as the window (else visit would stop at it: the call is
+  ** saved; the block's bound, a cheaper test of the same, filters little
+  ** once a run of steps was not dark: cup.nff -3.8 M i386 instructions
+  ** without it, dish_focus +0.9 M) */
 #define ZEM_NEED(i, j) ((unsigned)(i) < (unsigned)n && (unsigned)(j) < (unsigned)n \
-                        && bm[(long)((j) >> ZEM_BLK_LOG2) * bw + ((i) >> ZEM_BLK_LOG2)] >= q - tol)
+                        && head_near(z, hd[(long)(j) * n + (i)], qlo, &en))
   for (k = 0, kr = 0; k <= K; ) {
     int i, j;
     if (k >= kr && k + ZEM_RUN - 1 <= K) {
@@ -738,10 +770,12 @@ static int dda_walk(hit_state *h, const dda *d, int nsh, int *steps)
     h->mu = mu;
     h->first = k == 0;
     h->range = 0;
-    if (ZEM_NEED(i, j)) visit(h, f, i, j, q, tol);
+    qlo = q - tol;
+    qhi = tol >= Q_LIM - q ? Q_LIM : q + tol;
+    if (ZEM_NEED(i, j)) visit(h, en, qlo, qhi);
     if (pi >= 0 && i != pi && j != pj) {
-      if (ZEM_NEED(pi, j)) visit(h, f, pi, j, q, tol);
-      if (ZEM_NEED(i, pj)) visit(h, f, i, pj, q, tol);
+      if (ZEM_NEED(pi, j)) visit(h, en, qlo, qhi);
+      if (ZEM_NEED(i, pj)) visit(h, en, qlo, qhi);
     }
     k++;
     if (h->tri >= 0) { *steps = k; return 1; }
@@ -766,11 +800,19 @@ int zem_trace(zem_map *z, const tess_mesh *m, v3 W, v3 r, fx tmin, fx *tout)
   while (++nsh < 16 && (1 << nsh) != n) {}     /* n = 2^nsh, else -1 */
   if (nsh >= 16) nsh = -1;
   h.z = z; h.m = m; h.W = W; h.r = r; h.tmin = tmin; h.tri = -1; h.best = 0;
-  h.nc = 0;
+  h.nc = h.lc = 0;
   z->traces++;
   /* closest approach to the centre: t* = -a.r, at distance |a + t* r| */
   tstar = fx_sub(0, v3_dot(a, r));             /* a.r may saturate to FX_MIN */
-  pass = tstar > 0 && v3_len(v3_add(a, v3_scale(r, tstar))) < 4 * z->near;
+  pass = 0;
+  if (tstar > 0) {
+    /* a component of 8 near or more: the length is 4 near or more
+    ** (v3_len is within 2^-14 of it), no root needed */
+    v3 ca = v3_add(a, v3_scale(r, tstar));
+    fx e = 8 * z->near;
+    if (ca.x < e && ca.x > -e && ca.y < e && ca.y > -e && ca.z < e && ca.z > -e)
+      pass = v3_len(ca) < 4 * z->near;
+  }
   if (v3_maxabs(a) < z->near) {                /* start off the centre */
     tc = z->near;
     a = v3_add(a, v3_scale(r, tc));
