@@ -35,4 +35,33 @@ unsigned long cube_scan(rast_view *v, const zb_u32 *oc, int f,
                         const tess_mesh *m, int cull, cube_take_fn take,
                         rast_span_fn fn, void *ctx, const int *stop);
 
+/* The runs of m (tess_grp: m->grp, m->ngrp, m->rgrp), each primitive's
+** triangles (consecutive in the mesh) split where the reflector
+** changes.  0 when out of memory. */
+int cube_groups(tess_mesh *m);
+
+/* Is the sphere (c, r) wholly outside face view v (a cube face: v->face
+** >= 0), behind its near plane or beyond one side of its guard band?
+** Then every vertex in it has that outcode bit, and rast_tri (or the
+** outcode look-up) would reject every triangle of it: skipping them is
+** exact.  0 when unsure (a view not a cube face, r FX_MAX). */
+int cube_sphere_out(const rast_view *v, v3 c, fx r);
+
+/* Outcode flag: the entry of a lazy table (cube_oc_lazy) is computed. */
+#define CUBE_OC_HAVE 0x80000000UL
+/* A table as cube_oc's, every entry not yet computed (0): cube_scan_runs
+** computes the entries of the vertices it meets. */
+zb_u32 *cube_oc_lazy(const tess_mesh *m);
+
+/* cube_scan (cull 0) over runs: reflector refl's runs (refl >= 0), or
+** every run (refl -1), in mesh order, each run skipped whole when its
+** sphere lies outside view v, face f of a cube (cube_sphere_out); so the
+** same triangles reach rast_tri in the same order as cube_scan's.  oc:
+** NULL, a cube_oc table, or (cube not NULL: the cube's six views) a lazy
+** one whose entries the scan needs are computed here.  A mesh without
+** runs (m->grp NULL): cube_scan itself. */
+unsigned long cube_scan_runs(rast_view *v, const rast_view *cube, zb_u32 *oc, int f,
+                             const tess_mesh *m, int refl, cube_take_fn take,
+                             rast_span_fn fn, void *ctx, const int *stop);
+
 #endif

@@ -43,6 +43,13 @@ typedef struct tess_tri {
   v3 g1, g2;           /* barycentrics: b1 = (P-P0).g1, b2 = (P-P0).g2 */
 } tess_tri;
 
+/* A run of consecutive triangles [t0, t1) of one primitive and one
+** reflector (refl, -1: none), and a sphere (centre c, radius r) that
+** holds their vertices: a scan skips a run whose sphere lies wholly
+** outside its view (cube.h).  r is FX_MAX when the run is too large for
+** the test. */
+typedef struct tess_grp { int t0, t1, refl; v3 c; fx r; } tess_grp;
+
 typedef struct tess_mesh {
   tess_vert *verts; int nverts;
   tess_tri *tris;   int ntris;
@@ -51,6 +58,9 @@ typedef struct tess_mesh {
   int *refl_nprims;    /* reflector -> primitives it joins (refl_prim's block) */
   int ndropped;        /* degenerate triangles dropped                */
   long nclass[SCN_CAP + 1];  /* triangles kept per primitive kind (SCN_*) */
+  tess_grp *grp; int ngrp;   /* the runs, in mesh order (cube_groups)  */
+  int *rgrp;           /* nrefl + 1 starts, then run indices: reflector */
+                       /* r's runs are rgrp[rgrp[r] .. rgrp[r + 1])    */
 } tess_mesh;
 
 /* Builds the mesh with n segments around curved primitives (n >= 3),

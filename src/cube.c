@@ -30,3 +30,144 @@ unsigned long cube_scan(rast_view *v, const zb_u32 *oc, int f,
   }
   return n;
 }
+
+/* Run g's sphere: the centre of its vertices' bounding box, the largest
+** distance to one plus 1/256 for rounding; r FX_MAX when a coordinate
+** is beyond 2^10 (the test's products must not overflow). */
+static void run_sphere(const tess_mesh *m, tess_grp *g)
+{
+  v3 lo = v3_make(FX_MAX, FX_MAX, FX_MAX), hi = v3_make(FX_MIN, FX_MIN, FX_MIN);
+  fx r = 0, lim = FX_INT(1024);
+  int i, k;
+  g->c = v3_make(0, 0, 0);
+  g->r = FX_MAX;
+  for (i = g->t0; i < g->t1; i++)
+    for (k = 0; k < 3; k++) {
+      v3 p = m->verts[m->tris[i].v[k]].p;
+      if (fx_abs(p.x) >= lim || fx_abs(p.y) >= lim || fx_abs(p.z) >= lim) return;
+      if (p.x < lo.x) lo.x = p.x;
+      if (p.y < lo.y) lo.y = p.y;
+      if (p.z < lo.z) lo.z = p.z;
+      if (p.x > hi.x) hi.x = p.x;
+      if (p.y > hi.y) hi.y = p.y;
+      if (p.z > hi.z) hi.z = p.z;
+    }
+  g->c = v3_make(fx_sar(lo.x + hi.x, 1), fx_sar(lo.y + hi.y, 1), fx_sar(lo.z + hi.z, 1));
+  for (i = g->t0; i < g->t1; i++)
+    for (k = 0; k < 3; k++) {
+      fx d = v3_len(v3_sub(m->verts[m->tris[i].v[k]].p, g->c));
+      if (d > r) r = d;
+    }
+  g->r = r + FX_ONE / 256;
+}
+
+static int run_starts(const tess_mesh *m, int i)
+{
+  return i == 0 || m->tris[i].prim != m->tris[i - 1].prim ||
+         m->tris[i].refl != m->tris[i - 1].refl;
+}
+
+int cube_groups(tess_mesh *m)
+{
+  int i, n = 0, k, r, *s;
+  m->grp = 0; m->ngrp = 0; m->rgrp = 0;
+  for (i = 0; i < m->ntris; i++) n += run_starts(m, i);
+  m->grp = (tess_grp *)plat_alloc((unsigned long)(n + 1) * sizeof(tess_grp));
+  m->rgrp = (int *)plat_alloc((unsigned long)(m->nrefl + 1 + n) * sizeof(int));
+  if (!m->grp || !m->rgrp) return 0;
+  for (i = 0, k = -1; i < m->ntris; i++) {
+    if (run_starts(m, i)) {
+      k++;
+      m->grp[k].t0 = i;
+      m->grp[k].refl = m->tris[i].refl;
+    }
+    m->grp[k].t1 = i + 1;
+  }
+  m->ngrp = n;
+  for (k = 0; k < n; k++) run_sphere(m, &m->grp[k]);
+  /* reflector r's runs, in mesh order: a counting sort */
+  s = m->rgrp;
+  for (r = 0; r <= m->nrefl; r++) s[r] = 0;
+  for (k = 0; k < n; k++)
+    if (m->grp[k].refl >= 0 && m->grp[k].refl < m->nrefl) s[m->grp[k].refl + 1]++;
+  s[0] = m->nrefl + 1;
+  for (r = 0; r < m->nrefl; r++) s[r + 1] += s[r];
+  for (k = 0; k < n; k++) {
+    int g = m->grp[k].refl;
+    if (g >= 0 && g < m->nrefl) s[s[g]++] = k;
+  }
+  /* each start moved to its reflector's end: one back */
+  for (r = m->nrefl; r > 0; r--) s[r] = s[r - 1];
+  s[0] = m->nrefl + 1;
+  return 1;
+}
+
+int cube_sphere_out(const rast_view *v, v3 c, fx r)
+{
+  fx lim = FX_INT(1024);
+  v3 p;
+  if (v->face < 0 || r >= lim) return 0;
+  p = rast_to_cam(v, c);
+  if (fx_abs(p.x) >= lim || fx_abs(p.y) >= lim || fx_abs(p.z) >= lim) return 0;
+  /* every point z <= p.z + r < near */
+  if (p.z + r < v->near) return 1;
+  /* x + ga z <= p.x + ga p.z + r sqrt(1 + ga^2) < 0, and
+  ** sqrt(1 + ga^2) <= 1 + ga; r's 1/256 covers fx_mul's floors (the
+  ** outcode's and these) */
+  if (p.x + fx_mul(v->ga[0], p.z) + fx_mul(r, FX_ONE + v->ga[0]) < 0) return 1;
+  if (p.x - fx_mul(v->ga[1], p.z) - fx_mul(r, FX_ONE + v->ga[1]) > 0) return 1;
+  if (p.y + fx_mul(v->ga[2], p.z) + fx_mul(r, FX_ONE + v->ga[2]) < 0) return 1;
+  if (p.y - fx_mul(v->ga[3], p.z) - fx_mul(r, FX_ONE + v->ga[3]) > 0) return 1;
+  return 0;
+}
+
+zb_u32 *cube_oc_lazy(const tess_mesh *m)
+{
+  zb_u32 *oc = (zb_u32 *)plat_alloc((unsigned long)(m->nverts + 1) * sizeof(zb_u32));
+  int i;
+  if (!oc) return 0;
+  for (i = 0; i <= m->nverts; i++) oc[i] = 0;
+  return oc;
+}
+
+/* The triangles of run g (cube_scan's loop body). */
+static unsigned long scan_run(rast_view *v, const rast_view *cube, zb_u32 *oc, int f,
+                              const tess_mesh *m, const tess_grp *g,
+                              cube_take_fn take, rast_span_fn fn, void *ctx,
+                              const int *stop)
+{
+  unsigned long n = 0;
+  int i, k;
+  for (i = g->t0; i < g->t1 && !(stop && *stop); i++) {
+    const tess_tri *t = &m->tris[i];
+    if (take && !take(ctx, t)) continue;
+    if (cube)
+      for (k = 0; k < 3; k++)
+        if (!(oc[t->v[k]] & CUBE_OC_HAVE))
+          oc[t->v[k]] = rast_cube_oc(cube, m->verts[t->v[k]].p) | CUBE_OC_HAVE;
+    if (oc && RAST_OC_OUT(oc[t->v[0]], oc[t->v[1]], oc[t->v[2]], f))
+      continue;                       /* rast_tri would reject it */
+    rast_tri(v, m->verts[t->v[0]].p, m->verts[t->v[1]].p, m->verts[t->v[2]].p,
+             t->n, t->d, 0, fn, i, ctx);
+    n++;
+  }
+  return n;
+}
+
+unsigned long cube_scan_runs(rast_view *v, const rast_view *cube, zb_u32 *oc, int f,
+                             const tess_mesh *m, int refl, cube_take_fn take,
+                             rast_span_fn fn, void *ctx, const int *stop)
+{
+  unsigned long n = 0;
+  int k, k0, k1;
+  if (!m->grp || !m->rgrp)        /* a lazy table's entries: all 0, no look-up */
+    return cube_scan(v, cube ? 0 : oc, f, m, 0, take, fn, ctx, stop);
+  k0 = refl >= 0 ? m->rgrp[refl] : 0;
+  k1 = refl >= 0 ? m->rgrp[refl + 1] : m->ngrp;
+  for (k = k0; k < k1 && !(stop && *stop); k++) {
+    const tess_grp *g = &m->grp[refl >= 0 ? m->rgrp[k] : k];
+    if (cube_sphere_out(v, g->c, g->r)) continue;
+    n += scan_run(v, cube, oc, f, m, g, take, fn, ctx, stop);
+  }
+  return n;
+}

@@ -8,6 +8,7 @@
 #include <string.h>
 #include "tess.h"
 #include "srf.h"
+#include "cube.h"
 #include "plat.h"
 
 #define ANG_PI 32768UL               /* binary angle of half a turn */
@@ -780,6 +781,7 @@ int tess_build_opts(const scn_scene *s, const seg_opts *o, tess_mesh *m)
   int *seg = (int *)plat_alloc((unsigned long)(s->nprims + 1) * 2 * sizeof(int));
   m->verts = 0; m->tris = 0; m->nverts = m->ntris = 0;
   m->nrefl = 0; m->refl_prim = 0; m->refl_nprims = 0; m->ndropped = 0;
+  m->grp = 0; m->ngrp = 0; m->rgrp = 0;
   for (i = 0; i <= SCN_CAP; i++) m->nclass[i] = 0;
   b.m = m; b.capv = b.capt = 0;
   if (!seg) return 0;
@@ -791,7 +793,7 @@ int tess_build_opts(const scn_scene *s, const seg_opts *o, tess_mesh *m)
   ok = ok && fit((void **)&m->verts, &b.capv, m->nverts, sizeof(tess_vert)) &&
        fit((void **)&m->tris, &b.capt, m->ntris, sizeof(tess_tri));
   /* reflectors: the mirror surfaces (srf.h) */
-  return ok && srf_group(s, m);
+  return ok && srf_group(s, m) && cube_groups(m);
 }
 
 int tess_build(const scn_scene *s, int n, tess_mesh *m)
@@ -809,6 +811,8 @@ void tess_free(tess_mesh *m)
   plat_free(m->verts);
   plat_free(m->tris);
   plat_free(m->refl_prim);
+  plat_free(m->grp); plat_free(m->rgrp);
+  m->grp = 0; m->ngrp = 0; m->rgrp = 0;
   m->verts = 0; m->tris = 0; m->refl_prim = 0; m->refl_nprims = 0;
   m->nverts = m->ntris = m->nrefl = 0;
 }

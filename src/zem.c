@@ -247,7 +247,7 @@ int zem_build(zem_map *z, const tess_mesh *m, int facemask)
     new_entry(z);
     if (!z->nchunk) return 0;
   }
-  if (!z->oc && !(z->oc = cube_oc(z->face, m))) return 0;
+  if (!z->oc && !(z->oc = cube_oc_lazy(m))) return 0;
   if (z->ncull < 0 && !cull_set(z, m)) return 0;
   for (f = 0; f < 6; f++) {
     build_ctx b;
@@ -256,7 +256,7 @@ int zem_build(zem_map *z, const tess_mesh *m, int facemask)
     if (!z->head[f]) return 0;
     memset(z->head[f], 0, (size_t)nn * sizeof(zb_u32));
     b.z = z; b.m = m; b.face = f; b.oom = 0;
-    cube_scan(&z->face[f], z->oc, f, m, 0, not_own, zem_span, &b, &b.oom);
+    cube_scan_runs(&z->face[f], z->face, z->oc, f, m, -1, not_own, zem_span, &b, &b.oom);
     if (b.oom) return 0;
     /* per 8x8 block the nearest depth (largest q) of any entry: the DDA
     ** skips the lists of blocks that hold nothing as near as the ray */
