@@ -40,27 +40,27 @@ unsigned long cube_scan(rast_view *v, const zb_u32 *oc, int f,
 ** changes.  0 when out of memory. */
 int cube_groups(tess_mesh *m);
 
+/* The slopes of face view v's pixels and one texel more: a point of
+** camera-space x < -sl[0] z, x > sl[1] z, y < -sl[2] z or y > sl[3] z
+** (z > 0) projects a texel or more beyond the left, right, top or
+** bottom edge. */
+void cube_slopes(const rast_view *v, fx sl[4]);
 /* Is the sphere (c, r) wholly outside face view v (a cube face: v->face
-** >= 0), behind its near plane or beyond one side of its guard band?
-** Then every vertex in it has that outcode bit, and rast_tri (or the
-** outcode look-up) would reject every triangle of it: skipping them is
-** exact.  0 when unsure (a view not a cube face, r FX_MAX). */
-int cube_sphere_out(const rast_view *v, v3 c, fx r);
-
-/* Outcode flag: the entry of a lazy table (cube_oc_lazy) is computed. */
-#define CUBE_OC_HAVE 0x80000000UL
-/* A table as cube_oc's, every entry not yet computed (0): cube_scan_runs
-** computes the entries of the vertices it meets. */
-zb_u32 *cube_oc_lazy(const tess_mesh *m);
+** >= 0; sl its cube_slopes): behind its near plane or beyond one of its
+** slopes?  Then rast_tri emits no span for any triangle in it (clipped
+** at the near plane or not, a triangle inside the sphere projects a
+** texel or more outside the pixels, and spans cover pixel centres
+** only), so skipping it is exact.  0 when unsure (a view not a cube
+** face, r or a coordinate 2^10 or more). */
+int cube_sphere_out(const rast_view *v, const fx sl[4], v3 c, fx r);
 
 /* cube_scan (cull 0) over runs: reflector refl's runs (refl >= 0), or
 ** every run (refl -1), in mesh order, each run skipped whole when its
-** sphere lies outside view v, face f of a cube (cube_sphere_out); so the
-** same triangles reach rast_tri in the same order as cube_scan's.  oc:
-** NULL, a cube_oc table, or (cube not NULL: the cube's six views) a lazy
-** one whose entries the scan needs are computed here.  A mesh without
-** runs (m->grp NULL): cube_scan itself. */
-unsigned long cube_scan_runs(rast_view *v, const rast_view *cube, zb_u32 *oc, int f,
+** sphere lies outside view v's pixels, face f of a cube (cube_sphere_out); so the
+** same spans reach fn in the same order as cube_scan's.  oc: NULL or a
+** cube_oc table (as cube_scan's).  A mesh without runs (m->grp NULL):
+** cube_scan itself. */
+unsigned long cube_scan_runs(rast_view *v, const zb_u32 *oc, int f,
                              const tess_mesh *m, int refl, cube_take_fn take,
                              rast_span_fn fn, void *ctx, const int *stop);
 

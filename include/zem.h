@@ -62,8 +62,8 @@ typedef struct zem_map {
   int facemask;            /* faces built (bit f)                        */
   int finalized;           /* entries hold irradiance, not flux         */
   int oom;                 /* a face could not be built (out of memory) */
-  int lean;                /* 1 (memory budget): oc freed after each build, */
-                           /* no cull bits (asked again each time)       */
+  int lean;                /* 1 (memory budget): no cull bits (asked    */
+                           /* again each time)                           */
   int planar;              /* 1: flat, handled exactly by pm.c: no map,  */
                            /* no light pass (quality planar=exact)      */
   zb_u32 *head[6];         /* n*n list heads per face, NULL: not built  */
@@ -71,7 +71,6 @@ typedef struct zem_map {
                            /* then per block: 1 if an entry holds light  */
                            /* (zem_finalize sets it; lookups skip dark  */
                            /* blocks)                                    */
-  zb_u32 *oc;              /* per mesh vertex rast_cube_oc; NULL: not yet */
   unsigned char *cull;     /* bit t: triangle t faces away from the whole */
                            /* reflector (zem_build; NULL: not yet, or lean) */
   long ncull;              /* triangles culled, -1: not yet known        */

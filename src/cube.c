@@ -102,7 +102,7 @@ int cube_groups(tess_mesh *m)
   return 1;
 }
 
-int cube_sphere_out(const rast_view *v, v3 c, fx r)
+int cube_sphere_out(const rast_view *v, const fx sl[4], v3 c, fx r)
 {
   fx lim = FX_INT(1024);
   v3 p;
@@ -111,40 +111,34 @@ int cube_sphere_out(const rast_view *v, v3 c, fx r)
   if (fx_abs(p.x) >= lim || fx_abs(p.y) >= lim || fx_abs(p.z) >= lim) return 0;
   /* every point z <= p.z + r < near */
   if (p.z + r < v->near) return 1;
-  /* x + ga z <= p.x + ga p.z + r sqrt(1 + ga^2) < 0, and
-  ** sqrt(1 + ga^2) <= 1 + ga; r's 1/256 covers fx_mul's floors (the
-  ** outcode's and these) */
-  if (p.x + fx_mul(v->ga[0], p.z) + fx_mul(r, FX_ONE + v->ga[0]) < 0) return 1;
-  if (p.x - fx_mul(v->ga[1], p.z) - fx_mul(r, FX_ONE + v->ga[1]) > 0) return 1;
-  if (p.y + fx_mul(v->ga[2], p.z) + fx_mul(r, FX_ONE + v->ga[2]) < 0) return 1;
-  if (p.y - fx_mul(v->ga[3], p.z) - fx_mul(r, FX_ONE + v->ga[3]) > 0) return 1;
+  /* x + s z <= p.x + s p.z + r sqrt(1 + s^2) < 0, and sqrt(1 + s^2) <=
+  ** 1 + s; r's 1/256 covers fx_mul's floors */
+  if (p.x + fx_mul(sl[0], p.z) + fx_mul(r, FX_ONE + sl[0]) < 0) return 1;
+  if (p.x - fx_mul(sl[1], p.z) - fx_mul(r, FX_ONE + sl[1]) > 0) return 1;
+  if (p.y + fx_mul(sl[2], p.z) + fx_mul(r, FX_ONE + sl[2]) < 0) return 1;
+  if (p.y - fx_mul(sl[3], p.z) - fx_mul(r, FX_ONE + sl[3]) > 0) return 1;
   return 0;
 }
 
-zb_u32 *cube_oc_lazy(const tess_mesh *m)
+void cube_slopes(const rast_view *v, fx sl[4])
 {
-  zb_u32 *oc = (zb_u32 *)plat_alloc((unsigned long)(m->nverts + 1) * sizeof(zb_u32));
-  int i;
-  if (!oc) return 0;
-  for (i = 0; i <= m->nverts; i++) oc[i] = 0;
-  return oc;
+  sl[0] = fx_div(v->cx + FX_ONE, v->f);
+  sl[1] = fx_div(FX_INT(v->w) + FX_ONE - v->cx, v->f);
+  sl[2] = fx_div(v->cy + FX_ONE, v->f);
+  sl[3] = fx_div(FX_INT(v->h) + FX_ONE - v->cy, v->f);
 }
 
 /* The triangles of run g (cube_scan's loop body). */
-static unsigned long scan_run(rast_view *v, const rast_view *cube, zb_u32 *oc, int f,
+static unsigned long scan_run(rast_view *v, const zb_u32 *oc, int f,
                               const tess_mesh *m, const tess_grp *g,
                               cube_take_fn take, rast_span_fn fn, void *ctx,
                               const int *stop)
 {
   unsigned long n = 0;
-  int i, k;
+  int i;
   for (i = g->t0; i < g->t1 && !(stop && *stop); i++) {
     const tess_tri *t = &m->tris[i];
     if (take && !take(ctx, t)) continue;
-    if (cube)
-      for (k = 0; k < 3; k++)
-        if (!(oc[t->v[k]] & CUBE_OC_HAVE))
-          oc[t->v[k]] = rast_cube_oc(cube, m->verts[t->v[k]].p) | CUBE_OC_HAVE;
     if (oc && RAST_OC_OUT(oc[t->v[0]], oc[t->v[1]], oc[t->v[2]], f))
       continue;                       /* rast_tri would reject it */
     rast_tri(v, m->verts[t->v[0]].p, m->verts[t->v[1]].p, m->verts[t->v[2]].p,
@@ -154,20 +148,21 @@ static unsigned long scan_run(rast_view *v, const rast_view *cube, zb_u32 *oc, i
   return n;
 }
 
-unsigned long cube_scan_runs(rast_view *v, const rast_view *cube, zb_u32 *oc, int f,
+unsigned long cube_scan_runs(rast_view *v, const zb_u32 *oc, int f,
                              const tess_mesh *m, int refl, cube_take_fn take,
                              rast_span_fn fn, void *ctx, const int *stop)
 {
   unsigned long n = 0;
   int k, k0, k1;
-  if (!m->grp || !m->rgrp)        /* a lazy table's entries: all 0, no look-up */
-    return cube_scan(v, cube ? 0 : oc, f, m, 0, take, fn, ctx, stop);
+  fx sl[4];
+  if (!m->grp || !m->rgrp) return cube_scan(v, oc, f, m, 0, take, fn, ctx, stop);
+  if (v->face >= 0) cube_slopes(v, sl);
   k0 = refl >= 0 ? m->rgrp[refl] : 0;
   k1 = refl >= 0 ? m->rgrp[refl + 1] : m->ngrp;
   for (k = k0; k < k1 && !(stop && *stop); k++) {
     const tess_grp *g = &m->grp[refl >= 0 ? m->rgrp[k] : k];
-    if (cube_sphere_out(v, g->c, g->r)) continue;
-    n += scan_run(v, cube, oc, f, m, g, take, fn, ctx, stop);
+    if (cube_sphere_out(v, sl, g->c, g->r)) continue;
+    n += scan_run(v, oc, f, m, g, take, fn, ctx, stop);
   }
   return n;
 }

@@ -803,7 +803,7 @@ static void lp_adapt(lp_ctx *c, rast_view *v, int r)
   c->hint = c->top;
   c->base = fx_div(FX_INT(c->maps[r].n), FX_INT(c->sc->n));
   c->base = fx_mul(c->base, c->base);
-  cube_scan_runs(v, 0, c->sc->oc, c->face, c->m, r, of_refl, lp_mark, c, &c->oom);
+  cube_scan_runs(v, c->sc->oc, c->face, c->m, r, of_refl, lp_mark, c, &c->oom);
   if (c->oom || c->lx1 < 0) return;
   c->rx = c->lx0; c->ry = c->ly0;
   c->rw = (c->lx1 + 1 - c->rx + c->top - 1) / c->top * c->top;
@@ -863,7 +863,7 @@ int lp_run(const scn_scene *s, const tess_mesh *m, const scn_light *L,
       c.depth = sc->depth[f];
       c.refl = r;
       if (c.adapt) lp_adapt(&c, &v, r);
-      else cube_scan_runs(&v, 0, sc->oc, f, m, r, of_refl, lp_span, &c, &c.oom);
+      else cube_scan_runs(&v, sc->oc, f, m, r, of_refl, lp_span, &c, &c.oom);
     }
   }
   plat_free(c.id); plat_free(c.pc); plat_free(c.pw);

@@ -83,37 +83,50 @@ fx zem_acc_ratio(const zem_acc *a, const zem_acc *b)
   return fx_muldiv((zb_i32)al, FX_ONE, (zb_i32)bl);
 }
 
+/* Reflector refl's triangles [t0, t1) of run k (or all of them, k -1:
+** a mesh without runs): the loop zem_init's bounds take. */
+static int refl_run(const tess_mesh *m, int refl, int k, int *t0, int *t1)
+{
+  if (!m->rgrp) { *t0 = 0; *t1 = m->ntris; return k < 0; }
+  if (k < 0 || m->rgrp[refl] + k >= m->rgrp[refl + 1]) return 0;
+  *t0 = m->grp[m->rgrp[m->rgrp[refl] + k]].t0;
+  *t1 = m->grp[m->rgrp[m->rgrp[refl] + k]].t1;
+  return 1;
+}
+
 void zem_init(zem_map *z, const tess_mesh *m, int refl, int n)
 {
   v3 lo = v3_make(FX_MAX, FX_MAX, FX_MAX), hi = v3_make(FX_MIN, FX_MIN, FX_MIN);
   fx r = 0;
-  int i, f, k;
+  int i, f, k, g, t0, t1;
   z->refl = refl;
   z->prim = m->refl_prim[refl];
   z->n = n;
-  for (i = 0; i < m->ntris; i++) {
-    const tess_tri *t = &m->tris[i];
-    if (t->refl != refl) continue;
-    for (k = 0; k < 3; k++) {
-      v3 p = m->verts[t->v[k]].p;
-      if (p.x < lo.x) lo.x = p.x;
-      if (p.y < lo.y) lo.y = p.y;
-      if (p.z < lo.z) lo.z = p.z;
-      if (p.x > hi.x) hi.x = p.x;
-      if (p.y > hi.y) hi.y = p.y;
-      if (p.z > hi.z) hi.z = p.z;
+  for (g = m->rgrp ? 0 : -1; refl_run(m, refl, g, &t0, &t1); g++)
+    for (i = t0; i < t1; i++) {
+      const tess_tri *t = &m->tris[i];
+      if (t->refl != refl) continue;
+      for (k = 0; k < 3; k++) {
+        v3 p = m->verts[t->v[k]].p;
+        if (p.x < lo.x) lo.x = p.x;
+        if (p.y < lo.y) lo.y = p.y;
+        if (p.z < lo.z) lo.z = p.z;
+        if (p.x > hi.x) hi.x = p.x;
+        if (p.y > hi.y) hi.y = p.y;
+        if (p.z > hi.z) hi.z = p.z;
+      }
     }
-  }
   z->c = v3_make(fx_sar(lo.x, 1) + fx_sar(hi.x, 1), fx_sar(lo.y, 1) + fx_sar(hi.y, 1),
                  fx_sar(lo.z, 1) + fx_sar(hi.z, 1));
-  for (i = 0; i < m->ntris; i++) {
-    const tess_tri *t = &m->tris[i];
-    if (t->refl != refl) continue;
-    for (k = 0; k < 3; k++) {
-      fx d = v3_len(v3_sub(m->verts[t->v[k]].p, z->c));
-      if (d > r) r = d;
+  for (g = m->rgrp ? 0 : -1; refl_run(m, refl, g, &t0, &t1); g++)
+    for (i = t0; i < t1; i++) {
+      const tess_tri *t = &m->tris[i];
+      if (t->refl != refl) continue;
+      for (k = 0; k < 3; k++) {
+        fx d = v3_len(v3_sub(m->verts[t->v[k]].p, z->c));
+        if (d > r) r = d;
+      }
     }
-  }
   z->radius = r;
   /* near plane: inside the reflector's own sphere (r/4), at most 1/64 as
   ** the shadow faces', at least 1/4096 so that q = near/zeta keeps bits
@@ -132,7 +145,7 @@ void zem_init(zem_map *z, const tess_mesh *m, int refl, int n)
   }
   z->chunk = 0; z->nchunk = z->capchunk = 0;
   z->fchunk = 0; z->nflux = z->nfchunk = z->capfchunk = 0;
-  z->oc = 0; z->cull = 0; z->ncull = -1;
+  z->cull = 0; z->ncull = -1;
   for (k = 0; k < ZEM_PRIM_LIT / 8; k++) z->prim_lit[k] = 0;
   z->nent = 0;
   z->maxlist = z->traces = z->steps = z->hits = 0;
@@ -247,7 +260,7 @@ int zem_build(zem_map *z, const tess_mesh *m, int facemask)
     new_entry(z);
     if (!z->nchunk) return 0;
   }
-  if (!z->oc && !(z->oc = cube_oc_lazy(m))) return 0;
+
   if (z->ncull < 0 && !cull_set(z, m)) return 0;
   for (f = 0; f < 6; f++) {
     build_ctx b;
@@ -256,7 +269,9 @@ int zem_build(zem_map *z, const tess_mesh *m, int facemask)
     if (!z->head[f]) return 0;
     memset(z->head[f], 0, (size_t)nn * sizeof(zb_u32));
     b.z = z; b.m = m; b.face = f; b.oom = 0;
-    cube_scan_runs(&z->face[f], z->face, z->oc, f, m, -1, not_own, zem_span, &b, &b.oom);
+    /* no outcode table: the runs outside the face are skipped whole,
+    ** and rast_tri rejects the rest itself */
+    cube_scan_runs(&z->face[f], 0, f, m, -1, not_own, zem_span, &b, &b.oom);
     if (b.oom) return 0;
     /* per 8x8 block the nearest depth (largest q) of any entry: the DDA
     ** skips the lists of blocks that hold nothing as near as the ray */
@@ -277,8 +292,6 @@ int zem_build(zem_map *z, const tess_mesh *m, int facemask)
     z->facemask |= 1 << f;
     z->texels += (unsigned long)nn;
   }
-  /* the outcodes serve later builds only: none left, or kept lean */
-  if (z->facemask == 63 || z->lean) { plat_free(z->oc); z->oc = 0; }
   return 1;
 }
 
@@ -295,8 +308,8 @@ void zem_free(zem_map *z)
   for (k = 0; k < (int)z->nfchunk; k++) plat_free(z->fchunk[k]);
   plat_free(z->fchunk);
   z->fchunk = 0; z->nflux = z->nfchunk = z->capfchunk = 0;
-  plat_free(z->oc); plat_free(z->cull);
-  z->oc = 0; z->cull = 0; z->ncull = -1;
+  plat_free(z->cull);
+  z->cull = 0; z->ncull = -1;
   for (k = 0; k < ZEM_PRIM_LIT / 8; k++) z->prim_lit[k] = 0;
   z->nent = 0;
   z->facemask = 0;
