@@ -12,6 +12,7 @@
 #include "tess.h"
 #include "rast.h"
 #include "zem.h"
+#include "gat.h"
 #include "lp.h"
 
 enum { RND_P_TESS, RND_P_ZEM, RND_P_SHADOW, RND_P_LIGHT, RND_P_VIS,
@@ -55,6 +56,9 @@ typedef struct rnd_stats {
   int lights_used;
   int maps_built;                /* environment maps built               */
   unsigned long mirror_pixels, mirror_misses;
+  unsigned long gather_points;   /* points that gather reflected light    */
+  unsigned long gather_asked;    /* map lookups they made                 */
+  unsigned long gather_lit;      /* maps with deposits (gat.h)           */
   unsigned long overflows;       /* fx_overflows at the end              */
   unsigned long previews, us_preview;  /* pictures o.preview showed, time */
   int reduced;                   /* budget: times the render was made coarser */
@@ -88,6 +92,7 @@ typedef struct rnd_ctx {
   short *mat;             /* w*h material, -1: background              */
   fx *kdpi;               /* per material: kd / pi (3 channels)        */
   zem_map *maps;          /* one per reflector (mesh.nrefl)            */
+  gat_index gat;          /* the maps a lookup asks (after the light)  */
   rnd_mirror *mir;        /* mirror pixels                             */
   struct pm_set *pm;      /* planar reflectors (pm.h), NULL: none       */
   int *tadj;              /* triangles' edge neighbours (shd_adjacency) */

@@ -146,13 +146,24 @@ static int any_reflected(const rnd_ctx *r)
 }
 
 /* Adds every lit map's reflected-light irradiance at P on triangle tri
-** into E. */
-static void gather_at(const rnd_ctx *r, int tri, const v3 *P, fx *E)
+** into E: the maps that hold light on tri's primitive (gat.h), or
+** without the index every map with deposits. */
+static void gather_at(rnd_ctx *r, int tri, const v3 *P, fx *E)
 {
-  int i;
+  int i, n;
+  const int *g = gat_maps(&r->gat, r->mesh.tris[tri].prim, &n);
+  r->st.gather_points++;
+  if (g) {
+    r->st.gather_asked += (unsigned long)n;
+    for (i = 0; i < n; i++)
+      zem_irradiance(&r->maps[g[i]], &r->mesh, tri, P, r->o.q.filter, E);
+    return;
+  }
   for (i = 0; i < r->mesh.nrefl; i++)
-    if (r->maps[i].deposits)
+    if (r->maps[i].deposits) {
+      r->st.gather_asked++;
       zem_irradiance(&r->maps[i], &r->mesh, tri, P, r->o.q.filter, E);
+    }
 }
 
 /* On every visible pixel: the direct light of light L (sc: its shadow
@@ -608,6 +619,8 @@ static void start_render(rnd_ctx *r, const scn_scene *s, const rnd_opts *o,
   r->o.h = o->h * r->o.q.aa;
   r->zq = 0; r->ztri = 0; r->rgb = 0; r->mat = 0; r->kdpi = 0;
   r->maps = 0; r->mir = 0; r->nmir = 0; r->pm = 0; r->tadj = 0;
+  r->gat.nb = 0; r->gat.start = 0; r->gat.map = 0;
+  r->st.gather_points = r->st.gather_asked = r->st.gather_lit = 0;
   r->st.maps_built = 0; r->st.mirror_pixels = r->st.mirror_misses = 0;
   r->mesh.verts = 0; r->mesh.tris = 0; r->mesh.refl_prim = 0;
   r->mesh.refl_nprims = 0;
@@ -676,6 +689,15 @@ static int plan_maps(rnd_ctx *r, const v3 *col, const v3 *row)
   return !(r->o.effects & SCN_FX_REFLECTIONS) || trace_mirrors(r, col, row);
 }
 
+/* The index of the maps each primitive's lookups ask (gat.h), once
+** every map is finalized; out of memory, none (every map is asked). */
+static void gather_index(rnd_ctx *r)
+{
+  int i;
+  for (i = 0; i < r->mesh.nrefl; i++) r->st.gather_lit += r->maps[i].deposits != 0;
+  if (r->mesh.nrefl) gat_build(&r->gat, r->maps, r->mesh.nrefl, r->s->nprims);
+}
+
 /* No later pass needs the maps, the mirror pixels or the depths: freed
 ** before the palette (the maps keep their counters). */
 static void release_maps(rnd_ctx *r)
@@ -687,6 +709,7 @@ static void release_maps(rnd_ctx *r)
   }
   plat_free(r->mir); r->mir = 0;
   plat_free(r->zq); r->zq = 0;
+  gat_free(&r->gat);
 }
 
 /* The mesh, sized (tess.h) for the eye and every light: a light's
@@ -755,9 +778,11 @@ static int render_once(rnd_ctx *r, const scn_scene *s, const rnd_opts *o,
       /* the last light's pixels also take the reflected light: every
       ** light pass is done, the maps' flux becomes irradiance */
       int last = i == s->nlights - 1, m;
-      if (last)
+      if (last) {
         for (m = 0; m < r->mesh.nrefl; m++)
           if (r->maps[m].deposits) zem_finalize(&r->maps[m], &r->mesh);
+        gather_index(r);
+      }
       if (caustics) pm_light(r, &s->lights[i], shadows ? &sc : 0);
       shade_pixels(r, &s->lights[i], shadows ? &sc : 0, last, col, row);
       light_mirrors(r, &s->lights[i], shadows ? &sc : 0);
@@ -789,6 +814,7 @@ void rnd_free(rnd_ctx *r)
   int i;
   pm_free(r);
   if (r->maps) for (i = 0; i < r->mesh.nrefl; i++) zem_free(&r->maps[i]);
+  gat_free(&r->gat);
   plat_free(r->maps); plat_free(r->mir); plat_free(r->tadj);
   r->maps = 0; r->mir = 0; r->tadj = 0;
   tess_free(&r->mesh);
