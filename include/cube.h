@@ -54,9 +54,16 @@ void cube_slopes(const rast_view *v, fx sl[4]);
 ** face, r or a coordinate 2^10 or more). */
 int cube_sphere_out(const rast_view *v, const fx sl[4], v3 c, fx r);
 
+/* Does the sphere (c, r), wholly in front of face view v's near plane,
+** cover no pixel centre (its projection's extent in x or in y between
+** two centres, with 1/8 texel to spare)?  Then no triangle in it gets a
+** span.  0 when unsure. */
+int cube_sphere_dark(const rast_view *v, v3 c, fx r);
+
 /* cube_scan (cull 0) over runs: reflector refl's runs (refl >= 0), or
 ** every run (refl -1), in mesh order, each run skipped whole when its
-** sphere lies outside view v's pixels, face f of a cube (cube_sphere_out); so the
+** sphere lies outside view v's pixels, face f of a cube, or between its
+** pixel centres (cube_sphere_out, cube_sphere_dark); so the
 ** same spans reach fn in the same order as cube_scan's.  oc: NULL or a
 ** cube_oc table (as cube_scan's).  A mesh without runs (m->grp NULL):
 ** cube_scan itself. */

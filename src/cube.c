@@ -120,6 +120,36 @@ int cube_sphere_out(const rast_view *v, const fx sl[4], v3 c, fx r)
   return 0;
 }
 
+/* Does the span of the sphere's x / z (p its camera-space centre; the
+** same for y with k = 1) over [z0, z1] hold no pixel centre?  With 1/8
+** texel for the snapping (1/16) and fx_div's rounding: then no triangle
+** in the sphere covers a pixel centre, and rast_scan emits no span. */
+static int no_centre(const rast_view *v, fx a, fx r, fx z0, fx z1, int k)
+{
+  fx c = k ? v->cy : v->cx, lo = a - r, hi = a + r, ul, uh;
+  ul = fx_div(lo, lo < 0 ? z0 : z1);
+  uh = fx_div(hi, hi > 0 ? z0 : z1);
+  lo = c + fx_mul(v->f, ul) - FX_ONE / 8 - FX_HALF;
+  hi = c + fx_mul(v->f, uh) + FX_ONE / 8 - FX_HALF;
+  /* an integer in [lo, hi]: floor(hi) >= ceil(lo) */
+  return fx_sar(hi, 16) < fx_sar(lo + FX_ONE - 1, 16);
+}
+
+int cube_sphere_dark(const rast_view *v, v3 c, fx r)
+{
+  fx lim = FX_INT(1024), z0, z1;
+  v3 p;
+  if (v->face < 0 || r >= lim) return 0;
+  p = rast_to_cam(v, c);
+  if (fx_abs(p.x) >= lim || fx_abs(p.y) >= lim || fx_abs(p.z) >= lim) return 0;
+  z0 = p.z - r; z1 = p.z + r;
+  /* in front of the near plane, and no nearer than its radius: x / z
+  ** stays small (the sphere is not outside the slopes) */
+  if (z0 < v->near || z0 < r) return 0;
+  if (fx_abs(p.x) + r > 8 * z0 || fx_abs(p.y) + r > 8 * z0) return 0;
+  return no_centre(v, p.x, r, z0, z1, 0) || no_centre(v, p.y, r, z0, z1, 1);
+}
+
 void cube_slopes(const rast_view *v, fx sl[4])
 {
   sl[0] = fx_div(v->cx + FX_ONE, v->f);
@@ -161,7 +191,7 @@ unsigned long cube_scan_runs(rast_view *v, const zb_u32 *oc, int f,
   k1 = refl >= 0 ? m->rgrp[refl + 1] : m->ngrp;
   for (k = k0; k < k1 && !(stop && *stop); k++) {
     const tess_grp *g = &m->grp[refl >= 0 ? m->rgrp[k] : k];
-    if (cube_sphere_out(v, sl, g->c, g->r)) continue;
+    if (cube_sphere_out(v, sl, g->c, g->r) || cube_sphere_dark(v, g->c, g->r)) continue;
     n += scan_run(v, oc, f, m, g, take, fn, ctx, stop);
   }
   return n;
