@@ -83,6 +83,8 @@ TEST_SCRIPTS += test/fuzz/fuzz.sh $(TEST_DOS) test/hard/hard.sh test/fuzz/gen.sh
 #                   (ZB_USE_ASM=0): both must give the same bits
 #   test_fmt        the formatter and the hosted platform layer
 #   test_rast       the rasterizer's fill rule and depth
+#   test_cube       the mesh's runs, and the scans that skip a run whole (no
+#                   span lost, the same spans as cube_scan)
 #   test_ref        the reference tracer zref against closed forms
 #                   (test/ref.mk)
 #   test_harness    zbem-cmp's metrics and image files (OpenEXR)
@@ -91,7 +93,7 @@ TEST_SCRIPTS += test/fuzz/fuzz.sh $(TEST_DOS) test/hard/hard.sh test/fuzz/gen.sh
 TEST_PROGS += $(B)/test_mirror $(B)/ubsan/test_fix $(B)/test_fix_c $(B)/test_fix \
               $(B)/test_ref $(B)/test_tess $(B)/ubsan/test_fmt $(B)/test_fmt \
               $(B)/test_scn $(B)/test_img $(B)/test_rast $(B)/test_lp \
-              $(B)/test_shd
+              $(B)/test_shd $(B)/test_cube
 ifeq ($(HAVE_EXR),1)
 TEST_PROGS += $(B)/test_harness
 endif
