@@ -273,6 +273,17 @@ static void print_lp(const rnd_ctx *r)
   fmt_err("\n");
 }
 
+/* Reflected-light gathering: the map lookups made and those spared
+** (gat.h: the map holds no light on the point's primitive). */
+static void print_gather(const rnd_stats *st)
+{
+  if (!st->gather_points) return;
+  fmt_err("  gathering: %lu points, %lu maps with light, %lu lookups (%lu "
+          "spared: no light on the point's primitive)\n", st->gather_points,
+          st->gather_lit, st->gather_asked,
+          st->gather_points * st->gather_lit - st->gather_asked);
+}
+
 static void print_stats(const cli *c, const rnd_ctx *r, const pal_image *im,
                         unsigned long us_pal, unsigned long us_write)
 {
@@ -314,11 +325,7 @@ static void print_stats(const cli *c, const rnd_ctx *r, const pal_image *im,
   print_lp(r);
   fmt_err("  environment maps: %d built; mirror pixels %lu (%lu left the "
           "scene)\n", st->maps_built, st->mirror_pixels, st->mirror_misses);
-  if (st->gather_points)
-    fmt_err("  gathering: %lu points, %lu maps with light, %lu lookups (%lu "
-            "spared: no light on the point's primitive)\n", st->gather_points,
-            st->gather_lit, st->gather_asked,
-            st->gather_points * st->gather_lit - st->gather_asked);
+  print_gather(st);
   for (i = 0; i < r->mesh.nrefl; i++) {
     const zem_map *z = &r->maps[i];
     unsigned long texels = z->texels, used = z->used;
