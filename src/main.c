@@ -273,10 +273,13 @@ static void print_lp(const rnd_ctx *r)
   fmt_err("\n");
 }
 
-/* Reflected-light gathering: the map lookups made and those spared
-** (gat.h: the map holds no light on the point's primitive). */
-static void print_gather(const rnd_stats *st)
+/* The environment maps and the mirror pixels; reflected-light
+** gathering: the map lookups made and those spared (gat.h: the map
+** holds no light on the point's primitive). */
+static void print_maps(const rnd_stats *st)
 {
+  fmt_err("  environment maps: %d built; mirror pixels %lu (%lu left the "
+          "scene)\n", st->maps_built, st->mirror_pixels, st->mirror_misses);
   if (!st->gather_points) return;
   fmt_err("  gathering: %lu points, %lu maps with light, %lu lookups (%lu "
           "spared: no light on the point's primitive)\n", st->gather_points,
@@ -323,9 +326,7 @@ static void print_stats(const cli *c, const rnd_ctx *r, const pal_image *im,
             st->shadow_auto ? "chosen from the image" : "-q shadow",
             st->shadow_exact, st->shadow_blocked);
   print_lp(r);
-  fmt_err("  environment maps: %d built; mirror pixels %lu (%lu left the "
-          "scene)\n", st->maps_built, st->mirror_pixels, st->mirror_misses);
-  print_gather(st);
+  print_maps(st);
   for (i = 0; i < r->mesh.nrefl; i++) {
     const zem_map *z = &r->maps[i];
     unsigned long texels = z->texels, used = z->used;
