@@ -623,7 +623,7 @@ static void start_render(rnd_ctx *r, const scn_scene *s, const rnd_opts *o,
   r->st.gather_points = r->st.gather_asked = r->st.gather_lit = 0;
   r->st.maps_built = 0; r->st.mirror_pixels = r->st.mirror_misses = 0;
   r->mesh.verts = 0; r->mesh.tris = 0; r->mesh.refl_prim = 0;
-  r->mesh.refl_nprims = 0;
+  r->mesh.refl_nprims = 0; r->mesh.grp = 0; r->mesh.rgrp = 0; r->mesh.ngrp = 0;
   for (i = 0; i < RND_P_NUM; i++) r->st.us[i] = 0;
   r->st.tris = r->st.dropped = r->st.spans = r->st.edgeon = r->st.pixels = 0;
   r->st.shadow_faces = r->st.shadow_faces_skipped = r->st.shadow_writes = 0;
