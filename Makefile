@@ -13,10 +13,11 @@
 #   make gallery          regenerate doc/gallery/, a PNG of each scene (README's Gallery)
 #   make ref              the double-precision reference zref, ltrace and zbem-cmp (test/ref.mk)
 #   make accuracy         accuracy-time table of scenes/*.nff against zref (bench/results/)
-#   make bench            accuracy-time table, 486DLC figures, flat mirrors (bench/results/; minutes)
+#   make bench            accuracy-time table, 486DLC figures, flat mirrors, SPD scenes (bench/results/; minutes)
 #   make bench-accuracy   the accuracy-time part of make bench
 #   make bench-dlc        the 486DLC part of make bench (DOSBox, cycle model)
 #   make bench-planar     flat mirrors exact against by their map: error, instructions, memory
+#   make bench-spd        SPD scenes against issue 16's goals: peak, time, 486DLC at N = 8500
 #   make build/zbem_i386  the i386 build that bench/icount.sh counts instructions of
 #   make dos              ZBEM.COM for a 386/486 DOS machine (src/dos/dos.mk)
 #   make dostest          build/dos/DOSTEST.COM, the DOS platform layer's self-test
@@ -42,8 +43,8 @@ ALL_CFLAGS = $(CSTD) $(WARN) $(OPT) -Iinclude $(CFLAGS)
 B       ?= build
 
 # The engine: every file here is C89, includes no stdio.h and uses no float.
-ENGINE_SRC = src/fx.c src/vec.c src/fmt.c src/dec.c src/knob.c src/scn.c src/seg.c src/tess.c src/srf.c src/rast.c src/cube.c \
-             src/shd.c src/zem.c src/gat.c src/lp.c src/pm.c src/vis.c src/rnd.c src/pal.c src/img.c
+ENGINE_SRC = src/fx.c src/vec.c src/fmt.c src/dec.c src/knob.c src/scn.c src/seg.c src/pch.c src/tess.c src/srf.c src/rast.c src/cube.c \
+             src/shd.c src/zem.c src/gat.c src/lp.c src/pm.c src/vis.c src/rnd.c src/tgt.c src/pal.c src/img.c
 HOSTED_SRC = src/plat_std.c
 MAIN_SRC   = src/main.c
 

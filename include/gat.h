@@ -2,12 +2,12 @@
 ** gat.h -- which maps a lookup of reflected light asks (gat_*): issue 16
 ** item 4, the cost of gathering grows with the maps that can give light.
 **
-** After the light passes a map holds light on few primitives (zem.h
-** prim_lit: a lookup on any other primitive adds nothing and returns at
-** once).  The index lists, for every primitive p below ZEM_PRIM_LIT, the
-** maps (ascending) that hold light on p; the primitives beyond share one
-** list, every map with deposits.  A pixel of primitive p asks only the
-** maps of p's list: the same maps in the same order as a loop over every
+** After the light passes a map holds light on few surfaces (zem.h
+** prim_lit, by TESS_SURF, a primitive's index: a lookup on any other
+** surface adds nothing and returns at once).  The index lists, for every
+** surface p below ZEM_PRIM_LIT, the maps (ascending) that hold light on
+** p; the surfaces beyond share one list, every map with deposits.  A
+** point of surface p asks only the maps of p's list: the same maps in the same order as a loop over every
 ** map that skips those without deposits, less those whose lookup would
 ** return nothing, so the light gathered is the same to the bit.
 */
@@ -27,7 +27,8 @@ typedef struct gat_index {
 ** NULL, and the caller asks every map). */
 int gat_build(gat_index *g, const zem_map *maps, int nrefl, int nprims);
 void gat_free(gat_index *g);
-/* The maps to ask for primitive p: *n of them; NULL when g is empty. */
+/* The maps to ask for surface p (TESS_SURF): *n of them; NULL when g
+** is empty. */
 const int *gat_maps(const gat_index *g, int p, int *n);
 
 #endif

@@ -4,8 +4,8 @@
 #include "gat.h"
 #include "plat.h"
 
-/* Does map z give light to primitive p's list b (b = nb - 1: the
-** primitives beyond ZEM_PRIM_LIT, for which every map with deposits is
+/* Does map z give light to surface b's list (b = nb - 1: the surfaces
+** beyond ZEM_PRIM_LIT, for which every map with deposits is
 ** asked)? */
 static int gives(const zem_map *z, int b, int nb)
 {

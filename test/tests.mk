@@ -37,7 +37,8 @@
 #   test/surf.sh            a reflector is a surface (srf.c: a tessellated
 #                           sphere is one reflector) and the memory budget
 #                           (a tight --mem warns and renders, one nothing
-#                           fits fails with exit 1)
+#                           fits fails with exit 1); balls_s1_tess against
+#                           balls_s1's zref ($(B)/zref, $(B)/zbem-cmp)
 #   test/planar.sh          flat mirrors against zref where the map path fails
 #                           (a mirror seen at grazing angles: $(B)/zref)
 #   test/aa.sh              antialiasing (quality aa): aa=1 bit for bit as
@@ -55,6 +56,8 @@
 #   test/harness/seams.sh   no dark seam pixels against zref at several
 #                           sizes (issue 14 item 6; OpenEXR like cmp.sh)
 #   test/harness/conv.sh    zref -conv reports its convergence honestly
+#   test/preset.sh          -q preset=low|default|high|best are exactly their
+#                           knobs; order; scene statement; bad names
 #   src/dos/test_dos.sh     DOSTEST.COM and ZBEM.COM in DOSBox, ZBEM.COM's
 #                           images bit-identical to ./zbem's (with dosbox)
 HAVE_DOSBOX  := $(if $(shell command -v dosbox 2>/dev/null),1)
@@ -62,7 +65,7 @@ TEST_DOS      = $(if $(HAVE_DOSBOX),src/dos/test_dos.sh)
 TEST_HARNESS  = $(if $(filter 1,$(HAVE_EXR)),test/harness/cmp.sh test/harness/seams.sh test/harness/conv.sh,test/harness/skipped.sh)
 TEST_SCRIPTS += test/fuzz/fuzz.sh $(TEST_DOS) test/hard/hard.sh test/fuzz/gen.sh \
                 test/nofloat.sh test/hard/det_quick.sh test/repro/repro.sh \
-                test/hard/lost.sh test/fs.sh test/bigpoly.sh test/planar.sh test/aa.sh test/surf.sh \
+                test/hard/lost.sh test/fs.sh test/bigpoly.sh test/planar.sh test/aa.sh test/surf.sh test/preset.sh \
                 $(TEST_HARNESS) test/cli.sh test/tables.sh test/golden.sh test/gallery.sh test/shape.sh \
                 test/docs.sh
 
@@ -75,7 +78,8 @@ TEST_SCRIPTS += test/fuzz/fuzz.sh $(TEST_DOS) test/hard/hard.sh test/fuzz/gen.sh
 #                   $(B)/zref to prove its own checker)
 #   test_img        image writers and palettes
 #   test_tess       the polygon triangulation (tess_ears against quadratic
-#                   ear clipping, the 100,000-vertex polygon's work)
+#                   ear clipping, the 100,000-vertex polygon's work), the
+#                   adaptive cut, curved pp patches cut onto their sphere
 #   test_lp         the light pass's steps against their closed forms (it
 #                   includes src/lp.c: the steps are static)
 #   test_fix        fx.c and vec.c against 64-bit references (and the x86
@@ -85,6 +89,8 @@ TEST_SCRIPTS += test/fuzz/fuzz.sh $(TEST_DOS) test/hard/hard.sh test/fuzz/gen.sh
 #   test_rast       the rasterizer's fill rule and depth
 #   test_cube       the mesh's runs, and the scans that skip a run whole (no
 #                   span lost, the same spans as cube_scan)
+#   test_tgt        the error target's measure (tgt_diff) per region against
+#                   sums in double precision
 #   test_ref        the reference tracer zref against closed forms
 #                   (test/ref.mk)
 #   test_harness    zbem-cmp's metrics and image files (OpenEXR)
@@ -93,7 +99,7 @@ TEST_SCRIPTS += test/fuzz/fuzz.sh $(TEST_DOS) test/hard/hard.sh test/fuzz/gen.sh
 TEST_PROGS += $(B)/test_mirror $(B)/ubsan/test_fix $(B)/test_fix_c $(B)/test_fix \
               $(B)/test_ref $(B)/test_tess $(B)/ubsan/test_fmt $(B)/test_fmt \
               $(B)/test_scn $(B)/test_img $(B)/test_rast $(B)/test_lp \
-              $(B)/test_shd $(B)/test_cube
+              $(B)/test_shd $(B)/test_cube $(B)/test_tgt
 ifeq ($(HAVE_EXR),1)
 TEST_PROGS += $(B)/test_harness
 endif
