@@ -40,8 +40,9 @@ void shade_geom(const rnd_ctx *r, const v3 *col, const v3 *row, int x,
 int shade_direct(rnd_ctx *r, const scn_light *L, shd_cube *sc, const v3 *P,
                  int tri, const v3 *n, fx *E, v3 *lp, fx *dp, fx *cp);
 /* Adds every lit map's reflected-light irradiance at P on triangle tri
-** into E. */
-void shade_gather(const rnd_ctx *r, int tri, const v3 *P, fx *E);
+** into E: the maps that hold light on tri's surface (r->gat, gat.h), or
+** without the index every map with deposits; counted in r->st. */
+void shade_gather(rnd_ctx *r, int tri, const v3 *P, fx *E);
 /* On every visible pixel: the direct light of light L (sc: its shadow
 ** buffer, NULL: no shadows; L NULL: none) -- Lambert and, when asked, a
 ** Phong highlight on mirror materials -- and, when refl is set (the last

@@ -317,6 +317,21 @@ static void print_lp(const rnd_ctx *r)
   fmt_err("\n");
 }
 
+/* The environment maps and the mirror pixels; reflected-light
+** gathering: the map lookups made and those spared (gat.h: the map
+** holds no light on the point's surface). */
+static void print_maps(const rnd_stats *st)
+{
+  fmt_err("  environment maps: %d built; mirror pixels %lu (%lu left the "
+          "scene; %lu on their 4x4 block's corner hits)\n", st->maps_built,
+          st->mirror_pixels, st->mirror_misses, st->mirror_fast);
+  if (!st->gather_points) return;
+  fmt_err("  gathering: %lu points, %lu maps with light, %lu lookups (%lu "
+          "spared: no light on the point's surface)\n", st->gather_points,
+          st->gather_lit, st->gather_asked,
+          st->gather_points * st->gather_lit - st->gather_asked);
+}
+
 static void print_stats(const cli *c, const rnd_ctx *r, const pal_image *im,
                         unsigned long us_pal, unsigned long us_write)
 {
@@ -356,8 +371,7 @@ static void print_stats(const cli *c, const rnd_ctx *r, const pal_image *im,
             st->shadow_auto ? "chosen from the image" : "-q shadow",
             st->shadow_exact, st->shadow_blocked);
   print_lp(r);
-  fmt_err("  environment maps: %d built; mirror pixels %lu (%lu left the scene; %lu on their 4x4 "
-          "block's corner hits)\n", st->maps_built, st->mirror_pixels, st->mirror_misses, st->mirror_fast);
+  print_maps(st);
   print_kept(r);
   for (i = 0; i < r->mesh.nrefl; i++) {
     const zem_map *z = &r->maps[i];

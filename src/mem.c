@@ -195,7 +195,6 @@ static int mem_compact(zem_map *z, const tess_mesh *m, int k)
   z->capchunk = p.chunk ? z->nchunk + 1 : 0;
   z->chunk = p.chunk; z->nchunk = p.nchunk;
   z->nkept = p.n - 1;
-  plat_free(z->oc); z->oc = 0;
   if (!ok || !z->nkept)     /* no lookup finds anything: no faces either */
     for (f = 0; f < 6; f++) {
       plat_free(z->head[f]); z->head[f] = 0;

@@ -425,10 +425,12 @@ static void start_render(rnd_ctx *r, const scn_scene *s, const rnd_opts *o,
   r->o.h = o->h * r->o.q.aa;
   r->zq = 0; r->ztri = 0; r->rgb = 0; r->mat = 0; r->kdpi = 0; r->refl = 0;
   r->maps = 0; r->mir = 0; r->nmir = 0; r->pm = 0; r->tadj = 0; r->shn = 0;
+  r->gat.nb = 0; r->gat.start = 0; r->gat.map = 0;
+  r->st.gather_points = r->st.gather_asked = r->st.gather_lit = 0;
   r->st.maps_built = 0; r->st.mirror_pixels = r->st.mirror_misses = 0;
   r->st.mirror_fast = 0;
   r->mesh.verts = 0; r->mesh.tris = 0; r->mesh.refl_prim = 0;
-  r->mesh.refl_nprims = 0;
+  r->mesh.refl_nprims = 0; r->mesh.grp = 0; r->mesh.rgrp = 0; r->mesh.ngrp = 0;
   for (i = 0; i < RND_P_NUM; i++) r->st.us[i] = 0;
   r->st.tris = r->st.dropped = r->st.spans = r->st.edgeon = r->st.pixels = 0;
   r->st.shadow_faces = r->st.shadow_faces_skipped = r->st.shadow_writes = 0;
@@ -510,6 +512,15 @@ static int plan_maps(rnd_ctx *r, const v3 *col, const v3 *row)
   return !(r->o.effects & SCN_FX_REFLECTIONS) || mir_trace(r, col, row);
 }
 
+/* The index of the maps each primitive's lookups ask (gat.h), once
+** every map is finalized; out of memory, none (every map is asked). */
+static void gather_index(rnd_ctx *r)
+{
+  int i;
+  for (i = 0; i < r->mesh.nrefl; i++) r->st.gather_lit += r->maps[i].deposits != 0;
+  if (r->mesh.nrefl) gat_build(&r->gat, r->maps, r->mesh.nrefl, r->s->nprims);
+}
+
 /* No later pass needs the maps, the mirror pixels or the depths: freed
 ** before the palette (the maps keep their counters). */
 static void release_maps(rnd_ctx *r)
@@ -521,6 +532,7 @@ static void release_maps(rnd_ctx *r)
   }
   plat_free(r->mir); r->mir = 0;
   plat_free(r->zq); r->zq = 0;
+  gat_free(&r->gat);
 }
 
 /* The mesh, sized (tess.h) for the eye and every light: a light's
@@ -582,6 +594,7 @@ static int render_once(rnd_ctx *r, const scn_scene *s, const rnd_opts *o,
   lpf = (o->effects & SCN_FX_CAUSTICS) && r->mesh.nrefl;
   for (ph = lpf ? 0 : 1; ph < 2; ph++) {
     if (ph && lpf && !mem_finish(r)) goto oom;
+    if (ph) gather_index(r);          /* once the maps are final */
     for (i = 0; i < s->nlights; i++) {
       shd_cube sc;
       int shadows = (o->effects & SCN_FX_SHADOWS) != 0, ok = 1;
@@ -627,6 +640,7 @@ void rnd_free(rnd_ctx *r)
   int i;
   pm_free(r);
   if (r->maps) for (i = 0; i < r->mesh.nrefl; i++) zem_free(&r->maps[i]);
+  gat_free(&r->gat);
   plat_free(r->maps); plat_free(r->mir); plat_free(r->tadj); plat_free(r->shn);
   r->maps = 0; r->mir = 0; r->tadj = 0; r->shn = 0;
   tess_free(&r->mesh);

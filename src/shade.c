@@ -136,12 +136,22 @@ static int any_reflected(const rnd_ctx *r)
   return 0;
 }
 
-void shade_gather(const rnd_ctx *r, int tri, const v3 *P, fx *E)
+void shade_gather(rnd_ctx *r, int tri, const v3 *P, fx *E)
 {
-  int i;
+  int i, n;
+  const int *g = gat_maps(&r->gat, TESS_SURF(&r->mesh, &r->mesh.tris[tri]), &n);
+  r->st.gather_points++;
+  if (g) {                  /* the maps that hold light on tri's surface */
+    r->st.gather_asked += (unsigned long)n;
+    for (i = 0; i < n; i++)
+      zem_irradiance(&r->maps[g[i]], &r->mesh, tri, P, r->o.q.filter, E);
+    return;
+  }
   for (i = 0; i < r->mesh.nrefl; i++)
-    if (r->maps[i].deposits)
+    if (r->maps[i].deposits) {
+      r->st.gather_asked++;
       zem_irradiance(&r->maps[i], &r->mesh, tri, P, r->o.q.filter, E);
+    }
 }
 
 /* What one shade_pixels call shades with. */
