@@ -26,7 +26,7 @@
 #include "tess.h"
 #include "rast.h"
 
-#define ZEM_CHUNK_LOG2 10                 /* entries per pool chunk: 1024 */
+#define ZEM_CHUNK_LOG2 8                  /* entries per pool chunk: 256 */
 #define ZEM_MAX_CHUNKS 16384
 /* A reflected ray ignores hits nearer than this to its start point: the
 ** start lies on the mirror to within rounding (about 2^-16), and its own

@@ -47,7 +47,7 @@ static unsigned long mem_maps(const tess_mesh *m, const zem_map *maps, fx d,
       + (1UL << ZEM_CHUNK_LOG2) * 3 * sizeof(fx)            /* flux chunk */
       + 64 * sizeof(void *);                               /* tables     */
   if (!lean)
-    per += (unsigned long)m->nverts * sizeof(zb_u32) + (unsigned long)m->ntris / 8 + 1;
+    per += (unsigned long)m->ntris / 8 + 1;                 /* cull bits */
   for (i = 0; i < m->nrefl; i++)
     if (!maps[i].planar) tot += per;
   return tot;
