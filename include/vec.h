@@ -69,5 +69,6 @@ v3 v3_unit(v3 a);               /* zero vector -> zero vector */
 v3 v3_perp(v3 a);               /* a unit vector perpendicular to unit a   */
 v3 v3_lerp(v3 a, v3 b, fx t);
 fx v3_maxabs(v3 a);
+void v3_grow(v3 *lo, v3 *hi, v3 p);  /* the box lo..hi grown to hold p */
 
 #endif

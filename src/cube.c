@@ -45,12 +45,7 @@ static void run_sphere(const tess_mesh *m, tess_grp *g)
     for (k = 0; k < 3; k++) {
       v3 p = m->verts[m->tris[i].v[k]].p;
       if (fx_abs(p.x) >= lim || fx_abs(p.y) >= lim || fx_abs(p.z) >= lim) return;
-      if (p.x < lo.x) lo.x = p.x;
-      if (p.y < lo.y) lo.y = p.y;
-      if (p.z < lo.z) lo.z = p.z;
-      if (p.x > hi.x) hi.x = p.x;
-      if (p.y > hi.y) hi.y = p.y;
-      if (p.z > hi.z) hi.z = p.z;
+      v3_grow(&lo, &hi, p);
     }
   g->c = v3_make(fx_sar(lo.x + hi.x, 1), fx_sar(lo.y + hi.y, 1), fx_sar(lo.z + hi.z, 1));
   for (i = g->t0; i < g->t1; i++)

@@ -54,6 +54,16 @@ static zb_u32 maxmag(v3 a)
 }
 
 /* Largest |component|; a component of FX_MIN saturates (and counts). */
+void v3_grow(v3 *lo, v3 *hi, v3 p)
+{
+  if (p.x < lo->x) lo->x = p.x;
+  if (p.y < lo->y) lo->y = p.y;
+  if (p.z < lo->z) lo->z = p.z;
+  if (p.x > hi->x) hi->x = p.x;
+  if (p.y > hi->y) hi->y = p.y;
+  if (p.z > hi->z) hi->z = p.z;
+}
+
 fx v3_maxabs(v3 a)
 {
   zb_u32 m = maxmag(a);

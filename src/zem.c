@@ -106,15 +106,7 @@ void zem_init(zem_map *z, const tess_mesh *m, int refl, int n)
     for (i = t0; i < t1; i++) {
       const tess_tri *t = &m->tris[i];
       if (t->refl != refl) continue;
-      for (k = 0; k < 3; k++) {
-        v3 p = m->verts[t->v[k]].p;
-        if (p.x < lo.x) lo.x = p.x;
-        if (p.y < lo.y) lo.y = p.y;
-        if (p.z < lo.z) lo.z = p.z;
-        if (p.x > hi.x) hi.x = p.x;
-        if (p.y > hi.y) hi.y = p.y;
-        if (p.z > hi.z) hi.z = p.z;
-      }
+      for (k = 0; k < 3; k++) v3_grow(&lo, &hi, m->verts[t->v[k]].p);
     }
   z->c = v3_make(fx_sar(lo.x, 1) + fx_sar(hi.x, 1), fx_sar(lo.y, 1) + fx_sar(hi.y, 1),
                  fx_sar(lo.z, 1) + fx_sar(hi.z, 1));
