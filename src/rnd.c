@@ -557,12 +557,67 @@ static int tessellate(rnd_ctx *r)
   return ok;
 }
 
+/* Every light's light pass, then the shading of every light (the
+** comment within); *t0 the pass clock.  0 on out of memory. */
+static int lights(rnd_ctx *r, const v3 *col, const v3 *row, unsigned long *t0)
+{
+  const scn_scene *s = r->s;
+  shd_cube sc;
+  int i, j, ph, lpf, kept = 0, good = 1;
+  /* phase 0, every light's light pass (each with its shadow buffer,
+  ** freed after it, but for the last light's, kept); phase 1, the
+  ** shading, from that last light on (its buffer again), then the others
+  ** in order, each shadow buffer made again.  The peak is the larger of a
+  ** light pass's (whole maps, the faces of a shadow buffer the light pass
+  ** needs) and a shading's (the lit part of the maps, the faces the pixels
+  ** need).  The light passes go in the lights' order: another order
+  ** changes the deposits (measured: balls_s1's image differs); the
+  ** shading's order does not change a pixel (each light's light is added
+  ** exactly, fx_add), and the buffer kept is the same a rebuild gives
+  ** (faces are made on demand, alike). */
+  lpf = (r->o.effects & SCN_FX_CAUSTICS) && r->mesh.nrefl;
+  for (ph = lpf ? 0 : 1; ph < 2; ph++) {
+    if (ph && lpf && !mem_finish(r)) { good = 0; break; }
+    if (ph) gather_index(r);          /* once the maps are final */
+    for (j = 0; j < s->nlights; j++) {
+      int shadows = (r->o.effects & SCN_FX_SHADOWS) != 0, ok = 1;
+      const scn_light *L;
+      int keep = !ph && j == s->nlights - 1, reuse = ph && j == 0 && kept;
+      i = ph ? (j + s->nlights - 1) % s->nlights : j;
+      L = &s->lights[i];
+      r->st.lights_used = j + 1;
+      progress(r, 2 + ph, 0, 1);
+      if ((shadows || lpf) && !reuse) light_cube(r, &sc, i);
+      r->st.us[RND_P_SHADOW] += lap(r, t0);
+      if (!ph)
+        ok = lp_run(s, &r->mesh, L, &sc, r->maps, r->o.q.curv, lp_step(r, &sc),
+                    r->o.q.lpadapt, &r->st.lp);
+      else {
+        /* the last light shaded also takes the reflected light */
+        if (lpf) pm_light(r, L, shadows ? &sc : 0);
+        if (!shade_pixels(r, L, shadows ? &sc : 0, j == s->nlights - 1, col, row)) ok = 0;
+        light_mirrors(r, L, shadows ? &sc : 0);
+        if (!pm_light_end(r)) ok = 0;
+      }
+      if (keep && !sc.oom) kept = 1;
+      else if ((shadows || lpf) && !end_light(r, &sc, i, ph)) ok = 0;
+      if (reuse) kept = 0;
+      if (ph) preview(r);
+      r->st.us[ph ? RND_P_SHADE : RND_P_LIGHT] += lap(r, t0);
+      if (ph) progress(r, 3, 1, 1);
+      if (!ok) { good = 0; break; }
+    }
+    if (!good) break;
+  }
+  if (kept) shd_free(&sc);
+  return good;
+}
+
 static int render_once(rnd_ctx *r, const scn_scene *s, const rnd_opts *o,
                        char *err, int n)
 {
   unsigned long t0 = plat_us();
   v3 *col = 0, *row = 0;
-  int i, ph, lpf;
   start_render(r, s, o, t0);
   if (!rast_setup(&r->cam, s->from, v3_sub(s->at, s->from), s->up, s->angle,
                   r->o.w, r->o.h, s->hither)) {
@@ -584,42 +639,7 @@ static int render_once(rnd_ctx *r, const scn_scene *s, const rnd_opts *o,
   if (!shadow_sizes(r, col, row) || !plan_maps(r, col, row)) goto oom;
   r->st.us[RND_P_ZEM] += lap(r, &t0);
   progress(r, 1, 1, 1);
-  /* phase 0, every light's light pass (each with its shadow buffer,
-  ** freed after it); phase 1, the shading, each light's shadow buffer
-  ** made again.  The peak is the larger of a light pass's (whole maps,
-  ** the faces of a shadow buffer the light pass needs) and a shading's
-  ** (the lit part of the maps, the faces the pixels need).  The light
-  ** passes go in the lights' order, as the shading: another order changes
-  ** the deposits (measured: balls_s1's image differs). */
-  lpf = (o->effects & SCN_FX_CAUSTICS) && r->mesh.nrefl;
-  for (ph = lpf ? 0 : 1; ph < 2; ph++) {
-    if (ph && lpf && !mem_finish(r)) goto oom;
-    if (ph) gather_index(r);          /* once the maps are final */
-    for (i = 0; i < s->nlights; i++) {
-      shd_cube sc;
-      int shadows = (o->effects & SCN_FX_SHADOWS) != 0, ok = 1;
-      const scn_light *L = &s->lights[i];
-      r->st.lights_used = i + 1;
-      progress(r, 2 + ph, 0, 1);
-      if (shadows || lpf) light_cube(r, &sc, i);
-      r->st.us[RND_P_SHADOW] += lap(r, &t0);
-      if (!ph)
-        ok = lp_run(s, &r->mesh, L, &sc, r->maps, o->q.curv, lp_step(r, &sc),
-                    o->q.lpadapt, &r->st.lp);
-      else {
-        /* the last light's pixels also take the reflected light */
-        if (lpf) pm_light(r, L, shadows ? &sc : 0);
-        if (!shade_pixels(r, L, shadows ? &sc : 0, i == s->nlights - 1, col, row)) ok = 0;
-        light_mirrors(r, L, shadows ? &sc : 0);
-        if (!pm_light_end(r)) ok = 0;
-      }
-      if ((shadows || lpf) && !end_light(r, &sc, i, ph)) ok = 0;
-      if (ph) preview(r);
-      r->st.us[ph ? RND_P_SHADE : RND_P_LIGHT] += lap(r, &t0);
-      if (ph) progress(r, 3, 1, 1);
-      if (!ok) goto oom;
-    }
-  }
+  if (!lights(r, col, row, &t0)) goto oom;
   mir_shade(r);
   preview(r);
   if (o->dump && r->maps) dump_maps(r);
