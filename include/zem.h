@@ -127,6 +127,11 @@ int zem_trace(zem_map *z, const tess_mesh *m, v3 W, v3 r, fx tmin, fx *t);
 /* Reflected-light irradiance (internal units) of the surface of triangle
 ** tri at *P, filtered over the (2k)^2 texels around P (tent weights).
 ** Adds into E[3]. */
+/* Where the ray W + t r meets the plane of triangle t: t, at most 16384
+** in size (cdiv's clamp: beyond it no hit is in the map); -1 when the ray
+** runs parallel to it.  The walk's own refinement of a hit (mir.c meets
+** the plane directly with it, so both paths give one distance). */
+fx zem_plane_t(const tess_tri *t, v3 W, v3 r);
 void zem_irradiance(const zem_map *z, const tess_mesh *m, int tri,
                     const v3 *P, int k, fx *E);
 void zem_acc_add(zem_acc *a, fx v);

@@ -19,40 +19,15 @@ static int mir_refl(const rnd_ctx *r, long o)
   return k;
 }
 
-/* The mirror point of pixel (x, y), its unit normal turned towards the
-** eye and the unit reflected eye ray (rnd.c pix_geom's point and normal,
-** computed alike). */
+/* The mirror point of pixel (x, y) and the unit reflected eye ray, from
+** the pixel's geometry (shade_geom: the normal turned towards the eye). */
 static void mir_ray(const rnd_ctx *r, const v3 *col, const v3 *row, int x,
                     int y, v3 *P, v3 *rv)
 {
-  long o = (long)y * r->o.w + x;
-  const tess_tri *t = &r->mesh.tris[r->ztri[o]];
-  v3 dir = v3_add(row[y], col[x]), n, v;
-  *P = v3_add(r->cam.eye, v3_scale(dir, fx_qinv(r->cam.near, r->zq[o])));
-  tess_interp(&r->mesh, t, P, 1, &n, 0);
-  /* v3_dot's exact sum, called: a direct call of fx_dot3_exact keeps gcc
-  ** from inlining it into the overflow path of every v3_dot of the
-  ** one-file build (measured: 41 KB less of the DOS image, whose 448 KB
-  ** it had nearly filled; i386 instructions within 0.1% on every scene) */
-  if (fx_dot3_exact(t->n.x, dir.x, t->n.y, dir.y, t->n.z, dir.z) > 0) n = v3_neg(n);
-  v = v3_unit(v3_neg(dir));
-  *rv = v3_unit(v3_sub(v3_scale(n, 2 * v3_dot(n, v)), v));
-}
-
-/* The distance at which the ray P + t rv meets the plane of triangle T:
-** zem.c's refinement of a hit on the plane found (visit, with its cdiv),
-** bit for bit, so that a pixel here gets the distance its walk would (a
-** copy, not a call: the DOS image's 448 KB has no room for an exported
-** one beside visit's inlined one; test/mirgrid.sh holds the two paths
-** together). */
-static fx mir_plane_t(const tess_tri *T, v3 P, v3 rv)
-{
-  fx den = v3_dot(T->n, rv), a, ua, ub;
-  if (den == 0) return -FX_ONE;
-  a = fx_sub(T->d, v3_dot(T->n, P));
-  ua = fx_abs(a); ub = fx_abs(den);
-  if (ua / 16384 >= ub) return (a < 0) != (den < 0) ? -FX_INT(16384) : FX_INT(16384);
-  return fx_div(a, den);
+  shade_pix g;
+  shade_geom(r, col, row, x, y, &g, 1);
+  *P = g.P;
+  *rv = v3_unit(v3_sub(v3_scale(g.n, 2 * v3_dot(g.n, g.v)), g.v));
 }
 
 /* Does the ray P + t rv meet triangle T beyond ZEM_TMIN inside it (its
@@ -63,7 +38,7 @@ static int mir_on_tri(const tess_mesh *m, const tess_tri *T, v3 P, v3 rv,
   v3 d;
   fx b1, b2;
   if (T->flags & TT_SLIVER) return 0;
-  *th = mir_plane_t(T, P, rv);
+  *th = zem_plane_t(T, P, rv);
   if (*th <= ZEM_TMIN) return 0;
   d = v3_sub(v3_add(P, v3_scale(rv, *th)), m->verts[T->v[0]].p);
   b1 = v3_dot(d, T->g1);

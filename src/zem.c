@@ -481,6 +481,12 @@ static fx cdiv(fx a, fx b)
   return fx_div(a, b);
 }
 
+fx zem_plane_t(const tess_tri *t, v3 W, v3 r)
+{
+  fx den = v3_dot(t->n, r);
+  return den == 0 ? -FX_ONE : cdiv(fx_sub(t->d, v3_dot(t->n, W)), den);
+}
+
 /* Ray parameter at line parameter mu of a face segment that starts at
 ** t0 with face-camera start depth z0 and direction depth component rz:
 ** t = t0 + mu z0 / (1 - mu rz). */
@@ -578,8 +584,7 @@ static int dark_run(const zb_i32 *bm, int n, int nsh, fx X, fx Y, fx ddX,
 ** triangle's plane; the nearest accepted hit is kept. */
 static void consider(hit_state *h, const zem_entry *en)
 {
-  const tess_tri *t;
-  fx den, th;
+  fx th;
   {
     /* the ray meets a triangle's plane at one distance: cache it */
     int c, hit = -1;
@@ -588,9 +593,7 @@ static void consider(hit_state *h, const zem_entry *en)
       for (c = 0; c < h->nc; c++) if (h->ctri[c] == en->tri) { hit = h->lc = c; break; }
     if (hit >= 0) th = h->cth[hit];
     else {
-      t = &h->m->tris[en->tri];
-      den = v3_dot(t->n, h->r);
-      th = den == 0 ? -FX_ONE : cdiv(fx_sub(t->d, v3_dot(t->n, h->W)), den);
+      th = zem_plane_t(&h->m->tris[en->tri], h->W, h->r);
       c = h->nc < 8 ? h->nc++ : (int)((zb_u32)en->tri & 7U);
       h->lc = c;
       h->ctri[c] = en->tri;
