@@ -23,24 +23,20 @@ while [ $# -gt 0 ]; do
   esac
 done
 mkdir -p "$OUT"
+. bench/zref_cached.sh
 field() { printf '%s\n' "$1" | sed -n "s/.*$2=\([^ ]*\).*/\1/p"; }
 cmpm() { field "$("$B/zbem-cmp" compare "$1" "$2" -m "$3" -mc "$4")" rel_l1; }
 for S in "$@"; do
   N=$(basename "$S" .nff)
   C="$OUT/$N-$SIZE-conv$CONV-flux"
-  [ -f "$C.pfm" ] && [ ! "$S" -nt "$C.pfm" ] && [ ! "$B/zref" -nt "$C.pfm" ] ||
-    "$B/zref" -r "$SIZE" -conv "$CONV" -flux -o "$C.pfm" -c "$C" "$S" >/dev/null 2>&1 ||
+  zref_cached "$S" "$C" -r "$SIZE" -conv "$CONV" -flux -c "$C" ||
     { echo "$S: zref -conv failed"; continue; }
   R1="$OUT/$N-$SIZE-aa1"
-  [ -f "$R1.pfm" ] && [ ! "$S" -nt "$R1.pfm" ] && [ ! "$B/zref" -nt "$R1.pfm" ] ||
-    "$B/zref" -r "$SIZE" -aa 1 -o "$R1.pfm" -c "$R1" "$S" >/dev/null 2>&1 ||
-    { echo "$S: zref failed"; continue; }
+  zref_cached "$S" "$R1" -r "$SIZE" -aa 1 -c "$R1" || { echo "$S: zref failed"; continue; }
   M="${R1}_mask.pfm"
   for A in $NS; do
     R="$OUT/$N-$SIZE-aa$A"
-    [ -f "$R.pfm" ] && [ ! "$S" -nt "$R.pfm" ] && [ ! "$B/zref" -nt "$R.pfm" ] ||
-      "$B/zref" -r "$SIZE" -aa "$A" -o "$R.pfm" "$S" >/dev/null 2>&1 ||
-      { echo "$S: zref -aa $A failed"; continue; }
+    zref_cached "$S" "$R" -r "$SIZE" -aa "$A" || { echo "$S: zref -aa $A failed"; continue; }
     o="$OUT/$N-$SIZE-zbem-aa$A"
     ./zbem --quiet --stats -s "$SIZE" -q aa="$A" -o "$o.png" --raw "$o.pfm" "$S" > "$o.stats" 2>&1 ||
       { echo "$S aa=$A: zbem failed"; continue; }

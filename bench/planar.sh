@@ -30,14 +30,13 @@ while [ $# -gt 0 ]; do
   esac
 done
 mkdir -p "$OUT"
+. bench/zref_cached.sh
 field() { printf '%s\n' "$1" | sed -n "s/.*$2=\([^ ]*\).*/\1/p"; }
 for S in "$@"; do
   N=$(basename "$S" .nff)
   RS=${REFS:-$S}
   R="$OUT/$(basename "$RS" .nff)-$SIZE-conv$CONV-flux"
-  if [ ! -f "$R.pfm" ] || [ "$RS" -nt "$R.pfm" ] || [ "$B/zref" -nt "$R.pfm" ]; then
-    "$B/zref" -r "$SIZE" -conv "$CONV" -flux -o "$R.pfm" -c "$R" "$RS" 2>/dev/null || { echo "$RS: zref failed"; continue; }
-  fi
+  zref_cached "$RS" "$R" -r "$SIZE" -conv "$CONV" -flux -c "$R" || { echo "$RS: zref failed"; continue; }
   cv=$(cat "${R}_conv.txt")
   for P in exact zem; do
     o="$OUT/$N-$SIZE-$P"
