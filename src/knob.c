@@ -56,6 +56,8 @@ static int knob_word(scn_quality *q, int err, const char *v, long vn,
   int i;
   fx x;
   if (err) {
+    /* 0.001 is 65.5 units of 2^-16: 65 lets it in whatever the rounding;
+    ** above 0.5 a target would pass any pair of presets (tgt.h) */
     if (vn <= 0 || !dec_fx(v, vn, 16, &x) || x < 65 || x > FX_HALF) {
       fmt_str(why, nw, "err takes a relative error from 0.001 to 0.5 "
               "(0.02: 2%%)");
