@@ -28,8 +28,8 @@ typedef struct shd_cube {
   v3 pos;                    /* light position                        */
   int n;                     /* face size                             */
   fx near;                   /* near plane of the faces               */
-  fx lim_lo, lim_hi;         /* q z limits: nearer than P at all, and
-                                by the bias at tn = 8                 */
+  fx lim_lo, lim_hi, lim_1;  /* q z limits: nearer than P at all, by
+                                the bias at tn = 8, and at tn = 1     */
   unsigned short *depth[6];  /* n*n codes per face; NULL: not built  */
   int ids_unique;            /* the mesh has at most 2^16 triangles   */
   unsigned short *tri[6];    /* n*n: the triangle each code is of, mod 2^16 */

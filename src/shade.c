@@ -303,9 +303,7 @@ static int shadow_box(const shd_cube *sc, sh_corner *const *c, int prim, int tri
   if ((long)(i1 - i0 + 1) * (j1 - j0 + 1) > SHADE_BOXMAX) return BOX_MIXED;
   z0 -= z0 >> 8; z1 += z1 >> 8;
   lo = shd_encode(fx_muldiv(sc->lim_lo, FX_Q_ONE, z1));
-  /* shd.c bias_limit at 1/cos = 1 */
-  hi1 = shd_encode(fx_muldiv(sc->near + fx_mul(sc->near, fx_muldiv(2 * FX_ONE, 3, 2 * sc->n) +
-                                               FX_ONE / 1024), FX_Q_ONE, z1));
+  hi1 = shd_encode(fx_muldiv(sc->lim_1, FX_Q_ONE, z1));    /* bias at 1/cos = 1 */
   hs = shd_encode(fx_muldiv(sc->lim_hi, FX_Q_ONE, z0));
   dep = sc->depth[f]; ids = sc->tri[f];
   for (j = j0; j <= j1; j++)

@@ -84,6 +84,7 @@ void shd_init(shd_cube *c, const tess_mesh *m, v3 pos, int n, fx near)
   /* nearer than P by two steps of the code's 11-bit mantissa: nearer */
   c->lim_lo = near + near / 1024;
   c->lim_hi = bias_limit(c, FX_INT(8));
+  c->lim_1 = bias_limit(c, FX_ONE);
   for (f = 0; f < 6; f++) {
     c->depth[f] = 0;
     c->tri[f] = 0;
