@@ -35,6 +35,16 @@ unsigned long cube_scan(rast_view *v, const zb_u32 *oc, int f,
                         const tess_mesh *m, int cull, cube_take_fn take,
                         rast_span_fn fn, void *ctx, const int *stop);
 
+/* max(r, v3_len(p - c)) over the vertices p of the triangles [t0, t1)
+** of m whose reflector is refl (CUBE_ANY: every triangle).  seen (NULL:
+** none) holds a bit a vertex of m: a vertex whose bit is set is not
+** measured again, and the bits of those measured are set (cube_unsee
+** clears the bytes of triangles [t0, t1)'s vertices). */
+#define CUBE_ANY (-2)
+fx cube_radius(const tess_mesh *m, int t0, int t1, int refl, v3 c, fx r,
+               unsigned char *seen);
+void cube_unsee(const tess_mesh *m, int t0, int t1, unsigned char *seen);
+
 /* The runs of m (tess_grp: m->grp, m->ngrp, m->rgrp), each primitive's
 ** triangles (consecutive in the mesh) split where the reflector
 ** changes.  0 when out of memory. */

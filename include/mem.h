@@ -14,7 +14,10 @@
 ** chunk of flux, and (not lean) the mesh's outcodes and cull bits; all of
 ** them at once during the light passes, the peak (the shading keeps only
 ** the lit part, mem_compact).  Every face counted as built: an upper
-** bound for maps that see nothing on some faces.
+** bound for maps that see nothing on some faces.  First, with no map
+** built: the same estimate at the most entries a texel can hold (each
+** triangle once, but the reflector's own); when that fits, the sampled
+** one would too, and nothing is sampled (--stats then shows that one).
 */
 #ifndef MEM_H
 #define MEM_H

@@ -65,6 +65,8 @@ FX_INL v3 v3_cross(v3 a, v3 b)
 }
 
 fx v3_len(v3 a);                /* scales first: no overflow below 32768 */
+/* max(r, v3_len(a)) for r >= 0, the root skipped where |a| < r is sure */
+fx v3_len_max(v3 a, fx r);
 v3 v3_unit(v3 a);               /* zero vector -> zero vector */
 v3 v3_perp(v3 a);               /* a unit vector perpendicular to unit a   */
 v3 v3_lerp(v3 a, v3 b, fx t);

@@ -31,10 +31,37 @@ unsigned long cube_scan(rast_view *v, const zb_u32 *oc, int f,
   return n;
 }
 
+fx cube_radius(const tess_mesh *m, int t0, int t1, int refl, v3 c, fx r,
+                unsigned char *seen)
+{
+  int i, k;
+  for (i = t0; i < t1; i++) {
+    const tess_tri *t = &m->tris[i];
+    if (refl != CUBE_ANY && t->refl != refl) continue;
+    for (k = 0; k < 3; k++) {
+      int v = t->v[k];
+      if (seen) {
+        if (seen[v >> 3] >> (v & 7) & 1) continue;  /* measured already */
+        seen[v >> 3] = (unsigned char)(seen[v >> 3] | 1U << (v & 7));
+      }
+      r = v3_len_max(v3_sub(m->verts[v].p, c), r);
+    }
+  }
+  return r;
+}
+
+void cube_unsee(const tess_mesh *m, int t0, int t1, unsigned char *seen)
+{
+  int i, k;
+  for (i = t0; i < t1; i++)
+    for (k = 0; k < 3; k++) seen[m->tris[i].v[k] >> 3] = 0;
+}
+
 /* Run g's sphere: the centre of its vertices' bounding box, the largest
 ** distance to one plus 1/256 for rounding; r FX_MAX when a coordinate
-** is beyond 2^10 (the test's products must not overflow). */
-static void run_sphere(const tess_mesh *m, tess_grp *g)
+** is beyond 2^10 (the test's products must not overflow).  seen:
+** cube_radius's. */
+static void run_sphere(const tess_mesh *m, tess_grp *g, unsigned char *seen)
 {
   v3 lo = v3_make(FX_MAX, FX_MAX, FX_MAX), hi = v3_make(FX_MIN, FX_MIN, FX_MIN);
   fx r = 0, lim = FX_INT(1024);
@@ -48,11 +75,8 @@ static void run_sphere(const tess_mesh *m, tess_grp *g)
       v3_grow(&lo, &hi, p);
     }
   g->c = v3_make(fx_sar(lo.x + hi.x, 1), fx_sar(lo.y + hi.y, 1), fx_sar(lo.z + hi.z, 1));
-  for (i = g->t0; i < g->t1; i++)
-    for (k = 0; k < 3; k++) {
-      fx d = v3_len(v3_sub(m->verts[m->tris[i].v[k]].p, g->c));
-      if (d > r) r = d;
-    }
+  r = cube_radius(m, g->t0, g->t1, CUBE_ANY, g->c, r, seen);
+  if (seen) cube_unsee(m, g->t0, g->t1, seen);
   g->r = r + FX_ONE / 256;
 }
 
@@ -79,7 +103,14 @@ int cube_groups(tess_mesh *m)
     m->grp[k].t1 = i + 1;
   }
   m->ngrp = n;
-  for (k = 0; k < n; k++) run_sphere(m, &m->grp[k]);
+  {
+    /* a vertex a run's triangles share is measured once (none left: each
+    ** of them, the same radius) */
+    unsigned char *seen = (unsigned char *)plat_alloc((unsigned long)m->nverts / 8 + 1);
+    if (seen) for (i = 0; i <= m->nverts / 8; i++) seen[i] = 0;
+    for (k = 0; k < n; k++) run_sphere(m, &m->grp[k], seen);
+    plat_free(seen);
+  }
   /* reflector r's runs, in mesh order: a counting sort */
   s = m->rgrp;
   for (r = 0; r <= m->nrefl; r++) s[r] = 0;

@@ -204,6 +204,50 @@ static int mem_compact(zem_map *z, const tess_mesh *m, int k)
   return ok;
 }
 
+/* At most how many entries a texel of any map that is not planar holds:
+** a triangle enters a texel's list once at most, and a map leaves its own
+** reflector out, so the mesh's triangles but the fewest of a reflector's
+** own (its runs, cube_groups); no runs: all of them. */
+static unsigned long mem_depth_max(const tess_mesh *m, const zem_map *maps)
+{
+  unsigned long own, least = 0;
+  int i, k, first = 1;
+  if (!m->rgrp) return (unsigned long)m->ntris;
+  for (i = 0; i < m->nrefl; i++) {
+    if (maps[i].planar) continue;
+    for (own = 0, k = m->rgrp[i]; k < m->rgrp[i + 1]; k++)
+      own += (unsigned long)(m->grp[m->rgrp[k]].t1 - m->grp[m->rgrp[k]].t0);
+    if (first || own < least) least = own;
+    first = 0;
+  }
+  return (unsigned long)m->ntris - least;
+}
+
+/* Do nm maps at face size n (lean or not), at depth D entries a texel
+** (mem_depth_max), surely fit the budget -- est(D') <= mem as mem_plan
+** computes it, and so at the sampled density too (mem_maps grows with
+** it)?  D' = D + D/8 + 1 bounds what mem_density can return for depth D
+** (its halving of ent and tex gains at most a factor 1/(1 - D/2^14));
+** *est: that estimate.  0: maybe not (sample), also where the sums
+** could exceed 2^31. */
+static int mem_fits_surely(const rnd_ctx *r, unsigned long fixed, int nm,
+                           int n, int lean, unsigned long *est)
+{
+  unsigned long D = mem_depth_max(&r->mesh, r->maps), db = D + D / 8 + 1;
+  unsigned long tex = 6UL * (unsigned long)n * (unsigned long)n, lim, nb, c;
+  const unsigned long cap = 0x7FFFFFFFUL;
+  if (D > 1024 || fixed > cap) return 0;
+  nb = (unsigned long)ZEM_NBLK(n);
+  c = 6 * nb * nb * 2 * sizeof(zb_i32) + (1UL << ZEM_CHUNK_LOG2) * (sizeof(zem_entry) +
+      3 * sizeof(fx)) + 64 * sizeof(void *) + (unsigned long)r->mesh.ntris / 8 + 1;
+  lim = cap / (unsigned long)nm;        /* each map's bytes (mem_maps) < lim */
+  if (c >= lim || tex > (lim - c) / (db * sizeof(zem_entry) + sizeof(zb_u32) + 1))
+    return 0;
+  *est = fixed + mem_maps(&r->mesh, r->maps, (fx)(db << 16), n, lean);
+  *est -= *est / 4;
+  return *est <= r->o.mem;
+}
+
 /* Under a budget, before any map is built: the face size and lean maps
 ** whose estimated peak (mem.h: the maps at once, the largest shadow
 ** buffer whole, the mirror pixels, what is held now)
@@ -212,13 +256,13 @@ static int mem_compact(zem_map *z, const tess_mesh *m, int k)
 void mem_plan(rnd_ctx *r)
 {
   unsigned long fixed, cube = 0, est = 0, np = (unsigned long)r->o.w * r->o.h, k, nmir = 0;
-  int i, n = r->o.q.zem, lean = r->o.lean, n0 = n < 4 ? n : 4;
+  int i, n = r->o.q.zem, lean = r->o.lean, n0 = n < 4 ? n : 4, nm2 = 0;
   fx d;
   r->st.zem_est_asked = n;
   if (!r->o.mem || !(r->o.effects & (SCN_FX_CAUSTICS | SCN_FX_REFLECTIONS)))
     return;
-  d = mem_density(&r->mesh, r->maps);
-  if (!d) return;
+  for (i = 0; i < r->mesh.nrefl; i++) if (!r->maps[i].planar) nm2++;
+  if (!nm2) return;
   for (i = 0; i < r->s->nlights; i++) {
     unsigned long c = 6UL * (unsigned long)r->shn[i] * (unsigned long)r->shn[i] *
                       2 * sizeof(unsigned short);
@@ -229,6 +273,16 @@ void mem_plan(rnd_ctx *r)
   fixed = plat_inuse() + cube + nmir * sizeof(rnd_mirror) +
           (unsigned long)r->mesh.nverts * sizeof(zb_u32) +     /* cube's oc */
           (unsigned long)r->mesh.ntris * 12;                   /* light pass */
+  /* the maps fit as asked even if every texel held the most entries any
+  ** can: then the sampled estimate fits too, and the plan keeps what was
+  ** asked -- no sample maps are built (dish.nff: 2.6 M i386 instructions) */
+  if (mem_fits_surely(r, fixed, nm2, n, lean, &est)) {
+    r->st.est_asked = r->st.est_bytes = est;
+    r->st.zem_planned = n; r->st.lean_planned = lean;
+    return;
+  }
+  d = mem_density(&r->mesh, r->maps);
+  if (!d) return;
   for (;;) {
     /* every face counted as built, the cube whole: an upper bound; a
     ** face no ray enters is never built, and the peaks measured on

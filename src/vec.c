@@ -117,6 +117,28 @@ fx v3_len(v3 a)
   return len_raw(a);
 }
 
+/* v3_len(a) <= sqrt(S) (len_raw), so when a bound of the squares in 32
+** bits -- each |component| rounded up at 15 bits, |a| < 2^s sqrt(S') --
+** shows sqrt(S) < r, the root cannot exceed r: it is skipped (nor can it
+** saturate then: fx_overflows counts as before). */
+fx v3_len_max(v3 a, fx r)
+{
+  zb_u32 x = FX_MAG(a.x), y = FX_MAG(a.y), z = FX_MAG(a.z), m = x, rs;
+  int s;
+  fx d;
+  if (y > m) m = y;
+  if (z > m) m = z;
+  if (r > 0 && m <= (zb_u32)r) {
+    s = fx_bitlen(m) - 15;                   /* m >> s < 2^15 */
+    if (s < 0) s = 0;
+    x = (x >> s) + 1; y = (y >> s) + 1; z = (z >> s) + 1;  /* <= 2^15 each */
+    rs = (zb_u32)r >> s;
+    if (rs >= 0x10000UL || rs * rs >= x * x + y * y + z * z) return r;
+  }
+  d = len_raw(a);
+  return d > r ? d : r;
+}
+
 /* Unit vector: scale a by a power of two so its largest component lies
 ** in [2^28, 2^29) (tiny vectors gain their bits back, huge ones cannot
 ** overflow), take the exact 64-bit root, divide.  Zero gives zero. */

@@ -110,15 +110,14 @@ void zem_init(zem_map *z, const tess_mesh *m, int refl, int n)
     }
   z->c = v3_make(fx_sar(lo.x, 1) + fx_sar(hi.x, 1), fx_sar(lo.y, 1) + fx_sar(hi.y, 1),
                  fx_sar(lo.z, 1) + fx_sar(hi.z, 1));
-  for (g = m->rgrp ? 0 : -1; refl_run(m, refl, g, &t0, &t1); g++)
-    for (i = t0; i < t1; i++) {
-      const tess_tri *t = &m->tris[i];
-      if (t->refl != refl) continue;
-      for (k = 0; k < 3; k++) {
-        fx d = v3_len(v3_sub(m->verts[t->v[k]].p, z->c));
-        if (d > r) r = d;
-      }
-    }
+  {
+    /* each vertex once (out of memory: each triangle's, the same r) */
+    unsigned char *seen = (unsigned char *)plat_alloc((unsigned long)m->nverts / 8 + 1);
+    if (seen) memset(seen, 0, (size_t)m->nverts / 8 + 1);
+    for (g = m->rgrp ? 0 : -1; refl_run(m, refl, g, &t0, &t1); g++)
+      r = cube_radius(m, t0, t1, refl, z->c, r, seen);
+    plat_free(seen);
+  }
   z->radius = r;
   /* near plane: inside the reflector's own sphere (r/4), at most 1/64 as
   ** the shadow faces', at least 1/4096 so that q = near/zeta keeps bits
