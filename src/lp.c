@@ -2,6 +2,7 @@
 ** lp.c -- the light pass (see lp.h).
 */
 #include "lp.h"
+#include "lpr.h"
 #include "cube.h"
 #include "plat.h"
 
@@ -52,6 +53,7 @@ typedef struct lp_ctx {
   int floor;                     /* occlusion edges and disagreements stop
                                     here: max(step, 2)                       */
   lp_stats *st;
+  lpr *rec;                      /* the mirror spans of the shadow face      */
 } lp_ctx;
 
 /* K v for the symmetric tensor K (TK_* order). */
@@ -812,7 +814,14 @@ static void lp_adapt(lp_ctx *c, rast_view *v, int r)
   c->hint = c->top;
   c->base = fx_div(FX_INT(c->maps[r].n), FX_INT(c->sc->n));
   c->base = fx_mul(c->base, c->base);
-  cube_scan_runs(v, c->sc->oc, c->face, c->m, r, of_refl, lp_mark, c, &c->oom);
+  /* the shadow face first (lp_mark would build it at its first span),
+  ** so that its rasterisation's mirror spans are replayed */
+  if (!c->depth) {
+    if (!lpr_face(c->rec, c->sc, c->face)) { c->oom = 1; return; }
+    c->depth = c->sc->depth[c->face];
+  }
+  if (!lpr_replay(c->rec, c->face, r, lp_mark, c, &c->oom))
+    cube_scan_runs(v, c->sc->oc, c->face, c->m, r, of_refl, lp_mark, c, &c->oom);
   if (c->oom || c->lx1 < 0) return;
   c->rx = c->lx0; c->ry = c->ly0;
   c->rw = (c->lx1 + 1 - c->rx + c->top - 1) / c->top * c->top;
@@ -845,6 +854,7 @@ int lp_run(const scn_scene *s, const tess_mesh *m, const scn_light *L,
            lp_stats *st)
 {
   lp_ctx c;
+  lpr rec;
   int f, r;
   rast_view v;
   c.s = s; c.m = m; c.L = L; c.sc = sc; c.maps = maps; c.curv = curv;
@@ -852,6 +862,9 @@ int lp_run(const scn_scene *s, const tess_mesh *m, const scn_light *L,
   c.step = step < 1 ? 1 : step;
   c.adapt = adapt; c.st = st;
   c.id = 0; c.pc = 0; c.pw = 0; c.cap = 0;
+  c.rec = &rec;
+  if (adapt) lpr_init(&rec, s, m, maps);
+  else rec.tri = 0;
   for (c.top = c.step; c.top * 2 <= LP_TOP; c.top *= 2) {}
   c.floor = c.step < 2 && c.top >= 2 ? 2 : c.step;
   c.inv2n = fx_div(FX_INT(2), FX_INT(sc->n));
@@ -876,5 +889,6 @@ int lp_run(const scn_scene *s, const tess_mesh *m, const scn_light *L,
     }
   }
   plat_free(c.id); plat_free(c.pc); plat_free(c.pw);
+  if (adapt) lpr_free(&rec);
   return !c.oom;
 }
