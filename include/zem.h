@@ -40,6 +40,10 @@
 #define ZEM_BLK_LOG2 3
 #define ZEM_BLK (1 << ZEM_BLK_LOG2)
 #define ZEM_NBLK(n) (((n) + ZEM_BLK - 1) >> ZEM_BLK_LOG2)
+/* Surface p's (TESS_SURF, >= 0) bit in a block's light bits: one of 16,
+** shared by the surfaces p mod 16 (a bit clear: none of them is lit
+** there). */
+#define ZEM_PRIM_BIT(p) ((zb_i32)((zb_u32)1 << ((unsigned)(p) & 15U)))
 
 typedef struct zem_entry {
   zb_i32 q;                /* 2.30 reciprocal depth                    */
@@ -71,9 +75,10 @@ typedef struct zem_map {
   zb_u32 nkept;            /* entries it kept (entry 0 not counted)     */
   zb_u32 *head[6];         /* n*n list heads per face, NULL: not built  */
   zb_i32 *bmax[6];         /* per 8x8 block: largest q of its entries;  */
-                           /* then per block: 1 if an entry holds light  */
-                           /* (zem_finalize sets it; lookups skip dark  */
-                           /* blocks)                                    */
+                           /* then per block: bit ZEM_PRIM_BIT(p) set   */
+                           /* when an entry of surface p holds light    */
+                           /* (zem_finalize sets them; lookups of p     */
+                           /* skip the blocks without p's bit)          */
   unsigned char *cull;     /* bit t: triangle t faces away from the whole */
                            /* reflector (zem_build; NULL: not yet, or lean) */
   long ncull;              /* triangles culled, -1: not yet known        */

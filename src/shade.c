@@ -328,7 +328,7 @@ static int shadow_box(const shd_cube *sc, sh_corner *const *c, int prim, int tri
 /* Can no lookup of map z at a point of the block (corners c, on
 ** primitive prim) find light?  The corners on one face, the texels under
 ** the filter of each point of their box (and one more) all in map blocks
-** that hold no light. */
+** that hold no light on prim (ZEM_PRIM_BIT). */
 static int map_dark(const zem_map *z, sh_corner *const *c, int prim, int k)
 {
   fx u[4], v[4], umin, umax, vmin, vmax;
@@ -357,7 +357,7 @@ static int map_dark(const zem_map *z, sh_corner *const *c, int prim, int k)
   bl = z->bmax[f] + (long)nb * nb;
   for (bj = j0 >> ZEM_BLK_LOG2; bj <= j1 >> ZEM_BLK_LOG2; bj++)
     for (bi = i0 >> ZEM_BLK_LOG2; bi <= i1 >> ZEM_BLK_LOG2; bi++)
-      if (bl[(long)bj * nb + bi]) return 0;
+      if (bl[(long)bj * nb + bi] & ZEM_PRIM_BIT(prim)) return 0;
   return 1;
 }
 

@@ -424,8 +424,9 @@ void zem_finalize(zem_map *z, const tess_mesh *m)
           {
             int p = TESS_SURF(m, &m->tris[en->tri]);
             if (p < ZEM_PRIM_LIT) z->prim_lit[p >> 3] |= (unsigned char)(1U << (p & 7));
+            z->bmax[f][(long)nb * nb + (long)(j >> ZEM_BLK_LOG2) * nb + (i >> ZEM_BLK_LOG2)] |=
+              ZEM_PRIM_BIT(p);
           }
-          z->bmax[f][(long)nb * nb + (long)(j >> ZEM_BLK_LOG2) * nb + (i >> ZEM_BLK_LOG2)] = 1;
           if (!plane_at(z, &m->tris[en->tri], d, 0, &g)) g = 0;
           for (c = 0; c < 3; c++) fl[c] = fx_mul(fl[c], g);
         }
@@ -866,13 +867,15 @@ void zem_irradiance(const zem_map *z, const tess_mesh *m, int tri,
   ni = nj = 2 * k;
   inside = i0 >= 0 && j0 >= 0 && i0 + ni <= z->n && j0 + nj <= z->n;
   if (inside) {
-    /* no block under the filter holds light: nothing to add */
-    int nb = ZEM_NBLK(z->n), bi, bj, lit = 0;
+    /* no block under the filter holds light on prim (only its entries
+    ** count): nothing to add */
+    int nb = ZEM_NBLK(z->n), bi, bj;
+    zb_i32 lit = 0;
     const zb_i32 *bl = z->bmax[f] + (long)nb * nb;
     for (bj = j0 >> ZEM_BLK_LOG2; bj <= (j0 + nj - 1) >> ZEM_BLK_LOG2; bj++)
       for (bi = i0 >> ZEM_BLK_LOG2; bi <= (i0 + ni - 1) >> ZEM_BLK_LOG2; bi++)
         lit |= bl[(long)bj * nb + bi];
-    if (!lit) return;
+    if (!(lit & ZEM_PRIM_BIT(prim))) return;
   }
   for (i = 0; i < ni; i++) wx[i] = FX_INT(k) - fx_abs(u - FX_INT(i0 + i) - FX_HALF);
   for (j = 0; j < nj; j++) wy[j] = FX_INT(k) - fx_abs(v - FX_INT(j0 + j) - FX_HALF);
