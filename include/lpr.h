@@ -4,7 +4,9 @@
 ** triangle into the face once; the spans of the mirror triangles (of
 ** reflectors that are not planar, ks > 0) are kept there, so that the
 ** adaptive light pass replays them (lpr_replay) instead of rasterising
-** each mirror into the same face again: the same view and the same
+** each mirror into the same face again (the face is built when it was
+** before: at the mirror scan's first span that needs it, which then
+** starts again from the record, or when hidden() looks): the same view and the same
 ** triangles in mesh order give the same spans in the same order, so
 ** images are bit-identical.  Room grows as the spans come, to at most
 ** LPR_SPANS spans of LPR_POLYS triangles (about 420 KB); a reflector whose
@@ -42,13 +44,16 @@ typedef struct lpr {
   long nspan, capspan;
 } lpr;
 
-/* Room for the record (none when out of memory: then nothing is
-** recorded, and the light pass rasterises as before). */
-void lpr_init(lpr *r, const scn_scene *s, const tess_mesh *m, const zem_map *maps);
+/* Room for the record when on (none when out of memory, or off: then
+** nothing is recorded, and lpr_face is shd_face). */
+void lpr_init(lpr *r, const scn_scene *s, const tess_mesh *m, const zem_map *maps,
+              int on);
 void lpr_free(lpr *r);
 /* Face f of sc built as shd_face builds it (nothing when it is built
 ** already), its mirror spans recorded.  0 on out of memory (sc->oom). */
 int lpr_face(lpr *r, shd_cube *sc, int f);
+/* Is every span of reflector refl on face f recorded? */
+int lpr_whole(const lpr *r, int f, int refl);
 /* The recorded spans of reflector refl on face f given to fn (ctx in
 ** each poly), triangle by triangle in mesh order, until *stop: 1; 0
 ** when there is no whole record of it (rasterise it). */

@@ -54,6 +54,8 @@ typedef struct lp_ctx {
                                     here: max(step, 2)                       */
   lp_stats *st;
   lpr *rec;                      /* the mirror spans of the shadow face      */
+  int halt;                      /* stop the scan of the mirror: oom, or ... */
+  int restart;                   /* ... its spans are recorded: replay them  */
 } lp_ctx;
 
 /* K v for the symmetric tensor K (TK_* order). */
@@ -434,7 +436,7 @@ static int hidden(lp_ctx *c, const zem_map *z, int f)
   if (!face_box(c, z, f, b, &zn)) return 1;
   if (zn == 0) return 0;                         /* around the light    */
   i0 = b[0]; i1 = b[1]; j0 = b[2]; j1 = b[3];
-  if (!shd_face(sc, f)) { c->oom = 1; return 1; }
+  if (!lpr_face(c->rec, sc, f)) { c->oom = 1; return 1; }
   /* nearer than the sphere's nearest point, with the depth-test bias */
   qlim = fx_qinv(sc->near, zn);
   qlim = fx_add(qlim, fx_mulshift(qlim, c->rel, 30));  /* rel > 1 at shadow=1 */
@@ -485,14 +487,19 @@ static void lp_mark(const rast_poly *p, int y, int x0, int x1)
   lp_ctx *c = (lp_ctx *)p->ctx;
   const unsigned short *row;
   int x;
+  if (c->halt) return;
   if (y % c->step || y < c->ay || y >= c->ay + c->ah) return;
   x = x0 + (c->step - x0 % c->step) % c->step;
   if (x < c->ax) x = c->ax;
   if (x1 > c->ax + c->aw) x1 = c->ax + c->aw;
   if (x >= x1) return;
   if (!c->depth) {
-    if (!shd_face(c->sc, c->face)) { c->oom = 1; return; }
+    /* the face is built at the first span that needs it (as before) and
+    ** its mirror spans recorded then: the spans so far changed nothing,
+    ** so the scan starts again from the record (lp_adapt) */
+    if (!lpr_face(c->rec, c->sc, c->face)) { c->oom = c->halt = 1; return; }
     c->depth = c->sc->depth[c->face];
+    if (lpr_whole(c->rec, c->face, c->refl)) { c->restart = c->halt = 1; return; }
   }
   row = c->depth + (long)y * c->sc->n;
   for (; x < x1; x += c->step) {
@@ -814,14 +821,15 @@ static void lp_adapt(lp_ctx *c, rast_view *v, int r)
   c->hint = c->top;
   c->base = fx_div(FX_INT(c->maps[r].n), FX_INT(c->sc->n));
   c->base = fx_mul(c->base, c->base);
-  /* the shadow face first (lp_mark would build it at its first span),
-  ** so that its rasterisation's mirror spans are replayed */
-  if (!c->depth) {
-    if (!lpr_face(c->rec, c->sc, c->face)) { c->oom = 1; return; }
-    c->depth = c->sc->depth[c->face];
+  /* the mirror's spans: from the shadow face's record when there is
+  ** one, else rasterised (lp_mark may build the face, then replay) */
+  c->halt = c->restart = 0;
+  if (!c->depth || !lpr_replay(c->rec, c->face, r, lp_mark, c, &c->halt))
+    cube_scan_runs(v, c->sc->oc, c->face, c->m, r, of_refl, lp_mark, c, &c->halt);
+  if (c->restart) {
+    c->halt = c->restart = 0;
+    lpr_replay(c->rec, c->face, r, lp_mark, c, &c->halt);
   }
-  if (!lpr_replay(c->rec, c->face, r, lp_mark, c, &c->oom))
-    cube_scan_runs(v, c->sc->oc, c->face, c->m, r, of_refl, lp_mark, c, &c->oom);
   if (c->oom || c->lx1 < 0) return;
   c->rx = c->lx0; c->ry = c->ly0;
   c->rw = (c->lx1 + 1 - c->rx + c->top - 1) / c->top * c->top;
@@ -863,8 +871,7 @@ int lp_run(const scn_scene *s, const tess_mesh *m, const scn_light *L,
   c.adapt = adapt; c.st = st;
   c.id = 0; c.pc = 0; c.pw = 0; c.cap = 0;
   c.rec = &rec;
-  if (adapt) lpr_init(&rec, s, m, maps);
-  else rec.tri = 0;
+  lpr_init(&rec, s, m, maps, adapt);
   for (c.top = c.step; c.top * 2 <= LP_TOP; c.top *= 2) {}
   c.floor = c.step < 2 && c.top >= 2 ? 2 : c.step;
   c.inv2n = fx_div(FX_INT(2), FX_INT(sc->n));
@@ -889,6 +896,6 @@ int lp_run(const scn_scene *s, const tess_mesh *m, const scn_light *L,
     }
   }
   plat_free(c.id); plat_free(c.pc); plat_free(c.pw);
-  if (adapt) lpr_free(&rec);
+  lpr_free(&rec);
   return !c.oom;
 }

@@ -5,12 +5,15 @@
 #include "cube.h"
 #include "plat.h"
 
-void lpr_init(lpr *r, const scn_scene *s, const tess_mesh *m, const zem_map *maps)
+void lpr_init(lpr *r, const scn_scene *s, const tess_mesh *m, const zem_map *maps,
+              int on)
 {
   unsigned long nr = (unsigned long)m->nrefl + 1;
   r->s = s; r->m = m; r->maps = maps;
   r->face = r->last = -1;
   r->ntri = 0; r->nspan = 0;
+  r->head = r->tail = 0; r->full = 0; r->tri = 0; r->span = 0;
+  if (!on) return;
   r->head = (int *)plat_alloc(nr * sizeof(int));
   r->tail = (int *)plat_alloc(nr * sizeof(int));
   r->full = (unsigned char *)plat_alloc(nr);
@@ -107,12 +110,17 @@ int lpr_face(lpr *r, shd_cube *sc, int f)
   return 1;
 }
 
+int lpr_whole(const lpr *r, int f, int refl)
+{
+  return r->tri && r->face == f && !r->full[refl];
+}
+
 int lpr_replay(const lpr *r, int f, int refl, rast_span_fn fn, void *ctx,
                const int *stop)
 {
   int k;
   long s;
-  if (!r->tri || r->face != f || r->full[refl]) return 0;
+  if (!lpr_whole(r, f, refl)) return 0;
   for (k = r->head[refl]; k >= 0 && !*stop; k = r->tri[k].next) {
     rast_poly p = r->tri[k].p;
     p.ctx = ctx;
