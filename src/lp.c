@@ -427,6 +427,17 @@ static int face_box(const lp_ctx *c, const zem_map *z, int f, int b[4], fx *zn)
   return 1;
 }
 
+/* The box (origin, size) on top's grid around the texels b of face_box;
+** its cells. */
+static long box_cells(const lp_ctx *c, const int b[4], int *ax, int *ay,
+                      int *aw, int *ah)
+{
+  *ax = b[0] / c->top * c->top; *ay = b[2] / c->top * c->top;
+  *aw = (b[1] + 1 - *ax + c->top - 1) / c->top * c->top;
+  *ah = (b[3] + 1 - *ay + c->top - 1) / c->top * c->top;
+  return (long)(*aw / c->step) * (*ah / c->step);
+}
+
 static int hidden(lp_ctx *c, const zem_map *z, int f)
 {
   shd_cube *sc = c->sc;
@@ -436,7 +447,12 @@ static int hidden(lp_ctx *c, const zem_map *z, int f)
   if (!face_box(c, z, f, b, &zn)) return 1;
   if (zn == 0) return 0;                         /* around the light    */
   i0 = b[0]; i1 = b[1]; j0 = b[2]; j1 = b[3];
-  if (!lpr_face(c->rec, sc, f)) { c->oom = 1; return 1; }
+  /* the face with z's mirror spans recorded, when the box it then gets
+  ** has room already (lp_box allocates nothing, so keeps the record) */
+  if (!lpr_face(c->rec, sc, f, box_cells(c, b, &i, &j, &i, &j) <= c->cap ? z->refl : -1)) {
+    c->oom = 1;
+    return 1;
+  }
   /* nearer than the sphere's nearest point, with the depth-test bias */
   qlim = fx_qinv(sc->near, zn);
   qlim = fx_add(qlim, fx_mulshift(qlim, c->rel, 30));  /* rel > 1 at shadow=1 */
@@ -497,7 +513,7 @@ static void lp_mark(const rast_poly *p, int y, int x0, int x1)
     /* the face is built at the first span that needs it (as before) and
     ** its mirror spans recorded then: the spans so far changed nothing,
     ** so the scan starts again from the record (lp_adapt) */
-    if (!lpr_face(c->rec, c->sc, c->face)) { c->oom = c->halt = 1; return; }
+    if (!lpr_face(c->rec, c->sc, c->face, c->refl)) { c->oom = c->halt = 1; return; }
     c->depth = c->sc->depth[c->face];
     if (lpr_whole(c->rec, c->face, c->refl)) { c->restart = c->halt = 1; return; }
   }
@@ -794,11 +810,9 @@ static int lp_box(lp_ctx *c, int r)
   long k, nt;
   fx zn;
   if (!face_box(c, &c->maps[r], c->face, b, &zn)) return 0;
-  c->ax = b[0] / c->top * c->top; c->ay = b[2] / c->top * c->top;
-  c->aw = (b[1] + 1 - c->ax + c->top - 1) / c->top * c->top;
-  c->ah = (b[3] + 1 - c->ay + c->top - 1) / c->top * c->top;
-  nt = (long)(c->aw / c->step) * (c->ah / c->step);
+  nt = box_cells(c, b, &c->ax, &c->ay, &c->aw, &c->ah);
   if (nt > c->cap) {          /* the pyramid: at most 4/3 of the cells */
+    lpr_drop(c->rec);         /* nothing is allocated while it is held */
     plat_free(c->id); plat_free(c->pc); plat_free(c->pw);
     c->id = (int *)plat_alloc((unsigned long)nt * sizeof(int));
     c->pc = (unsigned short *)plat_alloc((unsigned long)(nt / 3 + 1) * 4 * sizeof(short));
@@ -821,15 +835,17 @@ static void lp_adapt(lp_ctx *c, rast_view *v, int r)
   c->hint = c->top;
   c->base = fx_div(FX_INT(c->maps[r].n), FX_INT(c->sc->n));
   c->base = fx_mul(c->base, c->base);
-  /* the mirror's spans: from the shadow face's record when there is
-  ** one, else rasterised (lp_mark may build the face, then replay) */
+  /* the mirror's spans: from the record of the shadow face's build
+  ** (hidden() built it), or rasterised, and then, once lp_mark has built
+  ** the face and recorded them, from that record */
   c->halt = c->restart = 0;
-  if (!c->depth || !lpr_replay(c->rec, c->face, r, lp_mark, c, &c->halt))
+  if (!lpr_replay(c->rec, c->face, r, lp_mark, c, &c->halt))
     cube_scan_runs(v, c->sc->oc, c->face, c->m, r, of_refl, lp_mark, c, &c->halt);
   if (c->restart) {
     c->halt = c->restart = 0;
     lpr_replay(c->rec, c->face, r, lp_mark, c, &c->halt);
   }
+  lpr_drop(c->rec);                  /* before anything else is allocated */
   if (c->oom || c->lx1 < 0) return;
   c->rx = c->lx0; c->ry = c->ly0;
   c->rw = (c->lx1 + 1 - c->rx + c->top - 1) / c->top * c->top;
@@ -871,7 +887,7 @@ int lp_run(const scn_scene *s, const tess_mesh *m, const scn_light *L,
   c.adapt = adapt; c.st = st;
   c.id = 0; c.pc = 0; c.pw = 0; c.cap = 0;
   c.rec = &rec;
-  lpr_init(&rec, s, m, maps, adapt);
+  lpr_init(&rec, s, m, adapt);
   for (c.top = c.step; c.top * 2 <= LP_TOP; c.top *= 2) {}
   c.floor = c.step < 2 && c.top >= 2 ? 2 : c.step;
   c.inv2n = fx_div(FX_INT(2), FX_INT(sc->n));
@@ -896,6 +912,6 @@ int lp_run(const scn_scene *s, const tess_mesh *m, const scn_light *L,
     }
   }
   plat_free(c.id); plat_free(c.pc); plat_free(c.pw);
-  lpr_free(&rec);
+  lpr_drop(&rec);
   return !c.oom;
 }
