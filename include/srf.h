@@ -18,7 +18,9 @@
 ** vertex normals and positions); at each position of the surface srf_group
 ** averages the estimates of every vertex there, so K is continuous across
 ** the patches' seams (a tessellated sphere of radius R gets K = -1/R
-** across its tangent plane, not a per-facet value that jumps).
+** across its tangent plane, not a per-facet value that jumps); then the
+** corners that are the same vertex to the bit share one index, so the
+** surface is one mesh across its seams (shd.c's edge walks).
 */
 #ifndef SRF_H
 #define SRF_H

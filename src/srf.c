@@ -44,6 +44,15 @@ static int same_pos(v3 a, v3 b)
   return a.x == b.x && a.y == b.y && a.z == b.z;
 }
 
+/* The same vertex to the bit: position, normal, shape operator. */
+static int same_vert(const tess_vert *a, const tess_vert *b)
+{
+  int c;
+  if (!same_pos(a->p, b->p) || !same_pos(a->n, b->n)) return 0;
+  for (c = 0; c < 6; c++) if (a->k[c] != b->k[c]) return 0;
+  return 1;
+}
+
 /* Smallest power of two >= 2 n (at least 16), as a mask. */
 static zb_u32 table_mask(long n)
 {
@@ -137,7 +146,13 @@ static void join_edges(const tess_mesh *m, srf_work *w, int *ea, int *eb, int *e
 
 /* The shape operator averaged at every position of each joined surface
 ** (vertices keyed by position and group).  Triangles of joined surfaces
-** that now have curvature at a vertex are no longer flat. */
+** that now have curvature at a vertex are no longer flat.  Their corners
+** that are now the same vertex as the first one at that position (to the
+** bit: position, normal and K) take its index, so a joined surface is one
+** mesh across its seams as a tessellated sphere is: the shadow test's walk
+** over edge neighbours and its "touching P's triangle" (shd.c) cross the
+** patches' seams instead of stopping there (balls_s1_tess lit points deep
+** in the spheres' shadows along the seams). */
 static int average_k(tess_mesh *m, srf_work *w)
 {
   int i, k, c, *grp = (int *)plat_alloc((unsigned long)m->nverts * sizeof(int) + 1);
@@ -166,6 +181,11 @@ static int average_k(tess_mesh *m, srf_work *w)
   }
   for (i = 0; i < m->ntris; i++) {
     tess_tri *t = &m->tris[i];
+    if (t->refl >= 0 && JOINED(m, t->refl))
+      for (k = 0; k < 3; k++) {
+        int v = t->v[k], u = w->wid[v];
+        if (u >= 0 && u != v && same_vert(&m->verts[u], &m->verts[v])) t->v[k] = u;
+      }
     if (!(t->flags & TT_FLAT) || t->refl < 0 || !JOINED(m, t->refl)) continue;
     for (k = 0; k < 3; k++)
       for (c = 0; c < 6; c++)
