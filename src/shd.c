@@ -418,15 +418,16 @@ int shd_lit_edge(shd_cube *c, int f, fx u, fx v, const v3 *P, zb_i32 z,
   unsigned hi;
   long o;
   int i = (int)fx_floor(u - FX_HALF), j = (int)fx_floor(v - FX_HALF), k, nl = 0, ns = 0;
-  int own = c->ids_unique ? tri : -1, prim = tri >= 0 ? c->m->tris[tri].prim : -1;
+  int own = c->ids_unique ? tri : -1, prim = tri >= 0 ? TESS_SURF(c->m, &c->m->tris[tri]) : -1;
   shd_seg g;
   hi = encode(fx_muldiv(bias_limit(c, cosi <= FX_ONE / 8 ? FX_INT(8) : fx_recip(cosi)),
                         FX_Q_ONE, z));
   for (k = 0; k < 4; k++) {
     o = texel_at(c, i + (k & 1), j + (k >> 1));
-    /* P's own surface: its triangle, or another of its primitive within
-    ** the bias (a curved surface's next facet) */
-    if (d[o] <= lo || ids[o] == own || (own >= 0 && d[o] <= hi && c->m->tris[ids[o]].prim == prim))
+    /* P's own surface: its triangle, or another of its surface
+    ** (TESS_SURF: its primitive, or its joined reflector) within the bias
+    ** (a curved surface's next facet, or the next patch's) */
+    if (d[o] <= lo || ids[o] == own || (own >= 0 && d[o] <= hi && TESS_SURF(c->m, &c->m->tris[ids[o]]) == prim))
       nl++;
     else if (d[o] > hi)
       ns++;
