@@ -81,7 +81,8 @@ int mem_coarser(rnd_opts *t, const rnd_opts *o, int k)
   return 1;
 }
 
-/* Does any lookup read the entries of primitive p (zem_irradiance)? */
+/* Does any lookup read the entries of surface p (TESS_SURF, as
+** zem_irradiance asks)? */
 static int prim_read(const zem_map *z, int p)
 {
   return p >= ZEM_PRIM_LIT || (z->prim_lit[p >> 3] >> (p & 7) & 1);
@@ -140,7 +141,7 @@ static int keep_lists(zem_map *z, const tess_mesh *m, int f,
     for (e = *link; e; e = zem_entry_at(z, e)->next) {
       zb_u32 c = p->n >> ZEM_CHUNK_LOG2;
       zem_entry *ne;
-      if (!prim_read(z, m->tris[zem_entry_at(z, e)->tri].prim)) continue;
+      if (!prim_read(z, TESS_SURF(m, &m->tris[zem_entry_at(z, e)->tri]))) continue;
       if (c >= p->nchunk) {
         p->chunk[c] = (zem_entry *)plat_alloc((MEM_CH_MASK + 1) * sizeof(zem_entry));
         if (!p->chunk[c]) return 0;
