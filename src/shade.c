@@ -326,7 +326,7 @@ static int shadow_box(const shd_cube *sc, sh_corner *const *c, int prim, int tri
 }
 
 /* Can no lookup of map z at a point of the block (corners c, on
-** primitive prim) find light?  The corners on one face, the texels under
+** surface prim: TESS_SURF, as prim_lit is kept) find light?  The corners on one face, the texels under
 ** the filter of each point of their box (and one more) all in map blocks
 ** that hold no light. */
 static int map_dark(const zem_map *z, sh_corner *const *c, int prim, int k)
@@ -437,7 +437,7 @@ static void classify(const sh_run *u, sh_corner *const *c, sh_blk *b, int x0, in
   b->prim = t->prim; b->mat = t->mat;
   mt = &r->s->mats[t->mat];
   kd = (mt->kd[0] | mt->kd[1] | mt->kd[2]) != 0;
-  b->gather = u->any && kd && gather_needed(r, c, b->prim);
+  b->gather = u->any && kd && gather_needed(r, c, TESS_SURF(&r->mesh, t));
   b->geom = u->flat && kd;
   if (u->hl && mt->ks > 0 && mt->shine < SCN_NO_SHINE) return;
   if (u->sc) {
