@@ -127,18 +127,20 @@ typedef struct lp_splat {
 /* The incident ray of shadow texel (x, y) of face c->face: the ray
 ** through the centre of the step x step block at (x, y), met with the
 ** plane of mirror triangle T, and its reflection.  0 when it does not
-** reflect: parallel to the plane, behind the light, or on the back of a
-** one-sided mirror. */
+** reflect: parallel to the plane, behind the light, on the back of a
+** one-sided mirror, or where the interpolated normal faces away from the
+** light on a front the light sees. */
 static int beam_incident_at(const lp_ctx *c, const tess_tri *T, int x2,
                             int y2, lp_beam *b)
 {
   v3 dir, dc;
-  fx zt, dl2, dl;
+  fx zt, dl2, dl, side;
   int i;
   dir = rast_cube_ray(&c->sc->face[c->face], x2, y2);
   dc = rast_face_vec(c->face, dir);            /* (sx, sy, 1), exactly */
   zt = v3_dot(T->n, dir);
   if (zt == 0) return 0;
+  side = zt;                                   /* < 0: T's front faces the light */
   zt = fx_div(fx_sub(T->d, v3_dot(T->n, c->L->pos)), zt);
   if (zt <= 0) return 0;
   b->W = v3_add(c->L->pos, v3_scale(dir, zt));
@@ -151,6 +153,12 @@ static int beam_incident_at(const lp_ctx *c, const tess_tri *T, int x2,
   b->cosi = -v3_dot(b->iv, b->nrm);
   if (b->cosi <= 0) {
     if (!(T->flags & TT_TWOSIDED)) return 0;   /* the back does not reflect */
+    /* the side is the triangle's, not the interpolated normal's (as
+    ** shade_geom's): on a two-sided curved patch lit on its front, a
+    ** normal that turns a little away by the terminator is not its back
+    ** (turned round, it reflected light into the surface's own shadow:
+    ** jacks_s1_tess's caustic spikes) */
+    if (side < 0) return 0;
     b->nrm = v3_neg(b->nrm);
     for (i = 0; i < 6; i++) b->k[i] = -b->k[i];
     b->cosi = -b->cosi;
