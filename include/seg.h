@@ -48,12 +48,15 @@ void seg_counts(const scn_scene *s, const seg_opts *o, int prim, int *nu, int *n
 ** cut into, a function of the edge alone (not of its material), so that the
 ** two triangles sharing it meet at the same points (the caller orders its
 ** ends the same way from both).  Refining moves only the points (the
-** normals are interpolated from the patch's vertices either way), so
-** what counts is the chord: enough parts that each chord lies within 1/4
+** normals are interpolated from the patch's vertices either way), but
+** where the eye ray meets a chord its normal is the one of the wrong
+** point of the arc: cut as seg_counts cuts a sphere, a part turns by at
+** most SEG_LAX times err unless the parts would be smaller than a sample
+** in every view, and always enough parts that each chord lies within 1/4
 ** sample of the arc in every view (sagitta len/2 tan(turn/4), a part's
-** 1/n^2 of it); with no views, the normal's turn along the edge by
-** SEG_LAX times err; with n >= 3, 360/n degrees a part; 1 to
-** SEG_PATCH_MAX. */
+** 1/n^2 of it) (balls_s1_tess's spheres of 48 patches: parts of about 9
+** degrees, not 15, as balls_s1's spheres' 11); with no views, the turn
+** bound alone; with n >= 3, 360/n degrees a part; 1 to SEG_PATCH_MAX. */
 #define SEG_PATCH_MAX 16
 int seg_patch_edge(const seg_opts *o, v3 pa, v3 na, v3 pb, v3 nb);
 /* Every primitive's (seg[2i], seg[2i+1]) = seg_counts, and *lv the cap

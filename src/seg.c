@@ -183,25 +183,27 @@ int seg_patch_edge(const seg_opts *o, v3 pa, v3 na, v3 pb, v3 nb)
 {
   v3 e = v3_sub(pb, pa);
   fx len = v3_len(e), d = v3_dot(na, nb), sag, err = o->err;
-  int n = 1, i;
+  int n = 1, nt, np = 0, i;
   if (d >= FX_ONE || len == 0) return 1;
   /* the sagitta of the arc turning by t over chord len: len/2 tan(t/4) =
   ** len/2 sin(t/2) / (1 + cos(t/2)), sin and cos of t/2 from cos t = d */
   sag = fx_div(fx_mul(len / 2, fx_sqrt((FX_ONE - d) / 2)),
                FX_ONE + fx_sqrt((FX_ONE + (d > -FX_ONE ? d : -FX_ONE)) / 2));
-  if (o->n >= 3 || o->nviews == 0) {
-    /* a part turns by about 8 sag / (n len): at most 360/n degrees
-    ** (tess=n), or SEG_LAX times err */
-    if (o->n >= 3) err = FX_INT(360) / o->n;
-    else {
-      err = err > FX_INT(45) / SEG_LAX ? FX_INT(45) : SEG_LAX * err;
-      err -= err / 16;
-    }
-    n = (int)fx_floor(seg_ratio(8 * sag, SEG_DEG, fx_mul(len, err), FX_INT(SEG_PATCH_MAX)) +
-                      FX_ONE - 1);
-  } else {
-    /* a part's chord lies sag / n^2 from the arc: within 1/4 sample in
-    ** every view */
+  /* a part turns by about 8 sag / (n len): at most 360/n degrees
+  ** (tess=n), or SEG_LAX times err (15/16 of it, as seg_counts) */
+  if (o->n >= 3) err = FX_INT(360) / o->n;
+  else {
+    err = err > FX_INT(45) / SEG_LAX ? FX_INT(45) : SEG_LAX * err;
+    err -= err / 16;
+  }
+  nt = (int)fx_floor(seg_ratio(8 * sag, SEG_DEG, fx_mul(len, err), FX_INT(SEG_PATCH_MAX)) +
+                     FX_ONE - 1);
+  if (o->n >= 3 || o->nviews == 0) n = nt;
+  else {
+    /* as seg_counts cuts a curved primitive: the turn's parts unless they
+    ** would be smaller than a sample in every view (np), but always
+    ** enough that a part's chord, sag / n^2 from the arc, lies within
+    ** 1/4 sample in every view (n) */
     for (i = 0; i < o->nviews; i++) {
       fx dv = fx_sub(v3_len(v3_sub(v3_add(pa, v3_scale(e, FX_HALF)), o->views[i].eye)), len / 2);
       int k;
@@ -209,7 +211,11 @@ int seg_patch_edge(const seg_opts *o, v3 pa, v3 na, v3 pb, v3 nb)
       k = (int)fx_floor(fx_sqrt(seg_ratio(4 * sag, o->views[i].f, dv, FX_INT(16384))) +
                         FX_ONE - 1);
       if (k > n) n = k;
+      k = (int)fx_floor(seg_ratio(len, o->views[i].f, dv, FX_INT(SEG_PATCH_MAX)) + FX_ONE - 1);
+      if (k > np) np = k;
     }
+    if (nt > np) nt = np;
+    if (nt > n) n = nt;
   }
   return n > SEG_PATCH_MAX ? SEG_PATCH_MAX : n < 1 ? 1 : n;
 }
