@@ -14,11 +14,13 @@
 #     is bad input (exit 2, the option or FILE:LINE named).
 #   tessellated as accurate as curved: balls_s1_tess (480 pp patches)
 #     against balls_s1's zref at 80x80 (shadows, caustics, reflections):
-#     relative L1 over zref's masks within mirror 10%, caustic 3%, direct
-#     0.18% (measured 2026-12-18, curved balls_s1 5.0% / 1.4% / 0.115%;
-#     the patches as flat facets, before pch.c: 14.1% / 4.0% / 0.222%;
-#     cut onto their surface, light kept per surface: 6.3% / 2.2% /
-#     0.132%).  Needs $B/zref and
+#     relative L1 over zref's masks of mirror, caustic and direct each
+#     within 1.15 times balls_s1's own (measured 2026-12-18: curved 5.0% /
+#     1.4% / 0.115%; the patches as flat facets, before pch.c: 14.1% /
+#     4.0% / 0.222%; cut onto their surface, light kept per surface: 6.4%
+#     / 2.2% / 0.133%; one mesh across the seams, every patch's light
+#     kept, the back lit only from behind, patches cut by the curved
+#     surfaces' turn bound: 4.8% / 1.5% / 0.117%).  Needs $B/zref and
 #     $B/zbem-cmp (OpenEXR), else skipped.
 B=${B:-build}
 . test/tlib.sh
@@ -122,11 +124,13 @@ if [ -x "$B/zref" ] && [ -x "$B/zbem-cmp" ]; then
     # relative L1 of render $1 over zref's mask channel $2 (0 caustic, 1 direct, 2 mirror)
     err() { field "$("$B/zbem-cmp" compare "$T/$1.pfm" "$T/ref.pfm" -m "$T/ref_mask.pfm" -mc "$2")" rel_l1; }
     tm=$(err balls_s1_tess 2); tc=$(err balls_s1_tess 0); td=$(err balls_s1_tess 1)
-    msg="mirror $tm, caustic $tc, direct $td (curved $(err balls_s1 2), $(err balls_s1 0), $(err balls_s1 1))"
-    if lt "$tm" 0.10 && lt "$tc" 0.03 && lt "$td" 0.0018; then
+    cm=$(err balls_s1 2); cc=$(err balls_s1 0); cd=$(err balls_s1 1)
+    msg="mirror $tm, caustic $tc, direct $td (curved $cm, $cc, $cd)"
+    m15() { awk -v a="$1" 'BEGIN { print a * 1.15 }'; }
+    if lt "$tm" "$(m15 "$cm")" && lt "$tc" "$(m15 "$cc")" && lt "$td" "$(m15 "$cd")"; then
       ok "balls_s1_tess against balls_s1's zref: $msg"
     else
-      fail "balls_s1_tess against balls_s1's zref within 10% / 3% / 0.18%" "$msg"
+      fail "balls_s1_tess against balls_s1's zref within 1.15 times the curved's" "$msg"
     fi
   else
     fail "zref renders $B1" "exit $?"

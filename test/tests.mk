@@ -38,7 +38,8 @@
 #                           sphere is one reflector) and the memory budget
 #                           (a tight --mem warns and renders, one nothing
 #                           fits fails with exit 1); balls_s1_tess against
-#                           balls_s1's zref ($(B)/zref, $(B)/zbem-cmp)
+#                           balls_s1's zref within 1.15 times the curved's
+#                           errors ($(B)/zref, $(B)/zbem-cmp)
 #   test/shade.sh           the shading blocks keep thin shadow edges:
 #                           shade=fast against shade=exact on
 #                           test/shd/grate.nff ($(B)/pfmtool)
