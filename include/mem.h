@@ -14,7 +14,11 @@
 ** chunk of flux, and (not lean) the mesh's outcodes and cull bits; all of
 ** them at once during the light passes, the peak (the shading keeps only
 ** the lit part, mem_compact).  Every face counted as built: an upper
-** bound for maps that see nothing on some faces.
+** bound for maps that see nothing on some faces.  Beside them the
+** largest light's shadow cube: 4 bytes a texel of each face some run of
+** the mesh reaches (its bounding sphere not outside the face).  When the
+** estimate does not fit, the plan halves whichever of the maps and the
+** cube holds more (the cube only when -q shadow gave its size).
 */
 #ifndef MEM_H
 #define MEM_H
@@ -43,8 +47,9 @@ void mem_plan(rnd_ctx *r);
 ** found before: images are bit-identical.  A map that keeps no entry
 ** keeps no face either.  No trace or build after it. */
 int mem_finish(rnd_ctx *r);
-/* Level k of the retry ladder (rnd_render): t from o; 0 when level k is
-** no coarser than level k - 1. */
-int mem_coarser(rnd_opts *t, const rnd_opts *o, int k);
+/* Level k of the retry ladder (rnd_render): t from o, no finer than u
+** (the attempt that did not fit); 0 when level k is no coarser than
+** level k - 1. */
+int mem_coarser(rnd_opts *t, const rnd_opts *o, const rnd_opts *u, int k);
 
 #endif

@@ -73,10 +73,15 @@ typedef struct rnd_stats {
                                     first map chose smaller maps or lean ones */
   int zem_est_asked;             /* the face size the estimate started from */
   int zem_planned, lean_planned; /* what it chose (the first attempt's)     */
+  int shadow_planned;            /* ... and the shadow face size, 0: as asked */
   unsigned long est_bytes;       /* its estimate of the peak (chosen ones)   */
   unsigned long est_asked;       /* ... and of the size it started from      */
   lp_stats lp;                   /* the light pass's adaptive sampling   */
 } rnd_stats;
+
+/* Near plane of the shadow cubes' faces: 1/2048 of the canonical box (q
+** keeps >= 2^-13). */
+#define RND_SHADOW_NEAR (FX_ONE / 64)
 
 typedef struct rnd_mirror {  /* a camera pixel that shows a reflection      */
   long o;                /* pixel index                                  */

@@ -283,13 +283,16 @@ static void print_kept(const rnd_ctx *r)
 static void print_plan(const rnd_ctx *r)
 {
   const rnd_stats *st = &r->st;
-  if (st->est_bytes)
+  if (st->est_bytes) {
     fmt_err("  memory: estimated before the first attempt: %lu bytes with "
-            "environment maps of %d texels a face%s (%lu with %d%s)%s\n",
-            st->est_bytes, st->planned ? st->zem_planned : st->zem_est_asked,
-            st->planned && st->lean_planned ? ", lean" : "", st->est_asked,
-            st->zem_est_asked, st->planned ? "" : " as asked",
-            st->planned ? ": chosen to fit" : "");
+            "environment maps of %d texels a face%s", st->est_bytes,
+            st->planned ? st->zem_planned : st->zem_est_asked,
+            st->planned && st->lean_planned ? ", lean" : "");
+    if (st->shadow_planned)
+      fmt_err(", shadow buffers of %d (not %d)", st->shadow_planned, st->shadow_asked);
+    fmt_err(" (%lu with %d%s)%s\n", st->est_asked, st->zem_est_asked,
+            st->planned ? "" : " as asked", st->planned ? ": chosen to fit" : "");
+  }
   if (st->reduced)    /* (shadow or segments 0: sized automatically) */
     fmt_err("  memory: reduced %d times to fit (the attempts held up to %lu bytes): lean maps, "
             "environment maps %d -> %d texels a face (%lu%% of the texels), shadow buffers "

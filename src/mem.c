@@ -2,6 +2,7 @@
 ** mem.c -- the memory budget's plan (see mem.h).
 */
 #include "mem.h"
+#include "cube.h"
 #include "plat.h"
 
 #define MEM_CH_MASK (((zb_u32)1 << ZEM_CHUNK_LOG2) - 1)
@@ -53,31 +54,51 @@ static unsigned long mem_maps(const tess_mesh *m, const zem_map *maps, fx d,
   return tot;
 }
 
+/* Level k's face sizes and segments (mem_coarser), unclamped. */
+static void mem_level(const rnd_opts *o, int k, int v[3])
+{
+  /* shadow 0 (sized from the image) counts as its smallest choice when
+  ** halved; tess 0 (adaptive, tess.h) as 32 segments */
+  int sb = o->q.shadow > 0 ? o->q.shadow : ZB_SHADOW_AUTO_MIN;
+  int sg = o->q.tess > 0 ? o->q.tess : 32;
+  int z0 = o->q.zem < 4 ? o->q.zem : 4, s0 = sb < 32 ? sb : 32;
+  int t0 = sg < 8 ? sg : 8;
+  v[0] = o->q.zem >> (k - 1);
+  v[1] = k > 3 ? sb >> (k - 3) : o->q.shadow;
+  v[2] = k > 6 ? sg >> (k - 6) : o->q.tess;
+  if (v[0] < z0) v[0] = z0;
+  if (k > 3 && v[1] < s0) v[1] = s0;
+  if (k > 6 && v[2] < t0) v[2] = t0;
+}
+
+/* a, but no finer than b (given sizes: 0, sized automatically, is the
+** finer one's place only when b is 0 too) */
+static int no_finer(int a, int b)
+{
+  return b > 0 && (a <= 0 || a > b) ? b : a;
+}
+
 /* Level k of the budget's ladder: 1, lean maps (made again or asked
 ** again where they would be kept: time, not quality); from 2 on also
 ** environment maps of half the face size a step (at least 4 texels),
 ** from 4 on shadow buffers of half the size a step (at least 32), and
 ** from 7 on curved primitives of half the segments a step (at least 8):
-** the maps hold most of a render's memory, the mesh the rest.  0 when
-** level k is no coarser than level k - 1. */
-int mem_coarser(rnd_opts *t, const rnd_opts *o, int k)
+** the maps hold most of a render's memory, the mesh the rest.  Each
+** size no finer than the attempt that did not fit used (u: the plan
+** may have chosen smaller ones).  0 when level k is no coarser than
+** level k - 1: the ladder's end. */
+int mem_coarser(rnd_opts *t, const rnd_opts *o, const rnd_opts *u, int k)
 {
-  /* shadow 0 (sized from the image) counts as its smallest choice when
-  ** halved */
-  int sb = o->q.shadow > 0 ? o->q.shadow : ZB_SHADOW_AUTO_MIN;
-  int z = o->q.zem >> (k - 1), sh = k > 3 ? sb >> (k - 3) : o->q.shadow;
-  /* tess 0 (adaptive, tess.h) counts as 32 segments when halved */
-  int sg = o->q.tess > 0 ? o->q.tess : 32, ts = k > 6 ? sg >> (k - 6) : o->q.tess;
-  int z0 = o->q.zem < 4 ? o->q.zem : 4, s0 = sb < 32 ? sb : 32;
-  int t0 = sg < 8 ? sg : 8;
-  if (z < z0) z = z0;
-  if (k > 3 && sh < s0) sh = s0;
-  if (k > 6 && ts < t0) ts = t0;
-  if (z == t->q.zem && sh == t->q.shadow && ts == t->q.tess && t->lean) return 0;
+  int v[3], w[3];
+  mem_level(o, k, v);
+  if (k > 1) {
+    mem_level(o, k - 1, w);
+    if (v[0] == w[0] && v[1] == w[1] && v[2] == w[2]) return 0;
+  }
   t->lean = 1;
-  t->q.zem = z;
-  t->q.shadow = sh;
-  t->q.tess = ts;
+  t->q.zem = v[0] < u->q.zem ? v[0] : u->q.zem;
+  t->q.shadow = no_finer(v[1], u->q.shadow);
+  t->q.tess = no_finer(v[2], u->q.tess);
   return 1;
 }
 
@@ -204,50 +225,94 @@ static int mem_compact(zem_map *z, const tess_mesh *m, int k)
   return ok;
 }
 
-/* Under a budget, before any map is built: the face size and lean maps
-** whose estimated peak (mem.h: the maps at once, the largest shadow
-** buffer whole, the mirror pixels, what is held now)
-** fits -- lean first, then the face size halved, as the retry ladder
-** (mem_coarser) would -- so that the first attempt fits. */
+/* Bytes of a shadow cube at pos of face size n: 4 bytes a texel of every
+** face some run of the mesh may reach (cube_sphere_out; a mesh without
+** runs, all six).  An upper bound: a face is built when a pass first
+** asks it, and only points of the mesh ask. */
+static unsigned long mem_cube(const tess_mesh *m, v3 pos, int n)
+{
+  unsigned long tex = (unsigned long)n * (unsigned long)n, faces = 0;
+  int f, g;
+  for (f = 0; f < 6; f++) {
+    rast_view v;
+    fx sl[4];
+    rast_cube_face(&v, pos, f, n, RND_SHADOW_NEAR);
+    cube_slopes(&v, sl);
+    for (g = 0; m->grp && g < m->ngrp; g++)
+      if (!cube_sphere_out(&v, sl, m->grp[g].c, m->grp[g].r)) break;
+    if (!m->grp || g < m->ngrp) faces++;
+  }
+  return faces * tex * 2 * sizeof(unsigned short);
+}
+
+/* The largest light's cube (mem_cube) with shadow faces halved h times
+** (at least 32 texels). */
+static unsigned long mem_cubes(const rnd_ctx *r, int h)
+{
+  unsigned long c, big = 0;
+  int i, n;
+  for (i = 0; i < r->s->nlights; i++) {
+    n = r->shn[i] >> h;
+    if (n < 32) n = 32;
+    if ((c = mem_cube(&r->mesh, r->s->lights[i].pos, n)) > big) big = c;
+  }
+  return big;
+}
+
+/* Under a budget, before any map is built: the face size, lean maps
+** and (when -q shadow gave it) the shadow face size whose estimated peak
+** (mem.h: the maps at once, the largest shadow cube's faces the mesh
+** reaches, the mirror pixels, what is held now) fits -- lean first, then
+** the larger of the maps and the cube halved, a step at a time -- so that
+** the first attempt fits.  The shadow size chosen from the image has
+** yielded to the budget already (rnd.c shadow_size). */
 void mem_plan(rnd_ctx *r)
 {
-  unsigned long fixed, cube = 0, est = 0, np = (unsigned long)r->o.w * r->o.h, k, nmir = 0;
-  int i, n = r->o.q.zem, lean = r->o.lean, n0 = n < 4 ? n : 4;
+  unsigned long fixed, cube, maps, est = 0, np = (unsigned long)r->o.w * r->o.h, k, nmir = 0;
+  int i, n = r->o.q.zem, lean = r->o.lean, n0 = n < 4 ? n : 4, h = 0, nm = 0;
+  int sh = r->o.q.shadow, s0 = sh < 32 ? sh : 32;
   fx d;
   r->st.zem_est_asked = n;
-  if (!r->o.mem || !(r->o.effects & (SCN_FX_CAUSTICS | SCN_FX_REFLECTIONS)))
-    return;
-  d = mem_density(&r->mesh, r->maps);
-  if (!d) return;
-  for (i = 0; i < r->s->nlights; i++) {
-    unsigned long c = 6UL * (unsigned long)r->shn[i] * (unsigned long)r->shn[i] *
-                      2 * sizeof(unsigned short);
-    if (c > cube) cube = c;
-  }
+  if (!r->o.mem) return;
+  for (i = 0; i < r->mesh.nrefl; i++) nm += !r->maps[i].planar;
+  if (!(r->o.effects & (SCN_FX_CAUSTICS | SCN_FX_REFLECTIONS))) nm = 0;
+  if (!(r->o.effects & (SCN_FX_CAUSTICS | SCN_FX_SHADOWS))) sh = 0;
+  d = nm ? mem_density(&r->mesh, r->maps) : 0;
+  if (nm && !d) return;        /* out of memory: the retry ladder decides */
+  if (!nm && sh <= 0) return;  /* nothing to plan */
   for (k = 0; k < np; k++)
     if (r->ztri[k] >= 0 && r->mesh.tris[r->ztri[k]].refl >= 0) nmir++;
-  fixed = plat_inuse() + cube + nmir * sizeof(rnd_mirror) +
+  fixed = plat_inuse() + nmir * sizeof(rnd_mirror) +
           (unsigned long)r->mesh.nverts * sizeof(zb_u32) +     /* cube's oc */
           (unsigned long)r->mesh.ntris * 12;                   /* light pass */
+  cube = (r->o.effects & (SCN_FX_CAUSTICS | SCN_FX_SHADOWS)) ? mem_cubes(r, 0) : 0;
   for (;;) {
-    /* every face counted as built, the cube whole: an upper bound; a
-    ** face no ray enters is never built, and the peaks measured on
+    /* every face of a map counted as built: an upper bound; a face no
+    ** ray enters is never built, and the peaks measured on
     ** bench/scenes/spd are 0.68 (rings_s1) to 0.89 (balls_s1) of it:
     ** three quarters of it is the plan (short: the retry ladder) */
-    est = fixed + mem_maps(&r->mesh, r->maps, d, n, lean);
+    maps = nm ? mem_maps(&r->mesh, r->maps, d, n, lean) : 0;
+    est = fixed + cube + maps;
     est -= est / 4;
-    if (n == r->o.q.zem && lean == r->o.lean) r->st.est_asked = est;
+    if (n == r->o.q.zem && lean == r->o.lean && !h) r->st.est_asked = est;
     if (est <= r->o.mem) break;
-    if (!lean) lean = 1;
-    else if (n / 2 >= n0) n /= 2;
+    if (!lean && nm) lean = 1;
+    else if (sh > 0 && (sh >> h) / 2 >= s0 && (cube > maps || n / 2 < n0))
+      cube = mem_cubes(r, ++h);
+    else if (nm && n / 2 >= n0) n /= 2;
     else break;                      /* the retry ladder goes on from here */
   }
   r->st.est_bytes = est;
   r->st.zem_planned = n; r->st.lean_planned = lean;
-  if (n == r->o.q.zem && lean == r->o.lean) return;
+  r->st.shadow_planned = h ? sh >> h : 0;
+  if (n == r->o.q.zem && lean == r->o.lean && !h) return;
   r->st.planned = 1;
   r->o.q.zem = n;
   r->o.lean = lean;
+  if (h) {                           /* given, so every light's is sh */
+    r->o.q.shadow = sh >> h;
+    for (i = 0; i < r->s->nlights; i++) r->shn[i] = r->o.q.shadow;
+  }
 }
 
 /* After every light's light pass: every map holds all its light, its

@@ -327,7 +327,7 @@ static void dump_maps(rnd_ctx *r)
 static fx shadow_near(const rnd_ctx *r)
 {
   (void)r;
-  return FX_ONE / 64;     /* 1/2048 of the canonical box: q keeps >= 2^-13 */
+  return RND_SHADOW_NEAR;
 }
 
 /* Shadow-buffer face size for light L when -q shadow is not given: a
@@ -438,7 +438,7 @@ static void start_render(rnd_ctx *r, const scn_scene *s, const rnd_opts *o,
   r->st.shadow_n0 = r->st.shadow_n1 = 0;
   r->st.shadow_auto = o->q.shadow <= 0;
   r->st.planned = 0; r->st.zem_est_asked = r->st.zem_planned = o->q.zem;
-  r->st.lean_planned = o->lean;
+  r->st.lean_planned = o->lean; r->st.shadow_planned = 0;
   r->st.est_bytes = r->st.est_asked = 0;
   r->st.lights_used = 0;
   lp_stats_zero(&r->st.lp);
@@ -677,6 +677,7 @@ int rnd_render(rnd_ctx *r, const scn_scene *s, const rnd_opts *o,
   unsigned long ov = fx_overflows, held = 0;
   int k = 0, ok;
   plan.planned = plan.zem_est_asked = plan.zem_planned = plan.lean_planned = 0;
+  plan.shadow_planned = 0;
   plan.est_bytes = plan.est_asked = 0;
   t.lean = 0;
   for (;;) {
@@ -692,9 +693,9 @@ int rnd_render(rnd_ctx *r, const scn_scene *s, const rnd_opts *o,
     plat_discard();
     fx_overflows = ov;
     /* on from what the attempt used (the estimate may have chosen it) */
-    do ok = mem_coarser(&t, o, ++k);
+    do ok = mem_coarser(&t, o, &used, ++k);
     while (ok && t.q.shadow == used.q.shadow && t.q.tess == used.q.tess &&
-           (t.q.zem > used.q.zem || (t.q.zem == used.q.zem && used.lean)));
+           t.q.zem == used.q.zem && used.lean);
     if (!ok) {
       fmt_str(err, n, "out of memory: %lu bytes (--mem or 'memory') do not "
               "hold this render, not even with maps of %d and shadow buffers "
@@ -708,6 +709,7 @@ int rnd_render(rnd_ctx *r, const scn_scene *s, const rnd_opts *o,
   r->st.planned = plan.planned; r->st.est_bytes = plan.est_bytes;
   r->st.est_asked = plan.est_asked; r->st.zem_est_asked = plan.zem_est_asked;
   r->st.zem_planned = plan.zem_planned; r->st.lean_planned = plan.lean_planned;
+  r->st.shadow_planned = plan.shadow_planned;
   r->st.zem_asked = o->q.zem;
   r->st.shadow_asked = o->q.shadow;
   r->st.tess_asked = o->q.tess;

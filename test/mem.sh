@@ -40,4 +40,38 @@ if [ -n "$2" ] && [ "$1" -lt "$2" ]; then
 else
   fail "rings_s1: entries dropped after the light pass" "'$kept'"
 fi
+# the plan halves what holds more: -q preset=best (shadow 1024, maps 256)
+# in the default 16 MB keeps cap's maps of 256 and halves the shadow
+# buffers (before: maps 256 -> 32 by the ladder, shadow 1024 -> 512 too:
+# caustic error 3.5% -> 32%); flat (no curved map) plans its shadow
+# buffers, no retry
+for s in cap flat; do
+  out=$("$Z" -s 200x200 --stats -q preset=best -o "$T/b.pcx" "scenes/$s.nff" 2>&1); rc=$?
+  if [ $rc -eq 0 ] && ! printf '%s\n' "$out" | grep -q "reduced [0-9]* times" &&
+     ! printf '%s\n' "$out" | grep -q "warning: .*environment maps of" &&
+     printf '%s\n' "$out" | grep -q "estimated before the first attempt: .*texels a face.*shadow buffers of 512 (not 1024).*chosen to fit" &&
+     printf '%s\n' "$out" | grep -q "warning: .*shadow buffers of 512 (not as asked)"; then
+    ok "$s preset=best in 16 MB: shadow buffers halved by the plan, maps kept, no retry"
+  else
+    fail "$s preset=best in 16 MB: shadow halved, maps kept" "rc $rc: $(printf '%s\n' "$out" | grep -E 'memory:|warning' | head -n 3)"
+  fi
+done
+# cup's plan halves the shadow, then its maps (256 -> 128) in 16 MB
+out=$("$Z" -s 200x200 --stats -q preset=best -o "$T/c.pcx" scenes/cup.nff 2>&1); rc=$?
+if [ $rc -eq 0 ] && printf '%s\n' "$out" | grep -q "warning: .*environment maps of 128 texels a face (not 256), shadow buffers of 512 (not as asked)"; then
+  ok "cup preset=best in 16 MB: maps 128, shadow 512"
+else
+  fail "cup preset=best in 16 MB: maps 128, shadow 512" "rc $rc: $(printf '%s\n' "$out" | grep -E 'memory:|warning' | head -n 3)"
+fi
+# the ladder never goes finer than the attempt that did not fit: in
+# 10 MB cup's plan (maps 128, shadow 512) is short, and the retry halves
+# the maps with the shadow kept at 512 (the ladder's own level 3 is maps
+# 64 with shadow 1024)
+out=$("$Z" -s 200x200 --stats --mem 10000000 -q preset=best -o "$T/c.pcx" scenes/cup.nff 2>&1); rc=$?
+if [ $rc -eq 0 ] && printf '%s\n' "$out" | grep -q "reduced [0-9]* times" &&
+   printf '%s\n' "$out" | grep -q "warning: .*environment maps of 64 texels a face (not 256), shadow buffers of 512 (not as asked)"; then
+  ok "cup preset=best in 10 MB: retried, maps 64, shadow kept at the plan's 512"
+else
+  fail "cup preset=best in 10 MB: retry keeps the plan's shadow" "rc $rc: $(printf '%s\n' "$out" | grep -E 'memory:|warning' | head -n 4)"
+fi
 finish mem
