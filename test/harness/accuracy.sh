@@ -126,9 +126,14 @@ dither=off:-q dither=off
 low:-q preset=low
 high:-q preset=high
 best:-q preset=best
+high@16M:-q preset=high --mem 16M
+best@16M:-q preset=best --mem 16M
 err=0.05:-q err=0.05
 err=0.02:-q err=0.02"
   fi
+  # every row has --mem 1G, so that a knob is measured as asked; the
+  # @16M rows are the presets as a user gets them in the default budget
+  # (the plan may halve the shadow buffers or the maps: zbem warns)
   # native times and errors first (nothing else of ours running), then the
   # instruction counts, deterministic, NPAR valgrind runs at a time
   : > "$TMP/rows"; : > "$TMP/jobs"
