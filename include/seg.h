@@ -51,7 +51,7 @@ void seg_counts(const scn_scene *s, const seg_opts *o, int prim, int *nu, int *n
 ** normals are interpolated from the patch's vertices either way), but
 ** where the eye ray meets a chord its normal is the one of the wrong
 ** point of the arc: cut as seg_counts cuts a sphere, a part turns by at
-** most SEG_LAX times err unless the parts would be smaller than a sample
+** most SEG_LAX times err unless the parts would be smaller than 2 samples
 ** in every view, and always enough parts that each chord lies within 1/4
 ** sample of the arc in every view (sagitta len/2 tan(turn/4), a part's
 ** 1/n^2 of it) (balls_s1_tess's spheres of 48 patches: parts of about 9

@@ -201,9 +201,12 @@ int seg_patch_edge(const seg_opts *o, v3 pa, v3 na, v3 pb, v3 nb)
   if (o->n >= 3 || o->nviews == 0) n = nt;
   else {
     /* as seg_counts cuts a curved primitive: the turn's parts unless they
-    ** would be smaller than a sample in every view (np), but always
-    ** enough that a part's chord, sag / n^2 from the arc, lies within
-    ** 1/4 sample in every view (n) */
+    ** would be smaller than 2 samples in every view (np: a triangle is cut
+    ** as finely as its finest edge, so its other edges' parts are smaller
+    ** than their own count says; 1 sample made rings_s1_tess2's 1920
+    ** patches 27140 triangles, 2 make them 14202), but always enough that
+    ** a part's chord, sag / n^2 from the arc, lies within 1/4 sample in
+    ** every view (n) */
     for (i = 0; i < o->nviews; i++) {
       fx dv = fx_sub(v3_len(v3_sub(v3_add(pa, v3_scale(e, FX_HALF)), o->views[i].eye)), len / 2);
       int k;
@@ -211,7 +214,7 @@ int seg_patch_edge(const seg_opts *o, v3 pa, v3 na, v3 pb, v3 nb)
       k = (int)fx_floor(fx_sqrt(seg_ratio(4 * sag, o->views[i].f, dv, FX_INT(16384))) +
                         FX_ONE - 1);
       if (k > n) n = k;
-      k = (int)fx_floor(seg_ratio(len, o->views[i].f, dv, FX_INT(SEG_PATCH_MAX)) + FX_ONE - 1);
+      k = (int)fx_floor(seg_ratio(len / 2, o->views[i].f, dv, FX_INT(SEG_PATCH_MAX)) + FX_ONE - 1);
       if (k > np) np = k;
     }
     if (nt > np) nt = np;
