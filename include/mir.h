@@ -10,14 +10,16 @@
 ** same n and d) -- meets that plane directly (the ray its own: from its
 ** own mirror point and normal), and keeps the triangle that holds the
 ** point: the point and distance the walk would give it, by the walk's own
-** plane refinement (zem.c visit).  Other pixels walk the map.  What this
-** can miss: a surface that all four corners' rays pass by and an inner
-** pixel's ray meets first (smaller than the block's reflected footprint);
-** measured on every scene of scenes/, bench/scenes and test/hard at
-** their sizes: none, the pictures are bit-identical to mirgrid=off's;
-** cup.nff at aa=2: 2 of 45,093 samples, where two rays pass the rim and
-** the walk takes the wall's plane just beyond its facet (zref: the true
-** wall, unlit, so the walk is nearer; the mirror error 7.148% -> 7.158%).
+** plane refinement (zem.c visit).  Other pixels walk the map, each hit
+** the walk finds tested on its triangle (mir_accept: moved to the
+** neighbour the point lies in, or rejected past the surface's boundary,
+** so that what the mirror shows has its true silhouettes, not the map
+** texels' footprints).  What the grid can miss: a surface that all four
+** corners' rays pass by and an inner pixel's ray meets first (smaller
+** than the block's reflected footprint); measured on every scene of
+** scenes/, bench/scenes and test/hard at their sizes: none, the pictures
+** are bit-identical to mirgrid=off's; cup.nff at aa=2: 2 pixels by the
+** rim, (109..110, 35), rel. L1 2e-5 between the two.
 */
 #ifndef MIR_H
 #define MIR_H

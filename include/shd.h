@@ -54,6 +54,10 @@ void shd_free(shd_cube *c);
 ** triangles at each vertex; each neighbour found when first asked):
 ** plat_free it.  NULL on out of memory. */
 int *shd_adjacency(const tess_mesh *m);
+/* The neighbour of triangle t across its edge e (vertices v[e], v[e + 1]:
+** another triangle that has both), -1 if none; adj from shd_adjacency
+** (each neighbour found when first asked, and kept there). */
+int shd_neighbour(const tess_mesh *m, int *adj, int t, int e);
 /* 1 when P (on triangle tri, -1: none; cos = n.l of its unit normal n
 ** towards the light, n NULL: the facet's) is lit by the light at c->pos,
 ** the segment to it ending at *end (NULL: the light).  Out of memory for

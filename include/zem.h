@@ -124,6 +124,13 @@ void zem_finalize(zem_map *z, const tess_mesh *m);
 ** face (an add a step for position and reciprocal depth) and refined on
 ** the plane of the triangle found. */
 int zem_trace(zem_map *z, const tess_mesh *m, v3 W, v3 r, fx tmin, fx *t);
+/* A caller's test of a hit the walk would accept, triangle *tri at ray
+** distance *t: 0 rejects it (the walk goes on), 1 accepts it, with *tri
+** and *t possibly moved to the triangle the ray truly meets. */
+typedef int (*zem_accept_fn)(void *ctx, int *tri, fx *t);
+/* zem_trace with every hit put to acc(actx, ..) first (acc 0: none). */
+int zem_trace_acc(zem_map *z, const tess_mesh *m, v3 W, v3 r, fx tmin,
+                  fx *t, zem_accept_fn acc, void *actx);
 /* Reflected-light irradiance (internal units) of the surface of triangle
 ** tri at *P, filtered over the (2k)^2 texels around P (tent weights).
 ** Adds into E[3]. */

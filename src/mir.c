@@ -5,6 +5,7 @@
 #include "pm.h"
 #include "shade.h"
 #include "plat.h"
+#include "shd.h"
 
 /* A grid corner's trace: its reflector (-1: no curved mirror there) and
 ** the triangle its reflected ray hit (-1: none, or left the scene). */
@@ -46,6 +47,47 @@ static int mir_on_tri(const tess_mesh *m, const tess_tri *T, v3 P, v3 rv,
   return b1 >= 0 && b2 >= 0 && b1 <= FX_ONE - b2;
 }
 
+/* The reflected ray and the mesh's edge neighbours, for mir_accept. */
+typedef struct mir_ray_t { const tess_mesh *m; int *adj; v3 P, rv; } mir_ray_t;
+
+/* Barycentric slack of mir_accept's test: 2^-12 (rounding of g1, g2) */
+#define MIR_BEPS (FX_ONE / 4096)
+#define MIR_HOPS 3
+
+/* The walk's hit tested on its triangle (zem_accept_fn): a map texel
+** holds every triangle seen through any part of it, so the walk accepts
+** a plane the ray meets up to a few texels beyond its triangle.  Inside
+** (edges included): taken.  Else across the edge it left by: the
+** neighbour there, up to MIR_HOPS times; no neighbour (the surface's
+** boundary, the silhouette of what the mirror shows): rejected, so the
+** walk goes on to what lies beyond.  Slivers and hits not resolved
+** within MIR_HOPS keep the walk's answer. */
+static int mir_accept(void *ctx, int *tri, fx *th)
+{
+  const mir_ray_t *a = (const mir_ray_t *)ctx;
+  int t = *tri, hop, e;
+  fx tt = *th, b0, b1, b2;
+  for (hop = 0; hop <= MIR_HOPS; hop++) {
+    const tess_tri *T = &a->m->tris[t];
+    v3 d;
+    if (T->flags & TT_SLIVER) return 1;
+    d = v3_sub(v3_add(a->P, v3_scale(a->rv, tt)), a->m->verts[T->v[0]].p);
+    b1 = v3_dot(d, T->g1);
+    b2 = v3_dot(d, T->g2);
+    b0 = FX_ONE - b1 - b2;
+    if (b0 >= -MIR_BEPS && b1 >= -MIR_BEPS && b2 >= -MIR_BEPS) {
+      *tri = t; *th = tt;
+      return 1;
+    }
+    if (hop == MIR_HOPS) break;
+    /* the edge opposite the most negative weight: v[k + 1] v[k + 2] */
+    e = b0 <= b1 && b0 <= b2 ? 1 : b1 <= b2 ? 2 : 0;
+    if ((t = shd_neighbour(a->m, a->adj, t, e)) < 0) return 0;
+    tt = zem_plane_t(&a->m->tris[t], a->P, a->rv);
+  }
+  return 1;
+}
+
 /* Mirror pixel (x, y) of reflector k into the next record: its reflected
 ** ray tried first on the nT triangles T[] (its block's corners' hits: one,
 ** or up to four of one plane), else walked through k's map.  Returns the
@@ -69,7 +111,10 @@ static int mir_pixel(rnd_ctx *r, const v3 *col, const v3 *row, int x, int y,
     mp->tri = T[i];
     r->st.mirror_fast++;
   } else {
-    mp->tri = zem_trace(&r->maps[k], &r->mesh, P, rv, ZEM_TMIN, &th);
+    mir_ray_t a;
+    if (!r->tadj && !(r->tadj = shd_adjacency(&r->mesh))) return -2;
+    a.m = &r->mesh; a.adj = r->tadj; a.P = P; a.rv = rv;
+    mp->tri = zem_trace_acc(&r->maps[k], &r->mesh, P, rv, ZEM_TMIN, &th, mir_accept, &a);
     if (r->maps[k].oom) return -2;
   }
   if (mp->tri < 0) { r->st.mirror_misses++; return -1; }
@@ -146,7 +191,7 @@ static int mir_line(rnd_ctx *r, const v3 *col, const v3 *row, const mir_box *bx,
 int mir_trace(rnd_ctx *r, const v3 *col, const v3 *row)
 {
   long n = 0;
-  int x, y, yb = 0, gx, grid, ok = 1;
+  int x, y, yb = 0, gx, grid, ok = 1, own_adj = !r->tadj;
   mir_box bx;
   mir_cn *a = 0, *c = 0, *keep;
   bx.x0 = r->o.w; bx.y0 = r->o.h; bx.x1 = bx.y1 = -1;
@@ -189,6 +234,10 @@ int mir_trace(rnd_ctx *r, const v3 *col, const v3 *row)
                     v % 4 == 0 || y == bx.y1, a, m == 0 ? a : c, gx);
   }
   plat_free(keep);
+  /* the edge neighbours mir_accept asked for: freed unless the shadow
+  ** tests had them already (they are made again if those ask: the
+  ** light passes' peak does not hold them) */
+  if (own_adj) { plat_free(r->tadj); r->tadj = 0; }
   return ok;
 }
 

@@ -380,6 +380,11 @@ static int neighbour(const tess_mesh *m, int *adj, long t, int e)
   return adj[t * 3 + e];
 }
 
+int shd_neighbour(const tess_mesh *m, int *adj, int t, int e)
+{
+  return neighbour(m, adj, t, e);
+}
+
 /* Is the light behind P's own facet, seen from the side its (Phong)
 ** normal n lights?  Then P lies in the band by a curved surface's
 ** terminator that the facets cannot resolve: the biased depth test

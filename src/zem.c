@@ -518,6 +518,8 @@ typedef struct hit_state {
   int ctri[8];              /* planes met so far: triangle, ray distance */
   fx cth[8];
   int nc, lc;               /* planes kept, the last one met        */
+  zem_accept_fn acc;        /* the caller's test of a hit (0: none)  */
+  void *actx;
 } hit_state;
 
 
@@ -585,6 +587,7 @@ static int dark_run(const zb_i32 *bm, int n, int nsh, fx X, fx Y, fx ddX,
 static void consider(hit_state *h, const zem_entry *en)
 {
   fx th;
+  int tri;
   {
     /* the ray meets a triangle's plane at one distance: cache it */
     int c, hit = -1;
@@ -615,7 +618,9 @@ static void consider(hit_state *h, const zem_entry *en)
     h->range |= 1;
   }
   if (th < h->tlo - h->z->near) return;
-  if (h->tri < 0 || th < h->best) { h->best = th; h->tri = en->tri; }
+  tri = en->tri;
+  if (h->acc && (!h->acc(h->actx, &tri, &th) || th <= h->tmin)) return;
+  if (h->tri < 0 || th < h->best) { h->best = th; h->tri = tri; }
 }
 
 /* Candidates of a texel whose list starts at en (its q at least qlo:
@@ -799,6 +804,12 @@ static int dda_walk(hit_state *h, const dda *d, int nsh, int *steps)
 
 int zem_trace(zem_map *z, const tess_mesh *m, v3 W, v3 r, fx tmin, fx *tout)
 {
+  return zem_trace_acc(z, m, W, r, tmin, tout, 0, 0);
+}
+
+int zem_trace_acc(zem_map *z, const tess_mesh *m, v3 W, v3 r, fx tmin,
+                  fx *tout, zem_accept_fn acc, void *actx)
+{
   hit_state h;
   dda d;
   v3 a = v3_sub(W, z->c);
@@ -808,6 +819,7 @@ int zem_trace(zem_map *z, const tess_mesh *m, v3 W, v3 r, fx tmin, fx *tout)
   if (nsh >= 16) nsh = -1;
   h.z = z; h.m = m; h.W = W; h.r = r; h.tmin = tmin; h.tri = -1; h.best = 0;
   h.nc = h.lc = 0;
+  h.acc = acc; h.actx = actx;
   z->traces++;
   /* closest approach to the centre: t* = -a.r, at distance |a + t* r| */
   tstar = fx_sub(0, v3_dot(a, r));             /* a.r may saturate to FX_MIN */

@@ -49,6 +49,9 @@
 #                           (a mirror seen at grazing angles: $(B)/zref)
 #   test/mirgrid.sh         curved mirrors' pixels on the 4x4 grid (quality
 #                           mirgrid) against each by its own map walk
+#   test/mirhit.sh          what curved mirrors show has its true
+#                           silhouettes: ball, cap, dish against zref's
+#                           mirror mask ($(B)/zref, $(B)/zbem-cmp: OpenEXR)
 #   test/aa.sh              antialiasing (quality aa): aa=1 bit for bit as
 #                           before, aa=2's blended edges and zref -aa 2
 #                           ($(B)/zref, $(B)/pfmtool)
@@ -70,10 +73,11 @@
 #                           images bit-identical to ./zbem's (with dosbox)
 HAVE_DOSBOX  := $(if $(shell command -v dosbox 2>/dev/null),1)
 TEST_DOS      = $(if $(HAVE_DOSBOX),src/dos/test_dos.sh)
+TEST_MIRHIT   = $(if $(filter 1,$(HAVE_EXR)),test/mirhit.sh)
 TEST_HARNESS  = $(if $(filter 1,$(HAVE_EXR)),test/harness/cmp.sh test/harness/seams.sh test/harness/conv.sh,test/harness/skipped.sh)
 TEST_SCRIPTS += test/fuzz/fuzz.sh $(TEST_DOS) test/hard/hard.sh test/fuzz/gen.sh \
                 test/nofloat.sh test/hard/det_quick.sh test/repro/repro.sh \
-                test/hard/lost.sh test/fs.sh test/bigpoly.sh test/planar.sh test/shade.sh test/mirgrid.sh test/aa.sh test/surf.sh test/mem.sh test/preset.sh \
+                test/hard/lost.sh test/fs.sh test/bigpoly.sh test/planar.sh test/shade.sh test/mirgrid.sh $(TEST_MIRHIT) test/aa.sh test/surf.sh test/mem.sh test/preset.sh \
                 $(TEST_HARNESS) test/cli.sh test/tables.sh test/golden.sh test/gallery.sh test/shape.sh \
                 test/docs.sh
 
