@@ -74,7 +74,7 @@ static int mir_accept(void *ctx, int *tri, fx *th)
     d = v3_sub(v3_add(a->P, v3_scale(a->rv, tt)), a->m->verts[T->v[0]].p);
     b1 = v3_dot(d, T->g1);
     b2 = v3_dot(d, T->g2);
-    b0 = FX_ONE - b1 - b2;
+    b0 = fx_sub(fx_sub(FX_ONE, b1), b2);     /* b1, b2 may saturate */
     if (b0 >= -MIR_BEPS && b1 >= -MIR_BEPS && b2 >= -MIR_BEPS) {
       *tri = t; *th = tt;
       return 1;
