@@ -44,7 +44,7 @@ B       ?= build
 
 # The engine: every file here is C89, includes no stdio.h and uses no float.
 ENGINE_SRC = src/fx.c src/vec.c src/fmt.c src/dec.c src/knob.c src/scn.c src/seg.c src/pch.c src/tess.c src/srf.c src/rast.c src/cube.c \
-             src/shd.c src/zem.c src/gat.c src/lp.c src/pm.c src/vis.c src/mem.c src/shade.c src/mir.c src/rnd.c src/tgt.c src/pal.c src/img.c
+             src/shd.c src/zem.c src/gat.c src/rcv.c src/lp.c src/pm.c src/vis.c src/mem.c src/shade.c src/mir.c src/rnd.c src/tgt.c src/pal.c src/img.c
 HOSTED_SRC = src/plat_std.c
 MAIN_SRC   = src/main.c
 

@@ -20,6 +20,7 @@ enum { RND_P_TESS, RND_P_ZEM, RND_P_SHADOW, RND_P_LIGHT, RND_P_VIS,
 
 struct rnd_ctx;
 struct pm_set;
+struct rcv_buf;
 
 typedef struct rnd_opts {
   int w, h;               /* image size                                  */
@@ -110,6 +111,8 @@ typedef struct rnd_ctx {
   int *shn;               /* each light's shadow face size (rnd.c
                              shadow_size), chosen once from the image  */
   struct pm_set *pm;      /* planar reflectors (pm.h), NULL: none       */
+  struct rcv_buf *rcv;    /* reflected light at the eye's pixels (rcv.h,
+                             quality recv=screen), NULL: the maps'       */
   int *tadj;              /* triangles' edge neighbours (shd_adjacency) */
   long nmir;
   rnd_stats st;

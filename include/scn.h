@@ -85,6 +85,9 @@ typedef struct scn_quality {
                           blocks where proven safe (shade.h), 0: exact at
                           every pixel                                     */
   int mirgrid;         /* 1: curved mirrors' pixels on a 4x4 grid (mir.h) */
+  int recv;            /* 1: reflected light of the pixels the eye sees
+                          deposited at their resolution (rcv.h), 0: from
+                          the maps                                        */
   int aa;              /* the eye's view at aa x aa samples a pixel, box-
                           filtered in linear radiance (1: pixel centres)  */
   fx err;              /* error target (-q err=P, tgt.h), 16.16; 0: none   */

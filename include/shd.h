@@ -19,11 +19,15 @@
 #include "tess.h"
 #include "rast.h"
 
+struct rcv_buf;
+
 typedef struct shd_cube {
   const tess_mesh *m;        /* what casts shadows                    */
   int **adj;                 /* where m's shd_adjacency is kept (built by
                                 the first walk of the exact test; its
                                 owner frees it); NULL: no walks       */
+  struct rcv_buf *rcv;       /* the light pass deposits into the eye's
+                                pixels there too (rcv.h); NULL: not   */
   int oom;                   /* a face could not be built             */
   v3 pos;                    /* light position                        */
   int n;                     /* face size                             */

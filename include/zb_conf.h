@@ -52,6 +52,9 @@ typedef unsigned long zb_u32;
 #ifndef ZB_TESS_MAXTRIS
 #define ZB_TESS_MAXTRIS 65536L  /* curved primitives' triangles, about  */
 #endif
+#ifndef ZB_DEF_RECV
+#define ZB_DEF_RECV 1        /* reflected light at the eye's pixels (rcv.h) */
+#endif
 #ifndef ZB_DEF_FILTER
 #define ZB_DEF_FILTER 1      /* reflected-light filter radius, texels */
 #endif

@@ -78,28 +78,29 @@ static int knob_word(scn_quality *q, int err, const char *v, long vn,
 
 /* Integer knobs have ranges (tess: 0, adaptive, or 3 and up); tesserr a
 ** decimal angle in degrees; the others take on/off (or 1/0), the palette
-** ramps/median (or 0/1), planar exact/zem (1/0), shade fast/exact (1/0). */
+** ramps/median (or 0/1), planar exact/zem (1/0), shade fast/exact (1/0),
+** recv screen/map (1/0). */
 int knob_set(scn_quality *q, const char *k, long kn, const char *v, long vn,
              char *why, int nw)
 {
   /* the first NUMERIC keys take an integer in [lo, hi]; the others on/off
   ** (palette: ramps/median) */
   enum { NUMERIC = 6, PALETTE = 8, PLANAR = 9, TESSERR = 11, SHADE = 12,
-         PRESET = 14, ERR = 15 };
+         RECV = 14, PRESET = 15, ERR = 16 };
   static const char *const names[] = {
     "shadow", "zem", "tess", "filter", "lpstep", "aa", "curv", "dither",
-    "palette", "planar", "lpadapt", "tesserr", "shade", "mirgrid", "preset",
-    "err", 0
+    "palette", "planar", "lpadapt", "tesserr", "shade", "mirgrid", "recv",
+    "preset", "err", 0
   };
   static const long lo[] = { 1, 1, 0, 0, 1, 1 };
   static const long hi[] = { 4096, 1024, 1024, 8, 8, KNOB_AA_MAX };
-  int *field[14];
+  int *field[15];
   int i, which = -1, on = -1;
   field[0] = &q->shadow; field[1] = &q->zem; field[2] = &q->tess;
   field[3] = &q->filter; field[4] = &q->lpstep; field[5] = &q->aa;
   field[6] = &q->curv; field[7] = &q->dither; field[8] = &q->palette;
   field[9] = &q->planar; field[10] = &q->lpadapt; field[11] = 0; /* tesserr */
-  field[12] = &q->shade; field[13] = &q->mirgrid;
+  field[12] = &q->shade; field[13] = &q->mirgrid; field[14] = &q->recv;
   for (i = 0; names[i]; i++)
     if (knob_is(k, kn, names[i])) { which = i; break; }
   if (knob_is(k, kn, "mem")) {            /* the memory budget (rnd.h) */
@@ -145,6 +146,9 @@ int knob_set(scn_quality *q, const char *k, long kn, const char *v, long vn,
   } else if (which == SHADE) {
     if (knob_is(v, vn, "exact")) on = 0;
     if (knob_is(v, vn, "fast")) on = 1;
+  } else if (which == RECV) {
+    if (knob_is(v, vn, "map")) on = 0;
+    if (knob_is(v, vn, "screen")) on = 1;
   } else {
     if (knob_is(v, vn, "on")) on = 1;
     if (knob_is(v, vn, "off")) on = 0;
@@ -155,7 +159,8 @@ int knob_set(scn_quality *q, const char *k, long kn, const char *v, long vn,
     fmt_str(why, nw, "%s takes %s", names[which], which == PALETTE ?
             "ramps or median (0 or 1)" : which == PLANAR ?
             "exact or zem (1 or 0)" : which == SHADE ?
-            "fast or exact (1 or 0)" : "on or off (1 or 0)");
+            "fast or exact (1 or 0)" : which == RECV ?
+            "screen or map (1 or 0)" : "on or off (1 or 0)");
     return 2;
   }
   *field[which] = on;

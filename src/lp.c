@@ -3,6 +3,7 @@
 */
 #include "lp.h"
 #include "cube.h"
+#include "rcv.h"
 #include "plat.h"
 
 /* Splat: an ellipse at least a texel wide, at most LP_MAXSIDE texels
@@ -122,6 +123,8 @@ typedef struct lp_splat {
                              (before the clamps: the refinement's measure) */
   int fold;               /* sign of A(d) = det(Id + d Q_r): -1, 0, 1       */
   fx cxx, cxy, cyy;       /* C / det C: x^T C^-1 x = cyy x^2 - 2 cxy x y + cxx y^2 */
+  v3 H, mh, pe[2];        /* the hit, its normal and the ellipse's conjugate
+                             semi-axes on the receiver plane (world): rcv.h */
 } lp_splat;
 
 /* The incident ray of shadow texel (x, y) of face c->face: the ray
@@ -228,6 +231,7 @@ static int beam_footprint_dw(const lp_beam *b, const zem_map *z, fx sdw,
   ** stretches it at most 64 times (the texel bound clamps it later) */
   if (fx_abs(rm) < FX_ONE / 64) rm = rm < 0 ? -FX_ONE / 64 : FX_ONE / 64;
   sp->fh = zem_texel(z, b->H, &sp->u, &sp->v);
+  sp->H = b->H; sp->mh = b->mh;
   cam = rast_face_vec(sp->fh, v3_sub(b->H, z->c));
   if (cam.z <= z->near) return 0;
   zz = capmul(cam.z, cam.z);
@@ -235,6 +239,7 @@ static int beam_footprint_dw(const lp_beam *b, const zem_map *z, fx sdw,
     /* along r onto the receiver plane, then d(u, v) = f (d xy z - xy dz) / z^2 */
     v3 pe = v3_sub(e3[q2], v3_scale(b->r, capdiv(v3_dot(e3[q2], b->mh), rm)));
     fx ex, ey, f = z->face[sp->fh].f;
+    sp->pe[q2] = pe;
     dc = rast_face_vec(sp->fh, pe);
     ex = capdiv(capmul(f, capmul(dc.x, cam.z) - capmul(cam.x, dc.z)), zz);
     ey = capdiv(capmul(f, capmul(dc.y, cam.z) - capmul(cam.y, dc.z)), zz);
@@ -331,6 +336,13 @@ static void lp_flux_in(const lp_ctx *c, const tess_tri *T, zem_map *z,
   }
 }
 
+/* The sample's flux into the eye's pixels too (rcv.h, quality recv). */
+static void lp_recv(const lp_ctx *c, int tri, const lp_splat *sp,
+                    const zem_map *z, const fx val[3])
+{
+  if (c->sc->rcv) rcv_splat(c->sc->rcv, tri, sp->H, sp->mh, sp->pe, z->n, val);
+}
+
 /* Reflected flux of shadow texel (x, y) of mirror triangle p->tri: the
 ** incident ray, its hit, the reflected wavefront, the footprint, the
 ** splat. */
@@ -341,6 +353,7 @@ static void deposit(lp_ctx *c, const rast_poly *p, int x, int y)
   lp_beam b;
   lp_splat sp;
   fx base, val[3];
+  int ok;
   if (!beam_incident(c, T, x, y, &b)) return;
   /* flux in nominal ZEM-texel units: I (n/N)^2 / |dir|^3 (x ks) */
   base = fx_div(FX_INT(z->n * c->step), FX_INT(c->sc->n));
@@ -351,7 +364,9 @@ static void deposit(lp_ctx *c, const rast_poly *p, int x, int y)
   b.H = v3_add(b.W, v3_scale(b.r, b.th));
   tess_interp(c->m, &c->m->tris[b.tri], &b.H, 1, &b.mh, 0);
   beam_wavefront(&b);
-  if (!beam_footprint(&b, z, c->side, &sp) || !beam_splat(z, c->m, b.tri, &sp, val)) {
+  ok = beam_footprint(&b, z, c->side, &sp);
+  if (ok) lp_recv(c, b.tri, &sp, z, val);
+  if (!ok || !beam_splat(z, c->m, b.tri, &sp, val)) {
     if (z->oom) { c->oom = 1; return; }
     z->lost++;
     return;
@@ -675,6 +690,7 @@ static void lp_commit(lp_ctx *c, const lp_smp *q, int side)
 #endif
   if (!q->ok) return;
   lp_flux_in(c, T, z, fx_mul(c->base, (fx)(q->w & 0x3FFFFFFFUL)), val);
+  if (q->ok > 0) lp_recv(c, q->rtri, &q->sp, z, val);
   if (q->ok < 0 || !beam_splat(z, c->m, q->rtri, &q->sp, val)) { z->lost++; return; }
   z->deposits++;
 }

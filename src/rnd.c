@@ -15,6 +15,7 @@
 #include "mem.h"
 #include "shade.h"
 #include "mir.h"
+#include "rcv.h"
 
 #define INV_PI ((fx)20861L)            /* 1/pi in 16.16 */
 
@@ -399,6 +400,7 @@ static void light_cube(rnd_ctx *r, shd_cube *sc, int i)
 {
   shd_init(sc, &r->mesh, r->s->lights[i].pos, r->shn[i], shadow_near(r));
   sc->adj = &r->tadj;
+  sc->rcv = r->rcv;
 }
 
 /* The light pass's stride: a chosen face size keeps the sampling of a
@@ -425,6 +427,7 @@ static void start_render(rnd_ctx *r, const scn_scene *s, const rnd_opts *o,
   r->o.h = o->h * r->o.q.aa;
   r->zq = 0; r->ztri = 0; r->rgb = 0; r->mat = 0; r->kdpi = 0; r->refl = 0;
   r->maps = 0; r->mir = 0; r->nmir = 0; r->pm = 0; r->tadj = 0; r->shn = 0;
+  r->rcv = 0;
   r->gat.nb = 0; r->gat.start = 0; r->gat.map = 0;
   r->st.gather_points = r->st.gather_asked = r->st.gather_lit = 0;
   r->st.maps_built = 0; r->st.mirror_pixels = r->st.mirror_misses = 0;
@@ -533,6 +536,22 @@ static void release_maps(rnd_ctx *r)
   plat_free(r->mir); r->mir = 0;
   plat_free(r->zq); r->zq = 0;
   gat_free(&r->gat);
+  rcv_free(r->rcv); r->rcv = 0;
+}
+
+/* With quality recv=screen and caustics, the buffer of reflected light at
+** the eye's pixels (rcv.h) the light pass also deposits into.  0 on out
+** of memory. */
+static int recv_start(rnd_ctx *r, const v3 *col, const v3 *row)
+{
+  int i, grey = 1;
+  const scn_light *L = r->s->lights;
+  if (!r->o.q.recv || !(r->o.effects & SCN_FX_CAUSTICS) || !r->maps) return 1;
+  for (i = 0; i < r->s->nlights; i++)
+    grey &= L[i].I[1] == L[i].I[0] && L[i].I[2] == L[i].I[0];
+  r->rcv = rcv_new(&r->mesh, &r->cam, r->zq, r->ztri, col, row, r->o.w, r->o.h,
+                   grey, r->o.q.zem);
+  return r->rcv != 0;
 }
 
 /* The mesh, sized (tess.h) for the eye and every light: a light's
@@ -636,7 +655,8 @@ static int render_once(rnd_ctx *r, const scn_scene *s, const rnd_opts *o,
   start_shade(r);
   r->st.us[RND_P_SHADE] += lap(r, &t0);
   preview(r);
-  if (!shadow_sizes(r, col, row) || !plan_maps(r, col, row)) goto oom;
+  if (!shadow_sizes(r, col, row) || !plan_maps(r, col, row) || !recv_start(r, col, row))
+    goto oom;
   r->st.us[RND_P_ZEM] += lap(r, &t0);
   progress(r, 1, 1, 1);
   if (!lights(r, col, row, &t0)) goto oom;
@@ -661,6 +681,7 @@ void rnd_free(rnd_ctx *r)
   pm_free(r);
   if (r->maps) for (i = 0; i < r->mesh.nrefl; i++) zem_free(&r->maps[i]);
   gat_free(&r->gat);
+  rcv_free(r->rcv); r->rcv = 0;
   plat_free(r->maps); plat_free(r->mir); plat_free(r->tadj); plat_free(r->shn);
   r->maps = 0; r->mir = 0; r->tadj = 0; r->shn = 0;
   tess_free(&r->mesh);

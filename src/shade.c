@@ -43,6 +43,7 @@
 #include "shade.h"
 #include "shd.h"
 #include "pm.h"
+#include "rcv.h"
 #include "plat.h"
 
 /* Chosen by measurement (bench/icount.sh, the direct error against zref
@@ -154,6 +155,14 @@ void shade_gather(rnd_ctx *r, int tri, const v3 *P, fx *E)
     }
 }
 
+/* The reflected light of pixel o (on its visible point P): the eye's
+** buffer's (rcv.h) when it is kept, else the maps'. */
+static void refl_at(rnd_ctx *r, long o, const v3 *P, fx *E)
+{
+  if (rcv_on(r->rcv)) rcv_irr(r->rcv, (int)(o % r->o.w), (int)(o / r->o.w), E);
+  else shade_gather(r, r->ztri[o], P, E);
+}
+
 /* What one shade_pixels call shades with. */
 typedef struct sh_run {
   rnd_ctx *r;
@@ -255,7 +264,7 @@ static void shade_one(const sh_run *u, int x, int y, sh_corner *k, int skipg)
   if (!gath) return;
   E[0] = E[1] = E[2] = 0;
   if (gath & 2) pm_irr(r, &g.P, r->ztri[o], &g.n, E);      /* flat mirrors' light */
-  if (gath & 1) shade_gather(r, r->ztri[o], &g.P, E);
+  if (gath & 1) refl_at(r, o, &g.P, E);
   if (!(E[0] | E[1] | E[2])) return;      /* most pixels: none */
   if (k) k->gath = 1;
   add_refl(r, o, mi, E);
@@ -437,7 +446,8 @@ static void classify(const sh_run *u, sh_corner *const *c, sh_blk *b, int x0, in
   b->prim = t->prim; b->mat = t->mat;
   mt = &r->s->mats[t->mat];
   kd = (mt->kd[0] | mt->kd[1] | mt->kd[2]) != 0;
-  b->gather = u->any && kd && gather_needed(r, c, b->prim);
+  b->gather = u->any && kd && (rcv_on(r->rcv) ? rcv_block(r->rcv, x0, xe, y0, ye)
+                                            : gather_needed(r, c, b->prim));
   b->geom = u->flat && kd;
   if (u->hl && mt->ks > 0 && mt->shine < SCN_NO_SHINE) return;
   if (u->sc) {
@@ -489,7 +499,7 @@ static void shade_inside(const sh_run *u, const sh_blk *b, int x, int y,
     if (!have) pix_ray(r, u->col, u->row, x, y, &dir, &g.P);
     E[0] = E[1] = E[2] = 0;
     if (b->geom) pm_irr(r, &g.P, r->ztri[o], &g.n, E);
-    if (b->gather) shade_gather(r, r->ztri[o], &g.P, E);
+    if (b->gather) refl_at(r, o, &g.P, E);
     if (E[0] | E[1] | E[2]) add_refl(r, o, b->mat, E);
   }
 }

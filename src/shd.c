@@ -79,7 +79,7 @@ void shd_init(shd_cube *c, const tess_mesh *m, v3 pos, int n, fx near)
   c->m = m; c->oom = 0;
   c->pos = pos; c->n = n; c->near = near; c->written = 0; c->oc = 0;
   c->exact = c->blocked = 0;
-  c->adj = 0;
+  c->adj = 0; c->rcv = 0;
   c->ids_unique = m->ntris <= 0x10000L;      /* 16-bit ids are indices */
   /* nearer than P by two steps of the code's 11-bit mantissa: nearer */
   c->lim_lo = near + near / 1024;

@@ -1,0 +1,235 @@
+/*
+** rcv.c -- reflected light at the eye's resolution (see rcv.h).
+*/
+#include "rcv.h"
+#include "plat.h"
+
+/* A splat's box: the ellipse's image-space semi-axes are clamped to
+** RCV_MAXSIDE pixels (cost; the flux is kept whatever the shape). */
+#define RCV_MAXSIDE 32
+#define RCV_MAXBOX (RCV_MAXSIDE + 2)
+/* A pixel's visible point is on the receiver's plane when its depth is
+** within 1/2^RCV_QTOL of the plane's along the pixel's ray. */
+#define RCV_QTOL 6
+/* The kernel, chosen by measurement (bench/planar.sh's errors against
+** zref on scenes/, 2026-12-18): (1 - x^T C^-1 x)^2 over the beam's
+** ellipse grown RCV_GROW / 8 times, widened by a disc of RCV_PIX / 16
+** pixels.  The beam's ellipse (lp.c) has the sample's spacing as its
+** radius, and the sum of such kernels over the samples ripples: 1 - r^2
+** at 1 (the maps' kernel) by -36% .. +27% (a moire at the pixels, the
+** maps hide it under a texel); squared and 1.5 times wider it was the
+** best of those tried (1 .. 2 times, 1 - r^2 or squared; widened by 1/2,
+** 3/4, 1, 5/4, 3/2 pixels or 1/4 .. 1 map texel: a texel blurs the
+** dish's disc edge again).  3/4 pixel is the least that always reaches a
+** pixel centre (at most 0.71 pixels away), so no sample is lost. */
+#define RCV_GROW 12
+#define RCV_PIX 12
+
+rcv_buf *rcv_new(const tess_mesh *m, const rast_view *cam, const zb_i32 *zq,
+                 const int *ztri, const v3 *col, const v3 *row, int w, int h,
+                 int grey, int n0)
+{
+  rcv_buf *b = (rcv_buf *)plat_alloc(sizeof(rcv_buf));
+  long k, nt;
+  if (!b) return 0;
+  b->m = m; b->cam = cam; b->zq = zq; b->ztri = ztri; b->col = col; b->row = row;
+  b->w = w; b->h = h;
+  b->tw = (w + RCV_T - 1) >> RCV_T_LOG2; b->th = (h + RCV_T - 1) >> RCV_T_LOG2;
+  b->nch = grey ? 1 : 3;
+  b->n0 = n0 < 1 ? 1 : n0;
+  b->k = fx_div(cam->f, FX_INT(b->n0));
+  b->k = fx_add(b->k, b->k);
+  b->oom = 0;
+  b->splats = b->pixels = b->missed = 0;
+  nt = (long)b->tw * b->th;
+  b->tile = (fx **)plat_alloc((unsigned long)nt * sizeof(fx *));
+  b->ww = (fx *)plat_alloc((unsigned long)RCV_MAXBOX * RCV_MAXBOX * sizeof(fx));
+  b->at = (long *)plat_alloc((unsigned long)RCV_MAXBOX * RCV_MAXBOX * sizeof(long));
+  if (!b->tile || !b->ww || !b->at) {
+    plat_free(b->tile); plat_free(b->ww); plat_free(b->at); plat_free(b);
+    return 0;
+  }
+  for (k = 0; k < nt; k++) b->tile[k] = 0;
+  return b;
+}
+
+static void rcv_drop(rcv_buf *b)
+{
+  long k, nt = (long)b->tw * b->th;
+  for (k = 0; k < nt; k++) { plat_free(b->tile[k]); b->tile[k] = 0; }
+}
+
+void rcv_free(rcv_buf *b)
+{
+  if (!b) return;
+  rcv_drop(b);
+  plat_free(b->tile); plat_free(b->ww); plat_free(b->at);
+  plat_free(b);
+}
+
+int rcv_on(const rcv_buf *b)
+{
+  return b && !b->oom;
+}
+
+/* Pixel (x, y)'s channels, its tile made (zeroed) when add; NULL when
+** there is none (or no memory: the buffer is dropped). */
+static fx *rcv_pix(rcv_buf *b, int x, int y, int add)
+{
+  long t = (long)(y >> RCV_T_LOG2) * b->tw + (x >> RCV_T_LOG2), k, n;
+  fx *p = b->tile[t];
+  if (!p) {
+    if (!add) return 0;
+    n = (long)RCV_T * RCV_T * b->nch;
+    p = (fx *)plat_alloc((unsigned long)n * sizeof(fx));
+    if (!p) { b->oom = 1; rcv_drop(b); return 0; }
+    for (k = 0; k < n; k++) p[k] = 0;
+    b->tile[t] = p;
+  }
+  return p + (((long)(y & (RCV_T - 1)) << RCV_T_LOG2) + (x & (RCV_T - 1))) * b->nch;
+}
+
+/* a / z times f, the image-space extent of a world length a at depth z,
+** clamped to RCV_MAXSIDE / 2 pixels without counting an overflow. */
+static fx rcv_extent(const rast_view *c, fx a, fx z)
+{
+  fx t, lim = FX_INT(RCV_MAXSIDE / 2);
+  if (fx_abs(a) / 256 >= z) return a < 0 ? -lim : lim;
+  t = fx_div(a, z);
+  if (fx_abs(t) >= fx_div(lim, c->f)) return t < 0 ? -lim : lim;
+  t = fx_mul(c->f, t);
+  return t < -lim ? -lim : t > lim ? lim : t;
+}
+
+/* The splat's ellipse in pixels around (sx, sy): C = E1 E1^T + E2 E2^T
+** + w^2 I, E1, E2 the semi-axes pe projected and grown (RCV_GROW), w
+** RCV_PIX; returned as C^-1's entries ixx, ixy, iyy (x^T C^-1 x = ixx x^2
+** + 2 ixy x y + iyy y^2) and the box's half-sides. */
+static void rcv_ellipse(const rcv_buf *b, v3 cam, const v3 *pe, fx *inv,
+                        fx *hx, fx *hy)
+{
+  const rast_view *c = b->cam;
+  fx ux = fx_div(cam.x, cam.z), uy = fx_div(cam.y, cam.z), E[2][2];
+  fx Cxx, Cyy, Cxy, sc2, det, wd = FX_ONE / 16 * RCV_PIX;
+  int k;
+  wd = fx_mul(wd, wd);
+  for (k = 0; k < 2; k++) {
+    v3 d = v3_scale(v3_make(v3_dot(pe[k], c->right), v3_dot(pe[k], c->down),
+                            v3_dot(pe[k], c->fwd)), FX_ONE / 8 * RCV_GROW);
+    /* d(sx) = f (d.x - (x / z) d.z) / z */
+    E[k][0] = rcv_extent(c, d.x - fx_mul(ux, d.z), cam.z);
+    E[k][1] = rcv_extent(c, d.y - fx_mul(uy, d.z), cam.z);
+  }
+  Cxx = fx_mul(E[0][0], E[0][0]) + fx_mul(E[1][0], E[1][0]) + wd;
+  Cyy = fx_mul(E[0][1], E[0][1]) + fx_mul(E[1][1], E[1][1]) + wd;
+  Cxy = fx_mul(E[0][0], E[0][1]) + fx_mul(E[1][0], E[1][1]);
+  *hx = fx_sqrt(Cxx); *hy = fx_sqrt(Cyy);
+  if (*hx > FX_INT(RCV_MAXSIDE / 2)) *hx = FX_INT(RCV_MAXSIDE / 2);
+  if (*hy > FX_INT(RCV_MAXSIDE / 2)) *hy = FX_INT(RCV_MAXSIDE / 2);
+  /* scaled by the largest diagonal first: det cannot overflow */
+  sc2 = Cxx > Cyy ? Cxx : Cyy;
+  Cxx = fx_div(Cxx, sc2); Cyy = fx_div(Cyy, sc2); Cxy = fx_div(Cxy, sc2);
+  det = fx_mul(Cxx, Cyy) - fx_mul(Cxy, Cxy);
+  if (det < FX_ONE / 4096) det = FX_ONE / 4096;
+  det = fx_mul(det, sc2);
+  inv[0] = fx_div(Cyy, det); inv[1] = -fx_div(Cxy, det); inv[2] = fx_div(Cxx, det);
+}
+
+void rcv_splat(rcv_buf *b, int tri, v3 H, v3 mh, const v3 *pe, int n,
+               const fx *val)
+{
+  const rast_view *c = b->cam;
+  v3 cam;
+  fx inv[3], hx, hy, sx, sy, dcp, qk, wsum = 0, vn[3], *ww = b->ww;
+  fx rowm[RCV_MAXBOX];
+  long *at = b->at;
+  int i, j, i0, i1, j0, j1, nf = 0, surf, ch;
+  if (!rcv_on(b)) return;
+  cam = rast_to_cam(c, H);
+  if (cam.z <= c->near) return;
+  dcp = v3_dot(mh, v3_sub(H, c->eye));         /* the plane's offset from the eye */
+  if (fx_abs(dcp) <= c->near) return;           /* edge-on to the eye */
+  qk = fx_qinv(c->near, fx_abs(dcp));           /* q = qk |m.dir| on the plane */
+  b->splats++;
+  rcv_ellipse(b, cam, pe, inv, &hx, &hy);
+  sx = c->cx + fx_mul(c->f, fx_div(cam.x, cam.z));
+  sy = c->cy + fx_mul(c->f, fx_div(cam.y, cam.z));
+  i0 = (int)fx_floor(sx - hx); i1 = (int)fx_floor(sx + hx);
+  j0 = (int)fx_floor(sy - hy); j1 = (int)fx_floor(sy + hy);
+  if (i1 - i0 >= RCV_MAXBOX) i1 = i0 + RCV_MAXBOX - 1;
+  if (j1 - j0 >= RCV_MAXBOX) j1 = j0 + RCV_MAXBOX - 1;
+  surf = TESS_SURF(b->m, &b->m->tris[tri]);
+  for (i = i0; i <= i1; i++)
+    if (i >= 0 && i < b->w) rowm[i - i0] = v3_dot(mh, b->col[i]);
+  /* the weights of pixels off the picture, or where something nearer
+  ** hides the receiver, are counted (their light is there, unseen);
+  ** where the receiver's plane is not (past its edge), not: its light is
+  ** kept on the rest */
+  for (j = j0; j <= j1; j++) {
+    fx oy = FX_INT(j) + FX_HALF - sy, ry = fx_mul(inv[2], fx_mul(oy, oy)), mr = 0;
+    int jin = j >= 0 && j < b->h;
+    if (jin) mr = v3_dot(mh, b->row[j]);
+    for (i = i0; i <= i1; i++) {
+      long o = (long)j * b->w + i;
+      fx ox = FX_INT(i) + FX_HALF - sx, wt, md;
+      zb_i32 qp, dq;
+      int t;
+      wt = FX_ONE - (fx_mul(inv[0], fx_mul(ox, ox)) + 2 * fx_mul(inv[1], fx_mul(ox, oy)) + ry);
+      if (wt <= 0) continue;
+      wt = fx_mul(wt, wt);
+      if (!jin || i < 0 || i >= b->w) { wsum += wt; continue; }
+      t = b->ztri[o];
+      md = mr + rowm[i - i0];
+      if ((md < 0) != (dcp < 0) || md == 0) continue;
+      /* on the receiver's plane: the pixel's depth is the plane's */
+      qp = fx_mul(qk, fx_abs(md));
+      dq = b->zq[o] - qp;
+      if (t < 0 || dq < -(qp >> RCV_QTOL)) continue;     /* nothing, or beyond */
+      if (dq > qp >> RCV_QTOL || TESS_SURF(b->m, &b->m->tris[t]) != surf) {
+        wsum += wt;                                        /* hidden */
+        continue;
+      }
+      at[nf] = o; ww[nf++] = wt; wsum += wt;
+    }
+  }
+  if (!nf || wsum <= 0) { b->missed++; return; }
+  for (ch = 0; ch < b->nch; ch++)
+    vn[ch] = n == b->n0 ? val[ch] : fx_muldiv(val[ch], b->n0 * b->n0, n * n);
+  for (i = 0; i < nf; i++) {
+    fx share = fx_div(ww[i], wsum), *p = rcv_pix(b, (int)(at[i] % b->w), (int)(at[i] / b->w), 1);
+    if (!p) return;                        /* out of memory: dropped */
+    for (ch = 0; ch < b->nch; ch++) p[ch] = fx_add(p[ch], fx_mul(vn[ch], share));
+  }
+  b->pixels += (unsigned long)nf;
+}
+
+int rcv_block(const rcv_buf *b, int x0, int xe, int y0, int ye)
+{
+  int tx, ty;
+  if (!rcv_on(b) || xe <= x0 || ye <= y0) return 0;
+  for (ty = y0 >> RCV_T_LOG2; ty <= (ye - 1) >> RCV_T_LOG2; ty++)
+    for (tx = x0 >> RCV_T_LOG2; tx <= (xe - 1) >> RCV_T_LOG2; tx++)
+      if (b->tile[(long)ty * b->tw + tx]) return 1;
+  return 0;
+}
+
+void rcv_irr(const rcv_buf *b, int x, int y, fx *E)
+{
+  long o = (long)y * b->w + x;
+  const fx *p;
+  fx md, zeta, km;
+  int t = b->ztri[o], ch;
+  if (!rcv_on(b) || t < 0 || !b->tile[(long)(y >> RCV_T_LOG2) * b->tw + (x >> RCV_T_LOG2)])
+    return;
+  p = rcv_pix((rcv_buf *)b, x, y, 0);
+  if (!p || !(p[0] | p[b->nch - 1] | p[(b->nch - 1) / 2])) return;
+  /* E = F (2 f / n0)^2 |m.d| / zeta^2, the pixel's area on its triangle */
+  md = fx_abs(v3_dot(b->m->tris[t].n, v3_add(b->row[y], b->col[x])));
+  zeta = fx_qinv(b->cam->near, b->zq[o]);
+  if (zeta <= 0) return;
+  km = fx_mul(b->k, md);
+  for (ch = 0; ch < 3; ch++) {
+    fx F = p[b->nch == 1 ? 0 : ch];
+    if (F) E[ch] = fx_add(E[ch], fx_muldiv(fx_muldiv(F, km, zeta), b->k, zeta));
+  }
+}
