@@ -49,7 +49,7 @@ typedef struct rcv_buf {
   fx k;                      /* 2 f / n0                                 */
   fx **tile;                 /* tw * th, NULL: none deposited there      */
   fx *ww;                    /* a splat's weights and pixels (rcv.c)     */
-  long *at;
+  fx **at;
   int oom;                   /* a tile could not be made: buffer dropped */
   unsigned long splats, pixels, missed;  /* statistics                  */
 } rcv_buf;

@@ -76,6 +76,20 @@ static int knob_word(scn_quality *q, int err, const char *v, long vn,
   return 0;
 }
 
+/* A two-word knob of kind k (0 on/off, 1 palette, 2 planar, 3 shade, 4
+** recv; 1/0 too): 1 or 0, or -1 with what it takes in why. */
+static int knob_pair(int k, const char *v, long vn, const char *name,
+                     char *why, int nw)
+{
+  static const char *const w1[] = { "on", "median", "exact", "fast", "screen" };
+  static const char *const w0[] = { "off", "ramps", "zem", "exact", "map" };
+  if (knob_is(v, vn, w1[k]) || knob_is(v, vn, "1")) return 1;
+  if (knob_is(v, vn, w0[k]) || knob_is(v, vn, "0")) return 0;
+  if (k == 1) fmt_str(why, nw, "%s takes ramps or median (0 or 1)", name);
+  else fmt_str(why, nw, "%s takes %s or %s (1 or 0)", name, w1[k], w0[k]);
+  return -1;
+}
+
 /* Integer knobs have ranges (tess: 0, adaptive, or 3 and up); tesserr a
 ** decimal angle in degrees; the others take on/off (or 1/0), the palette
 ** ramps/median (or 0/1), planar exact/zem (1/0), shade fast/exact (1/0),
@@ -137,32 +151,9 @@ int knob_set(scn_quality *q, const char *k, long kn, const char *v, long vn,
     *field[which] = (int)x;
     return 0;
   }
-  if (which == PALETTE) {
-    if (knob_is(v, vn, "ramps")) on = 0;
-    if (knob_is(v, vn, "median")) on = 1;
-  } else if (which == PLANAR) {
-    if (knob_is(v, vn, "zem")) on = 0;
-    if (knob_is(v, vn, "exact")) on = 1;
-  } else if (which == SHADE) {
-    if (knob_is(v, vn, "exact")) on = 0;
-    if (knob_is(v, vn, "fast")) on = 1;
-  } else if (which == RECV) {
-    if (knob_is(v, vn, "map")) on = 0;
-    if (knob_is(v, vn, "screen")) on = 1;
-  } else {
-    if (knob_is(v, vn, "on")) on = 1;
-    if (knob_is(v, vn, "off")) on = 0;
-  }
-  if (knob_is(v, vn, "0")) on = 0;
-  if (knob_is(v, vn, "1")) on = 1;
-  if (on < 0) {
-    fmt_str(why, nw, "%s takes %s", names[which], which == PALETTE ?
-            "ramps or median (0 or 1)" : which == PLANAR ?
-            "exact or zem (1 or 0)" : which == SHADE ?
-            "fast or exact (1 or 0)" : which == RECV ?
-            "screen or map (1 or 0)" : "on or off (1 or 0)");
-    return 2;
-  }
+  on = knob_pair(which == PALETTE ? 1 : which == PLANAR ? 2 : which == SHADE ? 3 :
+                 which == RECV ? 4 : 0, v, vn, names[which], why, nw);
+  if (on < 0) return 2;
   *field[which] = on;
   return 0;
 }

@@ -33,6 +33,8 @@ static const char *const usage[] = {
 "                  shade=fast|exact (fast: direct light interpolated in\n",
 "                  4x4 pixel blocks where proven safe; exact: per pixel)\n",
 "                  mirgrid=on|off (off: every curved-mirror pixel walks its map)\n",
+"                  recv=screen|map (reflected light at the pixels, or from\n",
+"                  the maps' texels)\n",
 "                  aa=N (1..4: N x N samples a pixel, antialiased; the\n",
 "                  picture then at most 1024/N a side)\n",
 "                  preset=low|default|high|best (sets shadow zem tess\n",

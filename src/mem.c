@@ -228,7 +228,8 @@ void mem_plan(rnd_ctx *r)
     if (r->ztri[k] >= 0 && r->mesh.tris[r->ztri[k]].refl >= 0) nmir++;
   fixed = plat_inuse() + cube + nmir * sizeof(rnd_mirror) +
           (unsigned long)r->mesh.nverts * sizeof(zb_u32) +     /* cube's oc */
-          (unsigned long)r->mesh.ntris * 12;                   /* light pass */
+          (unsigned long)r->mesh.ntris * 12 +                  /* light pass */
+          (r->o.q.recv ? np * sizeof(fx) : 0);      /* rcv.h's pixels, grey */
   for (;;) {
     /* every face counted as built, the cube whole: an upper bound; a
     ** face no ray enters is never built, and the peaks measured on

@@ -44,7 +44,7 @@ rcv_buf *rcv_new(const tess_mesh *m, const rast_view *cam, const zb_i32 *zq,
   nt = (long)b->tw * b->th;
   b->tile = (fx **)plat_alloc((unsigned long)nt * sizeof(fx *));
   b->ww = (fx *)plat_alloc((unsigned long)RCV_MAXBOX * RCV_MAXBOX * sizeof(fx));
-  b->at = (long *)plat_alloc((unsigned long)RCV_MAXBOX * RCV_MAXBOX * sizeof(long));
+  b->at = (fx **)plat_alloc((unsigned long)RCV_MAXBOX * RCV_MAXBOX * sizeof(fx *));
   if (!b->tile || !b->ww || !b->at) {
     plat_free(b->tile); plat_free(b->ww); plat_free(b->at); plat_free(b);
     return 0;
@@ -142,7 +142,7 @@ void rcv_splat(rcv_buf *b, int tri, v3 H, v3 mh, const v3 *pe, int n,
   v3 cam;
   fx inv[3], hx, hy, sx, sy, dcp, qk, wsum = 0, vn[3], *ww = b->ww;
   fx rowm[RCV_MAXBOX];
-  long *at = b->at;
+  fx **at = b->at;
   int i, j, i0, i1, j0, j1, nf = 0, surf, ch;
   if (!rcv_on(b)) return;
   cam = rast_to_cam(c, H);
@@ -189,15 +189,15 @@ void rcv_splat(rcv_buf *b, int tri, v3 H, v3 mh, const v3 *pe, int n,
         wsum += wt;                                        /* hidden */
         continue;
       }
-      at[nf] = o; ww[nf++] = wt; wsum += wt;
+      if (!(at[nf] = rcv_pix(b, i, j, 1))) return;   /* out of memory: dropped */
+      ww[nf++] = wt; wsum += wt;
     }
   }
   if (!nf || wsum <= 0) { b->missed++; return; }
   for (ch = 0; ch < b->nch; ch++)
     vn[ch] = n == b->n0 ? val[ch] : fx_muldiv(val[ch], b->n0 * b->n0, n * n);
   for (i = 0; i < nf; i++) {
-    fx share = fx_div(ww[i], wsum), *p = rcv_pix(b, (int)(at[i] % b->w), (int)(at[i] / b->w), 1);
-    if (!p) return;                        /* out of memory: dropped */
+    fx share = fx_div(ww[i], wsum), *p = at[i];
     for (ch = 0; ch < b->nch; ch++) p[ch] = fx_add(p[ch], fx_mul(vn[ch], share));
   }
   b->pixels += (unsigned long)nf;
@@ -217,7 +217,7 @@ void rcv_irr(const rcv_buf *b, int x, int y, fx *E)
 {
   long o = (long)y * b->w + x;
   const fx *p;
-  fx md, zeta, km;
+  fx md, zeta, km, e[3];
   int t = b->ztri[o], ch;
   if (!rcv_on(b) || t < 0 || !b->tile[(long)(y >> RCV_T_LOG2) * b->tw + (x >> RCV_T_LOG2)])
     return;
@@ -228,8 +228,6 @@ void rcv_irr(const rcv_buf *b, int x, int y, fx *E)
   zeta = fx_qinv(b->cam->near, b->zq[o]);
   if (zeta <= 0) return;
   km = fx_mul(b->k, md);
-  for (ch = 0; ch < 3; ch++) {
-    fx F = p[b->nch == 1 ? 0 : ch];
-    if (F) E[ch] = fx_add(E[ch], fx_muldiv(fx_muldiv(F, km, zeta), b->k, zeta));
-  }
+  for (ch = 0; ch < b->nch; ch++) e[ch] = fx_muldiv(fx_muldiv(p[ch], km, zeta), b->k, zeta);
+  for (ch = 0; ch < 3; ch++) E[ch] = fx_add(E[ch], e[b->nch == 1 ? 0 : ch]);
 }

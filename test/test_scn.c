@@ -792,7 +792,7 @@ static void test_cli(void)
   /* (named: a positional list went stale as knobs were added) */
   scn_quality q = { .shadow = 1, .zem = 2, .tess = 3, .tesserr = FX_INT(2), .curv = 1,
                     .palette = 1, .dither = 1, .filter = 1, .lpstep = 1, .lpadapt = 1,
-                    .planar = 0, .shade = 1, .mirgrid = 1, .aa = 1, .mem = 0 };
+                    .planar = 0, .shade = 1, .mirgrid = 1, .recv = 1, .aa = 1, .mem = 0 };
   char err[128];
   t_check("scn_set_quality shadow=1024", knob_set_quality(&q, "shadow=1024", err, sizeof err) && q.shadow == 1024, "%s", err);
   t_check("scn_set_quality lpstep=4", knob_set_quality(&q, "lpstep=4", err, sizeof err) && q.lpstep == 4, "%s", err);
@@ -807,6 +807,10 @@ static void test_cli(void)
         knob_set_quality(&q, "shade=exact", err, sizeof err) && q.shade == 0 &&
         knob_set_quality(&q, "shade=1", err, sizeof err) && q.shade == 1 &&
         !knob_set_quality(&q, "shade=3", err, sizeof err) && strstr(err, "fast or exact"), "%s", err);
+  t_check("scn_set_quality recv=map, recv=screen; recv=pixels is a bad value",
+        knob_set_quality(&q, "recv=map", err, sizeof err) && q.recv == 0 &&
+        knob_set_quality(&q, "recv=screen", err, sizeof err) && q.recv == 1 &&
+        !knob_set_quality(&q, "recv=pixels", err, sizeof err) && strstr(err, "screen or map"), "%s", err);
   t_check("scn_set_quality bad value", !knob_set_quality(&q, "shadow=big", err, sizeof err) && strstr(err, "big") &&
         !knob_set_quality(&q, "shadow=0", err, sizeof err) && !knob_set_quality(&q, "shadow", err, sizeof err) &&
         !knob_set_quality(&q, "curv=maybe", err, sizeof err) && q.shadow == 1024 && q.curv == 0, "%s", err);

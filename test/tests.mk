@@ -47,6 +47,9 @@
 #                           planned to fit before its first attempt (no retry)
 #   test/planar.sh          flat mirrors against zref where the map path fails
 #                           (a mirror seen at grazing angles: $(B)/zref)
+#   test/recv.sh            reflected light at the eye's pixels (quality
+#                           recv) on the dish's disc against zref and recv=map
+#                           ($(B)/zref, $(B)/pfmtool, $(B)/zbem-cmp)
 #   test/mirgrid.sh         curved mirrors' pixels on the 4x4 grid (quality
 #                           mirgrid) against each by its own map walk
 #   test/aa.sh              antialiasing (quality aa): aa=1 bit for bit as
@@ -73,7 +76,7 @@ TEST_DOS      = $(if $(HAVE_DOSBOX),src/dos/test_dos.sh)
 TEST_HARNESS  = $(if $(filter 1,$(HAVE_EXR)),test/harness/cmp.sh test/harness/seams.sh test/harness/conv.sh,test/harness/skipped.sh)
 TEST_SCRIPTS += test/fuzz/fuzz.sh $(TEST_DOS) test/hard/hard.sh test/fuzz/gen.sh \
                 test/nofloat.sh test/hard/det_quick.sh test/repro/repro.sh \
-                test/hard/lost.sh test/fs.sh test/bigpoly.sh test/planar.sh test/shade.sh test/mirgrid.sh test/aa.sh test/surf.sh test/mem.sh test/preset.sh \
+                test/hard/lost.sh test/fs.sh test/bigpoly.sh test/planar.sh test/recv.sh test/shade.sh test/mirgrid.sh test/aa.sh test/surf.sh test/mem.sh test/preset.sh \
                 $(TEST_HARNESS) test/cli.sh test/tables.sh test/golden.sh test/gallery.sh test/shape.sh \
                 test/docs.sh
 
