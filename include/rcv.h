@@ -47,6 +47,7 @@ typedef struct rcv_buf {
   int nch;                   /* channels stored: 1 (grey lights) or 3    */
   int n0;                    /* the nominal face size of the flux        */
   fx k;                      /* 2 f / n0                                 */
+  fx tlim;                   /* a hit with |x / z| beyond is off the picture */
   fx **tile;                 /* tw * th, NULL: none deposited there      */
   fx *ww;                    /* a splat's weights and pixels (rcv.c)     */
   fx **at;

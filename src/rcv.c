@@ -39,6 +39,7 @@ rcv_buf *rcv_new(const tess_mesh *m, const rast_view *cam, const zb_i32 *zq,
   b->n0 = n0 < 1 ? 1 : n0;
   b->k = fx_div(cam->f, FX_INT(b->n0));
   b->k = fx_add(b->k, b->k);
+  b->tlim = fx_div(FX_INT(w + h + RCV_MAXSIDE), cam->f);
   b->oom = 0;
   b->splats = b->pixels = b->missed = 0;
   nt = (long)b->tw * b->th;
@@ -151,9 +152,13 @@ void rcv_splat(rcv_buf *b, int tri, v3 H, v3 mh, const v3 *pe, int n,
   if (fx_abs(dcp) <= c->near) return;           /* edge-on to the eye */
   qk = fx_qinv(c->near, fx_abs(dcp));           /* q = qk |m.dir| on the plane */
   b->splats++;
+  /* far off the picture (|x / z| beyond tlim): nothing of it is seen */
+  if (fx_abs(cam.x) / 1024 >= cam.z || fx_abs(cam.y) / 1024 >= cam.z ||
+      fx_abs(sx = fx_div(cam.x, cam.z)) > b->tlim ||
+      fx_abs(sy = fx_div(cam.y, cam.z)) > b->tlim) { b->missed++; return; }
   rcv_ellipse(b, cam, pe, inv, &hx, &hy);
-  sx = c->cx + fx_mul(c->f, fx_div(cam.x, cam.z));
-  sy = c->cy + fx_mul(c->f, fx_div(cam.y, cam.z));
+  sx = c->cx + fx_mul(c->f, sx);
+  sy = c->cy + fx_mul(c->f, sy);
   i0 = (int)fx_floor(sx - hx); i1 = (int)fx_floor(sx + hx);
   j0 = (int)fx_floor(sy - hy); j1 = (int)fx_floor(sy + hy);
   if (i1 - i0 >= RCV_MAXBOX) i1 = i0 + RCV_MAXBOX - 1;
