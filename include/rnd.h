@@ -64,6 +64,10 @@ typedef struct rnd_stats {
   unsigned long gather_points;   /* points that gather reflected light    */
   unsigned long gather_asked;    /* map lookups they made                 */
   unsigned long gather_lit;      /* maps with deposits (gat.h)           */
+  int rcv;                       /* the eye's buffer (rcv.h): 1 used, 0 not,
+                                    -1 dropped for memory (the maps lit) */
+  unsigned long rcv_splats, rcv_pixels, rcv_missed;  /* its deposits, the
+                                    pixels they took, those none took    */
   unsigned long overflows;       /* fx_overflows at the end              */
   unsigned long previews, us_preview;  /* pictures o.preview showed, time */
   int reduced;                   /* budget: times the render was made coarser */

@@ -332,6 +332,11 @@ static void print_maps(const rnd_stats *st)
           "spared: no light on the point's surface)\n", st->gather_points,
           st->gather_lit, st->gather_asked,
           st->gather_points * st->gather_lit - st->gather_asked);
+  if (st->rcv)
+    fmt_err("  reflected light at the pixels (recv=screen): %lu deposits "
+            "into %lu pixels, %lu on none seen%s\n", st->rcv_splats,
+            st->rcv_pixels, st->rcv_missed,
+            st->rcv < 0 ? "; dropped for memory: the maps' light instead" : "");
 }
 
 static void print_stats(const cli *c, const rnd_ctx *r, const pal_image *im,

@@ -136,6 +136,48 @@ static void rcv_ellipse(const rcv_buf *b, v3 cam, const v3 *pe, fx *inv,
   inv[0] = fx_div(Cyy, det); inv[1] = -fx_div(Cxy, det); inv[2] = fx_div(Cxx, det);
 }
 
+/* Row oy of the ellipse x^T C^-1 x < 1 (inv: rcv_ellipse's) around sx:
+** the columns *a .. *b of the box i0 .. i1 that can be inside (its
+** span, rounded out); 0 when none.  A box under RCV_SPAN columns is
+** scanned whole (the root costs more than it saves: dish.nff's boxes
+** are 3 x 3 mostly). */
+#define RCV_SPAN 6
+static int rcv_span(const fx *inv, fx oy, fx sx, int i0, int i1, int *a, int *b)
+{
+  fx bq = fx_mul(inv[1], oy), disc, sq, lo, hi;
+  *a = i0; *b = i1;
+  if (i1 - i0 < RCV_SPAN) return 1;
+  disc = fx_mul(bq, bq) - fx_mul(inv[0], fx_mul(inv[2], fx_mul(oy, oy)) - FX_ONE);
+  if (disc <= 0) return 0;
+  sq = fx_sqrt(disc);
+  lo = -bq - sq; hi = -bq + sq;
+  /* ox = i + 1/2 - sx in [lo, hi] / ixx (a wide row: the box) */
+  if (fx_abs(lo) / 4096 >= inv[0] || fx_abs(hi) / 4096 >= inv[0]) return 1;
+  lo = fx_div(lo, inv[0]); hi = fx_div(hi, inv[0]);
+  if ((int)fx_floor(sx + lo - FX_HALF) > *a) *a = (int)fx_floor(sx + lo - FX_HALF);
+  if ((int)fx_floor(sx + hi - FX_HALF) + 1 < *b) *b = (int)fx_floor(sx + hi - FX_HALF) + 1;
+  return *a <= *b;
+}
+
+/* Pixel (i, j) (in the picture) against the receiver (surface surf, the
+** plane at dcp from the eye along its normal, q = qk |m.d| on it; md =
+** m.d of the pixel's ray): 1 its visible point is on the receiver, 0
+** something nearer hides it, -1 neither (past the receiver's edge, or
+** nothing there). */
+static int rcv_sees(const rcv_buf *b, int i, int j, int surf, fx md, fx dcp, fx qk)
+{
+  long o = (long)j * b->w + i;
+  zb_i32 qp, dq;
+  int t = b->ztri[o];
+  if ((md < 0) != (dcp < 0) || md == 0) return -1;
+  /* on the receiver's plane: the pixel's depth is the plane's */
+  qp = fx_mul(qk, fx_abs(md));
+  dq = b->zq[o] - qp;
+  if (t < 0 || dq < -(qp >> RCV_QTOL)) return -1;          /* nothing, or beyond */
+  if (dq > qp >> RCV_QTOL || TESS_SURF(b->m, &b->m->tris[t]) != surf) return 0;
+  return 1;
+}
+
 void rcv_splat(rcv_buf *b, int tri, v3 H, v3 mh, const v3 *pe, int n,
                const fx *val)
 {
@@ -172,30 +214,21 @@ void rcv_splat(rcv_buf *b, int tri, v3 H, v3 mh, const v3 *pe, int n,
   ** kept on the rest */
   for (j = j0; j <= j1; j++) {
     fx oy = FX_INT(j) + FX_HALF - sy, ry = fx_mul(inv[2], fx_mul(oy, oy)), mr = 0;
-    int jin = j >= 0 && j < b->h;
+    int jin = j >= 0 && j < b->h, ia, ib;
+    if (!rcv_span(inv, oy, sx, i0, i1, &ia, &ib)) continue;
     if (jin) mr = v3_dot(mh, b->row[j]);
-    for (i = i0; i <= i1; i++) {
-      long o = (long)j * b->w + i;
-      fx ox = FX_INT(i) + FX_HALF - sx, wt, md;
-      zb_i32 qp, dq;
-      int t;
+    for (i = ia; i <= ib; i++) {
+      fx ox = FX_INT(i) + FX_HALF - sx, wt;
+      int s;
       wt = FX_ONE - (fx_mul(inv[0], fx_mul(ox, ox)) + 2 * fx_mul(inv[1], fx_mul(ox, oy)) + ry);
       if (wt <= 0) continue;
       wt = fx_mul(wt, wt);
-      if (!jin || i < 0 || i >= b->w) { wsum += wt; continue; }
-      t = b->ztri[o];
-      md = mr + rowm[i - i0];
-      if ((md < 0) != (dcp < 0) || md == 0) continue;
-      /* on the receiver's plane: the pixel's depth is the plane's */
-      qp = fx_mul(qk, fx_abs(md));
-      dq = b->zq[o] - qp;
-      if (t < 0 || dq < -(qp >> RCV_QTOL)) continue;     /* nothing, or beyond */
-      if (dq > qp >> RCV_QTOL || TESS_SURF(b->m, &b->m->tris[t]) != surf) {
-        wsum += wt;                                        /* hidden */
-        continue;
-      }
+      s = !jin || i < 0 || i >= b->w ? 0 : rcv_sees(b, i, j, surf, mr + rowm[i - i0], dcp, qk);
+      if (s < 0) continue;
+      wsum += wt;
+      if (!s) continue;                        /* off the picture, or hidden */
       if (!(at[nf] = rcv_pix(b, i, j, 1))) return;   /* out of memory: dropped */
-      ww[nf++] = wt; wsum += wt;
+      ww[nf++] = wt;
     }
   }
   if (!nf || wsum <= 0) { b->missed++; return; }

@@ -427,7 +427,8 @@ static void start_render(rnd_ctx *r, const scn_scene *s, const rnd_opts *o,
   r->o.h = o->h * r->o.q.aa;
   r->zq = 0; r->ztri = 0; r->rgb = 0; r->mat = 0; r->kdpi = 0; r->refl = 0;
   r->maps = 0; r->mir = 0; r->nmir = 0; r->pm = 0; r->tadj = 0; r->shn = 0;
-  r->rcv = 0;
+  r->rcv = 0; r->st.rcv = 0;
+  r->st.rcv_splats = r->st.rcv_pixels = r->st.rcv_missed = 0;
   r->gat.nb = 0; r->gat.start = 0; r->gat.map = 0;
   r->st.gather_points = r->st.gather_asked = r->st.gather_lit = 0;
   r->st.maps_built = 0; r->st.mirror_pixels = r->st.mirror_misses = 0;
@@ -536,6 +537,11 @@ static void release_maps(rnd_ctx *r)
   plat_free(r->mir); r->mir = 0;
   plat_free(r->zq); r->zq = 0;
   gat_free(&r->gat);
+  if (r->rcv) {
+    r->st.rcv = rcv_on(r->rcv) ? 1 : -1;
+    r->st.rcv_splats = r->rcv->splats; r->st.rcv_pixels = r->rcv->pixels;
+    r->st.rcv_missed = r->rcv->missed;
+  }
   rcv_free(r->rcv); r->rcv = 0;
 }
 
