@@ -7,8 +7,8 @@
 ** edge over a texel or two.  With quality recv=screen the light pass also
 ** deposits every sample into the pixels the eye sees: the beam's
 ** footprint ellipse on the receiver plane (lp.c, the same one the map
-** splat is made from) projected into the image, grown 1.5 times and
-** widened by 3/4 of a pixel, weights (1 - x^T C^-1 x)^2 over the pixel
+** splat is made from) projected into the image, grown 1.75 times and
+** widened by 3/4 of a pixel, weights (1 - x^T C^-1 x)^3 over the pixel
 ** centres whose visible point (the eye's z-buffer) is on the receiver's
 ** surface and plane, normalised to sum 1 (rcv.c says why this kernel).
 ** Pixels off the picture or where something nearer hides the receiver

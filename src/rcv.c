@@ -12,17 +12,20 @@
 ** within 1/2^RCV_QTOL of the plane's along the pixel's ray. */
 #define RCV_QTOL 6
 /* The kernel, chosen by measurement (bench/planar.sh's errors against
-** zref on scenes/, 2026-12-18): (1 - x^T C^-1 x)^2 over the beam's
+** zref on scenes/, 2026-12-18): (1 - x^T C^-1 x)^3 over the beam's
 ** ellipse grown RCV_GROW / 8 times, widened by a disc of RCV_PIX / 16
 ** pixels.  The beam's ellipse (lp.c) has the sample's spacing as its
-** radius, and the sum of such kernels over the samples ripples: 1 - r^2
-** at 1 (the maps' kernel) by -36% .. +27% (a moire at the pixels, the
-** maps hide it under a texel); squared and 1.5 times wider it was the
-** best of those tried (1 .. 2 times, 1 - r^2 or squared; widened by 1/2,
-** 3/4, 1, 5/4, 3/2 pixels or 1/4 .. 1 map texel: a texel blurs the
-** dish's disc edge again).  3/4 pixel is the least that always reaches a
-** pixel centre (at most 0.71 pixels away), so no sample is lost. */
-#define RCV_GROW 12
+** radius, and the sum of such kernels over a square grid of samples
+** ripples: 1 - r^2 at radius 1 (the maps' kernel) by -34% .. +31% (a
+** moire at the pixels, which the maps hide under a texel), its square at
+** 1.5 by +-3%, its cube at 1.75 by +-0.6% with about the same spread
+** (variance R^2 / 2 (k + 2) an axis).  The cube at 1.75 was the best of
+** those tried (1 .. 2 times; 1 - r^2, squared, cubed; widened by 1/4 ..
+** 3/2 pixels or 1/4 .. 1 map texel: a texel blurs the dish's disc edge
+** again, wider kernels spill past it, narrower ones ripple).  3/4 pixel
+** is the least that always reaches a pixel centre (at most 0.71 pixels
+** away), so no sample is lost. */
+#define RCV_GROW 14
 #define RCV_PIX 12
 
 rcv_buf *rcv_new(const tess_mesh *m, const rast_view *cam, const zb_i32 *zq,
@@ -222,7 +225,7 @@ void rcv_splat(rcv_buf *b, int tri, v3 H, v3 mh, const v3 *pe, int n,
       int s;
       wt = FX_ONE - (fx_mul(inv[0], fx_mul(ox, ox)) + 2 * fx_mul(inv[1], fx_mul(ox, oy)) + ry);
       if (wt <= 0) continue;
-      wt = fx_mul(wt, wt);
+      wt = fx_mul(wt, fx_mul(wt, wt));
       s = !jin || i < 0 || i >= b->w ? 0 : rcv_sees(b, i, j, surf, mr + rowm[i - i0], dcp, qk);
       if (s < 0) continue;
       wsum += wt;

@@ -5,7 +5,7 @@
 # over several pixels.  recv=screen keeps the flux the maps hold (the
 # wall's radiance within 1% of recv=map's: measured 2026-12-18 0.3%), and
 # in zref's direct region (channel 1 of its mask: the pixels around the
-# disc) is within 2.5% of zref (1.49%; recv=map 4.80%) and below
+# disc) is within 2.5% of zref (1.48%; recv=map 4.80%) and below
 # recv=map's.  With aa 2 it renders too.  Run from the top directory.
 B=${B:-build}
 . test/tlib.sh
