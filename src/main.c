@@ -33,6 +33,8 @@ static const char *const usage[] = {
 "                  shade=fast|exact (fast: direct light interpolated in\n",
 "                  4x4 pixel blocks where proven safe; exact: per pixel)\n",
 "                  mirgrid=on|off (off: every curved-mirror pixel walks its map)\n",
+"                  recv=screen|map (reflected light at the pixels, or from\n",
+"                  the maps' texels)\n",
 "                  aa=N (1..4: N x N samples a pixel, antialiased; the\n",
 "                  picture then at most 1024/N a side)\n",
 "                  preset=low|default|high|best (sets shadow zem tess\n",
@@ -333,6 +335,11 @@ static void print_maps(const rnd_stats *st)
           "spared: no light on the point's surface)\n", st->gather_points,
           st->gather_lit, st->gather_asked,
           st->gather_points * st->gather_lit - st->gather_asked);
+  if (st->rcv)
+    fmt_err("  reflected light at the pixels (recv=screen): %lu deposits "
+            "into %lu pixels, %lu on none seen%s\n", st->rcv_splats,
+            st->rcv_pixels, st->rcv_missed,
+            st->rcv < 0 ? "; dropped for memory: the maps' light instead" : "");
 }
 
 static void print_stats(const cli *c, const rnd_ctx *r, const pal_image *im,

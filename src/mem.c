@@ -285,7 +285,9 @@ void mem_plan(rnd_ctx *r)
     if (r->ztri[k] >= 0 && r->mesh.tris[r->ztri[k]].refl >= 0) nmir++;
   fixed = plat_inuse() + nmir * sizeof(rnd_mirror) +
           (unsigned long)r->mesh.nverts * sizeof(zb_u32) +     /* cube's oc */
-          (unsigned long)r->mesh.ntris * 12;                   /* light pass */
+          (unsigned long)r->mesh.ntris * 12 +                  /* light pass */
+          (r->o.q.recv && nm && (r->o.effects & SCN_FX_CAUSTICS) ?
+           np * sizeof(fx) : 0);                   /* rcv.h's pixels, grey */
   cube = (r->o.effects & (SCN_FX_CAUSTICS | SCN_FX_SHADOWS)) ? mem_cubes(r, 0) : 0;
   for (;;) {
     /* every face of a map counted as built: an upper bound; a face no
