@@ -327,7 +327,9 @@ void mem_plan(rnd_ctx *r)
     if (r->ztri[k] >= 0 && r->mesh.tris[r->ztri[k]].refl >= 0) nmir++;
   fixed = plat_inuse() + nmir * sizeof(rnd_mirror) +
           (unsigned long)r->mesh.nverts * sizeof(zb_u32) +     /* cube's oc */
-          (unsigned long)r->mesh.ntris * 12;                   /* light pass */
+          (unsigned long)r->mesh.ntris * 12 +                  /* light pass */
+          (r->o.q.recv && nm && (r->o.effects & SCN_FX_CAUSTICS) ?
+           np * sizeof(fx) : 0);                   /* rcv.h's pixels, grey */
   cube = (r->o.effects & (SCN_FX_CAUSTICS | SCN_FX_SHADOWS)) ? mem_cubes(r, 0) : 0;
   /* the maps fit as asked even if every texel held the most entries any
   ** can: then the sampled estimate fits too, and the plan keeps what was
