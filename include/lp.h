@@ -54,5 +54,12 @@ void lp_stats_zero(lp_stats *st);
 int lp_run(const scn_scene *s, const tess_mesh *m, const scn_light *L,
            shd_cube *sc, zem_map *maps, int curv, int step, int adapt,
            lp_stats *st);
+/* The same for reflectors r0..r1 - 1 only (a batch of maps, mem.h): a
+** map's deposits are those lp_run gives it (the faces and reflectors in
+** the same order; nothing of one reflector's sampling depends on
+** another's). */
+int lp_run_set(const scn_scene *s, const tess_mesh *m, const scn_light *L,
+               shd_cube *sc, zem_map *maps, int curv, int step, int adapt,
+               lp_stats *st, int r0, int r1);
 
 #endif

@@ -24,14 +24,32 @@
 #define MEM_SAMPLES 4
 #define MEM_SAMPLE_N 16
 
+/* Batches (issue 16): the maps are made (mir_trace), lit (every light's
+** light pass, in the lights' order) and compacted (mem_finish) a batch at
+** a time, in the reflectors' order, so that at any moment only one
+** batch's maps are whole and the others not built yet or compacted.  One
+** batch, all the maps (as before batches), when the plan's estimate of
+** the peak with every map whole fits in 1 / MEM_BATCH_FIT of the budget;
+** else as many maps a batch as fit, by the same estimate of a map, in
+** 1 / MEM_BATCH_SHARE of it (at least one).  Each light's shadow buffer
+** is made again for each batch.  A map's deposits do not depend on the
+** batches (lp_run_set), nor its mirror pixels (mir_trace): the images
+** are bit-identical to one batch's (test/batch.sh). */
+#define MEM_BATCH_FIT 2
+#define MEM_BATCH_SHARE 16
+
 /* Under a budget (r->o.mem), after pm_plan has marked the planar maps
 ** and before the others are set up (zem_init): the face size and lean
 ** maps whose estimated peak fits, set in r->o (r->st: the estimate, and
-** planned when it chose smaller or lean maps). */
+** planned when it chose smaller or lean maps; batch_maps, the maps a
+** batch: r->o.batch when forced). */
 void mem_plan(rnd_ctx *r);
-/* After every light pass: each map's flux becomes irradiance
-** (zem_finalize) and its entries no lookup reads are dropped (but with
-** --dump).  0 on out of memory.
+/* The end (exclusive) of the batch of maps that starts at reflector k0:
+** r->st.batch_maps maps that are not planar, or to the last. */
+int mem_batch_end(const rnd_ctx *r, int k0);
+/* After every light pass of a batch, maps k0..k1 - 1: each map's flux
+** becomes irradiance (zem_finalize) and its entries no lookup reads are
+** dropped (but with --dump).  0 on out of memory.
 **
 ** Dropping: for the lookups of filter radius k (zem_irradiance) only.
 ** A lookup whose filter holds no lit entry of its primitive adds
@@ -42,7 +60,7 @@ void mem_plan(rnd_ctx *r);
 ** the entries of a primitive or none, so the lookups find what they
 ** found before: images are bit-identical.  A map that keeps no entry
 ** keeps no face either.  No trace or build after it. */
-int mem_finish(rnd_ctx *r);
+int mem_finish(rnd_ctx *r, int k0, int k1);
 /* Level k of the retry ladder (rnd_render): t from o; 0 when level k is
 ** no coarser than level k - 1. */
 int mem_coarser(rnd_opts *t, const rnd_opts *o, int k);

@@ -25,9 +25,14 @@
 #include "rnd.h"
 
 /* After the visibility pass and the maps' planning: the mirror pixels
-** into r->mir (curved mirrors here, flat ones by pm_eye); col and row the
-** eye rays' column and row vectors (pixel centres).  0 on out of memory. */
-int mir_trace(rnd_ctx *r, const v3 *col, const v3 *row);
+** of reflectors k0..k1 - 1 into r->mir (curved mirrors here; the flat
+** ones by pm_eye, at the first call, which makes r->mir); col and row the
+** eye rays' column and row vectors (pixel centres).  Called once a batch
+** of maps (mem.h): each pixel is traced exactly as when every reflector
+** is traced at once (the same 4 x 4 grid, over every curved mirror's
+** pixels; a block's corners of another reflector never help a pixel),
+** only its record's place in r->mir differs.  0 on out of memory. */
+int mir_trace(rnd_ctx *r, const v3 *col, const v3 *row, int k0, int k1);
 /* After every light: each mirror pixel's radiance (what it shows, lit
 ** directly -- r->mir[].E, from the light passes -- and by every map's
 ** reflected light, times the mirror's Ks) added into r->rgb. */

@@ -38,6 +38,9 @@ typedef struct rnd_opts {
                              tgt.c's error estimate)                    */
   int lean;               /* set by rnd_render (callers need not): free
                              what a map can make again (zem.h lean)    */
+  int batch;              /* > 0: maps in a batch of the light passes,
+                             forced (main: ZBEM_BATCH, for tests); 0: as
+                             the memory plan chooses (mem.h)          */
   /* non-NULL: shown the picture so far (r->rgb, r->mat) as it renders:
   ** after the visibility pass, every eighth of the rows while a light is
   ** shaded, after each light and after the reflected light (DOS /v).
@@ -75,6 +78,9 @@ typedef struct rnd_stats {
   int zem_planned, lean_planned; /* what it chose (the first attempt's)     */
   unsigned long est_bytes;       /* its estimate of the peak (chosen ones)   */
   unsigned long est_asked;       /* ... and of the size it started from      */
+  int batch_maps;                /* maps a batch of the light passes, 0: all
+                                    (mem.h) ...                            */
+  int batches;                   /* ... and the batches they made          */
   lp_stats lp;                   /* the light pass's adaptive sampling   */
 } rnd_stats;
 

@@ -844,6 +844,13 @@ int lp_run(const scn_scene *s, const tess_mesh *m, const scn_light *L,
            shd_cube *sc, zem_map *maps, int curv, int step, int adapt,
            lp_stats *st)
 {
+  return lp_run_set(s, m, L, sc, maps, curv, step, adapt, st, 0, m->nrefl);
+}
+
+int lp_run_set(const scn_scene *s, const tess_mesh *m, const scn_light *L,
+               shd_cube *sc, zem_map *maps, int curv, int step, int adapt,
+               lp_stats *st, int r0, int r1)
+{
   lp_ctx c;
   int f, r;
   rast_view v;
@@ -866,7 +873,7 @@ int lp_run(const scn_scene *s, const tess_mesh *m, const scn_light *L,
   for (f = 0; f < 6; f++) {
     c.face = f;
     v = sc->face[f];
-    for (r = 0; r < m->nrefl && !c.oom; r++) {
+    for (r = r0; r < r1 && !c.oom; r++) {
       if (maps[r].planar) continue;       /* exact, by pm.c */
       if (hidden(&c, &maps[r], f)) { maps[r].hidden++; continue; }
       c.depth = sc->depth[f];

@@ -276,6 +276,13 @@ static void print_kept(const rnd_ctx *r)
   if (built)
     fmt_err("  after the light pass: %lu of the maps' %lu entries kept for "
             "the lookups (%lu%%), the rest freed\n", kept, built, kept * 100 / built);
+  if (r->st.batches > 1)
+    fmt_err("  light passes: the maps in %d batches of up to %d (%s), only one "
+            "batch's whole at a time; each light's shadow buffer made again "
+            "for each\n", r->st.batches, r->st.batch_maps,
+            r->o.batch > 0 ? "forced: ZBEM_BATCH" : "the memory plan's");
+  else if (r->st.batches)
+    fmt_err("  light passes: the maps in 1 batch, all whole at once\n");
 }
 
 /* --stats: the memory plan made before the first attempt (rnd.c), and
@@ -485,6 +492,22 @@ static int check_aa(const cli *c, const scn_scene *s, const rnd_opts *o)
   return 2;
 }
 
+/* Maps a batch of the light passes, forced: the environment's
+** ZBEM_BATCH (digits only, 1 to 10^6; anything else: 0, as the memory plan
+** chooses, mem.h).  Undocumented for users: test/batch.sh compares the
+** images of one batch and of many with it. */
+static int batch_forced(void)
+{
+  const char *e = plat_env("ZBEM_BATCH");
+  long n = 0;
+  if (!e || !*e) return 0;
+  for (; *e; e++) {
+    if (*e < '0' || *e > '9' || n > 1000000L) return 0;
+    n = n * 10 + (*e - '0');
+  }
+  return n <= 1000000L ? (int)n : 0;
+}
+
 /* Scene, -q knobs and view: 0, or the exit status (the message said). */
 /* When the progress line starts, in microseconds: 1 s, or the
 ** environment's ZBEM_PROGRESS_AFTER in milliseconds (hosted) (digits only, at most
@@ -521,6 +544,7 @@ static int load(const cli *c, scn_scene *s, rnd_opts *o)
   o->progress = !c->quiet && plat_err_tty();
   o->progress_us = progress_after();
   o->keep_refl = 0;                     /* tgt_render asks for it */
+  o->batch = batch_forced();
   o->dump = c->dump;
   /* ZB_DEF_MEM 0 (ZBEM.COM): the arena the platform found, so that the
   ** budget, --stats and the warnings say what it is */

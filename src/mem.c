@@ -204,6 +204,30 @@ static int mem_compact(zem_map *z, const tess_mesh *m, int k)
   return ok;
 }
 
+/* The maps a batch of the light passes (mem.h), into r->st.batch_maps (0:
+** all in one), from the plan's estimate of the peak with every map whole
+** (est) and of the maps' part of it before the plan's quarter off (maps). */
+static void mem_batch(rnd_ctx *r, unsigned long est, unsigned long maps)
+{
+  int i, nm = 0;
+  unsigned long per;
+  for (i = 0; i < r->mesh.nrefl; i++) nm += !r->maps[i].planar;
+  if (nm < 2 || est <= r->o.mem / MEM_BATCH_FIT) return;
+  per = (maps - maps / 4) / (unsigned long)nm;    /* a map, as est counts it */
+  per = per ? r->o.mem / MEM_BATCH_SHARE / per : 1;
+  if (per < 1) per = 1;
+  if (per < (unsigned long)nm) r->st.batch_maps = (int)per;
+}
+
+int mem_batch_end(const rnd_ctx *r, int k0)
+{
+  int k = k0, c = 0;
+  if (r->st.batch_maps <= 0) return r->mesh.nrefl;
+  for (; k < r->mesh.nrefl && c < r->st.batch_maps; k++) c += !r->maps[k].planar;
+  while (k < r->mesh.nrefl && r->maps[k].planar) k++;   /* no batch of none */
+  return k;
+}
+
 /* Under a budget, before any map is built: the face size and lean maps
 ** whose estimated peak (mem.h: the maps at once, the largest shadow
 ** buffer whole, the mirror pixels, what is held now)
@@ -215,6 +239,7 @@ void mem_plan(rnd_ctx *r)
   int i, n = r->o.q.zem, lean = r->o.lean, n0 = n < 4 ? n : 4;
   fx d;
   r->st.zem_est_asked = n;
+  r->st.batch_maps = r->o.batch > 0 ? r->o.batch : 0;   /* forced, or one */
   if (!r->o.mem || !(r->o.effects & (SCN_FX_CAUSTICS | SCN_FX_REFLECTIONS)))
     return;
   d = mem_density(&r->mesh, r->maps);
@@ -244,19 +269,21 @@ void mem_plan(rnd_ctx *r)
   }
   r->st.est_bytes = est;
   r->st.zem_planned = n; r->st.lean_planned = lean;
+  if (r->o.batch <= 0) mem_batch(r, est, mem_maps(&r->mesh, r->maps, d, n, lean));
   if (n == r->o.q.zem && lean == r->o.lean) return;
   r->st.planned = 1;
   r->o.q.zem = n;
   r->o.lean = lean;
 }
 
-/* After every light's light pass: every map holds all its light, its
-** flux becomes irradiance, and what no lookup reads is dropped
-** (mem_compact) before the shading.  0 on out of memory. */
-int mem_finish(rnd_ctx *r)
+/* After every light's light pass of maps k0..k1 - 1 (a batch): each holds
+** all its light, its flux becomes irradiance, and what no lookup reads is
+** dropped (mem_compact) before the next batch is built.  0 on out of
+** memory. */
+int mem_finish(rnd_ctx *r, int k0, int k1)
 {
   int m;
-  for (m = 0; m < r->mesh.nrefl; m++) {
+  for (m = k0; m < k1; m++) {
     zem_map *z = &r->maps[m];
     if (z->planar) continue;
     if (z->deposits) zem_finalize(z, &r->mesh);

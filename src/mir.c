@@ -11,11 +11,12 @@
 typedef struct mir_cn { int refl, tri; } mir_cn;
 
 /* The reflector of curved mirror shown at pixel o, -1: none (not a
-** mirror, or a flat one of pm.c's). */
-static int mir_refl(const rnd_ctx *r, long o)
+** mirror, a flat one of pm.c's, or one outside k0..k1 - 1). */
+static int mir_refl(const rnd_ctx *r, long o, int k0, int k1)
 {
   int t = r->ztri[o], k;
-  if (t < 0 || (k = r->mesh.tris[t].refl) < 0 || r->maps[k].planar) return -1;
+  if (t < 0 || (k = r->mesh.tris[t].refl) < 0 || r->maps[k].planar ||
+      k < k0 || k >= k1) return -1;
   return k;
 }
 
@@ -103,8 +104,10 @@ static int mir_cands(const tess_mesh *m, const mir_cn *const *c, int k, int *T)
 }
 
 /* The box of the picture that holds every curved mirror's pixel:
-** columns x0..x1, rows y0..y1 (x1 < x0: none). */
-typedef struct mir_box { int x0, y0, x1, y1; } mir_box;
+** columns x0..x1, rows y0..y1 (x1 < x0: none) -- of every reflector, so
+** that a batch's grid is the one all of them at once have -- and the
+** reflectors k0..k1 - 1 traced now. */
+typedef struct mir_box { int x0, y0, x1, y1, k0, k1; } mir_box;
 
 enum { MIR_ALL, MIR_CORNERS, MIR_BAND };
 
@@ -123,7 +126,7 @@ static int mir_line(rnd_ctx *r, const v3 *col, const v3 *row, const mir_box *bx,
   for (x = bx->x0; x <= bx->x1;
        x = mode != MIR_CORNERS ? x + 1 : x < bx->x1 && x + 4 > bx->x1 ? bx->x1 : x + 4) {
     int u = x - bx->x0;
-    k = mir_refl(r, (long)y * r->o.w + x);
+    k = mir_refl(r, (long)y * r->o.w + x, bx->k0, bx->k1);
     nT = 0;
     if (mode == MIR_CORNERS) {
       i = (u + 3) / 4;
@@ -143,7 +146,7 @@ static int mir_line(rnd_ctx *r, const v3 *col, const v3 *row, const mir_box *bx,
   return 1;
 }
 
-int mir_trace(rnd_ctx *r, const v3 *col, const v3 *row)
+int mir_trace(rnd_ctx *r, const v3 *col, const v3 *row, int k0, int k1)
 {
   long n = 0;
   int x, y, yb = 0, gx, grid, ok = 1;
@@ -155,16 +158,19 @@ int mir_trace(rnd_ctx *r, const v3 *col, const v3 *row)
       long o = (long)y * r->o.w + x;
       if (r->ztri[o] < 0 || r->mesh.tris[r->ztri[o]].refl < 0) continue;
       n++;
-      if (mir_refl(r, o) < 0) continue;
+      if (mir_refl(r, o, 0, r->mesh.nrefl) < 0) continue;
       if (x < bx.x0) bx.x0 = x;
       if (x > bx.x1) bx.x1 = x;
       if (y < bx.y0) bx.y0 = y;
       bx.y1 = y;
     }
   if (!n) return 1;
-  r->mir = (rnd_mirror *)plat_alloc((unsigned long)n * sizeof(rnd_mirror));
-  if (!r->mir) return 0;
-  if (!pm_eye(r, col, row)) return 0;    /* flat mirrors: their own pass */
+  bx.k0 = k0; bx.k1 = k1;
+  if (!r->mir) {                         /* the first batch */
+    r->mir = (rnd_mirror *)plat_alloc((unsigned long)n * sizeof(rnd_mirror));
+    if (!r->mir) return 0;
+    if (!pm_eye(r, col, row)) return 0;  /* flat mirrors: their own pass */
+  }
   /* a box one pixel thin (or none) has no block: every pixel walks */
   grid = r->o.q.mirgrid && bx.x1 > bx.x0 && bx.y1 > bx.y0;
   gx = (bx.x1 - bx.x0 + 3) / 4;          /* blocks across */

@@ -440,6 +440,7 @@ static void start_render(rnd_ctx *r, const scn_scene *s, const rnd_opts *o,
   r->st.planned = 0; r->st.zem_est_asked = r->st.zem_planned = o->q.zem;
   r->st.lean_planned = o->lean;
   r->st.est_bytes = r->st.est_asked = 0;
+  r->st.batch_maps = r->st.batches = 0;
   r->st.lights_used = 0;
   lp_stats_zero(&r->st.lp);
   r->st.previews = r->st.us_preview = 0;
@@ -489,9 +490,9 @@ static int end_light(rnd_ctx *r, shd_cube *sc, int i, int dump)
 }
 
 /* The plan: a map per reflector, built only when a pass needs it; the
-** flat ones planned by pm.c; the size the budget holds; the mirror
-** pixels traced.  0 on out of memory. */
-static int plan_maps(rnd_ctx *r, const v3 *col, const v3 *row)
+** flat ones planned by pm.c; the size the budget holds and the batches
+** (mem_plan).  0 on out of memory. */
+static int plan_maps(rnd_ctx *r)
 {
   int i;
   if (!r->mesh.nrefl) return 1;
@@ -509,7 +510,7 @@ static int plan_maps(rnd_ctx *r, const v3 *col, const v3 *row)
     r->maps[i].planar = planar;
     r->maps[i].lean = r->o.lean;
   }
-  return !(r->o.effects & SCN_FX_REFLECTIONS) || mir_trace(r, col, row);
+  return 1;                 /* the mirror pixels: by batch (lights) */
 }
 
 /* The index of the maps each primitive's lookups ask (gat.h), once
@@ -557,57 +558,85 @@ static int tessellate(rnd_ctx *r)
   return ok;
 }
 
-/* Every light's light pass, then the shading of every light (the
-** comment within); *t0 the pass clock.  0 on out of memory. */
+/* The light passes of maps k0..k1 - 1, a batch (mem.h): their mirror
+** pixels traced, every light's light pass in the lights' order (each
+** with its shadow buffer, freed after it -- but for the last batch's last
+** light's, kept in *sc: *kept), then the maps compacted.  0 on out of
+** memory. */
+static int light_batch(rnd_ctx *r, const v3 *col, const v3 *row, int k0,
+                       int k1, shd_cube *sc, int *kept, unsigned long *t0)
+{
+  const scn_scene *s = r->s;
+  int j, ok = 1;
+  if ((r->o.effects & SCN_FX_REFLECTIONS) && !mir_trace(r, col, row, k0, k1))
+    return 0;
+  r->st.us[RND_P_ZEM] += lap(r, t0);
+  r->st.batches++;
+  for (j = 0; j < s->nlights && ok; j++) {
+    r->st.lights_used = j + 1;
+    progress(r, 2, 0, 1);
+    light_cube(r, sc, j);
+    r->st.us[RND_P_SHADOW] += lap(r, t0);
+    ok = lp_run_set(s, &r->mesh, &s->lights[j], sc, r->maps, r->o.q.curv,
+                    lp_step(r, sc), r->o.q.lpadapt, &r->st.lp, k0, k1);
+    if (k1 == r->mesh.nrefl && j == s->nlights - 1 && !sc->oom) *kept = 1;
+    else if (!end_light(r, sc, j, 0)) ok = 0;
+    r->st.us[RND_P_LIGHT] += lap(r, t0);
+  }
+  return ok && mem_finish(r, k0, k1);
+}
+
+/* Every light's light pass, a batch of maps at a time, then the shading
+** of every light (the comment within); *t0 the pass clock.  0 on out of
+** memory. */
 static int lights(rnd_ctx *r, const v3 *col, const v3 *row, unsigned long *t0)
 {
   const scn_scene *s = r->s;
   shd_cube sc;
-  int i, j, ph, lpf, kept = 0, good = 1;
-  /* phase 0, every light's light pass (each with its shadow buffer,
-  ** freed after it, but for the last light's, kept); phase 1, the
-  ** shading, from that last light on (its buffer again), then the others
-  ** in order, each shadow buffer made again.  The peak is the larger of a
-  ** light pass's (whole maps, the faces of a shadow buffer the light pass
-  ** needs) and a shading's (the lit part of the maps, the faces the pixels
-  ** need).  The light passes go in the lights' order: another order
-  ** changes the deposits (measured: balls_s1's image differs); the
-  ** shading's order does not change a pixel (each light's light is added
-  ** exactly, fx_add), and the buffer kept is the same a rebuild gives
-  ** (faces are made on demand, alike). */
+  int i, j, k0, k1, lpf, kept = 0, good = 1;
+  /* the light passes (light_batch; each batch's maps are whole only
+  ** while it runs), then the shading, from the last light on (the
+  ** buffer the last light pass kept), then the others in order, each
+  ** shadow buffer made again.  The peak is the larger of a batch's light
+  ** passes (its maps whole, the others' lit part, the faces of a shadow
+  ** buffer the light pass needs) and a shading's (the lit part of the
+  ** maps, the faces the pixels need).  The light passes go in the
+  ** lights' order: another order changes the deposits (measured:
+  ** balls_s1's image differs); the shading's order does not change a
+  ** pixel (each light's light is added exactly, fx_add), and the buffer
+  ** kept is the same a rebuild gives (faces are made on demand, alike). */
   lpf = (r->o.effects & SCN_FX_CAUSTICS) && r->mesh.nrefl;
-  for (ph = lpf ? 0 : 1; ph < 2; ph++) {
-    if (ph && lpf && !mem_finish(r)) { good = 0; break; }
-    if (ph) gather_index(r);          /* once the maps are final */
-    for (j = 0; j < s->nlights; j++) {
-      int shadows = (r->o.effects & SCN_FX_SHADOWS) != 0, ok = 1;
-      const scn_light *L;
-      int keep = !ph && j == s->nlights - 1, reuse = ph && j == 0 && kept;
-      i = ph ? (j + s->nlights - 1) % s->nlights : j;
-      L = &s->lights[i];
-      r->st.lights_used = j + 1;
-      progress(r, 2 + ph, 0, 1);
-      if ((shadows || lpf) && !reuse) light_cube(r, &sc, i);
-      r->st.us[RND_P_SHADOW] += lap(r, t0);
-      if (!ph)
-        ok = lp_run(s, &r->mesh, L, &sc, r->maps, r->o.q.curv, lp_step(r, &sc),
-                    r->o.q.lpadapt, &r->st.lp);
-      else {
-        /* the last light shaded also takes the reflected light */
-        if (lpf) pm_light(r, L, shadows ? &sc : 0);
-        if (!shade_pixels(r, L, shadows ? &sc : 0, j == s->nlights - 1, col, row)) ok = 0;
-        light_mirrors(r, L, shadows ? &sc : 0);
-        if (!pm_light_end(r)) ok = 0;
-      }
-      if (keep && !sc.oom) kept = 1;
-      else if ((shadows || lpf) && !end_light(r, &sc, i, ph)) ok = 0;
-      if (reuse) kept = 0;
-      if (ph) preview(r);
-      r->st.us[ph ? RND_P_SHADE : RND_P_LIGHT] += lap(r, t0);
-      if (ph) progress(r, 3, 1, 1);
-      if (!ok) { good = 0; break; }
-    }
-    if (!good) break;
+  r->st.batches = 0;
+  if (!lpf && r->mesh.nrefl && (r->o.effects & SCN_FX_REFLECTIONS)) {
+    if (!mir_trace(r, col, row, 0, r->mesh.nrefl)) return 0;
+    r->st.us[RND_P_ZEM] += lap(r, t0);
+  }
+  for (k0 = 0; lpf && good && k0 < r->mesh.nrefl; k0 = k1) {
+    k1 = mem_batch_end(r, k0);
+    good = light_batch(r, col, row, k0, k1, &sc, &kept, t0);
+  }
+  if (good) gather_index(r);          /* once the maps are final */
+  for (j = 0; good && j < s->nlights; j++) {
+    int shadows = (r->o.effects & SCN_FX_SHADOWS) != 0, ok = 1;
+    const scn_light *L;
+    int reuse = j == 0 && kept;
+    i = (j + s->nlights - 1) % s->nlights;
+    L = &s->lights[i];
+    r->st.lights_used = j + 1;
+    progress(r, 3, 0, 1);
+    if ((shadows || lpf) && !reuse) light_cube(r, &sc, i);
+    r->st.us[RND_P_SHADOW] += lap(r, t0);
+    /* the last light shaded also takes the reflected light */
+    if (lpf) pm_light(r, L, shadows ? &sc : 0);
+    if (!shade_pixels(r, L, shadows ? &sc : 0, j == s->nlights - 1, col, row)) ok = 0;
+    light_mirrors(r, L, shadows ? &sc : 0);
+    if (!pm_light_end(r)) ok = 0;
+    if ((shadows || lpf) && !end_light(r, &sc, i, 1)) ok = 0;
+    kept = 0;
+    preview(r);
+    r->st.us[RND_P_SHADE] += lap(r, t0);
+    progress(r, 3, 1, 1);
+    if (!ok) good = 0;
   }
   if (kept) shd_free(&sc);
   return good;
@@ -636,7 +665,7 @@ static int render_once(rnd_ctx *r, const scn_scene *s, const rnd_opts *o,
   start_shade(r);
   r->st.us[RND_P_SHADE] += lap(r, &t0);
   preview(r);
-  if (!shadow_sizes(r, col, row) || !plan_maps(r, col, row)) goto oom;
+  if (!shadow_sizes(r, col, row) || !plan_maps(r)) goto oom;
   r->st.us[RND_P_ZEM] += lap(r, &t0);
   progress(r, 1, 1, 1);
   if (!lights(r, col, row, &t0)) goto oom;

@@ -53,6 +53,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     o.h = 1 + (int)((h >> 9) % 12);
     o.q = s.q;
     o.keep_refl = 0;
+    o.batch = 0;
     if (h & 32768) {
       o.q.shadow = 1 + (int)((h >> 13) % 32);
       o.q.zem = 1 + (int)((h >> 18) % 16);
