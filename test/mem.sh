@@ -4,7 +4,8 @@
 # allocated, deterministic (not a timing): balls_s1, gears_s1, jacks_s1
 # and tetra_s2 of bench/scenes/spd must stay within 8 MB (8388608), and
 # rings_s1 must be planned to fit before its first attempt: no "reduced
-# ... times to fit" (a retry), and the plan's line says what was chosen.
+# ... times to fit" (a retry), and the plan's line says what was chosen;
+# within 8 MB too (its maps in batches, mem.h; test/batch.sh).
 # Also: after the light pass the maps keep only a part of their entries
 # (mem_compact), said by --stats.  Run from the top directory after make
 # zbem.
@@ -25,13 +26,13 @@ for s in balls_s1 gears_s1 jacks_s1 tetra_s2; do
 done
 out=$("$Z" -s 200x200 --stats -o "$T/r.pcx" "$D/rings_s1.nff" 2>&1); rc=$?
 p=$(peak "$out")
-if [ $rc -eq 0 ] && [ -n "$p" ] && [ "$p" -le 16777216 ] &&
+if [ $rc -eq 0 ] && [ -n "$p" ] && [ "$p" -le 8388608 ] &&
    ! printf '%s\n' "$out" | grep -q "reduced [0-9]* times" &&
    printf '%s\n' "$out" | grep -q "estimated before the first attempt: .* texels a face.*chosen to fit" &&
    printf '%s\n' "$out" | grep -q "warning: .*rings_s1.nff does not fit .*environment maps of"; then
-  ok "rings_s1 at 200x200: planned before the first attempt, no retry (peak $p)"
+  ok "rings_s1 at 200x200: planned before the first attempt, no retry, within 8 MB (peak $p)"
 else
-  fail "rings_s1: planned, no retry" "rc $rc, peak '$p': $(printf '%s\n' "$out" | grep -E 'memory:' | head -n 3)"
+  fail "rings_s1: planned, no retry, within 8 MB" "rc $rc, peak '$p': $(printf '%s\n' "$out" | grep -E 'memory:' | head -n 3)"
 fi
 kept=$(printf '%s\n' "$out" | sed -n 's/.*after the light pass: \([0-9]*\) of the maps. \([0-9]*\) entries kept.*/\1 \2/p')
 set -- $kept

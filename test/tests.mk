@@ -45,6 +45,9 @@
 #   test/mem.sh             memory by need: SPD peaks at 200x200 within 8 MB
 #                           (balls_s1 gears_s1 jacks_s1 tetra_s2), rings_s1
 #                           planned to fit before its first attempt (no retry)
+#   test/batch.sh           the maps in batches (mem.h): images bit-identical
+#                           to one batch's (rings_s1, balls_s1, scenes/), the
+#                           peak lower, rings_s1 within 8 MB
 #   test/planar.sh          flat mirrors against zref where the map path fails
 #                           (a mirror seen at grazing angles: $(B)/zref)
 #   test/mirgrid.sh         curved mirrors' pixels on the 4x4 grid (quality
@@ -73,7 +76,7 @@ TEST_DOS      = $(if $(HAVE_DOSBOX),src/dos/test_dos.sh)
 TEST_HARNESS  = $(if $(filter 1,$(HAVE_EXR)),test/harness/cmp.sh test/harness/seams.sh test/harness/conv.sh,test/harness/skipped.sh)
 TEST_SCRIPTS += test/fuzz/fuzz.sh $(TEST_DOS) test/hard/hard.sh test/fuzz/gen.sh \
                 test/nofloat.sh test/hard/det_quick.sh test/repro/repro.sh \
-                test/hard/lost.sh test/fs.sh test/bigpoly.sh test/planar.sh test/shade.sh test/mirgrid.sh test/aa.sh test/surf.sh test/mem.sh test/preset.sh \
+                test/hard/lost.sh test/fs.sh test/bigpoly.sh test/planar.sh test/shade.sh test/mirgrid.sh test/aa.sh test/surf.sh test/mem.sh test/batch.sh test/preset.sh \
                 $(TEST_HARNESS) test/cli.sh test/tables.sh test/golden.sh test/gallery.sh test/shape.sh \
                 test/docs.sh
 
