@@ -27,26 +27,33 @@
 /* Batches (issue 16): the maps are made (mir_trace), lit (every light's
 ** light pass, in the lights' order) and compacted (mem_finish) a batch at
 ** a time, in the reflectors' order, so that at any moment only one
-** batch's maps are whole and the others not built yet or compacted.  One
-** batch, all the maps (as before batches), when the plan's estimate of
-** the peak with every map whole fits in 1 / MEM_BATCH_FIT of the budget;
-** else as many maps a batch as fit, by the same estimate of a map, in
-** 1 / MEM_BATCH_SHARE of it (at least one).  Each light's shadow buffer
-** is made again for each batch.  A map's deposits do not depend on the
-** batches (lp_run_set), nor its mirror pixels (mir_trace): the images
-** are bit-identical to one batch's (test/batch.sh). */
+** batch's maps are whole and the others not built yet or compacted.  A
+** batch takes as many maps as the plan's estimate of a whole map (the
+** one above, n and lean as chosen) puts beside what is held when it
+** starts (plat_inuse: the compacted maps of the batches before it) and
+** what its light passes add (a shadow buffer whole, the mirror pixels,
+** the light pass's own), all counted as the plan counts them (a quarter
+** off), within 1 / MEM_BATCH_FIT of the budget; at least one.  So when
+** the plan's estimate of the peak with every map whole fits in that,
+** there is one batch, all the maps, as before batches (test/batch.sh:
+** scenes/); the first batches are the largest, the compacted maps
+** leaving less room to the later ones.  Each light's shadow buffer is
+** made again for each batch (the cost of a batch).  A map's deposits do
+** not depend on the batches (lp_run_set), nor its mirror pixels
+** (mir_trace): the images are bit-identical to one batch's (test/batch.sh;
+** ZBEM_BATCH forces the maps a batch, main.c). */
 #define MEM_BATCH_FIT 2
-#define MEM_BATCH_SHARE 16
 
 /* Under a budget (r->o.mem), after pm_plan has marked the planar maps
 ** and before the others are set up (zem_init): the face size and lean
 ** maps whose estimated peak fits, set in r->o (r->st: the estimate, and
-** planned when it chose smaller or lean maps; batch_maps, the maps a
-** batch: r->o.batch when forced). */
+** planned when it chose smaller or lean maps; r->bt_*: the estimates the
+** batches are made from, bt_map 0: one batch). */
 void mem_plan(rnd_ctx *r);
-/* The end (exclusive) of the batch of maps that starts at reflector k0:
-** r->st.batch_maps maps that are not planar, or to the last. */
-int mem_batch_end(const rnd_ctx *r, int k0);
+/* The end (exclusive) of the batch of maps that starts at reflector k0,
+** when it starts (above; r->o.batch > 0: that many maps that are not
+** planar); r->st.batch_maps the most a batch took. */
+int mem_batch_end(rnd_ctx *r, int k0);
 /* After every light pass of a batch, maps k0..k1 - 1: each map's flux
 ** becomes irradiance (zem_finalize) and its entries no lookup reads are
 ** dropped (but with --dump).  0 on out of memory.

@@ -78,8 +78,8 @@ typedef struct rnd_stats {
   int zem_planned, lean_planned; /* what it chose (the first attempt's)     */
   unsigned long est_bytes;       /* its estimate of the peak (chosen ones)   */
   unsigned long est_asked;       /* ... and of the size it started from      */
-  int batch_maps;                /* maps a batch of the light passes, 0: all
-                                    (mem.h) ...                            */
+  int batch_maps;                /* the most maps a batch of the light passes
+                                    took (mem.h) ...                       */
   int batches;                   /* ... and the batches they made          */
   lp_stats lp;                   /* the light pass's adaptive sampling   */
 } rnd_stats;
@@ -118,6 +118,10 @@ typedef struct rnd_ctx {
   struct pm_set *pm;      /* planar reflectors (pm.h), NULL: none       */
   int *tadj;              /* triangles' edge neighbours (shd_adjacency) */
   long nmir;
+  unsigned long bt_map;   /* the memory plan's estimate of a whole map, 0:
+                             no estimate, one batch (mem.h batches) ...   */
+  unsigned long bt_more;  /* ... of what a batch's light passes add ...  */
+  unsigned long bt_mir;   /* ... and of the mirror pixels (r->mir)       */
   rnd_stats st;
   unsigned long t_start;  /* plat_us() at the start (progress line)     */
   int shown;              /* the progress line was printed: its pass and

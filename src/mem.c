@@ -204,27 +204,31 @@ static int mem_compact(zem_map *z, const tess_mesh *m, int k)
   return ok;
 }
 
-/* The maps a batch of the light passes (mem.h), into r->st.batch_maps (0:
-** all in one), from the plan's estimate of the peak with every map whole
-** (est) and of the maps' part of it before the plan's quarter off (maps). */
-static void mem_batch(rnd_ctx *r, unsigned long est, unsigned long maps)
+/* The end of the batch that starts at reflector k0 (mem.h): forced, the
+** r->o.batch maps that are not planar; else as many as the estimate of a
+** whole map (r->bt_map) puts beside what is held now and what the light
+** passes add (r->bt_more, r->bt_mir), the estimates with a quarter off as
+** the plan counts them, within 1 / MEM_BATCH_FIT of the budget, at least
+** one; every one when there is no estimate, or when the first batch
+** finds no room for a map.  The planar maps after the last go with it. */
+int mem_batch_end(rnd_ctx *r, int k0)
 {
-  int i, nm = 0;
-  unsigned long per;
-  for (i = 0; i < r->mesh.nrefl; i++) nm += !r->maps[i].planar;
-  if (nm < 2 || est <= r->o.mem / MEM_BATCH_FIT) return;
-  per = (maps - maps / 4) / (unsigned long)nm;    /* a map, as est counts it */
-  per = per ? r->o.mem / MEM_BATCH_SHARE / per : 1;
-  if (per < 1) per = 1;
-  if (per < (unsigned long)nm) r->st.batch_maps = (int)per;
-}
-
-int mem_batch_end(const rnd_ctx *r, int k0)
-{
-  int k = k0, c = 0;
-  if (r->st.batch_maps <= 0) return r->mesh.nrefl;
-  for (; k < r->mesh.nrefl && c < r->st.batch_maps; k++) c += !r->maps[k].planar;
+  int k = k0, c = 0, want = r->mesh.nrefl;
+  unsigned long held, map = r->bt_map - r->bt_map / 4, room;
+  if (r->o.batch > 0) want = r->o.batch;
+  else if (r->bt_map) {
+    room = r->o.mem / MEM_BATCH_FIT;
+    held = plat_inuse() + (r->mir ? 0 : r->bt_mir) + r->bt_more - r->bt_more / 4;
+    /* not a map's room before the first batch: the peak lies above it
+    ** whatever the batches; one, as the plan fitted it in the budget
+    ** (balls_s3: not 820 of a map each) */
+    if (!r->st.batches && held + map > room) r->bt_map = 0;
+    room = room > held ? (room - held) / map : 0;
+    if (r->bt_map) want = room < 1 ? 1 : room < (unsigned long)want ? (int)room : want;
+  }
+  for (; k < r->mesh.nrefl && c < want; k++) c += !r->maps[k].planar;
   while (k < r->mesh.nrefl && r->maps[k].planar) k++;   /* no batch of none */
+  if (c > r->st.batch_maps) r->st.batch_maps = c;
   return k;
 }
 
@@ -239,7 +243,7 @@ void mem_plan(rnd_ctx *r)
   int i, n = r->o.q.zem, lean = r->o.lean, n0 = n < 4 ? n : 4;
   fx d;
   r->st.zem_est_asked = n;
-  r->st.batch_maps = r->o.batch > 0 ? r->o.batch : 0;   /* forced, or one */
+  r->bt_map = 0;                      /* one batch, unless planned */
   if (!r->o.mem || !(r->o.effects & (SCN_FX_CAUSTICS | SCN_FX_REFLECTIONS)))
     return;
   d = mem_density(&r->mesh, r->maps);
@@ -251,9 +255,11 @@ void mem_plan(rnd_ctx *r)
   }
   for (k = 0; k < np; k++)
     if (r->ztri[k] >= 0 && r->mesh.tris[r->ztri[k]].refl >= 0) nmir++;
-  fixed = plat_inuse() + cube + nmir * sizeof(rnd_mirror) +
-          (unsigned long)r->mesh.nverts * sizeof(zb_u32) +     /* cube's oc */
-          (unsigned long)r->mesh.ntris * 12;                   /* light pass */
+  /* (the batches, mem_batch_end: the same, beside plat_inuse then) */
+  r->bt_mir = nmir * sizeof(rnd_mirror);
+  r->bt_more = cube + (unsigned long)r->mesh.nverts * sizeof(zb_u32) +  /* cube's oc */
+               (unsigned long)r->mesh.ntris * 12;                      /* light pass */
+  fixed = plat_inuse() + r->bt_mir + r->bt_more;
   for (;;) {
     /* every face counted as built, the cube whole: an upper bound; a
     ** face no ray enters is never built, and the peaks measured on
@@ -269,7 +275,8 @@ void mem_plan(rnd_ctx *r)
   }
   r->st.est_bytes = est;
   r->st.zem_planned = n; r->st.lean_planned = lean;
-  if (r->o.batch <= 0) mem_batch(r, est, mem_maps(&r->mesh, r->maps, d, n, lean));
+  for (i = k = 0; i < r->mesh.nrefl; i++) k += !r->maps[i].planar;
+  if (k) r->bt_map = mem_maps(&r->mesh, r->maps, d, n, lean) / k;
   if (n == r->o.q.zem && lean == r->o.lean) return;
   r->st.planned = 1;
   r->o.q.zem = n;
