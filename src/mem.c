@@ -275,8 +275,9 @@ void mem_plan(rnd_ctx *r)
   }
   r->st.est_bytes = est;
   r->st.zem_planned = n; r->st.lean_planned = lean;
+  /* the batches' map (--dump keeps every map whole: one batch) */
   for (i = k = 0; i < r->mesh.nrefl; i++) k += !r->maps[i].planar;
-  if (k) r->bt_map = mem_maps(&r->mesh, r->maps, d, n, lean) / k;
+  if (k && !r->o.dump) r->bt_map = mem_maps(&r->mesh, r->maps, d, n, lean) / k;
   if (n == r->o.q.zem && lean == r->o.lean) return;
   r->st.planned = 1;
   r->o.q.zem = n;

@@ -11,12 +11,11 @@
 typedef struct mir_cn { int refl, tri; } mir_cn;
 
 /* The reflector of curved mirror shown at pixel o, -1: none (not a
-** mirror, a flat one of pm.c's, or one outside k0..k1 - 1). */
-static int mir_refl(const rnd_ctx *r, long o, int k0, int k1)
+** mirror, or a flat one of pm.c's). */
+static int mir_refl(const rnd_ctx *r, long o)
 {
   int t = r->ztri[o], k;
-  if (t < 0 || (k = r->mesh.tris[t].refl) < 0 || r->maps[k].planar ||
-      k < k0 || k >= k1) return -1;
+  if (t < 0 || (k = r->mesh.tris[t].refl) < 0 || r->maps[k].planar) return -1;
   return k;
 }
 
@@ -126,7 +125,8 @@ static int mir_line(rnd_ctx *r, const v3 *col, const v3 *row, const mir_box *bx,
   for (x = bx->x0; x <= bx->x1;
        x = mode != MIR_CORNERS ? x + 1 : x < bx->x1 && x + 4 > bx->x1 ? bx->x1 : x + 4) {
     int u = x - bx->x0;
-    k = mir_refl(r, (long)y * r->o.w + x, bx->k0, bx->k1);
+    k = mir_refl(r, (long)y * r->o.w + x);
+    if (k >= 0 && (k < bx->k0 || k >= bx->k1)) k = -1;   /* another batch's */
     nT = 0;
     if (mode == MIR_CORNERS) {
       i = (u + 3) / 4;
@@ -158,7 +158,7 @@ int mir_trace(rnd_ctx *r, const v3 *col, const v3 *row, int k0, int k1)
       long o = (long)y * r->o.w + x;
       if (r->ztri[o] < 0 || r->mesh.tris[r->ztri[o]].refl < 0) continue;
       n++;
-      if (mir_refl(r, o, 0, r->mesh.nrefl) < 0) continue;
+      if (mir_refl(r, o) < 0) continue;
       if (x < bx.x0) bx.x0 = x;
       if (x > bx.x1) bx.x1 = x;
       if (y < bx.y0) bx.y0 = y;
