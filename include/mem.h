@@ -14,7 +14,11 @@
 ** chunk of flux, and (not lean) the mesh's outcodes and cull bits; all of
 ** them at once during the light passes, the peak (the shading keeps only
 ** the lit part, mem_compact).  Every face counted as built: an upper
-** bound for maps that see nothing on some faces.
+** bound for maps that see nothing on some faces.  Beside them the
+** largest light's shadow cube: 4 bytes a texel of each face some run of
+** the mesh reaches (its bounding sphere not outside the face).  When the
+** estimate does not fit, the plan halves whichever of the maps and the
+** cube holds more (the cube only when -q shadow gave its size).
 */
 #ifndef MEM_H
 #define MEM_H
@@ -31,9 +35,10 @@
 ** batch takes as many maps as the plan's estimate of a whole map (the
 ** one above, n and lean as chosen) puts beside what is held when it
 ** starts (plat_inuse: the compacted maps of the batches before it) and
-** what its light passes add (a shadow buffer whole, the mirror pixels,
-** the light pass's own), all counted as the plan counts them (a quarter
-** off), within 1 / MEM_BATCH_FIT of the budget; at least one.  So when
+** what its light passes add (the largest shadow cube as the plan counts
+** it, the mirror pixels, the light pass's own; these with the plan's
+** quarter off, the maps whole: their upper bound, as the first batch is
+** the largest), within 1 / MEM_BATCH_FIT of the budget; at least one.  So when
 ** the plan's estimate of the peak with every map whole fits in that,
 ** there is one batch, all the maps, as before batches (test/batch.sh:
 ** scenes/); the first batches are the largest, the compacted maps
@@ -68,8 +73,9 @@ int mem_batch_end(rnd_ctx *r, int k0);
 ** found before: images are bit-identical.  A map that keeps no entry
 ** keeps no face either.  No trace or build after it. */
 int mem_finish(rnd_ctx *r, int k0, int k1);
-/* Level k of the retry ladder (rnd_render): t from o; 0 when level k is
-** no coarser than level k - 1. */
-int mem_coarser(rnd_opts *t, const rnd_opts *o, int k);
+/* Level k of the retry ladder (rnd_render): t from o, no finer than u
+** (the attempt that did not fit); 0 when level k is no coarser than
+** level k - 1. */
+int mem_coarser(rnd_opts *t, const rnd_opts *o, const rnd_opts *u, int k);
 
 #endif
