@@ -20,6 +20,7 @@ enum { RND_P_TESS, RND_P_ZEM, RND_P_SHADOW, RND_P_LIGHT, RND_P_VIS,
 
 struct rnd_ctx;
 struct pm_set;
+struct rcv_buf;
 
 typedef struct rnd_opts {
   int w, h;               /* image size                                  */
@@ -66,6 +67,10 @@ typedef struct rnd_stats {
   unsigned long gather_points;   /* points that gather reflected light    */
   unsigned long gather_asked;    /* map lookups they made                 */
   unsigned long gather_lit;      /* maps with deposits (gat.h)           */
+  int rcv;                       /* the eye's buffer (rcv.h): 1 used, 0 not,
+                                    -1 dropped for memory (the maps lit) */
+  unsigned long rcv_splats, rcv_pixels, rcv_missed;  /* its deposits, the
+                                    pixels they took, those none took    */
   unsigned long overflows;       /* fx_overflows at the end              */
   unsigned long previews, us_preview;  /* pictures o.preview showed, time */
   int reduced;                   /* budget: times the render was made coarser */
@@ -121,6 +126,8 @@ typedef struct rnd_ctx {
   int *shn;               /* each light's shadow face size (rnd.c
                              shadow_size), chosen once from the image  */
   struct pm_set *pm;      /* planar reflectors (pm.h), NULL: none       */
+  struct rcv_buf *rcv;    /* reflected light at the eye's pixels (rcv.h,
+                             quality recv=screen), NULL: the maps'       */
   int *tadj;              /* triangles' edge neighbours (shd_adjacency) */
   long nmir;
   unsigned long bt_map;   /* the memory plan's estimate of a whole map, 0:
