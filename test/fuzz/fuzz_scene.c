@@ -22,6 +22,7 @@
 #include <stddef.h>
 #include <stdlib.h>
 #include <stdio.h>
+#include <string.h>
 #include "scn.h"
 #include "rnd.h"
 #include "pal.h"
@@ -47,13 +48,14 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     unsigned h = 0;
     size_t i;
     for (i = 0; i < size; i++) h = h * 31u + data[i];
+    /* every field known (mem 0: no budget; lean, batch: the render's own
+    ** choice), as gen_scene.c does */
+    memset(&o, 0, sizeof o);
     /* the input's hash picks the size and every quality knob (small
     ** values, so each input stays quick), or keeps the scene's own */
     o.w = 1 + (int)((h >> 5) % 12);
     o.h = 1 + (int)((h >> 9) % 12);
     o.q = s.q;
-    o.keep_refl = 0;
-    o.batch = 0;
     if (h & 32768) {
       o.q.shadow = 1 + (int)((h >> 13) % 32);
       o.q.zem = 1 + (int)((h >> 18) % 16);
