@@ -60,13 +60,15 @@ int cube_sphere_out(const rast_view *v, const fx sl[4], v3 c, fx r);
 ** span.  0 when unsure. */
 int cube_sphere_dark(const rast_view *v, v3 c, fx r);
 
-/* cube_scan (cull 0) over runs: reflector refl's runs (refl >= 0), or
-** every run (refl -1), in mesh order, each run skipped whole when its
+/* cube_scan (cull 0) over runs: reflector refl's runs (refl >= 0),
+** every run (refl -1), or every run but reflector r's (refl
+** CUBE_ALL_BUT(r)), in mesh order, each run skipped whole when its
 ** sphere lies outside view v's pixels, face f of a cube, or between its
 ** pixel centres (cube_sphere_out, cube_sphere_dark); so the
 ** same spans reach fn in the same order as cube_scan's.  oc: NULL or a
 ** cube_oc table (as cube_scan's).  A mesh without runs (m->grp NULL):
 ** cube_scan itself. */
+#define CUBE_ALL_BUT(r) (-2 - (r))
 unsigned long cube_scan_runs(rast_view *v, const zb_u32 *oc, int f,
                              const tess_mesh *m, int refl, cube_take_fn take,
                              rast_span_fn fn, void *ctx, const int *stop);

@@ -79,11 +79,30 @@ v3 rast_to_cam(const rast_view *v, v3 p);
 ** codes up once per vertex instead (RAST_OC_OUT). */
 zb_u32 rast_cube_oc(const rast_view face[6], v3 p);
 #define RAST_OC_OUT(a, b, c, f) ((((a) & (b) & (c)) >> (5 * (f))) & 31U)
+/* A vertex as rast_tri sees it in view v: its outcode and, in front of
+** the near plane, its snapped screen position (28.4) and whether that
+** lies in the guard band.  rast_pv_none(v, a, b, c) is 1 only when
+** rast_tri(v, ...) of the triangle of those three vertices would emit
+** no span (whatever its plane, cull or steepness): its vertices share an
+** outcode bit, or the unclipped triangle's bounding box holds no pixel
+** centre.  Callers whose triangles share vertices and are mostly smaller
+** than a pixel (the environment maps' faces) set a vertex once
+** and skip most triangles for a few compares. */
+typedef struct rast_pv { zb_i32 X, Y; int oc, in; } rast_pv;
+void rast_pv_set(const rast_view *v, v3 p, rast_pv *o);
+int rast_pv_none(const rast_view *v, const rast_pv *a, const rast_pv *b,
+                 const rast_pv *c);
 /* Scan-converts the world triangle (a, b, c) with world plane n.p = d.
 ** cull: skip it when the eye is on the back side of n.  Returns the number
 ** of spans emitted (0 when culled or clipped away). */
 int rast_tri(rast_view *v, v3 a, v3 b, v3 c, v3 n, fx d, int cull,
              rast_span_fn fn, int tri, void *ctx);
+/* rast_tri of the triangle whose vertices a, b, c are pa, pb, pc
+** (rast_pv_set in view v): the same spans, the projections not made
+** again. */
+int rast_tri_pv(rast_view *v, const rast_pv *pa, const rast_pv *pb,
+                const rast_pv *pc, v3 a, v3 b, v3 c, v3 n, fx d, int cull,
+                rast_span_fn fn, int tri, void *ctx);
 /* The scan conversion itself: the screen triangle X, Y in 28.4 units
 ** (any order), spans clipped to the view. */
 int rast_scan(rast_view *v, const rast_poly *p, const zb_i32 *X,

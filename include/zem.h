@@ -76,7 +76,8 @@ typedef struct zem_map {
                            /* blocks)                                    */
   unsigned char *cull;     /* bit t: triangle t faces away from the whole */
                            /* reflector (zem_build; NULL: not yet, or lean) */
-  long ncull;              /* triangles culled, -1: not yet known        */
+  long ncull;              /* triangles culled, -1: not yet known; lean: */
+                           /* 1 (not counted: away() asked each time)   */
   unsigned char prim_lit[ZEM_PRIM_LIT / 8]; /* bit p: an entry of surface */
                            /* p (TESS_SURF) holds light (zem_finalize); p beyond: assumed */
   zem_entry **chunk;       /* nchunk chunks (grown as needed)            */

@@ -153,21 +153,57 @@ void cube_slopes(const rast_view *v, fx sl[4])
   sl[3] = fx_div(FX_INT(v->h) + FX_ONE - v->cy, v->f);
 }
 
-/* The triangles of run g (cube_scan's loop body). */
+/* The vertices of one scan as rast_tri sees them (rast_pv_set), a
+** direct-mapped cache of CUBE_PV slots on the stack: slot v % CUBE_PV
+** holds vertex v when its tag says so (a tess grid's triangles, in mesh
+** order, use a band of two rows of vertices; a vertex pushed out is
+** only set again).  No allocation, so nested scans (a span function
+** that builds a map face) each keep their own. */
+#define CUBE_PV 256
+typedef struct pv_cache { int tag[CUBE_PV]; rast_pv pv[CUBE_PV]; } pv_cache;
+
+static const rast_pv *vert_pv(const rast_view *v, const tess_mesh *m,
+                              pv_cache *pc, int k)
+{
+  int s = k & (CUBE_PV - 1);
+  if (pc->tag[s] != k) {
+    rast_pv_set(v, m->verts[k].p, &pc->pv[s]);
+    pc->tag[s] = k;
+  }
+  return &pc->pv[s];
+}
+
+/* The triangles of run g (cube_scan's loop body); pc: NULL, or the
+** scan's vertices (vert_pv), which skip the triangles that would emit
+** no span and save rast_tri the projections of the others. */
 static unsigned long scan_run(rast_view *v, const zb_u32 *oc, int f,
                               const tess_mesh *m, const tess_grp *g,
                               cube_take_fn take, rast_span_fn fn, void *ctx,
-                              const int *stop)
+                              const int *stop, pv_cache *pc)
 {
   unsigned long n = 0;
   int i;
   for (i = g->t0; i < g->t1 && !(stop && *stop); i++) {
     const tess_tri *t = &m->tris[i];
-    if (take && !take(ctx, t)) continue;
-    if (oc && RAST_OC_OUT(oc[t->v[0]], oc[t->v[1]], oc[t->v[2]], f))
+    const rast_pv *a = 0, *b = 0, *c = 0;
+    int v0 = t->v[0], v1 = t->v[1], v2 = t->v[2];
+    if (oc && RAST_OC_OUT(oc[v0], oc[v1], oc[v2], f))
       continue;                       /* rast_tri would reject it */
-    rast_tri(v, m->verts[t->v[0]].p, m->verts[t->v[1]].p, m->verts[t->v[2]].p,
-             t->n, t->d, 0, fn, i, ctx);
+    /* two of its vertices in one slot: without the cache */
+    if (pc && ((v0 ^ v1) & (CUBE_PV - 1)) && ((v0 ^ v2) & (CUBE_PV - 1)) &&
+        ((v1 ^ v2) & (CUBE_PV - 1))) {
+      a = vert_pv(v, m, pc, v0);
+      b = vert_pv(v, m, pc, v1);
+      c = vert_pv(v, m, pc, v2);
+      if (rast_pv_none(v, a, b, c)) continue;
+    }
+    if (take && !take(ctx, t)) continue;
+    if (a)
+      rast_tri_pv(v, a, b, c, m->verts[v0].p, m->verts[v1].p,
+                  m->verts[v2].p, t->n, t->d, 0, fn, i, ctx);
+    else
+      rast_tri(v, m->verts[t->v[0]].p, m->verts[t->v[1]].p, m->verts[t->v[2]].p,
+               t->n, t->d, 0, fn, i, ctx);
     n++;
   }
   return n;
@@ -179,15 +215,18 @@ unsigned long cube_scan_runs(rast_view *v, const zb_u32 *oc, int f,
 {
   unsigned long n = 0;
   int k, k0, k1;
+  pv_cache pc;
   fx sl[4];
   if (!m->grp || !m->rgrp) return cube_scan(v, oc, f, m, 0, take, fn, ctx, stop);
   if (v->face >= 0) cube_slopes(v, sl);
+  for (k = 0; k < CUBE_PV; k++) pc.tag[k] = -1;
   k0 = refl >= 0 ? m->rgrp[refl] : 0;
   k1 = refl >= 0 ? m->rgrp[refl + 1] : m->ngrp;
   for (k = k0; k < k1 && !(stop && *stop); k++) {
     const tess_grp *g = &m->grp[refl >= 0 ? m->rgrp[k] : k];
+    if (refl < -1 && g->refl == -2 - refl) continue;
     if (cube_sphere_out(v, sl, g->c, g->r) || cube_sphere_dark(v, g->c, g->r)) continue;
-    n += scan_run(v, oc, f, m, g, take, fn, ctx, stop);
+    n += scan_run(v, oc, f, m, g, take, fn, ctx, stop, &pc);
   }
   return n;
 }

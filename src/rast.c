@@ -162,7 +162,7 @@ zb_i32 rast_q(const rast_poly *p, int x, int y)
 /* Whether q = floor(L kdm / 2^ksh) at the 28.4 screen point (X, Y) of
 ** the guard band lies outside [-2^27, 2^30 + 2^27): floor(q / 2^27) =
 ** floor(L kdm / 2^(ksh + 27)) = floor(t / 2^(ksh - 5)), t the high word. */
-static int q_wild(const rast_poly *p, zb_i32 X, zb_i32 Y)
+FX_INL int q_wild(const rast_poly *p, zb_i32 X, zb_i32 Y)
 {
   zb_u32 h, l;
   int s = p->ksh - 5;
@@ -328,7 +328,7 @@ int rast_scan(rast_view *v, const rast_poly *p, const zb_i32 *X,
 ** eye: q = near/z as L00 + Lx x + Ly y scaled by kdm >> ksh, and its step
 ** a pixel.  0: too edge-on for the depth scale (the bit lengths of near
 ** and |dc| more than 15 apart). */
-static int plane_setup(const rast_view *v, rast_poly *poly, v3 n, fx dc)
+FX_INL int plane_setup(const rast_view *v, rast_poly *poly, v3 n, fx dc)
 {
   v3 nc;
   int bk, bd, kt;
@@ -356,6 +356,51 @@ static int plane_setup(const rast_view *v, rast_poly *poly, v3 n, fx dc)
     poly->dq = poly->steep ? 0 : fx_mulshift(poly->Lx, poly->kdm, poly->ksh);
   }
   return 1;
+}
+
+void rast_pv_set(const rast_view *v, v3 p, rast_pv *o)
+{
+  v3 c = rast_to_cam(v, p);
+  zb_i32 gx = (zb_i32)GUARD(v->w) * SUB, gy = (zb_i32)GUARD(v->h) * SUB;
+  o->oc = outcode(v, c);
+  o->in = 0;
+  o->X = o->Y = 0;
+  if (o->oc & 1) return;               /* rast_tri clips it: no box */
+  o->X = proj(v->cx, v->f, c.x, c.z);
+  o->Y = proj(v->cy, v->f, c.y, c.z);
+  /* rast_tri's own guard-band test: inside, the triangle is unclipped */
+  o->in = !(o->X < -gx || o->X > (zb_i32)v->w * SUB + gx ||
+            o->Y < -gy || o->Y > (zb_i32)v->h * SUB + gy);
+}
+
+/* The first pixel (column or row) whose centre is at or beyond 28.4
+** coordinate a, ceil((a - SUB/2) / SUB), for a within a guard band
+** (|a| < 2^26: the offset keeps the shift's operand non-negative). */
+#define PV_OFF ((zb_i32)1 << 26)
+#define PV_FIRST(a) ((int)(((a) - SUB / 2 + SUB - 1 + PV_OFF) >> 4) - (int)(PV_OFF >> 4))
+
+/* No centre of pixels [0, n) at or beyond lo and before hi: rast_scan's
+** rows ceil((Y - 8) / 16) lie in [PV_FIRST(min), PV_FIRST(max)), and
+** each row's span in [PV_FIRST(min X), PV_FIRST(max X)) (every edge's x
+** on a row it bounds lies between its ends'), both clamped to [0, n). */
+static int pv_empty(zb_i32 a, zb_i32 b, zb_i32 c, int n)
+{
+  zb_i32 lo = a < b ? a : b, hi = a < b ? b : a;
+  int i0, i1;
+  if (c < lo) lo = c;
+  if (c > hi) hi = c;
+  i0 = PV_FIRST(lo); i1 = PV_FIRST(hi);
+  if (i0 < 0) i0 = 0;
+  if (i1 > n) i1 = n;
+  return i0 >= i1;
+}
+
+int rast_pv_none(const rast_view *v, const rast_pv *a, const rast_pv *b,
+                 const rast_pv *c)
+{
+  if (a->oc & b->oc & c->oc) return 1;        /* rast_tri's first reject */
+  if (!(a->in && b->in && c->in)) return 0;   /* clipped: not known here */
+  return pv_empty(a->X, b->X, c->X, v->w) || pv_empty(a->Y, b->Y, c->Y, v->h);
 }
 
 int rast_tri(rast_view *v, v3 a, v3 b, v3 c, v3 n, fx d, int cull,
@@ -417,6 +462,37 @@ int rast_tri(rast_view *v, v3 a, v3 b, v3 c, v3 n, fx d, int cull,
     tx[2] = X[i + 1]; ty[2] = Y[i + 1];
     spans += rast_scan(v, &poly, tx, ty, fn);
   }
+  v->nspans += spans;
+  return spans;
+}
+
+int rast_tri_pv(rast_view *v, const rast_pv *pa, const rast_pv *pb,
+                const rast_pv *pc, v3 a, v3 b, v3 c, v3 n, fx d, int cull,
+                rast_span_fn fn, int tri, void *ctx)
+{
+  zb_i32 X[3], Y[3];
+  rast_poly poly;
+  fx dc;
+  int i, spans;
+  /* in the guard band (so in front of the near plane): rast_tri's path
+  ** without clipping, its projections already made; the same tests in
+  ** the same order */
+  if (!(pa->in && pb->in && pc->in))
+    return rast_tri(v, a, b, c, n, d, cull, fn, tri, ctx);
+  dc = fx_sub(d, v3_dot(n, v->eye));
+  v->ntris++;
+  if (cull && dc >= 0) return 0;
+  if (fx_abs(dc) == 0 || fx_abs(dc) < v->near / 16384 + 1) { v->nedgeon++; return 0; }
+  if (pa->oc & pb->oc & pc->oc) return 0;
+  if (!plane_setup(v, &poly, n, dc)) { v->nedgeon++; return 0; }
+  poly.dc = dc;
+  poly.tri = tri;
+  poly.ctx = ctx;
+  X[0] = pa->X; X[1] = pb->X; X[2] = pc->X;
+  Y[0] = pa->Y; Y[1] = pb->Y; Y[2] = pc->Y;
+  for (i = 0; i < 3 && !poly.steep; i++)          /* as rast_tri's */
+    if (q_wild(&poly, X[i], Y[i])) { poly.steep = 1; poly.dq = 0; }
+  spans = rast_scan(v, &poly, X, Y, fn);
   v->nspans += spans;
   return spans;
 }

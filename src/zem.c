@@ -176,19 +176,20 @@ static int away(const zem_map *z, const tess_tri *t)
 }
 
 /* The triangles that face away (z->ncull of them), as a bit per triangle
-** (z->cull); a lean map keeps no bits and asks away() each time. */
+** (z->cull).  A lean map keeps no bits and asks away() of each triangle
+** a scan meets: ncull 1 says "some may", without a pass over the whole
+** mesh (a map of balls_s3 asks for a few hundred of its 37,286). */
 static int cull_set(zem_map *z, const tess_mesh *m)
 {
   int i;
   z->ncull = 0;
-  if (!z->lean) {
-    z->cull = (unsigned char *)plat_alloc((unsigned long)m->ntris / 8 + 1);
-    if (!z->cull) return 0;
-    for (i = 0; i <= m->ntris / 8; i++) z->cull[i] = 0;
-  }
+  if (z->lean) { z->ncull = 1; return 1; }
+  z->cull = (unsigned char *)plat_alloc((unsigned long)m->ntris / 8 + 1);
+  if (!z->cull) return 0;
+  for (i = 0; i <= m->ntris / 8; i++) z->cull[i] = 0;
   for (i = 0; i < m->ntris; i++)
     if (away(z, &m->tris[i])) {
-      if (z->cull) z->cull[i >> 3] |= (unsigned char)(1U << (i & 7));
+      z->cull[i >> 3] |= (unsigned char)(1U << (i & 7));
       z->ncull++;
     }
   return 1;
@@ -269,7 +270,8 @@ int zem_build(zem_map *z, const tess_mesh *m, int facemask)
     b.z = z; b.m = m; b.face = f; b.oom = 0;
     /* no outcode table: the runs outside the face are skipped whole,
     ** and rast_tri rejects the rest itself */
-    cube_scan_runs(&z->face[f], 0, f, m, -1, not_own, zem_span, &b, &b.oom);
+    cube_scan_runs(&z->face[f], 0, f, m, CUBE_ALL_BUT(z->refl), not_own,
+                   zem_span, &b, &b.oom);
     if (b.oom) return 0;
     /* per 8x8 block the nearest depth (largest q) of any entry: the DDA
     ** skips the lists of blocks that hold nothing as near as the ray */
