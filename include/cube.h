@@ -56,7 +56,7 @@ int cube_sphere_out(const rast_view *v, const fx sl[4], v3 c, fx r);
 
 /* Does the sphere (c, r), wholly in front of face view v's near plane,
 ** cover no pixel centre (its projection's extent in x or in y between
-** two centres, with 1/8 texel to spare)?  Then no triangle in it gets a
+** two centres, with 1/16 texel and the rounding to spare)?  Then no triangle in it gets a
 ** span.  0 when unsure. */
 int cube_sphere_dark(const rast_view *v, v3 c, fx r);
 

@@ -116,16 +116,20 @@ int cube_sphere_out(const rast_view *v, const fx sl[4], v3 c, fx r)
 }
 
 /* Does the span of the sphere's x / z (p its camera-space centre; the
-** same for y with k = 1) over [z0, z1] hold no pixel centre?  With 1/8
-** texel for the snapping (1/16) and fx_div's rounding: then no triangle
-** in the sphere covers a pixel centre, and rast_scan emits no span. */
+** same for y with k = 1) over [z0, z1] hold no pixel centre?  Then no
+** triangle in the sphere covers a pixel centre, and rast_scan emits no
+** span.  The margin m: proj snaps a vertex less than 1/16 pixel (towards
+** the centre); fx_div truncates x / z by less than 2^-16 and fx_mul
+** floors f times that by less than 2^-16, so the bounds are off by less
+** than (f + 1) 2^-16 pixels, taken twice. */
 static int no_centre(const rast_view *v, fx a, fx r, fx z0, fx z1, int k)
 {
   fx c = k ? v->cy : v->cx, lo = a - r, hi = a + r, ul, uh;
+  fx m = FX_ONE / 16 + 2 * (fx_sar(v->f, 16) + 2);
   ul = fx_div(lo, lo < 0 ? z0 : z1);
   uh = fx_div(hi, hi > 0 ? z0 : z1);
-  lo = c + fx_mul(v->f, ul) - FX_ONE / 8 - FX_HALF;
-  hi = c + fx_mul(v->f, uh) + FX_ONE / 8 - FX_HALF;
+  lo = c + fx_mul(v->f, ul) - m - FX_HALF;
+  hi = c + fx_mul(v->f, uh) + m - FX_HALF;
   /* an integer in [lo, hi]: floor(hi) >= ceil(lo) */
   return fx_sar(hi, 16) < fx_sar(lo + FX_ONE - 1, 16);
 }
