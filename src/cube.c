@@ -193,6 +193,7 @@ static unsigned long scan_run(rast_view *v, const zb_u32 *oc, int f,
     int v0 = t->v[0], v1 = t->v[1], v2 = t->v[2];
     if (oc && RAST_OC_OUT(oc[v0], oc[v1], oc[v2], f))
       continue;                       /* rast_tri would reject it */
+    if (take && !take(ctx, t)) continue;
     /* two of its vertices in one slot: without the cache */
     if (pc && ((v0 ^ v1) & (CUBE_PV - 1)) && ((v0 ^ v2) & (CUBE_PV - 1)) &&
         ((v1 ^ v2) & (CUBE_PV - 1))) {
@@ -201,7 +202,6 @@ static unsigned long scan_run(rast_view *v, const zb_u32 *oc, int f,
       c = vert_pv(v, m, pc, v2);
       if (rast_pv_none(v, a, b, c)) continue;
     }
-    if (take && !take(ctx, t)) continue;
     if (a)
       rast_tri_pv(v, a, b, c, m->verts[v0].p, m->verts[v1].p,
                   m->verts[v2].p, t->n, t->d, 0, fn, i, ctx);
