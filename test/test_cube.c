@@ -24,8 +24,13 @@ static void count(const rast_poly *p, int y, int x0, int x1)
   hash = (hash ^ (unsigned long long)(p->tri * 7919L + y * 131L + x0 * 17L + x1)) * 1099511628211ULL;
 }
 
-static int take_refl;
-static int take(const void *ctx, const tess_tri *t) { (void)ctx; return take_refl < 0 || t->refl == take_refl; }
+static int take_refl, take_but;   /* take_but: every reflector but take_refl */
+static int take(const void *ctx, const tess_tri *t)
+{
+  (void)ctx;
+  if (take_but) return t->refl != take_refl;
+  return take_refl < 0 || t->refl == take_refl;
+}
 
 /* NP primitives, each 1..4 triangles in a cluster of random size */
 static void make_mesh(tess_mesh *m, int np)
@@ -132,6 +137,36 @@ int main(void)
       }
     }
     g_end(&g);
+    /* rast_pv: a triangle it calls empty has no span, and rast_tri_pv
+    ** gives rast_tri's spans */
+    snprintf(name, sizeof name, "n=%d: rast_pv_none and rast_tri_pv agree with rast_tri", sizes[ni]);
+    g_begin(&g, name);
+    {
+      unsigned long none = 0, some = 0;
+      for (f = 0; f < 6; f++)
+        for (k = 0; k < m.ntris; k++) {
+          const tess_tri *t = &m.tris[k];
+          rast_pv pv[3];
+          unsigned long n0;
+          unsigned long long h0;
+          int j, e;
+          for (j = 0; j < 3; j++) rast_pv_set(&face[f], m.verts[t->v[j]].p, &pv[j]);
+          e = rast_pv_none(&face[f], &pv[0], &pv[1], &pv[2]);
+          nspan = 0; hash = 1;
+          rast_tri(&face[f], m.verts[t->v[0]].p, m.verts[t->v[1]].p, m.verts[t->v[2]].p,
+                   t->n, t->d, 0, count, k, 0);
+          n0 = nspan; h0 = hash;
+          nspan = 0; hash = 1;
+          rast_tri_pv(&face[f], &pv[0], &pv[1], &pv[2], m.verts[t->v[0]].p,
+                      m.verts[t->v[1]].p, m.verts[t->v[2]].p, t->n, t->d, 0, count, k, 0);
+          g_ok(&g, !e || n0 == 0, "face %d triangle %d: empty, yet %lu spans", f, k, n0);
+          g_ok(&g, nspan == n0 && hash == h0, "face %d triangle %d: %lu spans, %lu by rast_tri_pv",
+               f, k, n0, nspan);
+          none += e; some += n0 > 0;
+        }
+      g_ok(&g, none > 100 && some > 10, "%lu empty, %lu drawn: the test sees too few", none, some);
+    }
+    g_end(&g);
     snprintf(name, sizeof name, "n=%d: the tests skip runs of both kinds", sizes[ni]);
     t_report(name, skipped > 100 && dark > 10 && drawn > 10,
              "%lu outside, %lu dark, %lu drawn", skipped, dark, drawn);
@@ -150,6 +185,18 @@ int main(void)
         cube_scan_runs(&face[f], take_refl & 1 ? oc : 0, f, &m, take_refl, take, count, 0, 0);
         n1 = nspan; h1 = hash;
         g_ok(&g, n0 == n1 && h0 == h1, "face %d reflector %d: %lu spans, %lu by runs", f, take_refl, n0, n1);
+        if (take_refl >= 0) {                 /* every reflector but this one */
+          take_but = 1;
+          nspan = 0; hash = 1469598103934665603ULL;
+          cube_scan(&face[f], oc, f, &m, 0, take, count, 0, 0);
+          n0 = nspan; h0 = hash;
+          nspan = 0; hash = 1469598103934665603ULL;
+          cube_scan_runs(&face[f], take_refl & 1 ? 0 : oc, f, &m, CUBE_ALL_BUT(take_refl), take,
+                         count, 0, 0);
+          g_ok(&g, n0 == nspan && h0 == hash, "face %d all but reflector %d: %lu spans, %lu by runs",
+               f, take_refl, n0, nspan);
+          take_but = 0;
+        }
         plat_free(oc);
       }
     g_end(&g);
