@@ -19,11 +19,15 @@
 #include "tess.h"
 #include "rast.h"
 
+struct rcv_buf;
+
 typedef struct shd_cube {
   const tess_mesh *m;        /* what casts shadows                    */
   int **adj;                 /* where m's shd_adjacency is kept (built by
                                 the first walk of the exact test; its
                                 owner frees it); NULL: no walks       */
+  struct rcv_buf *rcv;       /* the light pass deposits into the eye's
+                                pixels there too (rcv.h); NULL: not   */
   int oom;                   /* a face could not be built             */
   v3 pos;                    /* light position                        */
   int n;                     /* face size                             */
@@ -54,6 +58,10 @@ void shd_free(shd_cube *c);
 ** triangles at each vertex; each neighbour found when first asked):
 ** plat_free it.  NULL on out of memory. */
 int *shd_adjacency(const tess_mesh *m);
+/* The neighbour of triangle t across its edge e (vertices v[e], v[e + 1]:
+** another triangle that has both), -1 if none; adj from shd_adjacency
+** (each neighbour found when first asked, and kept there). */
+int shd_neighbour(const tess_mesh *m, int *adj, int t, int e);
 /* 1 when P (on triangle tri, -1: none; cos = n.l of its unit normal n
 ** towards the light, n NULL: the facet's) is lit by the light at c->pos,
 ** the segment to it ending at *end (NULL: the light).  Out of memory for
