@@ -39,6 +39,9 @@ typedef struct rnd_opts {
                              tgt.c's error estimate)                    */
   int lean;               /* set by rnd_render (callers need not): free
                              what a map can make again (zem.h lean)    */
+  int batch;              /* > 0: maps in a batch of the light passes,
+                             forced (main: ZBEM_BATCH, for tests); 0: as
+                             the memory plan chooses (mem.h)          */
   /* non-NULL: shown the picture so far (r->rgb, r->mat) as it renders:
   ** after the visibility pass, every eighth of the rows while a light is
   ** shaded, after each light and after the reflected light (DOS /v).
@@ -81,6 +84,9 @@ typedef struct rnd_stats {
   int shadow_planned;            /* ... and the shadow face size, 0: as asked */
   unsigned long est_bytes;       /* its estimate of the peak (chosen ones)   */
   unsigned long est_asked;       /* ... and of the size it started from      */
+  int batch_maps;                /* the most maps a batch of the light passes
+                                    took (mem.h) ...                       */
+  int batches;                   /* ... and the batches they made          */
   lp_stats lp;                   /* the light pass's adaptive sampling   */
 } rnd_stats;
 
@@ -124,6 +130,10 @@ typedef struct rnd_ctx {
                              quality recv=screen), NULL: the maps'       */
   int *tadj;              /* triangles' edge neighbours (shd_adjacency) */
   long nmir;
+  unsigned long bt_map;   /* the memory plan's estimate of a whole map, 0:
+                             no estimate, one batch (mem.h batches) ...   */
+  unsigned long bt_more;  /* ... of what a batch's light passes add ...  */
+  unsigned long bt_mir;   /* ... and of the mirror pixels (r->mir)       */
   rnd_stats st;
   unsigned long t_start;  /* plat_us() at the start (progress line)     */
   int shown;              /* the progress line was printed: its pass and

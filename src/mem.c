@@ -270,6 +270,34 @@ static int mem_fits_surely(const rnd_ctx *r, unsigned long fixed, int nm,
   return *est <= r->o.mem;
 }
 
+/* The end of the batch that starts at reflector k0 (mem.h): forced, the
+** r->o.batch maps that are not planar; else as many as the estimate of a
+** whole map (r->bt_map) puts beside what is held now and what the light
+** passes add (r->bt_more, r->bt_mir, with the plan's quarter off; the
+** maps whole), within 1 / MEM_BATCH_FIT of the budget, at least
+** one; every one when there is no estimate, or when the first batch
+** finds no room for a map.  The planar maps after the last go with it. */
+int mem_batch_end(rnd_ctx *r, int k0)
+{
+  int k = k0, c = 0, want = r->mesh.nrefl;
+  unsigned long held, map = r->bt_map, room;
+  if (r->o.batch > 0) want = r->o.batch;
+  else if (r->bt_map) {
+    room = r->o.mem / MEM_BATCH_FIT;
+    held = plat_inuse() + (r->mir ? 0 : r->bt_mir) + r->bt_more - r->bt_more / 4;
+    /* not a map's room before the first batch: the peak lies above it
+    ** whatever the batches; one, as the plan fitted it in the budget
+    ** (balls_s3: not 820 of a map each) */
+    if (!r->st.batches && held + map > room) r->bt_map = 0;
+    room = room > held ? (room - held) / map : 0;
+    if (r->bt_map) want = room < 1 ? 1 : room < (unsigned long)want ? (int)room : want;
+  }
+  for (; k < r->mesh.nrefl && c < want; k++) c += !r->maps[k].planar;
+  while (k < r->mesh.nrefl && r->maps[k].planar) k++;   /* no batch of none */
+  if (c > r->st.batch_maps) r->st.batch_maps = c;
+  return k;
+}
+
 /* Bytes of a shadow cube at pos of face size n: 4 bytes a texel of every
 ** face some run of the mesh may reach (cube_sphere_out; a mesh without
 ** runs, all six).  An upper bound: a face is built when a pass first
@@ -318,6 +346,7 @@ void mem_plan(rnd_ctx *r)
   int sh = r->o.q.shadow, s0 = sh < 32 ? sh : 32;
   fx d;
   r->st.zem_est_asked = n;
+  r->bt_map = 0;                      /* one batch, unless planned */
   if (!r->o.mem) return;
   for (i = 0; i < r->mesh.nrefl; i++) nm += !r->maps[i].planar;
   if (!(r->o.effects & (SCN_FX_CAUSTICS | SCN_FX_REFLECTIONS))) nm = 0;
@@ -331,10 +360,11 @@ void mem_plan(rnd_ctx *r)
           (r->o.q.recv && nm && (r->o.effects & SCN_FX_CAUSTICS) ?
            np * sizeof(fx) : 0);                   /* rcv.h's pixels, grey */
   cube = (r->o.effects & (SCN_FX_CAUSTICS | SCN_FX_SHADOWS)) ? mem_cubes(r, 0) : 0;
-  /* the maps fit as asked even if every texel held the most entries any
-  ** can: then the sampled estimate fits too, and the plan keeps what was
-  ** asked -- no sample maps are built (dish.nff: 2.6 M i386 instructions) */
-  if (nm && mem_fits_surely(r, fixed + cube, nm, n, lean, &est)) {
+  /* one map that fits as asked even if every texel held the most
+  ** entries any can: then the sampled estimate fits too, the plan keeps
+  ** what was asked, and the batch is the one map, as mem_batch_end would
+  ** make it -- no sample map is built (dish.nff: 2.6 M i386 instructions) */
+  if (nm == 1 && mem_fits_surely(r, fixed + cube, nm, n, lean, &est)) {
     r->st.est_asked = r->st.est_bytes = est;
     r->st.zem_planned = n; r->st.lean_planned = lean; r->st.shadow_planned = 0;
     return;
@@ -359,6 +389,12 @@ void mem_plan(rnd_ctx *r)
   }
   r->st.est_bytes = est;
   r->st.zem_planned = n; r->st.lean_planned = lean;
+  /* the batches' estimates (mem_batch_end: the same, beside plat_inuse
+  ** then; --dump keeps every map whole: one batch) */
+  r->bt_mir = nmir * sizeof(rnd_mirror);
+  r->bt_more = cube + (unsigned long)r->mesh.nverts * sizeof(zb_u32) +
+               (unsigned long)r->mesh.ntris * 12;
+  if (nm && !r->o.dump) r->bt_map = maps / (unsigned long)nm;
   r->st.shadow_planned = h ? sh >> h : 0;
   if (n == r->o.q.zem && lean == r->o.lean && !h) return;
   r->st.planned = 1;
@@ -370,13 +406,14 @@ void mem_plan(rnd_ctx *r)
   }
 }
 
-/* After every light's light pass: every map holds all its light, its
-** flux becomes irradiance, and what no lookup reads is dropped
-** (mem_compact) before the shading.  0 on out of memory. */
-int mem_finish(rnd_ctx *r)
+/* After every light's light pass of maps k0..k1 - 1 (a batch): each holds
+** all its light, its flux becomes irradiance, and what no lookup reads is
+** dropped (mem_compact) before the next batch is built.  0 on out of
+** memory. */
+int mem_finish(rnd_ctx *r, int k0, int k1)
 {
   int m;
-  for (m = 0; m < r->mesh.nrefl; m++) {
+  for (m = k0; m < k1; m++) {
     zem_map *z = &r->maps[m];
     if (z->planar) continue;
     if (z->deposits) zem_finalize(z, &r->mesh);

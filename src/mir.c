@@ -148,8 +148,10 @@ static int mir_cands(const tess_mesh *m, const mir_cn *const *c, int k, int *T)
 }
 
 /* The box of the picture that holds every curved mirror's pixel:
-** columns x0..x1, rows y0..y1 (x1 < x0: none). */
-typedef struct mir_box { int x0, y0, x1, y1; } mir_box;
+** columns x0..x1, rows y0..y1 (x1 < x0: none) -- of every reflector, so
+** that a batch's grid is the one all of them at once have -- and the
+** reflectors k0..k1 - 1 traced now. */
+typedef struct mir_box { int x0, y0, x1, y1, k0, k1; } mir_box;
 
 enum { MIR_ALL, MIR_CORNERS, MIR_BAND };
 
@@ -169,6 +171,7 @@ static int mir_line(rnd_ctx *r, const v3 *col, const v3 *row, const mir_box *bx,
        x = mode != MIR_CORNERS ? x + 1 : x < bx->x1 && x + 4 > bx->x1 ? bx->x1 : x + 4) {
     int u = x - bx->x0;
     k = mir_refl(r, (long)y * r->o.w + x);
+    if (k >= 0 && (k < bx->k0 || k >= bx->k1)) k = -1;   /* another batch's */
     nT = 0;
     if (mode == MIR_CORNERS) {
       i = (u + 3) / 4;
@@ -188,7 +191,7 @@ static int mir_line(rnd_ctx *r, const v3 *col, const v3 *row, const mir_box *bx,
   return 1;
 }
 
-int mir_trace(rnd_ctx *r, const v3 *col, const v3 *row)
+int mir_trace(rnd_ctx *r, const v3 *col, const v3 *row, int k0, int k1)
 {
   long n = 0;
   int x, y, yb = 0, gx, grid, ok = 1, own_adj = !r->tadj;
@@ -207,9 +210,12 @@ int mir_trace(rnd_ctx *r, const v3 *col, const v3 *row)
       bx.y1 = y;
     }
   if (!n) return 1;
-  r->mir = (rnd_mirror *)plat_alloc((unsigned long)n * sizeof(rnd_mirror));
-  if (!r->mir) return 0;
-  if (!pm_eye(r, col, row)) return 0;    /* flat mirrors: their own pass */
+  bx.k0 = k0; bx.k1 = k1;
+  if (!r->mir) {                         /* the first batch */
+    r->mir = (rnd_mirror *)plat_alloc((unsigned long)n * sizeof(rnd_mirror));
+    if (!r->mir) return 0;
+    if (!pm_eye(r, col, row)) return 0;  /* flat mirrors: their own pass */
+  }
   /* a box one pixel thin (or none) has no block: every pixel walks */
   grid = r->o.q.mirgrid && bx.x1 > bx.x0 && bx.y1 > bx.y0;
   gx = (bx.x1 - bx.x0 + 3) / 4;          /* blocks across */
