@@ -14,11 +14,13 @@ tmpdir mem
 Z=./zbem
 D=bench/scenes/spd
 peak() { printf '%s\n' "$1" | sed -n 's/.*memory: peak \([0-9]*\) bytes.*/\1/p'; }
+# has RE: the last render's output ($out) has a line matching RE
+has() { printf '%s\n' "$out" | grep -q "$1"; }
 for s in balls_s1 gears_s1 jacks_s1 tetra_s2; do
   out=$("$Z" -s 200x200 --stats -o "$T/$s.pcx" "$D/$s.nff" 2>&1); rc=$?
   p=$(peak "$out")
   if [ $rc -eq 0 ] && [ -n "$p" ] && [ "$p" -le 8388608 ] &&
-     ! printf '%s\n' "$out" | grep -q "reduced [0-9]* times"; then
+     ! has "reduced [0-9]* times"; then
     ok "$s at 200x200: peak $p bytes, within 8 MB, no retry"
   else
     fail "$s at 200x200: peak within 8 MB, no retry" "rc $rc, peak '$p'"
@@ -27,9 +29,9 @@ done
 out=$("$Z" -s 200x200 --stats -o "$T/r.pcx" "$D/rings_s1.nff" 2>&1); rc=$?
 p=$(peak "$out")
 if [ $rc -eq 0 ] && [ -n "$p" ] && [ "$p" -le 8388608 ] &&
-   ! printf '%s\n' "$out" | grep -q "reduced [0-9]* times" &&
-   printf '%s\n' "$out" | grep -q "estimated before the first attempt: .* texels a face.*chosen to fit" &&
-   printf '%s\n' "$out" | grep -q "warning: .*rings_s1.nff does not fit .*environment maps of"; then
+   ! has "reduced [0-9]* times" &&
+   has "estimated before the first attempt: .* texels a face.*chosen to fit" &&
+   has "warning: .*rings_s1.nff does not fit .*environment maps of"; then
   ok "rings_s1 at 200x200: planned before the first attempt, no retry, within 8 MB (peak $p)"
 else
   fail "rings_s1: planned, no retry, within 8 MB" "rc $rc, peak '$p': $(printf '%s\n' "$out" | grep -E 'memory:' | head -n 3)"
@@ -48,10 +50,10 @@ fi
 # buffers, no retry
 for s in cap flat; do
   out=$("$Z" -s 200x200 --stats -q preset=best -o "$T/b.pcx" "scenes/$s.nff" 2>&1); rc=$?
-  if [ $rc -eq 0 ] && ! printf '%s\n' "$out" | grep -q "reduced [0-9]* times" &&
-     ! printf '%s\n' "$out" | grep -q "warning: .*environment maps of" &&
-     printf '%s\n' "$out" | grep -q "estimated before the first attempt: .*texels a face.*shadow buffers of 512 (not 1024).*chosen to fit" &&
-     printf '%s\n' "$out" | grep -q "warning: .*shadow buffers of 512 (not as asked)"; then
+  if [ $rc -eq 0 ] && ! has "reduced [0-9]* times" &&
+     ! has "warning: .*environment maps of" &&
+     has "estimated before the first attempt: .*texels a face.*shadow buffers of 512 (not 1024).*chosen to fit" &&
+     has "warning: .*shadow buffers of 512 (not as asked)"; then
     ok "$s preset=best in 16 MB: shadow buffers halved by the plan, maps kept, no retry"
   else
     fail "$s preset=best in 16 MB: shadow halved, maps kept" "rc $rc: $(printf '%s\n' "$out" | grep -E 'memory:|warning' | head -n 3)"
@@ -59,7 +61,7 @@ for s in cap flat; do
 done
 # cup's plan halves the shadow, then its maps (256 -> 128) in 16 MB
 out=$("$Z" -s 200x200 --stats -q preset=best -o "$T/c.pcx" scenes/cup.nff 2>&1); rc=$?
-if [ $rc -eq 0 ] && printf '%s\n' "$out" | grep -q "warning: .*environment maps of 128 texels a face (not 256), shadow buffers of 512 (not as asked)"; then
+if [ $rc -eq 0 ] && has "warning: .*environment maps of 128 texels a face (not 256), shadow buffers of 512 (not as asked)"; then
   ok "cup preset=best in 16 MB: maps 128, shadow 512"
 else
   fail "cup preset=best in 16 MB: maps 128, shadow 512" "rc $rc: $(printf '%s\n' "$out" | grep -E 'memory:|warning' | head -n 3)"
@@ -69,8 +71,8 @@ fi
 # the maps with the shadow kept at 512 (the ladder's own level 3 is maps
 # 64 with shadow 1024)
 out=$("$Z" -s 200x200 --stats --mem 10000000 -q preset=best -o "$T/c.pcx" scenes/cup.nff 2>&1); rc=$?
-if [ $rc -eq 0 ] && printf '%s\n' "$out" | grep -q "reduced [0-9]* times" &&
-   printf '%s\n' "$out" | grep -q "warning: .*environment maps of 64 texels a face (not 256), shadow buffers of 512 (not as asked)"; then
+if [ $rc -eq 0 ] && has "reduced [0-9]* times" &&
+   has "warning: .*environment maps of 64 texels a face (not 256), shadow buffers of 512 (not as asked)"; then
   ok "cup preset=best in 10 MB: retried, maps 64, shadow kept at the plan's 512"
 else
   fail "cup preset=best in 10 MB: retry keeps the plan's shadow" "rc $rc: $(printf '%s\n' "$out" | grep -E 'memory:|warning' | head -n 4)"
