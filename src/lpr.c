@@ -1,6 +1,7 @@
 /*
 ** lpr.c -- the light pass's record of a mirror's spans (see lpr.h).
 */
+#include <string.h>
 #include "lpr.h"
 #include "cube.h"
 #include "plat.h"
@@ -27,15 +28,13 @@ void lpr_drop(lpr *r)
 static int lpr_room(void **t, long n, long *cap, long first, long max,
                     unsigned long size)
 {
-  unsigned char *u;
-  const unsigned char *o = (const unsigned char *)*t;
-  unsigned long k;
+  void *u;
   long nc = *cap ? 2 * *cap : first;
   if (n < *cap) return 1;
   if (nc > max) return 0;
-  u = (unsigned char *)plat_alloc((unsigned long)nc * size);
+  u = plat_alloc((unsigned long)nc * size);
   if (!u) return 0;
-  for (k = 0; k < (unsigned long)n * size; k++) u[k] = o[k];
+  if (n) memcpy(u, *t, (size_t)n * size);
   plat_free(*t);
   *t = u;
   *cap = nc;
@@ -81,10 +80,10 @@ static void lpr_span(const rast_poly *p, int y, int x0, int x1)
 int lpr_face(lpr *r, shd_cube *sc, int f, int refl)
 {
   if (sc->depth[f]) return 1;
+  lpr_drop(r);            /* an older record (a hidden reflector's) goes first */
   if (sc->oom) return 0;
   if (!sc->oc && !(sc->oc = cube_oc(sc->face, sc->m))) { sc->oom = 1; return 0; }
   if (!shd_face_alloc(sc, f, &r->dc)) return 0;
-  lpr_drop(r);
   /* the light pass's mesh, or nothing */
   r->whole = r->on && sc->m == r->m && refl >= 0;
   r->face = f; r->refl = refl; r->last = -1;

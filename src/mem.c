@@ -3,6 +3,7 @@
 */
 #include "mem.h"
 #include "cube.h"
+#include "rcv.h"
 #include "plat.h"
 
 #define MEM_CH_MASK (((zb_u32)1 << ZEM_CHUNK_LOG2) - 1)
@@ -195,9 +196,9 @@ static int mem_compact(zem_map *z, const tess_mesh *m, int k)
   keep = (unsigned char *)plat_alloc((unsigned long)z->n * z->n);
   p.n = 1; p.nchunk = 0;
   if (p.chunk) p.chunk[0] = (zem_entry *)plat_alloc((MEM_CH_MASK + 1) * sizeof(zem_entry));
+  if (p.chunk && p.chunk[0]) p.nchunk = 1;     /* freed with the map, whatever */
   if (!p.chunk || !keep || !p.chunk[0]) ok = 0;
   else {
-    p.nchunk = 1;
     p.chunk[0][0].q = 0; p.chunk[0][0].tri = 0;
     p.chunk[0][0].next = p.chunk[0][0].lit = 0;
     /* a filter of 2k texels: its texels lie within 2k - 1 of each other;
@@ -332,6 +333,20 @@ static unsigned long mem_cubes(const rnd_ctx *r, int h)
   return big;
 }
 
+/* Bytes rcv.h's pixels can take: every tile of RCV_T x RCV_T pixels,
+** one channel when every light is grey, else three. */
+static unsigned long mem_rcv(const rnd_ctx *r)
+{
+  unsigned long tw = ((unsigned long)r->o.w + RCV_T - 1) / RCV_T;
+  unsigned long th = ((unsigned long)r->o.h + RCV_T - 1) / RCV_T;
+  int i, nch = 1;
+  for (i = 0; i < r->s->nlights; i++) {
+    const fx *I = r->s->lights[i].I;
+    if (I[1] != I[0] || I[2] != I[0]) nch = 3;
+  }
+  return tw * th * (RCV_T * RCV_T * (unsigned long)nch * sizeof(fx) + sizeof(fx *));
+}
+
 /* Under a budget, before any map is built: the face size, lean maps
 ** and (when -q shadow gave it) the shadow face size whose estimated peak
 ** (mem.h: the maps at once, the largest shadow cube's faces the mesh
@@ -358,7 +373,7 @@ void mem_plan(rnd_ctx *r)
           (unsigned long)r->mesh.nverts * sizeof(zb_u32) +     /* cube's oc */
           (unsigned long)r->mesh.ntris * 12 +                  /* light pass */
           (r->o.q.recv && nm && (r->o.effects & SCN_FX_CAUSTICS) ?
-           np * sizeof(fx) : 0);                   /* rcv.h's pixels, grey */
+           mem_rcv(r) : 0);                        /* rcv.h's pixels */
   cube = (r->o.effects & (SCN_FX_CAUSTICS | SCN_FX_SHADOWS)) ? mem_cubes(r, 0) : 0;
   /* one map that fits as asked even if every texel held the most
   ** entries any can: then the sampled estimate fits too, the plan keeps

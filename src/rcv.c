@@ -105,6 +105,15 @@ static fx rcv_extent(const rast_view *c, fx a, fx z)
   return t < -lim ? -lim : t > lim ? lim : t;
 }
 
+/* a - b, saturated without touching the overflow count (rcv_extent
+** clamps what it gives at a few pixels anyway) */
+static fx rcv_sub(fx a, fx b)
+{
+  if (b < 0 && a > FX_MAX + b) return FX_MAX;
+  if (b > 0 && a < FX_MIN + b) return FX_MIN;
+  return a - b;
+}
+
 /* The splat's ellipse in pixels around (sx, sy): C = E1 E1^T + E2 E2^T
 ** + w^2 I, E1, E2 the semi-axes pe projected and grown (RCV_GROW), w
 ** RCV_PIX; returned as C^-1's entries ixx, ixy, iyy (x^T C^-1 x = ixx x^2
@@ -121,8 +130,8 @@ static void rcv_ellipse(const rcv_buf *b, v3 cam, const v3 *pe, fx *inv,
     v3 d = v3_scale(v3_make(v3_dot(pe[k], c->right), v3_dot(pe[k], c->down),
                             v3_dot(pe[k], c->fwd)), FX_ONE / 8 * RCV_GROW);
     /* d(sx) = f (d.x - (x / z) d.z) / z */
-    E[k][0] = rcv_extent(c, d.x - fx_mul(ux, d.z), cam.z);
-    E[k][1] = rcv_extent(c, d.y - fx_mul(uy, d.z), cam.z);
+    E[k][0] = rcv_extent(c, rcv_sub(d.x, fx_mul(ux, d.z)), cam.z);
+    E[k][1] = rcv_extent(c, rcv_sub(d.y, fx_mul(uy, d.z)), cam.z);
   }
   Cxx = fx_mul(E[0][0], E[0][0]) + fx_mul(E[1][0], E[1][0]) + wd;
   Cyy = fx_mul(E[0][1], E[0][1]) + fx_mul(E[1][1], E[1][1]) + wd;
@@ -164,10 +173,13 @@ static int rcv_span(const fx *inv, fx oy, fx sx, int i0, int i1, int *a, int *b)
 
 /* Pixel (i, j) (in the picture) against the receiver (surface surf, the
 ** plane at dcp from the eye along its normal, q = qk |m.d| on it; md =
-** m.d of the pixel's ray): 1 its visible point is on the receiver, 0
-** something nearer hides it, -1 neither (past the receiver's edge, or
-** nothing there). */
-static int rcv_sees(const rcv_buf *b, int i, int j, int surf, fx md, fx dcp, fx qk)
+** m.d of the pixel's ray; mh its unit normal): 1 its visible point is
+** on the receiver or on another surface in the same plane (a floor of
+** several polygons: the light goes on across their seams), 0 something
+** nearer hides it, -1 neither (past the receiver's edge, or nothing
+** there). */
+static int rcv_sees(const rcv_buf *b, int i, int j, int surf, v3 mh, fx md,
+                    fx dcp, fx qk)
 {
   long o = (long)j * b->w + i;
   zb_i32 qp, dq;
@@ -177,7 +189,9 @@ static int rcv_sees(const rcv_buf *b, int i, int j, int surf, fx md, fx dcp, fx 
   qp = fx_mul(qk, fx_abs(md));
   dq = b->zq[o] - qp;
   if (t < 0 || dq < -(qp >> RCV_QTOL)) return -1;          /* nothing, or beyond */
-  if (dq > qp >> RCV_QTOL || TESS_SURF(b->m, &b->m->tris[t]) != surf) return 0;
+  if (dq > qp >> RCV_QTOL) return 0;
+  if (TESS_SURF(b->m, &b->m->tris[t]) != surf &&
+      v3_dot(b->m->tris[t].n, mh) < FX_ONE - FX_ONE / 256) return 0;
   return 1;
 }
 
@@ -187,7 +201,7 @@ void rcv_splat(rcv_buf *b, int tri, v3 H, v3 mh, const v3 *pe, int n,
   const rast_view *c = b->cam;
   v3 cam;
   fx inv[3], hx, hy, sx, sy, dcp, qk, wsum = 0, vn[3], *ww = b->ww;
-  fx rowm[RCV_MAXBOX];
+  fx rowm[RCV_MAXBOX], colq[RCV_MAXBOX];
   fx **at = b->at;
   int i, j, i0, i1, j0, j1, nf = 0, surf, ch;
   if (!rcv_on(b)) return;
@@ -209,8 +223,11 @@ void rcv_splat(rcv_buf *b, int tri, v3 H, v3 mh, const v3 *pe, int n,
   if (i1 - i0 >= RCV_MAXBOX) i1 = i0 + RCV_MAXBOX - 1;
   if (j1 - j0 >= RCV_MAXBOX) j1 = j0 + RCV_MAXBOX - 1;
   surf = TESS_SURF(b->m, &b->m->tris[tri]);
-  for (i = i0; i <= i1; i++)
+  for (i = i0; i <= i1; i++) {
+    fx ox = FX_INT(i) + FX_HALF - sx;
+    colq[i - i0] = fx_mul(inv[0], fx_mul(ox, ox));   /* the term of ox alone */
     if (i >= 0 && i < b->w) rowm[i - i0] = v3_dot(mh, b->col[i]);
+  }
   /* the weights of pixels off the picture, or where something nearer
   ** hides the receiver, are counted (their light is there, unseen);
   ** where the receiver's plane is not (past its edge), not: its light is
@@ -223,10 +240,10 @@ void rcv_splat(rcv_buf *b, int tri, v3 H, v3 mh, const v3 *pe, int n,
     for (i = ia; i <= ib; i++) {
       fx ox = FX_INT(i) + FX_HALF - sx, wt;
       int s;
-      wt = FX_ONE - (fx_mul(inv[0], fx_mul(ox, ox)) + 2 * fx_mul(inv[1], fx_mul(ox, oy)) + ry);
+      wt = FX_ONE - (colq[i - i0] + 2 * fx_mul(inv[1], fx_mul(ox, oy)) + ry);
       if (wt <= 0) continue;
       wt = fx_mul(wt, fx_mul(wt, wt));
-      s = !jin || i < 0 || i >= b->w ? 0 : rcv_sees(b, i, j, surf, mr + rowm[i - i0], dcp, qk);
+      s = !jin || i < 0 || i >= b->w ? 0 : rcv_sees(b, i, j, surf, mh, mr + rowm[i - i0], dcp, qk);
       if (s < 0) continue;
       wsum += wt;
       if (!s) continue;                        /* off the picture, or hidden */
