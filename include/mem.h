@@ -52,6 +52,10 @@
 ** (mir_trace): the images are bit-identical to one batch's (test/batch.sh;
 ** ZBEM_BATCH forces the maps a batch, main.c). */
 #define MEM_BATCH_FIT 2
+/* ... and at least 1 / MEM_BATCH_MAX of the maps a batch: at most
+** MEM_BATCH_MAX batches (and so shadow buffers made MEM_BATCH_MAX times),
+** even where a batch then holds more than its share of the budget */
+#define MEM_BATCH_MAX 8
 
 /* Under a budget (r->o.mem), after pm_plan has marked the planar maps
 ** and before the others are set up (zem_init): the face size and lean

@@ -291,7 +291,14 @@ int mem_batch_end(rnd_ctx *r, int k0)
     ** (balls_s3: not 820 of a map each) */
     if (!r->st.batches && held + map > room) r->bt_map = 0;
     room = room > held ? (room - held) / map : 0;
+    /* at least 1 / MEM_BATCH_MAX of the maps: each batch makes every
+    ** shadow buffer again, and a tail of batches of one map each cost
+    ** balls_s3's i386 build 28 times the instructions (809 batches) */
+    for (k = 0; k < r->mesh.nrefl; k++) c += !r->maps[k].planar;
+    c = (c + MEM_BATCH_MAX - 1) / MEM_BATCH_MAX;
+    if (room < (unsigned long)c) room = (unsigned long)c;
     if (r->bt_map) want = room < 1 ? 1 : room < (unsigned long)want ? (int)room : want;
+    k = k0; c = 0;
   }
   for (; k < r->mesh.nrefl && c < want; k++) c += !r->maps[k].planar;
   while (k < r->mesh.nrefl && r->maps[k].planar) k++;   /* no batch of none */
