@@ -77,4 +77,15 @@ if [ $rc -eq 0 ] && has "reduced [0-9]* times" &&
 else
   fail "cup preset=best in 10 MB: retry keeps the plan's shadow" "rc $rc: $(printf '%s\n' "$out" | grep -E 'memory:|warning' | head -n 4)"
 fi
+# at most MEM_BATCH_MAX (8) batches: each makes every shadow buffer again
+# (before: rings_s1_tess2 11 in 16 MB; the i386 build made balls_s3 809)
+for m in 16M 12M; do
+  out=$("$Z" -s 200x200 --stats --mem $m -o "$T/t.pcx" "$D/rings_s1_tess2.nff" 2>&1); rc=$?
+  nb=$(printf '%s\n' "$out" | sed -n 's/.*the maps in \([0-9]*\) batch.*/\1/p')
+  if [ $rc -eq 0 ] && [ -n "$nb" ] && [ "$nb" -le 8 ]; then
+    ok "rings_s1_tess2 in $m: $nb batches, at most 8"
+  else
+    fail "rings_s1_tess2 in $m: at most 8 batches" "rc $rc, batches '$nb'"
+  fi
+done
 finish mem
