@@ -82,6 +82,17 @@ void tess_free(tess_mesh *m);
 ** into tri (3(n - 2) ints) and returns their number, -1 on out of memory;
 ** *work (if work) = the grid nodes and vertices its searches visited. */
 int tess_ears(const fx *X, const fx *Y, int n, int sgn, int *tri, long *work);
+/* P's barycentric weights b1, b2 on t's vertices 1 and 2 (g1, g2; a
+** sliver's are 1/3 each); inline: tess_interp runs once a shaded pixel. */
+FX_INL void tess_bary(const tess_mesh *m, const tess_tri *t, const v3 *P,
+                      fx *b1, fx *b2)
+{
+  v3 d;
+  if (t->flags & TT_SLIVER) { *b1 = *b2 = FX_ONE / 3; return; }
+  d = v3_sub(*P, m->verts[t->v[0]].p);
+  *b1 = v3_dot(d, t->g1);
+  *b2 = v3_dot(d, t->g2);
+}
 /* Interpolated unit normal and shape operator at P on triangle t
 ** (Phong).  curv 0: the triangle's mean tensor instead (per facet). */
 void tess_interp(const tess_mesh *m, const tess_tri *t, const v3 *P, int curv,

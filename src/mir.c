@@ -36,14 +36,13 @@ static void mir_ray(const rnd_ctx *r, const v3 *col, const v3 *row, int x,
 static int mir_on_tri(const tess_mesh *m, const tess_tri *T, v3 P, v3 rv,
                       fx *th)
 {
-  v3 d;
   fx b1, b2;
+  v3 H;
   if (T->flags & TT_SLIVER) return 0;
   *th = zem_plane_t(T, P, rv);
   if (*th <= ZEM_TMIN) return 0;
-  d = v3_sub(v3_add(P, v3_scale(rv, *th)), m->verts[T->v[0]].p);
-  b1 = v3_dot(d, T->g1);
-  b2 = v3_dot(d, T->g2);
+  H = v3_add(P, v3_scale(rv, *th));
+  tess_bary(m, T, &H, &b1, &b2);
   return b1 >= 0 && b2 >= 0 && b1 <= FX_ONE - b2;
 }
 
@@ -69,11 +68,10 @@ static int mir_accept(void *ctx, int *tri, fx *th)
   fx tt = *th, b0, b1, b2;
   for (hop = 0; hop <= MIR_HOPS; hop++) {
     const tess_tri *T = &a->m->tris[t];
-    v3 d;
+    v3 H;
     if (T->flags & TT_SLIVER) return 1;
-    d = v3_sub(v3_add(a->P, v3_scale(a->rv, tt)), a->m->verts[T->v[0]].p);
-    b1 = v3_dot(d, T->g1);
-    b2 = v3_dot(d, T->g2);
+    H = v3_add(a->P, v3_scale(a->rv, tt));
+    tess_bary(a->m, T, &H, &b1, &b2);
     b0 = fx_sub(fx_sub(FX_ONE, b1), b2);     /* b1, b2 may saturate */
     if (b0 >= -MIR_BEPS && b1 >= -MIR_BEPS && b2 >= -MIR_BEPS) {
       *tri = t; *th = tt;

@@ -928,13 +928,7 @@ void tess_interp(const tess_mesh *m, const tess_tri *t, const v3 *P, int curv,
     if (k) for (i = 0; i < 6; i++) k[i] = 0;
     return;
   }
-  if (t->flags & TT_SLIVER) {
-    b1 = b2 = FX_ONE / 3;
-  } else {
-    v3 d = v3_sub(*P, a->p);
-    b1 = v3_dot(d, t->g1);
-    b2 = v3_dot(d, t->g2);
-  }
+  tess_bary(m, t, P, &b1, &b2);
   *n = v3_unit(v3_add(a->n, v3_add(v3_scale(v3_sub(b->n, a->n), b1),
                                    v3_scale(v3_sub(c->n, a->n), b2))));
   if (v3_maxabs(*n) == 0) *n = t->n;
