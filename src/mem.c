@@ -280,7 +280,7 @@ static int mem_fits_surely(const rnd_ctx *r, unsigned long fixed, int nm,
 ** finds no room for a map.  The planar maps after the last go with it. */
 int mem_batch_end(rnd_ctx *r, int k0)
 {
-  int k = k0, c = 0, want = r->mesh.nrefl;
+  int k = k0, c = 0, want = r->mesh.nrefl, nm = 0, i;
   unsigned long held, map = r->bt_map, room;
   if (r->o.batch > 0) want = r->o.batch;
   else if (r->bt_map) {
@@ -294,11 +294,10 @@ int mem_batch_end(rnd_ctx *r, int k0)
     /* at least 1 / MEM_BATCH_MAX of the maps: each batch makes every
     ** shadow buffer again, and a tail of batches of one map each cost
     ** balls_s3's i386 build 28 times the instructions (809 batches) */
-    for (k = 0; k < r->mesh.nrefl; k++) c += !r->maps[k].planar;
-    c = (c + MEM_BATCH_MAX - 1) / MEM_BATCH_MAX;
-    if (room < (unsigned long)c) room = (unsigned long)c;
+    for (i = 0; i < r->mesh.nrefl; i++) nm += !r->maps[i].planar;
+    nm = (nm + MEM_BATCH_MAX - 1) / MEM_BATCH_MAX;
+    if (room < (unsigned long)nm) room = (unsigned long)nm;
     if (r->bt_map) want = room < 1 ? 1 : room < (unsigned long)want ? (int)room : want;
-    k = k0; c = 0;
   }
   for (; k < r->mesh.nrefl && c < want; k++) c += !r->maps[k].planar;
   while (k < r->mesh.nrefl && r->maps[k].planar) k++;   /* no batch of none */

@@ -42,6 +42,9 @@ rcv_buf *rcv_new(const tess_mesh *m, const rast_view *cam, const zb_i32 *zq,
   b->n0 = n0 < 1 ? 1 : n0;
   b->k = fx_div(cam->f, FX_INT(b->n0));
   b->k = fx_add(b->k, b->k);
+  /* |x / z| beyond which a hit and its splat (RCV_MAXSIDE pixels at
+  ** most) lie off the picture whatever the principal point: (w + h +
+  ** RCV_MAXSIDE) / f exceeds every pixel's |x / z| plus a splat */
   b->tlim = fx_div(FX_INT(w + h + RCV_MAXSIDE), cam->f);
   b->oom = 0;
   b->splats = b->pixels = b->missed = 0;
@@ -76,21 +79,27 @@ int rcv_on(const rcv_buf *b)
   return b && !b->oom;
 }
 
-/* Pixel (x, y)'s channels, its tile made (zeroed) when add; NULL when
-** there is none (or no memory: the buffer is dropped). */
-static fx *rcv_pix(rcv_buf *b, int x, int y, int add)
+/* Pixel (x, y)'s tile and its offset there. */
+static long rcv_tile(const rcv_buf *b, int x, int y, long *off)
 {
-  long t = (long)(y >> RCV_T_LOG2) * b->tw + (x >> RCV_T_LOG2), k, n;
+  *off = (((long)(y & (RCV_T - 1)) << RCV_T_LOG2) + (x & (RCV_T - 1))) * b->nch;
+  return (long)(y >> RCV_T_LOG2) * b->tw + (x >> RCV_T_LOG2);
+}
+
+/* Pixel (x, y)'s channels, its tile made (zeroed) if it has none; NULL
+** when out of memory (the buffer is dropped). */
+static fx *rcv_pix(rcv_buf *b, int x, int y)
+{
+  long off, t = rcv_tile(b, x, y, &off), k, n;
   fx *p = b->tile[t];
   if (!p) {
-    if (!add) return 0;
     n = (long)RCV_T * RCV_T * b->nch;
     p = (fx *)plat_alloc((unsigned long)n * sizeof(fx));
     if (!p) { b->oom = 1; rcv_drop(b); return 0; }
     for (k = 0; k < n; k++) p[k] = 0;
     b->tile[t] = p;
   }
-  return p + (((long)(y & (RCV_T - 1)) << RCV_T_LOG2) + (x & (RCV_T - 1))) * b->nch;
+  return p + off;
 }
 
 /* a / z times f, the image-space extent of a world length a at depth z,
@@ -247,7 +256,7 @@ void rcv_splat(rcv_buf *b, int tri, v3 H, v3 mh, const v3 *pe, int n,
       if (s < 0) continue;
       wsum += wt;
       if (!s) continue;                        /* off the picture, or hidden */
-      if (!(at[nf] = rcv_pix(b, i, j, 1))) return;   /* out of memory: dropped */
+      if (!(at[nf] = rcv_pix(b, i, j))) return;   /* out of memory: dropped */
       ww[nf++] = wt;
     }
   }
@@ -276,11 +285,14 @@ void rcv_irr(const rcv_buf *b, int x, int y, fx *E)
   long o = (long)y * b->w + x;
   const fx *p;
   fx md, zeta, km, e[3];
+  long off, tl;
   int t = b->ztri[o], ch;
-  if (!rcv_on(b) || t < 0 || !b->tile[(long)(y >> RCV_T_LOG2) * b->tw + (x >> RCV_T_LOG2)])
-    return;
-  p = rcv_pix((rcv_buf *)b, x, y, 0);
-  if (!p || !(p[0] | p[b->nch - 1] | p[(b->nch - 1) / 2])) return;
+  if (!rcv_on(b) || t < 0) return;
+  tl = rcv_tile(b, x, y, &off);
+  if (!b->tile[tl]) return;
+  p = b->tile[tl] + off;
+  /* no light (channels 0, nch / 2 and nch - 1: every channel, 1 or 3) */
+  if (!(p[0] | p[b->nch - 1] | p[(b->nch - 1) / 2])) return;
   /* E = F (2 f / n0)^2 |m.d| / zeta^2, the pixel's area on its triangle */
   md = fx_abs(v3_dot(b->m->tris[t].n, v3_add(b->row[y], b->col[x])));
   zeta = fx_qinv(b->cam->near, b->zq[o]);
