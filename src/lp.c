@@ -525,7 +525,7 @@ static void lp_mark(const rast_poly *p, int y, int x0, int x1)
 {
   lp_ctx *c = (lp_ctx *)p->ctx;
   const unsigned short *row;
-  int x;
+  int x, *id;
   if (c->halt) return;
   if (y % c->step || y < c->ay || y >= c->ay + c->ah) return;
   x = x0 + (c->step - x0 % c->step) % c->step;
@@ -541,9 +541,10 @@ static void lp_mark(const rast_poly *p, int y, int x0, int x1)
     if (lpr_whole(c->rec, c->face, c->refl)) { c->restart = c->halt = 1; return; }
   }
   row = c->depth + (long)y * c->sc->n;
-  for (; x < x1; x += c->step) {
+  /* x - ax is a multiple of step: the cells of the span are consecutive */
+  for (id = &c->id[LP_CELL(c, x, y)] - 1; x < x1; x += c->step) {
     zb_i32 qs = shd_decode(row[x]);
-    int *id = &c->id[LP_CELL(c, x, y)];
+    id++;
     /* exact q at each sample, as lp_span's */
     if (qs == 0 || qs - fx_mulshift(qs, c->rel, 30) > rast_q(p, x, y)) continue;
     if (x < c->lx0) c->lx0 = x;
@@ -583,7 +584,10 @@ static void lp_levels(lp_ctx *c)
 static void lp_cells(lp_ctx *c)
 {
   int st = c->step, nx = c->rw / st, ny = c->rh / st, i, j, k;
-  long o = 0, o2;
+  long o = 0, o2, bw = c->aw / st;
+  /* the region's cell (0, 0) in the box (rx - ax, ry - ay: multiples of
+  ** step); cell (i, j) of the region is id0[j bw + i] */
+  const int *id0 = c->id + LP_CELL(c, c->rx, c->ry);
   for (j = 0; j < ny; j += 2)
     for (i = 0; i < nx; i += 2) {
       int x = c->rx + i * st, y = c->ry + j * st;
@@ -593,7 +597,7 @@ static void lp_cells(lp_ctx *c)
         /* (odd nx or ny only when top = step, which has no level above:
         ** a step scaled up with the shadow size, found by make gen-long) */
         if (i + (k & 1) >= nx || j + (k >> 1) >= ny) continue;
-        c->pc[e] = c->id[LP_CELL(c, x + (k & 1) * st, y + (k >> 1) * st)] >= 0;
+        c->pc[e] = id0[(long)(j + (k >> 1)) * bw + i + (k & 1)] >= 0;
         if (!c->pc[e]) { c->pw[e] = 0; continue; }
         if (!w) w = (zb_u32)st * st * (zb_u32)lp_dw(c, 2 * x + 2 * st, 2 * y + 2 * st);
         c->pw[e] = w;
@@ -884,9 +888,10 @@ static void lp_adapt(lp_ctx *c, rast_view *v, int r)
   for (y = c->ry; y < c->ry + c->rh && !c->oom; y += c->top)
     for (x = c->rx; x < c->rx + c->rw && !c->oom; x += c->top)
       lp_node(c, x, y, c->top, c->top);
-  for (y = c->ly0; y <= c->ly1; y += c->step)
-    for (x = c->lx0; x <= c->lx1; x += c->step)
-      c->id[LP_CELL(c, x, y)] = -1;
+  for (y = c->ly0; y <= c->ly1; y += c->step) {
+    int *id = &c->id[LP_CELL(c, c->lx0, y)];
+    for (x = c->lx0; x <= c->lx1; x += c->step) *id++ = -1;
+  }
 }
 
 void lp_stats_zero(lp_stats *st)
