@@ -511,7 +511,6 @@ typedef struct hit_state {
   v3 W, r;
   fx tmin;
   fx tc, z0, rz, mu, dmu;   /* the segment and step, for the t window */
-  int first;                /* first step of the trace                */
   int range;                /* bits 1, 2: tlo, thi hold this step's    */
                             /* accepted range (its near, far end)    */
   fx tlo, thi;
@@ -616,7 +615,8 @@ static void consider(hit_state *h, const zem_entry *en)
   if (th > h->thi + h->z->near) return;
   if (!(h->range & 1)) {
     fx ma = h->mu - 3 * h->dmu;
-    h->tlo = h->first ? h->tc : seg_t(h->tc, h->z0, h->rz, ma < 0 ? 0 : ma);
+    /* mu = 0 only at a segment's first step (steps add dmu > 0) */
+    h->tlo = h->mu == 0 ? h->tc : seg_t(h->tc, h->z0, h->rz, ma < 0 ? 0 : ma);
     h->range |= 1;
   }
   if (th < h->tlo - h->z->near) return;
@@ -782,7 +782,6 @@ static int dda_walk(hit_state *h, const dda *d, int nsh, int *steps)
     i = (int)fx_floor(X); j = (int)fx_floor(Y);
     tol = window(q, tdq, n, nsh);
     h->mu = mu;
-    h->first = k == 0;
     h->range = 0;
     qlo = q - tol;
     qhi = tol >= Q_LIM - q ? Q_LIM : q + tol;
