@@ -577,9 +577,12 @@ static int dark_run(const zb_i32 *bm, int n, int nsh, fx X, fx Y, fx ddX,
   lo = q < qe ? q : qe;
   hi = q < qe ? qe : q;
   low = lo - window(hi, tdq, n, nsh);
-  for (bj = j0 >> ZEM_BLK_LOG2; bj <= j1 >> ZEM_BLK_LOG2; bj++)
-    for (bi = i0 >> ZEM_BLK_LOG2; bi <= i1 >> ZEM_BLK_LOG2; bi++)
-      if (bm[(long)bj * bw + bi] >= low) return 0;
+  i0 >>= ZEM_BLK_LOG2; i1 >>= ZEM_BLK_LOG2;
+  j1 >>= ZEM_BLK_LOG2;
+  for (bm += (long)(j0 >> ZEM_BLK_LOG2) * bw + i0, bj = j0 >> ZEM_BLK_LOG2; bj <= j1;
+       bj++, bm += bw)
+    for (bi = 0; bi <= i1 - i0; bi++)
+      if (bm[bi] >= low) return 0;
   return 1;
 }
 
