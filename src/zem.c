@@ -505,6 +505,7 @@ static fx seg_t(fx t0, fx z0, fx rz, fx mu)
   return num >= T_FAR - t0 ? T_FAR : t0 + num;
 }
 
+#define ZEM_NCACHE 32         /* planes cached a trace (a power of 2) */
 typedef struct hit_state {
   const zem_map *z;
   const tess_mesh *m;
@@ -516,9 +517,9 @@ typedef struct hit_state {
   fx tlo, thi;
   fx best;
   int tri;
-  int ctri[8];              /* planes met so far: triangle, ray distance */
-  fx cth[8];
-  int nc, lc;               /* planes kept, the last one met        */
+  int ctri[ZEM_NCACHE];     /* planes met so far: triangle (-1: none), */
+  fx cth[ZEM_NCACHE];       /* ray distance; slot tri mod ZEM_NCACHE */
+  zb_u32 cvalid;            /* bit c: slot c holds a plane           */
   zem_accept_fn acc;        /* the caller's test of a hit (0: none)  */
   void *actx;
 } hit_state;
@@ -593,16 +594,13 @@ static void consider(hit_state *h, const zem_entry *en)
   fx th;
   int tri;
   {
-    /* the ray meets a triangle's plane at one distance: cache it */
-    int c, hit = -1;
-    if (en->tri == h->ctri[h->lc] && h->nc) hit = h->lc;   /* the last one met */
-    else
-      for (c = 0; c < h->nc; c++) if (h->ctri[c] == en->tri) { hit = h->lc = c; break; }
-    if (hit >= 0) th = h->cth[hit];
+    /* the ray meets a triangle's plane at one distance: cache it (direct
+    ** mapped: one compare; the distance is the same whichever is kept) */
+    int c = (int)((zb_u32)en->tri & (ZEM_NCACHE - 1));
+    if (h->ctri[c] == en->tri && (h->cvalid >> c & 1U)) th = h->cth[c];
     else {
       th = zem_plane_t(&h->m->tris[en->tri], h->W, h->r);
-      c = h->nc < 8 ? h->nc++ : (int)((zb_u32)en->tri & 7U);
-      h->lc = c;
+      h->cvalid |= (zb_u32)1 << c;
       h->ctri[c] = en->tri;
       h->cth[c] = th;
     }
@@ -822,7 +820,7 @@ int zem_trace_acc(zem_map *z, const tess_mesh *m, v3 W, v3 r, fx tmin,
   while (++nsh < 16 && (1 << nsh) != n) {}     /* n = 2^nsh, else -1 */
   if (nsh >= 16) nsh = -1;
   h.z = z; h.m = m; h.W = W; h.r = r; h.tmin = tmin; h.tri = -1; h.best = 0;
-  h.nc = h.lc = 0;
+  h.cvalid = 0;
   h.acc = acc; h.actx = actx;
   z->traces++;
   /* closest approach to the centre: t* = -a.r, at distance |a + t* r| */
