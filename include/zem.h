@@ -121,6 +121,10 @@ zb_u32 zem_find(const zem_map *z, const tess_mesh *m, int f, int i, int j,
 ** the edge are found on the neighbouring face); 0 if none. */
 zb_u32 zem_find_plane(const zem_map *z, const tess_mesh *m, int f, int i,
                       int j, int tri);
+/* The same, given prim = TESS_SURF of tri (a caller asking many texels
+** for one triangle finds it once). */
+zb_u32 zem_find_surf(const zem_map *z, const tess_mesh *m, int f, int i,
+                     int j, int tri, int prim);
 /* After the light passes: flux -> irradiance of each entry's patch. */
 void zem_finalize(zem_map *z, const tess_mesh *m);
 /* Follows the ray W + t r (r unit) through the map: the first surface it

@@ -291,7 +291,7 @@ static int beam_splat(zem_map *z, const tess_mesh *m, int tri,
 {
   fx wsum = 0, ww[LP_MAXSPLAT], oxs[LP_MAXSIDE + 2], rxs[LP_MAXSIDE + 2];
   zb_u32 ent[LP_MAXSPLAT];
-  int i, j, i0, i1, j0, j1, nfound = 0, ch;
+  int i, j, i0, i1, j0, j1, nfound = 0, ch, prim = TESS_SURF(m, &m->tris[tri]);
   i0 = (int)fx_floor(sp->u - sp->hx); i1 = (int)fx_floor(sp->u + sp->hx);
   j0 = (int)fx_floor(sp->v - sp->hy); j1 = (int)fx_floor(sp->v + sp->hy);
   ZB_CHECK(i1 - i0 < LP_MAXSIDE + 2);                  /* hx <= LP_MAXSIDE / 2 */
@@ -313,7 +313,7 @@ static int beam_splat(zem_map *z, const tess_mesh *m, int tri,
       if (r2 < 0) r2 = 0;
       wt = FX_ONE - r2;
       if (wt <= 0) continue;
-      e = zem_find_plane(z, m, sp->fh, i, j, tri);
+      e = zem_find_surf(z, m, sp->fh, i, j, tri, prim);
       if (!e) continue;
       ent[nfound] = e;
       ww[nfound] = wt;

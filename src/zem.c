@@ -385,7 +385,13 @@ static zb_u32 prim_entry(const zem_map *z, const tess_mesh *m, int f, int i,
 zb_u32 zem_find_plane(const zem_map *z, const tess_mesh *m, int f, int i,
                       int j, int tri)
 {
-  int prim = TESS_SURF(m, &m->tris[tri]), cnt;
+  return zem_find_surf(z, m, f, i, j, tri, TESS_SURF(m, &m->tris[tri]));
+}
+
+zb_u32 zem_find_surf(const zem_map *z, const tess_mesh *m, int f, int i,
+                     int j, int tri, int prim)
+{
+  int cnt;
   zb_u32 one;
   zb_i32 q;
   v3 d;
@@ -905,8 +911,8 @@ void zem_irradiance(const zem_map *z, const tess_mesh *m, int tri,
         /* the common case, without a call: one fragment of the primitive */
         int cnt;
         e = prim_entry(z, m, f, i0 + i, j0 + j, prim, &cnt);
-        if (cnt > 1) e = zem_find_plane(z, m, f, i0 + i, j0 + j, tri);
-      } else e = zem_find_plane(z, m, f, i0 + i, j0 + j, tri);
+        if (cnt > 1) e = zem_find_surf(z, m, f, i0 + i, j0 + j, tri, prim);
+      } else e = zem_find_surf(z, m, f, i0 + i, j0 + j, tri, prim);
       if (!e) continue;
       w = fx_mul(wx[i], wy[j]);
       wsum += w;
