@@ -526,6 +526,8 @@ typedef struct hit_state {
   int ctri[ZEM_NCACHE];     /* planes met so far: triangle (-1: none), */
   fx cth[ZEM_NCACHE];       /* ray distance; slot tri mod ZEM_NCACHE */
   zb_u32 cvalid;            /* bit c: slot c holds a plane           */
+  int behind;               /* a triangle whose plane is not beyond  */
+                            /* tmin (-1: none yet): never a hit      */
   zem_accept_fn acc;        /* the caller's test of a hit (0: none)  */
   void *actx;
 } hit_state;
@@ -611,7 +613,7 @@ static void consider(hit_state *h, const zem_entry *en)
       h->cth[c] = th;
     }
   }
-  if (th <= h->tmin) return;
+  if (th <= h->tmin) { h->behind = en->tri; return; }
   /* accept hits within three steps of this one (in ray distance); each
   ** end once a step, for every texel and entry it looks at, and the near
   ** one only for a hit not beyond the far one */
@@ -757,7 +759,8 @@ static int dda_walk(hit_state *h, const dda *d, int nsh, int *steps)
   ** once a run of steps was not dark: cup.nff -3.8 M i386 instructions
   ** without it, dish_focus +0.9 M) */
 #define ZEM_NEED(i, j) ((unsigned)(i) < (unsigned)n && (unsigned)(j) < (unsigned)n \
-                        && head_near(z, hd[(long)(j) * n + (i)], qlo, &en))
+                        && head_near(z, hd[(long)(j) * n + (i)], qlo, &en) \
+                        && (en->tri != h->behind || en->next))
   for (k = 0, kr = 0; k <= K; ) {
     int i, j;
     if (k >= kr && k + ZEM_RUN - 1 <= K) {
@@ -827,6 +830,7 @@ int zem_trace_acc(zem_map *z, const tess_mesh *m, v3 W, v3 r, fx tmin,
   if (nsh >= 16) nsh = -1;
   h.z = z; h.m = m; h.W = W; h.r = r; h.tmin = tmin; h.tri = -1; h.best = 0;
   h.cvalid = 0;
+  h.behind = -1;
   h.acc = acc; h.actx = actx;
   z->traces++;
   /* closest approach to the centre: t* = -a.r, at distance |a + t* r| */
