@@ -413,11 +413,15 @@ void zem_finalize(zem_map *z, const tess_mesh *m)
   if (z->finalized) return;
   z->finalized = 1;
   for (f = 0; f < 6; f++) {
+    const rast_view *w = &z->face[f];
     if (!z->head[f]) continue;
-    for (j = 0; j < z->n; j++)
+    for (j = 0; j < z->n; j++) {
+      /* the texel centre ray, rast_cube_ray's sums in its order (as
+      ** texel_dir gives it inside a built face): the row's part once */
+      v3 dn = v3_scale(w->down, fx_div(FX_INT(2 * j + 1 - w->h), FX_INT(w->h)));
       for (i = 0; i < z->n; i++) {
         zb_u32 e;
-        int ff = f, ii = i, jj = j, have = 0;
+        int have = 0;
         v3 d;
         for (e = z->head[f][(long)j * z->n + i]; e; e = zem_entry_at(z, e)->next) {
           zem_entry *en = zem_entry_at(z, e);
@@ -428,7 +432,11 @@ void zem_finalize(zem_map *z, const tess_mesh *m)
           if (!en->lit) continue;
           fl = zem_flux_at(z, en->lit);
           if (!(fl[0] | fl[1] | fl[2])) continue;
-          if (!have) { texel_dir(z, &ff, &ii, &jj, &d); have = 1; }
+          if (!have) {
+            d = v3_add(w->fwd, v3_add(v3_scale(w->right, fx_div(FX_INT(2 * i + 1 - w->w),
+                                                                FX_INT(w->w))), dn));
+            have = 1;
+          }
           {
             int p = TESS_SURF(m, &m->tris[en->tri]);
             if (p < ZEM_PRIM_LIT) z->prim_lit[p >> 3] |= (unsigned char)(1U << (p & 7));
@@ -439,6 +447,7 @@ void zem_finalize(zem_map *z, const tess_mesh *m)
           for (c = 0; c < 3; c++) fl[c] = fx_mul(fl[c], g);
         }
       }
+    }
   }
 }
 
