@@ -292,7 +292,7 @@ static int shadow_box(const shd_cube *sc, sh_corner *const *c, int prim, int tri
   fx u0, u1, v0, v1;
   zb_i32 z0, z1;
   unsigned lo, hi1, hs;
-  int f = c[0]->f, k, i, j, i0, i1, j0, j1, clear = 1, dark = 1;
+  int f = c[0]->f, k, i, j, i0, i1, j0, j1, clear = 1, dark = 1, own;
   if (f < 0 || !sc->depth[f] || !sc->ids_unique) return BOX_MIXED;
   u0 = u1 = c[0]->u; v0 = v1 = c[0]->v; z0 = z1 = c[0]->z;
   for (k = 1; k < 4; k++) {
@@ -314,23 +314,25 @@ static int shadow_box(const shd_cube *sc, sh_corner *const *c, int prim, int tri
   lo = shd_encode(fx_muldiv(sc->lim_lo, FX_Q_ONE, z1));
   hi1 = shd_encode(fx_muldiv(sc->lim_1, FX_Q_ONE, z1));    /* bias at 1/cos = 1 */
   hs = shd_encode(fx_muldiv(sc->lim_hi, FX_Q_ONE, z0));
-  dep = sc->depth[f]; ids = sc->tri[f];
-  for (j = j0; j <= j1; j++)
+  /* tri's own texels (most, on one flat triangle) need no look-up */
+  own = tri >= 0 && m->tris[tri].prim == prim;
+  for (j = j0; j <= j1; j++) {
+    dep = sc->depth[f] + (long)j * sc->n; ids = sc->tri[f] + (long)j * sc->n;
     for (i = i0; i <= i1; i++) {
-      long o = (long)j * sc->n + i;
-      unsigned d = dep[o];
+      unsigned d = dep[i];
       int same;
-      if (d <= lo) {                    /* nothing nearer: lit */
+      if (d <= lo || (own && ids[i] == tri)) {   /* nothing nearer: lit */
         if (!clear) return BOX_MIXED;
         dark = 0;
         continue;
       }
       /* a texel's triangle is read only where it holds a depth */
-      same = m->tris[ids[o]].prim == prim;
-      if (!same || (ids[o] != tri && d > hi1)) clear = 0;
+      same = m->tris[ids[i]].prim == prim;
+      if (!same || (ids[i] != tri && d > hi1)) clear = 0;
       if (same || d <= hs) dark = 0;
       if (!clear && !dark) return BOX_MIXED;
     }
+  }
   return clear ? BOX_CLEAR : BOX_DARK;
 }
 
