@@ -292,7 +292,7 @@ static int shadow_box(const shd_cube *sc, sh_corner *const *c, int prim, int tri
   fx u0, u1, v0, v1;
   zb_i32 z0, z1;
   unsigned lo, hi1, hs;
-  int f = c[0]->f, k, i, j, i0, i1, j0, j1, clear = 1, dark = 1, own;
+  int f = c[0]->f, k, i, j, i0, i1, j0, j1, clear, own;
   if (f < 0 || !sc->depth[f] || !sc->ids_unique) return BOX_MIXED;
   u0 = u1 = c[0]->u; v0 = v1 = c[0]->v; z0 = z1 = c[0]->z;
   for (k = 1; k < 4; k++) {
@@ -314,25 +314,25 @@ static int shadow_box(const shd_cube *sc, sh_corner *const *c, int prim, int tri
   lo = shd_encode(fx_muldiv(sc->lim_lo, FX_Q_ONE, z1));
   hi1 = shd_encode(fx_muldiv(sc->lim_1, FX_Q_ONE, z1));    /* bias at 1/cos = 1 */
   hs = shd_encode(fx_muldiv(sc->lim_hi, FX_Q_ONE, z0));
-  /* tri's own texels (most, on one flat triangle) need no look-up */
+  /* A texel is clear (lets the block's points pass as lit) when nothing
+  ** is nearer (d <= lo), or it holds prim at tri itself or within hi1;
+  ** dark when it holds something else beyond hs.  Clear: every texel
+  ** clear; dark: every texel dark; the first texel tells which to prove
+  ** (a clear one is never dark).  tri's own texels (most, on one flat
+  ** triangle) need no look-up. */
   own = tri >= 0 && m->tris[tri].prim == prim;
-  for (j = j0; j <= j1; j++) {
-    dep = sc->depth[f] + (long)j * sc->n; ids = sc->tri[f] + (long)j * sc->n;
+  dep = sc->depth[f] + (long)j0 * sc->n; ids = sc->tri[f] + (long)j0 * sc->n;
+  clear = dep[i0] <= lo || (m->tris[ids[i0]].prim == prim && (ids[i0] == tri || dep[i0] <= hi1));
+  for (j = j0; j <= j1; j++, dep += sc->n, ids += sc->n)
     for (i = i0; i <= i1; i++) {
       unsigned d = dep[i];
-      int same;
-      if (d <= lo || (own && ids[i] == tri)) {   /* nothing nearer: lit */
-        if (!clear) return BOX_MIXED;
-        dark = 0;
-        continue;
-      }
-      /* a texel's triangle is read only where it holds a depth */
-      same = m->tris[ids[i]].prim == prim;
-      if (!same || (ids[i] != tri && d > hi1)) clear = 0;
-      if (same || d <= hs) dark = 0;
-      if (!clear && !dark) return BOX_MIXED;
+      if (clear) {
+        if (d <= lo || (own && ids[i] == tri)) continue;
+        /* a texel's triangle is read only where it holds a depth */
+        if (m->tris[ids[i]].prim != prim || (ids[i] != tri && d > hi1)) return BOX_MIXED;
+      } else if (d <= lo || d <= hs || m->tris[ids[i]].prim == prim)
+        return BOX_MIXED;
     }
-  }
   return clear ? BOX_CLEAR : BOX_DARK;
 }
 
