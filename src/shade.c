@@ -320,14 +320,14 @@ static int shadow_box(const shd_cube *sc, sh_corner *const *c, int prim, int tri
   ** clear; dark: every texel dark; the first texel tells which to prove
   ** (a clear one is never dark).  tri's own texels (most, on one flat
   ** triangle) need no look-up. */
-  own = tri >= 0 && m->tris[tri].prim == prim;
+  own = tri >= 0 && m->tris[tri].prim == prim ? tri : -1;  /* no id is -1 */
   dep = sc->depth[f] + (long)j0 * sc->n; ids = sc->tri[f] + (long)j0 * sc->n;
   clear = dep[i0] <= lo || (m->tris[ids[i0]].prim == prim && (ids[i0] == tri || dep[i0] <= hi1));
   for (j = j0; j <= j1; j++, dep += sc->n, ids += sc->n)
     for (i = i0; i <= i1; i++) {
       unsigned d = dep[i];
       if (clear) {
-        if (d <= lo || (own && ids[i] == tri)) continue;
+        if (d <= lo || ids[i] == own) continue;
         /* a texel's triangle is read only where it holds a depth */
         if (m->tris[ids[i]].prim != prim || (ids[i] != tri && d > hi1)) return BOX_MIXED;
       } else if (d <= lo || d <= hs || m->tris[ids[i]].prim == prim)
