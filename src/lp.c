@@ -294,7 +294,9 @@ static int beam_splat(zem_map *z, const tess_mesh *m, int tri,
   int i, j, i0, i1, j0, j1, nfound = 0, ch, prim = TESS_SURF(m, &m->tris[tri]);
   i0 = (int)fx_floor(sp->u - sp->hx); i1 = (int)fx_floor(sp->u + sp->hx);
   j0 = (int)fx_floor(sp->v - sp->hy); j1 = (int)fx_floor(sp->v + sp->hy);
-  ZB_CHECK(i1 - i0 < LP_MAXSIDE + 2);                  /* hx <= LP_MAXSIDE / 2 */
+  /* hx, hy <= LP_MAXSIDE / 2: at most (LP_MAXSIDE + 1)^2 texels, so every
+  ** one found has room */
+  ZB_CHECK(i1 - i0 < LP_MAXSIDE + 2 && j1 - j0 < LP_MAXSIDE + 2);
   /* x^T C^-1 x = (Cyy ox^2 - 2 Cxy ox oy + Cxx oy^2) / det (sp's entries
   ** are C's divided by det): the terms of ox alone once a column, of oy
   ** alone once a row */
@@ -308,7 +310,6 @@ static int beam_splat(zem_map *z, const tess_mesh *m, int tri,
     for (i = i0; i <= i1; i++) {
       fx r2, wt;
       zb_u32 e;
-      if (nfound >= LP_MAXSPLAT) continue;
       r2 = rxs[i - i0] - 2 * fx_mul(sp->cxy, fx_mul(oxs[i - i0], oy)) + ry;
       if (r2 < 0) r2 = 0;
       wt = FX_ONE - r2;
