@@ -589,22 +589,29 @@ static void lp_cells(lp_ctx *c)
   /* the region's cell (0, 0) in the box (rx - ax, ry - ay: multiples of
   ** step); cell (i, j) of the region is id0[j bw + i] */
   const int *id0 = c->id + LP_CELL(c, c->rx, c->ry);
-  for (j = 0; j < ny; j += 2)
+  for (j = 0; j < ny; j += 2) {
+    /* rows j, j + 1 of the cells (id0) and of level 0 (pc, pw) */
+    const int *r0 = id0 + (long)j * bw;
+    unsigned short *p0 = c->pc + (long)j * nx;
+    zb_u32 *w0 = c->pw + (long)j * nx;
+    int rows = j + 1 < ny ? 2 : 1, y = c->ry + j * st;
     for (i = 0; i < nx; i += 2) {
-      int x = c->rx + i * st, y = c->ry + j * st;
+      int cols = i + 1 < nx ? 2 : 1, x = c->rx + i * st;
       zb_u32 w = 0;
       for (k = 0; k < 4; k++) {
-        long e = (long)(j + (k >> 1)) * nx + i + (k & 1);
+        int di = k & 1, dj = k >> 1;
+        long e = (long)dj * nx + i + di;
         /* (odd nx or ny only when top = step, which has no level above:
         ** a step scaled up with the shadow size, found by make gen-long) */
-        if (i + (k & 1) >= nx || j + (k >> 1) >= ny) continue;
-        c->pc[e] = id0[(long)(j + (k >> 1)) * bw + i + (k & 1)] >= 0;
-        if (!c->pc[e]) { c->pw[e] = 0; continue; }
+        if (di >= cols || dj >= rows) continue;
+        p0[e] = r0[(long)dj * bw + i + di] >= 0;
+        if (!p0[e]) { w0[e] = 0; continue; }
         if (!w) w = (zb_u32)st * st * (zb_u32)lp_dw(c, 2 * x + 2 * st, 2 * y + 2 * st);
-        c->pw[e] = w;
+        w0[e] = w;
         if (c->st) c->st->cells++;
       }
     }
+  }
   for (k = 1; (st << k) <= c->top; k++) {
     o2 = o + (long)nx * ny;
     for (j = 0; j < ny / 2; j++)
