@@ -30,6 +30,7 @@ typedef struct lp_ctx {
   shd_cube *sc;
   zem_map *maps;
   int curv, face, refl, oom, step;  /* step: every step-th texel, flux x step^2 */
+  int smask;                     /* step - 1 when step is a power of 2, else -1 */
   const unsigned short *depth;   /* this face of the shadow buffer */
   zb_i32 rel;                    /* depth-test bias, 2.30 relative   */
   fx side;                       /* a sample's side at unit depth: 2 step / n */
@@ -58,6 +59,10 @@ typedef struct lp_ctx {
   int halt;                      /* stop the scan of the mirror: oom, or ... */
   int restart;                   /* ... its spans are recorded: replay them  */
 } lp_ctx;
+
+/* v mod step for v >= 0 (span coordinates lie in the face): a mask when
+** step is a power of 2 (the default 2), no division a span */
+#define LP_MOD(c, v) ((c)->smask >= 0 ? (v) & (c)->smask : (v) % (c)->step)
 
 /* K v for the symmetric tensor K (TK_* order). */
 static v3 kmul(const fx *k, v3 v)
@@ -395,8 +400,8 @@ static void lp_span(const rast_poly *p, int y, int x0, int x1)
   const unsigned short *row;
   zb_i32 q;
   int x;
-  if (y % c->step) return;            /* only every step-th row and column */
-  x = x0 + (c->step - x0 % c->step) % c->step;
+  if (LP_MOD(c, y)) return;           /* only every step-th row and column */
+  x = x0 + LP_MOD(c, c->step - LP_MOD(c, x0));
   if (x >= x1) return;
   if (!c->depth) {                    /* the face is built when a mirror needs it */
     if (!shd_face(c->sc, c->face)) { c->oom = 1; return; }
@@ -528,8 +533,8 @@ static void lp_mark(const rast_poly *p, int y, int x0, int x1)
   const unsigned short *row;
   int x, *id;
   if (c->halt) return;
-  if (y % c->step || y < c->ay || y >= c->ay + c->ah) return;
-  x = x0 + (c->step - x0 % c->step) % c->step;
+  if (LP_MOD(c, y) || y < c->ay || y >= c->ay + c->ah) return;
+  x = x0 + LP_MOD(c, c->step - LP_MOD(c, x0));
   if (x < c->ax) x = c->ax;
   if (x1 > c->ax + c->aw) x1 = c->ax + c->aw;
   if (x >= x1) return;
@@ -928,6 +933,7 @@ int lp_run_set(const scn_scene *s, const tess_mesh *m, const scn_light *L,
   c.s = s; c.m = m; c.L = L; c.sc = sc; c.maps = maps; c.curv = curv;
   c.oom = 0;
   c.step = step < 1 ? 1 : step;
+  c.smask = (c.step & (c.step - 1)) ? -1 : c.step - 1;
   c.adapt = adapt; c.st = st;
   c.id = 0; c.pc = 0; c.pw = 0; c.cap = 0;
   c.rec = &rec;
