@@ -568,14 +568,15 @@ static zb_i32 window(zb_i32 q, zb_i32 tdq, int n, int nsh)
 ** non-decreasing in q).  Yes when no block under the box holds an entry
 ** that near: then the steps one by one would visit nothing.  (Exact:
 ** this only skips work.) */
-static int dark_run(const zb_i32 *bm, int n, int nsh, fx X, fx Y, fx ddX,
-                    fx ddY, zb_i32 q, zb_i32 dq, zb_i32 tdq, int pi, int pj)
+/* (rX, rY, rq: ZEM_RUN - 1 steps of X, Y and q; the caller asks only
+** when n >= 8 and |dq| <= 2^27) */
+static int dark_run(const zb_i32 *bm, int n, int nsh, fx X, fx Y, fx rX,
+                    fx rY, zb_i32 q, zb_i32 rq, zb_i32 tdq, int pi, int pj)
 {
-  int i0 = (int)fx_floor(X), i1 = (int)fx_floor(X + (ZEM_RUN - 1) * ddX);
-  int j0 = (int)fx_floor(Y), j1 = (int)fx_floor(Y + (ZEM_RUN - 1) * ddY);
+  int i0 = (int)fx_floor(X), i1 = (int)fx_floor(X + rX);
+  int j0 = (int)fx_floor(Y), j1 = (int)fx_floor(Y + rY);
   int t, bw = ZEM_NBLK(n), bi, bj;
   zb_i32 qe, lo, hi, low;
-  if (n < 8 || dq > Q_LIM / 8 || dq < -Q_LIM / 8) return 0;
   if (i0 > i1) { t = i0; i0 = i1; i1 = t; }
   if (j0 > j1) { t = j0; j0 = j1; j1 = t; }
   if (pi >= 0) {
@@ -589,7 +590,7 @@ static int dark_run(const zb_i32 *bm, int n, int nsh, fx X, fx Y, fx ddX,
   if (i1 >= n) i1 = n - 1;
   if (j1 >= n) j1 = n - 1;
   if (i0 > i1 || j0 > j1) return 1;             /* all outside the face */
-  qe = q + (ZEM_RUN - 1) * dq;                  /* |dq| <= 2^27: no wrap */
+  qe = q + rq;                                  /* |dq| <= 2^27: no wrap */
   if (qe > Q_LIM) qe = Q_LIM;                   /* sadd's caps, step by step */
   if (qe < -Q_LIM) qe = -Q_LIM;
   lo = q < qe ? q : qe;
@@ -758,7 +759,8 @@ static int dda_walk(hit_state *h, const dda *d, int nsh, int *steps)
   const zb_u32 *hd = z->head[f];
   const zem_entry *en = 0;
   fx X = d->X, Y = d->Y, ddX = d->ddX, ddY = d->ddY, mu = 0, dmu = h->dmu, mex = d->mex;
-  zb_i32 q = d->q0, dq = d->dq, tdq = d->tdq, tol, qlo, qhi;
+  zb_i32 q = d->q0, dq = d->dq, tdq = d->tdq, tol, qlo, qhi, rq = 0;
+  fx rX = (ZEM_RUN - 1) * ddX, rY = (ZEM_RUN - 1) * ddY;
   /* q, dq, tdq lie in [-2^30, 2^30] (capped): q - tol cannot wrap, and
   ** a window edge beyond +-2^30 compares as the cap would (entries'
   ** q lie in [0, 2^30]). */
@@ -770,10 +772,13 @@ static int dda_walk(hit_state *h, const dda *d, int nsh, int *steps)
 #define ZEM_NEED(i, j) ((unsigned)(i) < (unsigned)n && (unsigned)(j) < (unsigned)n \
                         && head_near(z, hd[(long)(j) * n + (i)], qlo, &en) \
                         && (en->tri != h->behind || en->next))
-  for (k = 0, kr = 0; k <= K; ) {
+  /* dark runs only where dark_run's bounds hold (else never asked) */
+  kr = n >= 8 && dq <= Q_LIM / 8 && dq >= -Q_LIM / 8 ? 0 : K + 1;
+  if (!kr) rq = (ZEM_RUN - 1) * dq;
+  for (k = 0; k <= K; ) {
     int i, j;
     if (k >= kr && k + ZEM_RUN - 1 <= K) {
-      if (dark_run(bm, n, nsh, X, Y, ddX, ddY, q, dq, tdq, pi, pj)) {
+      if (dark_run(bm, n, nsh, X, Y, rX, rY, q, rq, tdq, pi, pj)) {
         /* the next ZEM_RUN steps look at no texel: only step (at once
         ** when the line does not end within them; dark_run holds |dq|
         ** <= 2^27, so the capped sum is that of the steps) */
