@@ -139,6 +139,23 @@ fx v3_len_max(v3 a, fx r)
   return d > r ? d : r;
 }
 
+/* trunc(a 2^16 / len), a component of v3_unit's scaled vector (|a| <
+** 2^29) over its length (len in [2^28, 2^30)): fx_muldiv(a, FX_ONE, len),
+** whose quick path always holds here (the high word |a| >> 16 is below
+** len / 2), without its product and test on FX_ASM builds. */
+static fx unit_div(fx a, zb_u32 len)
+{
+#if FX_ASM
+  zb_u32 ua = FX_MAG(a), q, r;
+  __asm__("divl %4" : "=a"(q), "=d"(r) : "a"((ua << 16) & U32_ALL), "d"(ua >> 16),
+          "rm"(len) : "cc");
+  (void)r;
+  return a < 0 ? -(fx)q : (fx)q;
+#else
+  return fx_muldiv(a, FX_ONE, (zb_i32)len);
+#endif
+}
+
 /* Unit vector: scale a by a power of two so its largest component lies
 ** in [2^28, 2^29) (tiny vectors gain their bits back, huge ones cannot
 ** overflow), take the exact 64-bit root, divide.  Zero gives zero. */
@@ -161,9 +178,7 @@ v3 v3_unit(v3 a)
       b = v3_make(fx_sar(a.x, -sh), fx_sar(a.y, -sh), fx_sar(a.z, -sh));
     sumsq(b, &hi, &lo);
     len = fx_isqrt64(hi, lo);
-    return v3_make(fx_muldiv(b.x, FX_ONE, (zb_i32)len),
-                   fx_muldiv(b.y, FX_ONE, (zb_i32)len),
-                   fx_muldiv(b.z, FX_ONE, (zb_i32)len));
+    return v3_make(unit_div(b.x, len), unit_div(b.y, len), unit_div(b.z, len));
   }
 }
 
