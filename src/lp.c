@@ -584,6 +584,20 @@ static void lp_levels(lp_ctx *c)
   for (k = 0; k < LP_NLEV; k++) { c->lev[k] = o; o += nx * ny; nx /= 2; ny /= 2; }
 }
 
+/* A cell of level 0 (id: its mirror triangle, or -1): lit or not and
+** its solid angle, *w that of its 2 x 2 group's centre (at (x, y) the
+** group's corner), found at the first lit cell of the group. */
+static void lp_cell0(lp_ctx *c, unsigned short *pc, zb_u32 *pw, int id,
+                     zb_u32 *w, int x, int y)
+{
+  int st = c->step;
+  *pc = id >= 0;
+  if (id < 0) { *pw = 0; return; }
+  if (!*w) *w = (zb_u32)st * st * (zb_u32)lp_dw(c, 2 * x + 2 * st, 2 * y + 2 * st);
+  *pw = *w;
+  if (c->st) c->st->cells++;
+}
+
 /* The pyramid over the region: level 0 the cells (each lit one's solid
 ** angle the centre's of its 2 x 2 group of cells: one root and division
 ** for four), each level up the sums of four. */
@@ -599,21 +613,17 @@ static void lp_cells(lp_ctx *c)
     const int *r0 = id0 + (long)j * bw;
     unsigned short *p0 = c->pc + (long)j * nx;
     zb_u32 *w0 = c->pw + (long)j * nx;
-    int rows = j + 1 < ny ? 2 : 1, y = c->ry + j * st;
+    int y = c->ry + j * st;
     for (i = 0; i < nx; i += 2) {
-      int cols = i + 1 < nx ? 2 : 1, x = c->rx + i * st;
+      /* (odd nx or ny only when top = step, which has no level above:
+      ** a step scaled up with the shadow size, found by make gen-long) */
+      int x = c->rx + i * st;
       zb_u32 w = 0;
-      for (k = 0; k < 4; k++) {
-        int di = k & 1, dj = k >> 1;
-        long e = (long)dj * nx + i + di;
-        /* (odd nx or ny only when top = step, which has no level above:
-        ** a step scaled up with the shadow size, found by make gen-long) */
-        if (di >= cols || dj >= rows) continue;
-        p0[e] = r0[(long)dj * bw + i + di] >= 0;
-        if (!p0[e]) { w0[e] = 0; continue; }
-        if (!w) w = (zb_u32)st * st * (zb_u32)lp_dw(c, 2 * x + 2 * st, 2 * y + 2 * st);
-        w0[e] = w;
-        if (c->st) c->st->cells++;
+      lp_cell0(c, p0 + i, w0 + i, r0[i], &w, x, y);
+      if (i + 1 < nx) lp_cell0(c, p0 + i + 1, w0 + i + 1, r0[i + 1], &w, x, y);
+      if (j + 1 < ny) {
+        lp_cell0(c, p0 + nx + i, w0 + nx + i, r0[bw + i], &w, x, y);
+        if (i + 1 < nx) lp_cell0(c, p0 + nx + i + 1, w0 + nx + i + 1, r0[bw + i + 1], &w, x, y);
       }
     }
   }
