@@ -30,7 +30,8 @@ typedef struct lp_ctx {
   shd_cube *sc;
   zem_map *maps;
   int curv, face, refl, oom, step;  /* step: every step-th texel, flux x step^2 */
-  int smask;                     /* step - 1 when step is a power of 2, else -1 */
+  int smask, sshift;             /* step - 1 and log2 step when step is a
+                                    power of 2; else smask -1 */
   const unsigned short *depth;   /* this face of the shadow buffer */
   zb_i32 rel;                    /* depth-test bias, 2.30 relative   */
   fx side;                       /* a sample's side at unit depth: 2 step / n */
@@ -63,6 +64,7 @@ typedef struct lp_ctx {
 /* v mod step for v >= 0 (span coordinates lie in the face): a mask when
 ** step is a power of 2 (the default 2), no division a span */
 #define LP_MOD(c, v) ((c)->smask >= 0 ? (v) & (c)->smask : (v) % (c)->step)
+#define LP_DIV(c, v) ((c)->smask >= 0 ? (v) >> (c)->sshift : (v) / (c)->step)
 
 /* K v for the symmetric tensor K (TK_* order). */
 static v3 kmul(const fx *k, v3 v)
@@ -521,8 +523,8 @@ typedef struct lp_smp {
 typedef struct lp_blk { int x0, y0, side; long cnt, area; zb_u32 w; } lp_blk;
 
 /* The cell of texel (x, y) in the box. */
-#define LP_CELL(c, x, y) ((long)(((y) - (c)->ay) / (c)->step) * ((c)->aw / (c)->step) \
-                          + ((x) - (c)->ax) / (c)->step)
+#define LP_CELL(c, x, y) ((long)LP_DIV(c, (y) - (c)->ay) * LP_DIV(c, (c)->aw) \
+                          + LP_DIV(c, (x) - (c)->ax))
 
 /* Mirror span into the box: the triangle id of every cell whose sample
 ** texel passes lp_span's depth test.  Where two mirror triangles pass,
@@ -944,6 +946,7 @@ int lp_run_set(const scn_scene *s, const tess_mesh *m, const scn_light *L,
   c.oom = 0;
   c.step = step < 1 ? 1 : step;
   c.smask = (c.step & (c.step - 1)) ? -1 : c.step - 1;
+  for (c.sshift = 0; (1 << c.sshift) < c.step; c.sshift++) {}
   c.adapt = adapt; c.st = st;
   c.id = 0; c.pc = 0; c.pw = 0; c.cap = 0;
   c.rec = &rec;
