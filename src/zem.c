@@ -907,12 +907,12 @@ void zem_irradiance(const zem_map *z, const tess_mesh *m, int tri,
   if (inside) {
     /* no block under the filter holds light on prim (only its entries
     ** count): nothing to add */
-    int nb = ZEM_NBLK(z->n), bi, bj;
+    int nb = ZEM_NBLK(z->n), bi, bj, bi0 = i0 >> ZEM_BLK_LOG2;
+    int bi1 = (i0 + ni - 1) >> ZEM_BLK_LOG2, bj1 = (j0 + nj - 1) >> ZEM_BLK_LOG2;
     zb_i32 lit = 0;
-    const zb_i32 *bl = z->bmax[f] + (long)nb * nb;
-    for (bj = j0 >> ZEM_BLK_LOG2; bj <= (j0 + nj - 1) >> ZEM_BLK_LOG2; bj++)
-      for (bi = i0 >> ZEM_BLK_LOG2; bi <= (i0 + ni - 1) >> ZEM_BLK_LOG2; bi++)
-        lit |= bl[(long)bj * nb + bi];
+    const zb_i32 *bl = z->bmax[f] + (long)nb * nb + (long)(j0 >> ZEM_BLK_LOG2) * nb;
+    for (bj = j0 >> ZEM_BLK_LOG2; bj <= bj1; bj++, bl += nb)
+      for (bi = bi0; bi <= bi1; bi++) lit |= bl[bi];
     if (!(lit & ZEM_PRIM_BIT(prim))) return;
   }
   for (i = 0; i < ni; i++) wx[i] = FX_INT(k) - fx_abs(u - FX_INT(i0 + i) - FX_HALF);
