@@ -490,7 +490,7 @@ static zb_i32 smulq(zb_i32 a, fx b)         /* a * b / 2^16, capped */
   return fx_mulshift(a, b, 16);
 }
 
-static fx cdiv(fx a, fx b)
+FX_INL fx cdiv(fx a, fx b)
 {
   fx ua = fx_abs(a), ub = fx_abs(b);
   int neg = (a < 0) != (b < 0);
