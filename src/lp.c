@@ -94,7 +94,7 @@ static fx capmul(fx a, fx b)
   return neg ? -a : a;
 }
 
-static fx capdiv(fx a, fx b)
+FX_INL fx capdiv(fx a, fx b)
 {
   fx ua = fx_abs(a), ub = fx_abs(b);
   int neg = (a < 0) != (b < 0);
