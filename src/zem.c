@@ -507,7 +507,7 @@ fx zem_plane_t(const tess_tri *t, v3 W, v3 r)
 /* Ray parameter at line parameter mu of a face segment that starts at
 ** t0 with face-camera start depth z0 and direction depth component rz:
 ** t = t0 + mu z0 / (1 - mu rz). */
-static fx seg_t(fx t0, fx z0, fx rz, fx mu)
+FX_INL fx seg_t(fx t0, fx z0, fx rz, fx mu)
 {
   fx den, num;
   /* beyond the box, or a ray all but parallel to its direction seen from
