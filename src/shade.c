@@ -185,7 +185,7 @@ typedef struct sh_corner {
   zb_i32 z;             /* its depth along the face axis               */
 } sh_corner;
 
-static void add_light(rnd_ctx *r, long o, int mi, const fx *E)
+FX_INL void add_light(rnd_ctx *r, long o, int mi, const fx *E)
 {
   int c;
   for (c = 0; c < 3; c++)
