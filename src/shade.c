@@ -56,7 +56,7 @@
 
 /* The eye ray dir through the centre of pixel (x, y) and its point P
 ** on the visible surface. */
-static void pix_ray(const rnd_ctx *r, const v3 *col, const v3 *row, int x,
+FX_INL void pix_ray(const rnd_ctx *r, const v3 *col, const v3 *row, int x,
                     int y, v3 *dir, v3 *P)
 {
   const rast_view *c = &r->cam;
