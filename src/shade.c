@@ -86,7 +86,7 @@ void shade_geom(const rnd_ctx *r, const v3 *col, const v3 *row, int x,
 ** rounding (the 64-bit I cos over d^2), so E has every bit 16.16 gives
 ** it at any scene scale: cos / d^2 alone has few (d = 48 canonical units:
 ** 28 units of 2^-16). */
-static int light_at(rnd_ctx *r, const scn_light *L, shd_cube *sc,
+FX_INL int light_at(rnd_ctx *r, const scn_light *L, shd_cube *sc,
                     const v3 *P, int tri, const v3 *n, fx *E, v3 *lp,
                     fx *dp, fx *cp)
 {
