@@ -144,7 +144,7 @@ typedef struct lp_splat {
 ** reflect: parallel to the plane, behind the light, on the back of a
 ** one-sided mirror, or where the interpolated normal faces away from the
 ** light on a front the light sees. */
-static int beam_incident_at(const lp_ctx *c, const tess_tri *T, int x2,
+FX_INL int beam_incident_at(const lp_ctx *c, const tess_tri *T, int x2,
                             int y2, lp_beam *b)
 {
   v3 dir, dc;
