@@ -144,7 +144,7 @@ typedef struct lp_splat {
 ** reflect: parallel to the plane, behind the light, on the back of a
 ** one-sided mirror, or where the interpolated normal faces away from the
 ** light on a front the light sees. */
-FX_INL int beam_incident_at(const lp_ctx *c, const tess_tri *T, int x2,
+static int beam_incident_at(const lp_ctx *c, const tess_tri *T, int x2,
                             int y2, lp_beam *b)
 {
   v3 dir, dc;
@@ -642,7 +642,7 @@ static void lp_cells(lp_ctx *c)
 }
 
 /* Block (x0, y0) of side (step 2^k, on its grid): its sums. */
-FX_INL void lp_block(const lp_ctx *c, int x0, int y0, int side, lp_blk *bk)
+static void lp_block(const lp_ctx *c, int x0, int y0, int side, lp_blk *bk)
 {
   int k = 0, n = c->sc->n, st = c->step;
   long e, cx, cy;
@@ -728,7 +728,7 @@ static void lp_trace(lp_ctx *c, int x2, int y2, int side, lp_smp *q)
   }
 }
 
-FX_INL void lp_eval(lp_ctx *c, const lp_blk *bk, lp_smp *q)
+static void lp_eval(lp_ctx *c, const lp_blk *bk, lp_smp *q)
 {
   int x2, y2;
   q->w = bk->w; q->full = bk->cnt == bk->area;
@@ -737,7 +737,7 @@ FX_INL void lp_eval(lp_ctx *c, const lp_blk *bk, lp_smp *q)
 }
 
 /* Deposits sample q (deposit()'s counts and flux), of side 'side'. */
-FX_INL void lp_commit(lp_ctx *c, const lp_smp *q, int side)
+static void lp_commit(lp_ctx *c, const lp_smp *q, int side)
 {
   const tess_tri *T = &c->m->tris[q->mtri];
   zem_map *z = &c->maps[T->refl];

@@ -65,10 +65,8 @@ FX_INL void pix_ray(const rnd_ctx *r, const v3 *col, const v3 *row, int x,
                                                r->zq[(long)y * r->o.w + x])));
 }
 
-/* shade_geom's body: inline in this file's loops (measured: a call
-** before, its seven arguments pushed once a shaded pixel) */
-FX_INL void geom(const rnd_ctx *r, const v3 *col, const v3 *row, int x,
-                 int y, shade_pix *g, int want_v)
+void shade_geom(const rnd_ctx *r, const v3 *col, const v3 *row, int x,
+                int y, shade_pix *g, int want_v)
 {
   long o = (long)y * r->o.w + x;
   v3 dir;
@@ -83,18 +81,12 @@ FX_INL void geom(const rnd_ctx *r, const v3 *col, const v3 *row, int x,
   if (want_v) g->v = v3_unit(v3_neg(dir));
 }
 
-void shade_geom(const rnd_ctx *r, const v3 *col, const v3 *row, int x,
-                int y, shade_pix *g, int want_v)
-{
-  geom(r, col, row, x, y, g, want_v);
-}
-
 /* shade_direct's work: -1 when P faces away from the light (E zero), 0
 ** in shadow, 1 lit (E set).  Each channel is trunc(I cos / d^2) with one
 ** rounding (the 64-bit I cos over d^2), so E has every bit 16.16 gives
 ** it at any scene scale: cos / d^2 alone has few (d = 48 canonical units:
 ** 28 units of 2^-16). */
-FX_INL int light_at(rnd_ctx *r, const scn_light *L, shd_cube *sc,
+static int light_at(rnd_ctx *r, const scn_light *L, shd_cube *sc,
                     const v3 *P, int tri, const v3 *n, fx *E, v3 *lp,
                     fx *dp, fx *cp)
 {
@@ -257,7 +249,7 @@ static void shade_one(const sh_run *u, int x, int y, sh_corner *k, int skipg)
   if (!u->L && !gath) return;
   gath |= (u->flat && kd) << 1;
   /* the view direction only where a highlight can be */
-  geom(r, u->col, u->row, x, y, &g, spec);
+  shade_geom(r, u->col, u->row, x, y, &g, spec);
   if (u->L) lit = light_at(r, u->L, u->sc, &g.P, r->ztri[o], &g.n, E, &l, &d, &cosi);
   if (lit > 0) {
     add_light(r, o, mi, E);
@@ -495,7 +487,7 @@ static void shade_inside(const sh_run *u, const sh_blk *b, int x, int y,
   int have = 0;
   shade_pix g;
   if (!Ex || b->geom) {
-    geom(r, u->col, u->row, x, y, &g, 0);
+    shade_geom(r, u->col, u->row, x, y, &g, 0);
     have = 1;
   }
   if (b->lit) {
@@ -528,7 +520,7 @@ static int centre_ok(const sh_run *u, sh_corner *const *c, sh_blk *b, int cx, in
     b->mode = B_EXACT;
     return 0;
   }
-  geom(r, u->col, u->row, cx, cy, &g, 0);
+  shade_geom(r, u->col, u->row, cx, cy, &g, 0);
   if (light_at(r, u->L, 0, &g.P, t, &g.n, Ec, 0, 0, 0) < 0) Ec[0] = Ec[1] = Ec[2] = 0;
   for (ch = 0; ch < 3; ch++) {
     fx e = sh_lerp(sh_lerp(c[0]->E[ch], c[1]->E[ch], dx, sx),

@@ -498,16 +498,10 @@ FX_INL fx cdiv(fx a, fx b)
   return fx_div(a, b);
 }
 
-/* zem_plane_t's body, inline in the walk's consider */
-FX_INL fx plane_t(const tess_tri *t, v3 W, v3 r)
+fx zem_plane_t(const tess_tri *t, v3 W, v3 r)
 {
   fx den = v3_dot(t->n, r);
   return den == 0 ? -FX_ONE : cdiv(fx_sub(t->d, v3_dot(t->n, W)), den);
-}
-
-fx zem_plane_t(const tess_tri *t, v3 W, v3 r)
-{
-  return plane_t(t, W, r);
 }
 
 /* Ray parameter at line parameter mu of a face segment that starts at
@@ -623,7 +617,7 @@ static void consider(hit_state *h, const zem_entry *en)
     int c = (int)((zb_u32)en->tri & (ZEM_NCACHE - 1));
     if (h->ctri[c] == en->tri && (h->cvalid >> c & 1U)) th = h->cth[c];
     else {
-      th = plane_t(&h->m->tris[en->tri], h->W, h->r);
+      th = zem_plane_t(&h->m->tris[en->tri], h->W, h->r);
       h->cvalid |= (zb_u32)1 << c;
       h->ctri[c] = en->tri;
       h->cth[c] = th;
@@ -851,6 +845,7 @@ int zem_trace_acc(zem_map *z, const tess_mesh *m, v3 W, v3 r, fx tmin,
   h.z = z; h.m = m; h.W = W; h.r = r; h.tmin = tmin; h.tri = -1; h.best = 0;
   h.cvalid = 0;
   h.behind = -1;
+  h.tlo = h.thi = 0;            /* (set before use: range; for the compiler) */
   h.acc = acc; h.actx = actx;
   z->traces++;
   /* closest approach to the centre: t* = -a.r, at distance |a + t* r| */
