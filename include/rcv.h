@@ -14,7 +14,16 @@
 ** Pixels off the picture or where something nearer hides the receiver
 ** keep their weight (that light is there, unseen); those past the
 ** receiver's edge do not: the flux is kept on the rest, as the maps'
-** splat keeps it.  Each pixel sums flux in the
+** splat keeps it.  The kernel is wider than the beam, so that the sum
+** of neighbouring samples' kernels is smooth; at the edge of the lit
+** footprint (a mirror's rim, a shadow on the mirror, a fold) it spills
+** past the light's true edge, where zref's pixel centres see none (the
+** ring around dish.nff's disc: 1% of direct-region error).  So each
+** splat also marks the pixel centres inside its gate, the beam's own
+** ellipse at 3/4 of its radius (rcv.c, RCV_GATE: it holds the sample's
+** square of the lit mirror, and the gates of neighbouring samples leave
+** no gap), as covered; a pixel no gate covers takes no reflected light
+** (its spill is dropped).  Each pixel sums flux in the
 ** maps' nominal units (zem.h: flux over the solid angle (2/n0)^2 of a
 ** texel of a face of n0), and the shading turns it into irradiance with
 ** the pixel's own area, as zem_finalize does for an entry:
@@ -25,7 +34,8 @@
 ** lookup; mirror pixels still gather from the maps.
 **
 ** Storage: tiles of RCV_T x RCV_T pixels, made when a deposit first lands
-** in one (one channel when every light is grey).  Out of memory for a
+** in one (one channel when every light is grey), and a covered bit for
+** every pixel.  Out of memory for a
 ** tile: the buffer is dropped and the shading uses the maps (rcv_on 0).
 */
 #ifndef RCV_H
@@ -36,6 +46,8 @@
 
 #define RCV_T_LOG2 4
 #define RCV_T (1 << RCV_T_LOG2)
+/* The covered bits (a bit a pixel, rcv.c) of w x h pixels, bytes */
+#define RCV_COV_BYTES(w, h) (((unsigned long)(w) * (unsigned long)(h) + 7) / 8)
 
 typedef struct rcv_buf {
   const tess_mesh *m;
@@ -48,7 +60,13 @@ typedef struct rcv_buf {
   int n0;                    /* the nominal face size of the flux        */
   fx k;                      /* 2 f / n0                                 */
   fx tlim;                   /* a hit with |x / z| beyond is off the picture */
+  fx elim;                   /* an extent at depth 1 clamped (rcv.c)     */
+  fx gk;                     /* the gate's semi-axes over the kernel's (rcv.c) */
   fx **tile;                 /* tw * th, NULL: none deposited there      */
+  unsigned char *cov;        /* pixel o's covered bit: bit o & 7 of cov[o >> 3] */
+  v3 cmh;                    /* the receiver normal of the dot products: */
+  fx *mcol, *mrow;           /* cmh . col[i], cmh . row[j], kept where   */
+  zb_u32 *gcol, *grow, gen;  /* gcol[i] (grow[j]) is gen (rcv.c)         */
   fx *ww;                    /* a splat's weights and pixels (rcv.c)     */
   fx **at;
   int oom;                   /* a tile could not be made: buffer dropped */

@@ -350,7 +350,8 @@ static unsigned long mem_rcv(const rnd_ctx *r)
     const fx *I = r->s->lights[i].I;
     if (I[1] != I[0] || I[2] != I[0]) nch = 3;
   }
-  return tw * th * (RCV_T * RCV_T * (unsigned long)nch * sizeof(fx) + sizeof(fx *));
+  return tw * th * (RCV_T * RCV_T * (unsigned long)nch * sizeof(fx) + sizeof(fx *)) +
+         RCV_COV_BYTES(r->o.w, r->o.h);
 }
 
 /* Under a budget, before any map is built: the face size, lean maps

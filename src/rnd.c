@@ -93,7 +93,9 @@ static void start_shade(rnd_ctx *r)
       int mi = r->mesh.tris[r->ztri[k]].mat;
       r->st.pixels++;
       r->mat[k] = (short)mi;
-      for (c = 0; c < 3; c++) r->rgb[k * 3 + c] = fx_mul(r->kdpi[mi * 3 + c], s->ambient[c]);
+      /* to nearest, as shade.c's add_light (kdpi, ambient >= 0) */
+      for (c = 0; c < 3; c++)
+        r->rgb[k * 3 + c] = (fx)(((zb_u32)fx_mul(2 * r->kdpi[mi * 3 + c], s->ambient[c]) + 1) >> 1);
     }
   }
 }

@@ -52,8 +52,9 @@
 #   test/planar.sh          flat mirrors against zref where the map path fails
 #                           (a mirror seen at grazing angles: $(B)/zref)
 #   test/recv.sh            reflected light at the eye's pixels (quality
-#                           recv) on the dish's disc against zref and recv=map
-#                           ($(B)/zref, $(B)/pfmtool, $(B)/zbem-cmp)
+#                           recv) on the dish's disc against zref and recv=map,
+#                           no gaps between the footprints' gates (dish, cap,
+#                           cup, paper) ($(B)/zref, $(B)/pfmtool, $(B)/zbem-cmp)
 #   test/mirgrid.sh         curved mirrors' pixels on the 4x4 grid (quality
 #                           mirgrid) against each by its own map walk
 #   test/mirhit.sh          what curved mirrors show has its true

@@ -11,6 +11,12 @@
 **                                 (row 0 at the top)
 **   pfmtool argmax A.pfm [B.pfm]  x=X y=Y v=V: the pixel where the sum of
 **                                 the channels of A (minus B's) is largest
+**   pfmtool holes A.pfm B.pfm [F] holes=H: of the pixels where A - B (the
+**                                 reflected light, B rendered without
+**                                 caustics) is below F (default 1/4) of
+**                                 the least of its 8 neighbours' (each
+**                                 above 1/100 of the image's largest):
+**                                 a pixel dark inside lit ones (test/recv.sh)
 **   pfmtool edge A.pfm            steps=S mid=M: of the pixels between two
 **                                 neighbours (left and right, or above and
 **                                 below) whose channel means differ by a
@@ -67,7 +73,7 @@ static int rd(const char *path, img *im)
 
 static int usage(void)
 {
-  fprintf(stderr, "usage: pfmtool stat A | cmp A B [K] | sym A | region A X0 Y0 X1 Y1 | argmax A [B] | edge A\n");
+  fprintf(stderr, "usage: pfmtool stat A | cmp A B [K] | sym A | region A X0 Y0 X1 Y1 | argmax A [B] | edge A | holes A B [F]\n");
   return 2;
 }
 
@@ -147,6 +153,31 @@ int main(int argc, char **argv)
           if (c >= lo + (hi - lo) / 5 && c <= hi - (hi - lo) / 5) mid++;
         }
     printf("steps=%ld mid=%ld\n", steps, mid);
+    free(m);
+    return 0;
+  }
+  if (!strcmp(argv[1], "holes") && (argc == 4 || argc == 5)) {
+    double f = argc == 5 ? atof(argv[4]) : 0.25, top = 0;
+    int x, y, dx, dy;
+    long holes = 0;
+    float *m = malloc((size_t)a.w * a.h * sizeof(float));
+    if (!m || !rd(argv[3], &b)) return 2;
+    if (a.w != b.w || a.h != b.h) { fprintf(stderr, "pfmtool: sizes differ\n"); return 2; }
+    for (i = 0; i < (size_t)a.w * a.h; i++) {
+      m[i] = (a.p[3 * i] + a.p[3 * i + 1] + a.p[3 * i + 2] -
+              b.p[3 * i] - b.p[3 * i + 1] - b.p[3 * i + 2]) / 3;
+      if (m[i] > top) top = m[i];
+    }
+    for (y = 1; y + 1 < a.h; y++)
+      for (x = 1; x + 1 < a.w; x++) {
+        double lo = INFINITY;
+        for (dy = -1; dy <= 1; dy++)
+          for (dx = -1; dx <= 1; dx++)
+            if ((dx || dy) && m[(size_t)(y + dy) * a.w + x + dx] < lo)
+              lo = m[(size_t)(y + dy) * a.w + x + dx];
+        if (lo > top / 100 && m[(size_t)y * a.w + x] < f * lo) holes++;
+      }
+    printf("holes=%ld\n", holes);
     free(m);
     return 0;
   }
