@@ -22,8 +22,11 @@
 ** splat also marks the pixel centres inside its gate, the beam's own
 ** ellipse at 3/4 of its radius (rcv.c, RCV_GATE: it holds the sample's
 ** square of the lit mirror, and the gates of neighbouring samples leave
-** no gap), as covered; a pixel no gate covers takes no reflected light
-** (its spill is dropped).  Each pixel sums flux in the
+** no gap), as covered; a pixel no gate covers, next to one that a gate
+** covers, takes no reflected light (its spill is dropped); one with no
+** covered pixel round it keeps its light (a focus or a focal line under
+** a pixel: no pixel centre lies in its footprints, and it has no edge to
+** spill past).  Each pixel sums flux in the
 ** maps' nominal units (zem.h: flux over the solid angle (2/n0)^2 of a
 ** texel of a face of n0), and the shading turns it into irradiance with
 ** the pixel's own area, as zem_finalize does for an entry:

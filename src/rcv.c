@@ -425,6 +425,25 @@ void rcv_splat(rcv_buf *b, int tri, v3 H, v3 mh, const v3 *pe, int n,
   rcv_add(b, nf, wsum, n, val);
 }
 
+/* Is pixel o's bit set (rcv.h: covered)? */
+#define RCV_COVERED(b, o) ((b)->cov[(o) >> 3] & (1 << (int)((o) & 7)))
+
+/* Is pixel (x, y)'s light spill: its centre in no gate, and a neighbour's
+** in one (the pixel is just past the edge of a lit footprint that the
+** pixels resolve)?  Light that no gate near holds stays: a caustic
+** concentrated under a pixel (a focus, a focal line) has no pixel centre
+** inside its footprints, and no edge to spill past. */
+static int rcv_spill(const rcv_buf *b, int x, int y)
+{
+  int i, j;
+  if (RCV_COVERED(b, (long)y * b->w + x)) return 0;
+  for (j = y - 1; j <= y + 1; j++)
+    for (i = x - 1; i <= x + 1; i++)
+      if (i >= 0 && i < b->w && j >= 0 && j < b->h && RCV_COVERED(b, (long)j * b->w + i))
+        return 1;
+  return 0;
+}
+
 int rcv_block(const rcv_buf *b, int x0, int xe, int y0, int ye)
 {
   int tx, ty;
@@ -447,10 +466,8 @@ void rcv_irr(const rcv_buf *b, int x, int y, fx *E)
   if (!b->tile[tl]) return;
   p = b->tile[tl] + off;
   /* no light (channels 0, nch / 2 and nch - 1: every channel, 1 or 3),
-  ** or none that a footprint holds (the kernels' spill past the lit
-  ** footprint's edge: rcv.h) */
-  if (!(p[0] | p[b->nch - 1] | p[(b->nch - 1) / 2]) ||
-      !(b->cov[o >> 3] & (1 << (int)(o & 7)))) return;
+  ** or the kernels' spill past a lit footprint's edge (rcv.h) */
+  if (!(p[0] | p[b->nch - 1] | p[(b->nch - 1) / 2]) || rcv_spill(b, x, y)) return;
   /* E = F (2 f / n0)^2 |m.d| / zeta^2, the pixel's area on its triangle */
   md = fx_abs(v3_dot(b->m->tris[t].n, v3_add(b->row[y], b->col[x])));
   zeta = fx_qinv(b->cam->near, b->zq[o]);
