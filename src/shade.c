@@ -202,10 +202,15 @@ typedef struct sh_corner {
 ** <= 1, and the product is below E) */
 static void add_light(rnd_ctx *r, long o, int mi, const fx *E)
 {
+  const fx *k = r->kdpi + mi * 3;
+  fx *p = r->rgb + o * 3, v;
   int c;
-  for (c = 0; c < 3; c++)
-    r->rgb[o * 3 + c] = fx_add(r->rgb[o * 3 + c],
-        (fx)(((zb_u32)fx_mul(2 * r->kdpi[mi * 3 + c], E[c]) + 1) >> 1));
+  if (k[1] == k[0] && k[2] == k[0] && E[1] == E[0] && E[2] == E[0]) {
+    v = (fx)(((zb_u32)fx_mul(2 * k[0], E[0]) + 1) >> 1);   /* grey: once */
+    for (c = 0; c < 3; c++) p[c] = fx_add(p[c], v);
+    return;
+  }
+  for (c = 0; c < 3; c++) p[c] = fx_add(p[c], (fx)(((zb_u32)fx_mul(2 * k[c], E[c]) + 1) >> 1));
 }
 
 /* Reflected light: into rgb and, when kept apart (o.keep_refl), refl. */
