@@ -81,24 +81,11 @@ void shade_geom(const rnd_ctx *r, const v3 *col, const v3 *row, int x,
   if (want_v) g->v = v3_unit(v3_neg(dir));
 }
 
-/* The light's last roundings are to nearest, not down: a pixel's direct
-** radiance is a few hundred units of 2^-16 where the light is dim (scn.h:
-** E at 'at' about 2^-2), so each floor cost it 0.1% on average, and
-** zbem's direct light read 0.1 - 0.2% darker than zref's on every scene
-** (2026-12-18).  round(x / 2) = (floor(x) + 1) / 2 for x >= 0: I e / 2^30
-** (I, e >= 0) from I e / 2^29, which fits while I < 2^13 (I <= 2^14:
-** scn.h; above, the floor). */
-static fx near_e(fx I, fx e)
-{
-  if (I >= FX_INT(8192)) return fx_mulshift(I, e, FX_Q_SHIFT);
-  return (fx)(((zb_u32)fx_mulshift(I, e, FX_Q_SHIFT - 1) + 1) >> 1);
-}
-
 /* shade_direct's work: -1 when P faces away from the light (E zero), 0
-** in shadow, 1 lit (E set).  Each channel is I cos / d^2 with one
-** rounding (the 64-bit I cos over d^2, to nearest), so E has every bit
-** 16.16 gives it at any scene scale: cos / d^2 alone has few (d = 48
-** canonical units: 28 units of 2^-16). */
+** in shadow, 1 lit (E set).  Each channel is trunc(I cos / d^2) with one
+** rounding (the 64-bit I cos over d^2), so E has every bit 16.16 gives
+** it at any scene scale: cos / d^2 alone has few (d = 48 canonical units:
+** 28 units of 2^-16). */
 static int light_at(rnd_ctx *r, const scn_light *L, shd_cube *sc,
                     const v3 *P, int tri, const v3 *n, fx *E, v3 *lp,
                     fx *dp, fx *cp)
@@ -126,9 +113,9 @@ static int light_at(rnd_ctx *r, const scn_light *L, shd_cube *sc,
   ** 2^30), else 2^-16; a grey light's channels once */
   if (d2 >= FX_ONE) {
     e = fx_div(cosi * 16384, d2);
-    E[0] = near_e(L->I[0], e);
+    E[0] = fx_mulshift(L->I[0], e, FX_Q_SHIFT);
     if (L->I[1] == L->I[0] && L->I[2] == L->I[0]) { E[1] = E[2] = E[0]; return 1; }
-    for (c = 1; c < 3; c++) E[c] = near_e(L->I[c], e);
+    for (c = 1; c < 3; c++) E[c] = fx_mulshift(L->I[c], e, FX_Q_SHIFT);
   } else {
     e = fx_div(cosi, d2);
     for (c = 0; c < 3; c++) E[c] = fx_mul(L->I[c], e);
@@ -198,8 +185,13 @@ typedef struct sh_corner {
   zb_i32 z;             /* its depth along the face axis               */
 } sh_corner;
 
-/* kd / pi E to nearest (near_e: kdpi, E >= 0; 2 kdpi <= 2 / pi, as kd
-** <= 1, and the product is below E) */
+/* kd / pi E, to nearest: a pixel's direct radiance is a few hundred
+** units of 2^-16 where the light is dim (scn.h: E at 'at' about 2^-2), so
+** the floor cost it 0.1% on average, and zbem's direct light read 0.1 -
+** 0.2% darker than zref's on every scene (2026-12-18).  For x >= 0,
+** round(x / 2) = (floor(x) + 1) / 2: kdpi E from 2 kdpi E (kdpi, E >= 0;
+** 2 kdpi <= 2 / pi, as kd <= 1, and the product is below E).  (E itself
+** stays trunc: mirror pixels' light, mir.c, takes it too.) */
 static void add_light(rnd_ctx *r, long o, int mi, const fx *E)
 {
   const fx *k = r->kdpi + mi * 3;
