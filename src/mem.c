@@ -286,16 +286,19 @@ int mem_batch_end(rnd_ctx *r, int k0)
   else if (r->bt_map) {
     room = r->o.mem / MEM_BATCH_FIT;
     held = plat_inuse() + (r->mir ? 0 : r->bt_mir) + r->bt_more - r->bt_more / 4;
-    /* not a map's room before the first batch: the peak lies above it
-    ** whatever the batches; one, as the plan fitted it in the budget
-    ** (balls_s3: not 820 of a map each) */
-    if (!r->st.batches && held + map > room) r->bt_map = 0;
     room = room > held ? (room - held) / map : 0;
     /* at least 1 / MEM_BATCH_MAX of the maps: each batch makes every
     ** shadow buffer again, and a tail of batches of one map each cost
     ** balls_s3's i386 build 28 times the instructions (809 batches) */
     for (i = 0; i < r->mesh.nrefl; i++) nm += !r->maps[i].planar;
     nm = (nm + MEM_BATCH_MAX - 1) / MEM_BATCH_MAX;
+    /* not that room before the first batch: the peak lies above the
+    ** batches' share whatever they are, and batches would only make the
+    ** shadow buffers again; one, as the plan fitted it in the budget
+    ** (balls_s3: 8 batches on the i386 build, its peak 13.6 MB either
+    ** way, +2.0 G instructions; 1 on x86-64, whose larger mesh left not
+    ** a map's room) */
+    if (!r->st.batches && room < (unsigned long)nm) r->bt_map = 0;
     if (room < (unsigned long)nm) room = (unsigned long)nm;
     if (r->bt_map) want = room < 1 ? 1 : room < (unsigned long)want ? (int)room : want;
   }
