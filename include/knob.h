@@ -8,7 +8,7 @@
 
 #include "scn.h"
 
-#define KNOB_KEYS "shadow zem tess filter lpstep aa curv dither palette planar lpadapt tesserr shade mirgrid recv preset err mem"
+#define KNOB_KEYS "shadow zem tess filter lpstep aa curv dither palette planar lpadapt tesserr shade mirgrid recv mirtrace preset err mem"
 #define KNOB_WORDS "shadows caustics reflections highlights all none"
 /* Below these face sizes the light is lost: a warning says so. */
 #define KNOB_SHADOW_MIN 16

@@ -20,11 +20,33 @@
 ** scenes/, bench/scenes and test/hard at their sizes: none, the pictures
 ** are bit-identical to mirgrid=off's; cup.nff at aa=2: 2 pixels by the
 ** rim, (109..110, 35), rel. L1 2e-5 between the two.
+**
+** A map costs its faces' builds, a scan of the mesh each, whatever the
+** number of pixels it serves: balls_s3.nff's 820 small mirror spheres,
+** most a few dozen pixels, paid 5.4 G i386 instructions for 570 maps'
+** mirror pixels.  So a reflector whose pixels cost less traced on the
+** mesh (quality mirtrace auto, the default: mir_cheaper's estimate, in
+** triangle tests, from its pixel count and how much of its surroundings
+** each run's bounding sphere fills) traces every pixel's reflected ray
+** that way: each run's sphere tested against the ray, then the triangles
+** of those it meets, the nearest hit inside its triangle kept -- among
+** the triangles its map would hold (not its own, none facing away from
+** all of it: zem_away), so what it shows is the map's, exact.  The grid
+** above still serves it (corner hits tried first).  The light pass still
+** builds what faces its light needs.
 */
 #ifndef MIR_H
 #define MIR_H
 
 #include "rnd.h"
+
+/* Costs of mir.c's choice between a reflector's map and the mesh (quality
+** mirtrace auto), in tests of a triangle (mir_cast_run's, about 170 i386
+** instructions): a run's sphere (mir_ball) costs 1 / MIR_RUN_COST of
+** one, a map MIR_MAP_COST a triangle of the mesh (balls_s3.nff: its 570
+** maps' 2,440 faces cost 5.7 G instructions over 37,286 triangles). */
+#define MIR_RUN_COST 4
+#define MIR_MAP_COST 2
 
 /* After the visibility pass and the maps' planning: the mirror pixels
 ** of reflectors k0..k1 - 1 into r->mir (curved mirrors here; the flat

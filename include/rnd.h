@@ -64,6 +64,8 @@ typedef struct rnd_stats {
   int maps_built;                /* environment maps built               */
   unsigned long mirror_pixels, mirror_misses;
   unsigned long mirror_fast;     /* ... of them by their block's triangle (mir.h) */
+  unsigned long mirror_cast;     /* ... of them traced on the mesh (mir.h) */
+  unsigned long mirror_cast_refl; /* reflectors whose pixels were (mir.h) */
   unsigned long gather_points;   /* points that gather reflected light    */
   unsigned long gather_asked;    /* map lookups they made                 */
   unsigned long gather_lit;      /* maps with deposits (gat.h)           */

@@ -85,6 +85,8 @@ typedef struct scn_quality {
                           blocks where proven safe (shade.h), 0: exact at
                           every pixel                                     */
   int mirgrid;         /* 1: curved mirrors' pixels on a 4x4 grid (mir.h) */
+  int mirtrace;        /* 1: a mirror's pixels traced on the mesh where
+                          that is cheaper than its map (mir.h), 0: maps */
   int recv;            /* 1: reflected light of the pixels the eye sees
                           deposited at their resolution (rcv.h), 0: from
                           the maps                                        */

@@ -82,7 +82,7 @@ typedef struct zem_map {
   unsigned char *cull;     /* bit t: triangle t faces away from the whole */
                            /* reflector (zem_build; NULL: not yet, or lean) */
   long ncull;              /* triangles culled, -1: not yet known; lean: */
-                           /* 1 (not counted: away() asked each time)   */
+                           /* 1 (not counted: zem_away() asked each time)   */
   unsigned char prim_lit[ZEM_PRIM_LIT / 8]; /* bit p: an entry of surface */
                            /* p (TESS_SURF) holds light (zem_finalize); p beyond: assumed */
   zem_entry **chunk;       /* nchunk chunks (grown as needed)            */
@@ -145,6 +145,11 @@ int zem_trace_acc(zem_map *z, const tess_mesh *m, v3 W, v3 r, fx tmin,
 ** runs parallel to it.  The walk's own refinement of a hit (mir.c meets
 ** the plane directly with it, so both paths give one distance). */
 fx zem_plane_t(const tess_tri *t, v3 W, v3 r);
+/* Does triangle t face away from the whole reflector of map z (a
+** one-sided surface's whose plane has the reflector's bounding sphere,
+** with a margin for rounding, wholly behind it)?  No reflected ray
+** reaches it: the map holds none such. */
+int zem_away(const zem_map *z, const tess_tri *t);
 void zem_irradiance(const zem_map *z, const tess_mesh *m, int tri,
                     const v3 *P, int k, fx *E);
 void zem_acc_add(zem_acc *a, fx v);

@@ -81,8 +81,8 @@ static int knob_word(scn_quality *q, int err, const char *v, long vn,
 static int knob_pair(int k, const char *v, long vn, const char *name,
                      char *why, int nw)
 {
-  static const char *const w1[] = { "on", "median", "exact", "fast", "screen" };
-  static const char *const w0[] = { "off", "ramps", "zem", "exact", "map" };
+  static const char *const w1[] = { "on", "median", "exact", "fast", "screen", "auto" };
+  static const char *const w0[] = { "off", "ramps", "zem", "exact", "map", "map" };
   if (knob_is(v, vn, w1[k]) || knob_is(v, vn, "1")) return 1;
   if (knob_is(v, vn, w0[k]) || knob_is(v, vn, "0")) return 0;
   if (k == 1) fmt_str(why, nw, "%s takes ramps or median (0 or 1)", name);
@@ -93,28 +93,29 @@ static int knob_pair(int k, const char *v, long vn, const char *name,
 /* Integer knobs have ranges (tess: 0, adaptive, or 3 and up); tesserr a
 ** decimal angle in degrees; the others take on/off (or 1/0), the palette
 ** ramps/median (or 0/1), planar exact/zem (1/0), shade fast/exact (1/0),
-** recv screen/map (1/0). */
+** recv screen/map (1/0), mirtrace auto/map (1/0). */
 int knob_set(scn_quality *q, const char *k, long kn, const char *v, long vn,
              char *why, int nw)
 {
   /* the first NUMERIC keys take an integer in [lo, hi]; the others on/off
   ** (palette: ramps/median) */
   enum { NUMERIC = 6, PALETTE = 8, PLANAR = 9, TESSERR = 11, SHADE = 12,
-         RECV = 14, PRESET = 15, ERR = 16 };
+         RECV = 14, MIRTRACE = 15, PRESET = 16, ERR = 17 };
   static const char *const names[] = {
     "shadow", "zem", "tess", "filter", "lpstep", "aa", "curv", "dither",
     "palette", "planar", "lpadapt", "tesserr", "shade", "mirgrid", "recv",
-    "preset", "err", 0
+    "mirtrace", "preset", "err", 0
   };
   static const long lo[] = { 1, 1, 0, 0, 1, 1 };
   static const long hi[] = { 4096, 1024, 1024, 8, 8, KNOB_AA_MAX };
-  int *field[15];
+  int *field[16];
   int i, which = -1, on = -1;
   field[0] = &q->shadow; field[1] = &q->zem; field[2] = &q->tess;
   field[3] = &q->filter; field[4] = &q->lpstep; field[5] = &q->aa;
   field[6] = &q->curv; field[7] = &q->dither; field[8] = &q->palette;
   field[9] = &q->planar; field[10] = &q->lpadapt; field[11] = 0; /* tesserr */
   field[12] = &q->shade; field[13] = &q->mirgrid; field[14] = &q->recv;
+  field[15] = &q->mirtrace;
   for (i = 0; names[i]; i++)
     if (knob_is(k, kn, names[i])) { which = i; break; }
   if (knob_is(k, kn, "mem")) {            /* the memory budget (rnd.h) */
@@ -152,7 +153,8 @@ int knob_set(scn_quality *q, const char *k, long kn, const char *v, long vn,
     return 0;
   }
   on = knob_pair(which == PALETTE ? 1 : which == PLANAR ? 2 : which == SHADE ? 3 :
-                 which == RECV ? 4 : 0, v, vn, names[which], why, nw);
+                 which == RECV ? 4 : which == MIRTRACE ? 5 : 0, v, vn,
+                 names[which], why, nw);
   if (on < 0) return 2;
   *field[which] = on;
   return 0;

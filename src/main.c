@@ -32,7 +32,9 @@ static const char *const usage[] = {
 "                  planar=exact|zem (flat mirrors: mirror images or maps)\n",
 "                  shade=fast|exact (fast: direct light interpolated in\n",
 "                  4x4 pixel blocks where proven safe; exact: per pixel)\n",
-"                  mirgrid=on|off (off: every curved-mirror pixel walks its map)\n",
+"                  mirgrid=on|off (off: every curved-mirror pixel walks its map)\n"
+"                  mirtrace=auto|map (auto: a mirror whose few pixels cost less\n"
+"                  traced on the mesh than its map are; map: every one by its map)\n",
 "                  recv=screen|map (reflected light at the pixels, or from\n",
 "                  the maps' texels)\n",
 "                  aa=N (1..4: N x N samples a pixel, antialiased; the\n",
@@ -337,6 +339,9 @@ static void print_maps(const rnd_stats *st)
   fmt_err("  environment maps: %d built; mirror pixels %lu (%lu left the "
           "scene; %lu on their 4x4 block's corner hits)\n", st->maps_built,
           st->mirror_pixels, st->mirror_misses, st->mirror_fast);
+  if (st->mirror_cast_refl)
+    fmt_err("  mirror pixels traced on the mesh, not a map (mirtrace=auto): "
+            "%lu, of %lu reflectors\n", st->mirror_cast, st->mirror_cast_refl);
   if (!st->gather_points) return;
   fmt_err("  gathering: %lu points, %lu maps with light, %lu lookups (%lu "
           "spared: no light on the point's surface)\n", st->gather_points,

@@ -21,7 +21,7 @@ static fx mem_density(const tess_mesh *m, const zem_map *maps)
     zem_map z;
     if (maps[i].planar || j++ % step || (j - 1) / step >= MEM_SAMPLES) continue;
     zem_init(&z, m, i, MEM_SAMPLE_N);
-    z.lean = 0;                   /* its cull bits: away() once a triangle */
+    z.lean = 0;                   /* its cull bits: zem_away() once a triangle */
     if (!zem_build(&z, m, 63)) { zem_free(&z); return 0; }
     ent += z.nent - 1;
     tex += z.texels;

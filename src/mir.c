@@ -46,6 +46,104 @@ static int mir_on_tri(const tess_mesh *m, const tess_tri *T, v3 P, v3 rv,
   return b1 >= 0 && b2 >= 0 && b1 <= FX_ONE - b2;
 }
 
+/* Could the ray P + t rv (rv unit) meet sphere (c, rad) at some t in
+** (0, tmax]?  Not when the sphere lies wholly before P or beyond tmax
+** along rv (w . rv + rad <= 0, or w . rv - rad > tmax, w = c - P), nor
+** when its centre is further than rad from the line: |w x rv| > rad,
+** tried on each component first, then (rad < 100: the squares do not
+** overflow) on their sum of squares.  0: a sure miss; 1 may be loose
+** by fx_mul's roundings, never wrong beyond them. */
+static int mir_ball(v3 P, v3 rv, v3 c, fx rad, fx tmax)
+{
+  v3 w, x;
+  fx lim = FX_INT(1024), tc;
+  if (rad >= lim) return 1;
+  w = v3_sub(c, P);
+  if (fx_abs(w.x) >= lim || fx_abs(w.y) >= lim || fx_abs(w.z) >= lim) return 1;
+  tc = v3_dot(w, rv);
+  if (tc + rad <= 0 || tc - rad > tmax) return 0;
+  x.x = fx_mul(w.y, rv.z) - fx_mul(w.z, rv.y);
+  x.y = fx_mul(w.z, rv.x) - fx_mul(w.x, rv.z);
+  x.z = fx_mul(w.x, rv.y) - fx_mul(w.y, rv.x);
+  if (fx_abs(x.x) > rad || fx_abs(x.y) > rad || fx_abs(x.z) > rad) return 0;
+  if (rad >= FX_INT(100)) return 1;
+  /* each |x_i| <= rad < 100: a sum below 30000; 2^-14 for the floors */
+  return fx_mul(x.x, x.x) + fx_mul(x.y, x.y) + fx_mul(x.z, x.z) <=
+         fx_mul(rad, rad) + fx_mul(rad, FX_ONE / 4096) + FX_ONE / 16384;
+}
+
+/* The nearest triangle the ray P + t rv meets beyond ZEM_TMIN (-1:
+** none) of those map z holds: not its reflector's, nor one facing away
+** from all of it (zem_away); *th its distance.  The mesh's runs (their
+** spheres: mir_ball) stand in for the map. */
+static void mir_cast_run(const tess_mesh *m, const zem_map *z, const tess_grp *G,
+                         v3 P, v3 rv, int *best, fx *th)
+{
+  int i;
+  fx t;
+  for (i = G->t0; i < G->t1; i++) {
+    const tess_tri *T = &m->tris[i];
+    if (zem_away(z, T)) continue;
+    if (mir_on_tri(m, T, P, rv, &t) && (*best < 0 || t < *th)) {
+      *best = i;
+      *th = t;
+    }
+  }
+}
+
+static int mir_cast(const tess_mesh *m, const zem_map *z, v3 P, v3 rv, fx *th)
+{
+  int g, best = -1;
+  for (g = 0; g < m->ngrp; g++) {
+    const tess_grp *G = &m->grp[g];
+    if (G->refl == z->refl || !mir_ball(P, rv, G->c, G->r, best < 0 ? FX_MAX : *th))
+      continue;
+    mir_cast_run(m, z, G, P, rv, &best, th);
+  }
+  return best;
+}
+
+/* How much of the directions around reflector z run g's sphere fills,
+** in 16.16: the cap of a sphere of radius rr (g's grown by z's) seen at
+** distance d, (1 - cos a) / 2 with sin a = rr / d, taken as (rr / d)^2 /
+** 2 (its value for small caps, 1/4 of the truth's 1/2 at a = 90 degrees);
+** 1 when z's centre lies within rr, or a coordinate is 100 or more (the
+** squares' bound). */
+static fx mir_frac(const zem_map *z, const tess_grp *g)
+{
+  v3 w = v3_sub(g->c, z->c);
+  fx rr, lim = FX_INT(100), d2, r2;
+  if (g->r >= lim || z->radius >= lim) return FX_ONE;
+  rr = g->r + z->radius;
+  if (fx_abs(w.x) >= lim || fx_abs(w.y) >= lim || fx_abs(w.z) >= lim || rr >= lim)
+    return FX_ONE;
+  d2 = fx_mul(w.x, w.x) + fx_mul(w.y, w.y) + fx_mul(w.z, w.z);
+  r2 = fx_mul(rr, rr);
+  if (d2 <= r2 || d2 <= 0) return FX_ONE;
+  return fx_div(r2, 2 * d2);                /* d2 < 30000: no overflow */
+}
+
+/* Are reflector z's npix mirror pixels cheaper traced on the mesh
+** (mir_cast) than through its map?  In triangle tests: a ray tests every
+** run's sphere (MIR_RUN_COST of a triangle test each) and the
+** triangles of the runs its line meets, on average those of each run
+** times the share of directions its sphere fills (mir_frac); the map
+** costs MIR_MAP_COST triangle tests a triangle of the mesh (its faces'
+** builds: i386 instructions measured on bench/scenes/spd/balls_s3.nff,
+** see MIR_RUN_COST), not counting its walks. */
+static int mir_cheaper(const tess_mesh *m, const zem_map *z, long npix)
+{
+  unsigned long ray = (unsigned long)m->ngrp / MIR_RUN_COST, lim;
+  int g;
+  if (npix <= 0 || !m->grp) return 0;
+  lim = (unsigned long)m->ntris * MIR_MAP_COST / (unsigned long)npix;
+  for (g = 0; g < m->ngrp && ray < lim; g++)
+    if (m->grp[g].refl != z->refl)
+      ray += (unsigned long)(m->grp[g].t1 - m->grp[g].t0) *
+             (unsigned long)mir_frac(z, &m->grp[g]) >> 16;
+  return ray < lim;
+}
+
 /* The reflected ray and the mesh's edge neighbours, for mir_accept. */
 typedef struct mir_ray_t { const tess_mesh *m; int *adj; v3 P, rv; } mir_ray_t;
 
@@ -91,7 +189,7 @@ static int mir_accept(void *ctx, int *tri, fx *th)
 ** or up to four of one plane), else walked through k's map.  Returns the
 ** triangle hit (-1: it left the scene), -2 on out of memory. */
 static int mir_pixel(rnd_ctx *r, const v3 *col, const v3 *row, int x, int y,
-                     int k, const int *T, int nT)
+                     int k, const int *T, int nT, int cast)
 {
   long o = (long)y * r->o.w + x;
   rnd_mirror *mp = &r->mir[r->nmir++];
@@ -108,6 +206,9 @@ static int mir_pixel(rnd_ctx *r, const v3 *col, const v3 *row, int x, int y,
   if (i < nT) {
     mp->tri = T[i];
     r->st.mirror_fast++;
+  } else if (cast) {
+    mp->tri = mir_cast(&r->mesh, &r->maps[k], P, rv, &th);
+    r->st.mirror_cast++;
   } else {
     mir_ray_t a;
     if (!r->tadj && !(r->tadj = shd_adjacency(&r->mesh))) return -2;
@@ -149,7 +250,7 @@ static int mir_cands(const tess_mesh *m, const mir_cn *const *c, int k, int *T)
 ** columns x0..x1, rows y0..y1 (x1 < x0: none) -- of every reflector, so
 ** that a batch's grid is the one all of them at once have -- and the
 ** reflectors k0..k1 - 1 traced now. */
-typedef struct mir_box { int x0, y0, x1, y1, k0, k1; } mir_box;
+typedef struct mir_box { int x0, y0, x1, y1, k0, k1; unsigned char *cast; } mir_box;
 
 enum { MIR_ALL, MIR_CORNERS, MIR_BAND };
 
@@ -183,10 +284,31 @@ static int mir_line(rnd_ctx *r, const v3 *col, const v3 *row, const mir_box *bx,
       nT = mir_cands(&r->mesh, c, k, T);
     }
     if (k < 0) continue;
-    if ((t = mir_pixel(r, col, row, x, y, k, T, nT)) < -1) return 0;
+    if ((t = mir_pixel(r, col, row, x, y, k, T, nT, bx->cast && bx->cast[k])) < -1)
+      return 0;
     if (mode == MIR_CORNERS) bot[i].tri = t;
   }
   return 1;
+}
+
+/* Which of reflectors k0..k1 - 1 trace their pixels on the mesh
+** (mir_cheaper, by their mirror pixels' count): a flag a reflector, NULL
+** on out of memory. */
+static unsigned char *mir_choose(rnd_ctx *r, int k0, int k1)
+{
+  long *np = (long *)plat_alloc((unsigned long)(r->mesh.nrefl + 1) * sizeof(long)), o;
+  unsigned char *c = (unsigned char *)plat_alloc((unsigned long)r->mesh.nrefl + 1);
+  int k;
+  if (!np || !c) { plat_free(np); plat_free(c); return 0; }
+  for (k = 0; k < r->mesh.nrefl; k++) { np[k] = 0; c[k] = 0; }
+  for (o = 0; o < (long)r->o.w * r->o.h; o++)
+    if ((k = mir_refl(r, o)) >= 0) np[k]++;
+  for (k = k0; k < k1; k++) {
+    c[k] = (unsigned char)(!r->maps[k].planar && mir_cheaper(&r->mesh, &r->maps[k], np[k]));
+    r->st.mirror_cast_refl += c[k];
+  }
+  plat_free(np);
+  return c;
 }
 
 int mir_trace(rnd_ctx *r, const v3 *col, const v3 *row, int k0, int k1)
@@ -214,11 +336,15 @@ int mir_trace(rnd_ctx *r, const v3 *col, const v3 *row, int k0, int k1)
     if (!r->mir) return 0;
     if (!pm_eye(r, col, row)) return 0;  /* flat mirrors: their own pass */
   }
+  bx.cast = 0;
+  if (r->o.q.mirtrace && !(bx.cast = mir_choose(r, k0, k1))) return 0;
   /* a box one pixel thin (or none) has no block: every pixel walks */
   grid = r->o.q.mirgrid && bx.x1 > bx.x0 && bx.y1 > bx.y0;
   gx = (bx.x1 - bx.x0 + 3) / 4;          /* blocks across */
-  if (grid && !(a = (mir_cn *)plat_alloc(2 * (unsigned long)(gx + 1) * sizeof(mir_cn))))
+  if (grid && !(a = (mir_cn *)plat_alloc(2 * (unsigned long)(gx + 1) * sizeof(mir_cn)))) {
+    plat_free(bx.cast);
     return 0;
+  }
   keep = a;
   if (grid) c = a + gx + 1;
   /* bands of 4 rows between corner rows y0, y0 + 4, ... and y1: at a
@@ -238,6 +364,7 @@ int mir_trace(rnd_ctx *r, const v3 *col, const v3 *row, int k0, int k1)
                     v % 4 == 0 || y == bx.y1, a, m == 0 ? a : c, gx);
   }
   plat_free(keep);
+  plat_free(bx.cast);
   /* the edge neighbours mir_accept asked for: freed unless the shadow
   ** tests had them already (they are made again if those ask: the
   ** light passes' peak does not hold them) */

@@ -433,7 +433,7 @@ static void start_render(rnd_ctx *r, const scn_scene *s, const rnd_opts *o,
   r->gat.nb = 0; r->gat.start = 0; r->gat.map = 0;
   r->st.gather_points = r->st.gather_asked = r->st.gather_lit = 0;
   r->st.maps_built = 0; r->st.mirror_pixels = r->st.mirror_misses = 0;
-  r->st.mirror_fast = 0;
+  r->st.mirror_fast = r->st.mirror_cast = r->st.mirror_cast_refl = 0;
   r->mesh.verts = 0; r->mesh.tris = 0; r->mesh.refl_prim = 0;
   r->mesh.refl_nprims = 0; r->mesh.grp = 0; r->mesh.rgrp = 0; r->mesh.ngrp = 0;
   for (i = 0; i < RND_P_NUM; i++) r->st.us[i] = 0;

@@ -668,6 +668,7 @@ static void scn_defaults(scn_scene *s)
   s->q.tesserr = ZB_DEF_TESSERR;
   s->q.curv = s->q.palette = s->q.dither = s->q.planar = 1;
   s->q.mirgrid = 1;
+  s->q.mirtrace = 1;
   s->q.recv = ZB_DEF_RECV;
   s->q.filter = ZB_DEF_FILTER; s->q.lpstep = ZB_DEF_LPSTEP; s->q.lpadapt = 1;
   s->q.shade = 1;

@@ -164,19 +164,17 @@ static zb_u32 new_entry(zem_map *z)
   return i;
 }
 
-/* Triangle t faces away from the whole reflector of map z: a one-sided
-** surface's (TT_CULL: spheres, cones; the camera does not see their
-** backs either) whose plane has the reflector's bounding sphere (with a
-** margin for rounding) wholly behind it.  No reflected ray reaches it. */
-static int away(const zem_map *z, const tess_tri *t)
+/* (zem.h) A one-sided surface's (TT_CULL: spheres, cones; the camera
+** does not see their backs either). */
+int zem_away(const zem_map *z, const tess_tri *t)
 {
   return (t->flags & TT_CULL) && t->refl != z->refl &&
          fx_add(fx_sub(v3_dot(t->n, z->c), t->d), fx_add(z->radius, FX_ONE / 256)) < 0;
 }
 
 /* The triangles that face away (z->ncull of them), as a bit per triangle
-** (z->cull).  A lean map keeps no bits and asks away() of each triangle
-** a scan meets: ncull 1 says "some may", without a pass over the whole
+** (z->cull).  A lean map keeps no bits and asks zem_away() of each
+** triangle a scan meets: ncull 1 says "some may", without a pass over the whole
 ** mesh (a map of balls_s3 asks for a few hundred of its 37,286). */
 static int cull_set(zem_map *z, const tess_mesh *m)
 {
@@ -187,7 +185,7 @@ static int cull_set(zem_map *z, const tess_mesh *m)
   if (!z->cull) return 0;
   for (i = 0; i <= m->ntris / 8; i++) z->cull[i] = 0;
   for (i = 0; i < m->ntris; i++)
-    if (away(z, &m->tris[i])) {
+    if (zem_away(z, &m->tris[i])) {
       z->cull[i >> 3] |= (unsigned char)(1U << (i & 7));
       z->ncull++;
     }
@@ -197,7 +195,7 @@ static int cull_set(zem_map *z, const tess_mesh *m)
 static int culled(const zem_map *z, const tess_mesh *m, int t)
 {
   if (z->ncull <= 0) return 0;
-  return z->cull ? z->cull[t >> 3] >> (t & 7) & 1 : away(z, &m->tris[t]);
+  return z->cull ? z->cull[t >> 3] >> (t & 7) & 1 : zem_away(z, &m->tris[t]);
 }
 
 typedef struct build_ctx {

@@ -59,6 +59,10 @@
 #   test/mirhit.sh          what curved mirrors show has its true
 #                           silhouettes: ball, cap, dish against zref's
 #                           mirror mask ($(B)/zref, $(B)/zbem-cmp: OpenEXR)
+#   test/mirtrace.sh        mirror pixels traced on the mesh where cheaper
+#                           than the map (quality mirtrace): 96 small
+#                           mirrors against zref's mirror mask and their
+#                           maps', cup keeps its maps (OpenEXR as mirhit)
 #   test/aa.sh              antialiasing (quality aa): aa=1 bit for bit as
 #                           before, aa=2's blended edges and zref -aa 2
 #                           ($(B)/zref, $(B)/pfmtool)
@@ -80,7 +84,7 @@
 #                           images bit-identical to ./zbem's (with dosbox)
 HAVE_DOSBOX  := $(if $(shell command -v dosbox 2>/dev/null),1)
 TEST_DOS      = $(if $(HAVE_DOSBOX),src/dos/test_dos.sh)
-TEST_MIRHIT   = $(if $(filter 1,$(HAVE_EXR)),test/mirhit.sh)
+TEST_MIRHIT   = $(if $(filter 1,$(HAVE_EXR)),test/mirhit.sh test/mirtrace.sh)
 TEST_HARNESS  = $(if $(filter 1,$(HAVE_EXR)),test/harness/cmp.sh test/harness/seams.sh test/harness/conv.sh,test/harness/skipped.sh)
 TEST_SCRIPTS += test/fuzz/fuzz.sh $(TEST_DOS) test/hard/hard.sh test/fuzz/gen.sh \
                 test/nofloat.sh test/hard/det_quick.sh test/repro/repro.sh \
