@@ -120,7 +120,7 @@ static fx mir_frac(const zem_map *z, const tess_grp *g)
   d2 = fx_mul(w.x, w.x) + fx_mul(w.y, w.y) + fx_mul(w.z, w.z);
   r2 = fx_mul(rr, rr);
   if (d2 <= r2 || d2 <= 0) return FX_ONE;
-  return fx_div(r2, 2 * d2);                /* d2 < 30000: no overflow */
+  return fx_div(r2, d2) / 2;                /* r2 / d2 < 1 */
 }
 
 /* Are reflector z's npix mirror pixels cheaper traced on the mesh
@@ -137,10 +137,14 @@ static int mir_cheaper(const tess_mesh *m, const zem_map *z, long npix)
   int g;
   if (npix <= 0 || !m->grp) return 0;
   lim = (unsigned long)m->ntris * MIR_MAP_COST / (unsigned long)npix;
-  for (g = 0; g < m->ngrp && ray < lim; g++)
-    if (m->grp[g].refl != z->refl)
-      ray += (unsigned long)(m->grp[g].t1 - m->grp[g].t0) *
-             (unsigned long)mir_frac(z, &m->grp[g]) >> 16;
+  for (g = 0; g < m->ngrp && ray < lim; g++) {
+    unsigned long n = (unsigned long)(m->grp[g].t1 - m->grp[g].t0), f;
+    if (m->grp[g].refl == z->refl) continue;
+    f = (unsigned long)mir_frac(z, &m->grp[g]);
+    /* n (f / 2^16), its product below 2^32 (a run of 2^19 or more
+    ** triangles counted whole) */
+    ray += n >= 1UL << 19 || f >= FX_ONE ? n : n * (f >> 4) >> 12;
+  }
   return ray < lim;
 }
 
