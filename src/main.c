@@ -341,7 +341,8 @@ static void print_maps(const rnd_stats *st)
           st->mirror_pixels, st->mirror_misses, st->mirror_fast);
   if (st->mirror_cast_refl)
     fmt_err("  mirror pixels traced on the mesh, not a map (mirtrace=auto): "
-            "%lu, of %lu reflectors\n", st->mirror_cast, st->mirror_cast_refl);
+            "%lu, of %lu reflectors (the others' by their maps)\n",
+            st->mirror_cast, st->mirror_cast_refl);
   if (!st->gather_points) return;
   fmt_err("  gathering: %lu points, %lu maps with light, %lu lookups (%lu "
           "spared: no light on the point's surface)\n", st->gather_points,

@@ -1,7 +1,7 @@
 #!/bin/sh
 # test/mirtrace.sh -- a curved mirror's pixels traced on the mesh where
 # that costs less than its map (quality mirtrace, src/mir.c mir_cheaper):
-# - test/mirror/spheres96.nff (96 small mirror spheres at 120x120): most
+# - test/mirtrace/spheres96.nff (96 small mirror spheres at 120x120): most
 #   reflectors are traced on the mesh, and what they show is nearer to
 #   zref's (pixel centres, its mirror mask) than their maps' 8-texel
 #   walks show (measured 2026-12-18: 4.19% against mirtrace=map's 5.69%);
@@ -13,8 +13,8 @@ B=${B:-build}
 . test/tlib.sh
 tmpdir mirtrace
 lt() { awk -v a="$1" -v b="$2" 'BEGIN { exit !(a + 0 <= b + 0) }'; }
-S=test/mirror/spheres96.nff
-cast() { sed -n 's/.*traced on the mesh, not a map (mirtrace=auto): \([0-9]*\), of \([0-9]*\) reflectors.*/\2/p'; }
+S=test/mirtrace/spheres96.nff
+cast() { sed -n 's/.*traced on the mesh, not a map (mirtrace=auto): \([0-9]*\), of \([0-9]*\) reflectors (the.*/\2/p'; }
 if ! "$B/zref" -r 120x120 -o "$T/ref.pfm" -c "$T/ref" "$S" >/dev/null 2>&1; then
   fail "zref renders $S" "exit $?"
 else
