@@ -185,11 +185,24 @@ typedef struct sh_corner {
   zb_i32 z;             /* its depth along the face axis               */
 } sh_corner;
 
-FX_INL void add_light(rnd_ctx *r, long o, int mi, const fx *E)
+/* kd / pi E, to nearest: a pixel's direct radiance is a few hundred
+** units of 2^-16 where the light is dim (scn.h: E at 'at' about 2^-2), so
+** the floor cost it 0.1% on average, and zbem's direct light read 0.1 -
+** 0.2% darker than zref's on every scene (2026-12-18).  For x >= 0,
+** round(x / 2) = (floor(x) + 1) / 2: kdpi E from 2 kdpi E (kdpi, E >= 0;
+** 2 kdpi <= 2 / pi, as kd <= 1, and the product is below E).  (E itself
+** stays trunc: mirror pixels' light, mir.c, takes it too.) */
+static void add_light(rnd_ctx *r, long o, int mi, const fx *E)
 {
+  const fx *k = r->kdpi + mi * 3;
+  fx *p = r->rgb + o * 3, v;
   int c;
-  for (c = 0; c < 3; c++)
-    r->rgb[o * 3 + c] = fx_add(r->rgb[o * 3 + c], fx_mul(r->kdpi[mi * 3 + c], E[c]));
+  if (k[1] == k[0] && k[2] == k[0] && E[1] == E[0] && E[2] == E[0]) {
+    v = (fx)(((zb_u32)fx_mul(2 * k[0], E[0]) + 1) >> 1);   /* grey: once */
+    for (c = 0; c < 3; c++) p[c] = fx_add(p[c], v);
+    return;
+  }
+  for (c = 0; c < 3; c++) p[c] = fx_add(p[c], (fx)(((zb_u32)fx_mul(2 * k[c], E[c]) + 1) >> 1));
 }
 
 /* Reflected light: into rgb and, when kept apart (o.keep_refl), refl. */
