@@ -645,7 +645,7 @@ static void consider(hit_state *h, const zem_entry *en)
 /* Candidates of a texel whose list starts at en (its q at least qlo:
 ** head_near): entries whose depth lies in the window [qlo, qhi] are
 ** considered. */
-FX_INL void visit(hit_state *h, const zem_entry *en, zb_i32 qlo, zb_i32 qhi)
+static void visit(hit_state *h, const zem_entry *en, zb_i32 qlo, zb_i32 qhi)
 {
   const zem_map *z = h->z;
   for (;;) {
