@@ -54,7 +54,11 @@
 #define MEM_BATCH_FIT 2
 /* ... and at least 1 / MEM_BATCH_MAX of the maps a batch: at most
 ** MEM_BATCH_MAX batches (and so shadow buffers made MEM_BATCH_MAX times),
-** even where a batch then holds more than its share of the budget */
+** even where a batch then holds more than its share of the budget; and
+** when before the first batch not even that many fit their share, while
+** the plan's estimate of every map whole fits the budget, one batch of
+** all: batches could not bring the peak down to their share, and would
+** only make the shadow buffers again (balls_s3's i386 build: 8 -> 1) */
 #define MEM_BATCH_MAX 8
 
 /* Under a budget (r->o.mem), after pm_plan has marked the planar maps

@@ -77,7 +77,7 @@ static int knob_word(scn_quality *q, int err, const char *v, long vn,
 }
 
 /* A two-word knob of kind k (0 on/off, 1 palette, 2 planar, 3 shade, 4
-** recv; 1/0 too): 1 or 0, or -1 with what it takes in why. */
+** recv, 5 mirtrace; 1/0 too): 1 or 0, or -1 with what it takes in why. */
 static int knob_pair(int k, const char *v, long vn, const char *name,
                      char *why, int nw)
 {

@@ -550,9 +550,8 @@ static void lp_mark(const rast_poly *p, int y, int x0, int x1)
   }
   row = c->depth + (long)y * c->sc->n;
   /* x - ax is a multiple of step: the cells of the span are consecutive */
-  for (id = &c->id[LP_CELL(c, x, y)] - 1; x < x1; x += c->step) {
+  for (id = &c->id[LP_CELL(c, x, y)]; x < x1; x += c->step, id++) {
     zb_i32 qs = shd_decode(row[x]);
-    id++;
     /* exact q at each sample, as lp_span's */
     if (qs == 0 || qs - fx_mulshift(qs, c->rel, 30) > rast_q(p, x, y)) continue;
     if (x < c->lx0) c->lx0 = x;

@@ -276,8 +276,10 @@ static int mem_fits_surely(const rnd_ctx *r, unsigned long fixed, int nm,
 ** whole map (r->bt_map) puts beside what is held now and what the light
 ** passes add (r->bt_more, r->bt_mir, with the plan's quarter off; the
 ** maps whole), within 1 / MEM_BATCH_FIT of the budget, at least
-** one; every one when there is no estimate, or when the first batch
-** finds no room for a map.  The planar maps after the last go with it. */
+** 1 / MEM_BATCH_MAX of them; every one when there is no estimate, or
+** when the first batch finds no room for that many and the plan's
+** estimate fitted the budget.  The planar maps after the last go with
+** it. */
 int mem_batch_end(rnd_ctx *r, int k0)
 {
   int k = k0, c = 0, want = r->mesh.nrefl, nm = 0, i;
@@ -294,11 +296,12 @@ int mem_batch_end(rnd_ctx *r, int k0)
     nm = (nm + MEM_BATCH_MAX - 1) / MEM_BATCH_MAX;
     /* not that room before the first batch: the peak lies above the
     ** batches' share whatever they are, and batches would only make the
-    ** shadow buffers again; one, as the plan fitted it in the budget
+    ** shadow buffers again; one, when the plan fitted it in the budget
     ** (balls_s3: 8 batches on the i386 build, its peak 13.6 MB either
     ** way, +2.0 G instructions; 1 on x86-64, whose larger mesh left not
     ** a map's room) */
-    if (!r->st.batches && room < (unsigned long)nm) r->bt_map = 0;
+    if (!r->st.batches && room < (unsigned long)nm && r->st.est_bytes <= r->o.mem)
+      r->bt_map = 0;
     if (room < (unsigned long)nm) room = (unsigned long)nm;
     if (r->bt_map) want = room < 1 ? 1 : room < (unsigned long)want ? (int)room : want;
   }

@@ -44,11 +44,13 @@
 #define RCV_GATE 12
 
 /* The next generation of the receiver normal's dot products (rcv.h):
-** every kept one stale; at the counter's wrap, all cleared. */
+** every kept one stale; at the counter's wrap (0 skipped: a never-set
+** column's mark), all cleared. */
 static void rcv_regen(rcv_buf *b)
 {
   int k;
   b->gen = (b->gen + 1) & 0xFFFFFFFFUL;
+  if (b->gen == 0) b->gen = 1;
   if (b->gen != 1) return;
   for (k = 0; k < b->w; k++) b->gcol[k] = 0;
   for (k = 0; k < b->h; k++) b->grow[k] = 0;

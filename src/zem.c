@@ -613,7 +613,7 @@ static void consider(hit_state *h, const zem_entry *en)
     /* the ray meets a triangle's plane at one distance: cache it (direct
     ** mapped: one compare; the distance is the same whichever is kept) */
     int c = (int)((zb_u32)en->tri & (ZEM_NCACHE - 1));
-    if (h->ctri[c] == en->tri && (h->cvalid >> c & 1U)) th = h->cth[c];
+    if ((h->cvalid >> c & 1U) && h->ctri[c] == en->tri) th = h->cth[c];
     else {
       th = zem_plane_t(&h->m->tris[en->tri], h->W, h->r);
       h->cvalid |= (zb_u32)1 << c;

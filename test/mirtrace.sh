@@ -32,7 +32,8 @@ else
   fi
   # the mesh's hits are exact: clearly nearer zref than the maps' walks
   lim=$(awk -v m="$e_map" 'BEGIN { print m * 0.85 }')
-  if lt "$e_auto" 0.05 && lt "$e_auto" "$lim"; then
+  if [ -s "$T/ref_mask.pfm" ] && [ -n "$e_auto" ] && [ -n "$e_map" ] &&
+     lt "$e_auto" 0.05 && lt "$e_auto" "$lim"; then
     ok "spheres96: mirror pixels within 5% of zref ($e_auto), below 0.85 x mirtrace=map's ($e_map)"
   else
     fail "spheres96: mirror pixels within 5% of zref and below 0.85 x the maps'" "auto $e_auto, map $e_map"
