@@ -29,9 +29,11 @@
 ** triangle tests, from its pixel count and how much of its surroundings
 ** each run's bounding sphere fills) traces every pixel's reflected ray
 ** that way: each run's sphere tested against the ray, then the triangles
-** of those it meets, the nearest hit inside its triangle kept -- among
-** the triangles its map would hold (not its own, none facing away from
-** all of it: zem_away), so what it shows is the map's, exact.  The grid
+** of those it meets, the nearest hit inside its triangle (with the
+** walk's barycentric slack, mir_accept's) kept -- among the triangles its
+** map would hold (not its own, none facing away from all of it:
+** zem_away; no sliver, which a walk may keep), so what it shows is what
+** the map holds, met exactly, not through its texels.  The grid
 ** above still serves it (corner hits tried first).  The light pass still
 ** builds what faces its light needs.
 */

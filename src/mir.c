@@ -31,10 +31,13 @@ static void mir_ray(const rnd_ctx *r, const v3 *col, const v3 *row, int x,
   *rv = v3_unit(v3_sub(v3_scale(g.n, 2 * v3_dot(g.n, g.v)), g.v));
 }
 
+/* Barycentric slack of mir_accept's test: 2^-12 (rounding of g1, g2) */
+#define MIR_BEPS (FX_ONE / 4096)
+
 /* Does the ray P + t rv meet triangle T beyond ZEM_TMIN inside it (its
-** barycentrics, edges included)?  *th: the distance. */
+** barycentrics, edges included, each down to -eps)?  *th: the distance. */
 static int mir_on_tri(const tess_mesh *m, const tess_tri *T, v3 P, v3 rv,
-                      fx *th)
+                      fx *th, fx eps)
 {
   fx b1, b2;
   v3 H;
@@ -43,7 +46,9 @@ static int mir_on_tri(const tess_mesh *m, const tess_tri *T, v3 P, v3 rv,
   if (*th <= ZEM_TMIN) return 0;
   H = v3_add(P, v3_scale(rv, *th));
   tess_bary(m, T, &H, &b1, &b2);
-  return b1 >= 0 && b2 >= 0 && b1 <= FX_ONE - b2;
+  if (!eps) return b1 >= 0 && b2 >= 0 && b1 <= FX_ONE - b2;
+  /* b1, b2 may saturate */
+  return b1 >= -eps && b2 >= -eps && fx_sub(fx_sub(FX_ONE, b1), b2) >= -eps;
 }
 
 /* Could the ray P + t rv (rv unit) meet sphere (c, rad) at some t in
@@ -84,7 +89,8 @@ static void mir_cast_run(const tess_mesh *m, const zem_map *z, const tess_grp *G
   for (i = G->t0; i < G->t1; i++) {
     const tess_tri *T = &m->tris[i];
     if (zem_away(z, T)) continue;
-    if (mir_on_tri(m, T, P, rv, &t) && (*best < 0 || t < *th)) {
+    /* with mir_accept's slack: a grazing hit at a surface's edge stays */
+    if (mir_on_tri(m, T, P, rv, &t, MIR_BEPS) && (*best < 0 || t < *th)) {
       *best = i;
       *th = t;
     }
@@ -106,7 +112,8 @@ static int mir_cast(const tess_mesh *m, const zem_map *z, v3 P, v3 rv, fx *th)
 /* How much of the directions around reflector z run g's sphere fills,
 ** in 16.16: the cap of a sphere of radius rr (g's grown by z's) seen at
 ** distance d, (1 - cos a) / 2 with sin a = rr / d, taken as (rr / d)^2 /
-** 2 (its value for small caps, 1/4 of the truth's 1/2 at a = 90 degrees);
+** 2: twice the small cap's (rr / d)^2 / 4, the truth's 1/2 at a = 90
+** degrees -- an over-estimate, so the mesh is chosen the less often;
 ** 1 when z's centre lies within rr, or a coordinate is 100 or more (the
 ** squares' bound). */
 static fx mir_frac(const zem_map *z, const tess_grp *g)
@@ -151,8 +158,6 @@ static int mir_cheaper(const tess_mesh *m, const zem_map *z, long npix)
 /* The reflected ray and the mesh's edge neighbours, for mir_accept. */
 typedef struct mir_ray_t { const tess_mesh *m; int *adj; v3 P, rv; } mir_ray_t;
 
-/* Barycentric slack of mir_accept's test: 2^-12 (rounding of g1, g2) */
-#define MIR_BEPS (FX_ONE / 4096)
 #define MIR_HOPS 3
 
 /* The walk's hit tested on its triangle (zem_accept_fn): a map texel
@@ -206,7 +211,7 @@ static int mir_pixel(rnd_ctx *r, const v3 *col, const v3 *row, int x, int y,
   mp->E[0] = mp->E[1] = mp->E[2] = 0;
   r->st.mirror_pixels++;
   for (i = 0; i < nT; i++)
-    if (mir_on_tri(&r->mesh, &r->mesh.tris[T[i]], P, rv, &th)) break;
+    if (mir_on_tri(&r->mesh, &r->mesh.tris[T[i]], P, rv, &th, 0)) break;
   if (i < nT) {
     mp->tri = T[i];
     r->st.mirror_fast++;
