@@ -8,8 +8,8 @@
 # alone 2.74%), cap.nff <= 1% (0.33%; 10.2%), dish.nff <= 2% (1.15%;
 # 7.24%, what is left being 6 rim pixels whose ray meets the dish again:
 # zref shows its diffuse part, black, zbem's map leaves the dish out;
-# since its 804 mirror pixels are traced on the mesh, mir.c mirtrace,
-# 1.25%: one pixel, (46, 105), red 0.019 where zref has 0.010).
+# its 804 mirror pixels are traced on the mesh now, mir.c mirtrace: the
+# same 1.15%).
 # Needs $(B)/zref and $(B)/zbem-cmp (OpenEXR: test/tests.mk runs it only
 # with it).  Run from the top directory after make.
 B=${B:-build}
