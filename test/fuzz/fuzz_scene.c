@@ -77,7 +77,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     o.dump = 0;
     o.preview = 0;
     o.preview_ctx = 0;
-    render1(&s, &o);
+    render1(&s, &o, 0);
   }
   scn_free(&s);
   if (plat_inuse() != before) {

@@ -20,8 +20,8 @@
 ** the current scene and its options are written to gen-fail.nff in the
 ** current folder (a death callback and a SIGABRT handler), and its number
 ** is printed.  A scene that takes over 20 s (SIGALRM) counts as a hang.
-** Last line: "gen: N scenes (N rendered, N rejected by the reader), N s,
-** N scenes/s".
+** Last line: "gen: N scenes (N rendered, N rejected by the reader; N
+** mirror pixels traced on the mesh), N s, N scenes/s".
 */
 #include <stdint.h>
 #include <stdio.h>
@@ -296,6 +296,7 @@ static void knobs(scn_quality *q, int from_scene)
 int main(int argc, char **argv)
 {
   long first = 0, count = 1000, k, rendered = 0, rejected = 0;
+  unsigned long cast = 0;
   double secs = 0;
   const char *outfile = 0;
   int verbose = 0, i;
@@ -344,7 +345,7 @@ int main(int argc, char **argv)
                  o.w, o.h, o.q.shadow, o.q.zem, o.q.tess, o.q.filter, o.q.lpstep,
                  o.q.curv ? "on" : "off", o.q.palette ? "median" : "ramps",
                  o.q.dither ? "on" : "off", o.q.planar ? "exact" : "zem", o.effects);
-        render1(&s, &o);
+        render1(&s, &o, &cast);
         rendered++;
       }
       scn_free(&s);
@@ -364,8 +365,9 @@ int main(int argc, char **argv)
   {
     double el = difftime(time(0), t0);
     long n = k - first;
-    printf("gen: %ld scenes (%ld rendered, %ld rejected by the reader), %.0f s, %.0f scenes/s\n",
-           n, rendered, rejected, el, el > 0 ? n / el : (double)n);
+    printf("gen: %ld scenes (%ld rendered, %ld rejected by the reader; %lu mirror pixels "
+           "traced on the mesh), %.0f s, %.0f scenes/s\n",
+           n, rendered, rejected, cast, el, el > 0 ? n / el : (double)n);
   }
   return 0;
 }

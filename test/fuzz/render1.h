@@ -11,14 +11,17 @@
 #include "pal.h"
 #include "plat.h"
 
-/* Renders s with o and palettizes the picture; 1 if the render succeeded. */
-static int render1(const scn_scene *s, const rnd_opts *o)
+/* Renders s with o and palettizes the picture; 1 if the render succeeded.
+** cast: NULL, or a count the render's mirror pixels traced on the mesh
+** (mir.h, quality mirtrace) are added to, so a run can say it tried them. */
+static int render1(const scn_scene *s, const rnd_opts *o, unsigned long *cast)
 {
   rnd_ctx r;
   char err[512];
   int ok;
   fx_clear();
   ok = rnd_render(&r, s, o, err, (int)sizeof err);
+  if (ok && cast) *cast += r.st.mirror_cast;
   if (ok) {
     pal_input in;
     pal_image im;
