@@ -161,8 +161,8 @@ int main(int argc, char **argv)
     int x, y, dx, dy;
     long holes = 0;
     float *m = malloc((size_t)a.w * a.h * sizeof(float));
-    if (!m || !rd(argv[3], &b)) return 2;
-    if (a.w != b.w || a.h != b.h) { fprintf(stderr, "pfmtool: sizes differ\n"); return 2; }
+    if (!m || !rd(argv[3], &b)) { free(m); return 2; }
+    if (a.w != b.w || a.h != b.h) { fprintf(stderr, "pfmtool: sizes differ\n"); free(m); return 2; }
     for (i = 0; i < (size_t)a.w * a.h; i++) {
       m[i] = (a.p[3 * i] + a.p[3 * i + 1] + a.p[3 * i + 2] -
               b.p[3 * i] - b.p[3 * i + 1] - b.p[3 * i + 2]) / 3;
