@@ -34,21 +34,28 @@ static void mir_ray(const rnd_ctx *r, const v3 *col, const v3 *row, int x,
 /* Barycentric slack of mir_accept's test: 2^-12 (rounding of g1, g2) */
 #define MIR_BEPS (FX_ONE / 4096)
 
-/* Does the ray P + t rv meet triangle T beyond ZEM_TMIN inside it (its
-** barycentrics, edges included, each down to -eps)?  *th: the distance. */
+/* Are barycentric weights b1, b2 (b0 = 1 - b1 - b2, *b0 set) of a point
+** inside its triangle, edges included, each down to -eps?  (b1, b2 may
+** saturate: fx_sub.  At eps 0 the same as b1 >= 0, b2 >= 0, b1 + b2 <= 1.) */
+static int mir_inside(fx b1, fx b2, fx eps, fx *b0)
+{
+  *b0 = fx_sub(fx_sub(FX_ONE, b1), b2);
+  return *b0 >= -eps && b1 >= -eps && b2 >= -eps;
+}
+
+/* Does the ray P + t rv meet triangle T beyond ZEM_TMIN inside it
+** (mir_inside with eps)?  *th: the distance. */
 static int mir_on_tri(const tess_mesh *m, const tess_tri *T, v3 P, v3 rv,
                       fx *th, fx eps)
 {
-  fx b1, b2;
+  fx b0, b1, b2;
   v3 H;
   if (T->flags & TT_SLIVER) return 0;
   *th = zem_plane_t(T, P, rv);
   if (*th <= ZEM_TMIN) return 0;
   H = v3_add(P, v3_scale(rv, *th));
   tess_bary(m, T, &H, &b1, &b2);
-  if (!eps) return b1 >= 0 && b2 >= 0 && b1 <= FX_ONE - b2;
-  /* b1, b2 may saturate */
-  return b1 >= -eps && b2 >= -eps && fx_sub(fx_sub(FX_ONE, b1), b2) >= -eps;
+  return mir_inside(b1, b2, eps, &b0);
 }
 
 /* Could the ray P + t rv (rv unit) meet sphere (c, rad) at some t in
@@ -61,6 +68,7 @@ static int mir_on_tri(const tess_mesh *m, const tess_tri *T, v3 P, v3 rv,
 static int mir_ball(v3 P, v3 rv, v3 c, fx rad, fx tmax)
 {
   v3 w, x;
+  /* below 2^10 a side: w . rv and the cross products stay below 2^11 */
   fx lim = FX_INT(1024), tc;
   if (rad >= lim) return 1;
   w = v3_sub(c, P);
@@ -179,8 +187,7 @@ static int mir_accept(void *ctx, int *tri, fx *th)
     if (T->flags & TT_SLIVER) return 1;
     H = v3_add(a->P, v3_scale(a->rv, tt));
     tess_bary(a->m, T, &H, &b1, &b2);
-    b0 = fx_sub(fx_sub(FX_ONE, b1), b2);     /* b1, b2 may saturate */
-    if (b0 >= -MIR_BEPS && b1 >= -MIR_BEPS && b2 >= -MIR_BEPS) {
+    if (mir_inside(b1, b2, MIR_BEPS, &b0)) {
       *tri = t; *th = tt;
       return 1;
     }
