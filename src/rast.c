@@ -403,18 +403,27 @@ int rast_pv_none(const rast_view *v, const rast_pv *a, const rast_pv *b,
   return pv_empty(a->X, b->X, c->X, v->w) || pv_empty(a->Y, b->Y, c->Y, v->h);
 }
 
+/* The depth term of triangle plane n.p = d seen from v's eye into *dc;
+** 0 (counted) when culled, or too edge-on for the depth scale (near/|dc|
+** >= 2^14 would lose it).  rast_tri's and rast_tri_pv's first tests. */
+FX_INL int tri_facing(rast_view *v, v3 n, fx d, int cull, fx *dc)
+{
+  *dc = fx_sub(d, v3_dot(n, v->eye));
+  v->ntris++;
+  if (cull && *dc >= 0) return 0;
+  if (fx_abs(*dc) == 0 || fx_abs(*dc) < v->near / 16384 + 1) { v->nedgeon++; return 0; }
+  return 1;
+}
+
 int rast_tri(rast_view *v, v3 a, v3 b, v3 c, v3 n, fx d, int cull,
              rast_span_fn fn, int tri, void *ctx)
 {
   v3 p[MAXV];
   zb_i32 X[MAXV], Y[MAXV], tx[3], ty[3];
   rast_poly poly;
-  fx dc = fx_sub(d, v3_dot(n, v->eye));
+  fx dc;
   int m, i, spans = 0;
-  v->ntris++;
-  if (cull && dc >= 0) return 0;
-  /* edge-on: near/|dc| >= 2^14 would lose the depth scale */
-  if (fx_abs(dc) == 0 || fx_abs(dc) < v->near / 16384 + 1) { v->nedgeon++; return 0; }
+  if (!tri_facing(v, n, d, cull, &dc)) return 0;
   p[0] = rast_to_cam(v, a);
   p[1] = rast_to_cam(v, b);
   p[2] = rast_to_cam(v, c);
@@ -479,10 +488,7 @@ int rast_tri_pv(rast_view *v, const rast_pv *pa, const rast_pv *pb,
   ** the same order */
   if (!(pa->in && pb->in && pc->in))
     return rast_tri(v, a, b, c, n, d, cull, fn, tri, ctx);
-  dc = fx_sub(d, v3_dot(n, v->eye));
-  v->ntris++;
-  if (cull && dc >= 0) return 0;
-  if (fx_abs(dc) == 0 || fx_abs(dc) < v->near / 16384 + 1) { v->nedgeon++; return 0; }
+  if (!tri_facing(v, n, d, cull, &dc)) return 0;
   if (pa->oc & pb->oc & pc->oc) return 0;
   if (!plane_setup(v, &poly, n, dc)) { v->nedgeon++; return 0; }
   poly.dc = dc;
