@@ -214,6 +214,19 @@ static void rcv_ellipse(const rcv_buf *b, v3 cam, fx ux, fx uy, const v3 *pe,
   inv[0] = fx_div(Cyy, det); inv[1] = -fx_div(Cxy, det); inv[2] = fx_div(Cxx, det);
 }
 
+/* A gate's rows are kept to at most RCV_GMAX (rcv_gate). */
+#define RCV_GMAX_LOG2 9
+#define RCV_GMAX (1 << RCV_GMAX_LOG2)
+
+/* Is a 2^sh / |d| above RCV_GMAX (a >= 0, 0 <= sh <= 15)?  Shifted by
+** the difference of the exponents, as rcv_gate tested a matrix entry and
+** each row inline before. */
+static int gate_over(fx a, int sh, fx d)
+{
+  if (sh <= RCV_GMAX_LOG2) return a / ((fx)1 << (RCV_GMAX_LOG2 - sh)) > fx_abs(d);
+  return a * ((fx)1 << (sh - RCV_GMAX_LOG2)) > fx_abs(d);
+}
+
 /* The gate of a splat whose kernel semi-axes are E (the beam's ellipse
 ** grown, in pixels): conjugate semi-axes h1, h2 = E gk (RCV_GATE).  Pixel
 ** offset o is inside when s^2 + t^2 <= 1, (s, t) = H^-1 o, H = [h1 h2];
@@ -222,7 +235,6 @@ static void rcv_ellipse(const rcv_buf *b, v3 cam, fx ux, fx uy, const v3 *pe,
 ** the image clamped: its shape is lost).  A row is scaled down to at
 ** most RCV_GMAX (a gate thinner than 1 / RCV_GMAX pixels is that thin),
 ** so that s and t cannot overflow. */
-#define RCV_GMAX 512
 static int rcv_gate(const rcv_buf *b, fx E[2][2], fx *g)
 {
   fx h[4], d, m = 0, lim = FX_INT(RCV_MAXSIDE / 2);
@@ -242,7 +254,7 @@ static int rcv_gate(const rcv_buf *b, fx E[2][2], fx *g)
   /* rows (h2y, -h2x) / d and (-h1y, h1x) / d, times 2^sh */
   g[0] = h[3]; g[1] = -h[2]; g[2] = -h[1]; g[3] = h[0];
   /* |entry| 2^sh / |d| <= m 2^sh / |d| <= RCV_GMAX: one division */
-  if (sh <= 9 ? m / ((fx)1 << (9 - sh)) <= fx_abs(d) : m * ((fx)1 << (sh - 9)) <= fx_abs(d)) {
+  if (!gate_over(m, sh, d)) {
     fx q = fx_div(FX_ONE, d);
     for (k = 0; k < 4; k++) g[k] = fx_mul(g[k], q) * ((fx)1 << sh);   /* sh <= 15 */
     return 1;
@@ -250,7 +262,7 @@ static int rcv_gate(const rcv_buf *b, fx E[2][2], fx *g)
   for (k = 0; k < 4; k += 2) {            /* a thin gate: row by row */
     fx a = fx_abs(g[k]) > fx_abs(g[k + 1]) ? fx_abs(g[k]) : fx_abs(g[k + 1]);
     /* |row| 2^sh / |d| > RCV_GMAX: the row scaled to RCV_GMAX */
-    if (sh <= 9 ? a / ((fx)1 << (9 - sh)) > fx_abs(d) : a * ((fx)1 << (sh - 9)) > fx_abs(d)) {
+    if (gate_over(a, sh, d)) {
       g[k] = fx_div(g[k], a) * RCV_GMAX; g[k + 1] = fx_div(g[k + 1], a) * RCV_GMAX;
     } else {
       g[k] = fx_div(g[k], d) * ((fx)1 << sh); g[k + 1] = fx_div(g[k + 1], d) * ((fx)1 << sh);

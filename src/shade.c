@@ -155,11 +155,11 @@ void shade_gather(rnd_ctx *r, int tri, const v3 *P, fx *E)
     }
 }
 
-/* The reflected light of pixel o (on its visible point P): the eye's
-** buffer's (rcv.h) when it is kept, else the maps'. */
-static void refl_at(rnd_ctx *r, long o, const v3 *P, fx *E)
+/* The reflected light of pixel (x, y), o its index (on its visible
+** point P): the eye's buffer's (rcv.h) when it is kept, else the maps'. */
+static void refl_at(rnd_ctx *r, int x, int y, long o, const v3 *P, fx *E)
 {
-  if (rcv_on(r->rcv)) rcv_irr(r->rcv, (int)(o % r->o.w), (int)(o / r->o.w), E);
+  if (rcv_on(r->rcv)) rcv_irr(r->rcv, x, y, E);
   else shade_gather(r, r->ztri[o], P, E);
 }
 
@@ -277,7 +277,7 @@ static void shade_one(const sh_run *u, int x, int y, sh_corner *k, int skipg)
   if (!gath) return;
   E[0] = E[1] = E[2] = 0;
   if (gath & 2) pm_irr(r, &g.P, r->ztri[o], &g.n, E);      /* flat mirrors' light */
-  if (gath & 1) refl_at(r, o, &g.P, E);
+  if (gath & 1) refl_at(r, x, y, o, &g.P, E);
   if (!(E[0] | E[1] | E[2])) return;      /* most pixels: none */
   if (k) k->gath = 1;
   add_refl(r, o, mi, E);
@@ -514,7 +514,7 @@ static void shade_inside(const sh_run *u, const sh_blk *b, int x, int y,
     if (!have) pix_ray(r, u->col, u->row, x, y, &dir, &g.P);
     E[0] = E[1] = E[2] = 0;
     if (b->geom) pm_irr(r, &g.P, r->ztri[o], &g.n, E);
-    if (b->gather) refl_at(r, o, &g.P, E);
+    if (b->gather) refl_at(r, x, y, o, &g.P, E);
     if (E[0] | E[1] | E[2]) add_refl(r, o, b->mat, E);
   }
 }

@@ -518,7 +518,8 @@ FX_INL fx seg_t(fx t0, fx z0, fx rz, fx mu)
   return num >= T_FAR - t0 ? T_FAR : t0 + num;
 }
 
-#define ZEM_NCACHE 32         /* planes cached a trace (a power of 2) */
+#define ZEM_NCACHE 32         /* planes cached a trace (a power of 2, at
+                                 most 32: cvalid's bits) */
 typedef struct hit_state {
   const zem_map *z;
   const tess_mesh *m;
@@ -530,7 +531,7 @@ typedef struct hit_state {
   fx tlo, thi;
   fx best;
   int tri;
-  int ctri[ZEM_NCACHE];     /* planes met so far: triangle (-1: none), */
+  int ctri[ZEM_NCACHE];     /* planes met so far (cvalid: which): triangle, */
   fx cth[ZEM_NCACHE];       /* ray distance; slot tri mod ZEM_NCACHE */
   zb_u32 cvalid;            /* bit c: slot c holds a plane           */
   int behind;               /* a triangle whose plane is not beyond  */
