@@ -57,8 +57,8 @@ typedef struct lp_ctx {
                                     here: max(step, 2)                       */
   lp_stats *st;
   lpr *rec;                      /* the mirror spans of the shadow face      */
-  int halt;                      /* stop the scan of the mirror: oom, or ... */
-  int restart;                   /* ... its spans are recorded: replay them  */
+  int halt;                      /* stop the scan of the mirror: oom, or its
+                                    spans recorded (lp_adapt replays them) */
 } lp_ctx;
 
 /* v mod step for v >= 0 (span coordinates lie in the face): a mask when
@@ -546,7 +546,7 @@ static void lp_mark(const rast_poly *p, int y, int x0, int x1)
     ** so the scan starts again from the record (lp_adapt) */
     if (!lpr_face(c->rec, c->sc, c->face, c->refl)) { c->oom = c->halt = 1; return; }
     c->depth = c->sc->depth[c->face];
-    if (lpr_whole(c->rec, c->face, c->refl)) { c->restart = c->halt = 1; return; }
+    if (lpr_whole(c->rec, c->face, c->refl)) { c->halt = 1; return; }
   }
   row = c->depth + (long)y * c->sc->n;
   /* x - ax is a multiple of step: the cells of the span are consecutive */
@@ -890,11 +890,11 @@ static void lp_adapt(lp_ctx *c, rast_view *v, int r)
   /* the mirror's spans: from the record of the shadow face's build
   ** (hidden() built it), or rasterised, and then, once lp_mark has built
   ** the face and recorded them, from that record */
-  c->halt = c->restart = 0;
+  c->halt = 0;
   if (!lpr_replay(c->rec, c->face, r, lp_mark, c, &c->halt))
     cube_scan_runs(v, c->sc->oc, c->face, c->m, r, of_refl, lp_mark, c, &c->halt);
-  if (c->restart) {
-    c->halt = c->restart = 0;
+  if (c->halt && !c->oom) {              /* lp_mark recorded the spans */
+    c->halt = 0;
     lpr_replay(c->rec, c->face, r, lp_mark, c, &c->halt);
   }
   lpr_drop(c->rec);                  /* before anything else is allocated */
