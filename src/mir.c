@@ -93,15 +93,21 @@ static void mir_cast_run(const tess_mesh *m, const zem_map *z, const tess_grp *G
                          v3 P, v3 rv, int *best, fx *th)
 {
   int i;
-  fx t;
+  fx t, b0, b1, b2;
+  v3 H, w;
   for (i = G->t0; i < G->t1; i++) {
     const tess_tri *T = &m->tris[i];
-    if (zem_away(z, T)) continue;
+    if (zem_away(z, T) || (T->flags & TT_SLIVER)) continue;
+    t = zem_plane_t(T, P, rv);
+    if (t <= ZEM_TMIN || (*best >= 0 && t >= *th)) continue;
+    H = v3_add(P, v3_scale(rv, t));
+    /* outside the run's sphere: in none of its triangles (and far off a
+    ** triangle its barycentrics would saturate, counted as overflows) */
+    w = v3_sub(H, G->c);
+    if (fx_abs(w.x) > G->r || fx_abs(w.y) > G->r || fx_abs(w.z) > G->r) continue;
+    tess_bary(m, T, &H, &b1, &b2);
     /* with mir_accept's slack: a grazing hit at a surface's edge stays */
-    if (mir_on_tri(m, T, P, rv, &t, MIR_BEPS) && (*best < 0 || t < *th)) {
-      *best = i;
-      *th = t;
-    }
+    if (mir_inside(b1, b2, MIR_BEPS, &b0)) { *best = i; *th = t; }
   }
 }
 

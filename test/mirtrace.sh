@@ -6,6 +6,7 @@
 #   zref's (pixel centres, its mirror mask) than their maps' 8-texel
 #   walks show (measured 2026-12-18: 4.19% against mirtrace=map's 5.69%);
 # - cup.nff (11,259 mirror pixels of 2 reflectors): the maps stay;
+# - spheres96 counts no fixed-point overflow (--stats);
 # - mirtrace=map: no pixel traced on the mesh; a bad value: exit 2.
 # Needs $(B)/zref and $(B)/zbem-cmp (OpenEXR: test/tests.mk runs it only
 # with it).  Run from the top directory after make.
@@ -22,6 +23,7 @@ else
     out=$(./zbem --stats -s 120x120 -q mirtrace=$q -o "$T/$q.pcx" --raw "$T/$q.pfm" "$S" 2>&1) ||
       fail "zbem renders $S (mirtrace=$q)" "exit $?"
     eval "n_$q=\$(printf '%s\n' \"\$out\" | cast)"
+    eval "v_$q=\$(printf '%s\n' \"\$out\" | sed -n 's/.*overflows: \([0-9]*\).*/\1/p')"
     m=$("$B/zbem-cmp" compare "$T/$q.pfm" "$T/ref.pfm" -m "$T/ref_mask.pfm" -mc 2)
     eval "e_$q=\$(field \"\$m\" rel_l1)"
   done
@@ -30,6 +32,11 @@ else
   else
     fail "spheres96: most reflectors traced on the mesh, none with mirtrace=map" "auto '$n_auto', map '$n_map'"
   fi
+  # a ray's plane met far off a triangle is not weighed (the run's sphere
+  # first): its barycentrics would saturate, counted as overflows (4 here
+  # before, 22 on rings_s1)
+  if [ "$v_auto" = 0 ]; then ok "spheres96: no overflow counted with the mesh traced"
+  else fail "spheres96: no overflow counted with the mesh traced" "overflows '$v_auto'"; fi
   # the mesh's hits are exact: clearly nearer zref than the maps' walks
   lim=$(awk -v m="$e_map" 'BEGIN { print m * 0.85 }')
   if [ -s "$T/ref_mask.pfm" ] && [ -n "$e_auto" ] && [ -n "$e_map" ] &&
